@@ -1,0 +1,175 @@
+//! Sample-by-sample controllers: measurement in (mm), voltage out (V), region recorded.
+//!
+//! The same code runs in simulation and against a real axis: build an [`AnyController`] from
+//! a [`ControllerSpec`] and the sample period, and call [`Controller::step`] once per sample.
+
+mod open_loop;
+mod pid;
+mod ppr;
+
+pub use open_loop::OpenLoop;
+pub use pid::{DerivativeOn, Pid, PidParams};
+pub use ppr::{Ppr, PprParams, RampReset, Region};
+
+use crate::error::{Result, positive};
+
+/// A discrete-time controller.
+pub trait Controller {
+    /// The voltage `u(k)` (V) for reference `r(k)` and measured position `y(k)` (both mm).
+    fn step(&mut self, reference: f64, measured: f64) -> f64;
+    /// The region of the last step (0-3 for PPR, -1 for controllers without regions).
+    fn region(&self) -> i8 {
+        -1
+    }
+    /// Back to the state before the first sample.
+    fn reset(&mut self);
+}
+
+/// What to build: a controller's parameters, independent of the sample rate.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ControllerSpec {
+    /// Discrete PID.
+    Pid(PidParams),
+    /// The PPR controller of Table 2.
+    Ppr(PprParams),
+    /// A voltage sequence played one value per sample (V), the last value held.
+    OpenLoop(Vec<f64>),
+}
+
+impl ControllerSpec {
+    /// Checks the parameters.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            ControllerSpec::Pid(p) => p.validate(),
+            ControllerSpec::Ppr(p) => p.validate(),
+            ControllerSpec::OpenLoop(v) => open_loop::validate(v),
+        }
+    }
+
+    /// The controller for sample period `sample_period` (s).
+    pub fn build(&self, sample_period: f64) -> Result<AnyController> {
+        self.validate()?;
+        positive("sample_period", sample_period, "s")?;
+        Ok(match self {
+            ControllerSpec::Pid(p) => AnyController::Pid(Pid::new(*p, sample_period)),
+            ControllerSpec::Ppr(p) => AnyController::Ppr(Ppr::new(*p, sample_period)),
+            ControllerSpec::OpenLoop(v) => AnyController::OpenLoop(OpenLoop::new(v.clone())),
+        })
+    }
+}
+
+/// Any of the controllers, for callers that pick one at run time (bindings, real rigs).
+/// The simulator dispatches on it once and then runs the concrete type.
+#[derive(Debug, Clone)]
+pub enum AnyController {
+    /// Discrete PID.
+    Pid(Pid),
+    /// PPR.
+    Ppr(Ppr),
+    /// Open loop.
+    OpenLoop(OpenLoop),
+}
+
+impl Controller for AnyController {
+    #[inline]
+    fn step(&mut self, reference: f64, measured: f64) -> f64 {
+        match self {
+            AnyController::Pid(c) => c.step(reference, measured),
+            AnyController::Ppr(c) => c.step(reference, measured),
+            AnyController::OpenLoop(c) => c.step(reference, measured),
+        }
+    }
+
+    fn region(&self) -> i8 {
+        match self {
+            AnyController::Pid(c) => c.region(),
+            AnyController::Ppr(c) => c.region(),
+            AnyController::OpenLoop(c) => c.region(),
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            AnyController::Pid(c) => c.reset(),
+            AnyController::Ppr(c) => c.reset(),
+            AnyController::OpenLoop(c) => c.reset(),
+        }
+    }
+}
+
+/// Relative slack of the region thresholds: a quantised error that equals `E_I` or `E_II`
+/// up to floating-point round-off (0.1 - 0.097 is 0.0030000000000000027) counts as equal.
+pub(crate) const THRESHOLD_SLACK: f64 = 1e-9;
+
+/// `x > limit`, with `x` within round-off of `limit` counting as equal.
+#[inline(always)]
+pub(crate) fn exceeds(x: f64, limit: f64) -> bool {
+    x > limit * (1.0 + THRESHOLD_SLACK)
+}
+
+/// `sign(x)` with `sign(0) = 0`.
+#[inline(always)]
+pub(crate) fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The first-difference velocity estimate of Eq. (6), mm/s; the first sample reads 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VelocityEstimator {
+    sample_rate: f64,
+    previous: Option<f64>,
+}
+
+impl VelocityEstimator {
+    /// An estimator for sample period `sample_period` (s).
+    pub fn new(sample_period: f64) -> Self {
+        VelocityEstimator {
+            sample_rate: 1.0 / sample_period,
+            previous: None,
+        }
+    }
+
+    /// `(y(k) - y(k-1)) / T` for the new measurement `y(k)` (mm).
+    #[inline(always)]
+    pub fn update(&mut self, measured: f64) -> f64 {
+        let v = match self.previous {
+            Some(p) => (measured - p) * self.sample_rate,
+            None => 0.0,
+        };
+        self.previous = Some(measured);
+        v
+    }
+
+    /// Forget the previous measurement.
+    pub fn reset(&mut self) {
+        self.previous = None;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn threshold_slack_absorbs_round_off_only() {
+        let e = 0.1 - 0.097;
+        assert!(e > 0.003);
+        assert!(!exceeds(e, 0.003));
+        assert!(exceeds(0.003001, 0.003));
+    }
+
+    #[test]
+    fn velocity_is_the_first_difference() {
+        let mut v = VelocityEstimator::new(4e-3);
+        assert_eq!(v.update(1.0), 0.0);
+        assert!((v.update(1.001) - 0.25).abs() < 1e-9);
+        v.reset();
+        assert_eq!(v.update(5.0), 0.0);
+    }
+}

@@ -1,0 +1,289 @@
+//! The PPR controller (proportional, pulse, ramp) of Table 2.
+
+use super::{Controller, VelocityEstimator, exceeds, sign};
+use crate::error::{Error, Result, non_negative};
+
+/// The regions of the `(e, y-dot)` phase plane (Fig. 6, Table 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(i8)]
+pub enum Region {
+    /// Region 0, moving (`|v| > V_s`): `u = K_p e` (Eq. 10).
+    Proportional = 0,
+    /// Region I, stuck far from the target (`|e| > E_I`): `u = K_p e + u_PL sign(e)` (Eq. 15).
+    Pulse = 1,
+    /// Region II, stuck near the target (`E_II < |e| <= E_I`):
+    /// `u_r(k) = sign(e(k)) S_r + u_r(k-1)`, `u = K_p e + u_r` (Eqs. 17-19).
+    Ramp = 2,
+    /// Region III, on target (`|e| <= E_II`): `u = K_p e + u_R`, the ramp held (Eq. 31).
+    Target = 3,
+}
+
+/// When the ramp command `u_r` returns to zero. The paper leaves this open.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RampReset {
+    /// At every region-0 sample. With a 1 um sensor at 250 Hz any change of count reads as
+    /// `|v| >= 0.25 mm/s > V_s`, so this throws the ramp away at each count the ramp gains.
+    Motion,
+    /// At every region-I sample: a pulse starts a new approach, and the ramp that follows it
+    /// starts from zero; single motion samples during a ramp keep it.
+    Pulse,
+    /// Only by [`Controller::reset`].
+    Never,
+}
+
+impl RampReset {
+    /// The rule named `name`: `"pulse"`, `"motion"` or `"never"`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "pulse" => Ok(RampReset::Pulse),
+            "motion" => Ok(RampReset::Motion),
+            "never" => Ok(RampReset::Never),
+            other => Err(Error::invalid_text(
+                "controller.ramp_reset",
+                format!("{other:?}"),
+                "one of 'pulse', 'motion', 'never'",
+            )),
+        }
+    }
+}
+
+/// PPR parameters (Table 2), positions in mm and voltages in V.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PprParams {
+    /// `K_p`, V/mm.
+    pub kp: f64,
+    /// `V_s`: speed below which the axis counts as stuck (Eq. 7), mm/s.
+    pub stick_velocity: f64,
+    /// `E_I`: error limit below which no pulse is given (Eq. 14), mm.
+    pub pulse_error_limit: f64,
+    /// `E_II`: target tolerance (Eqs. 13, 30), mm.
+    pub target_tolerance: f64,
+    /// `u_PL`: pulse level (Eq. 15), V.
+    pub pulse_level: f64,
+    /// `S_r`: ramp slope (Eq. 28), V/sample.
+    pub ramp_slope: f64,
+    /// When `u_r` resets.
+    pub ramp_reset: RampReset,
+}
+
+impl PprParams {
+    /// Table 2: `V_s = 0.05 mm/s`, `K_p = 1 V/mm`, `E_I = 3 um`, `E_II = 0.5 um`,
+    /// `u_PL = 0.1 V`, `S_r = 1 mV/sample`; the ramp resets at each pulse.
+    pub fn paper() -> Self {
+        PprParams {
+            kp: 1.0,
+            stick_velocity: 0.05,
+            pulse_error_limit: 3e-3,
+            target_tolerance: 0.5e-3,
+            pulse_level: 0.1,
+            ramp_slope: 1e-3,
+            ramp_reset: RampReset::Pulse,
+        }
+    }
+
+    /// Checks every field and `E_II <= E_I`.
+    pub fn validate(&self) -> Result<()> {
+        non_negative("controller.kp", self.kp, "V/mm")?;
+        non_negative("controller.stick_velocity", self.stick_velocity, "mm/s")?;
+        non_negative("controller.pulse_error_limit", self.pulse_error_limit, "mm")?;
+        non_negative("controller.target_tolerance", self.target_tolerance, "mm")?;
+        if self.target_tolerance > self.pulse_error_limit {
+            return Err(Error::invalid(
+                "controller.target_tolerance",
+                self.target_tolerance,
+                format!(
+                    "<= pulse_error_limit = {} mm (E_II <= E_I, Fig. 6)",
+                    self.pulse_error_limit
+                ),
+            ));
+        }
+        non_negative("controller.pulse_level", self.pulse_level, "V")?;
+        non_negative("controller.ramp_slope", self.ramp_slope, "V/sample")
+    }
+}
+
+/// The PPR state machine. Each call to [`Controller::step`] estimates the speed by Eq. (6),
+/// picks the region and applies its law; successive region-I samples form the variable-width
+/// pulse of Sec. 3.4.
+#[derive(Debug, Clone)]
+pub struct Ppr {
+    params: PprParams,
+    velocity: VelocityEstimator,
+    ramp: f64,
+    region: Region,
+}
+
+impl Ppr {
+    /// A controller at rest for sample period `sample_period` (s).
+    pub fn new(params: PprParams, sample_period: f64) -> Self {
+        Ppr {
+            params,
+            velocity: VelocityEstimator::new(sample_period),
+            ramp: 0.0,
+            region: Region::Target,
+        }
+    }
+
+    /// `u_r`: the ramp command (held as `u_R` in region III), V.
+    pub fn ramp(&self) -> f64 {
+        self.ramp
+    }
+
+    /// The region of the last step.
+    pub fn current_region(&self) -> Region {
+        self.region
+    }
+}
+
+impl Controller for Ppr {
+    #[inline]
+    fn step(&mut self, reference: f64, measured: f64) -> f64 {
+        let p = &self.params;
+        let error = reference - measured;
+        let speed = self.velocity.update(measured);
+        let abs_error = error.abs();
+        let proportional = p.kp * error;
+        if exceeds(speed.abs(), p.stick_velocity) {
+            self.region = Region::Proportional;
+            if p.ramp_reset == RampReset::Motion {
+                self.ramp = 0.0;
+            }
+            proportional
+        } else if exceeds(abs_error, p.pulse_error_limit) {
+            self.region = Region::Pulse;
+            if p.ramp_reset != RampReset::Never {
+                self.ramp = 0.0;
+            }
+            proportional + p.pulse_level * sign(error)
+        } else if exceeds(abs_error, p.target_tolerance) {
+            self.region = Region::Ramp;
+            self.ramp += sign(error) * p.ramp_slope;
+            proportional + self.ramp
+        } else {
+            self.region = Region::Target;
+            proportional + self.ramp
+        }
+    }
+
+    fn region(&self) -> i8 {
+        self.region as i8
+    }
+
+    fn reset(&mut self) {
+        self.velocity.reset();
+        self.ramp = 0.0;
+        self.region = Region::Target;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const T: f64 = 4e-3;
+
+    #[test]
+    fn regions_follow_table_2() {
+        let mut c = Ppr::new(PprParams::paper(), T);
+        // at rest 0.1 mm away: a pulse, u = Kp e + u_PL
+        let u = c.step(0.1, 0.0);
+        assert_eq!(c.current_region(), Region::Pulse);
+        assert!((u - 0.2).abs() < 1e-15);
+        // a count change in 4 ms is 0.25 mm/s > V_s: region 0, u = Kp e
+        let u = c.step(0.1, 0.001);
+        assert_eq!(c.current_region(), Region::Proportional);
+        assert!((u - 0.099).abs() < 1e-15);
+        // stuck 2 um short: ramp grows 1 mV per sample
+        c.step(0.1, 0.098);
+        assert_eq!(c.current_region(), Region::Proportional);
+        c.step(0.1, 0.098);
+        assert_eq!(c.current_region(), Region::Ramp);
+        let u = c.step(0.1, 0.098);
+        assert_eq!(c.current_region(), Region::Ramp);
+        assert!((c.ramp() - 2e-3).abs() < 1e-15);
+        assert!((u - (0.002 + 2e-3)).abs() < 1e-12);
+        // exactly 3 um (up to round-off) is region II, not a pulse
+        c.step(0.1, 0.097);
+        assert_eq!(c.current_region(), Region::Proportional);
+        c.step(0.1, 0.097);
+        assert_eq!(c.current_region(), Region::Ramp);
+        // on target: the ramp is held
+        c.step(0.1, 0.1);
+        let held = c.ramp();
+        let u = c.step(0.1, 0.1);
+        assert_eq!(c.current_region(), Region::Target);
+        assert_eq!(c.ramp(), held);
+        assert!((u - held).abs() < 1e-15);
+    }
+
+    #[test]
+    fn successive_pulse_samples_form_a_wider_pulse() {
+        let mut c = Ppr::new(PprParams::paper(), T);
+        let widths: Vec<i8> = (0..3)
+            .map(|_| {
+                c.step(-0.05, 0.0);
+                c.region()
+            })
+            .collect();
+        assert_eq!(widths, [1, 1, 1]);
+    }
+
+    #[test]
+    fn ramp_reset_rules() {
+        let run = |rule| {
+            let mut c = Ppr::new(
+                PprParams {
+                    ramp_reset: rule,
+                    ..PprParams::paper()
+                },
+                T,
+            );
+            c.step(0.1, 0.098);
+            c.step(0.1, 0.098); // ramp 2 mV
+            c.step(0.1, 0.099); // motion sample
+            let after_motion = c.ramp();
+            c.step(0.1, 0.099);
+            c.step(0.1, 0.0); // big jump: motion
+            c.step(0.1, 0.0); // stuck far away: pulse
+            (after_motion, c.ramp())
+        };
+        assert_eq!(run(RampReset::Motion).0, 0.0);
+        let (m, p) = run(RampReset::Pulse);
+        assert!((m - 2e-3).abs() < 1e-15);
+        assert_eq!(p, 0.0);
+        let (m, p) = run(RampReset::Never);
+        assert!((m - 2e-3).abs() < 1e-15);
+        assert!((p - 3e-3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn ramp_reset_names() {
+        assert_eq!(RampReset::from_name("motion").unwrap(), RampReset::Motion);
+        assert_eq!(
+            RampReset::from_name("sometimes").unwrap_err().parameter(),
+            "controller.ramp_reset"
+        );
+    }
+
+    #[test]
+    fn target_tolerance_above_pulse_limit_is_rejected() {
+        let p = PprParams {
+            target_tolerance: 4e-3,
+            ..PprParams::paper()
+        };
+        let err = p.validate().unwrap_err();
+        assert_eq!(err.parameter(), "controller.target_tolerance");
+        assert!(err.to_string().contains("0.003"), "{err}");
+    }
+
+    #[test]
+    fn reset_forgets_everything() {
+        let mut c = Ppr::new(PprParams::paper(), T);
+        c.step(0.1, 0.098);
+        c.step(0.1, 0.098);
+        c.reset();
+        assert_eq!(c.ramp(), 0.0);
+        let mut fresh = Ppr::new(PprParams::paper(), T);
+        assert_eq!(c.step(0.1, 0.05), fresh.step(0.1, 0.05));
+    }
+}

@@ -1,0 +1,195 @@
+//! The right-hand side of the plant ODE and its Jacobian, for a bristle friction model.
+//!
+//! State `x = [i, theta, omega, z]`: armature current (A), motor angle (rad), speed (rad/s),
+//! bristle deflection (rad). With zero inductance the current is algebraic and its row is zero.
+
+use crate::friction::{BristleEval, BristleFriction};
+use crate::plant::Plant;
+use nalgebra::{SMatrix, SVector};
+
+/// Plant state `[i, theta, omega, z]`.
+pub type State = SVector<f64, 4>;
+/// Jacobian of the right-hand side.
+pub type Jacobian = SMatrix<f64, 4, 4>;
+
+/// Index of the armature current in [`State`].
+pub const CURRENT: usize = 0;
+/// Index of the motor angle in [`State`].
+pub const ANGLE: usize = 1;
+/// Index of the motor speed in [`State`].
+pub const SPEED: usize = 2;
+/// Index of the bristle deflection in [`State`].
+pub const BRISTLE: usize = 3;
+
+/// The plant's coefficients, with the divisions done once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motor {
+    inductive: bool,
+    /// `K_A / L`, `R / L`, `K_B / L` (inductive case).
+    gain_over_l: f64,
+    r_over_l: f64,
+    kb_over_l: f64,
+    /// `K_A / R`, `K_B / R` (algebraic current).
+    gain_over_r: f64,
+    kb_over_r: f64,
+    torque_constant: f64,
+    inverse_inertia: f64,
+    damping_forward: f64,
+    damping_backward: f64,
+}
+
+impl Motor {
+    /// The coefficients of `plant` (assumed validated).
+    pub fn new(plant: &Plant) -> Self {
+        let l = plant.inductance;
+        let (gain_over_l, r_over_l, kb_over_l) = if l > 0.0 {
+            (
+                plant.amplifier_gain / l,
+                plant.resistance / l,
+                plant.back_emf_constant / l,
+            )
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        Motor {
+            inductive: l > 0.0,
+            gain_over_l,
+            r_over_l,
+            kb_over_l,
+            gain_over_r: plant.amplifier_gain / plant.resistance,
+            kb_over_r: plant.back_emf_constant / plant.resistance,
+            torque_constant: plant.torque_constant,
+            inverse_inertia: 1.0 / plant.inertia,
+            damping_forward: plant.damping_forward,
+            damping_backward: plant.damping_backward,
+        }
+    }
+
+    /// Whether the current is a state (`L > 0`) or algebraic.
+    #[inline(always)]
+    pub fn inductive(&self) -> bool {
+        self.inductive
+    }
+
+    /// The armature current: the state itself, or `(K_A u - K_B omega) / R` when `L = 0`.
+    #[inline(always)]
+    pub fn current(&self, x: &State, u: f64) -> f64 {
+        if self.inductive {
+            x[CURRENT]
+        } else {
+            self.gain_over_r * u - self.kb_over_r * x[SPEED]
+        }
+    }
+
+    /// Steady current at standstill under voltage `u`, `K_A u / R`, A.
+    #[inline(always)]
+    pub fn stall_current(&self, u: f64) -> f64 {
+        self.gain_over_r * u
+    }
+
+    /// `R / L`, 1/s (0 when the current is algebraic).
+    #[inline(always)]
+    pub fn electrical_rate(&self) -> f64 {
+        self.r_over_l
+    }
+
+    /// `K_T`, N m/A.
+    #[inline(always)]
+    pub fn torque_constant(&self) -> f64 {
+        self.torque_constant
+    }
+
+    #[inline(always)]
+    fn damping(&self, omega: f64) -> f64 {
+        if omega > 0.0 {
+            self.damping_forward
+        } else {
+            self.damping_backward
+        }
+    }
+
+    /// `dx/dt` under held voltage `u`, with the friction already evaluated at `x` (`fe`).
+    #[inline(always)]
+    pub fn rate(&self, x: &State, u: f64, fe: &BristleEval) -> State {
+        let omega = x[SPEED];
+        let (di, current) = if self.inductive {
+            let i = x[CURRENT];
+            (
+                self.gain_over_l * u - self.r_over_l * i - self.kb_over_l * omega,
+                i,
+            )
+        } else {
+            (0.0, self.gain_over_r * u - self.kb_over_r * omega)
+        };
+        let domega = (self.torque_constant * current - self.damping(omega) * omega - fe.torque)
+            * self.inverse_inertia;
+        State::new(di, omega, domega, fe.z_rate)
+    }
+
+    /// The Jacobian `d(dx/dt)/dx` at `x`, with the friction evaluated there (`fe`).
+    #[inline(always)]
+    pub fn jacobian(&self, x: &State, fe: &BristleEval) -> Jacobian {
+        let omega = x[SPEED];
+        let d = self.damping(omega);
+        let ij = self.inverse_inertia;
+        let mut jac = Jacobian::zeros();
+        if self.inductive {
+            jac[(CURRENT, CURRENT)] = -self.r_over_l;
+            jac[(CURRENT, SPEED)] = -self.kb_over_l;
+            jac[(SPEED, CURRENT)] = self.torque_constant * ij;
+            jac[(SPEED, SPEED)] = (-d - fe.torque_d_omega) * ij;
+        } else {
+            jac[(SPEED, SPEED)] =
+                (-self.torque_constant * self.kb_over_r - d - fe.torque_d_omega) * ij;
+        }
+        jac[(ANGLE, SPEED)] = 1.0;
+        jac[(SPEED, BRISTLE)] = -fe.torque_d_z * ij;
+        jac[(BRISTLE, SPEED)] = fe.z_rate_d_omega;
+        jac[(BRISTLE, BRISTLE)] = fe.z_rate_d_z;
+        jac
+    }
+}
+
+/// `dx/dt` for a bristle model: evaluates the friction at `x` itself.
+#[inline(always)]
+pub fn rate<F: BristleFriction>(motor: &Motor, friction: &F, x: &State, u: f64) -> State {
+    let fe = friction.evaluate(x[SPEED], x[BRISTLE]);
+    motor.rate(x, u, &fe)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::friction::LuGre;
+
+    #[test]
+    fn jacobian_matches_finite_differences() {
+        for inductance in [1.1e-3, 0.0] {
+            let plant = Plant {
+                inductance,
+                ..Plant::paper()
+            };
+            let motor = Motor::new(&plant);
+            let f = LuGre::paper().prepared();
+            let x = State::new(0.3, 1e-3, 2e-3, 3e-3);
+            let u = 0.05;
+            let fe = f.evaluate(x[SPEED], x[BRISTLE]);
+            let jac = motor.jacobian(&x, &fe);
+            for col in 0..4 {
+                let h = 1e-9;
+                let mut xp = x;
+                let mut xm = x;
+                xp[col] += h;
+                xm[col] -= h;
+                let fd = (rate(&motor, &f, &xp, u) - rate(&motor, &f, &xm, u)) / (2.0 * h);
+                for row in 0..4 {
+                    let (a, b) = (jac[(row, col)], fd[row]);
+                    assert!(
+                        (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
+                        "L={inductance} d{row}/d{col}: {a} vs {b}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,219 @@
+//! The elasto-plastic friction model (Dupont, Hayward, Armstrong, Altpeter 2002).
+
+use super::{BristleEval, BristleFriction, Levels, stribeck};
+use crate::error::{Error, Result};
+use std::f64::consts::PI;
+
+/// Elasto-plastic friction: true stiction. Below the breakaway deflection `z_ba` the contact
+/// is a linear spring (`dz/dt = v`, no drift under a constant force); between `z_ba` and the
+/// steady-state deflection `z_ss(v) = g(v) / sigma0` it yields smoothly; at `z_ss` it slides.
+///
+/// `dz/dt = v (1 - alpha(z, v) z / z_ss(v))`, `T_f = sigma0 z + sigma1 dz/dt + sigma2 v`,
+/// `alpha = 0` when `z` and `v` have opposite signs or `|z| <= z_ba`,
+/// `alpha = (1 + sin(pi (|z| - (z_ss + z_ba) / 2) / (z_ss - z_ba))) / 2` between, `1` beyond.
+/// Here `z_ba = breakaway_ratio * z_ss(v)`, so the elastic range scales with the Stribeck
+/// curve and `0 < z_ba < z_ss` holds at every speed (Dupont et al.'s condition).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElastoPlastic {
+    /// `sigma0` for `z >= 0`, N m/rad.
+    pub stiffness_forward: f64,
+    /// `sigma0` for `z < 0`, N m/rad.
+    pub stiffness_backward: f64,
+    /// Coulomb and static levels, N m.
+    pub levels: Levels,
+    /// `v_s`: Stribeck velocity, rad/s.
+    pub stribeck_velocity: f64,
+    /// `sigma1`: bristle damping, N m s/rad.
+    pub bristle_damping: f64,
+    /// `sigma2`: viscous friction, N m s/rad.
+    pub viscous: f64,
+    /// `z_ba / z_ss`: the fraction of the steady-state deflection that is purely elastic, in (0, 1).
+    pub breakaway_ratio: f64,
+}
+
+impl ElastoPlastic {
+    /// The LuGre paper preset's stiffness, levels, Stribeck velocity and damping, elastic up
+    /// to 90 % of the steady-state deflection.
+    pub fn paper() -> Self {
+        let l = super::LuGre::paper();
+        ElastoPlastic {
+            stiffness_forward: l.stiffness_forward,
+            stiffness_backward: l.stiffness_backward,
+            levels: l.levels,
+            stribeck_velocity: l.stribeck_velocity,
+            bristle_damping: l.bristle_damping,
+            viscous: l.viscous,
+            breakaway_ratio: 0.9,
+        }
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        let lugre = super::LuGre {
+            stiffness_forward: self.stiffness_forward,
+            stiffness_backward: self.stiffness_backward,
+            levels: self.levels,
+            stribeck_velocity: self.stribeck_velocity,
+            bristle_damping: self.bristle_damping,
+            viscous: self.viscous,
+        };
+        lugre.validate()?;
+        if !(self.breakaway_ratio > 0.0 && self.breakaway_ratio < 1.0) {
+            return Err(Error::invalid(
+                "plant.friction.breakaway_ratio",
+                self.breakaway_ratio,
+                "in the open interval (0, 1)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The model with constants precomputed for the integrator.
+    pub fn prepared(&self) -> PreparedElastoPlastic {
+        PreparedElastoPlastic {
+            model: *self,
+            inverse_stribeck_velocity: 1.0 / self.stribeck_velocity,
+            inverse_width: 1.0 / (1.0 - self.breakaway_ratio),
+            centre: 0.5 * (1.0 + self.breakaway_ratio),
+        }
+    }
+}
+
+/// [`ElastoPlastic`] ready for the hot loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PreparedElastoPlastic {
+    model: ElastoPlastic,
+    inverse_stribeck_velocity: f64,
+    inverse_width: f64,
+    centre: f64,
+}
+
+impl PreparedElastoPlastic {
+    /// `alpha(s)` and `d alpha / d s` at `s = |z| / z_ss`.
+    #[inline(always)]
+    fn alpha(&self, s: f64) -> (f64, f64) {
+        if s <= self.model.breakaway_ratio {
+            (0.0, 0.0)
+        } else if s >= 1.0 {
+            (1.0, 0.0)
+        } else {
+            let phase = PI * (s - self.centre) * self.inverse_width;
+            (
+                0.5 * (1.0 + phase.sin()),
+                0.5 * PI * self.inverse_width * phase.cos(),
+            )
+        }
+    }
+}
+
+impl BristleFriction for PreparedElastoPlastic {
+    /// For `z > 0`, `dz/dt < 0` once `sigma0 z >= T_sf >= g(v)` (any `v`), so
+    /// `z <= T_sf / sigma0_f` is invariant; likewise `z >= -T_sb / sigma0_b`.
+    #[inline(always)]
+    fn deflection_bounds(&self) -> (f64, f64) {
+        let m = &self.model;
+        (
+            -m.levels.static_backward / m.stiffness_backward,
+            m.levels.static_forward / m.stiffness_forward,
+        )
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, omega: f64, z: f64) -> BristleEval {
+        let m = &self.model;
+        let sigma0 = if z >= 0.0 {
+            m.stiffness_forward
+        } else {
+            m.stiffness_backward
+        };
+        let same_direction = (z > 0.0 && omega > 0.0) || (z < 0.0 && omega < 0.0);
+        let (z_rate, z_rate_d_omega, z_rate_d_z) = if same_direction {
+            let (g, dg) = stribeck(&m.levels, self.inverse_stribeck_velocity, omega);
+            let inv_g = 1.0 / g;
+            let abs_v = omega.abs();
+            let sign_v = omega.signum();
+            let s = sigma0 * z.abs() * inv_g;
+            let (alpha, d_alpha) = self.alpha(s);
+            // q = sigma0 |v| z / g, the LuGre term; dz/dt = v - alpha(s) q.
+            let q = sigma0 * abs_v * z * inv_g;
+            let ds_dz = sigma0 * z.signum() * inv_g;
+            let ds_dv = -s * dg * inv_g;
+            let dq_dv = sigma0 * z * (sign_v * g - abs_v * dg) * inv_g * inv_g;
+            let dq_dz = sigma0 * abs_v * inv_g;
+            (
+                omega - alpha * q,
+                1.0 - d_alpha * ds_dv * q - alpha * dq_dv,
+                -d_alpha * ds_dz * q - alpha * dq_dz,
+            )
+        } else {
+            (omega, 1.0, 0.0)
+        };
+        BristleEval {
+            z_rate,
+            z_rate_d_omega,
+            z_rate_d_z,
+            torque: sigma0 * z + m.bristle_damping * z_rate + m.viscous * omega,
+            torque_d_omega: m.bristle_damping * z_rate_d_omega + m.viscous,
+            torque_d_z: sigma0 + m.bristle_damping * z_rate_d_z,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn below_breakaway_the_contact_is_a_pure_spring() {
+        let m = ElastoPlastic::paper().prepared();
+        // 80 % of the forward static deflection, still moving forward: no plastic slip.
+        let z = 0.8 * 0.44 / 72.0;
+        let e = m.evaluate(1e-4, z);
+        assert_eq!(e.z_rate, 1e-4);
+        // beyond z_ss it slides: dz/dt has the opposite sign of the overshoot
+        let e = m.evaluate(1e-4, 1.01 * 0.44 / 72.0);
+        assert!(e.z_rate < 0.0);
+        // unloading (opposite signs) is elastic
+        assert_eq!(m.evaluate(-1e-4, z).z_rate, -1e-4);
+    }
+
+    #[test]
+    fn jacobian_matches_finite_differences_in_the_yield_zone() {
+        let m = ElastoPlastic::paper().prepared();
+        let z_ss = 0.44 / 72.0;
+        for &(v, z) in &[
+            (1e-3, 0.95 * z_ss),
+            (2e-3, 0.93 * z_ss),
+            (-1e-3, -0.95 * 0.67 / 79.0),
+        ] {
+            let e = m.evaluate(v, z);
+            let h = 1e-10;
+            let dv = (m.evaluate(v + h, z).z_rate - m.evaluate(v - h, z).z_rate) / (2.0 * h);
+            let dz = (m.evaluate(v, z + h).z_rate - m.evaluate(v, z - h).z_rate) / (2.0 * h);
+            assert!(
+                (e.z_rate_d_omega - dv).abs() < 1e-4 * (1.0 + dv.abs()),
+                "{} {dv}",
+                e.z_rate_d_omega
+            );
+            assert!(
+                (e.z_rate_d_z - dz).abs() < 1e-4 * (1.0 + dz.abs()),
+                "{} {dz}",
+                e.z_rate_d_z
+            );
+        }
+    }
+
+    #[test]
+    fn ratio_must_lie_inside_the_unit_interval() {
+        for bad in [0.0, 1.0, f64::NAN] {
+            let m = ElastoPlastic {
+                breakaway_ratio: bad,
+                ..ElastoPlastic::paper()
+            };
+            assert_eq!(
+                m.validate().unwrap_err().parameter(),
+                "plant.friction.breakaway_ratio"
+            );
+        }
+    }
+}

@@ -1,0 +1,215 @@
+//! Friction models of the load torque `T_f` (Fig. 1, Fig. 2(b)). Every level is
+//! direction-dependent: `*_forward` applies for positive speed (or deflection), `*_backward`
+//! for negative; all levels are magnitudes.
+//!
+//! * [`LuGre`] (Canudas de Wit et al. 1995) and [`ElastoPlastic`] (Dupont et al. 2002) have
+//!   one internal state, the bristle deflection `z` (rad), and implement [`BristleFriction`]:
+//!   the integrator treats their dynamics implicitly.
+//! * [`Coulomb`] is the discontinuous static + Coulomb model of Fig. 1, with its own
+//!   stick/slip stepper ([`crate::integrator::CoulombStepper`]).
+
+mod coulomb;
+mod elastoplastic;
+mod lugre;
+
+pub use coulomb::Coulomb;
+pub use elastoplastic::ElastoPlastic;
+pub use lugre::LuGre;
+
+use crate::error::{Error, Result, non_negative};
+
+/// The friction model of a plant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Friction {
+    /// No friction: the plant is linear (apart from direction-dependent viscous damping).
+    None,
+    /// The LuGre model.
+    LuGre(LuGre),
+    /// The elasto-plastic model of Dupont et al.
+    ElastoPlastic(ElastoPlastic),
+    /// The classical static + Coulomb model.
+    Coulomb(Coulomb),
+}
+
+impl Friction {
+    /// Checks the model's parameters.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            Friction::None => Ok(()),
+            Friction::LuGre(m) => m.validate(),
+            Friction::ElastoPlastic(m) => m.validate(),
+            Friction::Coulomb(m) => m.levels.validate("plant.friction"),
+        }
+    }
+
+    /// The friction levels, if the model has any.
+    pub fn levels(&self) -> Option<&Levels> {
+        match self {
+            Friction::None => None,
+            Friction::LuGre(m) => Some(&m.levels),
+            Friction::ElastoPlastic(m) => Some(&m.levels),
+            Friction::Coulomb(m) => Some(&m.levels),
+        }
+    }
+
+    /// Tangential contact stiffness `K_s` (forward, backward), N m/rad, if the model has one.
+    pub fn stiffness(&self) -> Option<(f64, f64)> {
+        match self {
+            Friction::LuGre(m) => Some((m.stiffness_forward, m.stiffness_backward)),
+            Friction::ElastoPlastic(m) => Some((m.stiffness_forward, m.stiffness_backward)),
+            Friction::None | Friction::Coulomb(_) => None,
+        }
+    }
+}
+
+/// Direction-dependent Coulomb and static friction levels (magnitudes), N m.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Levels {
+    /// `T_cf`: Coulomb friction torque, forward, N m.
+    pub coulomb_forward: f64,
+    /// `|T_cb|`: Coulomb friction torque, backward, N m.
+    pub coulomb_backward: f64,
+    /// `T_sf`: maximum static friction torque, forward, N m.
+    pub static_forward: f64,
+    /// `|T_sb|`: maximum static friction torque, backward, N m.
+    pub static_backward: f64,
+}
+
+impl Levels {
+    /// Table 1: `T_c` = +0.20 / -0.41 N m, `T_s` = +0.44 / -0.67 N m.
+    pub fn paper() -> Self {
+        Levels {
+            coulomb_forward: 0.20,
+            coulomb_backward: 0.41,
+            static_forward: 0.44,
+            static_backward: 0.67,
+        }
+    }
+
+    /// Checks `0 <= coulomb <= static` on both sides; `prefix` names the owner.
+    pub fn validate(&self, prefix: &str) -> Result<()> {
+        non_negative(
+            &format!("{prefix}.coulomb_forward"),
+            self.coulomb_forward,
+            "N m",
+        )?;
+        non_negative(
+            &format!("{prefix}.coulomb_backward"),
+            self.coulomb_backward,
+            "N m",
+        )?;
+        for (name, stat, coul) in [
+            ("static_forward", self.static_forward, self.coulomb_forward),
+            (
+                "static_backward",
+                self.static_backward,
+                self.coulomb_backward,
+            ),
+        ] {
+            if !(stat.is_finite() && stat >= coul) {
+                return Err(Error::invalid(
+                    format!("{prefix}.{name}"),
+                    stat,
+                    format!(
+                        "finite and >= the Coulomb level on that side ({coul} N m): static friction is at least Coulomb friction"
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// `(T_c, T_s)` on the side of `v` (forward when `v >= 0`), N m.
+    #[inline(always)]
+    pub fn side(&self, v: f64) -> (f64, f64) {
+        if v >= 0.0 {
+            (self.coulomb_forward, self.static_forward)
+        } else {
+            (self.coulomb_backward, self.static_backward)
+        }
+    }
+}
+
+/// Value and partial derivatives of a bristle model at `(omega, z)`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct BristleEval {
+    /// `dz/dt`, rad/s.
+    pub z_rate: f64,
+    /// `d(dz/dt)/d omega`.
+    pub z_rate_d_omega: f64,
+    /// `d(dz/dt)/d z`, 1/s.
+    pub z_rate_d_z: f64,
+    /// `T_f`, N m.
+    pub torque: f64,
+    /// `d T_f / d omega`, N m s/rad.
+    pub torque_d_omega: f64,
+    /// `d T_f / d z`, N m/rad.
+    pub torque_d_z: f64,
+}
+
+/// A friction model with one internal state `z` (rad) and a smooth-enough right-hand side:
+/// the integrator is generic over it (monomorphised, no dynamic dispatch per sub-step).
+pub trait BristleFriction: Copy {
+    /// `dz/dt`, `T_f` and their partial derivatives at speed `omega` (rad/s) and state `z`.
+    fn evaluate(&self, omega: f64, z: f64) -> BristleEval;
+
+    /// `(lowest, highest)` deflection the exact dynamics can reach from `z = 0`, rad: an
+    /// invariant interval that the integrator projects its stages onto.
+    fn deflection_bounds(&self) -> (f64, f64) {
+        (f64::NEG_INFINITY, f64::INFINITY)
+    }
+}
+
+/// No friction at all (`z` stays 0).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct NoFriction;
+
+impl BristleFriction for NoFriction {
+    #[inline(always)]
+    fn evaluate(&self, _omega: f64, _z: f64) -> BristleEval {
+        BristleEval::default()
+    }
+}
+
+/// The Stribeck curve `g(v) = T_c + (T_s - T_c) exp(-(v / v_s)^2)` on the side of `v`, and
+/// its derivative `g'(v)`.
+#[inline(always)]
+pub(crate) fn stribeck(levels: &Levels, inverse_stribeck_velocity: f64, v: f64) -> (f64, f64) {
+    let (coulomb, stat) = levels.side(v);
+    let x = v * inverse_stribeck_velocity;
+    let drop = (stat - coulomb) * (-x * x).exp();
+    (coulomb + drop, -2.0 * x * inverse_stribeck_velocity * drop)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn static_below_coulomb_is_rejected_with_its_name() {
+        let levels = Levels {
+            static_backward: 0.3,
+            ..Levels::paper()
+        };
+        let err = levels.validate("plant.friction").unwrap_err();
+        assert_eq!(err.parameter(), "plant.friction.static_backward");
+        assert!(err.to_string().contains("0.41"), "{err}");
+    }
+
+    #[test]
+    fn stribeck_curve_runs_from_static_to_coulomb() {
+        let levels = Levels::paper();
+        let (g0, d0) = stribeck(&levels, 1.0 / 5e-3, 0.0);
+        assert_eq!(g0, 0.44);
+        assert_eq!(d0, 0.0);
+        let (g_fast, _) = stribeck(&levels, 1.0 / 5e-3, -1.0);
+        assert!((g_fast - 0.41).abs() < 1e-15);
+        // derivative against a central difference
+        let v = 3e-3;
+        let h = 1e-8;
+        let (_, d) = stribeck(&levels, 1.0 / 5e-3, v);
+        let fd =
+            (stribeck(&levels, 200.0, v + h).0 - stribeck(&levels, 200.0, v - h).0) / (2.0 * h);
+        assert!((d - fd).abs() < 1e-6 * d.abs(), "{d} vs {fd}");
+    }
+}

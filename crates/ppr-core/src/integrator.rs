@@ -1,0 +1,377 @@
+//! Fixed-sub-step integration of the plant under a held voltage.
+//!
+//! Bristle models (LuGre, elasto-plastic, no friction) are advanced by ROS2, the two-stage
+//! L-stable Rosenbrock method of Verwer, Spee, Blom and Hundsdorfer (1999):
+//! `W = I - gamma h J`, `W k1 = f(x)`, `W k2 = f(x + h k1) - 2 k1`,
+//! `x' = x + h (3 k1 + k2) / 2`, `gamma = 1 + 1/sqrt(2)`. It is second order for any matrix
+//! `J` and, being L-stable, damps the stiff contact and armature modes at any sub-step
+//! (contact stiffness up to 1e5 N m/rad, sub-steps up to 1 ms). One 4x4 LU per sub-step,
+//! on the stack: the loop allocates nothing, and is monomorphised over the friction model.
+//!
+//! The Coulomb model switches between stick and slip: [`CoulombStepper`].
+
+use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
+use crate::friction::{BristleEval, BristleFriction, Levels};
+use nalgebra::SMatrix;
+
+/// `gamma` of ROS2.
+const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+
+/// The plant's state as the closed loop sees it at a sample instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Observation {
+    /// Motor angle, rad.
+    pub angle: f64,
+    /// Motor speed, rad/s.
+    pub speed: f64,
+    /// Armature current, A.
+    pub current: f64,
+    /// Friction torque `T_f`, N m.
+    pub friction_torque: f64,
+    /// Bristle deflection `z`, rad (0 for models without one).
+    pub bristle: f64,
+}
+
+/// Something that advances the plant over sub-steps of fixed length under a held voltage.
+pub trait PlantStepper {
+    /// Advances `substeps` sub-steps under voltage `u` (V).
+    fn advance(&mut self, u: f64, substeps: usize);
+    /// The current state; `u` is the voltage being held (for an algebraic current).
+    fn observe(&self, u: f64) -> Observation;
+    /// Sub-steps split so far by the refinement test (0 for steppers without one).
+    fn refinements(&self) -> u64 {
+        0
+    }
+}
+
+/// One ROS2 step of length `h` from `x` under voltage `u`, with the bristle state projected
+/// onto the model's invariant interval. Also returns the embedded error estimate
+/// `h (k1 + k2) / 2` (the difference to the first-order solution `x + h k1`).
+#[inline(always)]
+pub fn ros2_step<F: BristleFriction>(
+    motor: &Motor,
+    friction: &F,
+    x: &State,
+    u: f64,
+    h: f64,
+) -> (State, State) {
+    let fe = friction.evaluate(x[SPEED], x[BRISTLE]);
+    let f0 = motor.rate(x, u, &fe);
+    let w = SMatrix::<f64, 4, 4>::identity() - motor.jacobian(x, &fe) * (GAMMA * h);
+    let lu = w.lu();
+    // W = I - gamma h J is singular only if J has the eigenvalue 1/(gamma h) > 0, an
+    // instability faster than the sub-step; the explicit fallback keeps the step defined.
+    let k1 = lu.solve(&f0).unwrap_or(f0);
+    let (low, high) = friction.deflection_bounds();
+    let mut x1 = x + k1 * h;
+    x1[BRISTLE] = x1[BRISTLE].clamp(low, high);
+    let fe1 = friction.evaluate(x1[SPEED], x1[BRISTLE]);
+    let rhs = motor.rate(&x1, u, &fe1) - k1 * 2.0;
+    let k2 = lu.solve(&rhs).unwrap_or(rhs);
+    let mut next = x + (k1 * 1.5 + k2 * 0.5) * h;
+    next[BRISTLE] = next[BRISTLE].clamp(low, high);
+    (next, (k1 + k2) * (0.5 * h))
+}
+
+/// Deepest refinement of one sub-step: `h / 2^MAX_REFINEMENT` (1 ms becomes ~1 us).
+pub const MAX_REFINEMENT: u32 = 10;
+
+/// Relative part of the refinement test.
+const REFINE_RTOL: f64 = 1e-2;
+
+/// Absolute floors of the refinement test for `[i, theta, omega]`: A, rad, rad/s.
+const REFINE_ATOL: [f64; 3] = [1e-2, 1e-6, 1e-2];
+
+/// One sub-step that refines itself where the fixed step cannot follow the dynamics.
+///
+/// A ROS2 step whose embedded error estimate exceeds `REFINE_RTOL |x| + REFINE_ATOL`
+/// (for `z`: 1e-2 of its invariant bound) in any state is replaced by two half steps,
+/// recursively, down to `h / 2^MAX_REFINEMENT`. The test is loose: at resolved step sizes it
+/// never fires and the method is plain fixed-step ROS2; it fires when a long sub-step meets
+/// a stiff contact, where the linearisation across a reversal of the speed (the kink of
+/// `|v|`) would otherwise diverge. Returns the number of refinements made.
+#[inline]
+pub fn refined_step<F: BristleFriction>(
+    motor: &Motor,
+    friction: &F,
+    x: &mut State,
+    u: f64,
+    h: f64,
+    depth: u32,
+) -> u64 {
+    let (next, estimate) = ros2_step(motor, friction, x, u, h);
+    if depth >= MAX_REFINEMENT || within_tolerance(friction, x, &next, &estimate) {
+        *x = next;
+        return 0;
+    }
+    1 + refined_step(motor, friction, x, u, 0.5 * h, depth + 1)
+        + refined_step(motor, friction, x, u, 0.5 * h, depth + 1)
+}
+
+#[inline(always)]
+fn within_tolerance<F: BristleFriction>(
+    friction: &F,
+    x: &State,
+    next: &State,
+    estimate: &State,
+) -> bool {
+    let mut ok = true;
+    for j in 0..3 {
+        let scale = REFINE_ATOL[j] + REFINE_RTOL * x[j].abs().max(next[j].abs());
+        ok &= estimate[j].abs() <= scale;
+    }
+    let (low, high) = friction.deflection_bounds();
+    let z_scale = 1e-2 * high.max(-low);
+    ok & (estimate[BRISTLE].abs() <= z_scale || !z_scale.is_finite())
+}
+
+/// ROS2 stepper for a bristle friction model `F`.
+#[derive(Debug, Clone)]
+pub struct BristleStepper<F: BristleFriction> {
+    motor: Motor,
+    friction: F,
+    h: f64,
+    x: State,
+    refinements: u64,
+}
+
+impl<F: BristleFriction> BristleStepper<F> {
+    /// A stepper at rest (all states zero) with sub-step `h` (s).
+    pub fn new(motor: Motor, friction: F, h: f64) -> Self {
+        BristleStepper {
+            motor,
+            friction,
+            h,
+            x: State::zeros(),
+            refinements: 0,
+        }
+    }
+
+    /// The state vector `[i, theta, omega, z]`.
+    pub fn state(&self) -> &State {
+        &self.x
+    }
+}
+
+impl<F: BristleFriction> PlantStepper for BristleStepper<F> {
+    #[inline]
+    fn advance(&mut self, u: f64, substeps: usize) {
+        let mut x = self.x;
+        let mut refinements = 0;
+        for _ in 0..substeps {
+            refinements += refined_step(&self.motor, &self.friction, &mut x, u, self.h, 0);
+        }
+        self.x = x;
+        self.refinements += refinements;
+    }
+
+    fn observe(&self, u: f64) -> Observation {
+        let fe = self.friction.evaluate(self.x[SPEED], self.x[BRISTLE]);
+        Observation {
+            angle: self.x[ANGLE],
+            speed: self.x[SPEED],
+            current: self.motor.current(&self.x, u),
+            friction_torque: fe.torque,
+            bristle: self.x[BRISTLE],
+        }
+    }
+
+    fn refinements(&self) -> u64 {
+        self.refinements
+    }
+}
+
+/// A constant friction torque (Coulomb friction during slip).
+#[derive(Debug, Clone, Copy)]
+struct ConstantTorque(f64);
+
+impl BristleFriction for ConstantTorque {
+    #[inline(always)]
+    fn evaluate(&self, _omega: f64, _z: f64) -> BristleEval {
+        BristleEval {
+            torque: self.0,
+            ..BristleEval::default()
+        }
+    }
+}
+
+/// Stick/slip stepper of the static + Coulomb model (Fig. 1).
+///
+/// Stuck: `omega = 0`, the angle is frozen, the current follows `L di/dt = K_A u - R i`
+/// exactly; the contact breaks away in the direction of the applied torque `K_T i` when
+/// `|K_T i| > T_s` on that side. Slipping in direction `s`: the friction is `s T_c` and the
+/// plant is advanced by ROS2; when the speed reaches zero or changes sign within a sub-step
+/// the axis sticks with `omega = 0`. Sticking needs the applied torque to exceed `T_s >= T_c`
+/// before slip resumes, so the switch has hysteresis and does not chatter.
+#[derive(Debug, Clone)]
+pub struct CoulombStepper {
+    motor: Motor,
+    levels: Levels,
+    h: f64,
+    /// `exp(-R h / L)`: exact decay of the current over one sub-step at standstill.
+    current_decay: f64,
+    x: State,
+    stuck: bool,
+    /// Direction of slip, +1 or -1 (meaningful when not stuck).
+    direction: f64,
+}
+
+impl CoulombStepper {
+    /// A stepper stuck at rest with sub-step `h` (s).
+    pub fn new(motor: Motor, levels: Levels, h: f64) -> Self {
+        CoulombStepper {
+            motor,
+            levels,
+            h,
+            current_decay: (-motor.electrical_rate() * h).exp(),
+            x: State::zeros(),
+            stuck: true,
+            direction: 1.0,
+        }
+    }
+
+    /// Whether the contact is stuck.
+    pub fn is_stuck(&self) -> bool {
+        self.stuck
+    }
+
+    #[inline(always)]
+    fn step(&mut self, u: f64) {
+        if self.stuck {
+            if self.motor.inductive() {
+                let steady = self.motor.stall_current(u);
+                self.x[CURRENT] = steady + (self.x[CURRENT] - steady) * self.current_decay;
+            }
+            let applied = self.motor.torque_constant() * self.motor.current(&self.x, u);
+            let (_, stat) = self.levels.side(applied);
+            if applied.abs() > stat {
+                self.stuck = false;
+                self.direction = applied.signum();
+            }
+        } else {
+            let (coulomb, _) = self.levels.side(self.direction);
+            let friction = ConstantTorque(self.direction * coulomb);
+            let (mut next, _) = ros2_step(&self.motor, &friction, &self.x, u, self.h);
+            if next[SPEED] * self.direction <= 0.0 {
+                next[SPEED] = 0.0;
+                self.stuck = true;
+            }
+            self.x = next;
+        }
+    }
+}
+
+impl PlantStepper for CoulombStepper {
+    #[inline]
+    fn advance(&mut self, u: f64, substeps: usize) {
+        for _ in 0..substeps {
+            self.step(u);
+        }
+    }
+
+    fn observe(&self, u: f64) -> Observation {
+        let current = self.motor.current(&self.x, u);
+        let friction_torque = if self.stuck {
+            let applied = self.motor.torque_constant() * current;
+            let (_, stat) = self.levels.side(applied);
+            applied.clamp(-stat, stat)
+        } else {
+            self.direction * self.levels.side(self.direction).0
+        };
+        Observation {
+            angle: self.x[ANGLE],
+            speed: self.x[SPEED],
+            current,
+            friction_torque,
+            bristle: 0.0,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::friction::{LuGre, NoFriction};
+    use crate::plant::Plant;
+
+    #[test]
+    fn ros2_is_second_order_on_the_linear_plant() {
+        let motor = Motor::new(&Plant::paper());
+        let run = |h: f64| {
+            let mut s = BristleStepper::new(motor, NoFriction, h);
+            s.advance(0.5, (0.02 / h).round() as usize);
+            s.state()[ANGLE]
+        };
+        let reference = run(0.25e-6);
+        let e1 = (run(40e-6) - reference).abs();
+        let e2 = (run(20e-6) - reference).abs();
+        let order = (e1 / e2).log2();
+        assert!(
+            (1.8..2.3).contains(&order),
+            "order {order}, errors {e1} {e2}"
+        );
+    }
+
+    /// Drives the axis with +-0.2 V reversals every 0.2 s for 2 s at sub-step `h`.
+    fn reversals<F: BristleFriction>(friction: F, h: f64) -> BristleStepper<F> {
+        let motor = Motor::new(&Plant::paper());
+        let mut s = BristleStepper::new(motor, friction, h);
+        let per_segment = (0.2 / h).round() as usize;
+        for k in 0..10 {
+            let u = if k % 2 == 0 { 0.2 } else { -0.2 };
+            s.advance(u, per_segment);
+            assert!(s.state().iter().all(|v| v.is_finite()), "{:?}", s.state());
+        }
+        s
+    }
+
+    #[test]
+    fn stiff_contact_stays_stable_at_every_allowed_substep() {
+        let model = LuGre {
+            stiffness_forward: 1e5,
+            stiffness_backward: 1e5,
+            ..LuGre::paper()
+        }
+        .prepared();
+        let reference = reversals(model, 1e-6).state()[ANGLE];
+        for h in [1e-3, 1e-4, 1e-5] {
+            let s = reversals(model, h);
+            let error = (s.state()[ANGLE] - reference).abs();
+            // under-resolved contact modes are damped, not followed: the angle stays within
+            // 3e-4 rad (0.19 um at the table, a fifth of a sensor count) of the 1 us run
+            assert!(error < 3e-4, "h = {h}: angle error {error} rad");
+        }
+    }
+
+    #[test]
+    fn paper_contact_at_the_default_substep_is_never_refined() {
+        let s = reversals(LuGre::paper().prepared(), 10e-6);
+        assert_eq!(s.refinements(), 0);
+        let stiff = LuGre {
+            stiffness_forward: 1e5,
+            stiffness_backward: 1e5,
+            ..LuGre::paper()
+        };
+        assert!(reversals(stiff.prepared(), 1e-3).refinements() > 0);
+    }
+
+    #[test]
+    fn coulomb_axis_sticks_below_static_and_slips_above() {
+        let plant = Plant::paper();
+        let motor = Motor::new(&plant);
+        let mut s = CoulombStepper::new(motor, crate::friction::Levels::paper(), 10e-6);
+        let u_m = 0.44 / plant.torque_per_volt();
+        s.advance(0.99 * u_m, 20_000);
+        assert!(s.is_stuck());
+        assert_eq!(s.observe(0.99 * u_m).angle, 0.0);
+        s.advance(1.01 * u_m, 2_000);
+        assert!(!s.is_stuck());
+        assert!(s.observe(1.01 * u_m).speed > 0.0);
+        // switch the drive off: it slows down, sticks and stays stuck without chattering
+        s.advance(0.0, 100_000);
+        assert!(s.is_stuck());
+        let rest = s.observe(0.0).angle;
+        s.advance(0.0, 10_000);
+        assert_eq!(s.observe(0.0).angle, rest);
+    }
+}

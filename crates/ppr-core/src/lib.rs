@@ -1,0 +1,37 @@
+//! # ppr-core
+//!
+//! The pure-Rust core of `ppr`: a simulated precision pointing axis with stick-slip friction
+//! (the experimental table of Huang, Chen and Lee, "Fast Pointing Control for Systems With
+//! Stick-Slip Friction", JDSMC 2004, DOI 10.1115/1.1789977), and its controllers.
+//!
+//! Units are the paper's at every public boundary: positions mm, time s, voltage V,
+//! torque N m, angles rad, speeds rad/s (motor shaft) or mm/s (table).
+//!
+//! * [`plant`]: the DC motor, amplifier and ball screw of Fig. 2(b) and Table 1.
+//! * [`friction`]: LuGre, elasto-plastic and Coulomb (Fig. 1) friction, direction-dependent.
+//! * [`sensor`]: quantisation and noise of the position sensor.
+//! * [`dynamics`] and [`integrator`]: the stiff fixed-sub-step integrator (ROS2 Rosenbrock).
+//! * [`controller`]: PID, PPR (Table 2) and open-loop sample-by-sample controllers.
+//! * [`simulation`]: the sampled closed loop; [`trajectory`] holds its output.
+//! * [`metrics`]: step-response metrics; [`analysis`]: the paper's closed-form results.
+
+pub mod analysis;
+pub mod controller;
+pub mod dynamics;
+pub mod error;
+pub mod friction;
+pub mod integrator;
+pub mod metrics;
+pub mod plant;
+pub mod sensor;
+pub mod simulation;
+pub mod trajectory;
+
+pub use controller::{AnyController, Controller, ControllerSpec};
+pub use error::{Error, Result};
+pub use friction::Friction;
+pub use metrics::StepMetrics;
+pub use plant::Plant;
+pub use sensor::Sensor;
+pub use simulation::{SimulationConfig, simulate};
+pub use trajectory::Trajectory;

@@ -1,0 +1,134 @@
+//! The plant of Fig. 2(b): voltage amplifier, DC motor and ball screw, all inertia reflected
+//! to the motor shaft (Table 1).
+
+use crate::error::{Result, non_negative, positive};
+use crate::friction::Friction;
+use crate::sensor::Sensor;
+
+/// The electromechanical axis, its friction and its position sensor.
+///
+/// Equations (states: armature current `i` A, motor angle `theta` rad, speed `omega` rad/s):
+/// `L di/dt = K_A u - R i - K_B omega` (with `L = 0` the current is algebraic,
+/// `i = (K_A u - K_B omega) / R`), `J domega/dt = K_T i - D(omega) omega - T_f`,
+/// table position `y = G_r theta` mm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plant {
+    /// `J`: inertia of motor and ball screw reflected to the motor shaft, N m s^2.
+    pub inertia: f64,
+    /// `D` for `omega > 0`: viscous damping, N m/(rad/s).
+    pub damping_forward: f64,
+    /// `D` for `omega <= 0`: viscous damping, N m/(rad/s).
+    pub damping_backward: f64,
+    /// `G_r`: ball-screw ratio, mm/rad (lead 4 mm: `4 / (2 pi)`).
+    pub screw_ratio: f64,
+    /// `K_A`: voltage amplifier gain, dimensionless.
+    pub amplifier_gain: f64,
+    /// `K_B`: back-EMF constant, V/(rad/s).
+    pub back_emf_constant: f64,
+    /// `K_T`: torque constant, N m/A.
+    pub torque_constant: f64,
+    /// `L`: armature inductance, H; 0 makes the current algebraic.
+    pub inductance: f64,
+    /// `R`: armature resistance, ohm.
+    pub resistance: f64,
+    /// Limit `|u| <= voltage_limit` on the command, V; `f64::INFINITY` for none.
+    pub voltage_limit: f64,
+    /// The friction load `T_f`.
+    pub friction: Friction,
+    /// The position sensor.
+    pub sensor: Sensor,
+}
+
+impl Plant {
+    /// Table 1 of the paper, the LuGre preset [`crate::friction::LuGre::paper`] and the 1 um
+    /// inductive displacement sensor.
+    pub fn paper() -> Self {
+        Plant {
+            inertia: 2.02e-3,
+            damping_forward: 50.46e-3,
+            damping_backward: 13.85e-3,
+            screw_ratio: 4.0 / (2.0 * std::f64::consts::PI),
+            amplifier_gain: 19.88,
+            back_emf_constant: 0.278,
+            torque_constant: 0.278,
+            inductance: 1.1e-3,
+            resistance: 0.53,
+            voltage_limit: f64::INFINITY,
+            friction: Friction::LuGre(crate::friction::LuGre::paper()),
+            sensor: Sensor::paper(),
+        }
+    }
+
+    /// Viscous damping on the side of `omega` (forward when `omega > 0`), N m/(rad/s).
+    #[inline(always)]
+    pub fn damping(&self, omega: f64) -> f64 {
+        if omega > 0.0 {
+            self.damping_forward
+        } else {
+            self.damping_backward
+        }
+    }
+
+    /// Checks every field; the error names the first one out of range.
+    pub fn validate(&self) -> Result<()> {
+        positive("plant.inertia", self.inertia, "N m s^2")?;
+        non_negative("plant.damping_forward", self.damping_forward, "N m/(rad/s)")?;
+        non_negative(
+            "plant.damping_backward",
+            self.damping_backward,
+            "N m/(rad/s)",
+        )?;
+        positive("plant.screw_ratio", self.screw_ratio, "mm/rad")?;
+        positive("plant.amplifier_gain", self.amplifier_gain, "")?;
+        non_negative(
+            "plant.back_emf_constant",
+            self.back_emf_constant,
+            "V/(rad/s)",
+        )?;
+        positive("plant.torque_constant", self.torque_constant, "N m/A")?;
+        non_negative("plant.inductance", self.inductance, "H")?;
+        positive("plant.resistance", self.resistance, "ohm")?;
+        if self.voltage_limit.is_nan() || self.voltage_limit <= 0.0 {
+            return Err(crate::Error::invalid(
+                "plant.voltage_limit",
+                self.voltage_limit,
+                "> 0 V (or none)",
+            ));
+        }
+        self.friction.validate()?;
+        self.sensor.validate()
+    }
+
+    /// Motor torque per volt of command at standstill, `K_A K_T / R`, N m/V.
+    pub fn torque_per_volt(&self) -> f64 {
+        self.amplifier_gain * self.torque_constant / self.resistance
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_preset_is_valid() {
+        Plant::paper().validate().unwrap();
+    }
+
+    #[test]
+    fn bad_inertia_is_named() {
+        for bad in [-1.0, 0.0, f64::NAN] {
+            let plant = Plant {
+                inertia: bad,
+                ..Plant::paper()
+            };
+            assert_eq!(plant.validate().unwrap_err().parameter(), "plant.inertia");
+        }
+    }
+
+    #[test]
+    fn damping_side_follows_omega() {
+        let plant = Plant::paper();
+        assert_eq!(plant.damping(1.0), plant.damping_forward);
+        assert_eq!(plant.damping(-1.0), plant.damping_backward);
+    }
+}

@@ -1,0 +1,125 @@
+//! The position sensor: quantisation to its resolution and optional Gaussian noise.
+
+use crate::error::{Result, non_negative};
+use rand::rngs::ChaCha8Rng;
+use rand::{Rng, SeedableRng};
+
+/// Sensor parameters.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensor {
+    /// Quantisation step, mm (the paper's IDS: 1e-3 mm); 0 means exact.
+    pub resolution: f64,
+    /// Standard deviation of additive Gaussian noise before quantisation, mm; 0 means none.
+    pub noise_std: f64,
+}
+
+impl Sensor {
+    /// The inductive displacement sensor of the paper: 1 um resolution, no noise.
+    pub fn paper() -> Self {
+        Sensor {
+            resolution: 1e-3,
+            noise_std: 0.0,
+        }
+    }
+
+    /// An exact sensor (no quantisation, no noise).
+    pub fn exact() -> Self {
+        Sensor {
+            resolution: 0.0,
+            noise_std: 0.0,
+        }
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<()> {
+        non_negative("plant.sensor.resolution", self.resolution, "mm")?;
+        non_negative("plant.sensor.noise_std", self.noise_std, "mm")
+    }
+
+    /// Quantises a position (mm) to the nearest multiple of the resolution.
+    #[inline]
+    pub fn quantise(&self, position: f64) -> f64 {
+        if self.resolution > 0.0 {
+            (position / self.resolution).round() * self.resolution
+        } else {
+            position
+        }
+    }
+}
+
+/// A sensor with its noise stream: one instance per simulation run.
+#[derive(Debug)]
+pub struct SensorReader {
+    sensor: Sensor,
+    rng: ChaCha8Rng,
+}
+
+impl SensorReader {
+    /// A reader whose noise is drawn from ChaCha8 seeded with `seed`.
+    pub fn new(sensor: Sensor, seed: u64) -> Self {
+        SensorReader {
+            sensor,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// The measurement of the true position `position` (mm).
+    #[inline]
+    pub fn read(&mut self, position: f64) -> f64 {
+        let noisy = if self.sensor.noise_std > 0.0 {
+            position + self.sensor.noise_std * standard_normal(&mut self.rng)
+        } else {
+            position
+        };
+        self.sensor.quantise(noisy)
+    }
+}
+
+/// One standard normal draw by the Marsaglia polar method: written out here so that the
+/// stream is fixed by this code alone, not by a distribution crate's version.
+fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    loop {
+        let a = unit_open(rng) * 2.0 - 1.0;
+        let b = unit_open(rng) * 2.0 - 1.0;
+        let s = a * a + b * b;
+        if s > 0.0 && s < 1.0 {
+            return a * (-2.0 * s.ln() / s).sqrt();
+        }
+    }
+}
+
+/// A uniform draw in [0, 1) with 53 random bits.
+fn unit_open(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantises_to_nearest_count() {
+        let s = Sensor::paper();
+        assert_eq!(s.quantise(0.0014), 1e-3);
+        assert_eq!(s.quantise(-0.0016), -2e-3);
+        assert_eq!(Sensor::exact().quantise(0.123456), 0.123456);
+    }
+
+    #[test]
+    fn noise_is_seeded_and_roughly_standard() {
+        let sensor = Sensor {
+            resolution: 0.0,
+            noise_std: 1.0,
+        };
+        let mut a = SensorReader::new(sensor, 7);
+        let mut b = SensorReader::new(sensor, 7);
+        let xs: Vec<f64> = (0..20_000).map(|_| a.read(0.0)).collect();
+        let ys: Vec<f64> = (0..20_000).map(|_| b.read(0.0)).collect();
+        assert_eq!(xs, ys);
+        let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / xs.len() as f64;
+        // 20 000 draws: the standard error of the mean is 0.007, of the variance 0.01.
+        assert!(mean.abs() < 0.03, "mean {mean}");
+        assert!((var - 1.0).abs() < 0.05, "variance {var}");
+    }
+}

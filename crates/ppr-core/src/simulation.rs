@@ -1,0 +1,347 @@
+//! The sampled closed loop: sensor, controller, zero-order hold, plant.
+
+use crate::controller::{AnyController, Controller, ControllerSpec, VelocityEstimator};
+use crate::dynamics::Motor;
+use crate::error::{Error, Result, within};
+use crate::friction::{Friction, NoFriction};
+use crate::integrator::{BristleStepper, CoulombStepper, PlantStepper};
+use crate::plant::Plant;
+use crate::sensor::SensorReader;
+use crate::trajectory::Trajectory;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Shortest sub-step, s.
+pub const MIN_SUBSTEP: f64 = 1e-6;
+/// Longest sub-step, s.
+pub const MAX_SUBSTEP: f64 = 1e-3;
+/// Longest run, s.
+pub const MAX_DURATION: f64 = 3600.0;
+/// Most samples in one run.
+pub const MAX_SAMPLES: f64 = 1e7;
+
+/// How to run the loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimulationConfig {
+    /// Length of the run, s.
+    pub duration: f64,
+    /// `F_s`: controller sample rate, Hz (the paper: 250 Hz).
+    pub sample_rate: f64,
+    /// Requested integrator sub-step, s, in [1 us, 1 ms] and at most the sample period. The
+    /// step used is the largest that is no longer and divides the sample period evenly.
+    pub substep: f64,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Apply `u(k)` one sample late, over `[(k+1) T, (k+2) T)`, as a computation delay.
+    pub computation_delay: bool,
+}
+
+impl SimulationConfig {
+    /// A 2 s run at 250 Hz with 10 us sub-steps.
+    pub fn paper(duration: f64) -> Self {
+        SimulationConfig {
+            duration,
+            sample_rate: 250.0,
+            substep: 10e-6,
+            seed: 0,
+            computation_delay: false,
+        }
+    }
+
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<()> {
+        within("sample_rate", self.sample_rate, 1e-3, 1e6, "Hz")?;
+        let period = 1.0 / self.sample_rate;
+        within(
+            "substep",
+            self.substep,
+            MIN_SUBSTEP,
+            MAX_SUBSTEP.min(period),
+            "s (1 us to 1 ms, and at most the sample period 1/sample_rate)",
+        )?;
+        if !(self.duration > 0.0 && self.duration <= MAX_DURATION) {
+            return Err(Error::invalid(
+                "duration",
+                self.duration,
+                format!("> 0 and <= {MAX_DURATION} s"),
+            ));
+        }
+        if self.duration * self.sample_rate > MAX_SAMPLES {
+            return Err(Error::invalid(
+                "duration",
+                self.duration,
+                format!(
+                    "<= {:e} s at sample_rate {} Hz (at most {MAX_SAMPLES:e} samples)",
+                    MAX_SAMPLES / self.sample_rate,
+                    self.sample_rate
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Number of sample intervals `N`; the run records samples `0..=N`.
+    pub fn intervals(&self) -> usize {
+        (self.duration * self.sample_rate).round().max(1.0) as usize
+    }
+
+    /// Sub-steps per sample interval and the sub-step used, s.
+    pub fn substeps(&self) -> (usize, f64) {
+        let period = 1.0 / self.sample_rate;
+        let n = (period / self.substep * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        (n, period / n as f64)
+    }
+}
+
+/// Runs `controller` against `plant` for `config.duration`, reference `reference` (mm) given
+/// per sample (`N + 1` values) or as one constant value; everything starts at rest at zero.
+pub fn simulate(
+    plant: &Plant,
+    controller: &ControllerSpec,
+    reference: &[f64],
+    config: &SimulationConfig,
+) -> Result<Trajectory> {
+    simulate_cancellable(
+        plant,
+        controller,
+        reference,
+        config,
+        &AtomicBool::new(false),
+    )
+}
+
+/// [`simulate`], stopping with [`Error::Cancelled`] soon after `cancel` is set (it is read
+/// every [`CANCEL_CHECK_SAMPLES`] samples).
+pub fn simulate_cancellable(
+    plant: &Plant,
+    controller: &ControllerSpec,
+    reference: &[f64],
+    config: &SimulationConfig,
+    cancel: &AtomicBool,
+) -> Result<Trajectory> {
+    plant.validate()?;
+    config.validate()?;
+    let samples = config.intervals() + 1;
+    if reference.len() != 1 && reference.len() != samples {
+        return Err(Error::invalid_text(
+            "reference",
+            format!("{} values", reference.len()),
+            format!("one value or one per sample ({samples} for this duration and sample rate)"),
+        ));
+    }
+    if let Some((k, r)) = reference.iter().enumerate().find(|(_, r)| !r.is_finite()) {
+        return Err(Error::invalid(format!("reference[{k}]"), *r, "finite (mm)"));
+    }
+    let period = 1.0 / config.sample_rate;
+    let built = controller.build(period)?;
+    let motor = Motor::new(plant);
+    let (_, h) = config.substeps();
+    match plant.friction {
+        Friction::None => with_controller(
+            BristleStepper::new(motor, NoFriction, h),
+            built,
+            plant,
+            reference,
+            config,
+            cancel,
+        ),
+        Friction::LuGre(m) => with_controller(
+            BristleStepper::new(motor, m.prepared(), h),
+            built,
+            plant,
+            reference,
+            config,
+            cancel,
+        ),
+        Friction::ElastoPlastic(m) => with_controller(
+            BristleStepper::new(motor, m.prepared(), h),
+            built,
+            plant,
+            reference,
+            config,
+            cancel,
+        ),
+        Friction::Coulomb(m) => with_controller(
+            CoulombStepper::new(motor, m.levels, h),
+            built,
+            plant,
+            reference,
+            config,
+            cancel,
+        ),
+    }
+}
+
+fn with_controller<S: PlantStepper>(
+    stepper: S,
+    controller: AnyController,
+    plant: &Plant,
+    reference: &[f64],
+    config: &SimulationConfig,
+    cancel: &AtomicBool,
+) -> Result<Trajectory> {
+    match controller {
+        AnyController::Pid(c) => run_loop(stepper, c, plant, reference, config, cancel),
+        AnyController::Ppr(c) => run_loop(stepper, c, plant, reference, config, cancel),
+        AnyController::OpenLoop(c) => run_loop(stepper, c, plant, reference, config, cancel),
+    }
+}
+
+/// How often (in samples) the loop looks at its cancel flag.
+pub const CANCEL_CHECK_SAMPLES: usize = 64;
+
+/// The loop itself, monomorphised over plant stepper and controller.
+///
+/// At `t = k T`: read the sensor, compute `u(k)`, record; then hold the voltage (clipped to
+/// the limit) over `[k T, (k+1) T)`, or `u(k-1)` with a computation delay.
+pub fn run_loop<S: PlantStepper, C: Controller>(
+    mut stepper: S,
+    mut controller: C,
+    plant: &Plant,
+    reference: &[f64],
+    config: &SimulationConfig,
+    cancel: &AtomicBool,
+) -> Result<Trajectory> {
+    let intervals = config.intervals();
+    let (substeps, _) = config.substeps();
+    let period = 1.0 / config.sample_rate;
+    let limit = plant.voltage_limit;
+    let mut sensor = SensorReader::new(plant.sensor, config.seed);
+    let mut velocity = VelocityEstimator::new(period);
+    let mut out = Trajectory::with_capacity(intervals + 1);
+    let mut applied = 0.0;
+    let mut pending = 0.0;
+    for k in 0..=intervals {
+        if k % CANCEL_CHECK_SAMPLES == 0 && cancel.load(Ordering::Relaxed) {
+            return Err(Error::Cancelled);
+        }
+        let r = if reference.len() == 1 {
+            reference[0]
+        } else {
+            reference[k]
+        };
+        let state = stepper.observe(applied);
+        let position = plant.screw_ratio * state.angle;
+        let measured = sensor.read(position);
+        let u = controller.step(r, measured);
+        out.time.push(k as f64 * period);
+        out.reference.push(r);
+        out.position.push(position);
+        out.measured.push(measured);
+        out.control.push(u);
+        out.region.push(controller.region());
+        out.velocity_estimate.push(velocity.update(measured));
+        out.current.push(state.current);
+        out.speed.push(state.speed);
+        out.friction_torque.push(state.friction_torque);
+        if k < intervals {
+            let next = if config.computation_delay {
+                std::mem::replace(&mut pending, u)
+            } else {
+                u
+            };
+            applied = next.clamp(-limit, limit);
+            stepper.advance(applied, substeps);
+        }
+    }
+    out.refinements = stepper.refinements();
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::{PidParams, PprParams};
+
+    #[test]
+    fn substep_divides_the_sample_period() {
+        let c = SimulationConfig {
+            substep: 3e-6,
+            ..SimulationConfig::paper(1.0)
+        };
+        let (n, h) = c.substeps();
+        assert_eq!(n, 1334);
+        assert!(h <= 3e-6 && (h * n as f64 - 4e-3).abs() < 1e-15);
+        assert_eq!(SimulationConfig::paper(1.0).substeps().0, 400);
+    }
+
+    #[test]
+    fn bad_config_names_the_parameter() {
+        let bad = [
+            (
+                SimulationConfig {
+                    sample_rate: 0.0,
+                    ..SimulationConfig::paper(1.0)
+                },
+                "sample_rate",
+            ),
+            (
+                SimulationConfig {
+                    substep: 5e-3,
+                    ..SimulationConfig::paper(1.0)
+                },
+                "substep",
+            ),
+            (
+                SimulationConfig {
+                    duration: -1.0,
+                    ..SimulationConfig::paper(1.0)
+                },
+                "duration",
+            ),
+            (
+                SimulationConfig {
+                    duration: 1e9,
+                    ..SimulationConfig::paper(1.0)
+                },
+                "duration",
+            ),
+            (
+                SimulationConfig {
+                    sample_rate: 1e5,
+                    ..SimulationConfig::paper(200.0)
+                },
+                "duration",
+            ),
+        ];
+        for (config, name) in bad {
+            assert_eq!(config.validate().unwrap_err().parameter(), name);
+        }
+    }
+
+    #[test]
+    fn runs_are_bit_identical_and_sized() {
+        let plant = Plant::paper();
+        let spec = ControllerSpec::Ppr(PprParams::paper());
+        let config = SimulationConfig::paper(0.5);
+        let a = simulate(&plant, &spec, &[0.1], &config).unwrap();
+        let b = simulate(&plant, &spec, &[0.1], &config).unwrap();
+        assert_eq!(a, b);
+        assert_eq!(a.len(), 126);
+        assert_eq!(a.time[125], 0.5);
+    }
+
+    #[test]
+    fn a_set_cancel_flag_stops_the_run() {
+        let err = simulate_cancellable(
+            &Plant::paper(),
+            &ControllerSpec::Ppr(PprParams::paper()),
+            &[0.1],
+            &SimulationConfig::paper(1.0),
+            &AtomicBool::new(true),
+        )
+        .unwrap_err();
+        assert_eq!(err, Error::Cancelled);
+    }
+
+    #[test]
+    fn reference_length_is_checked() {
+        let err = simulate(
+            &Plant::paper(),
+            &ControllerSpec::Pid(PidParams::proportional(1.0)),
+            &[0.0, 0.1],
+            &SimulationConfig::paper(1.0),
+        )
+        .unwrap_err();
+        assert_eq!(err.parameter(), "reference");
+    }
+}

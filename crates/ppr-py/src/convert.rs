@@ -1,0 +1,153 @@
+//! Python parameter objects (the frozen dataclasses of `ppr`) to core types. Conversion
+//! only: every range check lives in `ppr-core`.
+
+use crate::errors::CoreError;
+use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
+use ppr_core::friction::{Coulomb, ElastoPlastic, Levels, LuGre};
+use ppr_core::{ControllerSpec, Friction, Plant, Sensor};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+
+fn number(obj: &Bound<'_, PyAny>, owner: &str, field: &str) -> PyResult<f64> {
+    obj.getattr(field)?
+        .extract::<f64>()
+        .map_err(|_| PyTypeError::new_err(format!("{owner}.{field} must be a real number")))
+}
+
+fn kind(obj: &Bound<'_, PyAny>) -> PyResult<String> {
+    obj.getattr("_kind")
+        .and_then(|k| k.extract::<String>())
+        .map_err(|_| {
+            let type_name = obj
+                .get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_else(|_| "?".into());
+            PyTypeError::new_err(format!("expected a ppr parameter object, got {type_name}"))
+        })
+}
+
+fn levels(obj: &Bound<'_, PyAny>) -> PyResult<Levels> {
+    let o = "plant.friction";
+    Ok(Levels {
+        coulomb_forward: number(obj, o, "coulomb_forward")?,
+        coulomb_backward: number(obj, o, "coulomb_backward")?,
+        static_forward: number(obj, o, "static_forward")?,
+        static_backward: number(obj, o, "static_backward")?,
+    })
+}
+
+/// `ppr.LuGre`, `ppr.ElastoPlastic`, `ppr.Coulomb` or `None`.
+pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
+    if obj.is_none() {
+        return Ok(Friction::None);
+    }
+    let o = "plant.friction";
+    let k = kind(obj)?;
+    let lugre = |obj: &Bound<'_, PyAny>| -> PyResult<LuGre> {
+        Ok(LuGre {
+            stiffness_forward: number(obj, o, "stiffness_forward")?,
+            stiffness_backward: number(obj, o, "stiffness_backward")?,
+            levels: levels(obj)?,
+            stribeck_velocity: number(obj, o, "stribeck_velocity")?,
+            bristle_damping: number(obj, o, "bristle_damping")?,
+            viscous: number(obj, o, "viscous")?,
+        })
+    };
+    match k.as_str() {
+        "lugre" => Ok(Friction::LuGre(lugre(obj)?)),
+        "elastoplastic" => {
+            let l = lugre(obj)?;
+            Ok(Friction::ElastoPlastic(ElastoPlastic {
+                stiffness_forward: l.stiffness_forward,
+                stiffness_backward: l.stiffness_backward,
+                levels: l.levels,
+                stribeck_velocity: l.stribeck_velocity,
+                bristle_damping: l.bristle_damping,
+                viscous: l.viscous,
+                breakaway_ratio: number(obj, o, "breakaway_ratio")?,
+            }))
+        }
+        "coulomb" => Ok(Friction::Coulomb(Coulomb {
+            levels: levels(obj)?,
+        })),
+        other => Err(PyTypeError::new_err(format!(
+            "plant.friction must be ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb or None, got kind {other:?}"
+        ))),
+    }
+}
+
+/// `ppr.Sensor`.
+pub fn sensor(obj: &Bound<'_, PyAny>) -> PyResult<Sensor> {
+    let o = "plant.sensor";
+    Ok(Sensor {
+        resolution: number(obj, o, "resolution")?,
+        noise_std: number(obj, o, "noise_std")?,
+    })
+}
+
+/// `ppr.Plant`.
+pub fn plant(obj: &Bound<'_, PyAny>) -> PyResult<Plant> {
+    let o = "plant";
+    let limit = obj.getattr("voltage_limit")?;
+    Ok(Plant {
+        inertia: number(obj, o, "inertia")?,
+        damping_forward: number(obj, o, "damping_forward")?,
+        damping_backward: number(obj, o, "damping_backward")?,
+        screw_ratio: number(obj, o, "screw_ratio")?,
+        amplifier_gain: number(obj, o, "amplifier_gain")?,
+        back_emf_constant: number(obj, o, "back_emf_constant")?,
+        torque_constant: number(obj, o, "torque_constant")?,
+        inductance: number(obj, o, "inductance")?,
+        resistance: number(obj, o, "resistance")?,
+        voltage_limit: if limit.is_none() {
+            f64::INFINITY
+        } else {
+            number(obj, o, "voltage_limit")?
+        },
+        friction: friction(&obj.getattr("friction")?)?,
+        sensor: sensor(&obj.getattr("sensor")?)?,
+    })
+}
+
+/// `ppr.PID`, `ppr.PPR` or `ppr.OpenLoop`.
+pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
+    let o = "controller";
+    match kind(obj)?.as_str() {
+        "pid" => {
+            let name = obj.getattr("derivative")?.extract::<String>()?;
+            let derivative = DerivativeOn::from_name(&name).map_err(CoreError)?;
+            Ok(ControllerSpec::Pid(PidParams {
+                kp: number(obj, o, "kp")?,
+                ki: number(obj, o, "ki")?,
+                kd: number(obj, o, "kd")?,
+                derivative,
+            }))
+        }
+        "ppr" => {
+            let name = obj.getattr("ramp_reset")?.extract::<String>()?;
+            let ramp_reset = RampReset::from_name(&name).map_err(CoreError)?;
+            Ok(ControllerSpec::Ppr(PprParams {
+                kp: number(obj, o, "kp")?,
+                stick_velocity: number(obj, o, "stick_velocity")?,
+                pulse_error_limit: number(obj, o, "pulse_error_limit")?,
+                target_tolerance: number(obj, o, "target_tolerance")?,
+                pulse_level: number(obj, o, "pulse_level")?,
+                ramp_slope: number(obj, o, "ramp_slope")?,
+                ramp_reset,
+            }))
+        }
+        "open_loop" => Ok(ControllerSpec::OpenLoop(
+            obj.getattr("voltages")?
+                .extract::<Vec<f64>>()
+                .map_err(|_| {
+                    PyTypeError::new_err(
+                        "controller.voltages must be a sequence of real numbers (V)",
+                    )
+                })?,
+        )),
+        other => Err(PyTypeError::new_err(format!(
+            "controller must be ppr.PID, ppr.PPR or ppr.OpenLoop, got kind {other:?}"
+        ))),
+    }
+}

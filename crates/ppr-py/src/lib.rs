@@ -1,0 +1,208 @@
+//! `ppr._core`: thin pyo3 bindings of `ppr-core`. They convert Python parameter objects to
+//! core types, release the GIL around long work and map core errors to
+//! `ppr.InvalidParameter`; all validation is the core's.
+
+mod convert;
+mod errors;
+mod stepper;
+
+use errors::{CoreError, no_panic};
+use numpy::{PyArray1, PyReadonlyArray1};
+use ppr_core::{SimulationConfig, analysis, metrics};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Runs with less work than this (sub-steps) run on the calling thread; longer ones on a
+/// worker, while the caller checks for Ctrl-C every `SIGNAL_POLL`.
+const INLINE_WORK: f64 = 2e6;
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Checks a `ppr.Plant` (with its friction and sensor); raises `InvalidParameter`.
+#[pyfunction]
+fn validate_plant(plant: &Bound<'_, PyAny>) -> PyResult<()> {
+    let p = convert::plant(plant)?;
+    no_panic(|| p.validate().map_err(CoreError))
+}
+
+/// Checks a friction object (or None); raises `InvalidParameter`.
+#[pyfunction]
+fn validate_friction(friction: &Bound<'_, PyAny>) -> PyResult<()> {
+    let f = convert::friction(friction)?;
+    no_panic(|| f.validate().map_err(CoreError))
+}
+
+/// Checks a `ppr.Sensor`; raises `InvalidParameter`.
+#[pyfunction]
+fn validate_sensor(sensor: &Bound<'_, PyAny>) -> PyResult<()> {
+    let s = convert::sensor(sensor)?;
+    no_panic(|| s.validate().map_err(CoreError))
+}
+
+/// Checks a controller object; raises `InvalidParameter`.
+#[pyfunction]
+fn validate_controller(controller: &Bound<'_, PyAny>) -> PyResult<()> {
+    let c = convert::controller(controller)?;
+    no_panic(|| c.validate().map_err(CoreError))
+}
+
+/// Simulates the closed loop; returns a dict of per-sample numpy arrays.
+#[pyfunction]
+#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, computation_delay))]
+#[allow(clippy::too_many_arguments)]
+fn simulate<'py>(
+    py: Python<'py>,
+    plant: &Bound<'py, PyAny>,
+    controller: &Bound<'py, PyAny>,
+    reference: PyReadonlyArray1<'py, f64>,
+    duration: f64,
+    sample_rate: f64,
+    substep: f64,
+    seed: u64,
+    computation_delay: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let plant = convert::plant(plant)?;
+    let spec = convert::controller(controller)?;
+    let reference = reference.as_array().to_vec();
+    let config = SimulationConfig {
+        duration,
+        sample_rate,
+        substep,
+        seed,
+        computation_delay,
+    };
+    let cancel = AtomicBool::new(false);
+    let work = duration * sample_rate * (1.0 / sample_rate / substep).ceil();
+    let run = || {
+        no_panic(|| {
+            ppr_core::simulation::simulate_cancellable(&plant, &spec, &reference, &config, &cancel)
+                .map_err(CoreError)
+        })
+    };
+    let trajectory = if work.is_nan() || work <= INLINE_WORK {
+        py.detach(run)?
+    } else {
+        py.detach(|| {
+            std::thread::scope(|scope| {
+                let worker = scope.spawn(run);
+                while !worker.is_finished() {
+                    std::thread::sleep(SIGNAL_POLL);
+                    if Python::attach(|py| py.check_signals()).is_err() {
+                        cancel.store(true, Ordering::Relaxed);
+                    }
+                }
+                worker.join().unwrap_or_else(|_| {
+                    Err(pyo3::exceptions::PyRuntimeError::new_err(
+                        "internal error in the ppr core: worker thread failed",
+                    ))
+                })
+            })
+        })?
+    };
+    let out = PyDict::new(py);
+    out.set_item("time", PyArray1::from_vec(py, trajectory.time))?;
+    out.set_item("reference", PyArray1::from_vec(py, trajectory.reference))?;
+    out.set_item("position", PyArray1::from_vec(py, trajectory.position))?;
+    out.set_item("measured", PyArray1::from_vec(py, trajectory.measured))?;
+    out.set_item("control", PyArray1::from_vec(py, trajectory.control))?;
+    out.set_item("region", PyArray1::from_vec(py, trajectory.region))?;
+    out.set_item(
+        "velocity_estimate",
+        PyArray1::from_vec(py, trajectory.velocity_estimate),
+    )?;
+    out.set_item("current", PyArray1::from_vec(py, trajectory.current))?;
+    out.set_item("speed", PyArray1::from_vec(py, trajectory.speed))?;
+    out.set_item(
+        "friction_torque",
+        PyArray1::from_vec(py, trajectory.friction_torque),
+    )?;
+    out.set_item("refinements", trajectory.refinements)?;
+    Ok(out)
+}
+
+/// Step metrics of a sampled response; returns a dict.
+#[pyfunction]
+fn step_metrics<'py>(
+    py: Python<'py>,
+    time: PyReadonlyArray1<'py, f64>,
+    reference: PyReadonlyArray1<'py, f64>,
+    position: PyReadonlyArray1<'py, f64>,
+    region: PyReadonlyArray1<'py, i8>,
+    tolerance: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (t, r, y, g) = (
+        time.as_array().to_vec(),
+        reference.as_array().to_vec(),
+        position.as_array().to_vec(),
+        region.as_array().to_vec(),
+    );
+    let m = no_panic(|| metrics::step_metrics(&t, &r, &y, &g, tolerance).map_err(CoreError))?;
+    let out = PyDict::new(py);
+    out.set_item("settling_time", m.settling_time)?;
+    out.set_item("overshoot", m.overshoot)?;
+    out.set_item("overshoot_abs", m.overshoot_abs)?;
+    out.set_item("final_error", m.final_error)?;
+    out.set_item("rise_time", m.rise_time)?;
+    out.set_item("peak", m.peak)?;
+    out.set_item("peak_time", m.peak_time)?;
+    out.set_item("region_samples", m.region_samples.to_vec())?;
+    out.set_item("pulse_count", m.pulse_count)?;
+    out.set_item("ramp_count", m.ramp_count)?;
+    Ok(out)
+}
+
+/// `(natural frequency Hz, zeta forward, zeta backward)` of the P loop, Eqs. (8)-(9).
+#[pyfunction]
+fn p_loop(plant: &Bound<'_, PyAny>, kp: f64) -> PyResult<(f64, f64, f64)> {
+    let p = convert::plant(plant)?;
+    let m = no_panic(|| analysis::p_loop(&p, kp).map_err(CoreError))?;
+    Ok((m.natural_frequency, m.damping_forward, m.damping_backward))
+}
+
+/// `(e_n, e_p)`, mm, Eq. (11).
+#[pyfunction]
+fn steady_state_error_band(plant: &Bound<'_, PyAny>, kp: f64) -> PyResult<(f64, f64)> {
+    let p = convert::plant(plant)?;
+    no_panic(|| analysis::steady_state_error_band(&p, kp).map_err(CoreError))
+}
+
+/// `(forward, backward)` presliding range, mm, Eq. (24).
+#[pyfunction]
+fn presliding_range(plant: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+    let p = convert::plant(plant)?;
+    no_panic(|| analysis::presliding_range(&p).map_err(CoreError))
+}
+
+/// `tau_e`, s, Eq. (27).
+#[pyfunction]
+fn stick_time_constant(plant: &Bound<'_, PyAny>, ki: f64) -> PyResult<f64> {
+    let p = convert::plant(plant)?;
+    no_panic(|| analysis::stick_time_constant(&p, ki).map_err(CoreError))
+}
+
+/// `(forward, backward)` breakaway voltage `u_m`, V, Eq. (5).
+#[pyfunction]
+fn breakaway_voltage(plant: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
+    let p = convert::plant(plant)?;
+    no_panic(|| analysis::breakaway_voltage(&p).map_err(CoreError))
+}
+
+/// The extension module.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(validate_plant, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_friction, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_sensor, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_controller, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(step_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(p_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(steady_state_error_band, m)?)?;
+    m.add_function(wrap_pyfunction!(presliding_range, m)?)?;
+    m.add_function(wrap_pyfunction!(stick_time_constant, m)?)?;
+    m.add_function(wrap_pyfunction!(breakaway_voltage, m)?)?;
+    m.add_class::<stepper::ControllerStepper>()?;
+    Ok(())
+}

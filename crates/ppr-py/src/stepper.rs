@@ -1,0 +1,67 @@
+//! A controller stepping sample by sample against a real axis.
+
+use crate::convert;
+use crate::errors::{CoreError, no_panic};
+use ppr_core::controller::{AnyController, Controller};
+use ppr_core::error::{Error, positive};
+use pyo3::prelude::*;
+
+/// The controller of a `ppr.PID`, `ppr.PPR` or `ppr.OpenLoop`, at a sample rate (Hz):
+/// `step(reference_mm, measured_mm) -> volts`, the same Rust code as in simulation.
+#[pyclass(module = "ppr._core")]
+pub struct ControllerStepper {
+    controller: AnyController,
+    sample_rate: f64,
+}
+
+#[pymethods]
+impl ControllerStepper {
+    #[new]
+    fn new(controller: &Bound<'_, PyAny>, sample_rate: f64) -> PyResult<Self> {
+        let spec = convert::controller(controller)?;
+        let built = no_panic(|| {
+            positive("sample_rate", sample_rate, "Hz").map_err(CoreError)?;
+            spec.build(1.0 / sample_rate).map_err(CoreError)
+        })?;
+        Ok(ControllerStepper {
+            controller: built,
+            sample_rate,
+        })
+    }
+
+    /// The voltage (V) for reference and measured position (mm) at this sample.
+    fn step(&mut self, reference: f64, measured: f64) -> PyResult<f64> {
+        for (name, value) in [("reference", reference), ("measured", measured)] {
+            if !value.is_finite() {
+                return Err(CoreError(Error::invalid(name, value, "finite (mm)")).into());
+            }
+        }
+        Ok(self.controller.step(reference, measured))
+    }
+
+    /// Back to the state before the first sample.
+    fn reset(&mut self) {
+        self.controller.reset();
+    }
+
+    /// Region of the last step: 0-3 for PPR, -1 otherwise.
+    #[getter]
+    fn region(&self) -> i8 {
+        self.controller.region()
+    }
+
+    /// The PPR ramp command `u_r` (V), or None for other controllers.
+    #[getter]
+    fn ramp(&self) -> Option<f64> {
+        match &self.controller {
+            AnyController::Ppr(c) => Some(c.ramp()),
+            _ => None,
+        }
+    }
+
+    /// Sample rate, Hz.
+    #[getter]
+    fn sample_rate(&self) -> f64 {
+        self.sample_rate
+    }
+}

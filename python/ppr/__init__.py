@@ -1,0 +1,45 @@
+"""ppr: simulate and control precision pointing axes with stick-slip friction.
+
+Built around the PPR controller (proportional, pulse, ramp) of Huang, Chen and Lee, "Fast
+Pointing Control for Systems With Stick-Slip Friction", ASME JDSMC 126 (2004),
+DOI 10.1115/1.1789977. The simulator and the controllers are Rust (``ppr._core``).
+
+Units, everywhere: positions mm, time s, voltage V, torque N m, angles rad, motor speed
+rad/s, table speed mm/s.
+
+>>> import ppr
+>>> r = ppr.simulate(ppr.Plant.paper(), ppr.PPR.paper(), reference=0.1, duration=2.0)
+>>> r.step_metrics().settling_time < 0.5
+True
+"""
+
+from __future__ import annotations
+
+from . import analysis
+from ._core import __version__
+from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
+from .errors import InvalidParameter
+from .friction import Coulomb, ElastoPlastic, FrictionModel, LuGre
+from .plant import Plant, Sensor
+from .simulation import SIGNALS, SimulationResult, StepMetrics, simulate
+
+__all__ = [
+    "__version__",
+    "analysis",
+    "Plant",
+    "Sensor",
+    "LuGre",
+    "ElastoPlastic",
+    "Coulomb",
+    "FrictionModel",
+    "PID",
+    "PPR",
+    "OpenLoop",
+    "Controller",
+    "ControllerStepper",
+    "simulate",
+    "SimulationResult",
+    "StepMetrics",
+    "SIGNALS",
+    "InvalidParameter",
+]

@@ -1,0 +1,131 @@
+"""The ``ppr`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+from typing import Sequence
+
+from . import __version__
+from .controllers import PID, PPR
+from .errors import InvalidParameter
+from .friction import Coulomb, ElastoPlastic, LuGre
+from .plant import Plant
+from .simulation import simulate
+
+__all__ = ["main"]
+
+_FRICTION = {
+    "lugre": LuGre.paper,
+    "elastoplastic": ElastoPlastic.paper,
+    "coulomb": Coulomb.paper,
+    "none": lambda: None,
+}
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="ppr",
+        description="Simulate precision pointing with stick-slip friction: the PPR controller "
+        "of Huang, Chen and Lee (JDSMC 2004) against PID on the paper's table. "
+        "Units: mm, s, V, N m, rad.",
+    )
+    parser.add_argument("--version", action="version", version=f"ppr {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sim = sub.add_parser(
+        "simulate",
+        help="one closed-loop step response; prints its metrics",
+        description="Simulate one step of the paper's table (Table 1) and print its step metrics.",
+    )
+    sim.add_argument("--controller", choices=["ppr", "pid", "p"], default="ppr",
+                     help="ppr: Table 2; pid: the paper's best PID (1, 10, 0.003) unless "
+                     "--kp/--ki/--kd are given; p: P control, Eq. 10 (default: ppr)")
+    sim.add_argument("--step", type=float, default=0.1, metavar="MM",
+                     help="reference step from rest at 0, mm (default: 0.1)")
+    sim.add_argument("--friction", choices=sorted(_FRICTION), default="lugre",
+                     help="friction model with Table 1's levels (default: lugre)")
+    sim.add_argument("--duration", type=float, default=2.0, metavar="S",
+                     help="length of the run, s (default: 2)")
+    sim.add_argument("--sample-rate", type=float, default=250.0, metavar="HZ",
+                     help="controller sample rate, Hz (default: 250)")
+    sim.add_argument("--substep", type=float, default=10e-6, metavar="S",
+                     help="integrator sub-step, s, 1e-6 to 1e-3 (default: 1e-5)")
+    sim.add_argument("--tolerance", type=float, default=1e-3, metavar="MM",
+                     help="settling band, mm (default: 0.001, one sensor count)")
+    sim.add_argument("--kp", type=float, metavar="V/MM", help="proportional gain, V/mm")
+    sim.add_argument("--ki", type=float, metavar="V/(MM S)", help="integral gain (pid), V/(mm s)")
+    sim.add_argument("--kd", type=float, metavar="V S/MM", help="derivative gain (pid), V s/mm")
+    sim.add_argument("--ramp-reset", choices=["pulse", "motion", "never"],
+                     help="when the PPR ramp resets (default: pulse)")
+    return parser
+
+
+def _controller(args: argparse.Namespace) -> PID | PPR:
+    if args.controller == "ppr":
+        c = PPR.paper()
+        changes = {}
+        if args.kp is not None:
+            changes["kp"] = args.kp
+        if args.ramp_reset is not None:
+            changes["ramp_reset"] = args.ramp_reset
+        return dataclasses.replace(c, **changes)
+    if args.controller == "p":
+        return PID(kp=1.0 if args.kp is None else args.kp)
+    base = PID.paper()
+    return PID(
+        kp=base.kp if args.kp is None else args.kp,
+        ki=base.ki if args.ki is None else args.ki,
+        kd=base.kd if args.kd is None else args.kd,
+    )
+
+
+def _format(value: float, scale: float = 1.0, digits: int = 3) -> str:
+    return "never" if math.isnan(value) else f"{value * scale:.{digits}f}"
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    plant = dataclasses.replace(Plant.paper(), friction=_FRICTION[args.friction]())
+    controller = _controller(args)
+    result = simulate(plant, controller, reference=args.step, duration=args.duration,
+                      sample_rate=args.sample_rate, substep=args.substep)
+    m = result.step_metrics(tolerance=args.tolerance)
+    rows = [
+        ("controller", repr(controller)),
+        ("friction", args.friction),
+        ("step [mm]", f"{args.step:g}"),
+        (f"settling time to +-{args.tolerance * 1e3:g} um [s]", _format(m.settling_time)),
+        ("overshoot [%]", _format(m.overshoot, digits=2)),
+        ("overshoot [um]", _format(m.overshoot_abs, 1e3, 2)),
+        ("final error [um]", _format(m.final_error, 1e3, 2)),
+        ("rise time 10-90 % [s]", _format(m.rise_time)),
+    ]
+    if args.controller == "ppr":
+        rows += [
+            ("samples in regions 0/I/II/III", "/".join(str(n) for n in m.region_samples)),
+            ("pulses", str(m.pulse_count)),
+            ("ramps", str(m.ramp_count)),
+        ]
+    width = max(len(k) for k, _ in rows)
+    for key, value in rows:
+        print(f"{key:<{width}}  {value}")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``ppr`` command; returns the exit code (2 for bad arguments)."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return _simulate(args)
+    except InvalidParameter as exc:
+        print(f"ppr {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,165 @@
+"""Controllers, sample by sample: measured position in (mm), voltage out (V).
+
+Each parameter object runs in :func:`ppr.simulate` and, through :meth:`stepper`, against a
+real axis with the same Rust code::
+
+    c = ppr.PPR.paper().stepper(sample_rate=250.0)
+    u = c.step(reference_mm, measured_mm)   # volts, once per sample
+    c.region                                 # 0-3 for PPR
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar, Literal, Sequence, Union
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["PID", "PPR", "OpenLoop", "Controller", "ControllerStepper"]
+
+ControllerStepper = _core.ControllerStepper
+
+
+class _Steppable:
+    def stepper(self, sample_rate: float = 250.0) -> _core.ControllerStepper:
+        """A stateful controller for a real axis at ``sample_rate`` (Hz).
+
+        Returns
+        -------
+        ControllerStepper
+            With ``step(reference, measured) -> volts`` (positions in mm), ``region``
+            (0-3 for PPR, -1 otherwise), ``ramp`` (PPR's ``u_r`` in V) and ``reset()``.
+        """
+        return _core.ControllerStepper(self, sample_rate)
+
+
+@dataclass(frozen=True)
+class PID(_Steppable):
+    """Discrete PID; ``PID(kp=1.0)`` is the paper's P controller (Eq. 10).
+
+    At sample period ``T``: ``I(k) = I(k-1) + T e(k)`` (backward Euler, so ``e(k)`` acts at
+    once); ``D(k) = -(y(k) - y(k-1)) / T`` on the measurement (default: no kick when the
+    reference steps) or ``(e(k) - e(k-1)) / T`` on the error; ``D(0) = 0``;
+    ``u(k) = kp e(k) + ki I(k) + kd D(k)`` with ``e = r - y``. No derivative filter and no
+    anti-windup, as in the paper.
+
+    Parameters
+    ----------
+    kp : float
+        ``K_p``, V/mm, >= 0.
+    ki : float
+        ``K_i``, V/(mm s), >= 0.
+    kd : float
+        ``K_d``, V s/mm, >= 0.
+    derivative : {"measurement", "error"}
+        What the derivative differentiates.
+    """
+
+    kp: float
+    ki: float = 0.0
+    kd: float = 0.0
+    derivative: Literal["measurement", "error"] = "measurement"
+
+    _kind: ClassVar[str] = "pid"
+
+    def __post_init__(self) -> None:
+        _core.validate_controller(self)
+
+    @classmethod
+    def paper(cls) -> "PID":
+        """The best PID of the paper's 80-candidate search (Sec. 4): (1, 10, 0.003)."""
+        return cls(kp=1.0, ki=10.0, kd=0.003)
+
+
+@dataclass(frozen=True)
+class PPR(_Steppable):
+    """The PPR controller (proportional, pulse, ramp), Table 2.
+
+    With ``e = r - y`` (measured) and ``v`` the first difference of Eq. (6):
+
+    * region 0, ``|v| > V_s``: ``u = K_p e`` (Eq. 10);
+    * region I, ``|e| > E_I`` and stuck: ``u = K_p e + u_PL sign(e)`` (Eq. 15), one sample at a
+      time, so successive region-I samples form a wider pulse (Sec. 3.4);
+    * region II, ``E_II < |e| <= E_I`` and stuck: ``u_r(k) = sign(e(k)) S_r + u_r(k-1)``,
+      ``u = K_p e + u_r`` (Eqs. 17-19);
+    * region III, ``|e| <= E_II`` and stuck: ``u = K_p e + u_R``, the ramp held (Eq. 31).
+
+    Thresholds compare with a relative slack of 1e-9, so a quantised error equal to ``E_I``
+    up to round-off (0.1 - 0.097 mm) counts as equal, as Eq. (16) says.
+
+    Parameters
+    ----------
+    kp : float
+        ``K_p``, V/mm.
+    stick_velocity : float
+        ``V_s``, mm/s (Eq. 7).
+    pulse_error_limit : float
+        ``E_I``, mm (Eq. 14).
+    target_tolerance : float
+        ``E_II``, mm, <= ``pulse_error_limit`` (Eqs. 13, 30).
+    pulse_level : float
+        ``u_PL``, V (Eq. 15).
+    ramp_slope : float
+        ``S_r``, V/sample (Eq. 28).
+    ramp_reset : {"pulse", "motion", "never"}
+        When ``u_r`` returns to zero, which the paper leaves open. ``"motion"``: at every
+        region-0 sample; with a 1 um sensor at 250 Hz any change of count reads as
+        ``|v| >= 0.25 mm/s > V_s``, so this throws the ramp away at each count it gains.
+        ``"pulse"`` (default): at every region-I sample, so each approach that follows a pulse
+        ramps from zero while count changes during a ramp keep it. ``"never"``: only by
+        ``reset()``. On the six steps of Fig. 14 with the paper presets ``"motion"`` settles
+        (to 1 um) in up to 0.69 s, ``"pulse"`` and ``"never"`` within 0.35 s
+        (``tests/test_controllers.py`` measures this); ``"pulse"`` is the default because it
+        does not carry a ramp from one approach into the next.
+    """
+
+    kp: float
+    stick_velocity: float
+    pulse_error_limit: float
+    target_tolerance: float
+    pulse_level: float
+    ramp_slope: float
+    ramp_reset: Literal["pulse", "motion", "never"] = "pulse"
+
+    _kind: ClassVar[str] = "ppr"
+
+    def __post_init__(self) -> None:
+        _core.validate_controller(self)
+
+    @classmethod
+    def paper(cls) -> "PPR":
+        """Table 2: V_s 0.05 mm/s, K_p 1 V/mm, E_I 3 um, E_II 0.5 um, u_PL 0.1 V, S_r 1 mV/sample."""
+        return cls(
+            kp=1.0,
+            stick_velocity=0.05,
+            pulse_error_limit=3e-3,
+            target_tolerance=0.5e-3,
+            pulse_level=0.1,
+            ramp_slope=1e-3,
+        )
+
+
+@dataclass(frozen=True)
+class OpenLoop(_Steppable):
+    """Plays ``voltages[k]`` (V) at sample ``k``; past the end the last value is held.
+
+    For identification tests and replay of logged commands.
+
+    Parameters
+    ----------
+    voltages : sequence of float
+        At least one finite voltage, V.
+    """
+
+    voltages: tuple[float, ...]
+
+    _kind: ClassVar[str] = "open_loop"
+
+    def __init__(self, voltages: Sequence[float] | np.ndarray) -> None:
+        object.__setattr__(self, "voltages", tuple(float(v) for v in np.ravel(voltages)))
+        _core.validate_controller(self)
+
+
+Controller = Union[PID, PPR, OpenLoop]

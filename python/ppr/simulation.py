@@ -1,0 +1,267 @@
+"""The closed-loop simulation and its result."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Callable
+
+import numpy as np
+
+from . import _core
+from .controllers import Controller
+from .errors import InvalidParameter
+from .plant import Plant
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+
+__all__ = ["simulate", "SimulationResult", "StepMetrics", "SIGNALS"]
+
+#: Per-sample signals of a :class:`SimulationResult`, with units.
+SIGNALS: dict[str, str] = {
+    "reference": "mm",
+    "position": "mm",
+    "measured": "mm",
+    "control": "V",
+    "region": "-",
+    "velocity_estimate": "mm/s",
+    "current": "A",
+    "speed": "rad/s",
+    "friction_torque": "N m",
+}
+
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """Metrics of a step from the initial position to the final reference.
+
+    Correspondence with python-control's ``step_info``: ``settling_time`` ~ ``SettlingTime``
+    (but with an absolute band in mm instead of 2 % of the step), ``overshoot`` =
+    ``Overshoot`` (percent), ``rise_time`` = ``RiseTime`` (10-90 %), ``peak`` / ``peak_time``
+    = ``Peak`` / ``PeakTime``.
+
+    Attributes
+    ----------
+    settling_time : float
+        First sample time from which ``|r - y| <= tolerance`` holds to the end (true
+        position), s; NaN if never.
+    overshoot : float
+        Largest excursion beyond the final reference, percent of the step.
+    overshoot_abs : float
+        The same, mm.
+    final_error : float
+        ``r - y`` at the last sample, mm.
+    rise_time : float
+        10 % to 90 % of the step, s; NaN if not reached.
+    peak, peak_time : float
+        Largest travel in the step's direction (mm) and its time (s).
+    region_samples : tuple of int
+        Samples in PPR regions 0, I, II, III.
+    pulse_count : int
+        Runs of consecutive region-I samples (each is one variable-width pulse).
+    ramp_count : int
+        Runs of region-II samples; single region-0 samples do not split a ramp.
+    tolerance : float
+        The band used, mm.
+    """
+
+    settling_time: float
+    overshoot: float
+    overshoot_abs: float
+    final_error: float
+    rise_time: float
+    peak: float
+    peak_time: float
+    region_samples: tuple[int, int, int, int]
+    pulse_count: int
+    ramp_count: int
+    tolerance: float
+
+
+def _readonly(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Per-sample output of :func:`simulate` (one entry per sample ``t = k T``, ``k = 0..N``).
+
+    In the spirit of python-control's ``TimeResponseData``: ``.time`` and named signals,
+    ``.to_pandas()``, ``.plot()``.
+
+    Attributes
+    ----------
+    time : ndarray
+        s.
+    reference, position, measured : ndarray
+        ``r``, true table position ``y`` and the sensor's reading, mm.
+    control : ndarray
+        Controller output ``u(k)``, V (the plant sees it clipped to ``voltage_limit``, and one
+        sample later with ``computation_delay``).
+    region : ndarray of int8
+        PPR region 0-3, -1 for other controllers.
+    velocity_estimate : ndarray
+        First difference of ``measured`` (Eq. 6), mm/s.
+    current, speed, friction_torque : ndarray
+        Armature current (A), motor speed (rad/s), friction torque ``T_f`` (N m).
+    refinements : int
+        Integrator sub-steps split because the fixed step could not follow the dynamics;
+        0 means plain fixed-step ROS2 throughout.
+    plant, controller, sample_rate, substep, seed : the inputs of the run.
+    """
+
+    time: np.ndarray
+    reference: np.ndarray
+    position: np.ndarray
+    measured: np.ndarray
+    control: np.ndarray
+    region: np.ndarray
+    velocity_estimate: np.ndarray
+    current: np.ndarray
+    speed: np.ndarray
+    friction_torque: np.ndarray
+    refinements: int
+    plant: Plant = field(repr=False)
+    controller: Controller = field(repr=False)
+    sample_rate: float = 250.0
+    substep: float = 10e-6
+    seed: int = 0
+
+    def step_metrics(self, tolerance: float = 1e-3) -> StepMetrics:
+        """Step-response metrics within ``tolerance`` (mm, > 0; default one 1 um count)."""
+        m = _core.step_metrics(self.time, self.reference, self.position, self.region, tolerance)
+        m["region_samples"] = tuple(m["region_samples"])
+        return StepMetrics(tolerance=float(tolerance), **m)
+
+    def to_pandas(self) -> "pandas.DataFrame":
+        """The signals as a DataFrame indexed by time (s); needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install 'ppr[pandas]'") from exc
+        frame = pd.DataFrame({name: getattr(self, name) for name in SIGNALS})
+        frame.index = pd.Index(self.time, name="time")
+        return frame
+
+    def plot(self, axes: Any = None, *, regions: bool = True) -> Any:
+        """Position and control against time; PPR regions shaded. Needs matplotlib.
+
+        Parameters
+        ----------
+        axes : pair of matplotlib Axes, optional
+            Where to draw (position, control); new figure if None.
+        regions : bool
+            Shade the PPR regions (I pulse, II ramp, III target).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib.pyplot as plt
+
+        if axes is None:
+            fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+        else:
+            fig = axes[0].figure
+        pos, ctl = axes
+        pos.plot(self.time, self.reference, "k--", lw=0.8, label="reference r")
+        pos.plot(self.time, self.position, label="position y")
+        pos.step(self.time, self.measured, where="post", lw=0.8, label="measured")
+        pos.set_ylabel("position [mm]")
+        pos.legend(loc="best")
+        ctl.step(self.time, self.control, where="post", label="control u")
+        ctl.set_ylabel("control [V]")
+        ctl.set_xlabel("time [s]")
+        if regions and (self.region >= 0).any():
+            colours = {1: ("tab:red", "I pulse"), 2: ("tab:green", "II ramp"), 3: ("tab:grey", "III target")}
+            for code, (colour, label) in colours.items():
+                on = self.region == code
+                if on.any():
+                    ctl.fill_between(self.time, 0, 1, where=on, step="post", color=colour,
+                                     alpha=0.15, transform=ctl.get_xaxis_transform(), label=label)
+        ctl.legend(loc="best")
+        return fig
+
+
+def _reference_array(reference: Any, duration: float, sample_rate: float) -> np.ndarray:
+    if callable(reference):
+        if not (0 < duration <= 3600 and 0 < sample_rate <= 1e6):
+            return np.zeros(1)  # the core reports the bad duration or sample rate
+        intervals = max(int(round(duration * sample_rate)), 1)
+        t = np.arange(intervals + 1) / sample_rate
+        values = np.asarray(reference(t), dtype=float)
+        return np.broadcast_to(values, t.shape).astype(float)
+    values = np.asarray(reference, dtype=float)
+    if values.ndim > 1:
+        raise InvalidParameter(
+            f"invalid parameter reference with shape {values.shape}: must be a number or a 1-d array (mm)",
+            "reference", str(values.shape), "a number or a 1-d array (mm)",
+        )
+    return np.atleast_1d(values)
+
+
+def simulate(
+    plant: Plant,
+    controller: Controller,
+    *,
+    reference: float | np.ndarray | Callable[[np.ndarray], np.ndarray],
+    duration: float,
+    sample_rate: float = 250.0,
+    substep: float = 10e-6,
+    seed: int = 0,
+    computation_delay: bool = False,
+) -> SimulationResult:
+    """Simulate the sampled closed loop.
+
+    The controller reads the sensor at ``t = k T`` and its output is held (zero-order hold)
+    over ``[k T, (k+1) T)``; everything starts at rest at position 0.
+
+    Parameters
+    ----------
+    plant : Plant
+        The axis, its friction and its sensor.
+    controller : PID, PPR or OpenLoop
+        The controller.
+    reference : float, array or callable
+        ``r`` in mm: a constant (a step at t = 0), one value per sample (``N + 1`` values,
+        ``N = round(duration * sample_rate)``), or a function of the sample times (s).
+    duration : float
+        s, in (0, 3600].
+    sample_rate : float
+        ``F_s``, Hz (paper: 250).
+    substep : float
+        Integrator sub-step, s, in [1e-6, 1e-3] and at most the sample period; the step used
+        is the largest no longer that divides the sample period evenly.
+    seed : int
+        Seed of the sensor noise (ChaCha8), >= 0.
+    computation_delay : bool
+        Apply ``u(k)`` one sample late.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    InvalidParameter
+        Any input outside its range; the message names it, its value and the range.
+    KeyboardInterrupt
+        Ctrl-C during a long run: the run stops within about 0.1 s and nothing is returned.
+    """
+    if not isinstance(seed, (int, np.integer)) or seed < 0 or seed >= 2**64:
+        raise InvalidParameter(
+            f"invalid parameter seed = {seed!r}: must be an integer in [0, 2**64)",
+            "seed", repr(seed), "an integer in [0, 2**64)",
+        )
+    r = _reference_array(reference, float(duration), float(sample_rate))
+    out = _core.simulate(
+        plant, controller, np.ascontiguousarray(r, dtype=float), float(duration),
+        float(sample_rate), float(substep), int(seed), bool(computation_delay),
+    )
+    refinements = int(out.pop("refinements"))
+    arrays = {k: _readonly(v) for k, v in out.items()}
+    return SimulationResult(
+        refinements=refinements, plant=plant, controller=controller,
+        sample_rate=float(sample_rate), substep=float(substep), seed=int(seed), **arrays,
+    )

@@ -100,7 +100,10 @@ class ElastoPlastic:
 
     Parameters are those of :class:`LuGre` (same units and ranges) plus
     ``breakaway_ratio`` = ``z_ba / z_ss`` in (0, 1). :meth:`paper` uses the LuGre preset's
-    values and 0.9.
+    values and 0.98: the paper's contact is a linear spring up to breakaway (Eq. 22,
+    Fig. 12), and a 2 % yield zone keeps Dupont's smooth transition. Under a slow torque
+    ramp the axis then breaks away within 2 % of ``T_s`` after the presliding of Eq. (24),
+    3.89 / 5.40 um.
     """
 
     stiffness_forward: float
@@ -112,7 +115,7 @@ class ElastoPlastic:
     stribeck_velocity: float
     bristle_damping: float
     viscous: float = 0.0
-    breakaway_ratio: float = 0.9
+    breakaway_ratio: float = 0.98
 
     _kind: ClassVar[str] = "elastoplastic"
 
@@ -121,7 +124,7 @@ class ElastoPlastic:
 
     @classmethod
     def paper(cls) -> "ElastoPlastic":
-        """Table 1's stiffness and levels with the LuGre preset's dynamics, elastic to 90 %."""
+        """Table 1's stiffness and levels with the LuGre preset's dynamics, elastic to 98 %."""
         lugre = LuGre.paper()
         return cls(
             stiffness_forward=lugre.stiffness_forward,
@@ -133,7 +136,7 @@ class ElastoPlastic:
             stribeck_velocity=lugre.stribeck_velocity,
             bristle_damping=lugre.bristle_damping,
             viscous=lugre.viscous,
-            breakaway_ratio=0.9,
+            breakaway_ratio=0.98,
         )
 
 

@@ -33,7 +33,10 @@ pub struct ElastoPlastic {
 
 impl ElastoPlastic {
     /// The LuGre paper preset's stiffness, levels, Stribeck velocity and damping, elastic up
-    /// to 90 % of the steady-state deflection.
+    /// to 98 % of the steady-state deflection: the paper's contact is a linear spring up to
+    /// breakaway (Eq. 22, Fig. 12), and a 2 % yield zone keeps Dupont's smooth transition.
+    /// Under a slow torque ramp the axis then breaks away within 2 % of `T_s` after the
+    /// presliding of Eq. (24), 3.89 / 5.40 um.
     pub fn paper() -> Self {
         let l = super::LuGre::paper();
         ElastoPlastic {
@@ -43,7 +46,7 @@ impl ElastoPlastic {
             stribeck_velocity: l.stribeck_velocity,
             bristle_damping: l.bristle_damping,
             viscous: l.viscous,
-            breakaway_ratio: 0.9,
+            breakaway_ratio: 0.98,
         }
     }
 
@@ -182,11 +185,14 @@ mod tests {
         let m = ElastoPlastic::paper().prepared();
         let z_ss = 0.44 / 72.0;
         for &(v, z) in &[
-            (1e-3, 0.95 * z_ss),
-            (2e-3, 0.93 * z_ss),
-            (-1e-3, -0.95 * 0.67 / 79.0),
+            (1e-4, 0.99 * z_ss),
+            (2e-4, 0.985 * z_ss),
+            (-1e-4, -0.99 * 0.67 / 79.0),
         ] {
             let e = m.evaluate(v, z);
+            // inside the yield zone: partly plastic, 0 < (dz/dt) / v < 1
+            let share = e.z_rate / v;
+            assert!(share > 0.0 && share < 1.0, "{share} at {v}, {z}");
             let h = 1e-10;
             let dv = (m.evaluate(v + h, z).z_rate - m.evaluate(v - h, z).z_rate) / (2.0 * h);
             let dz = (m.evaluate(v, z + h).z_rate - m.evaluate(v, z - h).z_rate) / (2.0 * h);

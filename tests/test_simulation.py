@@ -91,12 +91,13 @@ def test_pid_run_has_no_regions(plant):
 
 
 def test_reference_as_array_and_function(plant):
-    t = np.arange(251) / 250.0
+    t = np.arange(251) * (1.0 / 250.0)  # the sample times k T, as the core forms them
     ramp = 0.05 * t
     a = ppr.simulate(plant, ppr.PID(kp=3.0), reference=ramp, duration=1.0)
     b = ppr.simulate(plant, ppr.PID(kp=3.0), reference=lambda time: 0.05 * time, duration=1.0)
     np.testing.assert_array_equal(a.reference, ramp)
     assert a.position.tobytes() == b.position.tobytes()
+    np.testing.assert_array_equal(a.time, t)
 
 
 def test_voltage_limit_clips_what_the_plant_sees(plant):
@@ -145,3 +146,30 @@ def test_metrics_match_a_direct_computation(plant):
     assert m.overshoot_abs == pytest.approx(max(0.0, run.position.max() - 0.1), abs=1e-15)
     assert m.overshoot == pytest.approx(100 * m.overshoot_abs / 0.1)
     assert m.final_error == 0.1 - run.position[-1]
+
+
+def test_ctrl_c_stops_a_long_run_promptly():
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = (
+        "import ppr, sys\n"
+        "print('started', flush=True)\n"
+        "try:\n"
+        "    ppr.simulate(ppr.Plant.paper(), ppr.PPR.paper(), reference=0.1, duration=3000.0)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+        "    sys.exit(7)\n"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().strip() == "started"
+    time.sleep(1.0)  # well inside the run (about 10 minutes of work)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=30)
+    waited = time.monotonic() - sent
+    assert proc.returncode == 7, out
+    assert "interrupted" in out
+    print(f"stopped {waited:.2f} s after SIGINT")

@@ -21,6 +21,7 @@ def simulate(
     seed: int,
     computation_delay: bool,
 ) -> dict[str, Any]: ...
+def sample_times(duration: float, sample_rate: float, substep: float) -> npt.NDArray[np.float64]: ...
 def step_metrics(
     time: npt.NDArray[np.float64],
     reference: npt.NDArray[np.float64],

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from . import _core
 from .friction import FrictionModel, LuGre
@@ -26,6 +27,8 @@ class Sensor:
 
     resolution: float = 1e-3
     noise_std: float = 0.0
+
+    _kind: ClassVar[str] = "sensor"
 
     def __post_init__(self) -> None:
         _core.validate_sensor(self)
@@ -82,6 +85,8 @@ class Plant:
     friction: FrictionModel | None = None
     sensor: Sensor = field(default_factory=Sensor)
     voltage_limit: float | None = None
+
+    _kind: ClassVar[str] = "plant"
 
     def __post_init__(self) -> None:
         _core.validate_plant(self)

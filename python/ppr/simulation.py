@@ -184,12 +184,9 @@ class SimulationResult:
         return fig
 
 
-def _reference_array(reference: Any, duration: float, sample_rate: float) -> np.ndarray:
+def _reference_array(reference: Any, duration: float, sample_rate: float, substep: float) -> np.ndarray:
     if callable(reference):
-        if not (0 < duration <= 3600 and 0 < sample_rate <= 1e6):
-            return np.zeros(1)  # the core reports the bad duration or sample rate
-        intervals = max(int(round(duration * sample_rate)), 1)
-        t = np.arange(intervals + 1) / sample_rate
+        t = _core.sample_times(duration, sample_rate, substep)  # checks the run's size first
         values = np.asarray(reference(t), dtype=float)
         return np.broadcast_to(values, t.shape).astype(float)
     values = np.asarray(reference, dtype=float)
@@ -249,12 +246,12 @@ def simulate(
     KeyboardInterrupt
         Ctrl-C during a long run: the run stops within about 0.1 s and nothing is returned.
     """
-    if not isinstance(seed, (int, np.integer)) or seed < 0 or seed >= 2**64:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise InvalidParameter(
             f"invalid parameter seed = {seed!r}: must be an integer in [0, 2**64)",
             "seed", repr(seed), "an integer in [0, 2**64)",
         )
-    r = _reference_array(reference, float(duration), float(sample_rate))
+    r = _reference_array(reference, float(duration), float(sample_rate), float(substep))
     out = _core.simulate(
         plant, controller, np.ascontiguousarray(r, dtype=float), float(duration),
         float(sample_rate), float(substep), int(seed), bool(computation_delay),

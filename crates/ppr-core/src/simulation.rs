@@ -19,6 +19,20 @@ pub const MAX_DURATION: f64 = 3600.0;
 /// Most samples in one run.
 pub const MAX_SAMPLES: f64 = 1e7;
 
+/// Lowest and highest sample rate, Hz.
+pub const SAMPLE_RATE_RANGE: (f64, f64) = (1e-3, 1e6);
+
+/// Checks a controller sample rate (Hz) against [`SAMPLE_RATE_RANGE`].
+pub fn check_sample_rate(sample_rate: f64) -> Result<()> {
+    within(
+        "sample_rate",
+        sample_rate,
+        SAMPLE_RATE_RANGE.0,
+        SAMPLE_RATE_RANGE.1,
+        "Hz",
+    )
+}
+
 /// How to run the loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimulationConfig {
@@ -49,7 +63,7 @@ impl SimulationConfig {
 
     /// Checks the fields.
     pub fn validate(&self) -> Result<()> {
-        within("sample_rate", self.sample_rate, 1e-3, 1e6, "Hz")?;
+        check_sample_rate(self.sample_rate)?;
         let period = 1.0 / self.sample_rate;
         within(
             "substep",
@@ -77,6 +91,13 @@ impl SimulationConfig {
             ));
         }
         Ok(())
+    }
+
+    /// The sample times `k T`, `k = 0..=N` (s), after checking the configuration.
+    pub fn sample_times(&self) -> Result<Vec<f64>> {
+        self.validate()?;
+        let period = 1.0 / self.sample_rate;
+        Ok((0..=self.intervals()).map(|k| k as f64 * period).collect())
     }
 
     /// Number of sample intervals `N`; the run records samples `0..=N`.

@@ -77,9 +77,27 @@ pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
     }
 }
 
+fn expect_kind(obj: &Bound<'_, PyAny>, expected: &str, what: &str) -> PyResult<()> {
+    match kind(obj) {
+        Ok(k) if k == expected => Ok(()),
+        _ => Err(PyTypeError::new_err(format!(
+            "{what} must be a {}",
+            python_class(expected)
+        ))),
+    }
+}
+
+fn python_class(kind: &str) -> &'static str {
+    match kind {
+        "plant" => "ppr.Plant",
+        _ => "ppr.Sensor",
+    }
+}
+
 /// `ppr.Sensor`.
 pub fn sensor(obj: &Bound<'_, PyAny>) -> PyResult<Sensor> {
     let o = "plant.sensor";
+    expect_kind(obj, "sensor", o)?;
     Ok(Sensor {
         resolution: number(obj, o, "resolution")?,
         noise_std: number(obj, o, "noise_std")?,
@@ -89,6 +107,7 @@ pub fn sensor(obj: &Bound<'_, PyAny>) -> PyResult<Sensor> {
 /// `ppr.Plant`.
 pub fn plant(obj: &Bound<'_, PyAny>) -> PyResult<Plant> {
     let o = "plant";
+    expect_kind(obj, "plant", o)?;
     let limit = obj.getattr("voltage_limit")?;
     Ok(Plant {
         inertia: number(obj, o, "inertia")?,

@@ -121,6 +121,25 @@ fn simulate<'py>(
     Ok(out)
 }
 
+/// The sample times (s) of a run, after checking duration and sample rate.
+#[pyfunction]
+fn sample_times<'py>(
+    py: Python<'py>,
+    duration: f64,
+    sample_rate: f64,
+    substep: f64,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let config = SimulationConfig {
+        duration,
+        sample_rate,
+        substep,
+        seed: 0,
+        computation_delay: false,
+    };
+    let times = no_panic(|| config.sample_times().map_err(CoreError))?;
+    Ok(PyArray1::from_vec(py, times))
+}
+
 /// Step metrics of a sampled response; returns a dict.
 #[pyfunction]
 fn step_metrics<'py>(
@@ -197,6 +216,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate_sensor, m)?)?;
     m.add_function(wrap_pyfunction!(validate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sample_times, m)?)?;
     m.add_function(wrap_pyfunction!(step_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(p_loop, m)?)?;
     m.add_function(wrap_pyfunction!(steady_state_error_band, m)?)?;

@@ -3,7 +3,8 @@
 use crate::convert;
 use crate::errors::{CoreError, no_panic};
 use ppr_core::controller::{AnyController, Controller};
-use ppr_core::error::{Error, positive};
+use ppr_core::error::Error;
+use ppr_core::simulation::check_sample_rate;
 use pyo3::prelude::*;
 
 /// The controller of a `ppr.PID`, `ppr.PPR` or `ppr.OpenLoop`, at a sample rate (Hz):
@@ -20,7 +21,7 @@ impl ControllerStepper {
     fn new(controller: &Bound<'_, PyAny>, sample_rate: f64) -> PyResult<Self> {
         let spec = convert::controller(controller)?;
         let built = no_panic(|| {
-            positive("sample_rate", sample_rate, "Hz").map_err(CoreError)?;
+            check_sample_rate(sample_rate).map_err(CoreError)?;
             spec.build(1.0 / sample_rate).map_err(CoreError)
         })?;
         Ok(ControllerStepper {

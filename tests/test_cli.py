@@ -1,0 +1,271 @@
+"""The ``ppr`` console command: in-process through ``ppr.cli.main`` and as a real subprocess.
+
+``ppr.cli.main`` returns the exit code; argparse leaves through ``SystemExit`` (0 for
+``--help`` / ``--version``, 2 for bad arguments), which :func:`run` turns into a code as well.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+import ppr
+import ppr.cli
+
+SETTLING = "settling time to +-1 um [s]"
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    """``ppr argv...`` in-process: (exit code, stdout, stderr)."""
+    try:
+        code = ppr.cli.main(list(argv))
+    except SystemExit as exc:
+        code = 0 if exc.code is None else exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def table(out: str) -> dict[str, str]:
+    """The ``key  value`` rows of ``ppr simulate``, keyed by their label."""
+    rows = {}
+    for line in out.splitlines():
+        key, sep, value = line.partition("  ")
+        assert sep, f"not a 'key  value' row: {line!r}"
+        rows[key.strip()] = value.strip()
+    return rows
+
+
+def number(text: str) -> float:
+    return math.nan if text == "never" else float(text)
+
+
+def formatted(value: float, scale: float = 1.0, digits: int = 3) -> str:
+    return "never" if math.isnan(value) else f"{value * scale:.{digits}f}"
+
+
+def expected_rows(controller, friction, step=0.1) -> dict[str, str]:
+    """What ``ppr simulate`` must print, computed through the Python API."""
+    plant = dataclasses.replace(ppr.Plant.paper(), friction=friction)
+    m = ppr.simulate(plant, controller, reference=step, duration=2.0).step_metrics(1e-3)
+    rows = {
+        SETTLING: formatted(m.settling_time),
+        "overshoot [%]": formatted(m.overshoot, digits=2),
+        "overshoot [um]": formatted(m.overshoot_abs, 1e3, 2),
+        "final error [um]": formatted(m.final_error, 1e3, 2),
+        "rise time 10-90 % [s]": formatted(m.rise_time),
+    }
+    if isinstance(controller, ppr.PPR):
+        rows["samples in regions 0/I/II/III"] = "/".join(map(str, m.region_samples))
+        rows["pulses"] = str(m.pulse_count)
+        rows["ramps"] = str(m.ramp_count)
+    return rows
+
+
+def test_version(capsys):
+    code, out, err = run(capsys, "--version")
+    assert code == 0
+    assert out == f"ppr {ppr.__version__}\n"
+    assert re.fullmatch(r"\d+\.\d+\.\d+\S*", ppr.__version__)
+
+
+def test_version_of_the_installed_command():
+    exe = shutil.which("ppr")
+    assert exe, "the ppr console script is not on PATH"
+    done = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == f"ppr {ppr.__version__}"
+
+
+def test_module_entry_point():
+    done = subprocess.run([sys.executable, "-m", "ppr.cli", "--version"], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == f"ppr {ppr.__version__}"
+    done = subprocess.run([sys.executable, "-m", "ppr.cli", "simulate", "--duration", "0.5"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert SETTLING in table(done.stdout)
+
+
+def test_simulate_with_defaults_prints_the_ppr_step_metrics(capsys):
+    code, out, err = run(capsys, "simulate")
+    assert code == 0, err
+    assert err == ""
+    rows = table(out)
+    assert rows["controller"] == repr(ppr.PPR.paper())
+    assert rows["friction"] == "lugre"
+    assert rows["step [mm]"] == "0.1"
+    for key, value in expected_rows(ppr.PPR.paper(), ppr.LuGre.paper()).items():
+        assert rows[key] == value, key
+    # the paper's claim for PPR: within one count in well under half a second
+    assert number(rows[SETTLING]) < 0.5
+    regions = [int(n) for n in rows["samples in regions 0/I/II/III"].split("/")]
+    assert sum(regions) == 501  # 2 s at 250 Hz
+    assert int(rows["pulses"]) >= 1 and int(rows["ramps"]) >= 1
+
+
+def test_simulate_pid_is_the_papers_best_pid(capsys):
+    code, out, err = run(capsys, "simulate", "--controller", "pid")
+    assert code == 0, err
+    rows = table(out)
+    assert rows["controller"] == repr(ppr.PID.paper())
+    for key, value in expected_rows(ppr.PID.paper(), ppr.LuGre.paper()).items():
+        assert rows[key] == value, key
+    assert "pulses" not in rows and "samples in regions 0/I/II/III" not in rows
+
+
+def test_simulate_p_is_eq_10_and_takes_kp(capsys):
+    code, out, err = run(capsys, "simulate", "--controller", "p")
+    assert code == 0, err
+    rows = table(out)
+    assert rows["controller"] == repr(ppr.PID(kp=1.0))
+    for key, value in expected_rows(ppr.PID(kp=1.0), ppr.LuGre.paper()).items():
+        assert rows[key] == value, key
+    code, out, err = run(capsys, "simulate", "--controller", "p", "--kp", "3")
+    assert code == 0, err
+    assert table(out)["controller"] == repr(ppr.PID(kp=3.0))
+
+
+def test_simulate_pid_gains_and_ppr_options(capsys):
+    code, out, _ = run(capsys, "simulate", "--controller", "pid", "--ki", "5", "--kd", "0")
+    assert code == 0
+    assert table(out)["controller"] == repr(ppr.PID(kp=1.0, ki=5.0, kd=0.0))
+    code, out, _ = run(capsys, "simulate", "--ramp-reset", "never", "--kp", "2", "--step", "-0.05")
+    assert code == 0
+    rows = table(out)
+    expected = dataclasses.replace(ppr.PPR.paper(), kp=2.0, ramp_reset="never")
+    assert rows["controller"] == repr(expected)
+    assert rows["step [mm]"] == "-0.05"
+    for key, value in expected_rows(expected, ppr.LuGre.paper(), step=-0.05).items():
+        assert rows[key] == value, key
+
+
+@pytest.mark.parametrize("name, friction", [
+    ("lugre", ppr.LuGre.paper()),
+    ("elastoplastic", ppr.ElastoPlastic.paper()),
+    ("coulomb", ppr.Coulomb.paper()),
+    ("none", None),
+])
+@pytest.mark.parametrize("controller, flag", [(ppr.PPR.paper(), "ppr"), (ppr.PID(kp=1.0), "p")])
+def test_simulate_each_friction_model(capsys, name, friction, controller, flag):
+    code, out, err = run(capsys, "simulate", "--friction", name, "--controller", flag)
+    assert code == 0, err
+    rows = table(out)
+    assert rows["friction"] == name
+    for key, value in expected_rows(controller, friction).items():
+        assert rows[key] == value, key
+
+
+def test_p_control_with_coulomb_friction_stalls_inside_eq_11(capsys):
+    """The CLI's final error of P control lies in Eq. (11)'s band, -64.3 to +42.2 um."""
+    code, out, _ = run(capsys, "simulate", "--controller", "p", "--friction", "coulomb")
+    assert code == 0
+    rows = table(out)
+    assert -64.3 <= float(rows["final error [um]"]) <= 42.2
+    assert rows[SETTLING] == "never"
+
+
+def test_tolerance_changes_the_settling_label(capsys):
+    code, out, _ = run(capsys, "simulate", "--tolerance", "0.005")
+    assert code == 0
+    assert "settling time to +-5 um [s]" in table(out)
+
+
+def test_simulate_help_gives_the_units(capsys):
+    code, out, err = run(capsys, "simulate", "--help")
+    assert code == 0
+    for unit in ("mm", "s", "Hz", "V/mm"):
+        assert re.search(rf"(?<![\w/]){re.escape(unit)}(?![\w/])", out), unit
+    for option in ("--controller", "--step", "--friction", "--duration", "--sample-rate",
+                   "--substep", "--tolerance", "--kp", "--ki", "--kd", "--ramp-reset"):
+        assert option in out
+    for choice in ("ppr", "pid", "lugre", "elastoplastic", "coulomb", "none"):
+        assert choice in out
+
+
+def test_top_level_help(capsys):
+    code, out, _ = run(capsys, "--help")
+    assert code == 0
+    assert "simulate" in out and "--version" in out
+
+
+def test_no_command_prints_usage_and_exits_2(capsys):
+    code, out, _ = run(capsys)
+    assert code == 2
+    assert "usage: ppr" in out
+
+
+def reason_lines(err: str) -> list[str]:
+    """The lines of stderr that are not argparse's usage block."""
+    lines, in_usage = [], False
+    for line in err.splitlines():
+        if line.startswith("usage:"):
+            in_usage = True
+            continue
+        if in_usage and line.startswith(" "):
+            continue
+        in_usage = False
+        lines.append(line)
+    return lines
+
+
+BAD = [
+    (["simulate", "--controller", "foo"], ["--controller", "foo"]),
+    (["simulate", "--friction", "dry"], ["--friction", "dry"]),
+    (["simulate", "--ramp-reset", "sometimes"], ["--ramp-reset", "sometimes"]),
+    (["simulate", "--step", "abc"], ["--step", "abc"]),
+    (["simulate", "--duration", "two"], ["--duration", "two"]),
+    (["simulate", "--sample-rate", "fast"], ["--sample-rate", "fast"]),
+    (["simulate", "--bogus"], ["--bogus"]),
+    (["frobnicate"], ["frobnicate"]),
+    # accepted by argparse, rejected by the core: the reason is the InvalidParameter message
+    (["simulate", "--substep", "1"], ["substep", "1.0", "1e-3"]),
+    (["simulate", "--substep", "1e-7"], ["substep", "1e-7", "1e-6"]),
+    (["simulate", "--duration", "0"], ["duration", "0.0", "> 0"]),
+    (["simulate", "--duration", "1e9"], ["duration", "3600"]),
+    (["simulate", "--sample-rate", "0"], ["sample_rate", "0.0"]),
+    (["simulate", "--step", "nan"], ["reference", "NaN"]),
+    (["simulate", "--tolerance", "0"], ["tolerance", "0.0", "> 0 mm"]),
+    (["simulate", "--kp", "-1"], ["controller.kp", "-1.0", ">= 0"]),
+    (["simulate", "--controller", "pid", "--ki", "-10"], ["controller.ki", "-10.0"]),
+]
+
+
+@pytest.mark.parametrize("argv, mentions", BAD, ids=[" ".join(a) for a, _ in BAD])
+def test_bad_arguments_exit_2_with_a_one_line_reason(capsys, argv, mentions):
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert out == ""
+    reasons = reason_lines(err)
+    assert len(reasons) == 1, err
+    reason = reasons[0]
+    assert re.match(r"ppr( simulate)?: error: ", reason), reason
+    for word in mentions:
+        assert word in reason, (word, reason)
+
+
+def test_core_rejections_print_only_the_reason(capsys):
+    """An InvalidParameter from the core is one line, without argparse's usage block."""
+    code, out, err = run(capsys, "simulate", "--substep", "1")
+    assert (code, out) == (2, "")
+    assert err == ("ppr simulate: error: invalid parameter substep = 1.0: must be in "
+                   "[1e-6, 1e-3] s (1 us to 1 ms, and at most the sample period 1/sample_rate)\n")
+
+
+def test_bad_arguments_of_the_installed_command():
+    exe = shutil.which("ppr")
+    assert exe, "the ppr console script is not on PATH"
+    for argv in (["simulate", "--substep", "1"], ["simulate", "--controller", "foo"],
+                 ["simulate", "--step", "abc"]):
+        done = subprocess.run([exe, *argv], capture_output=True, text=True, timeout=60)
+        assert done.returncode == 2, (argv, done.stderr)
+        assert done.stdout == ""
+        assert len(reason_lines(done.stderr)) == 1, done.stderr
+        assert "error:" in done.stderr
+        assert "Traceback" not in done.stderr

@@ -156,54 +156,43 @@ pub fn simulate_cancellable(
     let built = controller.build(period)?;
     let motor = Motor::new(plant);
     let (_, h) = config.substeps();
+    let run = Run {
+        plant,
+        reference,
+        config,
+        cancel,
+    };
     match plant.friction {
-        Friction::None => with_controller(
-            BristleStepper::new(motor, NoFriction, h),
-            built,
-            plant,
-            reference,
-            config,
-            cancel,
-        ),
-        Friction::LuGre(m) => with_controller(
-            BristleStepper::new(motor, m.prepared(), h),
-            built,
-            plant,
-            reference,
-            config,
-            cancel,
-        ),
-        Friction::ElastoPlastic(m) => with_controller(
-            BristleStepper::new(motor, m.prepared(), h),
-            built,
-            plant,
-            reference,
-            config,
-            cancel,
-        ),
-        Friction::Coulomb(m) => with_controller(
-            CoulombStepper::new(motor, m.levels, h),
-            built,
-            plant,
-            reference,
-            config,
-            cancel,
-        ),
+        Friction::None => run.with(BristleStepper::new(motor, NoFriction, h), built),
+        Friction::LuGre(m) => run.with(BristleStepper::new(motor, m.prepared(), h), built),
+        Friction::ElastoPlastic(m) => run.with(BristleStepper::new(motor, m.prepared(), h), built),
+        Friction::Coulomb(m) => run.with(CoulombStepper::new(motor, m.levels, h), built),
     }
 }
 
-fn with_controller<S: PlantStepper>(
-    stepper: S,
-    controller: AnyController,
-    plant: &Plant,
-    reference: &[f64],
-    config: &SimulationConfig,
-    cancel: &AtomicBool,
-) -> Result<Trajectory> {
-    match controller {
-        AnyController::Pid(c) => run_loop(stepper, c, plant, reference, config, cancel),
-        AnyController::Ppr(c) => run_loop(stepper, c, plant, reference, config, cancel),
-        AnyController::OpenLoop(c) => run_loop(stepper, c, plant, reference, config, cancel),
+/// The inputs of one run, checked.
+#[derive(Clone, Copy)]
+struct Run<'a> {
+    plant: &'a Plant,
+    reference: &'a [f64],
+    config: &'a SimulationConfig,
+    cancel: &'a AtomicBool,
+}
+
+impl Run<'_> {
+    /// Dispatches once on the controller, then runs the monomorphised loop.
+    fn with<S: PlantStepper>(self, stepper: S, controller: AnyController) -> Result<Trajectory> {
+        let Run {
+            plant,
+            reference,
+            config,
+            cancel,
+        } = self;
+        match controller {
+            AnyController::Pid(c) => run_loop(stepper, c, plant, reference, config, cancel),
+            AnyController::Ppr(c) => run_loop(stepper, c, plant, reference, config, cancel),
+            AnyController::OpenLoop(c) => run_loop(stepper, c, plant, reference, config, cancel),
+        }
     }
 }
 

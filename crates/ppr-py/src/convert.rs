@@ -56,18 +56,10 @@ pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
     };
     match k.as_str() {
         "lugre" => Ok(Friction::LuGre(lugre(obj)?)),
-        "elastoplastic" => {
-            let l = lugre(obj)?;
-            Ok(Friction::ElastoPlastic(ElastoPlastic {
-                stiffness_forward: l.stiffness_forward,
-                stiffness_backward: l.stiffness_backward,
-                levels: l.levels,
-                stribeck_velocity: l.stribeck_velocity,
-                bristle_damping: l.bristle_damping,
-                viscous: l.viscous,
-                breakaway_ratio: number(obj, o, "breakaway_ratio")?,
-            }))
-        }
+        "elastoplastic" => Ok(Friction::ElastoPlastic(ElastoPlastic {
+            contact: lugre(obj)?,
+            breakaway_ratio: number(obj, o, "breakaway_ratio")?,
+        })),
         "coulomb" => Ok(Friction::Coulomb(Coulomb {
             levels: levels(obj)?,
         })),

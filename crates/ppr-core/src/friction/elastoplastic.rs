@@ -1,6 +1,6 @@
 //! The elasto-plastic friction model (Dupont, Hayward, Armstrong, Altpeter 2002).
 
-use super::{BristleEval, BristleFriction, Levels, stribeck};
+use super::{BristleEval, BristleFriction, LuGre, bristle_output, stribeck};
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
@@ -15,18 +15,9 @@ use std::f64::consts::PI;
 /// curve and `0 < z_ba < z_ss` holds at every speed (Dupont et al.'s condition).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElastoPlastic {
-    /// `sigma0` for `z >= 0`, N m/rad.
-    pub stiffness_forward: f64,
-    /// `sigma0` for `z < 0`, N m/rad.
-    pub stiffness_backward: f64,
-    /// Coulomb and static levels, N m.
-    pub levels: Levels,
-    /// `v_s`: Stribeck velocity, rad/s.
-    pub stribeck_velocity: f64,
-    /// `sigma1`: bristle damping, N m s/rad.
-    pub bristle_damping: f64,
-    /// `sigma2`: viscous friction, N m s/rad.
-    pub viscous: f64,
+    /// Stiffness `sigma0` (forward for `z >= 0`), levels, Stribeck velocity, bristle damping
+    /// `sigma1` and viscous `sigma2`: the contact parameters the model shares with LuGre.
+    pub contact: LuGre,
     /// `z_ba / z_ss`: the fraction of the steady-state deflection that is purely elastic, in (0, 1).
     pub breakaway_ratio: f64,
 }
@@ -38,29 +29,15 @@ impl ElastoPlastic {
     /// Under a slow torque ramp the axis then breaks away within 2 % of `T_s` after the
     /// presliding of Eq. (24), 3.89 / 5.40 um.
     pub fn paper() -> Self {
-        let l = super::LuGre::paper();
         ElastoPlastic {
-            stiffness_forward: l.stiffness_forward,
-            stiffness_backward: l.stiffness_backward,
-            levels: l.levels,
-            stribeck_velocity: l.stribeck_velocity,
-            bristle_damping: l.bristle_damping,
-            viscous: l.viscous,
+            contact: LuGre::paper(),
             breakaway_ratio: 0.98,
         }
     }
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        let lugre = super::LuGre {
-            stiffness_forward: self.stiffness_forward,
-            stiffness_backward: self.stiffness_backward,
-            levels: self.levels,
-            stribeck_velocity: self.stribeck_velocity,
-            bristle_damping: self.bristle_damping,
-            viscous: self.viscous,
-        };
-        lugre.validate()?;
+        self.contact.validate()?;
         if !(self.breakaway_ratio > 0.0 && self.breakaway_ratio < 1.0) {
             return Err(Error::invalid(
                 "plant.friction.breakaway_ratio",
@@ -75,7 +52,7 @@ impl ElastoPlastic {
     pub fn prepared(&self) -> PreparedElastoPlastic {
         PreparedElastoPlastic {
             model: *self,
-            inverse_stribeck_velocity: 1.0 / self.stribeck_velocity,
+            inverse_stribeck_velocity: 1.0 / self.contact.stribeck_velocity,
             inverse_width: 1.0 / (1.0 - self.breakaway_ratio),
             centre: 0.5 * (1.0 + self.breakaway_ratio),
         }
@@ -110,25 +87,15 @@ impl PreparedElastoPlastic {
 }
 
 impl BristleFriction for PreparedElastoPlastic {
-    /// For `z > 0`, `dz/dt < 0` once `sigma0 z >= T_sf >= g(v)` (any `v`), so
-    /// `z <= T_sf / sigma0_f` is invariant; likewise `z >= -T_sb / sigma0_b`.
     #[inline(always)]
     fn deflection_bounds(&self) -> (f64, f64) {
-        let m = &self.model;
-        (
-            -m.levels.static_backward / m.stiffness_backward,
-            m.levels.static_forward / m.stiffness_forward,
-        )
+        self.model.contact.deflection_bounds()
     }
 
     #[inline(always)]
     fn evaluate(&self, omega: f64, z: f64) -> BristleEval {
-        let m = &self.model;
-        let sigma0 = if z >= 0.0 {
-            m.stiffness_forward
-        } else {
-            m.stiffness_backward
-        };
+        let m = &self.model.contact;
+        let sigma0 = m.stiffness(z);
         let same_direction = (z > 0.0 && omega > 0.0) || (z < 0.0 && omega < 0.0);
         let (z_rate, z_rate_d_omega, z_rate_d_z) = if same_direction {
             let (g, dg) = stribeck(&m.levels, self.inverse_stribeck_velocity, omega);
@@ -151,14 +118,14 @@ impl BristleFriction for PreparedElastoPlastic {
         } else {
             (omega, 1.0, 0.0)
         };
-        BristleEval {
-            z_rate,
-            z_rate_d_omega,
-            z_rate_d_z,
-            torque: sigma0 * z + m.bristle_damping * z_rate + m.viscous * omega,
-            torque_d_omega: m.bristle_damping * z_rate_d_omega + m.viscous,
-            torque_d_z: sigma0 + m.bristle_damping * z_rate_d_z,
-        }
+        bristle_output(
+            sigma0,
+            m.bristle_damping,
+            m.viscous,
+            omega,
+            z,
+            (z_rate, z_rate_d_omega, z_rate_d_z),
+        )
     }
 }
 

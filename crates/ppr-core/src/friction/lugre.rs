@@ -1,6 +1,6 @@
 //! The LuGre friction model (Canudas de Wit, Olsson, Astrom, Lischinsky 1995).
 
-use super::{BristleEval, BristleFriction, Levels, stribeck};
+use super::{BristleEval, BristleFriction, Levels, bristle_output, stribeck};
 use crate::error::{Result, non_negative, positive, within};
 
 /// Largest contact stiffness accepted, N m/rad: the integrator is tested stable up to here.
@@ -94,6 +94,27 @@ impl LuGre {
         Ok(())
     }
 
+    /// `sigma0` on the side of `z` (forward when `z >= 0`), N m/rad.
+    #[inline(always)]
+    pub fn stiffness(&self, z: f64) -> f64 {
+        if z >= 0.0 {
+            self.stiffness_forward
+        } else {
+            self.stiffness_backward
+        }
+    }
+
+    /// The invariant interval of `z`, rad: for `z > 0`, `dz/dt < 0` once
+    /// `sigma0 z >= T_sf >= g(v)` (any `v`), so `z <= T_sf / sigma0_f`; likewise
+    /// `z >= -T_sb / sigma0_b`. The elasto-plastic model has the same bounds.
+    #[inline(always)]
+    pub fn deflection_bounds(&self) -> (f64, f64) {
+        (
+            -self.levels.static_backward / self.stiffness_backward,
+            self.levels.static_forward / self.stiffness_forward,
+        )
+    }
+
     /// The model with reciprocals precomputed for the integrator.
     pub fn prepared(&self) -> PreparedLuGre {
         PreparedLuGre {
@@ -111,25 +132,15 @@ pub struct PreparedLuGre {
 }
 
 impl BristleFriction for PreparedLuGre {
-    /// For `z > 0`, `dz/dt < 0` once `sigma0 z >= T_sf >= g(v)` (any `v`), so
-    /// `z <= T_sf / sigma0_f` is invariant; likewise `z >= -T_sb / sigma0_b`.
     #[inline(always)]
     fn deflection_bounds(&self) -> (f64, f64) {
-        let m = &self.model;
-        (
-            -m.levels.static_backward / m.stiffness_backward,
-            m.levels.static_forward / m.stiffness_forward,
-        )
+        self.model.deflection_bounds()
     }
 
     #[inline(always)]
     fn evaluate(&self, omega: f64, z: f64) -> BristleEval {
         let m = &self.model;
-        let sigma0 = if z >= 0.0 {
-            m.stiffness_forward
-        } else {
-            m.stiffness_backward
-        };
+        let sigma0 = m.stiffness(z);
         let (g, dg) = stribeck(&m.levels, self.inverse_stribeck_velocity, omega);
         let inv_g = 1.0 / g;
         let abs_v = omega.abs();
@@ -144,14 +155,14 @@ impl BristleFriction for PreparedLuGre {
         // d/dv (|v| / g(v)) = (sign(v) g - |v| g') / g^2
         let z_rate_d_omega = 1.0 - sigma0 * z * (sign_v * g - abs_v * dg) * inv_g * inv_g;
         let z_rate_d_z = -sigma0 * abs_v * inv_g;
-        BristleEval {
-            z_rate,
-            z_rate_d_omega,
-            z_rate_d_z,
-            torque: sigma0 * z + m.bristle_damping * z_rate + m.viscous * omega,
-            torque_d_omega: m.bristle_damping * z_rate_d_omega + m.viscous,
-            torque_d_z: sigma0 + m.bristle_damping * z_rate_d_z,
-        }
+        bristle_output(
+            sigma0,
+            m.bristle_damping,
+            m.viscous,
+            omega,
+            z,
+            (z_rate, z_rate_d_omega, z_rate_d_z),
+        )
     }
 }
 

@@ -47,7 +47,7 @@ impl Friction {
         match self {
             Friction::None => None,
             Friction::LuGre(m) => Some(&m.levels),
-            Friction::ElastoPlastic(m) => Some(&m.levels),
+            Friction::ElastoPlastic(m) => Some(&m.contact.levels),
             Friction::Coulomb(m) => Some(&m.levels),
         }
     }
@@ -56,7 +56,9 @@ impl Friction {
     pub fn stiffness(&self) -> Option<(f64, f64)> {
         match self {
             Friction::LuGre(m) => Some((m.stiffness_forward, m.stiffness_backward)),
-            Friction::ElastoPlastic(m) => Some((m.stiffness_forward, m.stiffness_backward)),
+            Friction::ElastoPlastic(m) => {
+                Some((m.contact.stiffness_forward, m.contact.stiffness_backward))
+            }
             Friction::None | Friction::Coulomb(_) => None,
         }
     }
@@ -168,6 +170,27 @@ impl BristleFriction for NoFriction {
     #[inline(always)]
     fn evaluate(&self, _omega: f64, _z: f64) -> BristleEval {
         BristleEval::default()
+    }
+}
+
+/// `T_f = sigma0 z + sigma1 dz/dt + sigma2 v` and its derivatives, from `dz/dt` and its
+/// derivatives: the output shared by the bristle models.
+#[inline(always)]
+pub(crate) fn bristle_output(
+    stiffness: f64,
+    bristle_damping: f64,
+    viscous: f64,
+    omega: f64,
+    z: f64,
+    (z_rate, z_rate_d_omega, z_rate_d_z): (f64, f64, f64),
+) -> BristleEval {
+    BristleEval {
+        z_rate,
+        z_rate_d_omega,
+        z_rate_d_z,
+        torque: stiffness * z + bristle_damping * z_rate + viscous * omega,
+        torque_d_omega: bristle_damping * z_rate_d_omega + viscous,
+        torque_d_z: stiffness + bristle_damping * z_rate_d_z,
     }
 }
 

@@ -34,6 +34,17 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"ppr {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    rep = sub.add_parser(
+        "reproduce",
+        help="rerun every experiment of the paper; writes a report",
+        description="Rerun the paper's experiments on the simulated table and write report.md, "
+        "report.html (self-contained), PNG figures and results.json (every number, and the "
+        "claims table under 'claims') into --out. Positions mm, time s, voltage V.",
+    )
+    rep.add_argument("--out", default="ppr-report", metavar="DIR",
+                     help="output folder, replaced if it exists (default: ppr-report)")
+    rep.add_argument("--quick", action="store_true",
+                     help="reduced run for tests, well under a minute")
     sim = sub.add_parser(
         "simulate",
         help="one closed-loop step response; prints its metrics",
@@ -113,6 +124,21 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _reproduce(args: argparse.Namespace) -> int:
+    from .report import reproduce
+
+    result = reproduce(args.out, quick=args.quick)
+    claims = [c for s in result.sections for c in s.claims]
+    held = sum(c.holds for c in claims)
+    print(f"wrote {result.folder}/report.md, report.html, results.json and "
+          f"{sum(len(s.figures) for s in result.sections)} figures in {result.seconds:.0f} s; "
+          f"{held} of {len(claims)} claims of the paper hold")
+    for c in claims:
+        if not c.holds:
+            print(f"  does not hold: {c.name}: paper {c.paper}, simulated {c.simulated}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``ppr`` command; returns the exit code (2 for bad arguments)."""
     parser = _parser()
@@ -121,6 +147,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         parser.print_help()
         return 2
     try:
+        if args.command == "reproduce":
+            return _reproduce(args)
         return _simulate(args)
     except InvalidParameter as exc:
         print(f"ppr {args.command}: error: {exc}", file=sys.stderr)

@@ -1,0 +1,60 @@
+"""Shared pieces of the paper's experiments: the step set, parallel runs, tables."""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable, Iterable, Sequence, TypeVar
+
+from ..controllers import Controller
+from ..plant import Plant
+from ..simulation import SimulationResult, simulate
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+#: The six pointing tasks of Figs. 14-15, mm.
+STEPS: tuple[float, ...] = (0.05, 0.1, 0.2, -0.05, -0.1, -0.2)
+#: One count of the paper's 1 um sensor, mm: the settling band of the pointing claims.
+COUNT = 1e-3
+
+
+def parallel_map(function: Callable[[T], R], items: Iterable[T], threads: int | None = None) -> list[R]:
+    """``[function(x) for x in items]`` on a thread pool, in order.
+
+    ``ppr.simulate`` releases the GIL, so the runs use every core; results keep the order
+    of ``items``, so the outcome does not depend on the number of threads.
+    """
+    items = list(items)
+    workers = threads or min(len(items), os.cpu_count() or 1) or 1
+    if workers == 1:
+        return [function(x) for x in items]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(function, items))
+
+
+def step_runs(plant: Plant, controller: Controller, steps: Sequence[float] = STEPS,
+              duration: float = 2.0, **options: object) -> list[SimulationResult]:
+    """One closed-loop run per step (mm), from rest at 0, in parallel."""
+    return parallel_map(
+        lambda step: simulate(plant, controller, reference=step, duration=duration, **options),
+        steps,
+    )
+
+
+def markdown_table(header: Sequence[str], rows: Iterable[Sequence[object]]) -> str:
+    """A GitHub-flavoured markdown table (a ``|`` inside a cell is escaped as ``\\|``)."""
+    def cell(c: object) -> str:
+        return str(c).replace("|", "\\|")
+
+    lines = ["| " + " | ".join(cell(h) for h in header) + " |", "|" + "---|" * len(header)]
+    for row in rows:
+        lines.append("| " + " | ".join(cell(c) for c in row) + " |")
+    return "\n".join(lines)
+
+
+def fmt(value: float, digits: int = 3, scale: float = 1.0, nan: str = "never") -> str:
+    """A number for a table: ``nan`` for NaN."""
+    if value != value:  # NaN
+        return nan
+    return f"{value * scale:.{digits}f}"

@@ -1,0 +1,7 @@
+"""The reproduction report of ``ppr reproduce``."""
+
+from .claims import Claim
+from .reproduce import Reproduction, reproduce
+from .section import Figure, Section
+
+__all__ = ["Claim", "Figure", "Reproduction", "Section", "reproduce"]

@@ -1,0 +1,62 @@
+"""The claims table: each quantitative claim of the paper, its simulated value, and whether it holds."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Iterable
+
+from ..experiments.common import fmt, markdown_table
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper.
+
+    Attributes
+    ----------
+    name : str
+        What is claimed, with its place in the paper.
+    unit : str
+        Unit of ``paper`` and ``simulated``.
+    paper : str
+        The paper's value as it states it (a number, a range or a bound, as text).
+    simulated : float or str
+        The value the simulation gives (a number, or a short text such as "3 of 6").
+    holds : bool
+        Whether the simulated value meets the paper's claim under ``criterion``.
+    criterion : str
+        How ``holds`` is decided.
+    note : str
+        Why it does (not) hold, when that is not obvious.
+    """
+
+    name: str
+    unit: str
+    paper: str
+    simulated: float | str
+    holds: bool
+    criterion: str
+    note: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        """The entry of ``results.json``'s ``claims`` list."""
+        value = self.simulated
+        if isinstance(value, float) and not math.isfinite(value):
+            value = None
+        return {"name": self.name, "unit": self.unit, "paper": self.paper, "simulated": value,
+                "holds": bool(self.holds), "criterion": self.criterion, "note": self.note}
+
+
+def within(value: float, target: float, relative: float) -> bool:
+    """``|value - target| <= relative |target|``."""
+    return math.isfinite(value) and abs(value - target) <= relative * abs(target)
+
+
+def claims_table(claims: Iterable[Claim]) -> str:
+    """The claims as a markdown table."""
+    rows = []
+    for c in claims:
+        sim = c.simulated if isinstance(c.simulated, str) else fmt(c.simulated, 3 if abs(c.simulated) < 100 else 1)
+        rows.append((c.name, c.unit, c.paper, sim, "yes" if c.holds else "**no**", c.criterion, c.note))
+    return markdown_table(["claim", "unit", "paper", "simulated", "holds", "criterion", "note"], rows)

@@ -1,0 +1,228 @@
+"""Report sections of the closed-loop experiments (Secs. 3.2-4, Figs. 6, 8, 14-16)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .. import analysis
+from ..controllers import PID, PPR
+from ..experiments.common import COUNT, STEPS, fmt, markdown_table, step_runs
+from ..experiments.phase_plane import plot_phase_plane
+from ..experiments.pid_search import CRITERION, PAPER_CHOICE, pid_search
+from ..experiments.robustness import LOAD, robustness
+from ..experiments.signals import longest_stuck_error
+from ..experiments.slips import DEFINITION, slip_study
+from ..experiments.steps import StepComparison
+from ..experiments.stick_velocity import stick_velocity
+from ..plant import Plant
+from .claims import Claim, within
+from .section import Figure, Section
+
+#: The paper's own arithmetic differs from its Table 1 by up to 2 % (it prints 9.15 Hz and
+#: 1.12 s where Table 1 gives 9.12 Hz and 1.14 s): the tolerance of the analysis claims.
+ANALYSIS_TOLERANCE = 0.02
+
+
+def analysis_section(plant: Plant) -> Section:
+    """Eqs. (5), (8)-(12), (24), (27) for the plant, and P control stalling in the band."""
+    modes = analysis.p_loop(plant, 1.0)
+    e_n, e_p = analysis.steady_state_error_band(plant, 1.0)
+    u_f, u_b = analysis.breakaway_voltage(plant)
+    tau = analysis.stick_time_constant(plant, 10.0)
+    runs = step_runs(plant, PID(kp=1.0), STEPS)
+    stalls = [float(step - r.position[-1]) for step, r in zip(STEPS, runs)]
+    inside = sum(e_n <= e <= e_p for e in stalls)
+    tol = f"within {ANALYSIS_TOLERANCE:.0%} (the paper's own rounding)"
+    claims = (
+        Claim("natural frequency of the P loop, Kp = 1 (Eq. 9)", "Hz", "9.15", modes.natural_frequency,
+              within(modes.natural_frequency, 9.15, ANALYSIS_TOLERANCE), tol),
+        Claim("damping ratio forward (Eq. 9)", "-", "0.84", modes.damping_forward,
+              within(modes.damping_forward, 0.84, ANALYSIS_TOLERANCE), tol),
+        Claim("damping ratio backward (Eq. 9)", "-", "0.69", modes.damping_backward,
+              within(modes.damping_backward, 0.69, ANALYSIS_TOLERANCE), tol),
+        Claim("P-control error band, lower e_n (Eq. 12)", "um", "-64", e_n * 1e3,
+              within(e_n * 1e3, -64.0, ANALYSIS_TOLERANCE), tol),
+        Claim("P-control error band, upper e_p (Eq. 12)", "um", "42", e_p * 1e3,
+              within(e_p * 1e3, 42.0, ANALYSIS_TOLERANCE), tol),
+        Claim("P control (Kp = 1) stalls inside the band (Eq. 11)", "steps", "all",
+              f"{inside} of {len(STEPS)}", inside == len(STEPS), "every final error in [e_n, e_p]"),
+        Claim("integrator time constant in the stuck state, Ki = 10 (Eq. 27)", "s", "1.12", tau,
+              within(tau, 1.12, ANALYSIS_TOLERANCE), tol),
+        Claim("breakaway command u_m (Sec. 3.4, from Eq. 5)", "V", "about 0.05",
+              f"{u_f:.4f} / {u_b:.4f}", abs(0.5 * (u_f + u_b) - 0.05) <= 0.01,
+              "mean of forward / backward within 0.01 V of 0.05 V"),
+    )
+    body = (
+        "The paper's closed-form results (Secs. 2-3), computed from the simulated plant "
+        "(Table 1), and P control (Kp = 1 V/mm) run on the six steps: it stalls where static "
+        "friction balances the proportional command.\n\n"
+        + markdown_table(["step [mm]", "P-control final error [um]", "inside [e_n, e_p]"],
+                         [(f"{s:+.2f}", fmt(e, 1, 1e3), "yes" if e_n <= e <= e_p else "no")
+                          for s, e in zip(STEPS, stalls)])
+    )
+    data = {"natural_frequency_hz": modes.natural_frequency, "damping_forward": modes.damping_forward,
+            "damping_backward": modes.damping_backward, "error_band_mm": [e_n, e_p],
+            "breakaway_voltage_v": [u_f, u_b], "stick_time_constant_s": tau,
+            "p_control_final_errors_mm": dict(zip(map(str, STEPS), stalls))}
+    return Section("analysis", "Analysis of the plant (Secs. 2-3, Eqs. 5, 8-12, 27)", body,
+                   data=data, claims=claims)
+
+
+def stick_velocity_section(plant: Plant, folder: Path) -> Section:
+    """Sec. 3.2, Fig. 8."""
+    s = stick_velocity(plant)
+    s.plot(folder / "fig08_stick_velocity.png")
+    d = s.to_json()
+    body = (
+        "A PI controller (Kp = 1, Ki = 5) tracks a +-0.05 mm triangle at 0.1 mm/s; the "
+        "first-difference velocity of Eq. (6) is read while the table is stuck (true speed "
+        f"below 1e-3 rad/s, {d['stuck_fraction']:.0%} of the samples). With the 1 um sensor at "
+        f"250 Hz the estimate is quantised in steps of {d['count_step_mm_s']:.2f} mm/s: while "
+        f"stuck it stays within +-{d['stuck_band_mm_s']:.2f} mm/s, and the smallest non-zero "
+        f"reading is {d['moving_minimum_mm_s']:.2f} mm/s. Any V_s between the two separates "
+        "sticking from motion, the paper's 0.05 mm/s among them. The paper's Fig. 8 shows a "
+        "continuous +-0.05 mm/s band while sticking, which a 1 um / 4 ms first difference cannot "
+        "produce: its sensor must have resolved finer than 1 um (or been filtered); the "
+        "simulation keeps the stated 1 um."
+    )
+    claims = (Claim("velocity estimate while sticking stays within V_s (Sec. 3.2, Fig. 8)", "mm/s",
+                    "+-0.05", d["stuck_band_mm_s"], d["stuck_band_mm_s"] <= 0.05,
+                    "largest |estimate| while the true speed is ~0"),)
+    return Section("stick_velocity", "Determination of V_s (Sec. 3.2, Fig. 8)", body,
+                   (Figure("fig08_stick_velocity.png", "Fig. 8 (simulated): PI tracking test"),),
+                   data=d, claims=claims)
+
+
+def _settling(c: StepComparison, which: str) -> np.ndarray:
+    return np.array([m.settling_time for m in c.metrics(which)])
+
+
+def steps_section(plant: Plant, folder: Path, comparison: StepComparison) -> Section:
+    """Figs. 14-15 and the pointing claims."""
+    c = comparison
+    c.plot_positions(folder / "fig14_steps.png")
+    c.plot_controls(folder / "fig15_control.png")
+    ppr_t, pid_t = _settling(c, "ppr"), _settling(c, "pid")
+    ppr_m, pid_m = c.metrics("ppr"), c.metrics("pid")
+    ppr_over = max(m.overshoot_abs for m in ppr_m) * 1e3
+    ppr_final = max(abs(m.final_error) for m in ppr_m) * 1e3
+    pid_over = np.array([m.overshoot for m in pid_m])
+    in_range = int(np.sum((pid_over >= 10) & (pid_over <= 60)))
+    pid_settled = pid_t[np.isfinite(pid_t)]
+    in_time = int(np.sum((pid_t >= 1.5) & (pid_t <= 2.0)))
+    stuck = [longest_stuck_error(r) for r in c.pid]
+    long_stuck = sum(t >= 0.3 for t in stuck)
+    ratio = (np.max(pid_t) / np.max(ppr_t)) if np.isfinite(pid_t).all() else math.inf
+    n = len(c.steps)
+    claims = (
+        Claim("PPR finishes most tasks within 0.5 s (Sec. 4)", "s",
+              "most within 0.5", f"{int(np.sum(ppr_t <= 0.5))} of {n}; worst {fmt(np.max(ppr_t))}",
+              int(np.sum(ppr_t <= 0.5)) >= math.ceil(n / 2 + 0.5), "settled to +-1 um within 0.5 s on more than half"),
+        Claim("PPR without overshoot (Sec. 4)", "um", "none", ppr_over, ppr_over <= 1.5,
+              "largest overshoot at most 1.5 um (one sensor count, plus round-off of the true position)"),
+        Claim("PPR accuracy up to 1 um (Sec. 5)", "um", "1", ppr_final, ppr_final <= 1.0,
+              "largest |final error| over the six steps"),
+        Claim("best PID overshoots 10-60 % (Sec. 4, Fig. 14)", "%", "10-60",
+              f"{pid_over.min():.1f}-{pid_over.max():.1f} ({in_range} of {n} in range)", in_range >= 4,
+              "at least 4 of 6 steps in 10-60 %"),
+        Claim("best PID finishes in about 1.5-2 s (Sec. 4)", "s", "1.5-2",
+              f"{fmt(np.nanmin(pid_settled) if pid_settled.size else math.nan)}-{fmt(np.max(pid_t))} ({in_time} of {n} in range)",
+              in_time >= 4, "at least 4 of 6 settle (to 1 um) within 1.5-2 s"),
+        Claim("best PID at least 2x slower than PPR (Sec. 5)", "-", ">= 2", float(ratio), ratio >= 2.0,
+              "worst PID settling / worst PPR settling"),
+        Claim("best PID shows long-lasting 2-3 um errors (Sec. 4)", "s", "long-lasting",
+              f"longest {max(stuck):.2f} ({long_stuck} of {n} >= 0.3 s)", long_stuck >= 2,
+              "no count change with |e| in 1.5-4 um for >= 0.3 s on at least 2 of 6"),
+    )
+    body = (
+        "Steps of 0.05, 0.1 and 0.2 mm in both directions from rest, 2 s each, PPR with Table 2 "
+        "against the paper's best PID (Kp = 1, Ki = 10, Kd = 0.003, derivative on the "
+        "measurement). Settling: the first time from which the true position stays within "
+        "1 um of the target. Pulse widths count consecutive region-I samples (4 ms each): the "
+        "variable-width pulses of Sec. 3.4.\n\n" + c.table()
+    )
+    data = {"rows": c.rows()}
+    return Section("step_responses", "Step responses, PPR against PID (Figs. 14-15)", body,
+                   (Figure("fig14_steps.png", "Fig. 14 (simulated): responses to input steps"),
+                    Figure("fig15_control.png", "Fig. 15 (simulated): control efforts, PPR regions shaded")),
+                   data=data, claims=claims)
+
+
+def pid_search_section(plant: Plant, folder: Path, quick: bool) -> Section:
+    """Sec. 4: the 80 candidates."""
+    steps = (0.1, -0.1) if quick else STEPS
+    search = pid_search(plant, steps=steps)
+    search.plot(folder / "pid_search.png")
+    rank = search.rank_of(PAPER_CHOICE)
+    best = search.ranking[0]
+    body = (
+        CRITERION + "\n\n"
+        + (f"Quick run: steps {steps} only.\n\n" if quick else "")
+        + f"Best: Kp = {best.kp:g}, Ki = {best.ki:g}, Kd = {best.kd:g}; the paper's "
+        f"(1, 10, 0.003) ranks {rank} of {len(search.ranking)}.\n\n" + search.table()
+    )
+    claims = (Claim("(1, 10, 0.003) is the best of the 80 PID candidates (Sec. 4)", "rank", "1", f"{rank}",
+                    rank == 1, "rank under the worst-settling criterion above"),)
+    return Section("pid_search", "The PID search (Sec. 4)", body,
+                   (Figure("pid_search.png", "The 80-candidate PID search, worst settling time"),),
+                   data={"steps_mm": list(steps), "paper_rank": rank, "candidates": search.to_json()},
+                   claims=claims)
+
+
+def robustness_section(plant: Plant, folder: Path) -> Section:
+    """Fig. 16."""
+    r = robustness(plant)
+    r.plot(folder / "fig16_robustness.png")
+    rows = r.rows()
+    loaded = [x for x in rows if x["load"] == "loaded"]
+    worst_t = max(x["settling_time_s"] for x in loaded)
+    worst_o = max(x["overshoot_um"] for x in loaded)
+    ok = all(x["settling_time_s"] <= 0.5 for x in loaded) and worst_o <= 1.5
+    body = (
+        f"The load raises T_s by {LOAD['static']:.0%}, T_c by {LOAD['coulomb']:.0%} and J and D by "
+        f"{LOAD['inertia']:.0%}; the PPR controller is Table 2's, designed for the unloaded table.\n\n"
+        + r.table()
+    )
+    claims = (Claim("PPR keeps its performance with the 20 kgw load (Fig. 16)", "s / um",
+                    "uniform performance", f"worst settling {fmt(worst_t)} s, overshoot {worst_o:.2f} um",
+                    ok, "loaded: every step settles within 0.5 s, overshoot <= 1.5 um"),)
+    return Section("robustness", "Robustness to a 20 kgw load (Fig. 16)", body,
+                   (Figure("fig16_robustness.png", "Fig. 16 (simulated): loaded table"),),
+                   data={"rows": rows, "load": LOAD}, claims=claims)
+
+
+def slips_section(plant: Plant, comparison: StepComparison) -> Section:
+    """Sec. 4: microscopic slips and the second ramp."""
+    s = slip_study(plant, comparison.ppr)
+    ppr_times = [x.correction_time for x in s.slips]
+    worst = max(ppr_times) if ppr_times else math.nan
+    body = DEFINITION + "\n\n" + (
+        s.table() if s.slips else "No slip occurred on the six steps.")
+    claims = (
+        Claim("a second ramp corrects a ~1 um slip within 0.2 s (Sec. 4)", "s", "0.2",
+              worst if ppr_times else "no slip", bool(ppr_times) and worst <= 0.2,
+              "every slip of the six steps corrected within 0.2 s"),
+        Claim("PID takes about 5x longer to correct the same error (Sec. 4)", "-", "about 5",
+              s.ratio, math.isfinite(s.ratio) and s.ratio >= 2.5,
+              "median PID / median PPR correction time at least 2.5 (half the paper's factor)"),
+    )
+    return Section("slips", "Microscopic slips and the second ramp (Sec. 4)", body,
+                   data=s.to_json(), claims=claims)
+
+
+def phase_plane_section(plant: Plant, folder: Path) -> Section:
+    """Fig. 6."""
+    from ..simulation import simulate
+
+    run = simulate(plant, PPR.paper(), reference=0.05, duration=1.0)
+    plot_phase_plane(run, PPR.paper(), folder / "fig06_phase_plane.png")
+    body = ("The regions of Table 2 in the (e, y-dot) plane and the samples of a +0.05 mm PPR "
+            "step: P control while moving, pulses while stuck far away, the ramp near the target.")
+    return Section("phase_plane", "The phase plane (Fig. 6)", body,
+                   (Figure("fig06_phase_plane.png", "Fig. 6 (simulated): PPR regions and a trajectory"),),
+                   data={"step_mm": 0.05, "samples": int(run.time.size)})
+
+

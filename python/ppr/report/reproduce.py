@@ -1,0 +1,98 @@
+"""``ppr reproduce``: every experiment of the paper on the simulated table, one report."""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from .. import __version__
+from ..experiments.steps import step_comparison
+from ..plant import Plant
+from . import loop_sections
+from .section import Section
+from .writer import write_report
+
+HEADER = """# ppr: the paper reproduced on the simulated table
+
+Huang, Chen and Lee, "Fast Pointing Control for Systems With Stick-Slip Friction", ASME
+JDSMC 126 (2004), DOI 10.1115/1.1789977, rerun on the simulated experimental system: Table 1's
+plant with LuGre friction (`ppr.Plant.paper()`), the 1 um sensor at 250 Hz, Table 2's PPR
+controller and the paper's best PID. ppr {version}{quick}. Each claim of the paper is set
+against what the simulation gives; a claim that does not hold is reported as such, with the
+numbers.
+"""
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """What ``reproduce`` wrote: the folder, its sections and the run time (s)."""
+
+    folder: Path
+    sections: tuple[Section, ...]
+    seconds: float
+
+
+def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
+              plant: Plant | None = None,
+              progress: Callable[[str], None] | None = None) -> Reproduction:
+    """Run every experiment and write ``report.md``, ``report.html``, ``results.json`` and
+    the PNG figures into ``out``.
+
+    Parameters
+    ----------
+    out : path
+        Output folder; created if missing. The report is assembled in a temporary folder
+        beside it and moved into place at the end, so an error or Ctrl-C leaves no
+        half-written report.
+    quick : bool
+        A reduced run (fewer PID candidates' steps, shorter logs) for tests, well under a minute.
+    plant : Plant, optional
+        The simulated table; default :meth:`ppr.Plant.paper`.
+    progress : callable, optional
+        Receives one status line per experiment; default prints to stderr.
+    """
+    plant = Plant.paper() if plant is None else plant
+    say = progress or (lambda line: print(line, file=sys.stderr, flush=True))
+    target = Path(out)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    try:
+        comparison = None
+
+        def steps() -> Section:
+            nonlocal comparison
+            comparison = step_comparison(plant)
+            return loop_sections.steps_section(plant, staging, comparison)
+
+        plan: list[tuple[str, Callable[[], Section]]] = [
+            ("analysis of the plant (Eqs. 5, 8-12, 27)", lambda: loop_sections.analysis_section(plant)),
+            ("V_s from the PI tracking test (Fig. 8)", lambda: loop_sections.stick_velocity_section(plant, staging)),
+            ("step responses, PPR against PID (Figs. 14-15)", steps),
+            ("the 80-candidate PID search (Sec. 4)", lambda: loop_sections.pid_search_section(plant, staging, quick)),
+            ("robustness to the 20 kgw load (Fig. 16)", lambda: loop_sections.robustness_section(plant, staging)),
+            ("microscopic slips (Sec. 4)", lambda: loop_sections.slips_section(plant, comparison)),
+            ("the phase plane (Fig. 6)", lambda: loop_sections.phase_plane_section(plant, staging)),
+        ]
+        sections = []
+        for k, (title, run) in enumerate(plan, 1):
+            t0 = time.perf_counter()
+            say(f"[{k}/{len(plan)}] {title} ...")
+            sections.append(run())
+            say(f"[{k}/{len(plan)}] {title}: done in {time.perf_counter() - t0:.1f} s")
+        seconds = time.perf_counter() - start
+        header = HEADER.format(version=__version__, quick=", quick run (reduced)" if quick else "")
+        write_report(staging, sections, header,
+                     {"ppr_version": __version__, "quick": quick, "runtime_s": seconds})
+        if target.exists():
+            shutil.rmtree(target)
+        staging.rename(target)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return Reproduction(folder=target, sections=tuple(sections), seconds=seconds)

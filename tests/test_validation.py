@@ -472,6 +472,9 @@ def perturbed(draw: Any, base: dict[str, float]) -> dict[str, float]:
     bad = draw(st.sets(st.sampled_from(sorted(base)), max_size=2))
     out = {}
     for key, value in base.items():
+        if not isinstance(value, (int, float)):  # optional sub-objects (variation, dwell)
+            out[key] = draw(HOSTILE_VALUE) if key in bad else value
+            continue
         near = (st.floats(min_value=0.5 * value, max_value=2 * value) if value > 0
                 else st.just(value))
         out[key] = draw(HOSTILE_VALUE if key in bad else st.one_of(st.just(value), near))

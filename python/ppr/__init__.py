@@ -16,22 +16,28 @@ True
 from __future__ import annotations
 
 from . import analysis
+from . import design, identify
 from ._core import __version__
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
 from .errors import InvalidParameter
-from .friction import Coulomb, ElastoPlastic, FrictionModel, LuGre
+from .friction import (Coulomb, DwellStiction, ElastoPlastic, FrictionModel, FrictionVariation,
+                       LuGre)
 from .plant import Plant, Sensor
 from .simulation import SIGNALS, SimulationResult, StepMetrics, simulate
 
 __all__ = [
     "__version__",
     "analysis",
+    "design",
+    "identify",
     "Plant",
     "Sensor",
     "LuGre",
     "ElastoPlastic",
     "Coulomb",
     "FrictionModel",
+    "FrictionVariation",
+    "DwellStiction",
     "PID",
     "PPR",
     "OpenLoop",

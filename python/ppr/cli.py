@@ -135,7 +135,8 @@ def _reproduce(args: argparse.Namespace) -> int:
           f"{held} of {len(claims)} claims of the paper hold")
     for c in claims:
         if not c.holds:
-            print(f"  does not hold: {c.name}: paper {c.paper}, simulated {c.simulated}")
+            value = c.simulated if isinstance(c.simulated, str) else f"{c.simulated:.4g}"
+            print(f"  does not hold: {c.name}: paper {c.paper}, simulated {value} {c.unit}")
     return 0
 
 

@@ -3,6 +3,13 @@
 Every level is direction-dependent: ``*_forward`` applies for positive speed (or bristle
 deflection), ``*_backward`` for negative. Levels are magnitudes in N m, stiffness in N m/rad,
 speeds in rad/s at the motor shaft.
+
+Every model takes two optional refinements (both ``None`` by default: the model is then
+exactly the uniform one): ``variation``, a :class:`FrictionVariation` of the levels and the
+stiffness along the travel, and ``dwell``, a :class:`DwellStiction` raising the static level
+with the time the contact has been stuck. They model the spread of identical pulse responses
+(Figs. 9-11), which the paper attributes to stiction varying with position, dwell time and
+lubrication.
 """
 
 from __future__ import annotations
@@ -13,7 +20,8 @@ from typing import ClassVar, Union
 
 from . import _core
 
-__all__ = ["LuGre", "ElastoPlastic", "Coulomb", "FrictionModel"]
+__all__ = ["LuGre", "ElastoPlastic", "Coulomb", "FrictionModel", "FrictionVariation",
+           "DwellStiction"]
 
 _PAPER_INERTIA = 2.02e-3
 _PAPER_STIFFNESS = (72.0, 79.0)
@@ -21,6 +29,112 @@ _PAPER_STIFFNESS = (72.0, 79.0)
 
 def _critical_bristle_damping() -> float:
     return 2.0 * math.sqrt(0.5 * sum(_PAPER_STIFFNESS) * _PAPER_INERTIA)
+
+
+_TABLE1_LEVELS = dict(coulomb_forward=0.20, coulomb_backward=0.41, static_forward=0.44,
+                      static_backward=0.67)
+
+
+@dataclass(frozen=True)
+class FrictionVariation:
+    """Smooth, seeded random variation of the friction along the travel.
+
+    Three independent random fields ``f_s``, ``f_c``, ``f_k`` of the table position
+    ``y = start_position + G_r theta`` (mm), each with zero mean, unit variance and
+    correlation ``exp(-r**2 / (2 correlation_length**2))`` at separation ``r``, scale the
+    levels and the stiffness (both directions alike)::
+
+        T_s(y) = T_s * max(1 + static_amplitude * f_s(y), 0.1)
+        T_c(y) = min(T_c * max(1 + coulomb_amplitude * f_c(y), 0.1), T_s(y))
+        K_s(y) = K_s * max(1 + stiffness_amplitude * f_k(y), 0.1)
+
+    so ``T_s >= T_c`` holds at every position and nothing falls below 10 % of its nominal
+    value (the clamps act only beyond ``0.9 / amplitude`` standard deviations).
+
+    Each field is ``sqrt(2/N) sum_j cos(2 pi (kappa_j y + phi_j))`` over ``N = modes``
+    random Fourier modes: phases uniform, wavenumbers ``2 pi kappa_j`` drawn from the Gaussian
+    spectrum ``N(0, 1 / correlation_length**2)`` (rad/mm), by ChaCha8 seeded with ``seed``
+    (static, Coulomb, stiffness field in that order, always all three). It is smooth
+    (analytic), and bit-identical for the same seed on any machine: it is computed with
+    IEEE-754 arithmetic and square roots only.
+
+    Parameters
+    ----------
+    static_amplitude, coulomb_amplitude, stiffness_amplitude : float
+        Relative standard deviations (0.3 = +-30 %), in [0, 1). The Coulomb model has no
+        stiffness and ignores ``stiffness_amplitude``.
+    correlation_length : float
+        ``l``, mm, in [1e-6, 1e6]: the correlation is ``exp(-1/2)`` = 0.61 at ``r = l``.
+    seed : int
+        Seed of the fields, in [0, 2**64).
+    modes : int
+        Fourier modes per field, in [1, 64].
+    start_position : float
+        Table position along the fields at ``t = 0``, mm (the simulated position starts at
+        0): runs that differ only here start at different places on the same fields.
+    """
+
+    static_amplitude: float = 0.0
+    coulomb_amplitude: float = 0.0
+    stiffness_amplitude: float = 0.0
+    correlation_length: float = 0.1
+    seed: int = 0
+    modes: int = 32
+    start_position: float = 0.0
+
+    _kind: ClassVar[str] = "friction_variation"
+
+    def __post_init__(self) -> None:
+        # validated by the core, as part of a friction model
+        _core.validate_friction(_Probe(self, None))
+
+
+@dataclass(frozen=True)
+class DwellStiction:
+    """Static friction rising with the dwell time ``tau`` the contact has been stuck.
+
+    ``T_s(tau) = T_s * (1 + gain * tau / (tau + time_constant))`` (applied on top of a
+    position variation; the Coulomb level is unchanged). ``tau`` is a discrete state updated
+    after every integrator sub-step: it starts at ``initial_dwell``; after a sub-step of length
+    ``h`` it is ``tau + h`` if the contact is stuck at the sub-step's end, else 0. Stuck means
+    ``|omega| <= stuck_speed`` for LuGre and ElastoPlastic (presliding counts as stuck,
+    sliding resets it) and the stepper's exact stick state for Coulomb (``stuck_speed`` is
+    ignored there).
+
+    Parameters
+    ----------
+    gain : float
+        Relative rise of ``T_s`` after a long dwell, >= 0.
+    time_constant : float
+        Dwell time of half the rise, s, > 0.
+    stuck_speed : float
+        Motor speed at or below which a bristle contact counts as stuck, rad/s, > 0 (default
+        1e-3 rad/s = 0.64 um/s at the table, a fifth of the presets' Stribeck velocity).
+    initial_dwell : float
+        Dwell time already accumulated at ``t = 0`` (the axis starts at rest), s, >= 0.
+    """
+
+    gain: float
+    time_constant: float
+    stuck_speed: float = 1e-3
+    initial_dwell: float = 0.0
+
+    _kind: ClassVar[str] = "dwell_stiction"
+
+    def __post_init__(self) -> None:
+        _core.validate_friction(_Probe(None, self))
+
+
+class _Probe:
+    """A Table-1 Coulomb model carrying a variation or a dwell law, for their validation."""
+
+    _kind: ClassVar[str] = "coulomb"
+
+    def __init__(self, variation: FrictionVariation | None, dwell: DwellStiction | None):
+        for key, value in _TABLE1_LEVELS.items():
+            setattr(self, key, value)
+        self.variation = variation
+        self.dwell = dwell
 
 
 @dataclass(frozen=True)
@@ -46,6 +160,12 @@ class LuGre:
         ``sigma1``, N m s/rad, >= 0.
     viscous : float
         ``sigma2``, N m s/rad, >= 0.
+    variation : FrictionVariation or None
+        Variation of the levels and the stiffness along the travel (the formulas above then
+        hold with the local values); ``None``: uniform. With it the stiffest contact it can
+        produce, ``K_s (1 + stiffness_amplitude sqrt(2 modes))``, must stay <= 1e5 N m/rad.
+    dwell : DwellStiction or None
+        Static friction rising with dwell time; ``None``: constant.
 
     Notes
     -----
@@ -66,6 +186,8 @@ class LuGre:
     stribeck_velocity: float
     bristle_damping: float
     viscous: float = 0.0
+    variation: FrictionVariation | None = None
+    dwell: DwellStiction | None = None
 
     _kind: ClassVar[str] = "lugre"
 
@@ -98,7 +220,8 @@ class ElastoPlastic:
     slides. ``dz/dt = v (1 - alpha(z, v) z / z_ss(v))``, ``T_f = sigma0 z + sigma1 dz/dt +
     sigma2 v``; ``alpha = 0`` while unloading (``z`` and ``v`` of opposite signs).
 
-    Parameters are those of :class:`LuGre` (same units and ranges) plus
+    Parameters are those of :class:`LuGre` (same units and ranges, including the optional
+    ``variation`` and ``dwell``; ``z_ss`` then follows the local levels and stiffness) plus
     ``breakaway_ratio`` = ``z_ba / z_ss`` in (0, 1). :meth:`paper` uses the LuGre preset's
     values and 0.98: the paper's contact is a linear spring up to breakaway (Eq. 22,
     Fig. 12), and a 2 % yield zone keeps Dupont's smooth transition. Under a slow torque
@@ -116,6 +239,8 @@ class ElastoPlastic:
     bristle_damping: float
     viscous: float = 0.0
     breakaway_ratio: float = 0.98
+    variation: FrictionVariation | None = None
+    dwell: DwellStiction | None = None
 
     _kind: ClassVar[str] = "elastoplastic"
 
@@ -155,12 +280,19 @@ class Coulomb:
         ``T_c`` magnitudes, N m, >= 0.
     static_forward, static_backward : float
         ``T_s`` magnitudes, N m, >= the Coulomb level on the same side.
+    variation : FrictionVariation or None
+        Variation of both levels along the travel (``stiffness_amplitude`` is not applied:
+        the model has no stiffness); ``None``: uniform.
+    dwell : DwellStiction or None
+        Static friction rising with the time the axis has been stuck; ``None``: constant.
     """
 
     coulomb_forward: float
     coulomb_backward: float
     static_forward: float
     static_backward: float
+    variation: FrictionVariation | None = None
+    dwell: DwellStiction | None = None
 
     _kind: ClassVar[str] = "coulomb"
 

@@ -127,6 +127,14 @@ impl Motor {
     }
 
     /// The Jacobian `d(dx/dt)/dx` at `x`, with the friction evaluated there (`fe`).
+    ///
+    /// The derivatives with respect to the angle through a position-varying contact
+    /// (`d T_f / d theta`, `d(dz/dt) / d theta`, from [`crate::friction::FrictionVariation`])
+    /// are left out, those two entries are 0: ROS2 is a W-method, second order for any
+    /// matrix in place of the Jacobian, and the variation is smooth and slow (its
+    /// derivative is of order `a T_s G_r / l`, far below the contact stiffness), so leaving
+    /// it out costs neither order nor stability. The stiff terms, the derivatives in `omega`
+    /// and `z` at the local levels and stiffness, are exact.
     #[inline(always)]
     pub fn jacobian(&self, x: &State, fe: &BristleEval) -> Jacobian {
         let omega = x[SPEED];
@@ -153,7 +161,7 @@ impl Motor {
 /// `dx/dt` for a bristle model: evaluates the friction at `x` itself.
 #[inline(always)]
 pub fn rate<F: BristleFriction>(motor: &Motor, friction: &F, x: &State, u: f64) -> State {
-    let fe = friction.evaluate(x[SPEED], x[BRISTLE]);
+    let fe = friction.evaluate(x[ANGLE], x[SPEED], x[BRISTLE]);
     motor.rate(x, u, &fe)
 }
 
@@ -173,7 +181,7 @@ mod tests {
             let f = LuGre::paper().prepared();
             let x = State::new(0.3, 1e-3, 2e-3, 3e-3);
             let u = 0.05;
-            let fe = f.evaluate(x[SPEED], x[BRISTLE]);
+            let fe = f.evaluate(x[ANGLE], x[SPEED], x[BRISTLE]);
             let jac = motor.jacobian(&x, &fe);
             for col in 0..4 {
                 let h = 1e-9;

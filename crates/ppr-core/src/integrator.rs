@@ -8,10 +8,14 @@
 //! (contact stiffness up to 1e5 N m/rad, sub-steps up to 1 ms). One 4x4 LU per sub-step,
 //! on the stack: the loop allocates nothing, and is monomorphised over the friction model.
 //!
+//! The friction may vary with position (it is evaluated at each stage's angle) and carry a
+//! discrete dwell state, updated after every sub-step outside the ODE
+//! ([`BristleFriction::after_substep`]).
+//!
 //! The Coulomb model switches between stick and slip: [`CoulombStepper`].
 
 use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
-use crate::friction::{BristleEval, BristleFriction, Levels};
+use crate::friction::{BristleEval, BristleFriction, Levels, LocalContact, Modulation, Uniform};
 use nalgebra::SMatrix;
 
 /// `gamma` of ROS2.
@@ -55,7 +59,7 @@ pub fn ros2_step<F: BristleFriction>(
     u: f64,
     h: f64,
 ) -> (State, State) {
-    let fe = friction.evaluate(x[SPEED], x[BRISTLE]);
+    let fe = friction.evaluate(x[ANGLE], x[SPEED], x[BRISTLE]);
     let f0 = motor.rate(x, u, &fe);
     let w = SMatrix::<f64, 4, 4>::identity() - motor.jacobian(x, &fe) * (GAMMA * h);
     let lu = w.lu();
@@ -65,7 +69,7 @@ pub fn ros2_step<F: BristleFriction>(
     let (low, high) = friction.deflection_bounds();
     let mut x1 = x + k1 * h;
     x1[BRISTLE] = x1[BRISTLE].clamp(low, high);
-    let fe1 = friction.evaluate(x1[SPEED], x1[BRISTLE]);
+    let fe1 = friction.evaluate(x1[ANGLE], x1[SPEED], x1[BRISTLE]);
     let rhs = motor.rate(&x1, u, &fe1) - k1 * 2.0;
     let k2 = lu.solve(&rhs).unwrap_or(rhs);
     let mut next = x + (k1 * 1.5 + k2 * 0.5) * h;
@@ -85,7 +89,7 @@ const REFINE_ATOL: [f64; 3] = [1e-2, 1e-6, 1e-2];
 /// One sub-step that refines itself where the fixed step cannot follow the dynamics.
 ///
 /// A ROS2 step whose embedded error estimate exceeds `REFINE_RTOL |x| + REFINE_ATOL`
-/// (for `z`: 1e-2 of its invariant bound) in any state is replaced by two half steps,
+/// (for `z`: 1e-2 of the nominal contact's invariant bound) in any state is replaced by two half steps,
 /// recursively, down to `h / 2^MAX_REFINEMENT`. The test is loose: at resolved step sizes it
 /// never fires and the method is plain fixed-step ROS2; it fires when a long sub-step meets
 /// a stiff contact, where the linearisation across a reversal of the speed (the kink of
@@ -120,8 +124,7 @@ fn within_tolerance<F: BristleFriction>(
         let scale = REFINE_ATOL[j] + REFINE_RTOL * x[j].abs().max(next[j].abs());
         ok &= estimate[j].abs() <= scale;
     }
-    let (low, high) = friction.deflection_bounds();
-    let z_scale = 1e-2 * high.max(-low);
+    let z_scale = 1e-2 * friction.deflection_scale();
     ok & (estimate[BRISTLE].abs() <= z_scale || !z_scale.is_finite())
 }
 
@@ -151,6 +154,11 @@ impl<F: BristleFriction> BristleStepper<F> {
     pub fn state(&self) -> &State {
         &self.x
     }
+
+    /// The friction model with its discrete state.
+    pub fn friction(&self) -> &F {
+        &self.friction
+    }
 }
 
 impl<F: BristleFriction> PlantStepper for BristleStepper<F> {
@@ -160,13 +168,16 @@ impl<F: BristleFriction> PlantStepper for BristleStepper<F> {
         let mut refinements = 0;
         for _ in 0..substeps {
             refinements += refined_step(&self.motor, &self.friction, &mut x, u, self.h, 0);
+            self.friction.after_substep(x[SPEED], self.h);
         }
         self.x = x;
         self.refinements += refinements;
     }
 
     fn observe(&self, u: f64) -> Observation {
-        let fe = self.friction.evaluate(self.x[SPEED], self.x[BRISTLE]);
+        let fe = self
+            .friction
+            .evaluate(self.x[ANGLE], self.x[SPEED], self.x[BRISTLE]);
         Observation {
             angle: self.x[ANGLE],
             speed: self.x[SPEED],
@@ -181,32 +192,47 @@ impl<F: BristleFriction> PlantStepper for BristleStepper<F> {
     }
 }
 
-/// A constant friction torque (Coulomb friction during slip).
+/// The friction torque during slip, `direction T_c(theta)`, for ROS2: the Coulomb level on
+/// the side of `direction` at each stage's angle (constant for the uniform model).
 #[derive(Debug, Clone, Copy)]
-struct ConstantTorque(f64);
+struct SlipTorque<'a, M: Modulation> {
+    direction: f64,
+    nominal: &'a LocalContact,
+    modulation: &'a M,
+}
 
-impl BristleFriction for ConstantTorque {
+impl<M: Modulation> BristleFriction for SlipTorque<'_, M> {
     #[inline(always)]
-    fn evaluate(&self, _omega: f64, _z: f64) -> BristleEval {
+    fn evaluate(&self, angle: f64, _omega: f64, _z: f64) -> BristleEval {
+        let (coulomb, _) = self
+            .modulation
+            .local(self.nominal, angle)
+            .levels
+            .side(self.direction);
         BristleEval {
-            torque: self.0,
+            torque: self.direction * coulomb,
             ..BristleEval::default()
         }
     }
 }
 
-/// Stick/slip stepper of the static + Coulomb model (Fig. 1).
+/// Stick/slip stepper of the static + Coulomb model (Fig. 1), its levels given by `M`
+/// ([`Uniform`]: constant).
 ///
 /// Stuck: `omega = 0`, the angle is frozen, the current follows `L di/dt = K_A u - R i`
 /// exactly; the contact breaks away in the direction of the applied torque `K_T i` when
 /// `|K_T i| > T_s` on that side. Slipping in direction `s`: the friction is `s T_c` and the
 /// plant is advanced by ROS2; when the speed reaches zero or changes sign within a sub-step
 /// the axis sticks with `omega = 0`. Sticking needs the applied torque to exceed `T_s >= T_c`
-/// before slip resumes, so the switch has hysteresis and does not chatter.
+/// before slip resumes, so the switch has hysteresis and does not chatter. With a
+/// position-varying contact the levels are those at the current angle (`T_s(y) >= T_c(y)`
+/// everywhere, so the hysteresis remains); the dwell time counts the sub-steps that end
+/// stuck.
 #[derive(Debug, Clone)]
-pub struct CoulombStepper {
+pub struct CoulombStepper<M: Modulation = Uniform> {
     motor: Motor,
-    levels: Levels,
+    nominal: LocalContact,
+    modulation: M,
     h: f64,
     /// `exp(-R h / L)`: exact decay of the current over one sub-step at standstill.
     current_decay: f64,
@@ -217,11 +243,24 @@ pub struct CoulombStepper {
 }
 
 impl CoulombStepper {
-    /// A stepper stuck at rest with sub-step `h` (s).
+    /// A stepper with constant `levels`, stuck at rest, with sub-step `h` (s).
     pub fn new(motor: Motor, levels: Levels, h: f64) -> Self {
+        Self::with_modulation(motor, levels, Uniform, h)
+    }
+}
+
+impl<M: Modulation> CoulombStepper<M> {
+    /// A stepper stuck at rest with sub-step `h` (s), its levels `levels` modulated by
+    /// `modulation`.
+    pub fn with_modulation(motor: Motor, levels: Levels, modulation: M, h: f64) -> Self {
         CoulombStepper {
             motor,
-            levels,
+            nominal: LocalContact {
+                levels,
+                stiffness_forward: 0.0,
+                stiffness_backward: 0.0,
+            },
+            modulation,
             h,
             current_decay: (-motor.electrical_rate() * h).exp(),
             x: State::zeros(),
@@ -235,6 +274,17 @@ impl CoulombStepper {
         self.stuck
     }
 
+    /// The modulation (its dwell state, ...).
+    pub fn modulation(&self) -> &M {
+        &self.modulation
+    }
+
+    /// The levels in force now (at the current angle and dwell), N m.
+    #[inline(always)]
+    fn levels(&self) -> Levels {
+        self.modulation.local(&self.nominal, self.x[ANGLE]).levels
+    }
+
     #[inline(always)]
     fn step(&mut self, u: f64) {
         if self.stuck {
@@ -243,14 +293,17 @@ impl CoulombStepper {
                 self.x[CURRENT] = steady + (self.x[CURRENT] - steady) * self.current_decay;
             }
             let applied = self.motor.torque_constant() * self.motor.current(&self.x, u);
-            let (_, stat) = self.levels.side(applied);
+            let (_, stat) = self.levels().side(applied);
             if applied.abs() > stat {
                 self.stuck = false;
                 self.direction = applied.signum();
             }
         } else {
-            let (coulomb, _) = self.levels.side(self.direction);
-            let friction = ConstantTorque(self.direction * coulomb);
+            let friction = SlipTorque {
+                direction: self.direction,
+                nominal: &self.nominal,
+                modulation: &self.modulation,
+            };
             let (mut next, _) = ros2_step(&self.motor, &friction, &self.x, u, self.h);
             if next[SPEED] * self.direction <= 0.0 {
                 next[SPEED] = 0.0;
@@ -258,10 +311,11 @@ impl CoulombStepper {
             }
             self.x = next;
         }
+        self.modulation.after_substep(self.stuck, self.h);
     }
 }
 
-impl PlantStepper for CoulombStepper {
+impl<M: Modulation> PlantStepper for CoulombStepper<M> {
     #[inline]
     fn advance(&mut self, u: f64, substeps: usize) {
         for _ in 0..substeps {
@@ -271,12 +325,13 @@ impl PlantStepper for CoulombStepper {
 
     fn observe(&self, u: f64) -> Observation {
         let current = self.motor.current(&self.x, u);
+        let levels = self.levels();
         let friction_torque = if self.stuck {
             let applied = self.motor.torque_constant() * current;
-            let (_, stat) = self.levels.side(applied);
+            let (_, stat) = levels.side(applied);
             applied.clamp(-stat, stat)
         } else {
-            self.direction * self.levels.side(self.direction).0
+            self.direction * levels.side(self.direction).0
         };
         Observation {
             angle: self.x[ANGLE],
@@ -353,6 +408,72 @@ mod tests {
             ..LuGre::paper()
         };
         assert!(reversals(stiff.prepared(), 1e-3).refinements() > 0);
+    }
+
+    #[test]
+    fn zero_amplitude_variation_reproduces_the_uniform_model_bit_for_bit() {
+        let model = LuGre {
+            variation: Some(crate::friction::FrictionVariation::none()),
+            ..LuGre::paper()
+        };
+        let uniform = reversals(LuGre::paper().prepared(), 10e-6);
+        let varied = reversals(
+            model.prepared_with(model.modulation(std::f64::consts::FRAC_2_PI).unwrap()),
+            10e-6,
+        );
+        assert_eq!(uniform.state(), varied.state());
+    }
+
+    #[test]
+    fn varied_contact_stays_in_its_invariant_interval_and_stable() {
+        let model = LuGre {
+            stiffness_forward: 2e4,
+            stiffness_backward: 2e4,
+            variation: Some(crate::friction::FrictionVariation {
+                static_amplitude: 0.3,
+                coulomb_amplitude: 0.3,
+                stiffness_amplitude: 0.3,
+                correlation_length: 0.02,
+                ..crate::friction::FrictionVariation::none()
+            }),
+            ..LuGre::paper()
+        };
+        model.validate().unwrap();
+        let prepared = model.prepared_with(model.modulation(std::f64::consts::FRAC_2_PI).unwrap());
+        let (low, high) = prepared.deflection_bounds();
+        for h in [1e-3, 1e-5] {
+            let s = reversals(prepared, h);
+            let z = s.state()[BRISTLE];
+            assert!(low <= z && z <= high);
+        }
+    }
+
+    #[test]
+    fn dwell_raises_the_coulomb_breakaway_torque_by_the_law() {
+        use crate::friction::{DwellStiction, Modulated};
+        let plant = Plant::paper();
+        let motor = Motor::new(&plant);
+        let law = DwellStiction {
+            gain: 0.3,
+            time_constant: 0.1,
+            stuck_speed: 1e-3,
+            initial_dwell: 0.0,
+        };
+        let h = 10e-6;
+        // rest for 0.3 s, then hold a voltage just above the nominal breakaway: still stuck
+        let m = Modulated::new(None, Some(&law), plant.screw_ratio, false).unwrap();
+        let mut s = CoulombStepper::with_modulation(motor, Levels::paper(), m, h);
+        s.advance(0.0, 30_000);
+        assert!((s.modulation().dwell_time() - 0.3).abs() < 1e-9);
+        let u_m = 0.44 / plant.torque_per_volt();
+        s.advance(1.05 * u_m, 20_000);
+        assert!(s.is_stuck());
+        // T_s (1 + 0.3 * 0.5 / 0.6) = 1.25 T_s: 1.2 u_m holds, 1.3 u_m breaks away
+        s.advance(1.2 * u_m, 10_000);
+        assert!(s.is_stuck());
+        s.advance(1.3 * u_m, 1_000);
+        assert!(!s.is_stuck());
+        assert_eq!(s.modulation().dwell_time(), 0.0);
     }
 
     #[test]

@@ -162,11 +162,26 @@ pub fn simulate_cancellable(
         config,
         cancel,
     };
+    // One dispatch per run: uniform models (no variation, no dwell) run the plain
+    // monomorphised loop, modulated ones their own.
+    let g = plant.screw_ratio;
     match plant.friction {
         Friction::None => run.with(BristleStepper::new(motor, NoFriction, h), built),
-        Friction::LuGre(m) => run.with(BristleStepper::new(motor, m.prepared(), h), built),
-        Friction::ElastoPlastic(m) => run.with(BristleStepper::new(motor, m.prepared(), h), built),
-        Friction::Coulomb(m) => run.with(CoulombStepper::new(motor, m.levels, h), built),
+        Friction::LuGre(m) => match m.modulation(g) {
+            None => run.with(BristleStepper::new(motor, m.prepared(), h), built),
+            Some(md) => run.with(BristleStepper::new(motor, m.prepared_with(md), h), built),
+        },
+        Friction::ElastoPlastic(m) => match m.modulation(g) {
+            None => run.with(BristleStepper::new(motor, m.prepared(), h), built),
+            Some(md) => run.with(BristleStepper::new(motor, m.prepared_with(md), h), built),
+        },
+        Friction::Coulomb(m) => match m.modulation(g) {
+            None => run.with(CoulombStepper::new(motor, m.levels, h), built),
+            Some(md) => run.with(
+                CoulombStepper::with_modulation(motor, m.levels, md, h),
+                built,
+            ),
+        },
     }
 }
 
@@ -328,6 +343,35 @@ mod tests {
         assert_eq!(a, b);
         assert_eq!(a.len(), 126);
         assert_eq!(a.time[125], 0.5);
+    }
+
+    #[test]
+    fn varied_runs_are_seeded_and_bit_identical() {
+        use crate::friction::{DwellStiction, FrictionVariation, LuGre};
+        let with_seed = |seed| {
+            let mut plant = Plant::paper();
+            plant.friction = Friction::LuGre(LuGre {
+                variation: Some(FrictionVariation {
+                    static_amplitude: 0.3,
+                    coulomb_amplitude: 0.3,
+                    stiffness_amplitude: 0.3,
+                    seed,
+                    ..FrictionVariation::none()
+                }),
+                dwell: Some(DwellStiction {
+                    gain: 0.3,
+                    time_constant: 0.5,
+                    stuck_speed: 1e-3,
+                    initial_dwell: 0.0,
+                }),
+                ..LuGre::paper()
+            });
+            let spec = ControllerSpec::Ppr(PprParams::paper());
+            simulate(&plant, &spec, &[0.1], &SimulationConfig::paper(0.5)).unwrap()
+        };
+        let a = with_seed(1);
+        assert_eq!(a, with_seed(1));
+        assert_ne!(a.friction_torque, with_seed(2).friction_torque);
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use crate::errors::CoreError;
 use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
-use ppr_core::friction::{Coulomb, ElastoPlastic, Levels, LuGre};
+use ppr_core::friction::{Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Levels, LuGre};
 use ppr_core::{ControllerSpec, Friction, Plant, Sensor};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -37,6 +37,64 @@ fn levels(obj: &Bound<'_, PyAny>) -> PyResult<Levels> {
     })
 }
 
+fn integer<T: for<'a, 'py> FromPyObject<'a, 'py>>(
+    obj: &Bound<'_, PyAny>,
+    owner: &str,
+    field: &str,
+    range: &str,
+) -> PyResult<T> {
+    let value = obj.getattr(field)?;
+    if value.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyTypeError::new_err(format!(
+            "{owner}.{field} must be {range}"
+        )));
+    }
+    value
+        .extract::<T>()
+        .map_err(|_| PyTypeError::new_err(format!("{owner}.{field} must be {range}")))
+}
+
+/// The optional attribute `field` of `obj`: `None` when it is `None` or absent.
+fn optional<'py>(obj: &Bound<'py, PyAny>, field: &str) -> PyResult<Option<Bound<'py, PyAny>>> {
+    match obj.getattr_opt(field)? {
+        Some(value) if !value.is_none() => Ok(Some(value)),
+        _ => Ok(None),
+    }
+}
+
+/// `ppr.FrictionVariation` or `None` (the `variation` of a friction model).
+fn variation(model: &Bound<'_, PyAny>) -> PyResult<Option<FrictionVariation>> {
+    let Some(obj) = optional(model, "variation")? else {
+        return Ok(None);
+    };
+    let o = "plant.friction.variation";
+    expect_kind(&obj, "friction_variation", o)?;
+    Ok(Some(FrictionVariation {
+        static_amplitude: number(&obj, o, "static_amplitude")?,
+        coulomb_amplitude: number(&obj, o, "coulomb_amplitude")?,
+        stiffness_amplitude: number(&obj, o, "stiffness_amplitude")?,
+        correlation_length: number(&obj, o, "correlation_length")?,
+        seed: integer(&obj, o, "seed", "an integer in [0, 2**64)")?,
+        modes: integer(&obj, o, "modes", "a positive integer")?,
+        start_position: number(&obj, o, "start_position")?,
+    }))
+}
+
+/// `ppr.DwellStiction` or `None` (the `dwell` of a friction model).
+fn dwell(model: &Bound<'_, PyAny>) -> PyResult<Option<DwellStiction>> {
+    let Some(obj) = optional(model, "dwell")? else {
+        return Ok(None);
+    };
+    let o = "plant.friction.dwell";
+    expect_kind(&obj, "dwell_stiction", o)?;
+    Ok(Some(DwellStiction {
+        gain: number(&obj, o, "gain")?,
+        time_constant: number(&obj, o, "time_constant")?,
+        stuck_speed: number(&obj, o, "stuck_speed")?,
+        initial_dwell: number(&obj, o, "initial_dwell")?,
+    }))
+}
+
 /// `ppr.LuGre`, `ppr.ElastoPlastic`, `ppr.Coulomb` or `None`.
 pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
     if obj.is_none() {
@@ -52,6 +110,8 @@ pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
             stribeck_velocity: number(obj, o, "stribeck_velocity")?,
             bristle_damping: number(obj, o, "bristle_damping")?,
             viscous: number(obj, o, "viscous")?,
+            variation: variation(obj)?,
+            dwell: dwell(obj)?,
         })
     };
     match k.as_str() {
@@ -62,6 +122,8 @@ pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
         })),
         "coulomb" => Ok(Friction::Coulomb(Coulomb {
             levels: levels(obj)?,
+            variation: variation(obj)?,
+            dwell: dwell(obj)?,
         })),
         other => Err(PyTypeError::new_err(format!(
             "plant.friction must be ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb or None, got kind {other:?}"
@@ -82,6 +144,8 @@ fn expect_kind(obj: &Bound<'_, PyAny>, expected: &str, what: &str) -> PyResult<(
 fn python_class(kind: &str) -> &'static str {
     match kind {
         "plant" => "ppr.Plant",
+        "friction_variation" => "ppr.FrictionVariation or None",
+        "dwell_stiction" => "ppr.DwellStiction or None",
         _ => "ppr.Sensor",
     }
 }

@@ -13,7 +13,7 @@ from typing import Callable
 from .. import __version__
 from ..experiments.steps import step_comparison
 from ..plant import Plant
-from . import loop_sections
+from . import ident_sections, loop_sections, pulse_sections
 from .section import Section
 from .writer import write_report
 
@@ -64,6 +64,12 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
     staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
     try:
         comparison = None
+        identification = None
+
+        def identify_plant() -> Section:
+            nonlocal identification
+            identification = ident_sections.studies(plant)
+            return ident_sections.identification_section(identification, staging)
 
         def steps() -> Section:
             nonlocal comparison
@@ -72,7 +78,13 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
 
         plan: list[tuple[str, Callable[[], Section]]] = [
             ("analysis of the plant (Eqs. 5, 8-12, 27)", lambda: loop_sections.analysis_section(plant)),
+            ("identification of the plant (Sec. 2, Figs. 3-4)", identify_plant),
+            ("presliding measurement (Fig. 12, Eq. 24)",
+             lambda: ident_sections.presliding_section(identification, staging)),
+            ("design of the PPR parameters (Table 2)", lambda: ident_sections.design_section(identification)),
             ("V_s from the PI tracking test (Fig. 8)", lambda: loop_sections.stick_velocity_section(plant, staging)),
+            ("pulse-response variability (Figs. 9-11)",
+             lambda: pulse_sections.pulses_section(plant, staging, quick)),
             ("step responses, PPR against PID (Figs. 14-15)", steps),
             ("the 80-candidate PID search (Sec. 4)", lambda: loop_sections.pid_search_section(plant, staging, quick)),
             ("robustness to the 20 kgw load (Fig. 16)", lambda: loop_sections.robustness_section(plant, staging)),

@@ -1,6 +1,7 @@
 //! The elasto-plastic friction model (Dupont, Hayward, Armstrong, Altpeter 2002).
 
-use super::{BristleEval, BristleFriction, LuGre, bristle_output, stribeck};
+use super::variation::{Modulated, Modulation, Uniform};
+use super::{BristleEval, BristleFriction, LuGre, PreparedLuGre, bristle_output, stribeck};
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
@@ -13,10 +14,15 @@ use std::f64::consts::PI;
 /// `alpha = (1 + sin(pi (|z| - (z_ss + z_ba) / 2) / (z_ss - z_ba))) / 2` between, `1` beyond.
 /// Here `z_ba = breakaway_ratio * z_ss(v)`, so the elastic range scales with the Stribeck
 /// curve and `0 < z_ba < z_ss` holds at every speed (Dupont et al.'s condition).
+///
+/// `contact.variation` and `contact.dwell` vary the levels and stiffness with position and
+/// raise the static level with dwell time, as for [`LuGre`]; `z_ss` then follows the local
+/// Stribeck curve and stiffness.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElastoPlastic {
     /// Stiffness `sigma0` (forward for `z >= 0`), levels, Stribeck velocity, bristle damping
-    /// `sigma1` and viscous `sigma2`: the contact parameters the model shares with LuGre.
+    /// `sigma1`, viscous `sigma2`, variation and dwell: the contact parameters the model
+    /// shares with LuGre.
     pub contact: LuGre,
     /// `z_ba / z_ss`: the fraction of the steady-state deflection that is purely elastic, in (0, 1).
     pub breakaway_ratio: f64,
@@ -48,31 +54,43 @@ impl ElastoPlastic {
         Ok(())
     }
 
-    /// The model with constants precomputed for the integrator.
+    /// The modulation of the contact's `variation` and `dwell` on an axis of screw ratio
+    /// `screw_ratio` (mm/rad), or `None` when both are `None`.
+    pub fn modulation(&self, screw_ratio: f64) -> Option<Modulated> {
+        self.contact.modulation(screw_ratio)
+    }
+
+    /// The nominal model (without `variation` and `dwell`) with constants precomputed for
+    /// the integrator; [`ElastoPlastic::prepared_with`] for a modulated one.
     pub fn prepared(&self) -> PreparedElastoPlastic {
+        self.prepared_with(Uniform)
+    }
+
+    /// The model for the integrator, with its contact given by `modulation`.
+    pub fn prepared_with<M: Modulation>(&self, modulation: M) -> PreparedElastoPlastic<M> {
         PreparedElastoPlastic {
-            model: *self,
-            inverse_stribeck_velocity: 1.0 / self.contact.stribeck_velocity,
+            contact: self.contact.prepared_with(modulation),
+            breakaway_ratio: self.breakaway_ratio,
             inverse_width: 1.0 / (1.0 - self.breakaway_ratio),
             centre: 0.5 * (1.0 + self.breakaway_ratio),
         }
     }
 }
 
-/// [`ElastoPlastic`] ready for the hot loop.
+/// [`ElastoPlastic`] ready for the hot loop, its contact given by `M`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PreparedElastoPlastic {
-    model: ElastoPlastic,
-    inverse_stribeck_velocity: f64,
+pub struct PreparedElastoPlastic<M: Modulation = Uniform> {
+    contact: PreparedLuGre<M>,
+    breakaway_ratio: f64,
     inverse_width: f64,
     centre: f64,
 }
 
-impl PreparedElastoPlastic {
+impl<M: Modulation> PreparedElastoPlastic<M> {
     /// `alpha(s)` and `d alpha / d s` at `s = |z| / z_ss`.
     #[inline(always)]
     fn alpha(&self, s: f64) -> (f64, f64) {
-        if s <= self.model.breakaway_ratio {
+        if s <= self.breakaway_ratio {
             (0.0, 0.0)
         } else if s >= 1.0 {
             (1.0, 0.0)
@@ -84,21 +102,37 @@ impl PreparedElastoPlastic {
             )
         }
     }
+
+    /// The prepared contact (its modulation and dwell state).
+    pub fn contact(&self) -> &PreparedLuGre<M> {
+        &self.contact
+    }
 }
 
-impl BristleFriction for PreparedElastoPlastic {
+impl<M: Modulation> BristleFriction for PreparedElastoPlastic<M> {
     #[inline(always)]
     fn deflection_bounds(&self) -> (f64, f64) {
-        self.model.contact.deflection_bounds()
+        self.contact.deflection_bounds()
     }
 
     #[inline(always)]
-    fn evaluate(&self, omega: f64, z: f64) -> BristleEval {
-        let m = &self.model.contact;
-        let sigma0 = m.stiffness(z);
+    fn deflection_scale(&self) -> f64 {
+        self.contact.deflection_scale()
+    }
+
+    #[inline(always)]
+    fn after_substep(&mut self, omega: f64, h: f64) {
+        self.contact.after_substep(omega, h);
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, angle: f64, omega: f64, z: f64) -> BristleEval {
+        let m = &self.contact;
+        let c = m.local(angle);
+        let sigma0 = c.stiffness(z);
         let same_direction = (z > 0.0 && omega > 0.0) || (z < 0.0 && omega < 0.0);
         let (z_rate, z_rate_d_omega, z_rate_d_z) = if same_direction {
-            let (g, dg) = stribeck(&m.levels, self.inverse_stribeck_velocity, omega);
+            let (g, dg) = stribeck(&c.levels, m.inverse_stribeck_velocity, omega);
             let inv_g = 1.0 / g;
             let abs_v = omega.abs();
             let sign_v = omega.signum();
@@ -138,13 +172,13 @@ mod tests {
         let m = ElastoPlastic::paper().prepared();
         // 80 % of the forward static deflection, still moving forward: no plastic slip.
         let z = 0.8 * 0.44 / 72.0;
-        let e = m.evaluate(1e-4, z);
+        let e = m.evaluate(0.0, 1e-4, z);
         assert_eq!(e.z_rate, 1e-4);
         // beyond z_ss it slides: dz/dt has the opposite sign of the overshoot
-        let e = m.evaluate(1e-4, 1.01 * 0.44 / 72.0);
+        let e = m.evaluate(0.0, 1e-4, 1.01 * 0.44 / 72.0);
         assert!(e.z_rate < 0.0);
         // unloading (opposite signs) is elastic
-        assert_eq!(m.evaluate(-1e-4, z).z_rate, -1e-4);
+        assert_eq!(m.evaluate(0.0, -1e-4, z).z_rate, -1e-4);
     }
 
     #[test]
@@ -156,13 +190,15 @@ mod tests {
             (2e-4, 0.985 * z_ss),
             (-1e-4, -0.99 * 0.67 / 79.0),
         ] {
-            let e = m.evaluate(v, z);
+            let e = m.evaluate(0.0, v, z);
             // inside the yield zone: partly plastic, 0 < (dz/dt) / v < 1
             let share = e.z_rate / v;
             assert!(share > 0.0 && share < 1.0, "{share} at {v}, {z}");
             let h = 1e-10;
-            let dv = (m.evaluate(v + h, z).z_rate - m.evaluate(v - h, z).z_rate) / (2.0 * h);
-            let dz = (m.evaluate(v, z + h).z_rate - m.evaluate(v, z - h).z_rate) / (2.0 * h);
+            let dv =
+                (m.evaluate(0.0, v + h, z).z_rate - m.evaluate(0.0, v - h, z).z_rate) / (2.0 * h);
+            let dz =
+                (m.evaluate(0.0, v, z + h).z_rate - m.evaluate(0.0, v, z - h).z_rate) / (2.0 * h);
             assert!(
                 (e.z_rate_d_omega - dv).abs() < 1e-4 * (1.0 + dv.abs()),
                 "{} {dv}",

@@ -1,5 +1,8 @@
 //! The LuGre friction model (Canudas de Wit, Olsson, Astrom, Lischinsky 1995).
 
+use super::variation::{
+    DwellStiction, FrictionVariation, LocalContact, Modulated, Modulation, Uniform,
+};
 use super::{BristleEval, BristleFriction, Levels, bristle_output, stribeck};
 use crate::error::{Result, non_negative, positive, within};
 
@@ -11,6 +14,10 @@ pub const MAX_STIFFNESS: f64 = 1e5;
 /// `sigma0 = stiffness_forward` if `z >= 0` else `stiffness_backward`;
 /// `g(v) = T_c + (T_s - T_c) exp(-(v / v_s)^2)` with `T_c`, `T_s` from the side of `v`;
 /// `dz/dt = v - sigma0 |v| z / g(v)`; `T_f = sigma0 z + sigma1 dz/dt + sigma2 v`, `v = omega`.
+///
+/// With `variation` the levels and `sigma0` vary along the travel, with `dwell` the static
+/// level rises with the time stuck ([`FrictionVariation`], [`DwellStiction`]): the formulas
+/// above then hold with the local values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LuGre {
     /// `sigma0` for `z >= 0` (`K_s` forward), N m/rad.
@@ -25,6 +32,10 @@ pub struct LuGre {
     pub bristle_damping: f64,
     /// `sigma2`: viscous friction, N m s/rad (0 in the paper preset: `D` is the viscous term).
     pub viscous: f64,
+    /// Position-dependent variation of levels and stiffness; `None`: uniform.
+    pub variation: Option<FrictionVariation>,
+    /// Static friction rising with dwell time; `None`: constant.
+    pub dwell: Option<DwellStiction>,
 }
 
 impl LuGre {
@@ -42,6 +53,8 @@ impl LuGre {
             stribeck_velocity: 5e-3,
             bristle_damping: 2.0 * (0.5 * (72.0 + 79.0) * 2.02e-3_f64).sqrt(),
             viscous: 0.0,
+            variation: None,
+            dwell: None,
         }
     }
 
@@ -73,6 +86,24 @@ impl LuGre {
             "N m s/rad",
         )?;
         non_negative("plant.friction.viscous", self.viscous, "N m s/rad")?;
+        if let Some(v) = &self.variation {
+            v.validate("plant.friction.variation")?;
+            let bound = 1.0 + v.stiffness_amplitude * (2.0 * v.modes as f64).sqrt();
+            let stiffest = self.stiffness_forward.max(self.stiffness_backward) * bound;
+            if stiffest > MAX_STIFFNESS {
+                return Err(crate::Error::invalid(
+                    "plant.friction.variation.stiffness_amplitude",
+                    v.stiffness_amplitude,
+                    format!(
+                        "small enough that the stiffest contact the variation can produce, \
+                         K_s (1 + amplitude sqrt(2 modes)) = {stiffest:e} N m/rad, stays <= {MAX_STIFFNESS:e} N m/rad"
+                    ),
+                ));
+            }
+        }
+        if let Some(d) = &self.dwell {
+            d.validate("plant.friction.dwell")?;
+        }
         if self.levels.coulomb_forward <= 0.0 || self.levels.coulomb_backward <= 0.0 {
             let (name, value) = if self.levels.coulomb_forward <= 0.0 {
                 (
@@ -97,51 +128,112 @@ impl LuGre {
     /// `sigma0` on the side of `z` (forward when `z >= 0`), N m/rad.
     #[inline(always)]
     pub fn stiffness(&self, z: f64) -> f64 {
-        if z >= 0.0 {
-            self.stiffness_forward
-        } else {
-            self.stiffness_backward
-        }
+        self.nominal().stiffness(z)
     }
 
     /// The invariant interval of `z`, rad: for `z > 0`, `dz/dt < 0` once
     /// `sigma0 z >= T_sf >= g(v)` (any `v`), so `z <= T_sf / sigma0_f`; likewise
-    /// `z >= -T_sb / sigma0_b`. The elasto-plastic model has the same bounds.
+    /// `z >= -T_sb / sigma0_b`. The elasto-plastic model has the same bounds. These are the
+    /// nominal bounds; with variation or dwell the prepared model widens them to the largest
+    /// static level and smallest stiffness that can occur.
     #[inline(always)]
     pub fn deflection_bounds(&self) -> (f64, f64) {
-        (
-            -self.levels.static_backward / self.stiffness_backward,
-            self.levels.static_forward / self.stiffness_forward,
+        self.nominal().deflection_bounds()
+    }
+
+    /// The nominal (unvaried) contact: Table-1 levels and stiffness.
+    #[inline(always)]
+    pub fn nominal(&self) -> LocalContact {
+        LocalContact {
+            levels: self.levels,
+            stiffness_forward: self.stiffness_forward,
+            stiffness_backward: self.stiffness_backward,
+        }
+    }
+
+    /// The modulation of `variation` and `dwell` on an axis of screw ratio `screw_ratio`
+    /// (mm/rad), or `None` when both are `None` (the model is uniform).
+    pub fn modulation(&self, screw_ratio: f64) -> Option<Modulated> {
+        Modulated::new(
+            self.variation.as_ref(),
+            self.dwell.as_ref(),
+            screw_ratio,
+            true,
         )
     }
 
-    /// The model with reciprocals precomputed for the integrator.
+    /// The nominal model (without `variation` and `dwell`) with reciprocals precomputed for
+    /// the integrator; [`LuGre::prepared_with`] for a modulated one.
     pub fn prepared(&self) -> PreparedLuGre {
+        self.prepared_with(Uniform)
+    }
+
+    /// The model for the integrator, with its contact given by `modulation`.
+    pub fn prepared_with<M: Modulation>(&self, modulation: M) -> PreparedLuGre<M> {
+        let nominal = self.nominal();
+        let bounds = modulation.deflection_bounds(&nominal);
+        let (low, high) = nominal.deflection_bounds();
         PreparedLuGre {
-            model: *self,
+            nominal,
+            bristle_damping: self.bristle_damping,
+            viscous: self.viscous,
             inverse_stribeck_velocity: 1.0 / self.stribeck_velocity,
+            bounds,
+            scale: high.max(-low),
+            modulation,
         }
     }
 }
 
-/// [`LuGre`] ready for the hot loop.
+/// [`LuGre`] ready for the hot loop, its contact given by `M` ([`Uniform`]: the nominal one).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PreparedLuGre {
-    model: LuGre,
-    inverse_stribeck_velocity: f64,
+pub struct PreparedLuGre<M: Modulation = Uniform> {
+    pub(super) nominal: LocalContact,
+    pub(super) bristle_damping: f64,
+    pub(super) viscous: f64,
+    pub(super) inverse_stribeck_velocity: f64,
+    /// Invariant interval of `z` for every position and dwell, rad.
+    pub(super) bounds: (f64, f64),
+    /// `max(T_sf / K_sf, T_sb / K_sb)` of the nominal contact, rad.
+    pub(super) scale: f64,
+    pub(super) modulation: M,
 }
 
-impl BristleFriction for PreparedLuGre {
+impl<M: Modulation> PreparedLuGre<M> {
+    /// The contact in force at motor angle `angle` (rad).
+    #[inline(always)]
+    pub fn local(&self, angle: f64) -> LocalContact {
+        self.modulation.local(&self.nominal, angle)
+    }
+
+    /// The modulation (its dwell state, ...).
+    pub fn modulation(&self) -> &M {
+        &self.modulation
+    }
+}
+
+impl<M: Modulation> BristleFriction for PreparedLuGre<M> {
     #[inline(always)]
     fn deflection_bounds(&self) -> (f64, f64) {
-        self.model.deflection_bounds()
+        self.bounds
     }
 
     #[inline(always)]
-    fn evaluate(&self, omega: f64, z: f64) -> BristleEval {
-        let m = &self.model;
-        let sigma0 = m.stiffness(z);
-        let (g, dg) = stribeck(&m.levels, self.inverse_stribeck_velocity, omega);
+    fn deflection_scale(&self) -> f64 {
+        self.scale
+    }
+
+    #[inline(always)]
+    fn after_substep(&mut self, omega: f64, h: f64) {
+        let stuck = self.modulation.stuck_at(omega);
+        self.modulation.after_substep(stuck, h);
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, angle: f64, omega: f64, z: f64) -> BristleEval {
+        let c = self.local(angle);
+        let sigma0 = c.stiffness(z);
+        let (g, dg) = stribeck(&c.levels, self.inverse_stribeck_velocity, omega);
         let inv_g = 1.0 / g;
         let abs_v = omega.abs();
         let sign_v = if omega > 0.0 {
@@ -157,8 +249,8 @@ impl BristleFriction for PreparedLuGre {
         let z_rate_d_z = -sigma0 * abs_v * inv_g;
         bristle_output(
             sigma0,
-            m.bristle_damping,
-            m.viscous,
+            self.bristle_damping,
+            self.viscous,
             omega,
             z,
             (z_rate, z_rate_d_omega, z_rate_d_z),
@@ -187,7 +279,7 @@ mod tests {
         let m = LuGre::paper().prepared();
         let v = -0.2;
         let z = -LuGre::paper().levels.coulomb_backward / 79.0;
-        let e = m.evaluate(v, z);
+        let e = m.evaluate(0.0, v, z);
         assert!(e.z_rate.abs() < 1e-12, "{}", e.z_rate);
         assert!((e.torque + 0.41).abs() < 1e-12);
     }
@@ -196,12 +288,16 @@ mod tests {
     fn jacobian_matches_finite_differences() {
         let m = LuGre::paper().prepared();
         for &(v, z) in &[(2e-3, 3e-3), (-4e-3, -5e-3), (0.3, 1e-3), (-1e-3, 2e-3)] {
-            let e = m.evaluate(v, z);
+            let e = m.evaluate(0.0, v, z);
             let h = 1e-9;
-            let dv = (m.evaluate(v + h, z).z_rate - m.evaluate(v - h, z).z_rate) / (2.0 * h);
-            let dz = (m.evaluate(v, z + h).z_rate - m.evaluate(v, z - h).z_rate) / (2.0 * h);
-            let tv = (m.evaluate(v + h, z).torque - m.evaluate(v - h, z).torque) / (2.0 * h);
-            let tz = (m.evaluate(v, z + h).torque - m.evaluate(v, z - h).torque) / (2.0 * h);
+            let dv =
+                (m.evaluate(0.0, v + h, z).z_rate - m.evaluate(0.0, v - h, z).z_rate) / (2.0 * h);
+            let dz =
+                (m.evaluate(0.0, v, z + h).z_rate - m.evaluate(0.0, v, z - h).z_rate) / (2.0 * h);
+            let tv =
+                (m.evaluate(0.0, v + h, z).torque - m.evaluate(0.0, v - h, z).torque) / (2.0 * h);
+            let tz =
+                (m.evaluate(0.0, v, z + h).torque - m.evaluate(0.0, v, z - h).torque) / (2.0 * h);
             for (a, b) in [
                 (e.z_rate_d_omega, dv),
                 (e.z_rate_d_z, dz),
@@ -214,6 +310,83 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn varied_contact_keeps_exact_omega_and_z_derivatives_at_the_local_levels() {
+        let model = LuGre {
+            variation: Some(FrictionVariation {
+                static_amplitude: 0.3,
+                coulomb_amplitude: 0.3,
+                stiffness_amplitude: 0.3,
+                correlation_length: 0.05,
+                ..FrictionVariation::none()
+            }),
+            ..LuGre::paper()
+        };
+        model.validate().unwrap();
+        let m = model.prepared_with(model.modulation(std::f64::consts::FRAC_2_PI).unwrap());
+        let uniform = LuGre::paper().prepared();
+        let mut differs = false;
+        for &(angle, v, z) in &[(0.01, 2e-3, 3e-3), (0.2, -4e-3, -5e-3), (-0.3, 0.3, 1e-3)] {
+            let e = m.evaluate(angle, v, z);
+            differs |= e != uniform.evaluate(angle, v, z);
+            let h = 1e-9;
+            let dv = (m.evaluate(angle, v + h, z).z_rate - m.evaluate(angle, v - h, z).z_rate)
+                / (2.0 * h);
+            let dz = (m.evaluate(angle, v, z + h).z_rate - m.evaluate(angle, v, z - h).z_rate)
+                / (2.0 * h);
+            let tz = (m.evaluate(angle, v, z + h).torque - m.evaluate(angle, v, z - h).torque)
+                / (2.0 * h);
+            for (a, b) in [
+                (e.z_rate_d_omega, dv),
+                (e.z_rate_d_z, dz),
+                (e.torque_d_z, tz),
+            ] {
+                assert!(
+                    (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
+                    "{a} vs {b} at {angle}"
+                );
+            }
+        }
+        assert!(differs, "the variation changes the friction");
+        // bounds: the widened interval contains the local one everywhere
+        let (low, high) = m.deflection_bounds();
+        for i in 0..2000 {
+            let (l, h) = m.local(i as f64 * 1e-3 - 1.0).deflection_bounds();
+            assert!(low <= l && h <= high);
+        }
+        assert_eq!(m.deflection_scale(), uniform.deflection_scale());
+    }
+
+    #[test]
+    fn variation_may_not_push_the_stiffness_past_the_tested_range() {
+        let m = LuGre {
+            stiffness_forward: 9e4,
+            variation: Some(FrictionVariation {
+                stiffness_amplitude: 0.2,
+                ..FrictionVariation::none()
+            }),
+            ..LuGre::paper()
+        };
+        let err = m.validate().unwrap_err();
+        assert_eq!(
+            err.parameter(),
+            "plant.friction.variation.stiffness_amplitude"
+        );
+        let m = LuGre {
+            dwell: Some(DwellStiction {
+                gain: 0.3,
+                time_constant: -1.0,
+                stuck_speed: 1e-3,
+                initial_dwell: 0.0,
+            }),
+            ..LuGre::paper()
+        };
+        assert_eq!(
+            m.validate().unwrap_err().parameter(),
+            "plant.friction.dwell.time_constant"
+        );
     }
 
     #[test]

@@ -7,14 +7,22 @@
 //!   the integrator treats their dynamics implicitly.
 //! * [`Coulomb`] is the discontinuous static + Coulomb model of Fig. 1, with its own
 //!   stick/slip stepper ([`crate::integrator::CoulombStepper`]).
+//!
+//! Each model optionally varies its levels and stiffness with the table position
+//! ([`FrictionVariation`]) and raises its static level with the dwell time
+//! ([`DwellStiction`]): [`variation`]. Without both it is exactly the uniform model.
 
 mod coulomb;
 mod elastoplastic;
 mod lugre;
+pub mod variation;
 
 pub use coulomb::Coulomb;
 pub use elastoplastic::ElastoPlastic;
-pub use lugre::LuGre;
+pub use lugre::{LuGre, PreparedLuGre};
+pub use variation::{
+    DwellStiction, FrictionVariation, LocalContact, Modulated, Modulation, Uniform,
+};
 
 use crate::error::{Error, Result, non_negative};
 
@@ -38,11 +46,31 @@ impl Friction {
             Friction::None => Ok(()),
             Friction::LuGre(m) => m.validate(),
             Friction::ElastoPlastic(m) => m.validate(),
-            Friction::Coulomb(m) => m.levels.validate("plant.friction"),
+            Friction::Coulomb(m) => m.validate(),
         }
     }
 
-    /// The friction levels, if the model has any.
+    /// The position variation of the model, if it has one.
+    pub fn variation(&self) -> Option<&FrictionVariation> {
+        match self {
+            Friction::None => None,
+            Friction::LuGre(m) => m.variation.as_ref(),
+            Friction::ElastoPlastic(m) => m.contact.variation.as_ref(),
+            Friction::Coulomb(m) => m.variation.as_ref(),
+        }
+    }
+
+    /// The dwell stiction of the model, if it has one.
+    pub fn dwell(&self) -> Option<&DwellStiction> {
+        match self {
+            Friction::None => None,
+            Friction::LuGre(m) => m.dwell.as_ref(),
+            Friction::ElastoPlastic(m) => m.contact.dwell.as_ref(),
+            Friction::Coulomb(m) => m.dwell.as_ref(),
+        }
+    }
+
+    /// The nominal friction levels, if the model has any.
     pub fn levels(&self) -> Option<&Levels> {
         match self {
             Friction::None => None,
@@ -52,7 +80,8 @@ impl Friction {
         }
     }
 
-    /// Tangential contact stiffness `K_s` (forward, backward), N m/rad, if the model has one.
+    /// Nominal tangential contact stiffness `K_s` (forward, backward), N m/rad, if the model
+    /// has one.
     pub fn stiffness(&self) -> Option<(f64, f64)> {
         match self {
             Friction::LuGre(m) => Some((m.stiffness_forward, m.stiffness_backward)),
@@ -132,7 +161,9 @@ impl Levels {
     }
 }
 
-/// Value and partial derivatives of a bristle model at `(omega, z)`.
+/// Value and partial derivatives of a bristle model at `(theta, omega, z)` (the derivatives
+/// with respect to the angle `theta`, through the position-varying contact, are not part of
+/// it: see [`crate::dynamics::Motor::jacobian`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct BristleEval {
     /// `dz/dt`, rad/s.
@@ -152,14 +183,28 @@ pub struct BristleEval {
 /// A friction model with one internal state `z` (rad) and a smooth-enough right-hand side:
 /// the integrator is generic over it (monomorphised, no dynamic dispatch per sub-step).
 pub trait BristleFriction: Copy {
-    /// `dz/dt`, `T_f` and their partial derivatives at speed `omega` (rad/s) and state `z`.
-    fn evaluate(&self, omega: f64, z: f64) -> BristleEval;
+    /// `dz/dt`, `T_f` and their partial derivatives in `omega` and `z` at motor angle `angle`
+    /// (rad; the contact may vary with position), speed `omega` (rad/s) and state `z`.
+    fn evaluate(&self, angle: f64, omega: f64, z: f64) -> BristleEval;
 
     /// `(lowest, highest)` deflection the exact dynamics can reach from `z = 0`, rad: an
     /// invariant interval that the integrator projects its stages onto.
     fn deflection_bounds(&self) -> (f64, f64) {
         (f64::NEG_INFINITY, f64::INFINITY)
     }
+
+    /// Deflection scale of the refinement test, rad: the half-width of the invariant
+    /// interval of the nominal contact.
+    #[inline(always)]
+    fn deflection_scale(&self) -> f64 {
+        let (low, high) = self.deflection_bounds();
+        high.max(-low)
+    }
+
+    /// Updates the model's discrete state (dwell time) after a sub-step of `h` s that ended
+    /// at speed `omega` (rad/s). Outside the ODE: constant within a sub-step.
+    #[inline(always)]
+    fn after_substep(&mut self, _omega: f64, _h: f64) {}
 }
 
 /// No friction at all (`z` stays 0).
@@ -168,7 +213,7 @@ pub struct NoFriction;
 
 impl BristleFriction for NoFriction {
     #[inline(always)]
-    fn evaluate(&self, _omega: f64, _z: f64) -> BristleEval {
+    fn evaluate(&self, _angle: f64, _omega: f64, _z: f64) -> BristleEval {
         BristleEval::default()
     }
 }

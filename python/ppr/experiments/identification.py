@@ -1,0 +1,202 @@
+"""Experiments 1, 4 and 5: identification of the plant (Sec. 2, Figs. 3-4, Eqs. 2-5), the
+presliding measurement (Fig. 12, Eq. 24), and the design of the PPR parameters from what was
+identified (Secs. 3.4-3.6, Eq. 28, Table 2).
+
+The logs are made as the paper made them: open-loop voltage steps of one sign per direction
+(six levels of 0.25 s, logged at 2 kHz), a slow open-loop voltage ramp from rest (5 mV/s,
+1 kHz) for the breakaway command, and a 2 um/s position ramp under P control with K_p = 3
+(250 Hz) for the presliding; all through the plant's own sensor.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import design, identify
+from ..controllers import PID, OpenLoop
+from ..plant import Plant
+from ..simulation import SimulationResult, simulate
+from .common import fmt, markdown_table, parallel_map
+
+STEP_LEVELS = (0.15, 0.6, 0.3, 1.0, 0.2, 0.8)  # V
+STEP_HOLD, STEP_RATE = 0.25, 2000.0  # s, Hz
+RAMP_SLOPE, RAMP_RATE = 5e-3, 1000.0  # V/s, Hz
+PRESLIDING_SPEED, PRESLIDING_KP, PRESLIDING_RATE = 2e-3, 3.0, 250.0  # mm/s, V/mm, Hz
+
+
+def logs(plant: Plant) -> dict[str, SimulationResult]:
+    """The six logs (steps, breakaway ramp, presliding ramp; forward and backward)."""
+    per_volt = plant.amplifier_gain * plant.torque_constant / plant.resistance
+    levels = plant.friction and (plant.friction.static_forward, plant.friction.static_backward)
+    ramp_end = {1: 1.15 * levels[0] / per_volt, -1: 1.15 * levels[1] / per_volt} if levels else {1: 0.1, -1: 0.1}
+
+    def run(job: tuple[str, int]) -> SimulationResult:
+        kind, d = job
+        if kind == "steps":
+            n = int(round(STEP_HOLD * STEP_RATE))
+            u = np.concatenate([np.full(n, d * v) for v in STEP_LEVELS])
+            return simulate(plant, OpenLoop(u), reference=0.0, duration=len(u) / STEP_RATE,
+                            sample_rate=STEP_RATE, seed=1)
+        if kind == "ramp":
+            duration = ramp_end[d] / RAMP_SLOPE
+            t = np.arange(int(duration * RAMP_RATE) + 1) / RAMP_RATE
+            return simulate(plant, OpenLoop(d * RAMP_SLOPE * t), reference=0.0, duration=duration,
+                            sample_rate=RAMP_RATE, seed=2)
+        return simulate(plant, PID(kp=PRESLIDING_KP), reference=lambda t: d * PRESLIDING_SPEED * t,
+                        duration=10.0 if d > 0 else 12.0, sample_rate=PRESLIDING_RATE, seed=3)
+
+    jobs = [(k, d) for k in ("steps", "ramp", "presliding") for d in (1, -1)]
+    runs = parallel_map(run, jobs)
+    return {f"{k}_{'forward' if d > 0 else 'backward'}": r for (k, d), r in zip(jobs, runs)}
+
+
+@dataclass(frozen=True)
+class IdentificationStudy:
+    """Identified against true quantities, for one plant."""
+
+    label: str
+    plant: Plant
+    identified: identify.Identification
+    logs: dict[str, SimulationResult]
+    design: design.Design
+
+    def truth(self) -> dict[str, float]:
+        """The simulated plant's own values (Table 1 for the paper preset)."""
+        f = self.plant.friction
+        return {
+            "inertia_forward": self.plant.inertia, "inertia_backward": self.plant.inertia,
+            "damping_forward": self.plant.damping_forward, "damping_backward": self.plant.damping_backward,
+            "coulomb_forward": f.coulomb_forward, "coulomb_backward": f.coulomb_backward,
+            "static_forward": f.static_forward, "static_backward": f.static_backward,
+            "stiffness_forward": f.stiffness_forward, "stiffness_backward": f.stiffness_backward,
+        }
+
+    def rows(self) -> list[dict[str, Any]]:
+        """Quantity, unit, true, identified, error (percent)."""
+        units = {"inertia": "N m s^2", "damping": "N m/(rad/s)", "coulomb": "N m", "static": "N m",
+                 "stiffness": "N m/rad"}
+        out = []
+        for name, true in self.truth().items():
+            got = getattr(self.identified, name)
+            out.append({"quantity": name, "unit": units[name.split("_")[0]], "true": true,
+                        "identified": got, "error_percent": 100 * (got - true) / true})
+        return out
+
+    def table(self) -> str:
+        """Markdown table."""
+        return markdown_table(["quantity", "unit", "true", "identified", "error [%]"],
+                              [(r["quantity"], r["unit"], f"{r['true']:.4g}", f"{r['identified']:.4g}",
+                                fmt(r["error_percent"], 1)) for r in self.rows()])
+
+    def design_table(self) -> str:
+        """The designed PPR parameters against Table 2, markdown."""
+        c = self.design.controller
+        rows = [(k, f"{design.TABLE_2[k]:g}", f"{getattr(c, k):.4g}",
+                 fmt(100 * (getattr(c, k) - design.TABLE_2[k]) / design.TABLE_2[k], 1))
+                for k in design.TABLE_2]
+        return markdown_table(["parameter (units of Table 2: mm, V, V/sample)", "Table 2", "designed", "difference [%]"], rows)
+
+    def presliding_at_peak(self) -> tuple[float, float]:
+        """Displacement (mm) at the friction peak of the Fig. 12 logs, forward and backward:
+        the simulator's own reading of the presliding range (it knows the friction torque)."""
+        out = []
+        for side in ("forward", "backward"):
+            run = self.logs[f"presliding_{side}"]
+            k = int(np.argmax(np.abs(run.friction_torque)))
+            out.append(float(abs(run.position[k])))
+        return out[0], out[1]
+
+    def plot_steps(self, path: Path) -> None:
+        """Figs. 3-4: the step inputs and the speed they produce, with the identified model."""
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(2, 2, figsize=(10, 5.5), sharex=True)
+        for col, side in enumerate(("forward", "backward")):
+            run = self.logs[f"steps_{side}"]
+            speed = np.gradient(run.measured, run.time) / self.plant.screw_ratio
+            fit = self.identified.steps[col]
+            model = _model_speed(run, fit, self.identified.motor)
+            axes[0, col].step(run.time, run.control, where="post")
+            axes[0, col].set_ylabel("u [V]")
+            axes[0, col].set_title(f"({'ab'[col]}) {side}")
+            axes[1, col].plot(run.time, speed, lw=0.6, label="from the measured position")
+            axes[1, col].plot(run.time, model, lw=1.0, label="identified model, Eq. (1)")
+            axes[1, col].set_ylabel("speed [rad/s]")
+            axes[1, col].set_xlabel("time [s]")
+            axes[1, col].legend(fontsize=7)
+        fig.suptitle(f"Figs. 3-4 (simulated, {self.label}): identification of the system")
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+
+    def plot_presliding(self, path: Path) -> None:
+        """Fig. 12: presliding displacement against the command under the 2 um/s ramp."""
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+        for col, side in enumerate(("forward", "backward")):
+            run = self.logs[f"presliding_{side}"]
+            ax = axes[col]
+            stop = int(np.argmax(np.abs(run.friction_torque))) + 25
+            ax.plot(np.abs(run.control[:stop]) * 1e3, np.abs(run.position[:stop]) * 1e3, lw=0.8,
+                    label="true position (to just past the friction peak)")
+            k_s = self.identified.stiffness_forward if col == 0 else self.identified.stiffness_backward
+            per_volt = self.identified.motor.torque_per_volt
+            u = np.linspace(0, np.abs(run.control[:stop]).max(), 20)
+            ax.plot(u * 1e3, u * per_volt * self.plant.screw_ratio / k_s * 1e3, "k--", lw=0.8,
+                    label=f"Eq. (24), K_s = {k_s:.1f} N m/rad")
+            ax.set_xlabel("|u| [mV]")
+            ax.set_ylabel("|y| [um]")
+            ax.set_title(f"({'ab'[col]}) {side}")
+            ax.legend(fontsize=7)
+        fig.suptitle(f"Fig. 12 (simulated, {self.label}): presliding displacement, Kp = 3, 2 um/s")
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+
+
+def _model_speed(run: SimulationResult, fit: Any, motor: Any) -> np.ndarray:
+    """Speed of Eq. (1) with the identified J, D and T_c under the logged voltage (L neglected)."""
+    dt = run.time[1] - run.time[0]
+    gain = motor.torque_per_volt
+    back = motor.electrical_damping
+    omega = np.zeros_like(run.time)
+    substeps = 20
+    h = dt / substeps
+    for k in range(1, len(run.time)):
+        w = omega[k - 1]
+        for _ in range(substeps):
+            drive = gain * run.control[k - 1] - back * w - fit.damping * w
+            torque = drive - fit.direction * fit.coulomb
+            w = max(w + h * torque / fit.inertia, 0.0) if fit.direction > 0 else min(w + h * torque / fit.inertia, 0.0)
+        omega[k] = w
+    return omega
+
+
+def identification_study(plant: Plant, label: str) -> IdentificationStudy:
+    """Identify ``plant`` from its simulated logs and design PPR from the result."""
+    runs = logs(plant)
+    log = {k: identify.Log.from_result(r) for k, r in runs.items()}
+    ident = identify.table1(
+        identify.MotorConstants.from_plant(plant),
+        steps_forward=log["steps_forward"], steps_backward=log["steps_backward"],
+        ramp_forward=log["ramp_forward"], ramp_backward=log["ramp_backward"],
+        presliding_forward=log["presliding_forward"], presliding_backward=log["presliding_backward"])
+    return IdentificationStudy(label=label, plant=plant, identified=ident, logs=runs,
+                               design=design.controller(ident))
+
+
+def elastoplastic(plant: Plant) -> Plant:
+    """``plant`` with the elasto-plastic model of the same contact (true stiction)."""
+    from ..friction import ElastoPlastic
+
+    f = plant.friction
+    fields = {k: getattr(f, k) for k in ("stiffness_forward", "stiffness_backward", "coulomb_forward",
+                                         "coulomb_backward", "static_forward", "static_backward",
+                                         "stribeck_velocity", "bristle_damping", "viscous")}
+    return dataclasses.replace(plant, friction=ElastoPlastic(**fields))

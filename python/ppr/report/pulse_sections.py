@@ -1,0 +1,46 @@
+"""Report section of the pulse experiments (Figs. 9-11)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..experiments.pulses import LEVELS, POSITIONS, WIDTHS, pulse_study
+from ..plant import Plant
+from .claims import Claim
+from .section import Figure, Section
+
+#: Quick-run reduction: fewer positions, widths and levels.
+QUICK = {"positions": POSITIONS[::2], "widths": (1, 2, 4), "levels": (0.05, 0.1, 0.2)}
+
+
+def pulses_section(plant: Plant, folder: Path, quick: bool) -> Section:
+    """Figs. 9-11 and which friction variation makes the pulse spread."""
+    study = pulse_study(plant, **QUICK) if quick else pulse_study(plant, POSITIONS, WIDTHS, LEVELS)
+    names = study.plot(folder)
+    from ..experiments import pulses as module
+
+    none, spread = study.spread("none"), study.spread(study.spread_variant)
+    best = max(study.variant_names, key=lambda n: study.spread(n)["std_um"])
+    body = (
+        (module.__doc__ or "").split("\n\n", 1)[1].replace("\n", " ").strip()
+        + f" Positions: {len(study.positions)} over {study.positions[-1]:g} mm; correlation length "
+        "0.1 mm; dwell before each pulse 0.1-2.5 s (cycled over the positions).\n\n"
+        "Displacement of a single 0.1 V, 4 ms pulse from rest:\n\n" + study.table() + "\n\n"
+        f"Varying T_s barely moves a pulse: the pulse loads the contact so fast that the presliding "
+        f"speed is far above the Stribeck velocity and the static peak is never felt. The spread "
+        f"comes from the Coulomb level and the contact stiffness; the largest is with "
+        f"'{best}'. Figs. 9-11 use '{study.spread_variant}'."
+    )
+    claims = (
+        Claim("identical pulses at different positions move the table differently (Fig. 9)", "um",
+              "large deviation", none["max_um"] - none["min_um"],
+              none["max_um"] - none["min_um"] >= 1.0,
+              "range over positions at least one sensor count (1 um), paper preset",
+              f"with '{study.spread_variant}': range {spread['max_um'] - spread['min_um']:.2f} um"),
+    )
+    figures = tuple(Figure(n, c) for n, c in zip(names, (
+        "Fig. 9 (simulated): identical pulses at four positions",
+        "Fig. 10 (simulated): displacement against pulse width",
+        "Fig. 11 (simulated): displacement against pulse level")))
+    return Section("pulses", "Pulse-response variability (Figs. 9-11)", body, figures,
+                   data=study.to_json(), claims=claims)

@@ -269,3 +269,31 @@ def test_bad_arguments_of_the_installed_command():
         assert len(reason_lines(done.stderr)) == 1, done.stderr
         assert "error:" in done.stderr
         assert "Traceback" not in done.stderr
+
+
+def test_simulate_writes_plot_and_csv(tmp_path, capsys):
+    import csv
+
+    png, table = tmp_path / "step.png", tmp_path / "step.csv"
+    assert ppr.cli.main(["simulate", "--step", "0.05", "--plot", str(png), "--csv", str(table)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = list(csv.reader(table.open()))
+    assert rows[0][0] == "time [s]" and "position [mm]" in rows[0] and "control [V]" in rows[0]
+    run = ppr.simulate(ppr.Plant.paper(), ppr.PPR.paper(), reference=0.05, duration=2.0)
+    assert len(rows) == 1 + run.time.size
+    column = rows[0].index("position [mm]")
+    assert [float(r[column]) for r in rows[1:]] == run.position.tolist()  # exact round trip
+    assert {r[rows[0].index("region [-]")] for r in rows[1:]} <= {"0", "1", "2", "3"}
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+
+
+@pytest.mark.parametrize("option, path, reason", [
+    ("--csv", "/nonexistent-folder/x.csv", "does not exist"),
+    ("--plot", "step.jpg", "must be a .png file"),
+])
+def test_simulate_rejects_unwritable_outputs_before_running(option, path, reason, capsys):
+    with pytest.raises(SystemExit) as info:
+        ppr.cli.main(["simulate", option, path])
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert reason in err and err.count("error:") == 1

@@ -13,7 +13,7 @@ from .controllers import PID, PPR
 from .errors import InvalidParameter
 from .friction import Coulomb, ElastoPlastic, LuGre
 from .plant import Plant
-from .simulation import simulate
+from .simulation import SIGNALS, SimulationResult, simulate
 
 __all__ = ["main"]
 
@@ -70,6 +70,10 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--kd", type=float, metavar="V S/MM", help="derivative gain (pid), V s/mm")
     sim.add_argument("--ramp-reset", choices=["pulse", "motion", "never"],
                      help="when the PPR ramp resets (default: pulse)")
+    sim.add_argument("--plot", metavar="FILE.png",
+                     help="also draw position [mm] and control [V] against time [s] to FILE.png")
+    sim.add_argument("--csv", metavar="FILE",
+                     help="also write every per-sample signal to FILE (CSV; units in the header)")
     return parser
 
 
@@ -94,6 +98,19 @@ def _controller(args: argparse.Namespace) -> PID | PPR:
 
 def _format(value: float, scale: float = 1.0, digits: int = 3) -> str:
     return "never" if math.isnan(value) else f"{value * scale:.{digits}f}"
+
+
+def _check_output(parser: argparse.ArgumentParser, option: str, path: str | None) -> None:
+    """Exit 2 before any work when an output file cannot be written."""
+    import os
+
+    if path is None:
+        return
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        parser.error(f"{option} {path}: folder {folder} does not exist")
+    if option == "--plot" and not path.lower().endswith(".png"):
+        parser.error(f"--plot {path}: must be a .png file")
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -121,7 +138,42 @@ def _simulate(args: argparse.Namespace) -> int:
     width = max(len(k) for k, _ in rows)
     for key, value in rows:
         print(f"{key:<{width}}  {value}")
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        fig = result.plot()
+        fig.suptitle(f"{args.controller.upper()} step of {args.step:g} mm, {args.friction} friction")
+        fig.savefig(args.plot, dpi=110)
+        print(f"{'plot':<{width}}  {args.plot}")
+    if args.csv:
+        _write_csv(result, args.csv)
+        print(f"{'csv':<{width}}  {args.csv}")
     return 0
+
+
+def _write_csv(result: SimulationResult, path: str) -> None:
+    """Every per-sample signal, one row per sample; written whole or not at all."""
+    import csv
+    import io
+    import os
+    import tempfile
+
+    names = ["time", *SIGNALS]
+    buffer = io.StringIO()
+    writer = csv.writer(buffer)
+    writer.writerow(["time [s]"] + [f"{n} [{SIGNALS[n]}]" for n in SIGNALS])
+    columns = [getattr(result, n).tolist() for n in names]  # plain floats and ints
+    writer.writerows(zip(*columns))
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".ppr-", suffix=".csv")
+    try:
+        with os.fdopen(fd, "w", newline="") as f:
+            f.write(buffer.getvalue())
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -147,6 +199,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    if args.command == "simulate":
+        _check_output(parser, "--plot", args.plot)
+        _check_output(parser, "--csv", args.csv)
     try:
         if args.command == "reproduce":
             return _reproduce(args)

@@ -52,7 +52,8 @@ def identification_section(pair: tuple[IdentificationStudy, IdentificationStudy]
         Claim("T_s from the breakaway command (Eq. 5)", "%", "T_s of Table 1",
               max(abs(r["error_percent"]) for r in preset.rows() if r["quantity"].startswith("static")),
               _recovered(preset, "static"), "largest error within 5 %",
-              "elasto-plastic: within 5 %" if _recovered(ep, "static") else ""),
+              "LuGre creeps below T_s (no true stiction)"
+              + ("; elasto-plastic: within 5 %" if _recovered(ep, "static") else "")),
     )
     data = {"paper_preset": preset.rows(), "elastoplastic": ep.rows()}
     return Section("identification", "Identification of the plant (Sec. 2, Figs. 3-4, Eqs. 2-5)", body,
@@ -80,9 +81,9 @@ def presliding_section(pair: tuple[IdentificationStudy, IdentificationStudy], fo
     )
     claims = (
         Claim("presliding range forward (Fig. 12)", "um", "about 4", peak[0] * 1e3,
-              3.5e-3 <= peak[0] <= 4.5e-3, "3.5-4.5 um at the friction peak"),
+              3.5e-3 <= peak[0] <= 4.5e-3, "3.5-4.5 um at the friction peak", _range_note(ep, 0)),
         Claim("presliding range backward (Fig. 12)", "um", "about 5", peak[1] * 1e3,
-              4.5e-3 <= peak[1] <= 6e-3, "4.5-6 um at the friction peak"),
+              4.5e-3 <= peak[1] <= 6e-3, "4.5-6 um at the friction peak", _range_note(ep, 1)),
         Claim("K_s by Eq. (24): 72 forward, 79 backward (Table 1)", "N m/rad", "72 / 79",
               f"{preset.identified.stiffness_forward:.1f} / {preset.identified.stiffness_backward:.1f}",
               _recovered(preset, "stiffness"), "both within 10 %",
@@ -95,6 +96,11 @@ def presliding_section(pair: tuple[IdentificationStudy, IdentificationStudy], fo
                          "stiffness": {s.label: [s.identified.stiffness_forward, s.identified.stiffness_backward]
                                        for s in pair}},
                    claims=claims)
+
+
+def _range_note(ep: IdentificationStudy, side: int) -> str:
+    return (f"LuGre presliding is no linear spring; elasto-plastic: "
+            f"{ep.presliding_at_peak()[side] * 1e3:.2f} um")
 
 
 def design_section(pair: tuple[IdentificationStudy, IdentificationStudy]) -> Section:
@@ -117,7 +123,8 @@ def design_section(pair: tuple[IdentificationStudy, IdentificationStudy]) -> Sec
                     "E_I {:.0f} um, u_PL {:.1f} mV".format(preset.design.controller.pulse_error_limit * 1e3,
                                                           preset.design.controller.pulse_level * 1e3),
                     matches(preset), "E_I, E_II equal; u_PL, S_r within 10 %",
-                    "elasto-plastic: " + ("matches" if matches(ep) else "differs")),)
+                    "from the LuGre preset's low T_s and K_s; elasto-plastic: "
+                    + ("matches" if matches(ep) else "differs")),)
     return Section("design", "Design of the PPR parameters (Secs. 3.4-3.6, Table 2)", body,
                    data={s.label: {k: getattr(s.design.controller, k) for k in
                                    ("stick_velocity", "kp", "pulse_error_limit", "target_tolerance",

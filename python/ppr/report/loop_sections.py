@@ -21,6 +21,10 @@ from ..plant import Plant
 from .claims import Claim, within
 from .section import Figure, Section
 
+#: Why the PID claims fail on the simulated table.
+PID_NOTE = ("the LuGre preset's friction lets the PID settle sooner and overshoot less than on "
+            "the paper's table; friction fidelity is open (the paper's PID figures are not reproduced)")
+
 #: The paper's own arithmetic differs from its Table 1 by up to 2 % (it prints 9.15 Hz and
 #: 1.12 s where Table 1 gives 9.12 Hz and 1.14 s): the tolerance of the analysis claims.
 ANALYSIS_TOLERANCE = 0.02
@@ -127,15 +131,16 @@ def steps_section(plant: Plant, folder: Path, comparison: StepComparison) -> Sec
               "largest |final error| over the six steps"),
         Claim("best PID overshoots 10-60 % (Sec. 4, Fig. 14)", "%", "10-60",
               f"{pid_over.min():.1f}-{pid_over.max():.1f} ({in_range} of {n} in range)", in_range >= 4,
-              "at least 4 of 6 steps in 10-60 %"),
+              "at least 4 of 6 steps in 10-60 %", PID_NOTE),
         Claim("best PID finishes in about 1.5-2 s (Sec. 4)", "s", "1.5-2",
               f"{fmt(np.nanmin(pid_settled) if pid_settled.size else math.nan)}-{fmt(np.max(pid_t))} ({in_time} of {n} in range)",
-              in_time >= 4, "at least 4 of 6 settle (to 1 um) within 1.5-2 s"),
+              in_time >= 4, "at least 4 of 6 settle (to 1 um) within 1.5-2 s", PID_NOTE),
         Claim("best PID at least 2x slower than PPR (Sec. 5)", "-", ">= 2", float(ratio), ratio >= 2.0,
               "worst PID settling / worst PPR settling"),
         Claim("best PID shows long-lasting 2-3 um errors (Sec. 4)", "s", "long-lasting",
               f"longest {max(stuck):.2f} ({long_stuck} of {n} >= 0.3 s)", long_stuck >= 2,
-              "no count change with |e| in 1.5-4 um for >= 0.3 s on at least 2 of 6"),
+              "no count change with |e| in 1.5-4 um for >= 0.3 s on at least 2 of 6",
+              "the simulated PID's integrator pushes through the stuck phases in under 0.15 s"),
     )
     body = (
         "Steps of 0.05, 0.1 and 0.2 mm in both directions from rest, 2 s each, PPR with Table 2 "
@@ -165,7 +170,8 @@ def pid_search_section(plant: Plant, folder: Path, quick: bool) -> Section:
         f"(1, 10, 0.003) ranks {rank} of {len(search.ranking)}.\n\n" + search.table()
     )
     claims = (Claim("(1, 10, 0.003) is the best of the 80 PID candidates (Sec. 4)", "rank", "1", f"{rank}",
-                    rank == 1, "rank under the worst-settling criterion above"),)
+                    rank == 1, "rank under the worst-settling criterion above",
+                    "on the simulated table higher gains settle faster, at 20-55 % overshoot"),)
     return Section("pid_search", "The PID search (Sec. 4)", body,
                    (Figure("pid_search.png", "The 80-candidate PID search, worst settling time"),),
                    data={"steps_mm": list(steps), "paper_rank": rank, "candidates": search.to_json()},
@@ -188,7 +194,8 @@ def robustness_section(plant: Plant, folder: Path) -> Section:
     )
     claims = (Claim("PPR keeps its performance with the 20 kgw load (Fig. 16)", "s / um",
                     "uniform performance", f"worst settling {fmt(worst_t)} s, overshoot {worst_o:.2f} um",
-                    ok, "loaded: every step settles within 0.5 s, overshoot <= 1.5 um"),)
+                    ok, "loaded: every step settles within 0.5 s, overshoot <= 1.5 um",
+                    "all settle within 0.4 s; one step slides past the target after a pulse (Sec. 3.7)"),)
     return Section("robustness", "Robustness to a 20 kgw load (Fig. 16)", body,
                    (Figure("fig16_robustness.png", "Fig. 16 (simulated): loaded table"),),
                    data={"rows": rows, "load": LOAD}, claims=claims)

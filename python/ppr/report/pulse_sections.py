@@ -35,7 +35,7 @@ def pulses_section(plant: Plant, folder: Path, quick: bool) -> Section:
         Claim("identical pulses at different positions move the table differently (Fig. 9)", "um",
               "large deviation", none["max_um"] - none["min_um"],
               none["max_um"] - none["min_um"] >= 1.0,
-              "range over positions at least one sensor count (1 um), paper preset",
+              "range over positions at least one sensor count (1 um), paper preset (uniform friction)",
               f"with '{study.spread_variant}': range {spread['max_um'] - spread['min_um']:.2f} um"),
     )
     figures = tuple(Figure(n, c) for n, c in zip(names, (

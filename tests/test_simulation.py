@@ -155,7 +155,8 @@ def test_ctrl_c_stops_a_long_run_promptly():
     import time
 
     script = (
-        "import ppr, sys\n"
+        "import ppr, signal, sys\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)  # even if the parent ignores it\n"
         "print('started', flush=True)\n"
         "try:\n"
         "    ppr.simulate(ppr.Plant.paper(), ppr.PPR.paper(), reference=0.1, duration=3000.0)\n"

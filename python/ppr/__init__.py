@@ -22,6 +22,8 @@ from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
 from .errors import InvalidParameter
 from .friction import (Coulomb, DwellStiction, ElastoPlastic, FrictionModel, FrictionVariation,
                        LuGre)
+from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, Summary,
+                          SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
 from .simulation import SIGNALS, SimulationResult, StepMetrics, simulate
 
@@ -48,4 +50,14 @@ __all__ = [
     "StepMetrics",
     "SIGNALS",
     "InvalidParameter",
+    "MonteCarlo",
+    "SweepResult",
+    "Summary",
+    "Fixed",
+    "Uniform",
+    "Normal",
+    "LogNormal",
+    "Truncated",
+    "Choice",
+    "Grid",
 ]

@@ -35,6 +35,61 @@ def presliding_range(plant: Any) -> tuple[float, float]: ...
 def stick_time_constant(plant: Any, ki: float) -> float: ...
 def breakaway_voltage(plant: Any) -> tuple[float, float]: ...
 
+# Monte Carlo / parameter sweeps. A distribution is one of ("fixed", v), ("uniform", low, high),
+# ("normal", mean, std), ("lognormal", mu, sigma), ("choice", [v, ...]),
+# ("truncated", inner, low, high); grid entries are (path, [v, ...]).
+Distribution = tuple[Any, ...]
+
+def sweep_paths(plant: Any, controller: Any) -> list[str]: ...
+def sweep_validate(
+    plant: Any,
+    controller: Any,
+    reference: float,
+    duration: float,
+    sample_rate: float,
+    substep: float,
+    seed: int,
+    tolerance: float,
+    varied: list[tuple[str, Distribution]],
+    grid: list[tuple[str, list[float]]],
+) -> None: ...
+def sweep_run(
+    plant: Any,
+    controller: Any,
+    reference: float,
+    duration: float,
+    sample_rate: float,
+    substep: float,
+    seed: int,
+    tolerance: float,
+    varied: list[tuple[str, Distribution]],
+    grid: list[tuple[str, list[float]]],
+    start: int,
+    stop: int,
+    threads: int | None,
+) -> dict[str, npt.NDArray[Any]]:
+    """Columns of length stop - start: "trial" (uint64), "status" (uint8: 0 ok, 1 invalid
+    parameters drawn, 2 truncation gave up), each swept path (float64), settling_time,
+    overshoot, overshoot_abs, final_error, rise_time, peak, peak_time (float64, NaN unless
+    status 0), pulse_count, ramp_count, region_0 .. region_3 (uint32, 0 unless status 0)."""
+    ...
+def sweep_trial_values(
+    plant: Any,
+    controller: Any,
+    reference: float,
+    duration: float,
+    sample_rate: float,
+    substep: float,
+    seed: int,
+    tolerance: float,
+    varied: list[tuple[str, Distribution]],
+    grid: list[tuple[str, list[float]]],
+    trial: int,
+) -> list[tuple[str, float]]: ...
+def sweep_trial_seed(seed: int, trial: int) -> int:
+    """The sensor-noise seed of trial `trial` (pass it as `seed` to `simulate` to replay)."""
+    ...
+
 class ControllerStepper:
     """A controller stepping sample by sample: positions mm, output V."""
 

@@ -74,6 +74,30 @@ def _parser() -> argparse.ArgumentParser:
                      help="also draw position [mm] and control [V] against time [s] to FILE.png")
     sim.add_argument("--csv", metavar="FILE",
                      help="also write every per-sample signal to FILE (CSV; units in the header)")
+    swp = sub.add_parser(
+        "sweep",
+        help="Monte Carlo / parameter sweep from a TOML file; prints a summary",
+        description="Run a Monte Carlo / grid sweep of step responses described by CONFIG.toml "
+        "(see examples/sweep.toml): [base] plant \"paper\", friction, controller (ppr|pid|p) and "
+        "gains, reference (mm), duration (s), seed, tolerance (settling band, mm); [vary] dotted "
+        "paths with distributions in the unit of the field (reference mm, plant.inertia N m s^2, "
+        "friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "
+        "overshoot_below (mm). Prints a progress bar (on a terminal) and a summary table. Exit "
+        "code 0 even when trials fail the criteria, 2 for a bad configuration; Ctrl-C discards "
+        "the run and writes nothing.",
+    )
+    swp.add_argument("config", metavar="CONFIG.toml", help="the sweep configuration")
+    swp.add_argument("--trials", type=int, metavar="N",
+                     help="number of trials (default: base.trials, else the grid size)")
+    swp.add_argument("--threads", type=int, metavar="N",
+                     help="threads of the Rust engine (default: all cores; the results do not "
+                     "depend on it)")
+    swp.add_argument("--out", metavar="FILE",
+                     help="save one row per trial to FILE: .npz, .csv or .parquet (needs pyarrow)")
+    swp.add_argument("--scheduler", metavar="ADDRESS",
+                     help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786")
+    swp.add_argument("--chunk-size", type=int, metavar="N",
+                     help="trials per chunk (default: 1000; does not change the results)")
     return parser
 
 
@@ -192,6 +216,65 @@ def _reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    import os
+
+    from .monte_carlo.config import ConfigError, load_config
+
+    def fail(message: str) -> int:
+        print(f"ppr sweep: error: {' '.join(message.split())}", file=sys.stderr)
+        return 2
+
+    try:
+        cfg = load_config(args.config)
+    except ConfigError as exc:
+        return fail(str(exc))
+    trials = args.trials if args.trials is not None else cfg.trials
+    if trials is None and not cfg.spec.grid:
+        return fail("base.trials: required when [vary] has no grid (or give --trials)")
+    for option, value in (("--trials", args.trials), ("--threads", args.threads),
+                          ("--chunk-size", args.chunk_size)):
+        if value is not None and value < 1:
+            return fail(f"{option} {value}: must be >= 1")
+    if args.out is not None:
+        ext = os.path.splitext(args.out)[1].lower()
+        if ext not in (".npz", ".csv", ".parquet"):
+            return fail(f"--out {args.out}: must end in .npz, .csv or .parquet")
+        folder = os.path.dirname(os.path.abspath(args.out))
+        if not os.path.isdir(folder):
+            return fail(f"--out {args.out}: folder {folder} does not exist")
+        if ext == ".parquet":
+            try:
+                import pyarrow  # noqa: F401
+            except ImportError:
+                return fail(f"--out {args.out}: .parquet needs pyarrow (pip install pyarrow)")
+    executor, client = None, None
+    if args.scheduler:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            return fail("--scheduler: needs dask.distributed (pip install 'dask[distributed]')")
+        try:
+            client = Client(args.scheduler, timeout=30)
+        except OSError as exc:
+            return fail(f"--scheduler {args.scheduler}: cannot connect: {exc}")
+        executor = client.get_executor()
+    try:
+        result = cfg.spec.run(trials, threads=args.threads, executor=executor,
+                              chunk_size=args.chunk_size)
+    except KeyboardInterrupt:
+        print("ppr sweep: interrupted; nothing written", file=sys.stderr)
+        return 130
+    finally:
+        if client is not None:
+            client.close()
+    print(result.summary(cfg.settled_within, cfg.overshoot_below))
+    if args.out is not None:
+        result.save(args.out)
+        print(f"wrote {len(result)} rows to {args.out}")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``ppr`` command; returns the exit code (2 for bad arguments)."""
     parser = _parser()
@@ -205,6 +288,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "reproduce":
             return _reproduce(args)
+        if args.command == "sweep":
+            return _sweep(args)
         return _simulate(args)
     except InvalidParameter as exc:
         print(f"ppr {args.command}: error: {exc}", file=sys.stderr)

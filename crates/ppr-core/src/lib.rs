@@ -14,6 +14,7 @@
 //! * [`controller`]: PID, PPR (Table 2) and open-loop sample-by-sample controllers.
 //! * [`simulation`]: the sampled closed loop; [`trajectory`] holds its output.
 //! * [`metrics`]: step-response metrics; [`analysis`]: the paper's closed-form results.
+//! * [`monte_carlo`]: Monte Carlo runs and parameter sweeps of the step response.
 
 pub mod analysis;
 pub mod controller;
@@ -22,6 +23,7 @@ pub mod error;
 pub mod friction;
 pub mod integrator;
 pub mod metrics;
+pub mod monte_carlo;
 pub mod plant;
 pub mod sensor;
 pub mod simulation;

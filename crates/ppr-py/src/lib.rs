@@ -5,6 +5,7 @@
 mod convert;
 mod errors;
 mod stepper;
+mod sweep;
 
 use errors::{CoreError, no_panic};
 use numpy::{PyArray1, PyReadonlyArray1};
@@ -223,6 +224,11 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(presliding_range, m)?)?;
     m.add_function(wrap_pyfunction!(stick_time_constant, m)?)?;
     m.add_function(wrap_pyfunction!(breakaway_voltage, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_paths, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_validate, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_trial_values, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep_trial_seed, m)?)?;
     m.add_class::<stepper::ControllerStepper>()?;
     Ok(())
 }

@@ -1,0 +1,298 @@
+//! Running trials: one trial, a range of trials on a thread pool, and the table of metrics.
+
+use super::{SweepSpec, Target, check_target, paths, trial_sensor_seed};
+use crate::error::{Error, Result};
+use crate::metrics::{StepMetrics, step_metrics};
+use crate::simulation::{SimulationConfig, simulate_cancellable};
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Status of a trial that ran.
+pub const STATUS_OK: u8 = 0;
+/// Status of a trial whose drawn values make the plant, controller or step invalid.
+pub const STATUS_INVALID: u8 = 1;
+/// Status of a trial whose truncated distribution gave up.
+pub const STATUS_GAVE_UP: u8 = 2;
+
+/// One row of the table.
+struct Row {
+    status: u8,
+    values: Vec<f64>,
+    metrics: Option<StepMetrics>,
+}
+
+/// The results of a range of trials, one entry per trial in trial order, column-wise.
+/// Metrics are NaN (times, errors) or 0 (counts) when `status != 0`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SweepTable {
+    /// Trial index.
+    pub trial: Vec<u64>,
+    /// [`STATUS_OK`], [`STATUS_INVALID`] or [`STATUS_GAVE_UP`].
+    pub status: Vec<u8>,
+    /// The swept values by path: grid, then varied, in spec order (NaN where a truncation
+    /// gave up).
+    pub values: Vec<(String, Vec<f64>)>,
+    pub settling_time: Vec<f64>,
+    pub overshoot: Vec<f64>,
+    pub overshoot_abs: Vec<f64>,
+    pub final_error: Vec<f64>,
+    pub rise_time: Vec<f64>,
+    pub peak: Vec<f64>,
+    pub peak_time: Vec<f64>,
+    pub pulse_count: Vec<u32>,
+    pub ramp_count: Vec<u32>,
+    /// Samples in PPR regions 0, I, II and III (`region_0` .. `region_3`).
+    pub region_samples: [Vec<u32>; 4],
+}
+
+impl SweepTable {
+    /// Number of trials.
+    pub fn len(&self) -> usize {
+        self.trial.len()
+    }
+
+    /// Whether there are no trials.
+    pub fn is_empty(&self) -> bool {
+        self.trial.is_empty()
+    }
+
+    /// Appends the rows of `other` (a table of the same spec).
+    pub fn append(&mut self, mut other: SweepTable) {
+        self.trial.append(&mut other.trial);
+        self.status.append(&mut other.status);
+        if self.values.is_empty() {
+            self.values = std::mem::take(&mut other.values);
+        } else {
+            for ((_, mine), (_, theirs)) in self.values.iter_mut().zip(&mut other.values) {
+                mine.append(theirs);
+            }
+        }
+        for (mine, theirs) in self.reals_mut().into_iter().zip(other.reals_mut()) {
+            mine.append(theirs);
+        }
+        for (mine, theirs) in self.counts_mut().into_iter().zip(other.counts_mut()) {
+            mine.append(theirs);
+        }
+    }
+
+    /// The real-valued metric columns by name, in a fixed order.
+    pub fn real_columns(&self) -> [(&'static str, &Vec<f64>); 7] {
+        [
+            ("settling_time", &self.settling_time),
+            ("overshoot", &self.overshoot),
+            ("overshoot_abs", &self.overshoot_abs),
+            ("final_error", &self.final_error),
+            ("rise_time", &self.rise_time),
+            ("peak", &self.peak),
+            ("peak_time", &self.peak_time),
+        ]
+    }
+
+    /// The count columns by name (`pulse_count`, `ramp_count`, `region_0` .. `region_3`).
+    pub fn count_columns(&self) -> [(&'static str, &Vec<u32>); 6] {
+        [
+            ("pulse_count", &self.pulse_count),
+            ("ramp_count", &self.ramp_count),
+            ("region_0", &self.region_samples[0]),
+            ("region_1", &self.region_samples[1]),
+            ("region_2", &self.region_samples[2]),
+            ("region_3", &self.region_samples[3]),
+        ]
+    }
+
+    fn reals_mut(&mut self) -> [&mut Vec<f64>; 7] {
+        [
+            &mut self.settling_time,
+            &mut self.overshoot,
+            &mut self.overshoot_abs,
+            &mut self.final_error,
+            &mut self.rise_time,
+            &mut self.peak,
+            &mut self.peak_time,
+        ]
+    }
+
+    fn counts_mut(&mut self) -> [&mut Vec<u32>; 6] {
+        let [r0, r1, r2, r3] = &mut self.region_samples;
+        [&mut self.pulse_count, &mut self.ramp_count, r0, r1, r2, r3]
+    }
+
+    fn with_paths(spec: &SweepSpec, capacity: usize) -> Self {
+        let paths = spec
+            .grid
+            .iter()
+            .map(|(p, _)| p)
+            .chain(spec.varied.iter().map(|(p, _)| p));
+        let mut table = SweepTable {
+            values: paths
+                .map(|p| (p.clone(), Vec::with_capacity(capacity)))
+                .collect(),
+            ..SweepTable::default()
+        };
+        table.trial.reserve(capacity);
+        table.status.reserve(capacity);
+        for c in table.reals_mut() {
+            c.reserve(capacity);
+        }
+        for c in table.counts_mut() {
+            c.reserve(capacity);
+        }
+        table
+    }
+
+    fn push(&mut self, trial: u64, row: Row) {
+        self.trial.push(trial);
+        self.status.push(row.status);
+        for ((_, column), v) in self.values.iter_mut().zip(row.values) {
+            column.push(v);
+        }
+        let m = row.metrics;
+        let reals = m.map_or([f64::NAN; 7], |m| {
+            [
+                m.settling_time,
+                m.overshoot,
+                m.overshoot_abs,
+                m.final_error,
+                m.rise_time,
+                m.peak,
+                m.peak_time,
+            ]
+        });
+        for (column, v) in self.reals_mut().into_iter().zip(reals) {
+            column.push(v);
+        }
+        let count = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
+        let counts = m.map_or([0; 6], |m| {
+            let r = m.region_samples;
+            [
+                count(m.pulse_count),
+                count(m.ramp_count),
+                count(r[0]),
+                count(r[1]),
+                count(r[2]),
+                count(r[3]),
+            ]
+        });
+        for (column, v) in self.counts_mut().into_iter().zip(counts) {
+            column.push(v);
+        }
+    }
+}
+
+/// Runs trial `trial` of a validated `spec`.
+fn run_trial(spec: &SweepSpec, trial: u64, cancel: &AtomicBool) -> Result<Row> {
+    let values = spec.values_unchecked(trial);
+    let numbers: Vec<f64> = values.iter().map(|(_, v)| *v).collect();
+    let invalid = |status| {
+        Ok(Row {
+            status,
+            values: numbers.clone(),
+            metrics: None,
+        })
+    };
+    if gave_up(spec, &values) {
+        return invalid(STATUS_GAVE_UP);
+    }
+    let mut target: Target = spec.base();
+    for (path, value) in &values {
+        if paths::set(&mut target, path, *value).is_err() {
+            return invalid(STATUS_INVALID);
+        }
+    }
+    if check_target(&target).is_err() {
+        return invalid(STATUS_INVALID);
+    }
+    let config = SimulationConfig {
+        seed: trial_sensor_seed(spec.seed, trial),
+        ..spec.config
+    };
+    let run = simulate_cancellable(
+        &target.plant,
+        &target.controller,
+        &[target.reference],
+        &config,
+        cancel,
+    );
+    let trajectory = match run {
+        Ok(t) => t,
+        Err(Error::Cancelled) => return Err(Error::Cancelled),
+        Err(_) => return invalid(STATUS_INVALID),
+    };
+    let metrics = step_metrics(
+        &trajectory.time,
+        &trajectory.reference,
+        &trajectory.position,
+        &trajectory.region,
+        spec.tolerance,
+    )?;
+    Ok(Row {
+        status: STATUS_OK,
+        values: numbers,
+        metrics: Some(metrics),
+    })
+}
+
+/// Whether a NaN among `values` comes from a truncation that gave up (a grid value is never
+/// NaN, and only a truncation draw returns none).
+fn gave_up(spec: &SweepSpec, values: &[(String, f64)]) -> bool {
+    values[spec.grid.len()..].iter().any(|(_, v)| v.is_nan())
+}
+
+/// Runs trials `start..stop` of `spec` on `threads` threads (`None`: rayon's global pool,
+/// one thread per core) and returns their rows in trial order. `cancel` is read between
+/// trials and inside each run; once set the call returns [`Error::Cancelled`].
+pub fn run_range(
+    spec: &SweepSpec,
+    start: u64,
+    stop: u64,
+    threads: Option<usize>,
+    cancel: &AtomicBool,
+) -> Result<SweepTable> {
+    spec.validate()?;
+    if stop < start {
+        return Err(Error::invalid_text(
+            "stop",
+            stop.to_string(),
+            format!(">= start = {start}"),
+        ));
+    }
+    let rows = || -> Result<Vec<Row>> {
+        (start..stop)
+            .into_par_iter()
+            .map(|i| {
+                if cancel.load(Ordering::Relaxed) {
+                    return Err(Error::Cancelled);
+                }
+                run_trial(spec, i, cancel)
+            })
+            .collect()
+    };
+    let rows = match threads {
+        None => rows()?,
+        Some(n) => {
+            if n == 0 {
+                return Err(Error::invalid_text(
+                    "threads",
+                    "0",
+                    ">= 1 (or None: all cores)",
+                ));
+            }
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| {
+                    Error::invalid_text(
+                        "threads",
+                        n.to_string(),
+                        format!("a number of threads the system can start ({e})"),
+                    )
+                })?;
+            pool.install(rows)?
+        }
+    };
+    let mut table = SweepTable::with_paths(spec, rows.len());
+    for (i, row) in (start..stop).zip(rows) {
+        table.push(i, row);
+    }
+    Ok(table)
+}

@@ -1,0 +1,254 @@
+//! Tests of whole sweeps: determinism across threads and ranges, statuses, grid order.
+
+use super::*;
+use crate::controller::PprParams;
+use std::sync::atomic::AtomicBool;
+
+/// A short sweep: 0.2 s PPR steps with inertia and pulse level drawn, a 2 x 2 grid.
+fn spec() -> SweepSpec {
+    SweepSpec {
+        plant: Plant::paper(),
+        controller: ControllerSpec::Ppr(PprParams::paper()),
+        reference: 0.1,
+        config: SimulationConfig {
+            substep: 40e-6,
+            ..SimulationConfig::paper(0.2)
+        },
+        tolerance: 1e-3,
+        seed: 11,
+        varied: vec![
+            (
+                "plant.inertia".into(),
+                Distribution::Truncated {
+                    inner: Box::new(Distribution::Normal {
+                        mean: 2.02e-3,
+                        std: 2e-4,
+                    }),
+                    low: 1e-3,
+                    high: 3e-3,
+                },
+            ),
+            (
+                "controller.pulse_level".into(),
+                Distribution::Uniform {
+                    low: 0.05,
+                    high: 0.2,
+                },
+            ),
+        ],
+        grid: vec![
+            ("reference".into(), vec![0.05, 0.1]),
+            ("controller.kp".into(), vec![1.0, 2.0]),
+        ],
+    }
+}
+
+fn run(spec: &SweepSpec, start: u64, stop: u64, threads: Option<usize>) -> SweepTable {
+    run_range(spec, start, stop, threads, &AtomicBool::new(false)).unwrap()
+}
+
+/// Bitwise equality (NaN equals NaN of the same bits).
+fn assert_identical(a: &SweepTable, b: &SweepTable) {
+    let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(a.trial, b.trial);
+    assert_eq!(a.status, b.status);
+    assert_eq!(a.values.len(), b.values.len());
+    for ((pa, va), (pb, vb)) in a.values.iter().zip(&b.values) {
+        assert_eq!(pa, pb);
+        assert_eq!(bits(va), bits(vb), "{pa}");
+    }
+    for ((name, ca), (_, cb)) in a.real_columns().into_iter().zip(b.real_columns()) {
+        assert_eq!(bits(ca), bits(cb), "{name}");
+    }
+    assert_eq!(a.count_columns(), b.count_columns());
+}
+
+#[test]
+fn tables_are_bit_identical_across_threads_and_ranges() {
+    let s = spec();
+    let one = run(&s, 0, 8, Some(1));
+    let two = run(&s, 0, 8, Some(2));
+    assert_identical(&one, &two);
+    let mut halves = run(&s, 0, 3, Some(2));
+    halves.append(run(&s, 3, 8, None));
+    assert_identical(&one, &halves);
+    assert_eq!(one.len(), 8);
+    assert!(
+        one.status.iter().all(|s| *s == STATUS_OK),
+        "{:?}",
+        one.status
+    );
+    assert!(one.settling_time.iter().any(|t| t.is_finite()));
+    // a trial depends on (seed, i, spec) only: a range starting elsewhere agrees
+    let late = run(&s, 5, 6, Some(1));
+    assert_eq!(late.trial, vec![5]);
+    assert_eq!(
+        late.settling_time[0].to_bits(),
+        one.settling_time[5].to_bits()
+    );
+    assert_eq!(late.values[2].1[0], one.values[2].1[5]);
+}
+
+#[test]
+fn the_grid_is_row_major_and_draws_follow_the_seed() {
+    let s = spec();
+    let t = run(&s, 0, 5, Some(2));
+    assert_eq!(t.values[0].0, "reference");
+    assert_eq!(t.values[0].1, vec![0.05, 0.05, 0.1, 0.1, 0.05]);
+    assert_eq!(t.values[1].0, "controller.kp");
+    assert_eq!(t.values[1].1, vec![1.0, 2.0, 1.0, 2.0, 1.0]);
+    let inertia = &t.values[2].1;
+    assert!(inertia.iter().all(|j| (1e-3..=3e-3).contains(j)));
+    assert_ne!(inertia[0], inertia[1]);
+    // the table's values are the replay's
+    for i in 0..5 {
+        let replay = trial_values(&s, i).unwrap();
+        let names: Vec<&str> = replay.iter().map(|(p, _)| p.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "reference",
+                "controller.kp",
+                "plant.inertia",
+                "controller.pulse_level"
+            ]
+        );
+        for (k, (_, v)) in replay.iter().enumerate() {
+            assert_eq!(*v, t.values[k].1[i as usize]);
+        }
+    }
+    let other = SweepSpec { seed: 12, ..spec() };
+    assert_ne!(
+        trial_values(&other, 0).unwrap()[2],
+        trial_values(&s, 0).unwrap()[2]
+    );
+}
+
+#[test]
+fn invalid_draws_and_hopeless_truncations_get_their_status() {
+    let mut s = spec();
+    s.grid.clear();
+    s.varied = vec![
+        (
+            "plant.inertia".into(),
+            Distribution::Normal {
+                mean: 0.0,
+                std: 1e-3,
+            },
+        ),
+        (
+            "controller.kp".into(),
+            Distribution::Truncated {
+                inner: Box::new(Distribution::Normal {
+                    mean: 0.0,
+                    std: 1.0,
+                }),
+                low: 9.0,
+                high: 10.0,
+            },
+        ),
+    ];
+    let t = run(&s, 0, 6, Some(2));
+    assert!(t.status.iter().all(|s| *s == STATUS_GAVE_UP));
+    assert!(t.values[1].1.iter().all(|v| v.is_nan()));
+    s.varied.pop();
+    let t = run(&s, 0, 12, Some(2));
+    for (k, j) in t.values[0].1.iter().enumerate() {
+        let expected = if *j > 0.0 { STATUS_OK } else { STATUS_INVALID };
+        assert_eq!(t.status[k], expected, "inertia {j}");
+        assert_eq!(t.settling_time[k].is_nan() && t.peak[k].is_nan(), *j <= 0.0);
+        if *j <= 0.0 {
+            assert_eq!(t.region_samples[0][k], 0);
+        }
+    }
+    assert!(t.status.contains(&STATUS_OK) && t.status.contains(&STATUS_INVALID));
+}
+
+#[test]
+fn bad_specs_are_rejected_before_any_trial() {
+    let unknown = SweepSpec {
+        varied: vec![("plant.mass".into(), Distribution::Fixed(1.0))],
+        ..spec()
+    };
+    let err = unknown.validate().unwrap_err();
+    assert_eq!(err.parameter(), r#"vary["plant.mass"]"#);
+    assert!(err.to_string().contains("plant.inertia"), "{err}");
+    assert!(err.to_string().contains("controller.ramp_slope"), "{err}");
+
+    let bad_std = SweepSpec {
+        varied: vec![(
+            "plant.inertia".into(),
+            Distribution::Normal {
+                mean: 1.0,
+                std: -1.0,
+            },
+        )],
+        ..spec()
+    };
+    let err = run_range(&bad_std, 0, 1, Some(1), &AtomicBool::new(false)).unwrap_err();
+    assert_eq!(err.parameter(), r#"vary["plant.inertia"].std"#);
+
+    let twice = SweepSpec {
+        grid: vec![("controller.pulse_level".into(), vec![0.1])],
+        ..spec()
+    };
+    assert_eq!(
+        twice.validate().unwrap_err().parameter(),
+        r#"vary["controller.pulse_level"]"#
+    );
+    let empty = SweepSpec {
+        grid: vec![("reference".into(), vec![])],
+        ..spec()
+    };
+    assert_eq!(
+        empty.validate().unwrap_err().parameter(),
+        r#"grid["reference"]"#
+    );
+    let nan = SweepSpec {
+        grid: vec![("reference".into(), vec![0.1, f64::NAN])],
+        ..spec()
+    };
+    assert_eq!(
+        nan.validate().unwrap_err().parameter(),
+        r#"grid["reference"][1]"#
+    );
+    let tol = SweepSpec {
+        tolerance: 0.0,
+        ..spec()
+    };
+    assert_eq!(tol.validate().unwrap_err().parameter(), "tolerance");
+    let base = SweepSpec {
+        plant: Plant {
+            inertia: -1.0,
+            ..Plant::paper()
+        },
+        ..spec()
+    };
+    assert_eq!(base.validate().unwrap_err().parameter(), "plant.inertia");
+    let err = run_range(&spec(), 0, 1, Some(0), &AtomicBool::new(false)).unwrap_err();
+    assert_eq!(err.parameter(), "threads");
+    let err = run_range(&spec(), 3, 1, None, &AtomicBool::new(false)).unwrap_err();
+    assert_eq!(err.parameter(), "stop");
+    assert!(run(&spec(), 4, 4, Some(1)).is_empty());
+}
+
+#[test]
+fn a_set_cancel_flag_stops_the_sweep() {
+    let err = run_range(&spec(), 0, 4, Some(2), &AtomicBool::new(true)).unwrap_err();
+    assert_eq!(err, Error::Cancelled);
+}
+
+#[test]
+fn sensor_noise_is_seeded_per_trial() {
+    let mut s = spec();
+    s.plant.sensor.noise_std = 2e-4;
+    s.varied.clear();
+    s.grid.clear();
+    let t = run(&s, 0, 3, Some(2));
+    assert_ne!(t.final_error[0].to_bits(), t.final_error[1].to_bits());
+    assert_eq!(
+        run(&s, 1, 2, Some(1)).final_error[0].to_bits(),
+        t.final_error[1].to_bits()
+    );
+    assert_eq!(trial_sensor_seed(11, 1), trial_rng(11, 1).next_u64());
+}

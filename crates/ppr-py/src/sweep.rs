@@ -1,0 +1,290 @@
+//! Monte Carlo / parameter sweeps: `sweep_paths`, `sweep_validate`, `sweep_run`,
+//! `sweep_trial_values`. Conversion only; every check is `ppr_core::monte_carlo`'s.
+
+use crate::convert;
+use crate::errors::{CoreError, no_panic};
+use numpy::PyArray1;
+use ppr_core::SimulationConfig;
+use ppr_core::monte_carlo::{self, Distribution, SweepSpec};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
+/// How often the caller looks for Ctrl-C while a worker runs the trials.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+fn shape_error(path: &str, what: &str) -> PyErr {
+    PyTypeError::new_err(format!(
+        "vary[{path:?}]: {what}; a distribution is one of ('fixed', v), ('uniform', low, high), \
+         ('normal', mean, std), ('lognormal', mu, sigma), ('choice', [v, ...]), \
+         ('truncated', inner, low, high)"
+    ))
+}
+
+/// A distribution tuple such as `("normal", mean, std)`.
+fn distribution(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Distribution> {
+    let tuple = obj
+        .cast::<PyTuple>()
+        .map_err(|_| shape_error(path, "expected a tuple"))?;
+    if tuple.is_empty() {
+        return Err(shape_error(path, "empty tuple"));
+    }
+    let kind: String = tuple
+        .get_item(0)?
+        .extract()
+        .map_err(|_| shape_error(path, "the first item must be the distribution's name"))?;
+    let arity = match kind.as_str() {
+        "fixed" | "choice" => 2,
+        "uniform" | "normal" | "lognormal" => 3,
+        "truncated" => 4,
+        other => {
+            return Err(CoreError(ppr_core::Error::invalid_text(
+                format!("vary[{path:?}]"),
+                format!("{other:?}"),
+                "one of 'fixed', 'uniform', 'normal', 'lognormal', 'choice', 'truncated'",
+            ))
+            .into());
+        }
+    };
+    if tuple.len() != arity {
+        return Err(shape_error(
+            path,
+            &format!(
+                "{kind:?} takes {} parameters, got {}",
+                arity - 1,
+                tuple.len() - 1
+            ),
+        ));
+    }
+    let real = |k: usize| -> PyResult<f64> {
+        tuple.get_item(k)?.extract::<f64>().map_err(|_| {
+            shape_error(
+                path,
+                &format!("parameter {k} of {kind:?} must be a real number"),
+            )
+        })
+    };
+    Ok(match kind.as_str() {
+        "fixed" => Distribution::Fixed(real(1)?),
+        "uniform" => Distribution::Uniform {
+            low: real(1)?,
+            high: real(2)?,
+        },
+        "normal" => Distribution::Normal {
+            mean: real(1)?,
+            std: real(2)?,
+        },
+        "lognormal" => Distribution::LogNormal {
+            mu: real(1)?,
+            sigma: real(2)?,
+        },
+        "choice" => Distribution::Choice(
+            tuple
+                .get_item(1)?
+                .extract::<Vec<f64>>()
+                .map_err(|_| shape_error(path, "'choice' takes a list of real numbers"))?,
+        ),
+        _ => Distribution::Truncated {
+            inner: Box::new(distribution(path, &tuple.get_item(1)?)?),
+            low: real(2)?,
+            high: real(3)?,
+        },
+    })
+}
+
+/// The sweep described by the Python arguments.
+#[allow(clippy::too_many_arguments)]
+fn spec(
+    plant: &Bound<'_, PyAny>,
+    controller: &Bound<'_, PyAny>,
+    reference: f64,
+    duration: f64,
+    sample_rate: f64,
+    substep: f64,
+    seed: u64,
+    tolerance: f64,
+    varied: &Bound<'_, PyAny>,
+    grid: &Bound<'_, PyAny>,
+) -> PyResult<SweepSpec> {
+    let varied = varied
+        .extract::<Vec<(String, Bound<'_, PyAny>)>>()
+        .map_err(|_| PyTypeError::new_err("varied must be a list of (path, distribution) pairs"))?
+        .into_iter()
+        .map(|(path, d)| Ok((path.clone(), distribution(&path, &d)?)))
+        .collect::<PyResult<Vec<_>>>()?;
+    let grid = grid.extract::<Vec<(String, Vec<f64>)>>().map_err(|_| {
+        PyTypeError::new_err("grid must be a list of (path, [value, ...]) pairs of real numbers")
+    })?;
+    Ok(SweepSpec {
+        plant: convert::plant(plant)?,
+        controller: convert::controller(controller)?,
+        reference,
+        config: SimulationConfig {
+            duration,
+            sample_rate,
+            substep,
+            seed: 0,
+            computation_delay: false,
+        },
+        tolerance,
+        seed,
+        varied,
+        grid,
+    })
+}
+
+/// Every parameter path of `plant` and `controller`.
+#[pyfunction]
+pub fn sweep_paths(
+    plant: &Bound<'_, PyAny>,
+    controller: &Bound<'_, PyAny>,
+) -> PyResult<Vec<String>> {
+    let p = convert::plant(plant)?;
+    let c = convert::controller(controller)?;
+    Ok(monte_carlo::valid_paths(&p, &c))
+}
+
+/// Checks a sweep; raises `InvalidParameter`.
+#[pyfunction]
+#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, tolerance, varied, grid))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_validate(
+    plant: &Bound<'_, PyAny>,
+    controller: &Bound<'_, PyAny>,
+    reference: f64,
+    duration: f64,
+    sample_rate: f64,
+    substep: f64,
+    seed: u64,
+    tolerance: f64,
+    varied: &Bound<'_, PyAny>,
+    grid: &Bound<'_, PyAny>,
+) -> PyResult<()> {
+    let s = spec(
+        plant,
+        controller,
+        reference,
+        duration,
+        sample_rate,
+        substep,
+        seed,
+        tolerance,
+        varied,
+        grid,
+    )?;
+    no_panic(|| s.validate().map_err(CoreError))
+}
+
+/// The swept values of one trial, grid then varied: `[(path, value), ...]`.
+#[pyfunction]
+#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, tolerance, varied, grid, trial))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_trial_values(
+    plant: &Bound<'_, PyAny>,
+    controller: &Bound<'_, PyAny>,
+    reference: f64,
+    duration: f64,
+    sample_rate: f64,
+    substep: f64,
+    seed: u64,
+    tolerance: f64,
+    varied: &Bound<'_, PyAny>,
+    grid: &Bound<'_, PyAny>,
+    trial: u64,
+) -> PyResult<Vec<(String, f64)>> {
+    let s = spec(
+        plant,
+        controller,
+        reference,
+        duration,
+        sample_rate,
+        substep,
+        seed,
+        tolerance,
+        varied,
+        grid,
+    )?;
+    no_panic(|| monte_carlo::trial_values(&s, trial).map_err(CoreError))
+}
+
+/// The sensor-noise seed of one trial (for replaying it with `simulate`).
+#[pyfunction]
+pub fn sweep_trial_seed(seed: u64, trial: u64) -> u64 {
+    monte_carlo::trial_sensor_seed(seed, trial)
+}
+
+/// Runs trials `start..stop`; returns a dict of numpy columns (see `_core.pyi`).
+#[pyfunction]
+#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, tolerance, varied, grid, start, stop, threads))]
+#[allow(clippy::too_many_arguments)]
+pub fn sweep_run<'py>(
+    py: Python<'py>,
+    plant: &Bound<'py, PyAny>,
+    controller: &Bound<'py, PyAny>,
+    reference: f64,
+    duration: f64,
+    sample_rate: f64,
+    substep: f64,
+    seed: u64,
+    tolerance: f64,
+    varied: &Bound<'py, PyAny>,
+    grid: &Bound<'py, PyAny>,
+    start: u64,
+    stop: u64,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = spec(
+        plant,
+        controller,
+        reference,
+        duration,
+        sample_rate,
+        substep,
+        seed,
+        tolerance,
+        varied,
+        grid,
+    )?;
+    let cancel = AtomicBool::new(false);
+    let run = || {
+        no_panic(|| monte_carlo::run_range(&s, start, stop, threads, &cancel).map_err(CoreError))
+    };
+    // The trials run on a worker; this thread wakes as soon as it is done, and every
+    // SIGNAL_POLL meanwhile to look for Ctrl-C (which sets the cancel flag).
+    let table = py.detach(|| {
+        std::thread::scope(|scope| {
+            let (done, finished) = mpsc::channel::<()>();
+            let worker = scope.spawn(move || {
+                let out = run();
+                let _ = done.send(());
+                out
+            });
+            while let Err(mpsc::RecvTimeoutError::Timeout) = finished.recv_timeout(SIGNAL_POLL) {
+                if Python::attach(|py| py.check_signals()).is_err() {
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            }
+            worker.join().unwrap_or_else(|_| {
+                Err(PyRuntimeError::new_err(
+                    "internal error in the ppr core: worker thread failed",
+                ))
+            })
+        })
+    })?;
+    let out = PyDict::new(py);
+    out.set_item("trial", PyArray1::from_slice(py, &table.trial))?;
+    out.set_item("status", PyArray1::from_slice(py, &table.status))?;
+    for (path, column) in &table.values {
+        out.set_item(path, PyArray1::from_slice(py, column))?;
+    }
+    for (name, column) in table.real_columns() {
+        out.set_item(name, PyArray1::from_slice(py, column))?;
+    }
+    for (name, column) in table.count_columns() {
+        out.set_item(name, PyArray1::from_slice(py, column))?;
+    }
+    Ok(out)
+}

@@ -1,0 +1,191 @@
+"""The TOML sweep configuration of ``ppr sweep`` (see ``examples/sweep.toml``).
+
+::
+
+    [base]
+    plant = "paper"             # Table 1
+    friction = "lugre"          # lugre | elastoplastic | coulomb | none
+    controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
+    gains = { kp = 1.0 }        # optional: any field of the controller
+    reference = 0.1             # mm
+    duration = 2.0              # s
+    seed = 42
+    tolerance = 1e-3            # mm, settling band
+    trials = 1000               # optional (default: the grid size)
+
+    [vary]
+    "plant.inertia" = { normal = [2.02e-3, 4.04e-5] }
+    reference = { choice = [-0.1, 0.1] }
+    "controller.kp" = { grid = [0.5, 1, 2] }
+    "plant.friction.static_forward" = { normal = [0.44, 0.05], truncate = [0.3, 0.6] }
+
+    [criteria]
+    settled_within = 0.5        # s
+    overshoot_below = 1.5e-3    # mm
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass
+from typing import Any
+
+from ..controllers import PID, PPR
+from ..errors import InvalidParameter
+from ..friction import Coulomb, ElastoPlastic, LuGre
+from ..plant import Plant
+from .distributions import Choice, Fixed, Grid, LogNormal, Normal, Truncated, Uniform
+from .spec import MonteCarlo
+
+__all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
+
+FRICTION = {"lugre": LuGre.paper, "elastoplastic": ElastoPlastic.paper, "coulomb": Coulomb.paper,
+            "none": lambda: None}
+CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
+_BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
+              "tolerance", "sample_rate", "substep", "trials"}
+_PAIR = {"uniform": Uniform, "normal": Normal, "lognormal": LogNormal}
+
+
+class ConfigError(ValueError):
+    """A bad sweep configuration; ``key`` names the offending entry."""
+
+    def __init__(self, key: str, message: str) -> None:
+        super().__init__(f"{key}: {message}")
+        self.key = key
+
+
+@dataclass(frozen=True)
+class SweepConfig:
+    """A parsed configuration: the spec, the trial count (or None) and the criteria."""
+
+    spec: MonteCarlo
+    trials: int | None
+    settled_within: float
+    overshoot_below: float
+
+
+def _number(key: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(key, f"must be a number, got {value!r}")
+    return float(value)
+
+
+def _numbers(key: str, value: Any, count: int | None = None) -> list[float]:
+    if not isinstance(value, list):
+        raise ConfigError(key, f"must be a list of numbers, got {value!r}")
+    if count is not None and len(value) != count:
+        raise ConfigError(key, f"must be a list of {count} numbers, got {value!r}")
+    if not value:
+        raise ConfigError(key, "must not be empty")
+    return [_number(key, v) for v in value]
+
+
+def distribution(key: str, table: Any) -> Any:
+    """A distribution from its TOML table, e.g. ``{ normal = [mean, std] }``."""
+    if not isinstance(table, dict):
+        raise ConfigError(key, "must be a table such as { uniform = [low, high] }, { normal = [mean, std] }, "
+                          "{ lognormal = [mu, sigma] }, { choice = [...] }, { grid = [...] } or { fixed = v }")
+    table = dict(table)
+    truncate = table.pop("truncate", None)
+    if len(table) != 1:
+        raise ConfigError(key, f"must name exactly one distribution (fixed, uniform, normal, lognormal, "
+                          f"choice, grid), got {sorted(table) or 'none'}")
+    (kind, arg), = table.items()
+    where = f"{key}.{kind}"
+    try:
+        if kind in _PAIR:
+            dist = _PAIR[kind](*_numbers(where, arg, 2))
+        elif kind == "fixed":
+            dist = Fixed(_number(where, arg))
+        elif kind == "choice":
+            dist = Choice(_numbers(where, arg))
+        elif kind == "grid":
+            dist = Grid(_numbers(where, arg))
+        else:
+            raise ConfigError(key, f"unknown distribution {kind!r} (fixed, uniform, normal, lognormal, choice, grid)")
+        if truncate is not None:
+            if isinstance(dist, Grid):
+                raise ConfigError(f"{key}.truncate", "a grid cannot be truncated")
+            dist = Truncated(dist, *_numbers(f"{key}.truncate", truncate, 2))
+    except InvalidParameter as exc:
+        raise ConfigError(where, str(exc)) from exc
+    return dist
+
+
+def parse_config(doc: dict[str, Any]) -> SweepConfig:
+    """A :class:`SweepConfig` from a parsed TOML document."""
+    unknown = sorted(set(doc) - {"base", "vary", "criteria"})
+    if unknown:
+        raise ConfigError(unknown[0], "unknown section (allowed: base, vary, criteria)")
+    base = doc.get("base", {})
+    if not isinstance(base, dict):
+        raise ConfigError("base", "must be a table")
+    unknown = sorted(set(base) - _BASE_KEYS)
+    if unknown:
+        raise ConfigError(f"base.{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(_BASE_KEYS))})")
+    if base.get("plant", "paper") != "paper":
+        raise ConfigError("base.plant", f"must be \"paper\", got {base['plant']!r}")
+    friction = base.get("friction", "lugre")
+    if friction not in FRICTION:
+        raise ConfigError("base.friction", f"must be one of {', '.join(FRICTION)}, got {friction!r}")
+    name = base.get("controller", "ppr")
+    if name not in CONTROLLER:
+        raise ConfigError("base.controller", f"must be one of {', '.join(CONTROLLER)}, got {name!r}")
+    controller = CONTROLLER[name]()
+    gains = base.get("gains", {})
+    if not isinstance(gains, dict):
+        raise ConfigError("base.gains", "must be a table such as { kp = 1.0 }")
+    fields = {f.name for f in dataclasses.fields(controller)}
+    for k, v in gains.items():
+        if k not in fields:
+            raise ConfigError(f"base.gains.{k}", f"not a field of {type(controller).__name__} "
+                              f"({', '.join(sorted(fields))})")
+    try:
+        controller = dataclasses.replace(controller, **gains)
+    except InvalidParameter as exc:
+        raise ConfigError(f"base.gains.{exc.name or ''}".rstrip("."), str(exc)) from exc
+    plant = dataclasses.replace(Plant.paper(), friction=FRICTION[friction]())
+    kwargs: dict[str, Any] = {}
+    for k in ("reference", "duration", "tolerance", "sample_rate", "substep"):
+        if k in base:
+            kwargs[k] = _number(f"base.{k}", base[k])
+    if "seed" in base:
+        if isinstance(base["seed"], bool) or not isinstance(base["seed"], int) or base["seed"] < 0:
+            raise ConfigError("base.seed", f"must be an integer >= 0, got {base['seed']!r}")
+        kwargs["seed"] = base["seed"]
+    trials = base.get("trials")
+    if trials is not None and (isinstance(trials, bool) or not isinstance(trials, int) or trials < 1):
+        raise ConfigError("base.trials", f"must be an integer >= 1, got {trials!r}")
+    vary_doc = doc.get("vary", {})
+    if not isinstance(vary_doc, dict):
+        raise ConfigError("vary", "must be a table of \"path\" = { distribution }")
+    vary = {path: distribution(f"vary.{path}", table) for path, table in vary_doc.items()}
+    criteria = doc.get("criteria", {})
+    if not isinstance(criteria, dict):
+        raise ConfigError("criteria", "must be a table")
+    unknown = sorted(set(criteria) - {"settled_within", "overshoot_below"})
+    if unknown:
+        raise ConfigError(f"criteria.{unknown[0]}", "unknown key (allowed: settled_within, overshoot_below)")
+    settled = _number("criteria.settled_within", criteria.get("settled_within", 0.5))
+    over = _number("criteria.overshoot_below", criteria.get("overshoot_below", 1.5e-3))
+    try:
+        spec = MonteCarlo(plant=plant, controller=controller, vary=vary, **kwargs)
+    except InvalidParameter as exc:
+        name = exc.name or ""
+        key = f"vary.{name}" if name in vary else (f"base.{name}" if name in kwargs else (name or "vary"))
+        raise ConfigError(key, str(exc)) from exc
+    return SweepConfig(spec, trials, settled, over)
+
+
+def load_config(path: str) -> SweepConfig:
+    """Read and parse a TOML sweep configuration (ConfigError for any problem)."""
+    try:
+        with open(path, "rb") as f:
+            doc = tomllib.load(f)
+    except OSError as exc:
+        raise ConfigError(path, f"cannot read: {exc.strerror or exc}") from exc
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(path, f"not valid TOML: {exc}") from exc
+    return parse_config(doc)

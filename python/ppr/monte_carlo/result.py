@@ -1,0 +1,260 @@
+"""The result of a sweep: one row per trial."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import tempfile
+import warnings
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import InvalidParameter
+from ..simulation import SimulationResult, simulate
+from . import paths as _paths
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+
+    from .spec import MonteCarlo
+    from .summary import Summary
+
+__all__ = ["SweepResult", "METRICS", "STATUS", "ReplayMismatch"]
+
+#: The metric columns, in order, with units (those of :class:`ppr.StepMetrics`).
+METRICS: dict[str, str] = {
+    "settling_time": "s",
+    "overshoot": "%",
+    "overshoot_abs": "mm",
+    "final_error": "mm",
+    "rise_time": "s",
+    "peak": "mm",
+    "peak_time": "s",
+    "pulse_count": "-",
+    "ramp_count": "-",
+    "region_0": "samples",
+    "region_1": "samples",
+    "region_2": "samples",
+    "region_3": "samples",
+}
+
+#: Trial status codes.
+STATUS: dict[int, str] = {0: "ok", 1: "invalid parameters", 2: "truncation gave up"}
+
+_INT_COLUMNS = ("pulse_count", "ramp_count", "region_0", "region_1", "region_2", "region_3")
+
+
+class ReplayMismatch(UserWarning):
+    """:meth:`SweepResult.replay` did not reproduce the trial's row exactly."""
+
+
+def _atomic_write(path: str, write) -> None:
+    folder = os.path.dirname(os.path.abspath(path))
+    suffix = os.path.splitext(path)[1]
+    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".ppr-sweep-", suffix=suffix)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _pyarrow():
+    try:
+        import pyarrow
+        import pyarrow.parquet
+    except ImportError as exc:
+        raise ImportError("saving or loading .parquet needs pyarrow: pip install pyarrow") from exc
+    return pyarrow
+
+
+class SweepResult:
+    """The rows of a sweep (see :meth:`ppr.MonteCarlo.run`).
+
+    Attributes
+    ----------
+    data : numpy structured array
+        One row per trial: ``trial`` (uint64), ``status`` (uint8; :data:`STATUS`), the grid
+        and varied values (keyed by path, in the field's unit), and the metrics of
+        :data:`METRICS` (NaN / 0 for trials whose status is not 0).
+    spec : MonteCarlo or None
+        The sweep (None for a result loaded without one).
+    trajectories : tuple of SimulationResult or None
+        Full trajectories of the first trials when the run asked for them
+        (``keep_trajectories``); empty by default.
+    """
+
+    def __init__(self, data: np.ndarray, spec: "MonteCarlo | None" = None) -> None:
+        self.data = data
+        self.spec = spec
+        self.trajectories: tuple[SimulationResult | None, ...] = ()
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    def __repr__(self) -> str:
+        ok = int((self.data["status"] == 0).sum())
+        return f"<SweepResult: {len(self)} trials, {ok} ok, columns {list(self.data.dtype.names)}>"
+
+    @property
+    def columns(self) -> list[str]:
+        """The varied paths among the columns (grid first, then drawn)."""
+        return [n for n in self.data.dtype.names if n not in ("trial", "status") and n not in METRICS]
+
+    # -- views -----------------------------------------------------------------------------
+
+    def to_pandas(self) -> "pandas.DataFrame":
+        """The rows as a DataFrame indexed by trial; needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install 'ppr[pandas]'") from exc
+        frame = pd.DataFrame({n: self.data[n] for n in self.data.dtype.names if n != "trial"})
+        frame.index = pd.Index(self.data["trial"], name="trial")
+        return frame
+
+    def summary(self, settled_within: float = 0.5, overshoot_below: float = 1.5e-3) -> "Summary":
+        """Yield and percentiles against the pass criteria (settling time s, overshoot mm)."""
+        from .summary import summarize
+
+        return summarize(self.data, settled_within, overshoot_below)
+
+    def plot(self, settled_within: float | None = None) -> Any:
+        """Histograms of settling time and overshoot, settling time against each varied path.
+
+        Returns a matplotlib Figure; needs matplotlib.
+        """
+        from .plotting import plot
+
+        return plot(self, settled_within)
+
+    # -- files -----------------------------------------------------------------------------
+
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the rows to ``path`` by extension: ``.npz``, ``.csv`` or ``.parquet``.
+
+        Atomic: written to a temporary file in the same folder and renamed, so ``path`` is
+        either the whole result or untouched. ``.parquet`` needs pyarrow (ImportError
+        otherwise). CSV values are written with Python's round-trip ``repr``.
+        """
+        path = os.fspath(path)
+        ext = os.path.splitext(path)[1].lower()
+        if ext == ".npz":
+            _atomic_write(path, lambda f: np.savez(f, data=self.data))
+        elif ext == ".csv":
+            _atomic_write(path, lambda f: f.write(self._csv().encode()))
+        elif ext == ".parquet":
+            pa = _pyarrow()
+            table = pa.table({n: self.data[n] for n in self.data.dtype.names})
+            _atomic_write(path, lambda f: pa.parquet.write_table(table, f))
+        else:
+            raise InvalidParameter(f"invalid parameter path = {path!r}: must end in .npz, .csv or .parquet",
+                                   "path", repr(path), ".npz, .csv or .parquet")
+
+    def _csv(self) -> str:
+        buffer = io.StringIO()
+        writer = csv.writer(buffer, lineterminator="\n")
+        names = list(self.data.dtype.names)
+        writer.writerow(names)
+        writer.writerows(zip(*(self.data[n].tolist() for n in names)))
+        return buffer.getvalue()
+
+    @classmethod
+    def load(cls, path: str | os.PathLike, spec: "MonteCarlo | None" = None) -> "SweepResult":
+        """Read a file written by :meth:`save` (``spec`` reattaches the sweep for replay)."""
+        path = os.fspath(path)
+        ext = os.path.splitext(path)[1].lower()
+        if ext == ".npz":
+            with np.load(path, allow_pickle=False) as f:
+                return cls(f["data"], spec)
+        if ext == ".parquet":
+            _pyarrow()
+            import pyarrow.parquet as pq
+
+            table = pq.read_table(path)
+            names = table.column_names
+            cols = {n: table.column(n).to_numpy() for n in names}
+        elif ext == ".csv":
+            with open(path, newline="") as f:
+                rows = list(csv.reader(f))
+            names, body = rows[0], rows[1:]
+            cols = {}
+            for j, n in enumerate(names):
+                text = [r[j] for r in body]
+                if n == "trial":
+                    cols[n] = np.array([int(v) for v in text], dtype=np.uint64)
+                elif n == "status":
+                    cols[n] = np.array([int(v) for v in text], dtype=np.uint8)
+                elif n in _INT_COLUMNS:
+                    cols[n] = np.array([int(v) for v in text], dtype=np.uint32)
+                else:
+                    cols[n] = np.array([float(v) for v in text], dtype=np.float64)
+        else:
+            raise InvalidParameter(f"invalid parameter path = {path!r}: must end in .npz, .csv or .parquet",
+                                   "path", repr(path), ".npz, .csv or .parquet")
+        data = np.empty(len(cols[names[0]]) if names else 0,
+                        dtype=[(n, cols[n].dtype) for n in names])
+        for n in names:
+            data[n] = cols[n]
+        return cls(data, spec)
+
+    # -- one trial in full -----------------------------------------------------------------
+
+    def replay(self, i: int) -> SimulationResult:
+        """Trial ``i`` again, with every trajectory (a :class:`ppr.SimulationResult`).
+
+        The core gives the trial's values (``_core.sweep_trial_values``); they are set on copies
+        of the base plant and controller along their paths and the trial is simulated with
+        :func:`ppr.simulate`. Its ``step_metrics(spec.tolerance)`` equals row ``i``; if it
+        does not (see the notes), a :class:`ReplayMismatch` warning says so.
+
+        Notes
+        -----
+        Trial ``i``'s sensor noise has its own seed, ``_core.sweep_trial_seed(seed, i)`` (the
+        first ``u64`` of the trial's stream), so the replay is exact with sensor noise too.
+
+        Raises
+        ------
+        InvalidParameter
+            The trial's status is not 0 (its parameters are invalid or were not drawn), or
+            no spec is attached.
+        """
+        spec = self.spec
+        if spec is None:
+            raise InvalidParameter("replay needs the sweep: SweepResult.load(path, spec=...)",
+                                   "spec", "None", "a MonteCarlo")
+        i = int(i)
+        rows = np.flatnonzero(self.data["trial"] == i)
+        row = self.data[rows[0]] if len(rows) else None
+        if row is not None and row["status"] != 0:
+            raise InvalidParameter(f"trial {i} has status {row['status']} ({STATUS.get(int(row['status']))}): "
+                                   "nothing to replay", "trial", str(i), "a trial with status 0")
+        seed = spec.trial_seed(i)
+        plant, controller, reference = _paths.apply(spec.plant, spec.controller, spec.reference,
+                                                    spec.trial_values(i))
+        result = simulate(plant, controller, reference=reference, duration=spec.duration,
+                          sample_rate=spec.sample_rate, substep=spec.substep, seed=seed)
+        if row is not None:
+            m = result.step_metrics(spec.tolerance)
+            got = _metrics_row(m)
+            same = all(_same(got[k], row[k]) for k in METRICS)
+            if not same:
+                warnings.warn(f"replay({i}) does not reproduce row {i} exactly", ReplayMismatch, stacklevel=2)
+        return result
+
+
+def _metrics_row(m: Any) -> dict[str, float]:
+    out = {k: getattr(m, k) for k in METRICS if not k.startswith("region_")}
+    for j in range(4):
+        out[f"region_{j}"] = m.region_samples[j]
+    return out
+
+
+def _same(a: Any, b: Any) -> bool:
+    a, b = float(a), float(b)
+    return a == b or (a != a and b != b)

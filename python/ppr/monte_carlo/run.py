@@ -1,0 +1,139 @@
+"""Running a :class:`~ppr.MonteCarlo` sweep in chunks, locally or on an executor."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import operator
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .. import _core
+from ..errors import InvalidParameter
+from .progress import make_progress
+from .result import METRICS, SweepResult
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .spec import MonteCarlo
+
+__all__ = ["run", "run_chunk", "DEFAULT_CHUNK"]
+
+#: Trials per ``_core.sweep_run`` call (each call runs its trials on all threads).
+DEFAULT_CHUNK = 1000
+
+
+def run_chunk(spec: "MonteCarlo", start: int, stop: int, threads: int | None = None) -> dict[str, np.ndarray]:
+    """Trials ``start .. stop - 1`` of ``spec``: the columns as numpy arrays.
+
+    Module-level and fed only picklable arguments, so any ``concurrent.futures.Executor``
+    (a process pool, dask's ``Client.get_executor()``) can run it.
+    """
+    return _core.sweep_run(*spec._core_args(), int(start), int(stop), threads)
+
+
+def _count(name: str, value: Any, minimum: int) -> int:
+    try:
+        n = operator.index(value)
+    except TypeError:
+        n = None
+    if n is None or isinstance(value, bool) or n < minimum:
+        raise InvalidParameter(f"invalid parameter {name} = {value!r}: must be an integer >= {minimum}",
+                               name, repr(value), f"an integer >= {minimum}")
+    return n
+
+
+def _dtype(spec: "MonteCarlo", chunk: dict[str, np.ndarray]) -> np.dtype:
+    names = ["trial", "status", *spec.columns, *METRICS]
+    missing = [n for n in names if n not in chunk]
+    if missing:
+        raise RuntimeError(f"ppr._core.sweep_run returned no column(s) {missing}")
+    return np.dtype([(n, np.asarray(chunk[n]).dtype) for n in names])
+
+
+def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = None,
+        executor: Any = None, chunk_size: int | None = None, progress: Any = None,
+        keep_trajectories: int = 0) -> SweepResult:
+    """Run trials ``0 .. trials - 1`` of ``spec``.
+
+    Parameters
+    ----------
+    trials : int, optional
+        Number of trials, >= 1; default: the grid size (required without a ``Grid``).
+    threads : int, optional
+        Threads of each ``_core.sweep_run`` call; None: all cores (with an ``executor``:
+        1 per chunk job, the executor provides the parallelism). The GIL is released.
+        The results do not depend on it, bit for bit.
+    executor : concurrent.futures.Executor, optional
+        Runs the chunks as jobs ``run_chunk(spec, start, stop, threads)`` (e.g.
+        ``dask.distributed.Client(...).get_executor()``); results are put in trial order.
+    chunk_size : int, optional
+        Trials per chunk (default 1000); the progress bar advances per chunk. Does not change
+        the results.
+    progress : None, bool or callable
+        None: a bar on stderr when it is a terminal; True / False; or ``f(done, total)``.
+    keep_trajectories : int
+        Also keep the full trajectories (:class:`ppr.SimulationResult`) of the first this
+        many trials, in ``SweepResult.trajectories`` (trials whose status is not 0 give
+        None). Default 0: metrics only, memory O(trials x metrics). They are obtained by
+        :meth:`SweepResult.replay`, bit-identical to their rows.
+
+    Returns
+    -------
+    SweepResult
+
+    Raises
+    ------
+    KeyboardInterrupt
+        On Ctrl-C: the run is discarded (pending executor jobs cancelled), nothing is
+        returned or written, and the interrupt is re-raised.
+    """
+    if trials is None:
+        if not spec.grid:
+            raise InvalidParameter("invalid parameter trials = None: required when vary has no Grid",
+                                   "trials", "None", "an integer >= 1")
+        trials = spec.grid_size
+    trials = _count("trials", trials, 1)
+    keep = _count("keep_trajectories", keep_trajectories, 0)
+    chunk = _count("chunk_size", DEFAULT_CHUNK if chunk_size is None else chunk_size, 1)
+    if threads is not None:
+        threads = _count("threads", threads, 1)
+    bounds = [(a, min(a + chunk, trials)) for a in range(0, trials, chunk)]
+    bar = make_progress(progress, trials)
+    data: np.ndarray | None = None
+    done = 0
+
+    def store(start: int, columns: dict[str, np.ndarray]) -> None:
+        nonlocal data, done
+        if data is None:
+            data = np.empty(trials, dtype=_dtype(spec, columns))
+        rows = data[start:start + len(columns["trial"])]
+        for name in data.dtype.names:
+            rows[name] = columns[name]
+        done += len(rows)
+        if bar is not None:
+            bar(done, trials)
+
+    try:
+        if executor is None:
+            for start, stop in bounds:
+                store(start, run_chunk(spec, start, stop, threads))
+        else:
+            jobs = {executor.submit(run_chunk, spec, a, b, 1 if threads is None else threads): a
+                    for a, b in bounds}
+            try:
+                for future in cf.as_completed(jobs):
+                    store(jobs[future], future.result())
+            except BaseException:
+                for future in jobs:
+                    future.cancel()
+                raise
+    except KeyboardInterrupt:
+        if bar is not None and hasattr(bar, "close"):
+            bar.close()
+        raise
+    assert data is not None
+    result = SweepResult(data, spec)
+    if keep:
+        result.trajectories = tuple(
+            result.replay(i) if data["status"][i] == 0 else None for i in range(min(keep, trials)))
+    return result

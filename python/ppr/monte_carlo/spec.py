@@ -1,0 +1,162 @@
+"""The sweep specification :class:`MonteCarlo`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Mapping
+
+from .. import _core
+from ..controllers import PID, PPR
+from ..errors import InvalidParameter
+from ..plant import Plant
+from .distributions import Choice, Fixed, Grid, LogNormal, Normal, Truncated, Uniform
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .result import SweepResult
+
+__all__ = ["MonteCarlo"]
+
+_DISTRIBUTIONS = (Fixed, Uniform, Normal, LogNormal, Truncated, Choice, Grid)
+
+
+def _number(name: str, value: Any, allowed: str, ok) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InvalidParameter(f"invalid parameter {name} = {value!r}: must be {allowed}",
+                               name, repr(value), allowed)
+    v = float(value)
+    if not (math.isfinite(v) and ok(v)):
+        raise InvalidParameter(f"invalid parameter {name} = {value!r}: must be {allowed}",
+                               name, repr(value), allowed)
+    return v
+
+
+@dataclass(frozen=True)
+class MonteCarlo:
+    """A Monte Carlo / parameter sweep: a base run and the parameters it varies.
+
+    Trial ``i`` takes grid point ``i mod G`` (``G`` the product of the ``Grid`` sizes,
+    row-major: the last ``Grid`` entry of ``vary`` varies fastest) and draws the other varied
+    values from its own counter-based random stream keyed by ``(seed, i)``: a trial depends
+    only on the spec and ``i``, never on threads, chunks or machines.
+
+    Parameters
+    ----------
+    plant : Plant
+        The base plant.
+    controller : PID or PPR
+        The base controller.
+    vary : mapping of str to distribution
+        Dotted path (``"plant.inertia"``, ``"plant.friction.static_forward"``,
+        ``"controller.kp"``, ``"reference"``; see :meth:`paths`) to ``Fixed``, ``Uniform``,
+        ``Normal``, ``LogNormal``, ``Truncated``, ``Choice`` or ``Grid``, in the unit of
+        the field.
+    reference : float
+        The base step from rest at 0, mm.
+    duration : float
+        Length of each trial, s.
+    sample_rate : float
+        Controller sample rate, Hz.
+    substep : float
+        Integrator sub-step, s.
+    seed : int
+        Seed of the sweep, in [0, 2**64).
+    tolerance : float
+        Settling band of the metrics, mm.
+
+    Raises
+    ------
+    InvalidParameter
+        Any bad part of the spec (unknown path, listing the valid ones; ``Uniform`` with
+        ``low > high``; ``Normal`` with ``std < 0``; ...), before any trial runs.
+    """
+
+    plant: Plant
+    controller: PID | PPR
+    vary: Mapping[str, Any] = field(default_factory=dict)
+    reference: float = 0.1
+    duration: float = 2.0
+    sample_rate: float = 250.0
+    substep: float = 10e-6
+    seed: int = 0
+    tolerance: float = 1e-3
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.vary, Mapping):
+            raise InvalidParameter(f"invalid parameter vary = {self.vary!r}: must be a mapping of "
+                                   "paths to distributions", "vary", repr(self.vary),
+                                   "a mapping of dotted paths to distributions")
+        vary = dict(self.vary)
+        for path, dist in vary.items():
+            if not isinstance(path, str):
+                raise InvalidParameter(f"invalid parameter vary key {path!r}: must be a dotted path",
+                                       "vary", repr(path), "a dotted path (str)")
+            if not isinstance(dist, _DISTRIBUTIONS):
+                raise InvalidParameter(
+                    f"invalid parameter vary[{path!r}] = {dist!r}: must be ppr.Fixed, Uniform, Normal, "
+                    "LogNormal, Truncated, Choice or Grid", path, repr(dist),
+                    "Fixed, Uniform, Normal, LogNormal, Truncated, Choice or Grid")
+        object.__setattr__(self, "vary", vary)
+        s = self.seed
+        if isinstance(s, bool) or not hasattr(s, "__index__") or not 0 <= int(s) < 2**64:
+            raise InvalidParameter(f"invalid parameter seed = {s!r}: must be an integer in [0, 2**64)",
+                                   "seed", repr(s), "an integer in [0, 2**64)")
+        object.__setattr__(self, "seed", int(s))
+        object.__setattr__(self, "reference", _number("reference", self.reference, "a finite number (mm)", lambda v: True))
+        for name, allowed in (("duration", "> 0 (s)"), ("sample_rate", "> 0 (Hz)"),
+                              ("substep", "> 0 (s)"), ("tolerance", "> 0 (mm)")):
+            object.__setattr__(self, name, _number(name, getattr(self, name), allowed, lambda v: v > 0))
+        _core.sweep_validate(*self._core_args())
+
+    def __hash__(self) -> int:
+        return hash((self.plant, self.controller, tuple(self.vary.items()), self.reference,
+                     self.duration, self.sample_rate, self.substep, self.seed, self.tolerance))
+
+    # -- what the core takes -------------------------------------------------------------
+
+    @property
+    def grid(self) -> list[tuple[str, list[float]]]:
+        """The grid axes ``(path, values)``, in ``vary`` order (last fastest)."""
+        return [(p, list(d.values)) for p, d in self.vary.items() if isinstance(d, Grid)]
+
+    @property
+    def varied(self) -> list[tuple[str, tuple]]:
+        """The drawn parameters ``(path, distribution tuple)``, in ``vary`` order."""
+        return [(p, d.to_core()) for p, d in self.vary.items() if not isinstance(d, Grid)]
+
+    @property
+    def grid_size(self) -> int:
+        """``G``, the number of grid points (1 without a grid)."""
+        return math.prod(len(d) for d in self.vary.values() if isinstance(d, Grid))
+
+    @property
+    def columns(self) -> list[str]:
+        """The varied paths in the order of the result's columns: grid first, then drawn."""
+        return [p for p, _ in self.grid] + [p for p, _ in self.varied]
+
+    def _core_args(self) -> tuple:
+        return (self.plant, self.controller, self.reference, self.duration, self.sample_rate,
+                self.substep, self.seed, self.tolerance, self.varied, self.grid)
+
+    def paths(self) -> list[str]:
+        """Every path this plant and controller allow in ``vary`` (incl. ``"reference"``)."""
+        return list(_core.sweep_paths(self.plant, self.controller))
+
+    def trial_values(self, trial: int) -> list[tuple[str, float]]:
+        """The values trial ``trial`` uses, ``(path, value)``, as the core draws them."""
+        return list(_core.sweep_trial_values(*self._core_args(), int(trial)))
+
+    def trial_seed(self, trial: int) -> int:
+        """The sensor-noise seed of trial ``trial`` (``seed`` of :func:`ppr.simulate` to replay it)."""
+        return int(_core.sweep_trial_seed(self.seed, int(trial)))
+
+    # -- running -------------------------------------------------------------------------
+
+    def run(self, trials: int | None = None, *, threads: int | None = None, executor: Any = None,
+            chunk_size: int | None = None, progress: Any = None,
+            keep_trajectories: int = 0) -> "SweepResult":
+        """Run trials ``0 .. trials - 1``; see :func:`ppr.monte_carlo.run.run`."""
+        from .run import run
+
+        return run(self, trials, threads=threads, executor=executor, chunk_size=chunk_size,
+                   progress=progress, keep_trajectories=keep_trajectories)

@@ -1,0 +1,167 @@
+"""``ppr sweep CONFIG.toml``: exit codes, the summary, --out, bad configurations."""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import ppr
+import ppr.cli
+
+EXAMPLE = pathlib.Path(__file__).resolve().parent.parent / "examples" / "sweep.toml"
+
+SMALL = """
+[base]
+plant = "paper"
+friction = "lugre"
+controller = "ppr"
+reference = 0.1
+duration = 0.2
+seed = 7
+trials = 12
+
+[vary]
+"plant.inertia" = { normal = [2.02e-3, 4.04e-5] }
+reference = { choice = [-0.1, 0.05, 0.1] }
+"plant.friction.static_forward" = { normal = [0.44, 0.05], truncate = [0.3, 0.6] }
+
+[criteria]
+settled_within = 0.5
+overshoot_below = 1.5e-3
+"""
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    try:
+        code = ppr.cli.main(list(argv))
+    except SystemExit as exc:
+        code = 0 if exc.code is None else exc.code
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def write(tmp_path, text: str) -> str:
+    path = tmp_path / "sweep.toml"
+    path.write_text(textwrap.dedent(text))
+    return str(path)
+
+
+def test_sweep_prints_summary_and_saves(tmp_path, capsys):
+    out_file = tmp_path / "rows.npz"
+    code, out, err = run(capsys, "sweep", write(tmp_path, SMALL), "--threads", "2",
+                         "--out", str(out_file))
+    assert code == 0, err
+    assert "yield" in out and "settling time p50 [s]" in out and "trials" in out
+    data = np.load(out_file)["data"]
+    assert len(data) == 12 and "plant.inertia" in data.dtype.names
+    assert sorted(os.listdir(tmp_path)) == ["rows.npz", "sweep.toml"]
+    # the same rows as the Python API
+    from ppr.monte_carlo.config import load_config
+
+    cfg = load_config(str(tmp_path / "sweep.toml"))
+    assert cfg.spec.run(12, threads=1, progress=False).data.tobytes() == data.tobytes()
+
+
+def test_csv_out_and_trials_override(tmp_path, capsys):
+    out_file = tmp_path / "rows.csv"
+    code, out, err = run(capsys, "sweep", write(tmp_path, SMALL), "--trials", "5", "--out", str(out_file))
+    assert code == 0, err
+    back = ppr.SweepResult.load(out_file)
+    assert back.data["trial"].tolist() == [0, 1, 2, 3, 4]
+
+
+def test_exit_0_when_trials_fail_the_criteria(tmp_path, capsys):
+    strict = SMALL.replace("settled_within = 0.5", "settled_within = 1e-6")
+    code, out, err = run(capsys, "sweep", write(tmp_path, strict))
+    assert code == 0, err
+    assert "12 of 12 trials fail the criteria" in out
+
+
+def test_grid_config_defaults_trials_to_grid_size(tmp_path, capsys):
+    grid = """
+    [base]
+    controller = "pid"
+    duration = 0.02
+    [vary]
+    "controller.kp" = { grid = [0.5, 1] }
+    "controller.kd" = { grid = [0, 0.001, 0.003] }
+    """
+    code, out, err = run(capsys, "sweep", write(tmp_path, grid))
+    assert code == 0, err
+    assert out.splitlines()[0].split() == ["trials", "6"]
+
+
+@pytest.mark.parametrize("change, key", [
+    (("friction = \"lugre\"", "friction = \"sticky\""), "base.friction"),
+    (("controller = \"ppr\"", "controller = \"lqr\""), "base.controller"),
+    (("normal = [2.02e-3, 4.04e-5]", "normal = [2.02e-3, -4.04e-5]"), "vary.plant.inertia"),
+    (("normal = [2.02e-3, 4.04e-5]", "gaussian = [2.02e-3, 4.04e-5]"), "vary.plant.inertia"),
+    (("normal = [2.02e-3, 4.04e-5]", "uniform = [3e-3, 1e-3]"), "vary.plant.inertia"),
+    (("\"plant.inertia\"", "\"plant.inertya\""), "plant.inertya"),
+    (("seed = 7", "seed = -7"), "base.seed"),
+    (("seed = 7", "sed = 7"), "base.sed"),
+    (("overshoot_below = 1.5e-3", "overshoot_below = \"small\""), "criteria.overshoot_below"),
+    (("trials = 12", "trials = 0"), "base.trials"),
+    (("[criteria]", "[criteria\n"), "sweep.toml"),
+])
+def test_bad_config_exits_2_naming_the_key(tmp_path, capsys, change, key):
+    code, out, err = run(capsys, "sweep", write(tmp_path, SMALL.replace(*change)))
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and key in lines[0], err
+    assert out == ""
+
+
+def test_missing_trials_and_bad_out(tmp_path, capsys):
+    no_trials = SMALL.replace("trials = 12", "")
+    code, _, err = run(capsys, "sweep", write(tmp_path, no_trials))
+    assert code == 2 and "base.trials" in err
+    code, _, err = run(capsys, "sweep", write(tmp_path, SMALL), "--out", str(tmp_path / "x.txt"))
+    assert code == 2 and "--out" in err
+    code, _, err = run(capsys, "sweep", str(tmp_path / "missing.toml"))
+    assert code == 2 and "missing.toml" in err
+
+
+def test_example_config_parses():
+    from ppr.monte_carlo.config import load_config
+
+    cfg = load_config(str(EXAMPLE))
+    assert cfg.trials == 1000 and cfg.settled_within == 0.5 and cfg.overshoot_below == 1.5e-3
+    assert set(cfg.spec.vary) >= {"plant.inertia", "reference"}
+
+
+def test_help_states_units():
+    proc = subprocess.run([sys.executable, "-m", "ppr.cli", "sweep", "--help"],
+                          capture_output=True, text=True, check=True)
+    text = " ".join(proc.stdout.split())
+    assert "reference (mm)" in text and "duration (s)" in text and "N m s^2" in text
+
+
+def test_subprocess_end_to_end(tmp_path):
+    out_file = tmp_path / "rows.csv"
+    proc = subprocess.run([sys.executable, "-m", "ppr.cli", "sweep", write(tmp_path, SMALL),
+                           "--trials", "4", "--out", str(out_file)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert "yield" in proc.stdout and out_file.exists()
+    assert proc.stderr == ""  # no progress bar when stderr is not a terminal
+
+
+def test_scheduler(tmp_path, capsys):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=1, processes=True, threads_per_worker=1,
+                                  dashboard_address=None) as cluster:
+        out_file = tmp_path / "rows.npz"
+        code, out, err = run(capsys, "sweep", write(tmp_path, SMALL), "--scheduler",
+                             cluster.scheduler_address, "--out", str(out_file))
+    assert code == 0, err
+    from ppr.monte_carlo.config import load_config
+
+    local = load_config(str(tmp_path / "sweep.toml")).spec.run(12, progress=False)
+    assert np.load(out_file)["data"].tobytes() == local.data.tobytes()

@@ -25,6 +25,7 @@ pub mod integrator;
 pub mod metrics;
 pub mod monte_carlo;
 pub mod plant;
+pub mod random;
 pub mod sensor;
 pub mod simulation;
 pub mod trajectory;

@@ -1,8 +1,9 @@
 //! The position sensor: quantisation to its resolution and optional Gaussian noise.
 
 use crate::error::{Result, non_negative};
+use crate::random::standard_normal;
+use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
-use rand::{Rng, SeedableRng};
 
 /// Sensor parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -73,24 +74,6 @@ impl SensorReader {
         };
         self.sensor.quantise(noisy)
     }
-}
-
-/// One standard normal draw by the Marsaglia polar method: written out here so that the
-/// stream is fixed by this code alone, not by a distribution crate's version.
-fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
-    loop {
-        let a = unit_open(rng) * 2.0 - 1.0;
-        let b = unit_open(rng) * 2.0 - 1.0;
-        let s = a * a + b * b;
-        if s > 0.0 && s < 1.0 {
-            return a * (-2.0 * s.ln() / s).sqrt();
-        }
-    }
-}
-
-/// A uniform draw in [0, 1) with 53 random bits.
-fn unit_open(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
 #[cfg(test)]

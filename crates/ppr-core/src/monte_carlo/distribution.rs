@@ -4,6 +4,7 @@
 //! so a table depends on this code alone, not on a distribution crate's version.
 
 use crate::error::{Error, Result};
+use crate::random::{standard_normal, unit};
 use rand::Rng;
 use rand::rngs::ChaCha8Rng;
 
@@ -159,11 +160,6 @@ impl Distribution {
     }
 }
 
-/// A uniform draw in [0, 1) with 53 random bits.
-fn unit(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
 /// A uniform integer in `[0, n)`, `n >= 1`, without modulo bias (rejection).
 fn index(rng: &mut ChaCha8Rng, n: u64) -> u64 {
     let limit = u64::MAX - u64::MAX % n;
@@ -171,18 +167,6 @@ fn index(rng: &mut ChaCha8Rng, n: u64) -> u64 {
         let x = rng.next_u64();
         if x < limit {
             return x % n;
-        }
-    }
-}
-
-/// One standard normal draw by the Marsaglia polar method.
-fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
-    loop {
-        let a = unit(rng) * 2.0 - 1.0;
-        let b = unit(rng) * 2.0 - 1.0;
-        let s = a * a + b * b;
-        if s > 0.0 && s < 1.0 {
-            return a * (-2.0 * s.ln() / s).sqrt();
         }
     }
 }

@@ -2,29 +2,18 @@
 //! [`super`]), and the draws of its modes from the ChaCha8 stream.
 
 use super::portable_math::{cos_turns, portable_ln};
+use crate::random::{standard_normal_with, unit};
+use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
-use rand::{Rng, SeedableRng};
 use std::f64::consts::TAU;
 
 /// Most Fourier modes a field may have (the modes live inline, so the prepared model stays
 /// `Copy` and the hot loop allocates nothing).
 pub const MAX_MODES: usize = 64;
 
-/// A uniform draw in [0, 1) with 53 random bits.
-fn unit(rng: &mut ChaCha8Rng) -> f64 {
-    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-}
-
-/// A standard normal draw (Marsaglia polar method, portable logarithm).
+/// A standard normal draw with the portable logarithm (the field is machine-independent).
 fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
-    loop {
-        let a = unit(rng) * 2.0 - 1.0;
-        let b = unit(rng) * 2.0 - 1.0;
-        let s = a * a + b * b;
-        if s > 0.0 && s < 1.0 {
-            return a * (-2.0 * portable_ln(s) / s).sqrt();
-        }
-    }
+    standard_normal_with(rng, portable_ln)
 }
 
 /// One realisation of the random field of the module notes: a function of the table

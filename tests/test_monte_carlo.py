@@ -137,10 +137,10 @@ def test_core_validates_the_distribution_tuples():
     args = list(s._core_args())
     args[8] = [("plant.inertia", ("uniform", 2e-3, 1e-3))]
     with pytest.raises(ppr.InvalidParameter):
-        ppr._core.sweep_validate(*args)
+        ppr._core.sweep_validate(tuple(args))
     args[8] = [("plant.inertia", ("normal", 2e-3, -1.0))]
     with pytest.raises(ppr.InvalidParameter):
-        ppr._core.sweep_validate(*args)
+        ppr._core.sweep_validate(tuple(args))
 
 
 def test_paths_include_reference_and_fields():

@@ -41,51 +41,20 @@ def breakaway_voltage(plant: Any) -> tuple[float, float]: ...
 Distribution = tuple[Any, ...]
 
 def sweep_paths(plant: Any, controller: Any) -> list[str]: ...
-def sweep_validate(
-    plant: Any,
-    controller: Any,
-    reference: float,
-    duration: float,
-    sample_rate: float,
-    substep: float,
-    seed: int,
-    tolerance: float,
-    varied: list[tuple[str, Distribution]],
-    grid: list[tuple[str, list[float]]],
-) -> None: ...
-def sweep_run(
-    plant: Any,
-    controller: Any,
-    reference: float,
-    duration: float,
-    sample_rate: float,
-    substep: float,
-    seed: int,
-    tolerance: float,
-    varied: list[tuple[str, Distribution]],
-    grid: list[tuple[str, list[float]]],
-    start: int,
-    stop: int,
-    threads: int | None,
-) -> dict[str, npt.NDArray[Any]]:
+
+#: A sweep as the core reads it: (plant, controller, reference mm, duration s, sample_rate Hz,
+#: substep s, seed, tolerance mm, varied [(path, distribution tuple)], grid [(path, [values])]).
+SweepArgs = tuple[Any, Any, float, float, float, float, int, float,
+                  list[tuple[str, Distribution]], list[tuple[str, list[float]]]]
+
+def sweep_validate(spec: SweepArgs) -> None: ...
+def sweep_run(spec: SweepArgs, start: int, stop: int, threads: int | None) -> dict[str, npt.NDArray[Any]]:
     """Columns of length stop - start: "trial" (uint64), "status" (uint8: 0 ok, 1 invalid
     parameters drawn, 2 truncation gave up), each swept path (float64), settling_time,
     overshoot, overshoot_abs, final_error, rise_time, peak, peak_time (float64, NaN unless
     status 0), pulse_count, ramp_count, region_0 .. region_3 (uint32, 0 unless status 0)."""
     ...
-def sweep_trial_values(
-    plant: Any,
-    controller: Any,
-    reference: float,
-    duration: float,
-    sample_rate: float,
-    substep: float,
-    seed: int,
-    tolerance: float,
-    varied: list[tuple[str, Distribution]],
-    grid: list[tuple[str, list[float]]],
-    trial: int,
-) -> list[tuple[str, float]]: ...
+def sweep_trial_values(spec: SweepArgs, trial: int) -> list[tuple[str, float]]: ...
 def sweep_trial_seed(seed: int, trial: int) -> int:
     """The sensor-noise seed of trial `trial` (pass it as `seed` to `simulate` to replay)."""
     ...

@@ -95,20 +95,38 @@ fn distribution(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Distribution> {
     })
 }
 
-/// The sweep described by the Python arguments.
-#[allow(clippy::too_many_arguments)]
-fn spec(
-    plant: &Bound<'_, PyAny>,
-    controller: &Bound<'_, PyAny>,
-    reference: f64,
-    duration: f64,
-    sample_rate: f64,
-    substep: f64,
-    seed: u64,
-    tolerance: f64,
-    varied: &Bound<'_, PyAny>,
-    grid: &Bound<'_, PyAny>,
-) -> PyResult<SweepSpec> {
+/// The sweep described by `MonteCarlo._core_args()`: the tuple `(plant, controller,
+/// reference, duration, sample_rate, substep, seed, tolerance, varied, grid)`.
+fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
+    type Args<'py> = (
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+        f64,
+        f64,
+        f64,
+        f64,
+        u64,
+        f64,
+        Bound<'py, PyAny>,
+        Bound<'py, PyAny>,
+    );
+    let (
+        plant,
+        controller,
+        reference,
+        duration,
+        sample_rate,
+        substep,
+        seed,
+        tolerance,
+        varied,
+        grid,
+    ): Args<'_> = args.extract().map_err(|_| {
+        PyTypeError::new_err(
+            "a sweep is the tuple (plant, controller, reference, duration, sample_rate, \
+                 substep, seed, tolerance, varied, grid)",
+        )
+    })?;
     let varied = varied
         .extract::<Vec<(String, Bound<'_, PyAny>)>>()
         .map_err(|_| PyTypeError::new_err("varied must be a list of (path, distribution) pairs"))?
@@ -119,8 +137,8 @@ fn spec(
         PyTypeError::new_err("grid must be a list of (path, [value, ...]) pairs of real numbers")
     })?;
     Ok(SweepSpec {
-        plant: convert::plant(plant)?,
-        controller: convert::controller(controller)?,
+        plant: convert::plant(&plant)?,
+        controller: convert::controller(&controller)?,
         reference,
         config: SimulationConfig {
             duration,
@@ -149,64 +167,15 @@ pub fn sweep_paths(
 
 /// Checks a sweep; raises `InvalidParameter`.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, tolerance, varied, grid))]
-#[allow(clippy::too_many_arguments)]
-pub fn sweep_validate(
-    plant: &Bound<'_, PyAny>,
-    controller: &Bound<'_, PyAny>,
-    reference: f64,
-    duration: f64,
-    sample_rate: f64,
-    substep: f64,
-    seed: u64,
-    tolerance: f64,
-    varied: &Bound<'_, PyAny>,
-    grid: &Bound<'_, PyAny>,
-) -> PyResult<()> {
-    let s = spec(
-        plant,
-        controller,
-        reference,
-        duration,
-        sample_rate,
-        substep,
-        seed,
-        tolerance,
-        varied,
-        grid,
-    )?;
+pub fn sweep_validate(spec: &Bound<'_, PyAny>) -> PyResult<()> {
+    let s = self::spec(spec)?;
     no_panic(|| s.validate().map_err(CoreError))
 }
 
 /// The swept values of one trial, grid then varied: `[(path, value), ...]`.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, tolerance, varied, grid, trial))]
-#[allow(clippy::too_many_arguments)]
-pub fn sweep_trial_values(
-    plant: &Bound<'_, PyAny>,
-    controller: &Bound<'_, PyAny>,
-    reference: f64,
-    duration: f64,
-    sample_rate: f64,
-    substep: f64,
-    seed: u64,
-    tolerance: f64,
-    varied: &Bound<'_, PyAny>,
-    grid: &Bound<'_, PyAny>,
-    trial: u64,
-) -> PyResult<Vec<(String, f64)>> {
-    let s = spec(
-        plant,
-        controller,
-        reference,
-        duration,
-        sample_rate,
-        substep,
-        seed,
-        tolerance,
-        varied,
-        grid,
-    )?;
+pub fn sweep_trial_values(spec: &Bound<'_, PyAny>, trial: u64) -> PyResult<Vec<(String, f64)>> {
+    let s = self::spec(spec)?;
     no_panic(|| monte_carlo::trial_values(&s, trial).map_err(CoreError))
 }
 
@@ -218,36 +187,15 @@ pub fn sweep_trial_seed(seed: u64, trial: u64) -> u64 {
 
 /// Runs trials `start..stop`; returns a dict of numpy columns (see `_core.pyi`).
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, tolerance, varied, grid, start, stop, threads))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (spec, start, stop, threads))]
 pub fn sweep_run<'py>(
     py: Python<'py>,
-    plant: &Bound<'py, PyAny>,
-    controller: &Bound<'py, PyAny>,
-    reference: f64,
-    duration: f64,
-    sample_rate: f64,
-    substep: f64,
-    seed: u64,
-    tolerance: f64,
-    varied: &Bound<'py, PyAny>,
-    grid: &Bound<'py, PyAny>,
+    spec: &Bound<'py, PyAny>,
     start: u64,
     stop: u64,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let s = spec(
-        plant,
-        controller,
-        reference,
-        duration,
-        sample_rate,
-        substep,
-        seed,
-        tolerance,
-        varied,
-        grid,
-    )?;
+    let s = self::spec(spec)?;
     let cancel = AtomicBool::new(false);
     let run = || {
         no_panic(|| monte_carlo::run_range(&s, start, stop, threads, &cancel).map_err(CoreError))

@@ -28,7 +28,7 @@ def run_chunk(spec: "MonteCarlo", start: int, stop: int, threads: int | None = N
     Module-level and fed only picklable arguments, so any ``concurrent.futures.Executor``
     (a process pool, dask's ``Client.get_executor()``) can run it.
     """
-    return _core.sweep_run(*spec._core_args(), int(start), int(stop), threads)
+    return _core.sweep_run(spec._core_args(), int(start), int(stop), threads)
 
 
 def _count(name: str, value: Any, minimum: int) -> int:

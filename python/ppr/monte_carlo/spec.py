@@ -106,7 +106,7 @@ class MonteCarlo:
         for name, allowed in (("duration", "> 0 (s)"), ("sample_rate", "> 0 (Hz)"),
                               ("substep", "> 0 (s)"), ("tolerance", "> 0 (mm)")):
             object.__setattr__(self, name, _number(name, getattr(self, name), allowed, lambda v: v > 0))
-        _core.sweep_validate(*self._core_args())
+        _core.sweep_validate(self._core_args())
 
     def __hash__(self) -> int:
         return hash((self.plant, self.controller, tuple(self.vary.items()), self.reference,
@@ -135,6 +135,7 @@ class MonteCarlo:
         return [p for p, _ in self.grid] + [p for p, _ in self.varied]
 
     def _core_args(self) -> tuple:
+        """The sweep as the core reads it (``_core.SweepArgs``)."""
         return (self.plant, self.controller, self.reference, self.duration, self.sample_rate,
                 self.substep, self.seed, self.tolerance, self.varied, self.grid)
 
@@ -144,7 +145,7 @@ class MonteCarlo:
 
     def trial_values(self, trial: int) -> list[tuple[str, float]]:
         """The values trial ``trial`` uses, ``(path, value)``, as the core draws them."""
-        return list(_core.sweep_trial_values(*self._core_args(), int(trial)))
+        return list(_core.sweep_trial_values(self._core_args(), int(trial)))
 
     def trial_seed(self, trial: int) -> int:
         """The sensor-noise seed of trial ``trial`` (``seed`` of :func:`ppr.simulate` to replay it)."""

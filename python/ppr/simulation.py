@@ -173,15 +173,23 @@ class SimulationResult:
         ctl.step(self.time, self.control, where="post", label="control u")
         ctl.set_ylabel("control [V]")
         ctl.set_xlabel("time [s]")
-        if regions and (self.region >= 0).any():
-            colours = {1: ("tab:red", "I pulse"), 2: ("tab:green", "II ramp"), 3: ("tab:grey", "III target")}
-            for code, (colour, label) in colours.items():
-                on = self.region == code
-                if on.any():
-                    ctl.fill_between(self.time, 0, 1, where=on, step="post", color=colour,
-                                     alpha=0.15, transform=ctl.get_xaxis_transform(), label=label)
+        if regions:
+            shade_regions(ctl, self)
         ctl.legend(loc="best")
         return fig
+
+
+#: Shading of the PPR regions I-III in plots: colour and label.
+REGION_COLOURS = {1: ("tab:red", "I pulse"), 2: ("tab:green", "II ramp"), 3: ("0.6", "III target")}
+
+
+def shade_regions(ax: Any, run: "SimulationResult", alpha: float = 0.15) -> None:
+    """Shade the samples of ``run`` spent in PPR regions I-III on ``ax`` (full height)."""
+    for code, (colour, label) in REGION_COLOURS.items():
+        on = run.region == code
+        if on.any():
+            ax.fill_between(run.time, 0, 1, where=on, step="post", color=colour, alpha=alpha,
+                            transform=ax.get_xaxis_transform(), label=label)
 
 
 def _reference_array(reference: Any, duration: float, sample_rate: float, substep: float) -> np.ndarray:

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..controllers import PID, PPR, Controller
 from ..plant import Plant
-from ..simulation import SimulationResult, StepMetrics
+from ..simulation import SimulationResult, StepMetrics, shade_regions
 from .common import COUNT, STEPS, fmt, markdown_table, step_runs
 from .signals import longest_stuck_error, pulse_widths, time_to_band
 
@@ -68,47 +68,46 @@ class StepComparison:
              "overshoot [%]", "overshoot [um]", "final error [um]", "pulses",
              "pulse widths [samples]", "stuck 1.5-4 um [s]"], rows)
 
-    def plot_positions(self, path: Path) -> None:
-        """Fig. 14: positions of PPR and PID, one panel per step."""
+    def _panels(self, draw: Any, ylabel: str, title: str, path: Path, legend: str,
+                xmax: float | None = None) -> None:
+        """One panel per step (positive steps on top): ``draw(ax, step, ppr_run, pid_run)``."""
         import matplotlib.pyplot as plt
 
         fig, axes = plt.subplots(2, 3, figsize=(11, 6), sharex=True)
         for ax, step, p, q in zip(axes.ravel(), self.steps, self.ppr, self.pid):
+            draw(ax, step, p, q)
+            if xmax is not None:
+                ax.set_xlim(0, xmax)
+            ax.set_title(f"step {step:+.2f} mm")
+            ax.set_ylabel(ylabel)
+        for ax in axes[-1]:
+            ax.set_xlabel("time [s]")
+        axes[0, 0].legend(loc=legend, fontsize=7)
+        fig.suptitle(title)
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+
+    def plot_positions(self, path: Path) -> None:
+        """Fig. 14: positions of PPR and PID, one panel per step."""
+        def draw(ax: Any, step: float, p: SimulationResult, q: SimulationResult) -> None:
             ax.plot(q.time, q.position * 1e3, color="tab:orange", label="PID (1, 10, 0.003)")
             ax.plot(p.time, p.position * 1e3, color="tab:blue", label="PPR (Table 2)")
             ax.axhline(step * 1e3, color="k", ls="--", lw=0.8, label="reference")
-            ax.set_title(f"step {step:+.2f} mm")
-            ax.set_ylabel("position [um]")
-        for ax in axes[-1]:
-            ax.set_xlabel("time [s]")
-        axes[0, 0].legend(loc="lower right", fontsize=8)
-        fig.suptitle("Fig. 14 (simulated): responses to input steps")
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+
+        self._panels(draw, "position [um]", "Fig. 14 (simulated): responses to input steps",
+                     path, "lower right")
 
     def plot_controls(self, path: Path) -> None:
         """Fig. 15: control efforts, PPR regions shaded."""
-        import matplotlib.pyplot as plt
-
-        colours = {1: ("tab:red", "I pulse"), 2: ("tab:green", "II ramp"), 3: ("0.6", "III target")}
-        fig, axes = plt.subplots(2, 3, figsize=(11, 6), sharex=True)
-        for ax, step, p, q in zip(axes.ravel(), self.steps, self.ppr, self.pid):
+        def draw(ax: Any, step: float, p: SimulationResult, q: SimulationResult) -> None:
             ax.step(q.time, q.control, where="post", color="tab:orange", lw=0.8, label="PID")
             ax.step(p.time, p.control, where="post", color="tab:blue", lw=0.9, label="PPR")
-            for code, (colour, label) in colours.items():
-                ax.fill_between(p.time, 0, 1, where=p.region == code, step="post", color=colour,
-                                alpha=0.18, transform=ax.get_xaxis_transform(), label=label)
-            ax.set_xlim(0, 1.0)
-            ax.set_title(f"step {step:+.2f} mm")
-            ax.set_ylabel("control u [V]")
-        for ax in axes[-1]:
-            ax.set_xlabel("time [s]")
-        axes[0, 0].legend(loc="upper right", fontsize=7)
-        fig.suptitle("Fig. 15 (simulated): control efforts, PPR regions shaded (first 1 s)")
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+            shade_regions(ax, p, alpha=0.18)
+
+        self._panels(draw, "control u [V]",
+                     "Fig. 15 (simulated): control efforts, PPR regions shaded (first 1 s)",
+                     path, "upper right", xmax=1.0)
 
 
 def step_comparison(plant: Plant, ppr: Controller | None = None, pid: Controller | None = None,

@@ -358,3 +358,16 @@ def test_keep_trajectories_keeps_the_first_k_bit_identical_to_their_rows():
         m = run.step_metrics(sweep.tolerance)
         assert m.overshoot_abs == kept.data["overshoot_abs"][i]
         assert run.reference[-1] == kept.data["reference"][i]
+
+
+def test_signed_uniform_steps_take_both_directions_within_the_magnitudes():
+    with pytest.raises(ppr.InvalidParameter, match="SignedUniform.low"):
+        ppr.SignedUniform(-0.1, 0.2)
+    with pytest.raises(ppr.InvalidParameter, match="SignedUniform.low"):
+        ppr.SignedUniform(0.3, 0.2)
+    s = spec(vary={"reference": ppr.SignedUniform(0.05, 0.2)}, duration=0.02)
+    steps = s.run(trials=400, threads=2, progress=False).data["reference"]
+    assert np.all((np.abs(steps) >= 0.05) & (np.abs(steps) < 0.2))
+    assert 150 < np.count_nonzero(steps > 0) < 250
+    from ppr.monte_carlo.config import distribution
+    assert distribution("vary.reference", {"signed_uniform": [0.05, 0.2]}) == ppr.SignedUniform(0.05, 0.2)

@@ -22,8 +22,8 @@ from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
 from .errors import InvalidParameter
 from .friction import (Coulomb, DwellStiction, ElastoPlastic, FrictionModel, FrictionVariation,
                        LuGre)
-from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, Summary,
-                          SweepResult, Truncated, Uniform)
+from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, SignedUniform,
+                          Summary, SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
 from .simulation import SIGNALS, SimulationResult, StepMetrics, simulate
 
@@ -55,6 +55,7 @@ __all__ = [
     "Summary",
     "Fixed",
     "Uniform",
+    "SignedUniform",
     "Normal",
     "LogNormal",
     "Truncated",

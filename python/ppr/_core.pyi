@@ -37,7 +37,7 @@ def breakaway_voltage(plant: Any) -> tuple[float, float]: ...
 
 # Monte Carlo / parameter sweeps. A distribution is one of ("fixed", v), ("uniform", low, high),
 # ("normal", mean, std), ("lognormal", mu, sigma), ("choice", [v, ...]),
-# ("truncated", inner, low, high); grid entries are (path, [v, ...]).
+# ("signed_uniform", low, high), ("truncated", inner, low, high); grid entries are (path, [v, ...]).
 Distribution = tuple[Any, ...]
 
 def sweep_paths(plant: Any, controller: Any) -> list[str]: ...

@@ -20,7 +20,7 @@ fn shape_error(path: &str, what: &str) -> PyErr {
     PyTypeError::new_err(format!(
         "vary[{path:?}]: {what}; a distribution is one of ('fixed', v), ('uniform', low, high), \
          ('normal', mean, std), ('lognormal', mu, sigma), ('choice', [v, ...]), \
-         ('truncated', inner, low, high)"
+         ('signed_uniform', low, high), ('truncated', inner, low, high)"
     ))
 }
 
@@ -38,13 +38,13 @@ fn distribution(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Distribution> {
         .map_err(|_| shape_error(path, "the first item must be the distribution's name"))?;
     let arity = match kind.as_str() {
         "fixed" | "choice" => 2,
-        "uniform" | "normal" | "lognormal" => 3,
+        "uniform" | "normal" | "lognormal" | "signed_uniform" => 3,
         "truncated" => 4,
         other => {
             return Err(CoreError(ppr_core::Error::invalid_text(
                 format!("vary[{path:?}]"),
                 format!("{other:?}"),
-                "one of 'fixed', 'uniform', 'normal', 'lognormal', 'choice', 'truncated'",
+                "one of 'fixed', 'uniform', 'normal', 'lognormal', 'choice', 'signed_uniform', 'truncated'",
             ))
             .into());
         }
@@ -80,6 +80,10 @@ fn distribution(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Distribution> {
         "lognormal" => Distribution::LogNormal {
             mu: real(1)?,
             sigma: real(2)?,
+        },
+        "signed_uniform" => Distribution::SignedUniform {
+            low: real(1)?,
+            high: real(2)?,
         },
         "choice" => Distribution::Choice(
             tuple

@@ -11,12 +11,13 @@
 
 from __future__ import annotations
 
-from .distributions import Choice, Distribution, Fixed, Grid, LogNormal, Normal, Truncated, Uniform
+from .distributions import (Choice, Distribution, Fixed, Grid, LogNormal, Normal, SignedUniform,
+                            Truncated, Uniform)
 from .result import METRICS, STATUS, ReplayMismatch, SweepResult
 from .run import run_chunk
 from .spec import MonteCarlo
 from .summary import Summary
 
-__all__ = ["MonteCarlo", "SweepResult", "Summary", "Fixed", "Uniform", "Normal", "LogNormal",
+__all__ = ["MonteCarlo", "SweepResult", "Summary", "Fixed", "Uniform", "SignedUniform", "Normal", "LogNormal",
            "Truncated", "Choice", "Grid", "Distribution", "METRICS", "STATUS", "ReplayMismatch",
            "run_chunk"]

@@ -35,7 +35,7 @@ from ..controllers import PID, PPR
 from ..errors import InvalidParameter
 from ..friction import Coulomb, ElastoPlastic, LuGre
 from ..plant import Plant
-from .distributions import Choice, Fixed, Grid, LogNormal, Normal, Truncated, Uniform
+from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
 
 __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
@@ -45,7 +45,8 @@ FRICTION = {"lugre": LuGre.paper, "elastoplastic": ElastoPlastic.paper, "coulomb
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
               "tolerance", "sample_rate", "substep", "trials"}
-_PAIR = {"uniform": Uniform, "normal": Normal, "lognormal": LogNormal}
+_PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,
+         "lognormal": LogNormal}
 
 
 class ConfigError(ValueError):
@@ -85,13 +86,14 @@ def _numbers(key: str, value: Any, count: int | None = None) -> list[float]:
 def distribution(key: str, table: Any) -> Any:
     """A distribution from its TOML table, e.g. ``{ normal = [mean, std] }``."""
     if not isinstance(table, dict):
-        raise ConfigError(key, "must be a table such as { uniform = [low, high] }, { normal = [mean, std] }, "
+        raise ConfigError(key, "must be a table such as { uniform = [low, high] }, { signed_uniform = [low, high] }, "
+                          "{ normal = [mean, std] }, "
                           "{ lognormal = [mu, sigma] }, { choice = [...] }, { grid = [...] } or { fixed = v }")
     table = dict(table)
     truncate = table.pop("truncate", None)
     if len(table) != 1:
-        raise ConfigError(key, f"must name exactly one distribution (fixed, uniform, normal, lognormal, "
-                          f"choice, grid), got {sorted(table) or 'none'}")
+        raise ConfigError(key, f"must name exactly one distribution (fixed, uniform, signed_uniform, normal, "
+                          f"lognormal, choice, grid), got {sorted(table) or 'none'}")
     (kind, arg), = table.items()
     where = f"{key}.{kind}"
     try:
@@ -104,7 +106,8 @@ def distribution(key: str, table: Any) -> Any:
         elif kind == "grid":
             dist = Grid(_numbers(where, arg))
         else:
-            raise ConfigError(key, f"unknown distribution {kind!r} (fixed, uniform, normal, lognormal, choice, grid)")
+            raise ConfigError(key, f"unknown distribution {kind!r} (fixed, uniform, signed_uniform, normal, lognormal, "
+                              "choice, grid)")
         if truncate is not None:
             if isinstance(dist, Grid):
                 raise ConfigError(f"{key}.truncate", "a grid cannot be truncated")

@@ -14,8 +14,8 @@ from typing import Any, Sequence, Union
 
 from ..errors import InvalidParameter
 
-__all__ = ["Fixed", "Uniform", "Normal", "LogNormal", "Truncated", "Choice", "Grid",
-           "Distribution"]
+__all__ = ["Fixed", "Uniform", "SignedUniform", "Normal", "LogNormal", "Truncated", "Choice",
+           "Grid", "Distribution"]
 
 
 def _finite(owner: str, name: str, value: Any) -> float:
@@ -70,6 +70,27 @@ class Uniform:
 
     def to_core(self) -> tuple:
         return ("uniform", self.low, self.high)
+
+
+@dataclass(frozen=True)
+class SignedUniform:
+    """``+-U[low, high]``: a magnitude uniform on ``[low, high]``, ``0 <= low <= high``, with a
+    sign ``+`` or ``-`` of equal probability (for example steps of either direction)."""
+
+    low: float
+    high: float
+
+    def __post_init__(self) -> None:
+        low, high = _finite("SignedUniform", "low", self.low), _finite("SignedUniform", "high", self.high)
+        if not 0 <= low <= high:
+            raise InvalidParameter(
+                f"invalid parameter SignedUniform.low = {low!r}: must be >= 0 and <= high = {high!r}",
+                "SignedUniform.low", repr(low), f">= 0 and <= high ({high!r})")
+        object.__setattr__(self, "low", low)
+        object.__setattr__(self, "high", high)
+
+    def to_core(self) -> tuple:
+        return ("signed_uniform", self.low, self.high)
 
 
 @dataclass(frozen=True)
@@ -131,16 +152,16 @@ class Truncated:
     draws keep falling outside gets status 2 ("truncation gave up") instead of a value.
     """
 
-    dist: "Fixed | Uniform | Normal | LogNormal | Choice"
+    dist: "Fixed | Uniform | SignedUniform | Normal | LogNormal | Choice"
     low: float
     high: float
 
     def __post_init__(self) -> None:
-        if not isinstance(self.dist, (Fixed, Uniform, Normal, LogNormal, Choice)):
+        if not isinstance(self.dist, (Fixed, Uniform, SignedUniform, Normal, LogNormal, Choice)):
             raise InvalidParameter(
-                f"invalid parameter Truncated.dist = {self.dist!r}: must be Fixed, Uniform, Normal, "
-                "LogNormal or Choice", "Truncated.dist", repr(self.dist),
-                "Fixed, Uniform, Normal, LogNormal or Choice")
+                f"invalid parameter Truncated.dist = {self.dist!r}: must be Fixed, Uniform, "
+                "SignedUniform, Normal, LogNormal or Choice", "Truncated.dist", repr(self.dist),
+                "Fixed, Uniform, SignedUniform, Normal, LogNormal or Choice")
         low, high = _finite("Truncated", "low", self.low), _finite("Truncated", "high", self.high)
         if low > high:
             raise InvalidParameter(f"invalid parameter Truncated.low = {low!r}: must be <= high = {high!r}",
@@ -169,4 +190,4 @@ class Grid:
         return len(self.values)
 
 
-Distribution = Union[Fixed, Uniform, Normal, LogNormal, Truncated, Choice]
+Distribution = Union[Fixed, Uniform, SignedUniform, Normal, LogNormal, Truncated, Choice]

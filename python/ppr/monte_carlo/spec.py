@@ -10,14 +10,14 @@ from .. import _core
 from ..controllers import PID, PPR
 from ..errors import InvalidParameter
 from ..plant import Plant
-from .distributions import Choice, Fixed, Grid, LogNormal, Normal, Truncated, Uniform
+from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 
 if TYPE_CHECKING:  # pragma: no cover
     from .result import SweepResult
 
 __all__ = ["MonteCarlo"]
 
-_DISTRIBUTIONS = (Fixed, Uniform, Normal, LogNormal, Truncated, Choice, Grid)
+_DISTRIBUTIONS = (Fixed, Uniform, SignedUniform, Normal, LogNormal, Truncated, Choice, Grid)
 
 
 def _number(name: str, value: Any, allowed: str, ok) -> float:
@@ -93,9 +93,9 @@ class MonteCarlo:
                                        "vary", repr(path), "a dotted path (str)")
             if not isinstance(dist, _DISTRIBUTIONS):
                 raise InvalidParameter(
-                    f"invalid parameter vary[{path!r}] = {dist!r}: must be ppr.Fixed, Uniform, Normal, "
-                    "LogNormal, Truncated, Choice or Grid", path, repr(dist),
-                    "Fixed, Uniform, Normal, LogNormal, Truncated, Choice or Grid")
+                    f"invalid parameter vary[{path!r}] = {dist!r}: must be ppr.Fixed, Uniform, "
+                    "SignedUniform, Normal, LogNormal, Truncated, Choice or Grid", path, repr(dist),
+                    "Fixed, Uniform, SignedUniform, Normal, LogNormal, Truncated, Choice or Grid")
         object.__setattr__(self, "vary", vary)
         s = self.seed
         if isinstance(s, bool) or not hasattr(s, "__index__") or not 0 <= int(s) < 2**64:

@@ -32,6 +32,9 @@ pub enum Distribution {
     },
     /// One of the values, each with equal probability.
     Choice(Vec<f64>),
+    /// `+-U[low, high)`, `0 <= low <= high`: a magnitude uniform on `[low, high)` with a
+    /// sign `+` or `-` of equal probability (steps of either direction, for example).
+    SignedUniform { low: f64, high: f64 },
 }
 
 fn finite(name: &str, field: &str, value: f64) -> Result<()> {
@@ -98,6 +101,17 @@ impl Distribution {
                 }
                 Ok(())
             }
+            Distribution::SignedUniform { low, high } => {
+                ordered(name, *low, *high)?;
+                if *low < 0.0 {
+                    return Err(Error::invalid(
+                        format!("{name}.low"),
+                        *low,
+                        ">= 0 (the magnitude's lower bound)",
+                    ));
+                }
+                Ok(())
+            }
             Distribution::Choice(values) => {
                 if values.is_empty() {
                     return Err(Error::invalid_text(
@@ -127,6 +141,7 @@ impl Distribution {
                 let (lo, hi) = inner.support();
                 (lo.max(*low), hi.min(*high))
             }
+            Distribution::SignedUniform { high, .. } => (-*high, *high),
             Distribution::Choice(values) => values
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -156,6 +171,15 @@ impl Distribution {
                 return None;
             }
             Distribution::Choice(values) => values[index(rng, values.len() as u64) as usize],
+            Distribution::SignedUniform { low, high } => {
+                let magnitude = (low + (high - low) * unit(rng)).clamp(*low, *high);
+                // the sign from the top bit of the next draw
+                if rng.next_u64() >> 63 == 0 {
+                    magnitude
+                } else {
+                    -magnitude
+                }
+            }
         })
     }
 }
@@ -215,6 +239,20 @@ mod tests {
             ),
             (Distribution::Fixed(f64::INFINITY), "value"),
             (Distribution::Choice(vec![]), "values"),
+            (
+                Distribution::SignedUniform {
+                    low: -0.1,
+                    high: 0.2,
+                },
+                "low",
+            ),
+            (
+                Distribution::SignedUniform {
+                    low: 0.3,
+                    high: 0.2,
+                },
+                "low",
+            ),
             (Distribution::Choice(vec![1.0, f64::NAN]), "values[1]"),
             (
                 Distribution::Truncated {
@@ -308,6 +346,19 @@ mod tests {
             assert!((share - 1.0 / 3.0).abs() < 0.02, "{v}: {share}");
         }
         assert_eq!(draws(&Distribution::Fixed(7.0), 3), vec![7.0; 3]);
+
+        let s = draws(
+            &Distribution::SignedUniform {
+                low: 0.05,
+                high: 0.2,
+            },
+            n,
+        );
+        assert!(s.iter().all(|x| (0.05..0.2).contains(&x.abs())));
+        let positive = s.iter().filter(|x| **x > 0.0).count() as f64 / n as f64;
+        assert!((positive - 0.5).abs() < 0.02, "{positive}");
+        let (m, _) = moments(&s.iter().map(|x| x.abs()).collect::<Vec<_>>());
+        assert!((m - 0.125).abs() < 0.002, "{m}");
     }
 
     #[test]

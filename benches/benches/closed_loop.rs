@@ -1,8 +1,12 @@
-//! `cargo bench`: the closed loop and the controller alone.
+//! `cargo bench --bench closed_loop`: W1 (one closed-loop trial), W3 (the PPR controller
+//! alone) and the cost of one sub-step per friction model.
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ppr_core::controller::{Controller, PprParams};
-use ppr_core::{ControllerSpec, simulate};
+use ppr_core::dynamics::Motor;
+use ppr_core::friction::{ElastoPlastic, Levels, LuGre, NoFriction};
+use ppr_core::integrator::{BristleStepper, CoulombStepper, PlantStepper};
+use ppr_core::{ControllerSpec, Plant, simulate};
 use std::hint::black_box;
 
 /// W1: one 2 s closed-loop PPR step (200 000 sub-steps).
@@ -10,6 +14,7 @@ fn w1_ppr_step(c: &mut Criterion) {
     let (plant, spec, reference, config) = ppr_benches::w1();
     let mut group = c.benchmark_group("closed_loop");
     group.sample_size(20);
+    group.throughput(Throughput::Elements(200_000));
     group.bench_function("w1_ppr_step_2s_lugre_10us", |b| {
         b.iter(|| simulate(black_box(&plant), &spec, &reference, &config).unwrap())
     });
@@ -31,5 +36,45 @@ fn w3_ppr_sample(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, w1_ppr_step, w3_ppr_sample);
+/// Sub-steps per measured call: one 4 ms sample at 10 us.
+const SUBSTEPS: usize = 400;
+
+/// Times `SUBSTEPS` sub-steps of `stepper` under +-0.3 V reversed every call (slip, reversal
+/// and presliding all occur), reported per sub-step.
+fn per_substep<S: PlantStepper>(c: &mut Criterion, name: &str, stepper: S) {
+    let mut group = c.benchmark_group("substep");
+    group.throughput(Throughput::Elements(SUBSTEPS as u64));
+    let mut s = stepper;
+    let mut k = 0u32;
+    group.bench_function(name, |b| {
+        b.iter(|| {
+            k += 1;
+            // 32 ms forward, 32 ms backward: slip, reversal and presliding all occur
+            let u = if (k / 8).is_multiple_of(2) { 0.3 } else { -0.3 };
+            s.advance(black_box(u), SUBSTEPS);
+        })
+    });
+    group.finish();
+}
+
+/// One sub-step of 10 us per friction model (paper presets, inductive motor).
+fn substep_per_model(c: &mut Criterion) {
+    let plant = Plant::paper();
+    let motor = Motor::new(&plant);
+    let h = 10e-6;
+    per_substep(
+        c,
+        "lugre",
+        BristleStepper::new(motor, LuGre::paper().prepared(), h),
+    );
+    per_substep(
+        c,
+        "elastoplastic",
+        BristleStepper::new(motor, ElastoPlastic::paper().prepared(), h),
+    );
+    per_substep(c, "none", BristleStepper::new(motor, NoFriction, h));
+    per_substep(c, "coulomb", CoulombStepper::new(motor, Levels::paper(), h));
+}
+
+criterion_group!(benches, w1_ppr_step, w3_ppr_sample, substep_per_model);
 criterion_main!(benches);

@@ -126,7 +126,8 @@ impl Motor {
         State::new(di, omega, domega, fe.z_rate)
     }
 
-    /// The Jacobian `d(dx/dt)/dx` at `x`, with the friction evaluated there (`fe`).
+    /// The Jacobian `d(dx/dt)/dx` at `x`, with the friction evaluated there (`fe`), as its
+    /// non-zero entries ([`SparseJacobian`]).
     ///
     /// The derivatives with respect to the angle through a position-varying contact
     /// (`d T_f / d theta`, `d(dz/dt) / d theta`, from [`crate::friction::FrictionVariation`])
@@ -136,24 +137,70 @@ impl Motor {
     /// it out costs neither order nor stability. The stiff terms, the derivatives in `omega`
     /// and `z` at the local levels and stiffness, are exact.
     #[inline(always)]
-    pub fn jacobian(&self, x: &State, fe: &BristleEval) -> Jacobian {
-        let omega = x[SPEED];
-        let d = self.damping(omega);
+    pub fn sparse_jacobian(&self, x: &State, fe: &BristleEval) -> SparseJacobian {
+        let d = self.damping(x[SPEED]);
         let ij = self.inverse_inertia;
-        let mut jac = Jacobian::zeros();
-        if self.inductive {
-            jac[(CURRENT, CURRENT)] = -self.r_over_l;
-            jac[(CURRENT, SPEED)] = -self.kb_over_l;
-            jac[(SPEED, CURRENT)] = self.torque_constant * ij;
-            jac[(SPEED, SPEED)] = (-d - fe.torque_d_omega) * ij;
+        let (current_current, current_speed, speed_current, electrical_damping) = if self.inductive
+        {
+            (
+                -self.r_over_l,
+                -self.kb_over_l,
+                self.torque_constant * ij,
+                0.0,
+            )
         } else {
-            jac[(SPEED, SPEED)] =
-                (-self.torque_constant * self.kb_over_r - d - fe.torque_d_omega) * ij;
+            (0.0, 0.0, 0.0, self.torque_constant * self.kb_over_r)
+        };
+        SparseJacobian {
+            current_current,
+            current_speed,
+            speed_current,
+            speed_speed: (-electrical_damping - d - fe.torque_d_omega) * ij,
+            speed_bristle: -fe.torque_d_z * ij,
+            bristle_speed: fe.z_rate_d_omega,
+            bristle_bristle: fe.z_rate_d_z,
         }
+    }
+
+    /// The dense Jacobian `d(dx/dt)/dx` of [`Motor::sparse_jacobian`].
+    pub fn jacobian(&self, x: &State, fe: &BristleEval) -> Jacobian {
+        self.sparse_jacobian(x, fe).dense()
+    }
+}
+
+/// The entries of the plant Jacobian that can be non-zero, the same for every bristle model:
+/// `d(di/dt)/d(i, omega)`, `d(dtheta/dt)/d omega = 1`, `d(domega/dt)/d(i, omega, z)`,
+/// `d(dz/dt)/d(omega, z)`. Units follow the state (A, rad, rad/s, rad) and 1/s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SparseJacobian {
+    /// `-R / L` (0 with an algebraic current).
+    pub current_current: f64,
+    /// `-K_B / L` (0 with an algebraic current).
+    pub current_speed: f64,
+    /// `K_T / J` (0 with an algebraic current).
+    pub speed_current: f64,
+    /// `-(K_T K_B / R [if L = 0] + D + dT_f/domega) / J`.
+    pub speed_speed: f64,
+    /// `-(dT_f/dz) / J`.
+    pub speed_bristle: f64,
+    /// `d(dz/dt)/domega`.
+    pub bristle_speed: f64,
+    /// `d(dz/dt)/dz`.
+    pub bristle_bristle: f64,
+}
+
+impl SparseJacobian {
+    /// The 4x4 matrix.
+    pub fn dense(&self) -> Jacobian {
+        let mut jac = Jacobian::zeros();
+        jac[(CURRENT, CURRENT)] = self.current_current;
+        jac[(CURRENT, SPEED)] = self.current_speed;
         jac[(ANGLE, SPEED)] = 1.0;
-        jac[(SPEED, BRISTLE)] = -fe.torque_d_z * ij;
-        jac[(BRISTLE, SPEED)] = fe.z_rate_d_omega;
-        jac[(BRISTLE, BRISTLE)] = fe.z_rate_d_z;
+        jac[(SPEED, CURRENT)] = self.speed_current;
+        jac[(SPEED, SPEED)] = self.speed_speed;
+        jac[(SPEED, BRISTLE)] = self.speed_bristle;
+        jac[(BRISTLE, SPEED)] = self.bristle_speed;
+        jac[(BRISTLE, BRISTLE)] = self.bristle_bristle;
         jac
     }
 }

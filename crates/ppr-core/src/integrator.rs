@@ -5,7 +5,8 @@
 //! `W = I - gamma h J`, `W k1 = f(x)`, `W k2 = f(x + h k1) - 2 k1`,
 //! `x' = x + h (3 k1 + k2) / 2`, `gamma = 1 + 1/sqrt(2)`. It is second order for any matrix
 //! `J` and, being L-stable, damps the stiff contact and armature modes at any sub-step
-//! (contact stiffness up to 1e5 N m/rad, sub-steps up to 1 ms). One 4x4 LU per sub-step,
+//! (contact stiffness up to 1e5 N m/rad, sub-steps up to 1 ms). `W` is solved by block
+//! elimination on the Jacobian's fixed sparsity ([`Ros2Factor`], two divides per sub-step),
 //! on the stack: the loop allocates nothing, and is monomorphised over the friction model.
 //!
 //! The friction may vary with position (it is evaluated at each stage's angle) and carry a
@@ -16,7 +17,9 @@
 
 use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
 use crate::friction::{BristleEval, BristleFriction, Levels, LocalContact, Modulation, Uniform};
-use nalgebra::SMatrix;
+
+mod ros2;
+pub use ros2::{Ros2Factor, solve_dense};
 
 /// `gamma` of ROS2.
 const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
@@ -51,6 +54,9 @@ pub trait PlantStepper {
 /// One ROS2 step of length `h` from `x` under voltage `u`, with the bristle state projected
 /// onto the model's invariant interval. Also returns the embedded error estimate
 /// `h (k1 + k2) / 2` (the difference to the first-order solution `x + h k1`).
+///
+/// `W` is factored by block elimination on the Jacobian's sparsity ([`Ros2Factor`]), or by
+/// a pivoted dense LU if that meets a singular pivot ([`ros2_step_dense`] is that path alone).
 #[inline(always)]
 pub fn ros2_step<F: BristleFriction>(
     motor: &Motor,
@@ -59,19 +65,60 @@ pub fn ros2_step<F: BristleFriction>(
     u: f64,
     h: f64,
 ) -> (State, State) {
+    let (f0, jac) = linearise(motor, friction, x, u);
+    let a = GAMMA * h;
+    match Ros2Factor::new(&jac, a) {
+        Some(w) => ros2_stages(motor, friction, x, u, h, &f0, |f| w.solve(f)),
+        None => ros2_stages(motor, friction, x, u, h, &f0, |f| solve_dense(&jac, a, f)),
+    }
+}
+
+/// [`ros2_step`] with `W` always factored by nalgebra's pivoted dense LU: the plain
+/// reference of the structured solve (tests, and the baseline of `cargo bench`).
+pub fn ros2_step_dense<F: BristleFriction>(
+    motor: &Motor,
+    friction: &F,
+    x: &State,
+    u: f64,
+    h: f64,
+) -> (State, State) {
+    let (f0, jac) = linearise(motor, friction, x, u);
+    let a = GAMMA * h;
+    ros2_stages(motor, friction, x, u, h, &f0, |f| solve_dense(&jac, a, f))
+}
+
+/// `f(x)` and the Jacobian at `x`.
+#[inline(always)]
+fn linearise<F: BristleFriction>(
+    motor: &Motor,
+    friction: &F,
+    x: &State,
+    u: f64,
+) -> (State, crate::dynamics::SparseJacobian) {
     let fe = friction.evaluate(x[ANGLE], x[SPEED], x[BRISTLE]);
-    let f0 = motor.rate(x, u, &fe);
-    let w = SMatrix::<f64, 4, 4>::identity() - motor.jacobian(x, &fe) * (GAMMA * h);
-    let lu = w.lu();
+    (motor.rate(x, u, &fe), motor.sparse_jacobian(x, &fe))
+}
+
+/// The two stages of ROS2 from `f0 = f(x)`, with `solve` applying `W^-1`.
+#[inline(always)]
+fn ros2_stages<F: BristleFriction>(
+    motor: &Motor,
+    friction: &F,
+    x: &State,
+    u: f64,
+    h: f64,
+    f0: &State,
+    solve: impl Fn(&State) -> State,
+) -> (State, State) {
     // W = I - gamma h J is singular only if J has the eigenvalue 1/(gamma h) > 0, an
     // instability faster than the sub-step; the explicit fallback keeps the step defined.
-    let k1 = lu.solve(&f0).unwrap_or(f0);
+    let k1 = solve(f0);
     let (low, high) = friction.deflection_bounds();
     let mut x1 = x + k1 * h;
     x1[BRISTLE] = x1[BRISTLE].clamp(low, high);
     let fe1 = friction.evaluate(x1[ANGLE], x1[SPEED], x1[BRISTLE]);
     let rhs = motor.rate(&x1, u, &fe1) - k1 * 2.0;
-    let k2 = lu.solve(&rhs).unwrap_or(rhs);
+    let k2 = solve(&rhs);
     let mut next = x + (k1 * 1.5 + k2 * 0.5) * h;
     next[BRISTLE] = next[BRISTLE].clamp(low, high);
     (next, (k1 + k2) * (0.5 * h))
@@ -94,7 +141,10 @@ const REFINE_ATOL: [f64; 3] = [1e-2, 1e-6, 1e-2];
 /// never fires and the method is plain fixed-step ROS2; it fires when a long sub-step meets
 /// a stiff contact, where the linearisation across a reversal of the speed (the kink of
 /// `|v|`) would otherwise diverge. Returns the number of refinements made.
-#[inline]
+///
+/// The unrefined case is inlined into the caller's loop (state in registers, the
+/// `h`-dependent constants hoisted); only a refinement calls out.
+#[inline(always)]
 pub fn refined_step<F: BristleFriction>(
     motor: &Motor,
     friction: &F,
@@ -108,6 +158,20 @@ pub fn refined_step<F: BristleFriction>(
         *x = next;
         return 0;
     }
+    split_step(motor, friction, x, u, h, depth)
+}
+
+/// Two refined half steps in place of the rejected step of length `h` at `depth`.
+#[inline(never)]
+#[cold]
+fn split_step<F: BristleFriction>(
+    motor: &Motor,
+    friction: &F,
+    x: &mut State,
+    u: f64,
+    h: f64,
+    depth: u32,
+) -> u64 {
     1 + refined_step(motor, friction, x, u, 0.5 * h, depth + 1)
         + refined_step(motor, friction, x, u, 0.5 * h, depth + 1)
 }
@@ -395,6 +459,32 @@ mod tests {
             // under-resolved contact modes are damped, not followed: the angle stays within
             // 3e-4 rad (0.19 um at the table, a fifth of a sensor count) of the 1 us run
             assert!(error < 3e-4, "h = {h}: angle error {error} rad");
+        }
+    }
+
+    #[test]
+    fn structured_and_dense_steps_follow_the_same_trajectory() {
+        // the fast path (block elimination) against the plain dense LU, 2 s of reversals
+        for inductance in [1.1e-3, 0.0] {
+            let motor = Motor::new(&Plant {
+                inductance,
+                ..Plant::paper()
+            });
+            let f = LuGre::paper().prepared();
+            let (mut fast, mut dense) = (State::zeros(), State::zeros());
+            let mut worst: f64 = 0.0;
+            for k in 0..200_000 {
+                let u = if (k / 20_000_u32).is_multiple_of(2) {
+                    0.2
+                } else {
+                    -0.2
+                };
+                fast = ros2_step(&motor, &f, &fast, u, 10e-6).0;
+                dense = ros2_step_dense(&motor, &f, &dense, u, 10e-6).0;
+                worst = worst.max((fast[ANGLE] - dense[ANGLE]).abs());
+            }
+            // round-off only: 1e-12 rad is 6e-13 mm at the table
+            assert!(worst < 1e-12, "L = {inductance}: {worst:e} rad");
         }
     }
 

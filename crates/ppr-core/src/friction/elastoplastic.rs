@@ -1,7 +1,8 @@
 //! The elasto-plastic friction model (Dupont, Hayward, Armstrong, Altpeter 2002).
 
+use super::stribeck::{NEVER_SKIP, stribeck};
 use super::variation::{Modulated, Modulation, Uniform};
-use super::{BristleEval, BristleFriction, LuGre, PreparedLuGre, bristle_output, stribeck};
+use super::{BristleEval, BristleFriction, LuGre, PreparedLuGre, bristle_output};
 use crate::error::{Error, Result};
 use std::f64::consts::PI;
 
@@ -132,7 +133,13 @@ impl<M: Modulation> BristleFriction for PreparedElastoPlastic<M> {
         let sigma0 = c.stiffness(z);
         let same_direction = (z > 0.0 && omega > 0.0) || (z < 0.0 && omega < 0.0);
         let (z_rate, z_rate_d_omega, z_rate_d_z) = if same_direction {
-            let (g, dg) = stribeck(&c.levels, m.inverse_stribeck_velocity, omega);
+            // no skip: the derivative enters where terms cancel, so skipping would change bits
+            let (g, dg) = stribeck(
+                c.levels.side(omega),
+                m.inverse_stribeck_velocity,
+                omega,
+                NEVER_SKIP,
+            );
             let inv_g = 1.0 / g;
             let abs_v = omega.abs();
             let sign_v = omega.signum();

@@ -1,9 +1,10 @@
 //! The LuGre friction model (Canudas de Wit, Olsson, Astrom, Lischinsky 1995).
 
+use super::stribeck::{NEVER_SKIP, exp_skip_threshold, stribeck};
 use super::variation::{
     DwellStiction, FrictionVariation, LocalContact, Modulated, Modulation, Uniform,
 };
-use super::{BristleEval, BristleFriction, Levels, bristle_output, stribeck};
+use super::{BristleEval, BristleFriction, Levels, bristle_output};
 use crate::error::{Result, non_negative, positive, within};
 
 /// Largest contact stiffness accepted, N m/rad: the integrator is tested stable up to here.
@@ -173,8 +174,15 @@ impl LuGre {
         let nominal = self.nominal();
         let bounds = modulation.deflection_bounds(&nominal);
         let (low, high) = nominal.deflection_bounds();
+        // the skip is exact for the nominal levels only; a modulated contact always computes
+        let exp_skip = if modulation.is_uniform() {
+            exp_skip_threshold(&nominal.levels)
+        } else {
+            NEVER_SKIP
+        };
         PreparedLuGre {
             nominal,
+            exp_skip,
             bristle_damping: self.bristle_damping,
             viscous: self.viscous,
             inverse_stribeck_velocity: 1.0 / self.stribeck_velocity,
@@ -189,6 +197,8 @@ impl LuGre {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PreparedLuGre<M: Modulation = Uniform> {
     pub(super) nominal: LocalContact,
+    /// `(v / v_s)^2` above which the Stribeck exponential is skipped (bit-identically).
+    pub(super) exp_skip: f64,
     pub(super) bristle_damping: f64,
     pub(super) viscous: f64,
     pub(super) inverse_stribeck_velocity: f64,
@@ -233,16 +243,17 @@ impl<M: Modulation> BristleFriction for PreparedLuGre<M> {
     fn evaluate(&self, angle: f64, omega: f64, z: f64) -> BristleEval {
         let c = self.local(angle);
         let sigma0 = c.stiffness(z);
-        let (g, dg) = stribeck(&c.levels, self.inverse_stribeck_velocity, omega);
+        let (g, dg) = stribeck(
+            c.levels.side(omega),
+            self.inverse_stribeck_velocity,
+            omega,
+            self.exp_skip,
+        );
         let inv_g = 1.0 / g;
         let abs_v = omega.abs();
-        let sign_v = if omega > 0.0 {
-            1.0
-        } else if omega < 0.0 {
-            -1.0
-        } else {
-            0.0
-        };
+        // sign(v) in {-1, 0, 1}, branch-free: at rest the sign of v is noise, a branch on it
+        // would be mispredicted half the time
+        let sign_v = ((omega > 0.0) as i32 - (omega < 0.0) as i32) as f64;
         let z_rate = omega - sigma0 * abs_v * z * inv_g;
         // d/dv (|v| / g(v)) = (sign(v) g - |v| g') / g^2
         let z_rate_d_omega = 1.0 - sigma0 * z * (sign_v * g - abs_v * dg) * inv_g * inv_g;

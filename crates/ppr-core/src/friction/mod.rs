@@ -15,6 +15,7 @@
 mod coulomb;
 mod elastoplastic;
 mod lugre;
+pub mod stribeck;
 pub mod variation;
 
 pub use coulomb::Coulomb;
@@ -239,16 +240,6 @@ pub(crate) fn bristle_output(
     }
 }
 
-/// The Stribeck curve `g(v) = T_c + (T_s - T_c) exp(-(v / v_s)^2)` on the side of `v`, and
-/// its derivative `g'(v)`.
-#[inline(always)]
-pub(crate) fn stribeck(levels: &Levels, inverse_stribeck_velocity: f64, v: f64) -> (f64, f64) {
-    let (coulomb, stat) = levels.side(v);
-    let x = v * inverse_stribeck_velocity;
-    let drop = (stat - coulomb) * (-x * x).exp();
-    (coulomb + drop, -2.0 * x * inverse_stribeck_velocity * drop)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -262,22 +253,5 @@ mod tests {
         let err = levels.validate("plant.friction").unwrap_err();
         assert_eq!(err.parameter(), "plant.friction.static_backward");
         assert!(err.to_string().contains("0.41"), "{err}");
-    }
-
-    #[test]
-    fn stribeck_curve_runs_from_static_to_coulomb() {
-        let levels = Levels::paper();
-        let (g0, d0) = stribeck(&levels, 1.0 / 5e-3, 0.0);
-        assert_eq!(g0, 0.44);
-        assert_eq!(d0, 0.0);
-        let (g_fast, _) = stribeck(&levels, 1.0 / 5e-3, -1.0);
-        assert!((g_fast - 0.41).abs() < 1e-15);
-        // derivative against a central difference
-        let v = 3e-3;
-        let h = 1e-8;
-        let (_, d) = stribeck(&levels, 1.0 / 5e-3, v);
-        let fd =
-            (stribeck(&levels, 200.0, v + h).0 - stribeck(&levels, 200.0, v - h).0) / (2.0 * h);
-        assert!((d - fd).abs() < 1e-6 * d.abs(), "{d} vs {fd}");
     }
 }

@@ -52,6 +52,11 @@ pub trait Modulation: Copy {
     /// interval of the exact dynamics (`sigma0(y) z > T_s(y, tau) >= g(v)` everywhere
     /// beyond it, so `dz/dt` points back inside).
     fn deflection_bounds(&self, nominal: &LocalContact) -> (f64, f64);
+
+    /// Whether this is [`Uniform`]: the contact is the nominal one everywhere, always.
+    fn is_uniform(&self) -> bool {
+        false
+    }
 }
 
 /// The nominal contact everywhere, always: no variation, no dwell.
@@ -75,5 +80,9 @@ impl Modulation for Uniform {
     #[inline(always)]
     fn deflection_bounds(&self, nominal: &LocalContact) -> (f64, f64) {
         nominal.deflection_bounds()
+    }
+
+    fn is_uniform(&self) -> bool {
+        true
     }
 }

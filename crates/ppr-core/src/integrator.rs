@@ -223,6 +223,14 @@ impl<F: BristleFriction> BristleStepper<F> {
     pub fn friction(&self) -> &F {
         &self.friction
     }
+
+    /// One sub-step under voltage `u` (V): the body of [`PlantStepper::advance`], for callers
+    /// that interleave several steppers sub-step by sub-step (the batched loop).
+    #[inline(always)]
+    pub fn substep(&mut self, u: f64) {
+        self.refinements += refined_step(&self.motor, &self.friction, &mut self.x, u, self.h, 0);
+        self.friction.after_substep(self.x[SPEED], self.h);
+    }
 }
 
 impl<F: BristleFriction> PlantStepper for BristleStepper<F> {

@@ -17,6 +17,7 @@
 //! * [`monte_carlo`]: Monte Carlo runs and parameter sweeps of the step response.
 
 pub mod analysis;
+pub mod batch;
 pub mod controller;
 pub mod dynamics;
 pub mod error;

@@ -4,7 +4,7 @@ use crate::controller::{AnyController, Controller, ControllerSpec, VelocityEstim
 use crate::dynamics::Motor;
 use crate::error::{Error, Result, within};
 use crate::friction::{Friction, NoFriction};
-use crate::integrator::{BristleStepper, CoulombStepper, PlantStepper};
+use crate::integrator::{BristleStepper, CoulombStepper, Observation, PlantStepper};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
 use crate::trajectory::Trajectory;
@@ -139,21 +139,7 @@ pub fn simulate_cancellable(
     config: &SimulationConfig,
     cancel: &AtomicBool,
 ) -> Result<Trajectory> {
-    plant.validate()?;
-    config.validate()?;
-    let samples = config.intervals() + 1;
-    if reference.len() != 1 && reference.len() != samples {
-        return Err(Error::invalid_text(
-            "reference",
-            format!("{} values", reference.len()),
-            format!("one value or one per sample ({samples} for this duration and sample rate)"),
-        ));
-    }
-    if let Some((k, r)) = reference.iter().enumerate().find(|(_, r)| !r.is_finite()) {
-        return Err(Error::invalid(format!("reference[{k}]"), *r, "finite (mm)"));
-    }
-    let period = 1.0 / config.sample_rate;
-    let built = controller.build(period)?;
+    let built = check_run(plant, controller, reference, config)?;
     let motor = Motor::new(plant);
     let (_, h) = config.substeps();
     let run = Run {
@@ -183,6 +169,29 @@ pub fn simulate_cancellable(
             ),
         },
     }
+}
+
+/// Checks the inputs of one run and builds its controller.
+pub(crate) fn check_run(
+    plant: &Plant,
+    controller: &ControllerSpec,
+    reference: &[f64],
+    config: &SimulationConfig,
+) -> Result<AnyController> {
+    plant.validate()?;
+    config.validate()?;
+    let samples = config.intervals() + 1;
+    if reference.len() != 1 && reference.len() != samples {
+        return Err(Error::invalid_text(
+            "reference",
+            format!("{} values", reference.len()),
+            format!("one value or one per sample ({samples} for this duration and sample rate)"),
+        ));
+    }
+    if let Some((k, r)) = reference.iter().enumerate().find(|(_, r)| !r.is_finite()) {
+        return Err(Error::invalid(format!("reference[{k}]"), *r, "finite (mm)"));
+    }
+    controller.build(1.0 / config.sample_rate)
 }
 
 /// The inputs of one run, checked.
@@ -220,7 +229,7 @@ pub const CANCEL_CHECK_SAMPLES: usize = 64;
 /// the limit) over `[k T, (k+1) T)`, or `u(k-1)` with a computation delay.
 pub fn run_loop<S: PlantStepper, C: Controller>(
     mut stepper: S,
-    mut controller: C,
+    controller: C,
     plant: &Plant,
     reference: &[f64],
     config: &SimulationConfig,
@@ -228,48 +237,97 @@ pub fn run_loop<S: PlantStepper, C: Controller>(
 ) -> Result<Trajectory> {
     let intervals = config.intervals();
     let (substeps, _) = config.substeps();
-    let period = 1.0 / config.sample_rate;
-    let limit = plant.voltage_limit;
-    let mut sensor = SensorReader::new(plant.sensor, config.seed);
-    let mut velocity = VelocityEstimator::new(period);
-    let mut out = Trajectory::with_capacity(intervals + 1);
-    let mut applied = 0.0;
-    let mut pending = 0.0;
+    let mut side = SampledSide::new(controller, plant, reference, config);
     for k in 0..=intervals {
         if k % CANCEL_CHECK_SAMPLES == 0 && cancel.load(Ordering::Relaxed) {
             return Err(Error::Cancelled);
         }
-        let r = if reference.len() == 1 {
-            reference[0]
+        let u = side.sample(k, stepper.observe(side.applied));
+        if k < intervals {
+            stepper.advance(u, substeps);
+        }
+    }
+    Ok(side.finish(stepper.refinements()))
+}
+
+/// The sampled side of one closed loop: sensor, controller, velocity estimate, zero-order
+/// hold and the record. [`run_loop`] and the batched loop ([`crate::batch`]) share it, so a
+/// trial gives the same bits whichever runs it.
+pub(crate) struct SampledSide<'a, C: Controller> {
+    controller: C,
+    sensor: SensorReader,
+    velocity: VelocityEstimator,
+    out: Trajectory,
+    reference: &'a [f64],
+    period: f64,
+    screw_ratio: f64,
+    limit: f64,
+    delay: bool,
+    /// The voltage held over the current interval, V.
+    pub(crate) applied: f64,
+    pending: f64,
+}
+
+impl<'a, C: Controller> SampledSide<'a, C> {
+    pub(crate) fn new(
+        controller: C,
+        plant: &Plant,
+        reference: &'a [f64],
+        config: &SimulationConfig,
+    ) -> Self {
+        let period = 1.0 / config.sample_rate;
+        SampledSide {
+            controller,
+            sensor: SensorReader::new(plant.sensor, config.seed),
+            velocity: VelocityEstimator::new(period),
+            out: Trajectory::with_capacity(config.intervals() + 1),
+            reference,
+            period,
+            screw_ratio: plant.screw_ratio,
+            limit: plant.voltage_limit,
+            delay: config.computation_delay,
+            applied: 0.0,
+            pending: 0.0,
+        }
+    }
+
+    /// Sample `k` of the plant state `state`: records it and returns the voltage to hold
+    /// over `[k T, (k+1) T)` (also kept in `applied`).
+    #[inline]
+    pub(crate) fn sample(&mut self, k: usize, state: Observation) -> f64 {
+        let r = if self.reference.len() == 1 {
+            self.reference[0]
         } else {
-            reference[k]
+            self.reference[k]
         };
-        let state = stepper.observe(applied);
-        let position = plant.screw_ratio * state.angle;
-        let measured = sensor.read(position);
-        let u = controller.step(r, measured);
-        out.time.push(k as f64 * period);
+        let position = self.screw_ratio * state.angle;
+        let measured = self.sensor.read(position);
+        let u = self.controller.step(r, measured);
+        let out = &mut self.out;
+        out.time.push(k as f64 * self.period);
         out.reference.push(r);
         out.position.push(position);
         out.measured.push(measured);
         out.control.push(u);
-        out.region.push(controller.region());
-        out.velocity_estimate.push(velocity.update(measured));
+        out.region.push(self.controller.region());
+        out.velocity_estimate.push(self.velocity.update(measured));
         out.current.push(state.current);
         out.speed.push(state.speed);
         out.friction_torque.push(state.friction_torque);
-        if k < intervals {
-            let next = if config.computation_delay {
-                std::mem::replace(&mut pending, u)
-            } else {
-                u
-            };
-            applied = next.clamp(-limit, limit);
-            stepper.advance(applied, substeps);
-        }
+        let next = if self.delay {
+            std::mem::replace(&mut self.pending, u)
+        } else {
+            u
+        };
+        self.applied = next.clamp(-self.limit, self.limit);
+        self.applied
     }
-    out.refinements = stepper.refinements();
-    Ok(out)
+
+    /// The record, with the stepper's refinement count.
+    pub(crate) fn finish(mut self, refinements: u64) -> Trajectory {
+        self.out.refinements = refinements;
+        self.out
+    }
 }
 
 #[cfg(test)]

@@ -1,9 +1,11 @@
 //! Running trials: one trial, a range of trials on a thread pool, and the table of metrics.
 
 use super::{SweepSpec, Target, check_target, paths, trial_sensor_seed};
+use crate::batch::{LANES, Lane, simulate_batch};
 use crate::error::{Error, Result};
 use crate::metrics::{StepMetrics, step_metrics};
 use crate::simulation::{SimulationConfig, simulate_cancellable};
+use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -179,44 +181,63 @@ impl SweepTable {
     }
 }
 
-/// Runs trial `trial` of a validated `spec`.
-fn run_trial(spec: &SweepSpec, trial: u64, cancel: &AtomicBool) -> Result<Row> {
+/// A trial ready to run: its drawn values and the plant, controller and step they make.
+struct Prepared {
+    numbers: Vec<f64>,
+    target: Target,
+    config: SimulationConfig,
+}
+
+/// A drawn trial: ready to run, or already a row (it cannot run).
+enum Drawn {
+    Ready(Box<Prepared>),
+    Done(Row),
+}
+
+/// Draws trial `trial` of a validated `spec`.
+fn prepare_trial(spec: &SweepSpec, trial: u64) -> Drawn {
     let values = spec.values_unchecked(trial);
     let numbers: Vec<f64> = values.iter().map(|(_, v)| *v).collect();
-    let invalid = |status| {
-        Ok(Row {
-            status,
-            values: numbers.clone(),
-            metrics: None,
-        })
+    let invalid = |status| Row {
+        status,
+        values: numbers.clone(),
+        metrics: None,
     };
     if gave_up(spec, &values) {
-        return invalid(STATUS_GAVE_UP);
+        return Drawn::Done(invalid(STATUS_GAVE_UP));
     }
     let mut target: Target = spec.base();
     for (path, value) in &values {
         if paths::set(&mut target, path, *value).is_err() {
-            return invalid(STATUS_INVALID);
+            return Drawn::Done(invalid(STATUS_INVALID));
         }
     }
     if check_target(&target).is_err() {
-        return invalid(STATUS_INVALID);
+        return Drawn::Done(invalid(STATUS_INVALID));
     }
     let config = SimulationConfig {
         seed: trial_sensor_seed(spec.seed, trial),
         ..spec.config
     };
-    let run = simulate_cancellable(
-        &target.plant,
-        &target.controller,
-        &[target.reference],
-        &config,
-        cancel,
-    );
+    Drawn::Ready(Box::new(Prepared {
+        numbers,
+        target,
+        config,
+    }))
+}
+
+/// The row of a prepared trial from its run.
+fn finish_trial(spec: &SweepSpec, trial: Prepared, run: Result<Trajectory>) -> Result<Row> {
     let trajectory = match run {
         Ok(t) => t,
         Err(Error::Cancelled) => return Err(Error::Cancelled),
-        Err(_) => return invalid(STATUS_INVALID),
+        Err(_) => {
+            return Ok(Row {
+                status: STATUS_INVALID,
+                values: trial.numbers,
+                metrics: None,
+            });
+        }
     };
     let metrics = step_metrics(
         &trajectory.time,
@@ -227,9 +248,65 @@ fn run_trial(spec: &SweepSpec, trial: u64, cancel: &AtomicBool) -> Result<Row> {
     )?;
     Ok(Row {
         status: STATUS_OK,
-        values: numbers,
+        values: trial.numbers,
         metrics: Some(metrics),
     })
+}
+
+/// Runs one prepared trial alone.
+fn run_single(spec: &SweepSpec, trial: Prepared, cancel: &AtomicBool) -> Result<Row> {
+    let t = &trial.target;
+    let run = simulate_cancellable(
+        &t.plant,
+        &t.controller,
+        &[t.reference],
+        &trial.config,
+        cancel,
+    );
+    finish_trial(spec, trial, run)
+}
+
+/// Runs trials `lo..hi` of a validated `spec`: together as one batch
+/// ([`crate::batch::simulate_batch`]) when there are [`LANES`] of them and they can share
+/// one, else one by one. The rows are the same bits either way.
+fn run_trials(spec: &SweepSpec, lo: u64, hi: u64, cancel: &AtomicBool) -> Result<Vec<Row>> {
+    if cancel.load(Ordering::Relaxed) {
+        return Err(Error::Cancelled);
+    }
+    let drawn: Vec<Drawn> = (lo..hi).map(|i| prepare_trial(spec, i)).collect();
+    let ready = |d: Drawn| match d {
+        Drawn::Ready(p) => Some(*p),
+        Drawn::Done(_) => None,
+    };
+    if drawn.len() == LANES && drawn.iter().all(|d| matches!(d, Drawn::Ready(_))) {
+        let trials: Vec<Prepared> = drawn.into_iter().filter_map(ready).collect();
+        let references: Vec<[f64; 1]> = trials.iter().map(|t| [t.target.reference]).collect();
+        let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
+            plant: &trials[l].target.plant,
+            controller: &trials[l].target.controller,
+            reference: &references[l],
+            config: &trials[l].config,
+        });
+        return match simulate_batch(&lanes, cancel) {
+            Some(Ok(runs)) => trials
+                .into_iter()
+                .zip(runs)
+                .map(|(trial, run)| finish_trial(spec, trial, Ok(run)))
+                .collect(),
+            Some(Err(e)) => Err(e),
+            None => trials
+                .into_iter()
+                .map(|trial| run_single(spec, trial, cancel))
+                .collect(),
+        };
+    }
+    drawn
+        .into_iter()
+        .map(|d| match d {
+            Drawn::Ready(trial) => run_single(spec, *trial, cancel),
+            Drawn::Done(row) => Ok(row),
+        })
+        .collect()
 }
 
 /// Whether a NaN among `values` comes from a truncation that gave up (a grid value is never
@@ -256,16 +333,16 @@ pub fn run_range(
             format!(">= start = {start}"),
         ));
     }
+    // batches of LANES consecutive trials from `start` (the last may be shorter): a trial's
+    // rows do not depend on the batch it falls in, so neither on `start` nor on the threads
     let rows = || -> Result<Vec<Row>> {
-        (start..stop)
+        let batches: Vec<Vec<Row>> = (start..stop)
+            .step_by(LANES)
+            .collect::<Vec<u64>>()
             .into_par_iter()
-            .map(|i| {
-                if cancel.load(Ordering::Relaxed) {
-                    return Err(Error::Cancelled);
-                }
-                run_trial(spec, i, cancel)
-            })
-            .collect()
+            .map(|lo| run_trials(spec, lo, (lo + LANES as u64).min(stop), cancel))
+            .collect::<Result<_>>()?;
+        Ok(batches.into_iter().flatten().collect())
     };
     let rows = match threads {
         None => rows()?,

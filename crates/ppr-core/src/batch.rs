@@ -1,0 +1,250 @@
+//! Batched closed loops: [`LANES`] trials of one sweep stepped together, sub-step by
+//! sub-step, each with its own plant parameters, sensor and controller.
+//!
+//! A sub-step of one trial is a latency-bound chain (exponential, divide, solve, and again
+//! for the second stage), so one trial leaves most of a core idle. Interleaving the
+//! independent chains of several trials lets the core overlap them. Every lane runs exactly
+//! the scalar code of a single run ([`BristleStepper::substep`], [`SampledSide`]), so a
+//! trial's result is bit-identical whichever batch or lane ran it, or none (tested).
+//!
+//! A batch runs when all its trials use the same uniform bristle model (LuGre,
+//! elasto-plastic or no friction, without position variation or dwell) and the same timing;
+//! otherwise [`simulate_batch`] returns `None` and the caller runs the trials one by one.
+
+use crate::controller::{AnyController, ControllerSpec};
+use crate::dynamics::Motor;
+use crate::error::{Error, Result};
+use crate::friction::{BristleFriction, Friction, NoFriction};
+use crate::integrator::{BristleStepper, PlantStepper};
+use crate::plant::Plant;
+use crate::simulation::{CANCEL_CHECK_SAMPLES, SampledSide, SimulationConfig, check_run};
+use crate::trajectory::Trajectory;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Trials per batch.
+pub const LANES: usize = 4;
+
+/// The inputs of one trial of a batch.
+#[derive(Debug, Clone, Copy)]
+pub struct Lane<'a> {
+    pub plant: &'a Plant,
+    pub controller: &'a ControllerSpec,
+    /// Reference, mm: one value or one per sample.
+    pub reference: &'a [f64],
+    pub config: &'a SimulationConfig,
+}
+
+/// Runs the [`LANES`] trials of `lanes` together, or returns `None` when they cannot share
+/// a batch (different friction kinds, a modulated contact, a Coulomb model, different
+/// timing, or an input that fails its checks: the caller then runs each with
+/// [`crate::simulation::simulate_cancellable`], which reports the error). Each result
+/// equals that of the single run bit for bit; `Err(Cancelled)` once `cancel` is set.
+pub fn simulate_batch(
+    lanes: &[Lane<'_>; LANES],
+    cancel: &AtomicBool,
+) -> Option<Result<[Trajectory; LANES]>> {
+    let first = lanes[0].config;
+    let mut controllers = Vec::with_capacity(LANES);
+    for lane in lanes {
+        let c = lane.config;
+        let same_timing = c.duration == first.duration
+            && c.sample_rate == first.sample_rate
+            && c.substep == first.substep;
+        if !same_timing {
+            return None;
+        }
+        controllers.push(check_run(lane.plant, lane.controller, lane.reference, c).ok()?);
+    }
+    let controllers: [AnyController; LANES] = controllers.try_into().ok()?;
+    let (_, h) = first.substeps();
+    let motor = |l: usize| Motor::new(lanes[l].plant);
+    let kinds: [Friction; LANES] = std::array::from_fn(|l| lanes[l].plant.friction);
+    let g = |l: usize| lanes[l].plant.screw_ratio;
+    match kinds[0] {
+        Friction::None if kinds.iter().all(|k| matches!(k, Friction::None)) => Some(run(
+            lanes,
+            std::array::from_fn(|l| BristleStepper::new(motor(l), NoFriction, h)),
+            controllers,
+            cancel,
+        )),
+        Friction::LuGre(_) => {
+            let models: [_; LANES] = std::array::from_fn(|l| match kinds[l] {
+                Friction::LuGre(m) if m.modulation(g(l)).is_none() => Some(m.prepared()),
+                _ => None,
+            });
+            let models = lift(models)?;
+            Some(run(
+                lanes,
+                std::array::from_fn(|l| BristleStepper::new(motor(l), models[l], h)),
+                controllers,
+                cancel,
+            ))
+        }
+        Friction::ElastoPlastic(_) => {
+            let models: [_; LANES] = std::array::from_fn(|l| match kinds[l] {
+                Friction::ElastoPlastic(m) if m.modulation(g(l)).is_none() => Some(m.prepared()),
+                _ => None,
+            });
+            let models = lift(models)?;
+            Some(run(
+                lanes,
+                std::array::from_fn(|l| BristleStepper::new(motor(l), models[l], h)),
+                controllers,
+                cancel,
+            ))
+        }
+        _ => None,
+    }
+}
+
+/// `Some` of all, if every lane has one.
+fn lift<T: Copy>(items: [Option<T>; LANES]) -> Option<[T; LANES]> {
+    if items.iter().any(Option::is_none) {
+        return None;
+    }
+    Some(items.map(|m| m.expect("checked above")))
+}
+
+/// The batched loop: per sample every lane's sampled side, then the sub-steps of all lanes
+/// interleaved.
+fn run<F: BristleFriction>(
+    lanes: &[Lane<'_>; LANES],
+    mut steppers: [BristleStepper<F>; LANES],
+    controllers: [AnyController; LANES],
+    cancel: &AtomicBool,
+) -> Result<[Trajectory; LANES]> {
+    let config = lanes[0].config;
+    let intervals = config.intervals();
+    let (substeps, _) = config.substeps();
+    let mut controllers = controllers.into_iter();
+    let mut sides: [SampledSide<'_, AnyController>; LANES] = std::array::from_fn(|l| {
+        let controller = controllers.next().expect("one controller per lane");
+        SampledSide::new(
+            controller,
+            lanes[l].plant,
+            lanes[l].reference,
+            lanes[l].config,
+        )
+    });
+    let mut u = [0.0; LANES];
+    for k in 0..=intervals {
+        if k % CANCEL_CHECK_SAMPLES == 0 && cancel.load(Ordering::Relaxed) {
+            return Err(Error::Cancelled);
+        }
+        for l in 0..LANES {
+            u[l] = sides[l].sample(k, steppers[l].observe(sides[l].applied));
+        }
+        if k < intervals {
+            for _ in 0..substeps {
+                for l in 0..LANES {
+                    steppers[l].substep(u[l]);
+                }
+            }
+        }
+    }
+    let mut steppers = steppers.into_iter();
+    Ok(sides.map(|side| side.finish(steppers.next().expect("one stepper per lane").refinements())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::{PidParams, PprParams};
+    use crate::friction::{Coulomb, ElastoPlastic, LuGre};
+    use crate::simulation::simulate;
+
+    fn plants(friction: impl Fn(usize) -> Friction) -> Vec<Plant> {
+        (0..LANES)
+            .map(|l| Plant {
+                damping_forward: 50.46e-3 * (0.9 + 0.05 * l as f64),
+                friction: friction(l),
+                ..Plant::paper()
+            })
+            .collect()
+    }
+
+    fn check_lanes_equal_single_runs(plants: &[Plant], controller: &ControllerSpec) {
+        let references = [[0.1], [-0.05], [0.2], [-0.15]];
+        let configs: Vec<SimulationConfig> = (0..LANES)
+            .map(|l| SimulationConfig {
+                seed: l as u64,
+                ..SimulationConfig::paper(0.6)
+            })
+            .collect();
+        let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
+            plant: &plants[l],
+            controller,
+            reference: &references[l],
+            config: &configs[l],
+        });
+        let batch = simulate_batch(&lanes, &AtomicBool::new(false))
+            .expect("batchable")
+            .unwrap();
+        for l in 0..LANES {
+            let single = simulate(&plants[l], controller, &references[l], &configs[l]).unwrap();
+            assert_eq!(batch[l], single, "lane {l}");
+        }
+    }
+
+    #[test]
+    fn every_lane_equals_its_single_run_bit_for_bit() {
+        let ppr = ControllerSpec::Ppr(PprParams::paper());
+        let lugre = |l: usize| {
+            Friction::LuGre(LuGre {
+                stiffness_forward: 72.0 * (1.0 + 0.03 * l as f64),
+                ..LuGre::paper()
+            })
+        };
+        check_lanes_equal_single_runs(&plants(lugre), &ppr);
+        let pid = ControllerSpec::Pid(PidParams::paper());
+        check_lanes_equal_single_runs(&plants(lugre), &pid);
+        check_lanes_equal_single_runs(
+            &plants(|_| Friction::ElastoPlastic(ElastoPlastic::paper())),
+            &ppr,
+        );
+        check_lanes_equal_single_runs(&plants(|_| Friction::None), &pid);
+    }
+
+    #[test]
+    fn mixed_or_unsupported_batches_fall_back() {
+        let ppr = ControllerSpec::Ppr(PprParams::paper());
+        let config = SimulationConfig::paper(0.1);
+        let reference = [0.1];
+        let check = |plants: &[Plant]| {
+            let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
+                plant: &plants[l],
+                controller: &ppr,
+                reference: &reference,
+                config: &config,
+            });
+            simulate_batch(&lanes, &AtomicBool::new(false)).is_none()
+        };
+        let mixed = plants(|l| {
+            if l == 2 {
+                Friction::None
+            } else {
+                Friction::LuGre(LuGre::paper())
+            }
+        });
+        assert!(check(&mixed));
+        assert!(check(&plants(|_| Friction::Coulomb(Coulomb::paper()))));
+        let mut invalid = plants(|_| Friction::LuGre(LuGre::paper()));
+        invalid[1].inertia = -1.0;
+        assert!(check(&invalid));
+    }
+
+    #[test]
+    fn a_set_cancel_flag_stops_the_batch() {
+        let plants = plants(|_| Friction::LuGre(LuGre::paper()));
+        let ppr = ControllerSpec::Ppr(PprParams::paper());
+        let config = SimulationConfig::paper(0.5);
+        let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
+            plant: &plants[l],
+            controller: &ppr,
+            reference: &[0.1],
+            config: &config,
+        });
+        let result = simulate_batch(&lanes, &AtomicBool::new(true)).unwrap();
+        assert_eq!(result.unwrap_err(), Error::Cancelled);
+    }
+}

@@ -2,6 +2,7 @@
 //! alone) and the cost of one sub-step per friction model.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use ppr_core::batch::{LANES, LaneStepper, LuGreLanes};
 use ppr_core::controller::{Controller, PprParams};
 use ppr_core::dynamics::Motor;
 use ppr_core::friction::{ElastoPlastic, Levels, LuGre, NoFriction};
@@ -76,5 +77,47 @@ fn substep_per_model(c: &mut Criterion) {
     per_substep(c, "coulomb", CoulombStepper::new(motor, Levels::paper(), h));
 }
 
-criterion_group!(benches, w1_ppr_step, w3_ppr_sample, substep_per_model);
+/// One sub-step of the 4-lane LuGre kernel (per trial-sub-step), against 4 scalar steppers
+/// side by side on the same lanes.
+fn substep_batched(c: &mut Criterion) {
+    let plant = Plant::paper();
+    let motor = Motor::new(&plant);
+    let h = 10e-6;
+    let frictions: [_; LANES] = std::array::from_fn(|l| {
+        LuGre {
+            stiffness_forward: 72.0 * (1.0 + 0.02 * l as f64),
+            ..LuGre::paper()
+        }
+        .prepared()
+    });
+    let mut group = c.benchmark_group("substep");
+    group.throughput(Throughput::Elements((SUBSTEPS * LANES) as u64));
+    let mut kernel = LuGreLanes::new([motor; LANES], frictions, h).unwrap();
+    let mut scalar: [_; LANES] =
+        std::array::from_fn(|l| BristleStepper::new(motor, frictions[l], h));
+    let mut k = 0u32;
+    group.bench_function("lugre_lanes_kernel", |b| {
+        b.iter(|| {
+            k += 1;
+            let u = if (k / 8).is_multiple_of(2) { 0.3 } else { -0.3 };
+            LaneStepper::advance(&mut kernel, &[black_box(u); LANES], SUBSTEPS);
+        })
+    });
+    group.bench_function("lugre_lanes_scalar", |b| {
+        b.iter(|| {
+            k += 1;
+            let u = if (k / 8).is_multiple_of(2) { 0.3 } else { -0.3 };
+            LaneStepper::advance(&mut scalar, &[black_box(u); LANES], SUBSTEPS);
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    w1_ppr_step,
+    w3_ppr_sample,
+    substep_per_model,
+    substep_batched
+);
 criterion_main!(benches);

@@ -24,18 +24,18 @@ pub const BRISTLE: usize = 3;
 /// The plant's coefficients, with the divisions done once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Motor {
-    inductive: bool,
+    pub(crate) inductive: bool,
     /// `K_A / L`, `R / L`, `K_B / L` (inductive case).
-    gain_over_l: f64,
-    r_over_l: f64,
-    kb_over_l: f64,
+    pub(crate) gain_over_l: f64,
+    pub(crate) r_over_l: f64,
+    pub(crate) kb_over_l: f64,
     /// `K_A / R`, `K_B / R` (algebraic current).
-    gain_over_r: f64,
-    kb_over_r: f64,
-    torque_constant: f64,
-    inverse_inertia: f64,
-    damping_forward: f64,
-    damping_backward: f64,
+    pub(crate) gain_over_r: f64,
+    pub(crate) kb_over_r: f64,
+    pub(crate) torque_constant: f64,
+    pub(crate) inverse_inertia: f64,
+    pub(crate) damping_forward: f64,
+    pub(crate) damping_backward: f64,
 }
 
 impl Motor {

@@ -22,7 +22,7 @@ mod ros2;
 pub use ros2::{Ros2Factor, solve_dense};
 
 /// `gamma` of ROS2.
-const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
+pub(crate) const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
 
 /// The plant's state as the closed loop sees it at a sample instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -128,10 +128,10 @@ fn ros2_stages<F: BristleFriction>(
 pub const MAX_REFINEMENT: u32 = 10;
 
 /// Relative part of the refinement test.
-const REFINE_RTOL: f64 = 1e-2;
+pub(crate) const REFINE_RTOL: f64 = 1e-2;
 
 /// Absolute floors of the refinement test for `[i, theta, omega]`: A, rad, rad/s.
-const REFINE_ATOL: [f64; 3] = [1e-2, 1e-6, 1e-2];
+pub(crate) const REFINE_ATOL: [f64; 3] = [1e-2, 1e-6, 1e-2];
 
 /// One sub-step that refines itself where the fixed step cannot follow the dynamics.
 ///
@@ -164,7 +164,7 @@ pub fn refined_step<F: BristleFriction>(
 /// Two refined half steps in place of the rejected step of length `h` at `depth`.
 #[inline(never)]
 #[cold]
-fn split_step<F: BristleFriction>(
+pub(crate) fn split_step<F: BristleFriction>(
     motor: &Motor,
     friction: &F,
     x: &mut State,

@@ -196,17 +196,17 @@ impl LuGre {
 /// [`LuGre`] ready for the hot loop, its contact given by `M` ([`Uniform`]: the nominal one).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PreparedLuGre<M: Modulation = Uniform> {
-    pub(super) nominal: LocalContact,
+    pub(crate) nominal: LocalContact,
     /// `(v / v_s)^2` above which the Stribeck exponential is skipped (bit-identically).
-    pub(super) exp_skip: f64,
-    pub(super) bristle_damping: f64,
-    pub(super) viscous: f64,
-    pub(super) inverse_stribeck_velocity: f64,
+    pub(crate) exp_skip: f64,
+    pub(crate) bristle_damping: f64,
+    pub(crate) viscous: f64,
+    pub(crate) inverse_stribeck_velocity: f64,
     /// Invariant interval of `z` for every position and dwell, rad.
-    pub(super) bounds: (f64, f64),
+    pub(crate) bounds: (f64, f64),
     /// `max(T_sf / K_sf, T_sb / K_sb)` of the nominal contact, rad.
-    pub(super) scale: f64,
-    pub(super) modulation: M,
+    pub(crate) scale: f64,
+    pub(crate) modulation: M,
 }
 
 impl<M: Modulation> PreparedLuGre<M> {

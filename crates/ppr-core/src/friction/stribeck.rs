@@ -7,15 +7,17 @@
 //! multiply-add: Rust never contracts), so `g` is bit-identical on every machine, unlike a
 //! platform `libm` call, and its dependency chain is short (Estrin's scheme).
 
+use std::ops::{Add, Mul};
+
 /// `1.5 * 2^52`: `(t + M) - M` rounds `t` to the nearest integer for `|t| < 2^51`.
-const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+pub(crate) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 /// `1 / ln 2`.
-const INV_LN2: f64 = std::f64::consts::LOG2_E;
+pub(crate) const INV_LN2: f64 = std::f64::consts::LOG2_E;
 /// `ln 2` split for Cody-Waite reduction: `LN2_HI` has 32 trailing zero bits, so `n LN2_HI`
 /// is exact for the `n <= 1010` used here (fdlibm's constants).
-const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+pub(crate) const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+pub(crate) const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 
 /// Above this `t`, `exp(-t) < 1e-304` is returned as 0 (it is far below any friction level's
 /// half ulp; the reduction needs `n <= 1022`).
@@ -23,7 +25,7 @@ pub const EXP_NEG_CUTOFF: f64 = 700.0;
 
 /// `1 / k!`, `k = 0..=13`: on `|r| <= ln 2 / 2` the first omitted Taylor term of `e^r` is below
 /// 4e-18 relative.
-const EXP_COEFFICIENTS: [f64; 14] = [
+pub(crate) const EXP_COEFFICIENTS: [f64; 14] = [
     1.0,
     1.0,
     0.5,
@@ -69,23 +71,35 @@ pub fn exp_neg(t: f64) -> f64 {
     // the low bits of `shifted` hold n (0..=1010) as an integer
     let n_int = shifted.to_bits() & 0x7ff;
     let r = (n * LN2_HI - t) + n * LN2_LO;
+    let e_r = exp_taylor(r);
+    e_r * f64::from_bits((1023 - n_int) << 52)
+}
+
+/// `e^r` by its degree-13 Taylor polynomial in Estrin's scheme, for `f64` and for lanes of
+/// them alike (one source for both, so both give the same bits; `a * b` and `a + b` are
+/// exactly commutative in IEEE-754, so writing `r * c + d` for `d + c r` changes nothing).
+#[inline(always)]
+pub(crate) fn exp_taylor<T>(r: T) -> T
+where
+    T: Copy + Add<Output = T> + Mul<Output = T> + Add<f64, Output = T> + Mul<f64, Output = T>,
+{
+    let c = &EXP_COEFFICIENTS;
     let r2 = r * r;
     let r4 = r2 * r2;
     let r8 = r4 * r4;
-    let p01 = c[0] + c[1] * r;
-    let p23 = c[2] + c[3] * r;
-    let p45 = c[4] + c[5] * r;
-    let p67 = c[6] + c[7] * r;
-    let p89 = c[8] + c[9] * r;
-    let p1011 = c[10] + c[11] * r;
-    let p1213 = c[12] + c[13] * r;
-    let p03 = p01 + p23 * r2;
-    let p47 = p45 + p67 * r2;
-    let p811 = p89 + p1011 * r2;
-    let p07 = p03 + p47 * r4;
-    let p813 = p811 + p1213 * r4;
-    let e_r = p07 + p813 * r8;
-    e_r * f64::from_bits((1023 - n_int) << 52)
+    let p01 = r * c[1] + c[0];
+    let p23 = r * c[3] + c[2];
+    let p45 = r * c[5] + c[4];
+    let p67 = r * c[7] + c[6];
+    let p89 = r * c[9] + c[8];
+    let p1011 = r * c[11] + c[10];
+    let p1213 = r * c[13] + c[12];
+    let p03 = p23 * r2 + p01;
+    let p47 = p67 * r2 + p45;
+    let p811 = p1011 * r2 + p89;
+    let p07 = p47 * r4 + p03;
+    let p813 = p1213 * r4 + p811;
+    p813 * r8 + p07
 }
 
 /// The Stribeck curve `g(v)` on the side of `v` and its derivative `g'(v)`, from the levels

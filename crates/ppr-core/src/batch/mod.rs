@@ -11,11 +11,17 @@
 //! elasto-plastic or no friction, without position variation or dwell) and the same timing;
 //! otherwise [`simulate_batch`] returns `None` and the caller runs the trials one by one.
 
+mod lanes;
+mod lugre_lanes;
+
+pub use lanes::Lanes;
+pub use lugre_lanes::{LaneStepper, LuGreLanes};
+
 use crate::controller::{AnyController, ControllerSpec};
 use crate::dynamics::Motor;
 use crate::error::{Error, Result};
-use crate::friction::{BristleFriction, Friction, NoFriction};
-use crate::integrator::{BristleStepper, PlantStepper};
+use crate::friction::{Friction, NoFriction};
+use crate::integrator::BristleStepper;
 use crate::plant::Plant;
 use crate::simulation::{CANCEL_CHECK_SAMPLES, SampledSide, SimulationConfig, check_run};
 use crate::trajectory::Trajectory;
@@ -73,12 +79,16 @@ pub fn simulate_batch(
                 _ => None,
             });
             let models = lift(models)?;
-            Some(run(
-                lanes,
-                std::array::from_fn(|l| BristleStepper::new(motor(l), models[l], h)),
-                controllers,
-                cancel,
-            ))
+            let motors: [Motor; LANES] = std::array::from_fn(motor);
+            Some(match LuGreLanes::new(motors, models, h) {
+                Some(kernel) => run(lanes, kernel, controllers, cancel),
+                None => run(
+                    lanes,
+                    std::array::from_fn(|l| BristleStepper::new(motors[l], models[l], h)),
+                    controllers,
+                    cancel,
+                ),
+            })
         }
         Friction::ElastoPlastic(_) => {
             let models: [_; LANES] = std::array::from_fn(|l| match kinds[l] {
@@ -106,10 +116,10 @@ fn lift<T: Copy>(items: [Option<T>; LANES]) -> Option<[T; LANES]> {
 }
 
 /// The batched loop: per sample every lane's sampled side, then the sub-steps of all lanes
-/// interleaved.
-fn run<F: BristleFriction>(
+/// together.
+fn run<S: LaneStepper<LANES>>(
     lanes: &[Lane<'_>; LANES],
-    mut steppers: [BristleStepper<F>; LANES],
+    mut steppers: S,
     controllers: [AnyController; LANES],
     cancel: &AtomicBool,
 ) -> Result<[Trajectory; LANES]> {
@@ -132,18 +142,17 @@ fn run<F: BristleFriction>(
             return Err(Error::Cancelled);
         }
         for l in 0..LANES {
-            u[l] = sides[l].sample(k, steppers[l].observe(sides[l].applied));
+            u[l] = sides[l].sample(k, steppers.observe(l, sides[l].applied));
         }
         if k < intervals {
-            for _ in 0..substeps {
-                for l in 0..LANES {
-                    steppers[l].substep(u[l]);
-                }
-            }
+            steppers.advance(&u, substeps);
         }
     }
-    let mut steppers = steppers.into_iter();
-    Ok(sides.map(|side| side.finish(steppers.next().expect("one stepper per lane").refinements())))
+    let mut l = 0;
+    Ok(sides.map(|side| {
+        l += 1;
+        side.finish(steppers.refinements(l - 1))
+    }))
 }
 
 #[cfg(test)]
@@ -164,7 +173,9 @@ mod tests {
     }
 
     fn check_lanes_equal_single_runs(plants: &[Plant], controller: &ControllerSpec) {
-        let references = [[0.1], [-0.05], [0.2], [-0.15]];
+        let references: Vec<[f64; 1]> = (0..LANES)
+            .map(|l| [[0.1, -0.05, 0.2, -0.15][l % 4] * (1.0 + 0.1 * (l / 4) as f64)])
+            .collect();
         let configs: Vec<SimulationConfig> = (0..LANES)
             .map(|l| SimulationConfig {
                 seed: l as u64,
@@ -203,6 +214,40 @@ mod tests {
             &ppr,
         );
         check_lanes_equal_single_runs(&plants(|_| Friction::None), &pid);
+    }
+
+    #[test]
+    fn lanes_that_refine_equal_their_single_runs() {
+        // a stiff contact at a long sub-step: the refinement test fires, the lanes that
+        // need it are redone by the scalar code
+        let stiff = |l: usize| {
+            Friction::LuGre(LuGre {
+                stiffness_forward: 2e4 * (1.0 + 0.1 * l as f64),
+                stiffness_backward: 2e4,
+                ..LuGre::paper()
+            })
+        };
+        let plants = plants(stiff);
+        let ppr = ControllerSpec::Ppr(PprParams::paper());
+        let config = SimulationConfig {
+            substep: 1e-3,
+            ..SimulationConfig::paper(0.3)
+        };
+        let reference = [0.1];
+        let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
+            plant: &plants[l],
+            controller: &ppr,
+            reference: &reference,
+            config: &config,
+        });
+        let batch = simulate_batch(&lanes, &AtomicBool::new(false))
+            .unwrap()
+            .unwrap();
+        for l in 0..LANES {
+            let single = simulate(&plants[l], &ppr, &reference, &config).unwrap();
+            assert!(single.refinements > 0);
+            assert_eq!(batch[l], single, "lane {l}");
+        }
     }
 
     #[test]

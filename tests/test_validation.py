@@ -405,7 +405,7 @@ def test_analysis_without_friction_names_the_friction(call):
     check_invalid(lambda: call(NO_FRICTION), "plant.friction", "None",
                   "a friction model with static friction levels")
     check_invalid(lambda: ppr.analysis.stick_time_constant(NO_FRICTION, 10.0), "plant.friction",
-                  None, ("LuGre or ElastoPlastic", "K_s"))
+                  None, ("LuGre, ElastoPlastic or StictionSpring", "K_s"))
 
 
 @pytest.mark.parametrize("call", [
@@ -414,7 +414,7 @@ def test_analysis_without_friction_names_the_friction(call):
 ], ids=["presliding_range", "stick_time_constant"])
 def test_analysis_that_needs_stiffness_rejects_coulomb_friction(call):
     check_invalid(lambda: call(COULOMB_PLANT), "plant.friction", None,
-                  ("LuGre or ElastoPlastic", "K_s"))
+                  ("LuGre, ElastoPlastic or StictionSpring", "K_s"))
 
 
 def test_coulomb_friction_has_levels_for_the_other_formulas():

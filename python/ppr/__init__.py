@@ -21,7 +21,7 @@ from ._core import __version__
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
 from .errors import InvalidParameter
 from .friction import (Coulomb, DwellStiction, ElastoPlastic, FrictionModel, FrictionVariation,
-                       LuGre)
+                       LuGre, StictionSpring)
 from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, Summary,
                           SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
@@ -37,6 +37,7 @@ __all__ = [
     "LuGre",
     "ElastoPlastic",
     "Coulomb",
+    "StictionSpring",
     "FrictionModel",
     "FrictionVariation",
     "DwellStiction",

@@ -20,6 +20,7 @@ def simulate(
     substep: float,
     seed: int,
     computation_delay: bool,
+    stepper: str = "fixed",
 ) -> dict[str, Any]: ...
 def sample_times(duration: float, sample_rate: float, substep: float) -> npt.NDArray[np.float64]: ...
 def step_metrics(

@@ -11,7 +11,7 @@ from typing import Sequence
 from . import __version__
 from .controllers import PID, PPR
 from .errors import InvalidParameter
-from .friction import Coulomb, ElastoPlastic, LuGre
+from .friction import Coulomb, ElastoPlastic, LuGre, StictionSpring
 from .plant import Plant
 from .simulation import SIGNALS, SimulationResult, simulate
 
@@ -21,6 +21,7 @@ _FRICTION = {
     "lugre": LuGre.paper,
     "elastoplastic": ElastoPlastic.paper,
     "coulomb": Coulomb.paper,
+    "stiction_spring": StictionSpring.paper,
     "none": lambda: None,
 }
 
@@ -63,6 +64,10 @@ def _parser() -> argparse.ArgumentParser:
                      help="controller sample rate, Hz (default: 250)")
     sim.add_argument("--substep", type=float, default=10e-6, metavar="S",
                      help="integrator sub-step, s, 1e-6 to 1e-3 (default: 1e-5)")
+    sim.add_argument("--stepper", choices=["fixed", "exact"], default="fixed",
+                     help="plant stepper: fixed sub-step, or exact (matrix exponentials and "
+                     "located mode switches; stiction_spring or none friction only) "
+                     "(default: fixed)")
     sim.add_argument("--tolerance", type=float, default=1e-3, metavar="MM",
                      help="settling band, mm (default: 0.001, one sensor count)")
     sim.add_argument("--kp", type=float, metavar="V/MM", help="proportional gain, V/mm")
@@ -141,7 +146,7 @@ def _simulate(args: argparse.Namespace) -> int:
     plant = dataclasses.replace(Plant.paper(), friction=_FRICTION[args.friction]())
     controller = _controller(args)
     result = simulate(plant, controller, reference=args.step, duration=args.duration,
-                      sample_rate=args.sample_rate, substep=args.substep)
+                      sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper)
     m = result.step_metrics(tolerance=args.tolerance)
     rows = [
         ("controller", repr(controller)),

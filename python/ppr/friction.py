@@ -15,13 +15,13 @@ lubrication.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import ClassVar, Union
 
 from . import _core
 
-__all__ = ["LuGre", "ElastoPlastic", "Coulomb", "FrictionModel", "FrictionVariation",
-           "DwellStiction"]
+__all__ = ["LuGre", "ElastoPlastic", "Coulomb", "StictionSpring", "FrictionModel",
+           "FrictionVariation", "DwellStiction"]
 
 _PAPER_INERTIA = 2.02e-3
 _PAPER_STIFFNESS = (72.0, 79.0)
@@ -310,4 +310,58 @@ class Coulomb:
         )
 
 
-FrictionModel = Union[LuGre, ElastoPlastic, Coulomb]
+@dataclass(frozen=True)
+class StictionSpring:
+    """Stiction spring: a linear presliding spring up to breakaway, Coulomb friction in slip.
+
+    Stuck, the friction is ``T_f = K_s delta + sigma1 omega`` with ``delta = theta -
+    theta_anchor`` (rad) and ``K_s`` from the side of ``delta`` (forward for ``delta >= 0``);
+    the contact breaks away when ``K_s delta`` reaches ``T_s`` on that side and slips in that
+    direction with ``T_f = s T_c`` (side ``s``). Slip ends when the speed reaches 0; the contact
+    sticks again at ``delta = s T_c / K_s``, so the friction is continuous at the switch.
+
+    With the voltage held over a sample the plant is then piecewise affine (four stuck modes,
+    two slip modes), and ``ppr.simulate(..., stepper="exact")`` advances it exactly (matrix
+    exponentials, mode switches located to round-off); the default fixed sub-step switches
+    modes at sub-step resolution (first order in the sub-step at the switches). No
+    ``variation`` or ``dwell``.
+
+    Parameters
+    ----------
+    stiffness_forward, stiffness_backward : float
+        ``K_s`` for ``delta >= 0`` / ``delta < 0``, N m/rad, in (0, 1e5].
+    coulomb_forward, coulomb_backward : float
+        ``T_c`` magnitudes, N m, >= 0.
+    static_forward, static_backward : float
+        ``T_s`` magnitudes, N m, >= the Coulomb level on the same side.
+    bristle_damping : float
+        ``sigma1``, damping of the presliding spring while stuck, N m s/rad, >= 0.
+
+    Notes
+    -----
+    :meth:`paper` takes Table 1's ``K_s`` 72 / 79 N m/rad and levels (``T_c`` 0.20 / 0.41,
+    ``T_s`` 0.44 / 0.67 N m) and the LuGre preset's critical ``sigma1 = 2 sqrt(mean K_s J) =
+    0.781`` N m s/rad.
+    """
+
+    stiffness_forward: float
+    stiffness_backward: float
+    coulomb_forward: float
+    coulomb_backward: float
+    static_forward: float
+    static_backward: float
+    bristle_damping: float
+
+    _kind: ClassVar[str] = "stiction_spring"
+
+    def __post_init__(self) -> None:
+        _core.validate_friction(self)
+
+    @classmethod
+    def paper(cls) -> "StictionSpring":
+        """Table 1's ``K_s`` and levels, the LuGre preset's ``sigma1``."""
+        lugre = LuGre.paper()
+        return cls(**{f.name: getattr(lugre, f.name) for f in fields(cls)})
+
+
+FrictionModel = Union[LuGre, ElastoPlastic, Coulomb, StictionSpring]

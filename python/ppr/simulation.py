@@ -216,6 +216,7 @@ def simulate(
     substep: float = 10e-6,
     seed: int = 0,
     computation_delay: bool = False,
+    stepper: str = "fixed",
 ) -> SimulationResult:
     """Simulate the sampled closed loop.
 
@@ -242,6 +243,11 @@ def simulate(
         Seed of the sensor noise (ChaCha8), >= 0.
     computation_delay : bool
         Apply ``u(k)`` one sample late.
+    stepper : {"fixed", "exact"}
+        How the plant is advanced over a sample: ``"fixed"``, the fixed sub-step ``substep``
+        (every friction model); ``"exact"``, matrix exponentials with the mode switches
+        located to round-off (``substep`` unused), only for :class:`~ppr.StictionSpring`
+        friction or none.
 
     Returns
     -------
@@ -262,7 +268,7 @@ def simulate(
     r = _reference_array(reference, float(duration), float(sample_rate), float(substep))
     out = _core.simulate(
         plant, controller, np.ascontiguousarray(r, dtype=float), float(duration),
-        float(sample_rate), float(substep), int(seed), bool(computation_delay),
+        float(sample_rate), float(substep), int(seed), bool(computation_delay), str(stepper),
     )
     refinements = int(out.pop("refinements"))
     arrays = {k: _readonly(v) for k, v in out.items()}

@@ -75,7 +75,7 @@ fn stiffness(plant: &Plant) -> Result<(f64, f64)> {
         Error::invalid_text(
             "plant.friction",
             "a model without contact stiffness",
-            "LuGre or ElastoPlastic (a model with presliding stiffness K_s)",
+            "LuGre, ElastoPlastic or StictionSpring (a model with presliding stiffness K_s)",
         )
     })
 }

@@ -8,9 +8,13 @@
 //! torque N m, angles rad, speeds rad/s (motor shaft) or mm/s (table).
 //!
 //! * [`plant`]: the DC motor, amplifier and ball screw of Fig. 2(b) and Table 1.
-//! * [`friction`]: LuGre, elasto-plastic and Coulomb (Fig. 1) friction, direction-dependent.
+//! * [`friction`]: LuGre, elasto-plastic, Coulomb (Fig. 1) and stiction-spring friction,
+//!   direction-dependent.
 //! * [`sensor`]: quantisation and noise of the position sensor.
-//! * [`dynamics`] and [`integrator`]: the stiff fixed-sub-step integrator (ROS2 Rosenbrock).
+//! * [`dynamics`] and [`integrator`]: the stiff fixed-sub-step integrator (ROS2 Rosenbrock);
+//!   [`stiction_stepper`]: its stick/slip stepper for the stiction spring.
+//! * [`exact`]: the exact (matrix-exponential, event-locating) stepper of the piecewise-affine
+//!   plant: stiction spring or no friction.
 //! * [`controller`]: PID, PPR (Table 2) and open-loop sample-by-sample controllers.
 //! * [`simulation`]: the sampled closed loop; [`trajectory`] holds its output.
 //! * [`metrics`]: step-response metrics; [`analysis`]: the paper's closed-form results.
@@ -20,6 +24,7 @@ pub mod analysis;
 pub mod controller;
 pub mod dynamics;
 pub mod error;
+pub mod exact;
 pub mod friction;
 pub mod integrator;
 pub mod metrics;
@@ -28,6 +33,7 @@ pub mod plant;
 pub mod random;
 pub mod sensor;
 pub mod simulation;
+pub mod stiction_stepper;
 pub mod trajectory;
 
 pub use controller::{AnyController, Controller, ControllerSpec};
@@ -36,5 +42,5 @@ pub use friction::Friction;
 pub use metrics::StepMetrics;
 pub use plant::Plant;
 pub use sensor::Sensor;
-pub use simulation::{SimulationConfig, simulate};
+pub use simulation::{SimulationConfig, Stepper, simulate};
 pub use trajectory::Trajectory;

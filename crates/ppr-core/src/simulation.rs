@@ -3,10 +3,12 @@
 use crate::controller::{AnyController, Controller, ControllerSpec, VelocityEstimator};
 use crate::dynamics::Motor;
 use crate::error::{Error, Result, within};
+use crate::exact::ExactStepper;
 use crate::friction::{Friction, NoFriction};
 use crate::integrator::{BristleStepper, CoulombStepper, PlantStepper};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
+use crate::stiction_stepper::StictionSpringStepper;
 use crate::trajectory::Trajectory;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -33,6 +35,48 @@ pub fn check_sample_rate(sample_rate: f64) -> Result<()> {
     )
 }
 
+/// Which plant stepper advances the plant over a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Stepper {
+    /// The fixed sub-step of `SimulationConfig::substep` (ROS2; stick/slip steppers for the
+    /// Coulomb and stiction-spring models). Every friction model.
+    #[default]
+    FixedStep,
+    /// The exact stepper ([`ExactStepper`]): matrix exponentials and located mode switches,
+    /// exact to round-off; the sub-step is not used. Only for
+    /// [`Friction::StictionSpring`] and [`Friction::None`].
+    Exact,
+}
+
+impl Stepper {
+    /// `"fixed"` or `"exact"`.
+    pub fn from_name(name: &str) -> Result<Self> {
+        match name {
+            "fixed" => Ok(Stepper::FixedStep),
+            "exact" => Ok(Stepper::Exact),
+            other => Err(Error::invalid_text(
+                "stepper",
+                format!("{other:?}"),
+                "\"fixed\" or \"exact\"",
+            )),
+        }
+    }
+
+    /// Checks that the stepper can run `friction`.
+    pub fn check(&self, friction: &Friction) -> Result<()> {
+        match (self, friction) {
+            (Stepper::FixedStep, _)
+            | (Stepper::Exact, Friction::None | Friction::StictionSpring(_)) => Ok(()),
+            (Stepper::Exact, _) => Err(Error::invalid_text(
+                "stepper",
+                "\"exact\"",
+                "\"fixed\" for this friction model: the exact stepper runs only \
+                 StictionSpring friction or none (friction=None)",
+            )),
+        }
+    }
+}
+
 /// How to run the loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimulationConfig {
@@ -47,6 +91,8 @@ pub struct SimulationConfig {
     pub seed: u64,
     /// Apply `u(k)` one sample late, over `[(k+1) T, (k+2) T)`, as a computation delay.
     pub computation_delay: bool,
+    /// The plant stepper.
+    pub stepper: Stepper,
 }
 
 impl SimulationConfig {
@@ -58,6 +104,7 @@ impl SimulationConfig {
             substep: 10e-6,
             seed: 0,
             computation_delay: false,
+            stepper: Stepper::FixedStep,
         }
     }
 
@@ -141,6 +188,7 @@ pub fn simulate_cancellable(
 ) -> Result<Trajectory> {
     plant.validate()?;
     config.validate()?;
+    config.stepper.check(&plant.friction)?;
     let samples = config.intervals() + 1;
     if reference.len() != 1 && reference.len() != samples {
         return Err(Error::invalid_text(
@@ -155,7 +203,7 @@ pub fn simulate_cancellable(
     let period = 1.0 / config.sample_rate;
     let built = controller.build(period)?;
     let motor = Motor::new(plant);
-    let (_, h) = config.substeps();
+    let (n, h) = config.substeps();
     let run = Run {
         plant,
         reference,
@@ -165,6 +213,13 @@ pub fn simulate_cancellable(
     // One dispatch per run: uniform models (no variation, no dwell) run the plain
     // monomorphised loop, modulated ones their own.
     let g = plant.screw_ratio;
+    if config.stepper == Stepper::Exact {
+        let contact = match plant.friction {
+            Friction::StictionSpring(m) => Some(m),
+            _ => None,
+        };
+        return run.with(ExactStepper::new(plant, contact, period, n), built);
+    }
     match plant.friction {
         Friction::None => run.with(BristleStepper::new(motor, NoFriction, h), built),
         Friction::LuGre(m) => match m.modulation(g) {
@@ -182,6 +237,7 @@ pub fn simulate_cancellable(
                 built,
             ),
         },
+        Friction::StictionSpring(m) => run.with(StictionSpringStepper::new(motor, m, h), built),
     }
 }
 

@@ -1,9 +1,9 @@
 //! End-to-end checks of the core through its public API.
 
 use ppr_core::controller::{PidParams, PprParams};
-use ppr_core::friction::{Coulomb, ElastoPlastic};
+use ppr_core::friction::{Coulomb, ElastoPlastic, LuGre, StictionSpring};
 use ppr_core::metrics::step_metrics;
-use ppr_core::{ControllerSpec, Friction, Plant, SimulationConfig, analysis, simulate};
+use ppr_core::{ControllerSpec, Friction, Plant, SimulationConfig, Stepper, analysis, simulate};
 
 const STEPS: [f64; 6] = [0.05, 0.1, 0.2, -0.05, -0.1, -0.2];
 
@@ -74,4 +74,155 @@ fn invalid_input_is_an_error_not_a_panic() {
     .unwrap_err();
     assert_eq!(err.parameter(), "plant.inertia");
     assert!(err.to_string().contains("NaN"), "{err}");
+}
+
+fn spring_plant() -> Plant {
+    Plant {
+        friction: Friction::StictionSpring(StictionSpring::paper()),
+        ..Plant::paper()
+    }
+}
+
+fn with_stepper(duration: f64, stepper: Stepper, substep: f64) -> SimulationConfig {
+    SimulationConfig {
+        stepper,
+        substep,
+        ..SimulationConfig::paper(duration)
+    }
+}
+
+#[test]
+fn the_exact_stepper_runs_only_the_piecewise_affine_models() {
+    let spec = ControllerSpec::Ppr(PprParams::paper());
+    let exact = with_stepper(0.2, Stepper::Exact, 10e-6);
+    for friction in [
+        Friction::LuGre(LuGre::paper()),
+        Friction::ElastoPlastic(ElastoPlastic::paper()),
+        Friction::Coulomb(Coulomb::paper()),
+    ] {
+        let plant = Plant {
+            friction,
+            ..Plant::paper()
+        };
+        let err = simulate(&plant, &spec, &[0.1], &exact).unwrap_err();
+        assert_eq!(err.parameter(), "stepper");
+        assert!(err.to_string().contains("StictionSpring"), "{err}");
+    }
+    for friction in [Friction::None, spring_plant().friction] {
+        let plant = Plant {
+            friction,
+            ..Plant::paper()
+        };
+        simulate(&plant, &spec, &[0.1], &exact).unwrap();
+    }
+    assert_eq!(
+        Stepper::from_name("rk4").unwrap_err().parameter(),
+        "stepper"
+    );
+}
+
+/// Open-loop voltages per sample (250 Hz) for 0.6 s: a sine of 1.6 times the forward
+/// breakaway voltage, then rest: stick, slip both ways, restick.
+fn open_loop_profile() -> Vec<f64> {
+    let u_m = 0.44 / Plant::paper().torque_per_volt();
+    (0..150)
+        .map(|k| {
+            if k < 100 {
+                1.6 * u_m * (2.0 * std::f64::consts::PI * k as f64 / 50.0).sin()
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn fixed_step_stiction_spring_converges_to_the_exact_stepper() {
+    let plant = spring_plant();
+    let spec = ControllerSpec::OpenLoop(open_loop_profile());
+    let exact = simulate(
+        &plant,
+        &spec,
+        &[0.0],
+        &with_stepper(0.6, Stepper::Exact, 10e-6),
+    )
+    .unwrap();
+    let substeps = [40e-6, 20e-6, 10e-6, 5e-6, 2.5e-6, 1.25e-6];
+    let errors: Vec<f64> = substeps
+        .iter()
+        .map(|&h| {
+            let run = simulate(
+                &plant,
+                &spec,
+                &[0.0],
+                &with_stepper(0.6, Stepper::FixedStep, h),
+            )
+            .unwrap();
+            run.position
+                .iter()
+                .zip(&exact.position)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    // least-squares slope of log(error) against log(h)
+    let xs: Vec<f64> = substeps.iter().map(|h| h.ln()).collect();
+    let ys: Vec<f64> = errors.iter().map(|e| e.ln()).collect();
+    let (mx, my) = (xs.iter().sum::<f64>() / 6.0, ys.iter().sum::<f64>() / 6.0);
+    let order = xs
+        .iter()
+        .zip(&ys)
+        .map(|(x, y)| (x - mx) * (y - my))
+        .sum::<f64>()
+        / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
+    println!("errors {errors:?} order {order}");
+    assert!(
+        (0.8..1.3).contains(&order),
+        "order {order}, errors {errors:?}"
+    );
+    assert!(errors[2] < 2e-5, "error at 10 us: {} mm", errors[2]);
+}
+
+/// The first sample where two runs read different sensor counts, if any.
+fn first_difference(a: &ppr_core::Trajectory, b: &ppr_core::Trajectory) -> Option<usize> {
+    a.measured.iter().zip(&b.measured).position(|(x, y)| x != y)
+}
+
+#[test]
+fn closed_loop_ppr_sensor_sequences_fixed_step_against_exact() {
+    // Measured on the six paper steps (2 s, Table 2): the fixed 10 us step reads the same
+    // sequence as the exact stepper on 1 of 6 (-0.05 mm); the others part at samples 44, 20,
+    // 40, 36, 6, each time where the two true positions, 15-40 nm apart (the fixed step's
+    // first-order error at the switches), straddle a 1 um count boundary. At 1 us, 5 of 6
+    // agree (0.1 mm parts at sample 32).
+    let plant = spring_plant();
+    let spec = ControllerSpec::Ppr(PprParams::paper());
+    let resolution = plant.sensor.resolution;
+    let (mut agree_10us, mut agree_1us) = (0, 0);
+    for step in STEPS {
+        let run =
+            |stepper, h| simulate(&plant, &spec, &[step], &with_stepper(2.0, stepper, h)).unwrap();
+        let exact = run(Stepper::Exact, 10e-6);
+        let fixed = run(Stepper::FixedStep, 10e-6);
+        let fine = run(Stepper::FixedStep, 1e-6);
+        agree_1us += usize::from(first_difference(&fine, &exact).is_none());
+        match first_difference(&fixed, &exact) {
+            None => agree_10us += 1,
+            Some(k) => {
+                let (a, b) = (fixed.position[k], exact.position[k]);
+                assert!(
+                    (a - b).abs() < 5e-5,
+                    "step {step}, sample {k}: {a} vs {b} mm"
+                );
+                let boundary = ((a.max(b) / resolution - 0.5).floor() + 0.5) * resolution;
+                assert!(
+                    a.min(b) < boundary && boundary <= a.max(b),
+                    "step {step}: {a} {b}"
+                );
+                let counts = (fixed.measured[k] - exact.measured[k]).abs() / resolution;
+                assert_eq!(counts.round(), 1.0, "step {step}, sample {k}");
+            }
+        }
+    }
+    assert_eq!((agree_10us, agree_1us), (1, 5));
 }

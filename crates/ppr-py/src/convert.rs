@@ -3,7 +3,9 @@
 
 use crate::errors::CoreError;
 use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
-use ppr_core::friction::{Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Levels, LuGre};
+use ppr_core::friction::{
+    Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Levels, LuGre, StictionSpring,
+};
 use ppr_core::{ControllerSpec, Friction, Plant, Sensor};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -95,7 +97,7 @@ fn dwell(model: &Bound<'_, PyAny>) -> PyResult<Option<DwellStiction>> {
     }))
 }
 
-/// `ppr.LuGre`, `ppr.ElastoPlastic`, `ppr.Coulomb` or `None`.
+/// `ppr.LuGre`, `ppr.ElastoPlastic`, `ppr.Coulomb`, `ppr.StictionSpring` or `None`.
 pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
     if obj.is_none() {
         return Ok(Friction::None);
@@ -125,8 +127,14 @@ pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
             variation: variation(obj)?,
             dwell: dwell(obj)?,
         })),
+        "stiction_spring" => Ok(Friction::StictionSpring(StictionSpring {
+            stiffness_forward: number(obj, o, "stiffness_forward")?,
+            stiffness_backward: number(obj, o, "stiffness_backward")?,
+            levels: levels(obj)?,
+            bristle_damping: number(obj, o, "bristle_damping")?,
+        })),
         other => Err(PyTypeError::new_err(format!(
-            "plant.friction must be ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb or None, got kind {other:?}"
+            "plant.friction must be ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb, ppr.StictionSpring or None, got kind {other:?}"
         ))),
     }
 }

@@ -9,7 +9,7 @@ mod sweep;
 
 use errors::{CoreError, no_panic};
 use numpy::{PyArray1, PyReadonlyArray1};
-use ppr_core::{SimulationConfig, analysis, metrics};
+use ppr_core::{SimulationConfig, Stepper, analysis, metrics};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -50,7 +50,7 @@ fn validate_controller(controller: &Bound<'_, PyAny>) -> PyResult<()> {
 
 /// Simulates the closed loop; returns a dict of per-sample numpy arrays.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, computation_delay))]
+#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "fixed"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -62,16 +62,19 @@ fn simulate<'py>(
     substep: f64,
     seed: u64,
     computation_delay: bool,
+    stepper: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
     let plant = convert::plant(plant)?;
     let spec = convert::controller(controller)?;
     let reference = reference.as_array().to_vec();
+    let stepper = no_panic(|| Stepper::from_name(stepper).map_err(CoreError))?;
     let config = SimulationConfig {
         duration,
         sample_rate,
         substep,
         seed,
         computation_delay,
+        stepper,
     };
     let cancel = AtomicBool::new(false);
     let work = duration * sample_rate * (1.0 / sample_rate / substep).ceil();
@@ -136,6 +139,7 @@ fn sample_times<'py>(
         substep,
         seed: 0,
         computation_delay: false,
+        stepper: Stepper::FixedStep,
     };
     let times = no_panic(|| config.sample_times().map_err(CoreError))?;
     Ok(PyArray1::from_vec(py, times))

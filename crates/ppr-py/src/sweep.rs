@@ -146,6 +146,7 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
             substep,
             seed: 0,
             computation_delay: false,
+            stepper: ppr_core::Stepper::FixedStep,
         },
         tolerance,
         seed,

@@ -7,6 +7,9 @@
 //!   the integrator treats their dynamics implicitly.
 //! * [`Coulomb`] is the discontinuous static + Coulomb model of Fig. 1, with its own
 //!   stick/slip stepper ([`crate::integrator::CoulombStepper`]).
+//! * [`StictionSpring`] is a linear presliding spring up to breakaway and Coulomb friction in
+//!   slip: piecewise affine, advanced exactly by [`crate::exact::ExactStepper`] or by the
+//!   fixed sub-step of [`crate::stiction_stepper::StictionSpringStepper`].
 //!
 //! Each model optionally varies its levels and stiffness with the table position
 //! ([`FrictionVariation`]) and raises its static level with the dwell time
@@ -15,11 +18,13 @@
 mod coulomb;
 mod elastoplastic;
 mod lugre;
+mod stiction_spring;
 pub mod variation;
 
 pub use coulomb::Coulomb;
 pub use elastoplastic::ElastoPlastic;
 pub use lugre::{LuGre, PreparedLuGre};
+pub use stiction_spring::StictionSpring;
 pub use variation::{
     DwellStiction, FrictionVariation, LocalContact, Modulated, Modulation, Uniform,
 };
@@ -37,6 +42,8 @@ pub enum Friction {
     ElastoPlastic(ElastoPlastic),
     /// The classical static + Coulomb model.
     Coulomb(Coulomb),
+    /// A presliding spring up to breakaway, Coulomb friction in slip (piecewise affine).
+    StictionSpring(StictionSpring),
 }
 
 impl Friction {
@@ -47,13 +54,14 @@ impl Friction {
             Friction::LuGre(m) => m.validate(),
             Friction::ElastoPlastic(m) => m.validate(),
             Friction::Coulomb(m) => m.validate(),
+            Friction::StictionSpring(m) => m.validate(),
         }
     }
 
     /// The position variation of the model, if it has one.
     pub fn variation(&self) -> Option<&FrictionVariation> {
         match self {
-            Friction::None => None,
+            Friction::None | Friction::StictionSpring(_) => None,
             Friction::LuGre(m) => m.variation.as_ref(),
             Friction::ElastoPlastic(m) => m.contact.variation.as_ref(),
             Friction::Coulomb(m) => m.variation.as_ref(),
@@ -63,7 +71,7 @@ impl Friction {
     /// The dwell stiction of the model, if it has one.
     pub fn dwell(&self) -> Option<&DwellStiction> {
         match self {
-            Friction::None => None,
+            Friction::None | Friction::StictionSpring(_) => None,
             Friction::LuGre(m) => m.dwell.as_ref(),
             Friction::ElastoPlastic(m) => m.contact.dwell.as_ref(),
             Friction::Coulomb(m) => m.dwell.as_ref(),
@@ -77,6 +85,7 @@ impl Friction {
             Friction::LuGre(m) => Some(&m.levels),
             Friction::ElastoPlastic(m) => Some(&m.contact.levels),
             Friction::Coulomb(m) => Some(&m.levels),
+            Friction::StictionSpring(m) => Some(&m.levels),
         }
     }
 
@@ -88,6 +97,7 @@ impl Friction {
             Friction::ElastoPlastic(m) => {
                 Some((m.contact.stiffness_forward, m.contact.stiffness_backward))
             }
+            Friction::StictionSpring(m) => Some((m.stiffness_forward, m.stiffness_backward)),
             Friction::None | Friction::Coulomb(_) => None,
         }
     }

@@ -31,6 +31,7 @@ const CONTACT: [&str; 5] = [
     "bristle_damping",
     "viscous",
 ];
+const SPRING: [&str; 3] = ["stiffness_forward", "stiffness_backward", "bristle_damping"];
 const VARIATION: [&str; 7] = [
     "static_amplitude",
     "coulomb_amplitude",
@@ -76,6 +77,9 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
                 .map(|f| friction(f)),
         ),
         Friction::Coulomb(_) => out.extend(LEVELS.iter().map(|f| friction(f))),
+        Friction::StictionSpring(_) => {
+            out.extend(SPRING.iter().chain(&LEVELS).map(|f| friction(f)))
+        }
     }
     if plant.friction.variation().is_some() {
         out.extend(
@@ -181,6 +185,12 @@ fn friction_slot<'a>(friction: &'a mut Friction, field: &str) -> Option<Slot<'a>
             }
             levels_slot(&mut m.levels, field).map(Slot::Real)
         }
+        Friction::StictionSpring(m) => Some(Slot::Real(match field {
+            "stiffness_forward" => &mut m.stiffness_forward,
+            "stiffness_backward" => &mut m.stiffness_backward,
+            "bristle_damping" => &mut m.bristle_damping,
+            other => levels_slot(&mut m.levels, other)?,
+        })),
     }
 }
 
@@ -283,7 +293,7 @@ pub fn get(target: &Target, path: &str) -> Option<f64> {
 mod tests {
     use super::*;
     use crate::controller::{PidParams, PprParams};
-    use crate::friction::{Coulomb, ElastoPlastic};
+    use crate::friction::{Coulomb, ElastoPlastic, StictionSpring};
 
     fn target(friction: Friction, controller: ControllerSpec) -> Target {
         Target {
@@ -328,6 +338,10 @@ mod tests {
                 }),
                 ControllerSpec::Pid(PidParams::paper()),
             ),
+            target(
+                Friction::StictionSpring(StictionSpring::paper()),
+                ControllerSpec::Ppr(PprParams::paper()),
+            ),
         ]
     }
 
@@ -347,6 +361,12 @@ mod tests {
         assert!(paths.contains(&"plant.friction.breakaway_ratio".to_string()));
         assert!(paths.contains(&"plant.friction.dwell.gain".to_string()));
         assert!(paths.contains(&"controller.ramp_slope".to_string()));
+        let t = &all_targets()[5];
+        let paths = valid_paths(&t.plant, &t.controller);
+        for f in ["stiffness_forward", "bristle_damping", "static_backward"] {
+            assert!(paths.contains(&format!("plant.friction.{f}")), "{f}");
+        }
+        assert!(!paths.contains(&"plant.friction.stribeck_velocity".to_string()));
     }
 
     #[test]

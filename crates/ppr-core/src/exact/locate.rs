@@ -1,0 +1,106 @@
+//! Locating an event inside one grid interval by binary descent on the exact solution.
+//!
+//! From the interval's start, steps `tau_k` of the finer levels are tried in decreasing
+//! order and each is taken when the predicate still holds at its end: one 3x3 mat-vec pair
+//! per level, and the result is the last point (to `T / 2^FINEST`) where it holds.
+
+use super::modes::{Event, ModeTable, W};
+use super::propagator::{FINEST, Propagator};
+use nalgebra::Vector3;
+
+/// A state inside an interval: ticks (units of `T / 2^FINEST`) from its start, and `x`.
+pub type Point = (u64, Vector3<f64>);
+
+/// Ticks of level `k`.
+#[inline(always)]
+pub fn ticks(k: usize) -> u64 {
+    1u64 << (FINEST - k)
+}
+
+/// The descent from `x0` over levels `first..=FINEST`, never beyond `limit` ticks: the last
+/// point where `holds` is true (the start itself when no step keeps it).
+#[inline]
+fn descend(
+    prop: &Propagator,
+    x0: &Vector3<f64>,
+    w: &Vector3<f64>,
+    first: usize,
+    limit: u64,
+    holds: impl Fn(&Vector3<f64>) -> bool,
+) -> Point {
+    let mut x = *x0;
+    let mut t = 0;
+    for k in first..=FINEST {
+        let step = ticks(k);
+        if t + step > limit {
+            continue;
+        }
+        let candidate = prop.step(k, &x, w);
+        if holds(&candidate) {
+            x = candidate;
+            t += step;
+        }
+    }
+    (t, x)
+}
+
+/// How an interval's end relates to an event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sign {
+    /// `e <= -floor` at the end: one crossing inside.
+    Crossed,
+    /// `e` holds at both ends but turns from approaching 0 to receding: maybe two crossings.
+    Tangent,
+    /// Nothing to locate.
+    Clear,
+}
+
+/// The detection test of `event` on an interval with ends `x0`, `x1` and the rates of the
+/// speed `rw0`, `rw1` (rad/s^2) there.
+#[inline(always)]
+pub fn classify(event: &Event, x0: &Vector3<f64>, x1: &Vector3<f64>, rw0: f64, rw1: f64) -> Sign {
+    if event.value(x1) <= -event.floor {
+        return Sign::Crossed;
+    }
+    let (r0, r1) = if event.index == W {
+        (rw0, rw1)
+    } else {
+        (x0[W], x1[W])
+    };
+    if event.sign * r0 <= 0.0 && event.sign * r1 > 0.0 {
+        Sign::Tangent
+    } else {
+        Sign::Clear
+    }
+}
+
+/// Where `event` fires in the interval of level `k` starting at `x0` (mode `m`, forcing `w`):
+/// the last point before `e` reaches 0, or `None` for a tangency that stays clear of the
+/// floor.
+#[allow(clippy::too_many_arguments)]
+pub fn locate(
+    table: &ModeTable,
+    prop: &Propagator,
+    m: usize,
+    event: &Event,
+    sign: Sign,
+    x0: &Vector3<f64>,
+    w: &Vector3<f64>,
+    k: usize,
+) -> Option<Point> {
+    let limit = match sign {
+        Sign::Clear => return None,
+        Sign::Crossed => ticks(k),
+        Sign::Tangent => {
+            // the extremum of e: the last point where it still approaches 0
+            let (t_star, x_star) = descend(prop, x0, w, k + 1, ticks(k), |x| {
+                event.sign * table.rate(m, x, w, event.index) <= 0.0
+            });
+            if event.value(&x_star) > -event.floor {
+                return None;
+            }
+            t_star
+        }
+    };
+    Some(descend(prop, x0, w, k + 1, limit, |x| event.value(x) > 0.0))
+}

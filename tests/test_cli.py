@@ -150,6 +150,7 @@ def test_simulate_pid_gains_and_ppr_options(capsys):
     ("lugre", ppr.LuGre.paper()),
     ("elastoplastic", ppr.ElastoPlastic.paper()),
     ("coulomb", ppr.Coulomb.paper()),
+    ("stiction_spring", ppr.StictionSpring.paper()),
     ("none", None),
 ])
 @pytest.mark.parametrize("controller, flag", [(ppr.PPR.paper(), "ppr"), (ppr.PID(kp=1.0), "p")])

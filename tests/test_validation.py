@@ -38,6 +38,7 @@ PAPER = ppr.Plant.paper()
 LUGRE = dataclasses.asdict(ppr.LuGre.paper())
 ELASTO = dataclasses.asdict(ppr.ElastoPlastic.paper())
 COULOMB = dataclasses.asdict(ppr.Coulomb.paper())
+SPRING = dataclasses.asdict(ppr.StictionSpring.paper())
 PPR_PAPER = dataclasses.asdict(ppr.PPR.paper())
 
 
@@ -509,10 +510,12 @@ def unvalidated(cls: type, **fields: Any) -> Any:
 
 @st.composite
 def hostile_friction(draw: Any) -> tuple[type | None, dict[str, float]]:
-    kind = draw(st.sampled_from([ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb, None]))
+    kind = draw(st.sampled_from([ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb, ppr.StictionSpring,
+                                 None]))
     if kind is None:
         return None, {}
-    base = {ppr.LuGre: LUGRE, ppr.ElastoPlastic: ELASTO, ppr.Coulomb: COULOMB}[kind]
+    base = {ppr.LuGre: LUGRE, ppr.ElastoPlastic: ELASTO, ppr.Coulomb: COULOMB,
+            ppr.StictionSpring: SPRING}[kind]
     return kind, perturbed(draw, base)
 
 
@@ -573,12 +576,14 @@ def check_result(result: Any) -> None:
 @settings(PROFILE, max_examples=150)
 @given(plant=hostile_plant(), controller=hostile_controller(),
        substep=st.sampled_from([1e-3, 2e-4]), delay=st.booleans(),
-       gain=hostile_or(1.0), tolerance=hostile_or(1e-3))
+       gain=hostile_or(1.0), tolerance=hostile_or(1e-3),
+       stepper=st.sampled_from(["fixed", "exact", "exact", "bogus"]))
 def test_no_panic_for_hostile_plants_and_controllers(plant, controller, substep, delay, gain,
-                                                     tolerance):
+                                                     tolerance, stepper):
     # short runs: a plant that diverges to NaN makes the integrator refine every sub-step
     result = outcome(lambda: ppr.simulate(plant, controller, reference=0.1, duration=0.02,
-                                          substep=substep, computation_delay=delay))
+                                          substep=substep, computation_delay=delay,
+                                          stepper=stepper))
     check_result(result)
     if isinstance(result, ppr.SimulationResult):
         outcome(lambda: result.step_metrics(tolerance=tolerance))

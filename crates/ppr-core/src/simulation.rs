@@ -218,7 +218,7 @@ pub fn simulate_cancellable(
             Friction::StictionSpring(m) => Some(m),
             _ => None,
         };
-        return run.with(ExactStepper::new(plant, contact, period, n), built);
+        return run.with(ExactStepper::new(plant, contact, period, n)?, built);
     }
     match plant.friction {
         Friction::None => run.with(BristleStepper::new(motor, NoFriction, h), built),

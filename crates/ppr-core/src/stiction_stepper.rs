@@ -136,3 +136,38 @@ impl PlantStepper for StictionSpringStepper {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plant::Plant;
+
+    #[test]
+    fn sticks_below_breakaway_slips_above_and_resticks_continuously() {
+        let plant = Plant::paper();
+        let model = StictionSpring::paper();
+        let u_m = model.levels.static_forward / plant.torque_per_volt();
+        let mut s = StictionSpringStepper::new(Motor::new(&plant), model, 10e-6);
+        s.advance(0.99 * u_m, 50_000);
+        assert!(s.is_stuck());
+        // settled on the spring: K_s delta = 0.99 T_s
+        let o = s.observe(0.99 * u_m);
+        assert!((o.friction_torque - 0.99 * 0.44).abs() < 1e-6, "{o:?}");
+        s.advance(1.01 * u_m, 20_000);
+        assert!(!s.is_stuck());
+        assert_eq!(s.observe(1.01 * u_m).friction_torque, 0.20);
+        // drive off: the slip ends and the contact sticks at delta = T_c / K_s
+        let mut sticks = false;
+        for _ in 0..100_000 {
+            s.advance(0.0, 1);
+            if s.is_stuck() {
+                sticks = true;
+                let o = s.observe(0.0);
+                assert_eq!(o.speed, 0.0);
+                assert!((o.friction_torque - 0.20).abs() < 1e-12, "{o:?}");
+                break;
+            }
+        }
+        assert!(sticks);
+    }
+}

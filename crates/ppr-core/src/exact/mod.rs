@@ -25,6 +25,7 @@ pub mod propagator;
 #[cfg(test)]
 mod tests;
 
+use crate::error::{Error, Result};
 use crate::friction::StictionSpring;
 use crate::integrator::{Observation, PlantStepper};
 use crate::plant::Plant;
@@ -32,7 +33,7 @@ use locate::{Sign, classify, locate, ticks};
 use modes::MODES;
 use modes::{Kind, ModeTable, P, SLIP_BACKWARD, SLIP_FORWARD, W, stuck, stuck_sides};
 use nalgebra::Vector3;
-use propagator::{FINEST, Propagator, coarse_level, spectral_radius_bound};
+use propagator::{FINEST, MAX_COARSE, Propagator, coarse_level, spectral_radius_bound};
 
 /// Most mode switches in one sample.
 pub const MAX_SWITCHES: u32 = 64;
@@ -60,13 +61,31 @@ pub struct ExactStepper {
 impl ExactStepper {
     /// A stepper at rest (stuck, anchored at 0) for `plant` (validated) with `contact`
     /// (`None`: no friction), for samples of `span` s made of `substeps` sub-steps.
-    pub fn new(plant: &Plant, contact: Option<StictionSpring>, span: f64, substeps: usize) -> Self {
+    ///
+    /// An error names `stepper` when the plant's fastest mode `rho` needs a detection grid
+    /// finer than `T / 2^16` (`rho T > 6554`, e.g. a tiny inductance: `R / L` is a mode):
+    /// the fixed step, or `L = 0`, is the tool for such a plant.
+    pub fn new(
+        plant: &Plant,
+        contact: Option<StictionSpring>,
+        span: f64,
+        substeps: usize,
+    ) -> Result<Self> {
         let table = ModeTable::new(plant, contact);
         let rho = (0..MODES)
             .filter(|&m| table.used[m])
             .map(|m| spectral_radius_bound(&table.a[m]))
             .fold(0.0, f64::max);
-        let coarse = coarse_level(rho, span);
+        let coarse = coarse_level(rho, span).ok_or_else(|| {
+            Error::invalid_text(
+                "stepper",
+                "\"exact\"",
+                format!(
+                    "\"fixed\" for this plant: its fastest mode ({rho:e} 1/s) needs more than \
+                     2^{MAX_COARSE} detection steps per sample of {span:e} s"
+                ),
+            )
+        })?;
         let props = Box::new(std::array::from_fn(|m| {
             Propagator::new(
                 &table.a[m],
@@ -74,7 +93,7 @@ impl ExactStepper {
                 if table.used[m] { coarse } else { FINEST + 1 },
             )
         }));
-        ExactStepper {
+        Ok(ExactStepper {
             table,
             props,
             coarse,
@@ -84,7 +103,7 @@ impl ExactStepper {
             mode: stuck(true, false),
             switches: 0,
             capped: 0,
-        }
+        })
     }
 
     /// The detection grid's level: `T / 2^coarse_level` is its step.

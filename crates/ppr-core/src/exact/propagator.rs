@@ -8,9 +8,9 @@ use nalgebra::{Matrix3, Vector3};
 pub const FINEST: usize = 45;
 /// Number of levels `0..=FINEST`.
 pub const LEVELS: usize = FINEST + 1;
-/// Coarsest level ever used as the detection grid is at most this much finer than
-/// [`FINEST`]: the binary descent keeps at least this many levels.
-const MIN_DESCENT: usize = 20;
+/// Finest detection grid: `T / 2^MAX_COARSE` (65 536 steps per sample). A plant whose
+/// fastest mode needs a finer one is refused by the exact stepper.
+pub const MAX_COARSE: usize = 16;
 /// `rho(A) tau <= COARSE_PHASE` on the detection grid (`rho` the spectral radius): an event
 /// function then has at most one extremum between grid points.
 pub const COARSE_PHASE: f64 = 0.1;
@@ -112,14 +112,13 @@ pub fn spectral_radius_bound(a: &Matrix3<f64>) -> f64 {
 }
 
 /// The detection level: the coarsest `k` with `rho tau_k <= COARSE_PHASE` for the spectral
-/// radius bound `rho` (1/s) over a span of `span` s, and at least [`MIN_DESCENT`] levels
-/// above [`FINEST`].
-pub fn coarse_level(rho: f64, span: f64) -> usize {
-    let mut k = 0;
-    while k < FINEST - MIN_DESCENT && rho * span / (1u64 << k) as f64 > COARSE_PHASE {
-        k += 1;
+/// radius bound `rho` (1/s) over a span of `span` s; `None` when it would be finer than
+/// [`MAX_COARSE`] (or `rho` is not finite).
+pub fn coarse_level(rho: f64, span: f64) -> Option<usize> {
+    if !(rho * span).is_finite() {
+        return None;
     }
-    k
+    (0..=MAX_COARSE).find(|&k| rho * span / (1u64 << k) as f64 <= COARSE_PHASE)
 }
 
 #[cfg(test)]
@@ -135,7 +134,7 @@ mod tests {
     fn levels_match_an_independent_series_and_each_other() {
         let a = sample();
         let span = 4e-3;
-        let k0 = coarse_level(spectral_radius_bound(&a), span);
+        let k0 = coarse_level(spectral_radius_bound(&a), span).unwrap();
         let p = Propagator::new(&a, span, k0);
         // consecutive levels: Phi_k = Phi_{k+1}^2 (the finer levels are summed directly)
         for k in k0..FINEST - 1 {
@@ -176,8 +175,10 @@ mod tests {
         let bound = spectral_radius_bound(&a);
         assert!(bound >= rho && bound < 1.5 * rho, "{bound} vs {rho}");
         assert_eq!(spectral_radius_bound(&Matrix3::zeros()), 0.0);
-        assert_eq!(coarse_level(0.0, 4e-3), 0);
-        let k = coarse_level(bound, 4e-3);
+        assert_eq!(coarse_level(0.0, 4e-3), Some(0));
+        assert_eq!(coarse_level(f64::INFINITY, 4e-3), None);
+        assert_eq!(coarse_level(1e9, 4e-3), None);
+        let k = coarse_level(bound, 4e-3).unwrap();
         assert!(bound * 4e-3 / (1u64 << k) as f64 <= COARSE_PHASE);
         assert!(bound * 4e-3 / (1u64 << (k - 1)) as f64 > COARSE_PHASE);
     }

@@ -54,7 +54,7 @@ fn inductances() -> [Plant; 2] {
 fn friction_off_matches_the_bristle_stepper_at_1us() {
     for plant in inductances() {
         let u = profile();
-        let exact = angles(&mut ExactStepper::new(&plant, None, T, N), &u, N);
+        let exact = angles(&mut ExactStepper::new(&plant, None, T, N).unwrap(), &u, N);
         let motor = Motor::new(&plant);
         let fine = angles(&mut BristleStepper::new(motor, NoFriction, 1e-6), &u, 4000);
         let d = max_diff(&exact, &fine);
@@ -215,7 +215,7 @@ fn every_mode_matches_an_independent_dense_reference() {
         let u = profile();
         let (expected, visited) = reference(&plant, model, &u);
         assert_eq!(visited, [true; MODES], "L = {}", plant.inductance);
-        let mut s = ExactStepper::new(&plant, Some(model), T, N);
+        let mut s = ExactStepper::new(&plant, Some(model), T, N).unwrap();
         let got = angles(&mut s, &u, N);
         let d = max_diff(&got, &expected);
         // 2e-12 rad is 1.3e-12 mm at the table
@@ -235,7 +235,7 @@ fn breakaway_happens_at_exactly_the_static_level() {
     let model = StictionSpring::paper();
     for s in [1.0, -1.0] {
         for (factor, slips) in [(1.0 - 1e-6, false), (1.0 + 1e-6, true)] {
-            let mut st = ExactStepper::new(&Plant::paper(), Some(model), T, N);
+            let mut st = ExactStepper::new(&Plant::paper(), Some(model), T, N).unwrap();
             let u = stall_voltage(s, factor);
             let mut slipped = false;
             for _ in 0..250 {
@@ -258,7 +258,7 @@ fn slip_to_stick_keeps_the_friction_torque_continuous() {
     let model = StictionSpring::paper();
     let plant = Plant::paper();
     // 1 us per advance: the friction torque over one step changes by at most ~1e-4 N m
-    let mut st = ExactStepper::new(&plant, Some(model), T, 4000);
+    let mut st = ExactStepper::new(&plant, Some(model), T, 4000).unwrap();
     let mut sticks = 0;
     let mut last = st.observe(0.0);
     let mut was_stuck = true;
@@ -289,7 +289,7 @@ fn rest_does_not_chatter() {
     let plant = Plant::paper();
     let ten_seconds = 2500;
     // exactly at rest with no load: stays exactly there, no switch at all
-    let mut st = ExactStepper::new(&plant, Some(model), T, N);
+    let mut st = ExactStepper::new(&plant, Some(model), T, N).unwrap();
     for _ in 0..ten_seconds {
         st.advance(0.0, N);
     }
@@ -298,7 +298,7 @@ fn rest_does_not_chatter() {
     // after motion, held below breakaway, then released: a bounded few switches in 10 s
     for hold in [stall_voltage(1.0, 0.5), stall_voltage(-1.0, 0.9), 0.0] {
         for contact in [Some(model), None] {
-            let mut st = ExactStepper::new(&plant, contact, T, N);
+            let mut st = ExactStepper::new(&plant, contact, T, N).unwrap();
             for v in profile() {
                 st.advance(v, N);
             }
@@ -320,8 +320,24 @@ fn rest_does_not_chatter() {
 fn runs_are_bit_identical() {
     let model = StictionSpring::paper();
     let run = || {
-        let mut st = ExactStepper::new(&Plant::paper(), Some(model), T, N);
+        let mut st = ExactStepper::new(&Plant::paper(), Some(model), T, N).unwrap();
         angles(&mut st, &profile(), N)
     };
     assert_eq!(run(), run());
+}
+
+#[test]
+fn a_plant_too_fast_for_the_detection_grid_is_refused_by_name() {
+    let plant = Plant {
+        inductance: 1e-9,
+        ..Plant::paper()
+    };
+    let err = ExactStepper::new(&plant, Some(StictionSpring::paper()), T, N).unwrap_err();
+    assert_eq!(err.parameter(), "stepper");
+    assert!(err.to_string().contains("fastest mode"), "{err}");
+    // the paper's plant: 32 detection steps per sample with the spring, 16 without friction
+    let spring = ExactStepper::new(&Plant::paper(), Some(StictionSpring::paper()), T, N);
+    assert_eq!(spring.unwrap().coarse_level(), 5);
+    let free = ExactStepper::new(&Plant::paper(), None, T, N).unwrap();
+    assert_eq!(free.coarse_level(), 4);
 }

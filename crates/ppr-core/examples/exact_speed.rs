@@ -2,6 +2,12 @@
 //! stepper (time ratio, accuracy against a 1 us fixed-step run, sensor agreement).
 //!
 //! `cargo run --release -p ppr-core --example exact_speed` (run it on a quiet machine).
+//!
+//! Measured on the 2-core development machine (load < 1.5, release build, one thread): W1
+//! fixed 10 us 35.4 ms, exact 0.74 ms (48x); the 100-trial batch 3.57 s against 62 ms (57x).
+//! While the sensor sequences agree the fixed 10 us step is within 2.3e-5 mm of the exact
+//! run, the 1 us step within 1.5e-6 mm; the fixed 10 us step reads the exact run's sensor
+//! sequence on W1 until sample 20, and in full on 25 of the 100 trials.
 
 use ppr_core::controller::PprParams;
 use ppr_core::friction::StictionSpring;

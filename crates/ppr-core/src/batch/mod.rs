@@ -9,7 +9,7 @@
 //!
 //! A batch runs when all its trials use the same uniform bristle model (LuGre,
 //! elasto-plastic or no friction, without position variation or dwell) and the same timing;
-//! otherwise [`simulate_batch`] returns `None` and the caller runs the trials one by one.
+//! with the fixed-step integrator; otherwise [`simulate_batch`] returns `None` and the caller runs the trials one by one.
 
 mod lanes;
 mod lugre_lanes;
@@ -23,7 +23,7 @@ use crate::error::{Error, Result};
 use crate::friction::{Friction, NoFriction};
 use crate::integrator::BristleStepper;
 use crate::plant::Plant;
-use crate::simulation::{CANCEL_CHECK_SAMPLES, SampledSide, SimulationConfig, check_run};
+use crate::simulation::{CANCEL_CHECK_SAMPLES, SampledSide, SimulationConfig, Stepper, check_run};
 use crate::trajectory::Trajectory;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -55,7 +55,8 @@ pub fn simulate_batch(
         let c = lane.config;
         let same_timing = c.duration == first.duration
             && c.sample_rate == first.sample_rate
-            && c.substep == first.substep;
+            && c.substep == first.substep
+            && c.stepper == Stepper::FixedStep;
         if !same_timing {
             return None;
         }

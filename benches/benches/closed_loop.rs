@@ -77,7 +77,7 @@ fn substep_per_model(c: &mut Criterion) {
     per_substep(c, "coulomb", CoulombStepper::new(motor, Levels::paper(), h));
 }
 
-/// One sub-step of the 4-lane LuGre kernel (per trial-sub-step), against 4 scalar steppers
+/// One sub-step of the LANES-lane LuGre kernel (per trial-sub-step), against LANES scalar steppers
 /// side by side on the same lanes.
 fn substep_batched(c: &mut Criterion) {
     let plant = Plant::paper();

@@ -16,19 +16,13 @@ use std::ops::{Add, Div, Mul, Neg, Sub};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Lanes<const N: usize>(pub [f64; N]);
 
-/// One flag per lane: all bits set (true) or none (false), so that a select is bit logic
-/// the compiler vectorises.
-pub type Mask<const N: usize> = [u64; N];
+/// One flag per lane (measured faster here than all-bits masks with bit-logic selects).
+pub type Mask<const N: usize> = [bool; N];
 
-/// A lane-wise `f` into a fresh array, as a plain indexed loop (the form the compiler's
-/// vectoriser handles best).
+/// A lane-wise `f` into a fresh array.
 #[inline(always)]
 fn each<const N: usize>(f: impl Fn(usize) -> f64) -> [f64; N] {
-    let mut out = [0.0; N];
-    for (l, o) in out.iter_mut().enumerate() {
-        *o = f(l);
-    }
-    out
+    std::array::from_fn(f)
 }
 
 impl<const N: usize> Lanes<N> {
@@ -53,29 +47,19 @@ impl<const N: usize> Lanes<N> {
     /// Lane-wise comparison.
     #[inline(always)]
     pub fn test(self, f: impl Fn(f64) -> bool) -> Mask<N> {
-        let mut out = [0; N];
-        for (o, x) in out.iter_mut().zip(self.0) {
-            *o = (f(x) as u64).wrapping_neg();
-        }
-        out
+        std::array::from_fn(|l| f(self.0[l]))
     }
 
     /// Lane-wise comparison of two.
     #[inline(always)]
     pub fn test2(self, other: Self, f: impl Fn(f64, f64) -> bool) -> Mask<N> {
-        let mut out = [0; N];
-        for l in 0..N {
-            out[l] = (f(self.0[l], other.0[l]) as u64).wrapping_neg();
-        }
-        out
+        std::array::from_fn(|l| f(self.0[l], other.0[l]))
     }
 
-    /// `if mask { a } else { b }` lane by lane (bit logic: exact for every value).
+    /// `if mask { a } else { b }` lane by lane.
     #[inline(always)]
     pub fn select(mask: Mask<N>, a: Self, b: Self) -> Self {
-        Lanes(each(|l| {
-            f64::from_bits((a.0[l].to_bits() & mask[l]) | (b.0[l].to_bits() & !mask[l]))
-        }))
+        Lanes(each(|l| if mask[l] { a.0[l] } else { b.0[l] }))
     }
 
     /// `|x|`.

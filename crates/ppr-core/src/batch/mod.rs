@@ -27,8 +27,9 @@ use crate::simulation::{CANCEL_CHECK_SAMPLES, SampledSide, SimulationConfig, Ste
 use crate::trajectory::Trajectory;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// Trials per batch.
-pub const LANES: usize = 4;
+/// Trials per batch: 8 measured fastest on W2 (2 AVX registers per value: 120 trials/s on
+/// one core, against 83 with 4, 72 with 2 and 99 with 16 lanes).
+pub const LANES: usize = 8;
 
 /// The inputs of one trial of a batch.
 #[derive(Debug, Clone, Copy)]

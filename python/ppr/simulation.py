@@ -78,11 +78,6 @@ class StepMetrics:
     tolerance: float
 
 
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a.flags.writeable = False
-    return a
-
-
 @dataclass(frozen=True)
 class SimulationResult:
     """Per-sample output of :func:`simulate` (one entry per sample ``t = k T``, ``k = 0..N``).
@@ -193,6 +188,8 @@ def shade_regions(ax: Any, run: "SimulationResult", alpha: float = 0.15) -> None
 
 
 def _reference_array(reference: Any, duration: float, sample_rate: float, substep: float) -> np.ndarray:
+    if type(reference) is float or type(reference) is int:
+        return np.array([reference], dtype=float)
     if callable(reference):
         t = _core.sample_times(duration, sample_rate, substep)  # checks the run's size first
         values = np.asarray(reference(t), dtype=float)
@@ -270,9 +267,10 @@ def simulate(
         plant, controller, np.ascontiguousarray(r, dtype=float), float(duration),
         float(sample_rate), float(substep), int(seed), bool(computation_delay), str(stepper),
     )
-    refinements = int(out.pop("refinements"))
-    arrays = {k: _readonly(v) for k, v in out.items()}
-    return SimulationResult(
-        refinements=refinements, plant=plant, controller=controller,
-        sample_rate=float(sample_rate), substep=float(substep), seed=int(seed), **arrays,
-    )
+    # the core's arrays come read-only and the fields are checked: fill the frozen result
+    # directly instead of through its __init__ (one object.__setattr__ per field)
+    result = object.__new__(SimulationResult)
+    out["refinements"] = int(out["refinements"])
+    result.__dict__.update(out, plant=plant, controller=controller, sample_rate=float(sample_rate),
+                           substep=float(substep), seed=int(seed))
+    return result

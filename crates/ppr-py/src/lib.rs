@@ -89,40 +89,60 @@ fn simulate<'py>(
     } else {
         py.detach(|| {
             std::thread::scope(|scope| {
-                let worker = scope.spawn(run);
-                while !worker.is_finished() {
-                    std::thread::sleep(SIGNAL_POLL);
-                    if Python::attach(|py| py.check_signals()).is_err() {
-                        cancel.store(true, Ordering::Relaxed);
+                // the worker hands its result over a channel: the caller wakes the moment it
+                // ends, and every SIGNAL_POLL meanwhile to look for Ctrl-C
+                let (done, finished) = std::sync::mpsc::channel();
+                scope.spawn(move || {
+                    // the receiver outlives the worker unless the caller has gone: ignore
+                    let _ = done.send(run());
+                });
+                loop {
+                    match finished.recv_timeout(SIGNAL_POLL) {
+                        Ok(result) => break result,
+                        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                            if Python::attach(|py| py.check_signals()).is_err() {
+                                cancel.store(true, Ordering::Relaxed);
+                            }
+                        }
+                        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                            break Err(pyo3::exceptions::PyRuntimeError::new_err(
+                                "internal error in the ppr core: worker thread failed",
+                            ));
+                        }
                     }
                 }
-                worker.join().unwrap_or_else(|_| {
-                    Err(pyo3::exceptions::PyRuntimeError::new_err(
-                        "internal error in the ppr core: worker thread failed",
-                    ))
-                })
             })
         })?
     };
     let out = PyDict::new(py);
-    out.set_item("time", PyArray1::from_vec(py, trajectory.time))?;
-    out.set_item("reference", PyArray1::from_vec(py, trajectory.reference))?;
-    out.set_item("position", PyArray1::from_vec(py, trajectory.position))?;
-    out.set_item("measured", PyArray1::from_vec(py, trajectory.measured))?;
-    out.set_item("control", PyArray1::from_vec(py, trajectory.control))?;
-    out.set_item("region", PyArray1::from_vec(py, trajectory.region))?;
+    out.set_item("time", readonly(py, trajectory.time))?;
+    out.set_item("reference", readonly(py, trajectory.reference))?;
+    out.set_item("position", readonly(py, trajectory.position))?;
+    out.set_item("measured", readonly(py, trajectory.measured))?;
+    out.set_item("control", readonly(py, trajectory.control))?;
+    out.set_item("region", readonly(py, trajectory.region))?;
     out.set_item(
         "velocity_estimate",
-        PyArray1::from_vec(py, trajectory.velocity_estimate),
+        readonly(py, trajectory.velocity_estimate),
     )?;
-    out.set_item("current", PyArray1::from_vec(py, trajectory.current))?;
-    out.set_item("speed", PyArray1::from_vec(py, trajectory.speed))?;
-    out.set_item(
-        "friction_torque",
-        PyArray1::from_vec(py, trajectory.friction_torque),
-    )?;
+    out.set_item("current", readonly(py, trajectory.current))?;
+    out.set_item("speed", readonly(py, trajectory.speed))?;
+    out.set_item("friction_torque", readonly(py, trajectory.friction_torque))?;
     out.set_item("refinements", trajectory.refinements)?;
     Ok(out)
+}
+
+/// `values` as a read-only 1-d numpy array (a result is immutable, like the frozen Python
+/// object that holds it).
+fn readonly<T: numpy::Element>(py: Python<'_>, values: Vec<T>) -> Bound<'_, PyArray1<T>> {
+    use numpy::PyUntypedArrayMethods;
+    let array = PyArray1::from_vec(py, values);
+    // SAFETY: `array` is a fresh array that nothing else references yet; clearing the
+    // WRITEABLE flag is what numpy's own PyArray_CLEARFLAGS does.
+    unsafe {
+        (*array.as_array_ptr()).fields.flags &= !numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
+    }
+    array
 }
 
 /// The sample times (s) of a run, after checking duration and sample rate.

@@ -4,9 +4,9 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ppr_core::batch::{LANES, LaneStepper, LuGreLanes};
 use ppr_core::controller::{Controller, PprParams};
-use ppr_core::dynamics::Motor;
+use ppr_core::dynamics::{Motor, State};
 use ppr_core::friction::{ElastoPlastic, Levels, LuGre, NoFriction};
-use ppr_core::integrator::{BristleStepper, CoulombStepper, PlantStepper};
+use ppr_core::integrator::{BristleStepper, CoulombStepper, PlantStepper, ros2_step_dense};
 use ppr_core::{ControllerSpec, Plant, simulate};
 use std::hint::black_box;
 
@@ -53,6 +53,27 @@ fn per_substep<S: PlantStepper>(c: &mut Criterion, name: &str, stepper: S) {
             // 32 ms forward, 32 ms backward: slip, reversal and presliding all occur
             let u = if (k / 8).is_multiple_of(2) { 0.3 } else { -0.3 };
             s.advance(black_box(u), SUBSTEPS);
+        })
+    });
+    group.finish();
+}
+
+/// The ROS2 sub-step with `W` solved by the plain pivoted dense LU (the baseline of the
+/// block elimination `substep/lugre` uses), on the same drive.
+fn substep_dense_baseline(c: &mut Criterion) {
+    let motor = Motor::new(&Plant::paper());
+    let friction = LuGre::paper().prepared();
+    let mut x = State::zeros();
+    let mut k = 0u32;
+    let mut group = c.benchmark_group("substep");
+    group.throughput(Throughput::Elements(SUBSTEPS as u64));
+    group.bench_function("lugre_dense_lu_baseline", |b| {
+        b.iter(|| {
+            k += 1;
+            let u = if (k / 8).is_multiple_of(2) { 0.3 } else { -0.3 };
+            for _ in 0..SUBSTEPS {
+                x = ros2_step_dense(&motor, &friction, &x, black_box(u), 10e-6).0;
+            }
         })
     });
     group.finish();
@@ -118,6 +139,7 @@ criterion_group!(
     w1_ppr_step,
     w3_ppr_sample,
     substep_per_model,
+    substep_dense_baseline,
     substep_batched
 );
 criterion_main!(benches);

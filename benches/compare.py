@@ -1,0 +1,330 @@
+"""W1 and W2 through ppr and two independent peers, in one run on one machine.
+
+    python benches/compare.py [--quick] [--json OUT] [--repeats N] [--trials N]
+                              [--scipy-trials N] [--threads 1,2] [--max-load 1.5]
+
+Legs: (a) ppr (``ppr.simulate`` / ``ppr.MonteCarlo``), and from Rust (``target/release/
+workloads``, built on demand); (b) ``scipy.integrate.solve_ivp`` LSODA, rtol 1e-8, restarted
+at every sample (``peers/scipy_loop.py``); (c) a numba ``@njit`` ROS2 loop at 10 us with a
+hand-written 4x4 LU per sub-step, ``prange`` over W2 trials (``peers/numba_loop.py``), and the
+same loop with ``np.linalg.solve`` (LAPACK) per sub-step for W1. The peers share no code with
+ppr: their equations are written from the paper and ppr's documentation (``peers/model.py``).
+
+Prints medians of ``--repeats`` runs (default 5), the ratios peer / ppr, whether the step
+metrics agree (position metrics to one sensor count, 1 um; times on the same sample), and
+the accuracy of ppr's and numba's W1 positions against LSODA (all three under ppr's voltage
+sequence, so that the comparison is one of integration, not of closed-loop divergence).
+W2 through scipy runs a subset of trials (``--scipy-trials``), extrapolated per trial.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import ppr
+from peers import model
+from peers.common import (
+    fmt_time,
+    machine,
+    median,
+    print_machine,
+    rust_workloads,
+    timed,
+    wait_for_quiet,
+)
+
+try:
+    import numba
+    from peers import numba_loop
+except ImportError as exc:  # pragma: no cover - depends on the environment
+    numba = numba_loop = None  # type: ignore[assignment]
+    NUMBA_MISSING = (f"numba is not importable ({exc}); the numba leg is skipped. Install it "
+                     "with: pip install -e '.[bench]' (numba>=0.61, scipy>=1.11)")
+try:
+    from peers import scipy_loop
+except ImportError as exc:  # pragma: no cover
+    scipy_loop = None  # type: ignore[assignment]
+    SCIPY_MISSING = f"scipy is not importable ({exc}); pip install -e '.[bench]'"
+
+POSITION_METRICS = ("overshoot_abs", "final_error", "peak")
+#: ``peak_time`` is not among them: where the axis stops at its peak and rests there, the
+#: maximum is a plateau flat to ~1e-13 mm and its first sample moves with round-off (the
+#: report counts those trials and shows how flat the plateau is).
+TIME_METRICS = ("settling_time", "rise_time")
+COUNT = 1e-3  # one sensor count, mm
+SIZE = model.loop_size()
+INTERVALS, SUBSTEPS, H, PERIOD = SIZE
+
+
+def ppr_row(m: ppr.StepMetrics) -> np.ndarray:
+    """A ppr ``StepMetrics`` as a metrics row (``model.METRICS``)."""
+    return np.array([m.settling_time, m.overshoot, m.overshoot_abs, m.final_error,
+                     m.rise_time, m.peak, m.peak_time, m.pulse_count, m.ramp_count,
+                     *m.region_samples], dtype=float)
+
+
+def agreement(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per row: ``(agree, identical)``. Agree: position metrics within one count, settling
+    and rise time on the same sample (NaN = NaN). Identical: also the peak time and every
+    pulse/ramp/region count."""
+    a, b = np.atleast_2d(a), np.atleast_2d(b)
+    col = {name: i for i, name in enumerate(model.METRICS)}
+    ok = np.ones(len(a), dtype=bool)
+    for name in POSITION_METRICS:
+        ok &= np.abs(a[:, col[name]] - b[:, col[name]]) <= COUNT * (1 + 1e-9)
+    for name in TIME_METRICS:
+        x, y = a[:, col[name]], b[:, col[name]]
+        ok &= (np.abs(x - y) < 0.5 * PERIOD) | (np.isnan(x) & np.isnan(y))
+    same_counts = np.all(a[:, col["pulse_count"]:] == b[:, col["pulse_count"]:], axis=1)
+    same_peak = np.abs(a[:, col["peak_time"]] - b[:, col["peak_time"]]) < 0.5 * PERIOD
+    return ok, ok & same_counts & same_peak
+
+
+def first_divergence(y_a: np.ndarray, m_a: np.ndarray, y_b: np.ndarray,
+                     m_b: np.ndarray) -> dict[str, Any]:
+    """Where two closed-loop runs first read a different count, and how close the true
+    position was to a rounding boundary of the sensor there."""
+    differ = np.flatnonzero(m_a != m_b)
+    if len(differ) == 0:
+        return {"first_differing_sample": None,
+                "max_position_difference_mm": float(np.abs(y_a - y_b).max())}
+    k = int(differ[0])
+    q = y_a[k] / model.NOMINAL[model.P_RES]
+    boundary = abs(abs(q - math.trunc(q)) - 0.5) * model.NOMINAL[model.P_RES]
+    return {"first_differing_sample": k, "time_s": k * PERIOD, "samples_differing": len(differ),
+            "position_difference_mm": float(abs(y_a[k] - y_b[k])),
+            "distance_to_count_boundary_mm": float(boundary)}
+
+
+def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
+    """W1 through every leg, its metrics and its accuracy."""
+    plant, controller = ppr.Plant.paper(), ppr.PPR.paper()
+    p = model.parameters()
+    legs: dict[str, dict[str, Any]] = {}
+    times, run = timed(lambda: ppr.simulate(plant, controller, reference=0.1, duration=2.0),
+                       args.repeats)
+    legs["ppr (Python)"] = {"times_s": times, "metrics": ppr_row(run.step_metrics())}
+    rust = rust_workloads(["--repeats", str(max(args.repeats, 10))]) if not args.no_rust else None
+    if rust:
+        legs["ppr (Rust binary)"] = {"times_s": rust["w1"][0]["times_s"]}
+    rows = {"ppr": legs["ppr (Python)"]["metrics"]}
+    if numba_loop is not None:
+        compile_times, _ = timed(
+            lambda: numba_loop.w1_metrics(p, *SIZE[:2], H, PERIOD, model.TOLERANCE, False), 1, 0)
+        times, row = timed(lambda: numba_loop.w1_metrics(p, INTERVALS, SUBSTEPS, H, PERIOD,
+                                                         model.TOLERANCE, False), args.repeats)
+        legs["numba njit, hand LU"] = {"times_s": times, "compile_s": compile_times[0],
+                                       "metrics": row}
+        rows["numba"] = row
+        if not args.quick:
+            times, _ = timed(lambda: numba_loop.w1_metrics(
+                p, INTERVALS, SUBSTEPS, H, PERIOD, model.TOLERANCE, True), args.repeats)
+            legs["numba njit, np.linalg.solve"] = {"times_s": times}
+    if scipy_loop is not None:
+        times, row = timed(lambda: scipy_loop.w1_metrics(p, INTERVALS, PERIOD, model.TOLERANCE),
+                           args.repeats, warmup=0)
+        legs["scipy solve_ivp LSODA"] = {"times_s": times, "metrics": row}
+        rows["scipy"] = row
+    base = median(legs["ppr (Python)"]["times_s"])
+    print(f"\nW1: one 2 s closed-loop PPR step of +0.1 mm, {INTERVALS * SUBSTEPS} sub-steps "
+          f"of {H * 1e6:g} us; median of {args.repeats} (Rust binary: of its own repeats)")
+    for name, leg in legs.items():
+        t = median(leg["times_s"])
+        leg["median_s"] = t
+        leg["ratio_to_ppr"] = t / base
+        extra = f"  (+ {leg['compile_s']:.1f} s JIT compile once)" if "compile_s" in leg else ""
+        per_step = (f"{t / (INTERVALS * SUBSTEPS) * 1e9:7.1f} ns/sub-step" if "scipy" not in name
+                    else f"{'(adaptive)':>18s}")
+        print(f"  {name:30s} {fmt_time(t)}  {per_step}  {t / base:7.2f} x ppr's time{extra}")
+    print("  step metrics (settling time s, overshoot um, final error um, pulses, ramps):")
+    for name, row in rows.items():
+        print(f"    {name:7s} {row[0]:.3f}  {row[2] * 1e3:7.3f}  {row[3] * 1e3:7.3f}  "
+              f"{int(row[7])}  {int(row[8])}")
+    for name, row in rows.items():
+        if name != "ppr":
+            ok, same = agreement(rows["ppr"], row)
+            print(f"    ppr vs {name}: {'agree' if ok[0] else 'DIFFER'} to one count"
+                  f"{', all counts identical' if same[0] else ''}")
+            report.setdefault("w1_agreement", {})[name] = {"agree": bool(ok[0]),
+                                                           "identical": bool(same[0])}
+    if scipy_loop is not None:
+        accuracy(run, p, report)
+    report["w1"] = {k: {kk: (vv.tolist() if isinstance(vv, np.ndarray) else vv)
+                        for kk, vv in v.items()} for k, v in legs.items()}
+
+
+def accuracy(run: ppr.SimulationResult, p: np.ndarray, report: dict[str, Any]) -> None:
+    """Max |y - y_LSODA| at the samples, every leg under ppr's voltage sequence."""
+    y_ref, m_ref, _, _ = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control)
+    y_tight = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control, rtol=1e-11)[0]
+    acc = {"ppr_vs_lsoda_mm": float(np.abs(run.position - y_ref).max()),
+           "lsoda_rtol_1e-8_vs_1e-11_mm": float(np.abs(y_ref - y_tight).max()),
+           "ppr_measured_equals_lsoda": int(np.sum(run.measured != m_ref)) == 0}
+    if numba_loop is not None:
+        y_nb = numba_loop.closed_loop(p, INTERVALS, SUBSTEPS, H, PERIOD,
+                                      np.ascontiguousarray(run.control), False)[0]
+        acc["numba_vs_lsoda_mm"] = float(np.abs(y_nb - y_ref).max())
+        acc["numba_vs_ppr_mm"] = float(np.abs(y_nb - run.position).max())
+    print("  accuracy at the 501 samples under ppr's voltage sequence, max |y - y_LSODA|:")
+    for key, value in acc.items():
+        print(f"    {key:32s} {value:.3e}" if isinstance(value, float) else
+              f"    {key:32s} {value}")
+    report["w1_accuracy"] = acc
+
+
+def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
+    """W2 through every leg, and the agreement of the trials' metrics."""
+    vary: dict[str, Any] = {path: ppr.Uniform(0.9 * v, 1.1 * v) for path, v, _ in model.W2_VARIED}
+    vary["reference"] = ppr.SignedUniform(0.05, 0.2)
+    sweep = ppr.MonteCarlo(plant=ppr.Plant.paper(), controller=ppr.PPR.paper(), vary=vary,
+                           duration=model.DURATION, seed=model.W2_SEED)
+    n = args.trials
+    legs: dict[str, dict[str, Any]] = {}
+    out = None
+    for threads in args.threads:
+        times, out = timed(lambda t=threads: sweep.run(trials=n, threads=t), args.repeats, 0)
+        legs[f"ppr MonteCarlo, {threads} thread(s)"] = {"times_s": times, "trials": n}
+    assert out is not None
+    if args.rust_w2:
+        rust = rust_workloads(["--repeats", str(args.repeats), "--durations", "0.004",
+                               "--w2-trials", str(n), "--threads",
+                               ",".join(map(str, args.threads))])
+        for entry in rust["w2"] if rust else []:
+            legs[f"ppr from Rust, {entry['threads']} thread(s)"] = {"times_s": entry["times_s"],
+                                                                   "trials": n}
+    data = out.data
+    params = model.w2_parameters(data)
+    cols = list(model.METRICS)
+    rows = {"ppr": np.column_stack([data[c].astype(float) for c in cols])}
+    if numba_loop is not None:
+        for threads in args.threads:
+            numba.set_num_threads(threads)
+            compile_t, _ = timed(lambda: numba_loop.monte_carlo(
+                params[:2], INTERVALS, SUBSTEPS, H, PERIOD, model.TOLERANCE), 1, 0)
+            times, rows["numba"] = timed(lambda: numba_loop.monte_carlo(
+                params, INTERVALS, SUBSTEPS, H, PERIOD, model.TOLERANCE), args.repeats, 0)
+            legs[f"numba prange, {threads} thread(s)"] = {"times_s": times, "trials": n,
+                                                         "first_call_2_trials_s": compile_t[0]}
+    if scipy_loop is not None:
+        m = min(args.scipy_trials, n)
+
+        def subset() -> np.ndarray:
+            return np.array([scipy_loop.w1_metrics(params[i], INTERVALS, PERIOD,
+                                                   model.TOLERANCE) for i in range(m)])
+
+        times, rows["scipy"] = timed(subset, max(1, args.scipy_repeats), 0)
+        legs["scipy LSODA, 1 thread"] = {"times_s": [t / m * n for t in times], "trials": m,
+                                         "extrapolated_from_trials": m}
+    base_name = f"ppr MonteCarlo, {max(args.threads)} thread(s)"
+    base = median(legs[base_name]["times_s"])
+    print(f"\nW2: {n} trials of W1, friction levels, K_s and D +-10 %, steps +-(0.05..0.2) mm,"
+          f" seed {model.W2_SEED}; median of {args.repeats} runs")
+    for name, leg in legs.items():
+        t = median(leg["times_s"])
+        leg["median_s"] = t
+        leg["ratio_to_ppr"] = t / base
+        note = (f"  (extrapolated from {leg['trials']} trials x {args.scipy_repeats} runs)"
+                if "extrapolated_from_trials" in leg else "")
+        print(f"  {name:32s} {fmt_time(t)}  {t / n * 1e3:8.2f} ms/trial"
+              f"  {t / base:7.2f} x the time of {base_name}{note}")
+    agreements: dict[str, Any] = {}
+    for name in ("numba", "scipy"):
+        if name not in rows:
+            continue
+        k = len(rows[name])
+        ok, same = agreement(rows["ppr"][:k], rows[name])
+        bad, odd = np.flatnonzero(~ok), np.flatnonzero(ok & ~same)
+        agreements[name] = {"trials": k, "agree": int(ok.sum()), "identical": int(same.sum()),
+                            "disagreeing_trials": bad.tolist(), "not_identical": odd.tolist(),
+                            "investigation": [investigate(out, params, name, int(i))
+                                              for i in [*bad[:5], *odd[:3]]]}
+        print(f"  metrics ppr vs {name}: {ok.sum()} of {k} trials agree to one count "
+              f"({same.sum()} also in peak time and every pulse/ramp/region count)")
+        for info in agreements[name]["investigation"]:
+            print(f"    trial {info.pop('trial')}: " + ", ".join(
+                f"{key} {value:.3g}" if isinstance(value, float) else f"{key} {value}"
+                for key, value in info.items()))
+    if numba is not None:
+        report["numba_threading_layer"] = numba.threading_layer()
+        print(f"  (numba threading layer: {report['numba_threading_layer']})")
+    report["w2"] = legs
+    report["w2_agreement"] = agreements
+
+
+def investigate(out: ppr.SweepResult, params: np.ndarray, peer: str, i: int) -> dict[str, Any]:
+    """Replays trial ``i`` in ppr and in ``peer`` and finds where the runs part."""
+    a = out.replay(i)
+    if peer == "numba":
+        y, m, _, _ = numba_loop.closed_loop(params[i], INTERVALS, SUBSTEPS, H, PERIOD,
+                                            np.empty(0), False)
+    else:
+        y, m, _, _ = scipy_loop.closed_loop(params[i], INTERVALS, PERIOD)
+    info = first_divergence(a.position, a.measured, y, m)
+    direction = np.sign(params[i][model.P_REF])
+    ka, kb = int(np.argmax(a.position * direction)), int(np.argmax(y * direction))
+    if ka != kb:
+        info["peak_time_ppr_s"], info["peak_time_peer_s"] = ka * PERIOD, kb * PERIOD
+        info["peer_plateau_between_them_mm"] = float(abs(y[ka] - y[kb]))
+        info["ppr_plateau_between_them_mm"] = float(abs(a.position[ka] - a.position[kb]))
+    info["trial"] = i
+    return info
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smoke check: 3 repeats, 40 trials")
+    parser.add_argument("--json", type=Path, help="write every figure to this file")
+    parser.add_argument("--repeats", type=int, help="timed runs per leg (default 5; quick 3)")
+    parser.add_argument("--trials", type=int, help="W2 trials (default 1000; quick 40)")
+    parser.add_argument("--scipy-trials", type=int, help="W2 trials through scipy (default 50)")
+    parser.add_argument("--scipy-repeats", type=int, help="runs of the scipy subset (default 5)")
+    parser.add_argument("--threads", default="2", help="W2 thread counts, e.g. 1,2 (default 2)")
+    parser.add_argument("--max-load", type=float, help="wait for the 1-min load to drop below")
+    parser.add_argument("--no-rust", action="store_true", help="skip the Rust binary")
+    parser.add_argument("--skip-w2", action="store_true", help="W1 only")
+    parser.add_argument("--rust-w2", action="store_true", help="W2 from the Rust binary too")
+    args = parser.parse_args()
+    args.repeats = args.repeats or (3 if args.quick else 5)
+    args.trials = args.trials or (40 if args.quick else 1000)
+    args.scipy_trials = args.scipy_trials or (4 if args.quick else 50)
+    args.scipy_repeats = args.scipy_repeats or (1 if args.quick else 5)
+    args.threads = [int(t) for t in args.threads.split(",")]
+    problems = model.check_against_ppr(ppr)
+    if problems:
+        sys.exit("the peers' parameters differ from ppr's presets:\n  " + "\n  ".join(problems))
+    for missing, message in ((numba_loop, "NUMBA_MISSING"), (scipy_loop, "SCIPY_MISSING")):
+        if missing is None:
+            print("WARNING:", globals()[message], file=sys.stderr)
+    wait_for_quiet(args.max_load)
+    report: dict[str, Any] = {"machine": machine(), "options": {
+        k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()}}
+    print_machine(report["machine"])
+    w1(args, report)
+    if not args.skip_w2:
+        w2(args, report)
+    report["load_1min_at_end"] = round(__import__("os").getloadavg()[0], 2)
+    print(f"\nload average at the end: {report['load_1min_at_end']}")
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=1, default=_jsonable))
+        print(f"wrote {args.json}")
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(type(value))
+
+
+if __name__ == "__main__":
+    main()

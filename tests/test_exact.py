@@ -64,8 +64,8 @@ def test_fixed_step_converges_to_the_exact_stepper():
               for h in (40e-6, 10e-6, 2.5e-6)]
     assert errors[0] > errors[1] > errors[2]
     order = math.log(errors[0] / errors[2]) / math.log(16.0)
-    assert 0.8 < order < 1.3, errors
-    assert errors[1] < 2e-5  # mm, at the default 10 us
+    assert 1.8 < order < 2.3, errors  # switches placed inside the sub-step: second order
+    assert errors[1] < 1e-6  # mm, at the default 10 us
 
 
 def test_exact_runs_are_bit_identical_and_record_their_inputs():

@@ -322,8 +322,8 @@ class StictionSpring:
 
     With the voltage held over a sample the plant is then piecewise affine (four stuck modes,
     two slip modes), and ``ppr.simulate(..., stepper="exact")`` advances it exactly (matrix
-    exponentials, mode switches located to round-off); the default fixed sub-step switches
-    modes at sub-step resolution (first order in the sub-step at the switches). No
+    exponentials, mode switches located to round-off); the default fixed sub-step places a
+    switch inside its sub-step by linear interpolation (second order in the sub-step). No
     ``variation`` or ``dwell``.
 
     Parameters

@@ -3,11 +3,13 @@
 //!
 //! `cargo run --release -p ppr-core --example exact_speed` (run it on a quiet machine).
 //!
-//! Measured on the 2-core development machine (load < 1.5, release build, one thread): W1
-//! fixed 10 us 35.4 ms, exact 0.74 ms (48x); the 100-trial batch 3.57 s against 62 ms (57x).
-//! While the sensor sequences agree the fixed 10 us step is within 2.3e-5 mm of the exact
-//! run, the 1 us step within 1.5e-6 mm; the fixed 10 us step reads the exact run's sensor
-//! sequence on W1 until sample 20, and in full on 25 of the 100 trials.
+//! Measured on the 2-core development machine (load < 1.5, release build, one thread), with
+//! the fixed step placing each switch inside its sub-step: W1 fixed 10 us 11.2 ms, exact
+//! 0.76 ms (14.8x); the 100-trial batch 1.12 s against 63 ms (17.8x). The fixed 10 us step is
+//! within 3.3e-8 mm of the exact run on W1 and reads the same sensor sequence on W1 and on 99
+//! of the 100 trials. (Before, with each switch moved to the end of its sub-step, the fixed
+//! step took 35.4 ms and 3.57 s, 48x and 57x the exact stepper, was 2.3e-5 mm off and agreed
+//! on 25 of 100.)
 
 use ppr_core::controller::PprParams;
 use ppr_core::friction::StictionSpring;

@@ -1,6 +1,6 @@
 //! The fixed-sub-step stepper of the stiction spring ([`StictionSpring`]): ROS2 in each mode,
-//! modes switched at sub-step resolution. The exact stepper ([`crate::exact::ExactStepper`])
-//! is its accuracy oracle; at the switches it is first order in the sub-step.
+//! a switch inside a sub-step placed by linear interpolation. The exact stepper
+//! ([`crate::exact::ExactStepper`]) is its accuracy oracle.
 
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::{BristleEval, BristleFriction, StictionSpring, bristle_output};
@@ -82,33 +82,82 @@ impl StictionSpringStepper {
         &self.x
     }
 
+    /// One ROS2 step of length `h` of the stuck contact from `x`.
+    #[inline(always)]
+    fn stuck_step(&self, x: &State, u: f64, h: f64) -> State {
+        ros2_step(&self.motor, &StuckSpring(self.model), x, u, h).0
+    }
+
+    /// One ROS2 step of length `h` of the contact slipping in direction `s` from `x`.
+    #[inline(always)]
+    fn slip_step(&self, x: &State, u: f64, h: f64, s: f64) -> State {
+        let torque = s * self.model.levels.side(s).0;
+        ros2_step(&self.motor, &Sliding(torque), x, u, h).0
+    }
+
+    /// One sub-step. A switch inside it (breakaway while stuck, the speed reaching 0 while
+    /// slipping) is placed by linear interpolation of the switching quantity over the step
+    /// that crossed it: the sub-step is redone as a step of the old mode up to the switch
+    /// and one of the new mode after it (second order in `h` where the switch lies, instead
+    /// of first with the switch moved to the sub-step's end). A second switch within the
+    /// same sub-step waits for the next one.
     #[inline(always)]
     fn step(&mut self, u: f64) {
+        let h = self.h;
+        let x0 = self.x;
         match self.slip {
             None => {
-                let (next, _) =
-                    ros2_step(&self.motor, &StuckSpring(self.model), &self.x, u, self.h);
-                self.x = next;
+                let next = self.stuck_step(&x0, u, h);
                 let z = next[BRISTLE];
-                let s = if z >= self.breakaway.0 {
-                    1.0
+                let (s, bound) = if z >= self.breakaway.0 {
+                    (1.0, self.breakaway.0)
                 } else if z <= -self.breakaway.1 {
-                    -1.0
+                    (-1.0, -self.breakaway.1)
                 } else {
+                    self.x = next;
                     return;
                 };
+                let before = x0[BRISTLE] - bound;
+                let fraction = before / (before - (z - bound));
                 self.slip = Some(s);
-                self.x[BRISTLE] = self.model.restick_deflection(s);
-            }
-            Some(s) => {
-                let torque = s * self.model.levels.side(s).0;
-                let (next, _) = ros2_step(&self.motor, &Sliding(torque), &self.x, u, self.h);
-                self.x = next;
-                if s * next[SPEED] <= 0.0 {
-                    self.x[SPEED] = 0.0;
-                    self.slip = None;
+                if fraction > 0.0 && fraction < 1.0 {
+                    let mut at = self.stuck_step(&x0, u, fraction * h);
+                    at[BRISTLE] = self.model.restick_deflection(s);
+                    self.x = self.slip_step(&at, u, (1.0 - fraction) * h, s);
+                    self.x[BRISTLE] = at[BRISTLE];
+                    self.end_slip_if_stopped(s);
+                } else {
+                    self.x = next;
+                    self.x[BRISTLE] = self.model.restick_deflection(s);
                 }
             }
+            Some(s) => {
+                let next = self.slip_step(&x0, u, h, s);
+                if s * next[SPEED] > 0.0 {
+                    self.x = next;
+                    return;
+                }
+                let fraction = x0[SPEED] / (x0[SPEED] - next[SPEED]);
+                self.slip = None;
+                if fraction > 0.0 && fraction < 1.0 {
+                    let mut at = self.slip_step(&x0, u, fraction * h, s);
+                    at[SPEED] = 0.0;
+                    self.x = self.stuck_step(&at, u, (1.0 - fraction) * h);
+                } else {
+                    self.x = next;
+                    self.x[SPEED] = 0.0;
+                }
+            }
+        }
+    }
+
+    /// After a breakaway inside the sub-step, the rest of it slipped: if the speed came back
+    /// to 0 (or was never carried past it) the contact sticks at once.
+    #[inline(always)]
+    fn end_slip_if_stopped(&mut self, s: f64) {
+        if s * self.x[SPEED] <= 0.0 {
+            self.x[SPEED] = 0.0;
+            self.slip = None;
         }
     }
 }
@@ -162,9 +211,16 @@ mod tests {
             s.advance(0.0, 1);
             if s.is_stuck() {
                 sticks = true;
+                // it stuck inside the last sub-step and has moved on the spring since: the
+                // friction is T_c plus what that motion (under 10 us) adds, no jump
                 let o = s.observe(0.0);
-                assert_eq!(o.speed, 0.0);
-                assert!((o.friction_torque - 0.20).abs() < 1e-12, "{o:?}");
+                assert!(o.speed.abs() < 2e-3, "{o:?}");
+                let since = model.bristle_damping * o.speed.abs()
+                    + model.stiffness_forward * o.speed.abs() * 10e-6;
+                assert!(
+                    (o.friction_torque - 0.20).abs() <= 1.01 * since + 1e-12,
+                    "{o:?}"
+                );
                 break;
             }
         }

@@ -176,11 +176,13 @@ fn fixed_step_stiction_spring_converges_to_the_exact_stepper() {
         .sum::<f64>()
         / xs.iter().map(|x| (x - mx).powi(2)).sum::<f64>();
     println!("errors {errors:?} order {order}");
+    // the switches are placed inside the sub-step by linear interpolation: second order
+    // (measured 2.00; 5.4e-7 mm at 10 us)
     assert!(
-        (0.8..1.3).contains(&order),
+        (1.8..2.3).contains(&order),
         "order {order}, errors {errors:?}"
     );
-    assert!(errors[2] < 2e-5, "error at 10 us: {} mm", errors[2]);
+    assert!(errors[2] < 1e-6, "error at 10 us: {} mm", errors[2]);
 }
 
 /// The first sample where two runs read different sensor counts, if any.
@@ -190,11 +192,11 @@ fn first_difference(a: &ppr_core::Trajectory, b: &ppr_core::Trajectory) -> Optio
 
 #[test]
 fn closed_loop_ppr_sensor_sequences_fixed_step_against_exact() {
-    // Measured on the six paper steps (2 s, Table 2): the fixed 10 us step reads the same
-    // sequence as the exact stepper on 1 of 6 (-0.05 mm); the others part at samples 44, 20,
-    // 40, 36, 6, each time where the two true positions, 15-40 nm apart (the fixed step's
-    // first-order error at the switches), straddle a 1 um count boundary. At 1 us, 5 of 6
-    // agree (0.1 mm parts at sample 32).
+    // Measured on the six paper steps (2 s, Table 2): with the switches placed inside the
+    // sub-step the fixed 10 us and 1 us steps read the same sequence as the exact stepper on
+    // 6 of 6 (with the switch moved to the end of the sub-step it was 1 and 5 of 6: the true
+    // positions, 15-40 nm apart, straddled a count boundary). Where two runs would part, it
+    // must be by one count at a boundary between positions that agree to 50 nm.
     let plant = spring_plant();
     let spec = ControllerSpec::Ppr(PprParams::paper());
     let resolution = plant.sensor.resolution;
@@ -224,5 +226,5 @@ fn closed_loop_ppr_sensor_sequences_fixed_step_against_exact() {
             }
         }
     }
-    assert_eq!((agree_10us, agree_1us), (1, 5));
+    assert_eq!((agree_10us, agree_1us), (6, 6));
 }

@@ -5,10 +5,10 @@
 //!
 //! Measured on the 2-core development machine (load < 1.5, release build, one thread), with
 //! the fixed step placing each switch inside its sub-step: W1 fixed 10 us 11.2 ms, exact
-//! 0.76 ms (14.8x); the 100-trial batch 1.12 s against 63 ms (17.8x). The fixed 10 us step is
+//! 0.56 ms (20.0x); the 100-trial batch 1.13 s against 43 ms (26.3x). The fixed 10 us step is
 //! within 3.3e-8 mm of the exact run on W1 and reads the same sensor sequence on W1 and on 99
 //! of the 100 trials. (Before, with each switch moved to the end of its sub-step, the fixed
-//! step took 35.4 ms and 3.57 s, 48x and 57x the exact stepper, was 2.3e-5 mm off and agreed
+//! step took 35.4 ms and 3.57 s, was 2.3e-5 mm off and agreed
 //! on 25 of 100.)
 
 use ppr_core::controller::PprParams;

@@ -335,9 +335,9 @@ fn a_plant_too_fast_for_the_detection_grid_is_refused_by_name() {
     let err = ExactStepper::new(&plant, Some(StictionSpring::paper()), T, N).unwrap_err();
     assert_eq!(err.parameter(), "stepper");
     assert!(err.to_string().contains("fastest mode"), "{err}");
-    // the paper's plant: 32 detection steps per sample with the spring, 16 without friction
+    // the paper's plant: 16 detection steps per sample with the spring, 8 without friction
     let spring = ExactStepper::new(&Plant::paper(), Some(StictionSpring::paper()), T, N);
-    assert_eq!(spring.unwrap().coarse_level(), 5);
+    assert_eq!(spring.unwrap().coarse_level(), 4);
     let free = ExactStepper::new(&Plant::paper(), None, T, N).unwrap();
-    assert_eq!(free.coarse_level(), 4);
+    assert_eq!(free.coarse_level(), 3);
 }

@@ -224,7 +224,11 @@ impl<const N: usize> LuGreLanes<N> {
         next.0[BRISTLE] = next.0[BRISTLE].clamp(c.low, c.high);
         let estimate: [Lanes<N>; 4] = std::array::from_fn(|j| (k1.0[j] + k2.0[j]) * (0.5 * h));
         // within_tolerance, and the cases the scalar code treats apart
-        let mut ok = [true; N];
+        // the lanes whose W the scalar code factors too (else it takes its dense-LU fallback)
+        let factored: Mask<N> = std::array::from_fn(|l| {
+            inv_schur.0[l].is_finite() && inv_w_zz.0[l].is_finite() && inv_w_ii.0[l].is_finite()
+        });
+        let mut ok = factored;
         for (j, atol) in REFINE_ATOL.iter().enumerate() {
             let scale = *atol + REFINE_RTOL * x.0[j].abs().max(next.0[j].abs());
             let error = estimate[j].abs();
@@ -235,9 +239,6 @@ impl<const N: usize> LuGreLanes<N> {
         for l in 0..N {
             let z_scale = c.z_scale.0[l];
             ok[l] &= estimate[BRISTLE].0[l].abs() <= z_scale || !z_scale.is_finite();
-            ok[l] &= inv_schur.0[l].is_finite()
-                && inv_w_zz.0[l].is_finite()
-                && inv_w_ii.0[l].is_finite();
         }
         if ok.iter().all(|ok| *ok) {
             *x = next;
@@ -253,10 +254,7 @@ impl<const N: usize> LuGreLanes<N> {
             // a lane the scalar code treats apart: let it redo the sub-step from the state
             let mut lane = State::from_fn(|j, _| x.0[j].0[l]);
             let (motor, friction) = (&self.motors[l], &self.frictions[l]);
-            self.refinements[l] += if inv_schur.0[l].is_finite()
-                && inv_w_zz.0[l].is_finite()
-                && inv_w_ii.0[l].is_finite()
-            {
+            self.refinements[l] += if factored[l] {
                 // rejected by the refinement test: two half steps
                 split_step(motor, friction, &mut lane, u.0[l], h, 0)
             } else {

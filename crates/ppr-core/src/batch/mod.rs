@@ -20,7 +20,7 @@ pub use lugre_lanes::{LaneStepper, LuGreLanes};
 use crate::controller::{AnyController, ControllerSpec};
 use crate::dynamics::Motor;
 use crate::error::{Error, Result};
-use crate::friction::{Friction, NoFriction};
+use crate::friction::{BristleFriction, Friction, NoFriction};
 use crate::integrator::BristleStepper;
 use crate::plant::Plant;
 use crate::simulation::{CANCEL_CHECK_SAMPLES, SampledSide, SimulationConfig, Stepper, check_run};
@@ -65,42 +65,37 @@ pub fn simulate_batch(
     }
     let controllers: [AnyController; LANES] = controllers.try_into().ok()?;
     let (_, h) = first.substeps();
-    let motor = |l: usize| Motor::new(lanes[l].plant);
-    let kinds: [Friction; LANES] = std::array::from_fn(|l| lanes[l].plant.friction);
-    let g = |l: usize| lanes[l].plant.screw_ratio;
-    match kinds[0] {
-        Friction::None if kinds.iter().all(|k| matches!(k, Friction::None)) => Some(run(
-            lanes,
-            std::array::from_fn(|l| BristleStepper::new(motor(l), NoFriction, h)),
-            controllers,
-            cancel,
-        )),
+    let motors: [Motor; LANES] = std::array::from_fn(|l| Motor::new(lanes[l].plant));
+    match lanes[0].plant.friction {
+        Friction::None => {
+            let models = uniform_models(lanes, |f, _| {
+                matches!(f, Friction::None).then_some(NoFriction)
+            })?;
+            Some(run(
+                lanes,
+                steppers(&motors, models, h),
+                controllers,
+                cancel,
+            ))
+        }
         Friction::LuGre(_) => {
-            let models: [_; LANES] = std::array::from_fn(|l| match kinds[l] {
-                Friction::LuGre(m) if m.modulation(g(l)).is_none() => Some(m.prepared()),
+            let models = uniform_models(lanes, |f, g| match f {
+                Friction::LuGre(m) if m.modulation(g).is_none() => Some(m.prepared()),
                 _ => None,
-            });
-            let models = lift(models)?;
-            let motors: [Motor; LANES] = std::array::from_fn(motor);
+            })?;
             Some(match LuGreLanes::new(motors, models, h) {
                 Some(kernel) => run(lanes, kernel, controllers, cancel),
-                None => run(
-                    lanes,
-                    std::array::from_fn(|l| BristleStepper::new(motors[l], models[l], h)),
-                    controllers,
-                    cancel,
-                ),
+                None => run(lanes, steppers(&motors, models, h), controllers, cancel),
             })
         }
         Friction::ElastoPlastic(_) => {
-            let models: [_; LANES] = std::array::from_fn(|l| match kinds[l] {
-                Friction::ElastoPlastic(m) if m.modulation(g(l)).is_none() => Some(m.prepared()),
+            let models = uniform_models(lanes, |f, g| match f {
+                Friction::ElastoPlastic(m) if m.modulation(g).is_none() => Some(m.prepared()),
                 _ => None,
-            });
-            let models = lift(models)?;
+            })?;
             Some(run(
                 lanes,
-                std::array::from_fn(|l| BristleStepper::new(motor(l), models[l], h)),
+                steppers(&motors, models, h),
                 controllers,
                 cancel,
             ))
@@ -109,12 +104,27 @@ pub fn simulate_batch(
     }
 }
 
-/// `Some` of all, if every lane has one.
-fn lift<T: Copy>(items: [Option<T>; LANES]) -> Option<[T; LANES]> {
-    if items.iter().any(Option::is_none) {
+/// Every lane's prepared model by `pick` (friction, screw ratio mm/rad), or `None` if a lane
+/// has none (another kind, or a modulated contact).
+fn uniform_models<F: Copy>(
+    lanes: &[Lane<'_>; LANES],
+    pick: impl Fn(&Friction, f64) -> Option<F>,
+) -> Option<[F; LANES]> {
+    let models: [Option<F>; LANES] =
+        std::array::from_fn(|l| pick(&lanes[l].plant.friction, lanes[l].plant.screw_ratio));
+    if models.iter().any(Option::is_none) {
         return None;
     }
-    Some(items.map(|m| m.expect("checked above")))
+    Some(models.map(|m| m.expect("checked above")))
+}
+
+/// Scalar steppers side by side, one per lane.
+fn steppers<F: BristleFriction>(
+    motors: &[Motor; LANES],
+    models: [F; LANES],
+    h: f64,
+) -> [BristleStepper<F>; LANES] {
+    std::array::from_fn(|l| BristleStepper::new(motors[l], models[l], h))
 }
 
 /// The batched loop: per sample every lane's sampled side, then the sub-steps of all lanes

@@ -109,12 +109,41 @@ def loop_size(duration: float = DURATION, sample_rate: float = SAMPLE_RATE,
 
 
 def quantise(position: float, resolution: float) -> float:
-    """Nearest multiple of ``resolution``, halves away from zero (Rust's ``f64::round``)."""
+    """Nearest multiple of ``resolution``, halves away from zero (Rust's ``f64::round``).
+
+    Plain arithmetic on floats only, so that the numba peer compiles this same function."""
     q = position / resolution
-    t = math.trunc(q)
+    t = np.trunc(q)
     if abs(q - t) >= 0.5:
-        t += math.copysign(1.0, q)
+        t += np.copysign(1.0, q)
     return t * resolution
+
+
+#: Relative slack of PPR's region thresholds.
+SLACK = 1e-9
+
+
+def ppr_sample(p: np.ndarray, ym: float, speed: float, ramp: float) -> tuple[float, int, float]:
+    """One PPR sample (Table 2) for measurement ``ym`` (mm) and velocity estimate ``speed``
+    (mm/s): ``(u V, region, ramp V)``. Plain arithmetic, so that the numba peer compiles this
+    same function; both peers run it."""
+    e = p[P_REF] - ym
+    sign_e = 1.0 if e > 0.0 else (-1.0 if e < 0.0 else 0.0)
+    u = p[P_KP] * e
+    if abs(speed) > p[P_VSTICK] * (1.0 + SLACK):
+        g = 0
+    elif abs(e) > p[P_EI] * (1.0 + SLACK):
+        g = 1
+        ramp = 0.0
+        u += p[P_UPL] * sign_e
+    elif abs(e) > p[P_EII] * (1.0 + SLACK):
+        g = 2
+        ramp += sign_e * p[P_SR]
+        u += ramp
+    else:
+        g = 3
+        u += ramp
+    return u, g, ramp
 
 
 def step_metrics(period: float, reference: float, position: np.ndarray, region: np.ndarray,

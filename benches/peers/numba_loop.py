@@ -19,16 +19,14 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from . import model
 from .model import (
     P_DB,
     P_DF,
-    P_EI,
-    P_EII,
     P_GR,
     P_J,
     P_KA,
     P_KB,
-    P_KP,
     P_KSB,
     P_KSF,
     P_KT,
@@ -38,19 +36,15 @@ from .model import (
     P_RES,
     P_S1,
     P_S2,
-    P_SR,
     P_TCB,
     P_TCF,
     P_TSB,
     P_TSF,
-    P_UPL,
     P_VS,
-    P_VSTICK,
     step_metrics,
 )
 
 GAMMA = 1.0 + 1.0 / math.sqrt(2.0)
-SLACK = 1e-9
 
 metrics_nb = njit(step_metrics)
 
@@ -166,13 +160,8 @@ def _advance(p, x, u, h, substeps, lapack, w, piv, f, k1, x1):
         x[3] = min(max(x[3], low), high)
 
 
-@njit
-def _quantise(position, resolution):
-    q = position / resolution
-    t = float(int(q)) if abs(q) < 4.5e15 else q
-    if abs(q - t) >= 0.5:
-        t += 1.0 if q > 0.0 else -1.0
-    return t * resolution
+_quantise = njit(model.quantise)
+_ppr_sample = njit(model.ppr_sample)
 
 
 @njit
@@ -196,28 +185,12 @@ def closed_loop(p, intervals, substeps, h, period, replay, lapack):
     rate = 1.0 / period
     previous = 0.0
     ramp = 0.0
-    reference = p[P_REF]
     for k in range(n):
         y = p[P_GR] * x[1]
         ym = _quantise(y, p[P_RES])
         speed = 0.0 if k == 0 else (ym - previous) * rate
         previous = ym
-        e = reference - ym
-        sign_e = 1.0 if e > 0.0 else (-1.0 if e < 0.0 else 0.0)
-        u = p[P_KP] * e
-        if abs(speed) > p[P_VSTICK] * (1.0 + SLACK):
-            g = 0
-        elif abs(e) > p[P_EI] * (1.0 + SLACK):
-            g = 1
-            ramp = 0.0
-            u += p[P_UPL] * sign_e
-        elif abs(e) > p[P_EII] * (1.0 + SLACK):
-            g = 2
-            ramp += sign_e * p[P_SR]
-            u += ramp
-        else:
-            g = 3
-            u += ramp
+        u, g, ramp = _ppr_sample(p, ym, speed, ramp)
         if replay.shape[0] > 0:
             u = replay[k]
         position[k] = y

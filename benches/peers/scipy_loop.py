@@ -17,13 +17,10 @@ from scipy.integrate import solve_ivp
 from .model import (
     P_DB,
     P_DF,
-    P_EI,
-    P_EII,
     P_GR,
     P_J,
     P_KA,
     P_KB,
-    P_KP,
     P_KSB,
     P_KSF,
     P_KT,
@@ -33,14 +30,12 @@ from .model import (
     P_RES,
     P_S1,
     P_S2,
-    P_SR,
     P_TCB,
     P_TCF,
     P_TSB,
     P_TSF,
-    P_UPL,
     P_VS,
-    P_VSTICK,
+    ppr_sample,
     quantise,
     step_metrics,
 )
@@ -50,7 +45,6 @@ RTOL = 1e-8
 #: states' scales (about 1 A, 0.3 rad, 1 rad/s, 8e-3 rad), so ``rtol`` governs; 1e-12 rad of
 #: ``theta`` is 6e-10 um at the table.
 ATOL = (1e-10, 1e-12, 1e-10, 1e-13)
-SLACK = 1e-9
 
 
 class Plant:
@@ -115,29 +109,15 @@ def closed_loop(p: np.ndarray, intervals: int, period: float, replay: np.ndarray
     control = np.empty(n)
     region = np.empty(n, dtype=np.int8)
     x = np.zeros(4)
+    rate = 1.0 / period
     previous = 0.0
     ramp = 0.0
-    reference = float(p[P_REF])
     for k in range(n):
         y = float(p[P_GR]) * float(x[1])
-        ym = quantise(y, float(p[P_RES]))
-        speed = 0.0 if k == 0 else (ym - previous) / period
+        ym = float(quantise(y, float(p[P_RES])))
+        speed = 0.0 if k == 0 else (ym - previous) * rate
         previous = ym
-        e = reference - ym
-        sign_e = math.copysign(1.0, e) if e != 0.0 else 0.0
-        u = p[P_KP] * e
-        if abs(speed) > p[P_VSTICK] * (1.0 + SLACK):
-            g = 0
-        elif abs(e) > p[P_EI] * (1.0 + SLACK):
-            g, ramp = 1, 0.0
-            u += p[P_UPL] * sign_e
-        elif abs(e) > p[P_EII] * (1.0 + SLACK):
-            g = 2
-            ramp += sign_e * p[P_SR]
-            u += ramp
-        else:
-            g = 3
-            u += ramp
+        u, g, ramp = ppr_sample(p, ym, speed, ramp)
         if replay is not None:
             u = float(replay[k])
         position[k], measured[k], control[k], region[k] = y, ym, u, g

@@ -10,6 +10,21 @@ use crate::error::{Result, non_negative, positive, within};
 /// Largest contact stiffness accepted, N m/rad: the integrator is tested stable up to here.
 pub const MAX_STIFFNESS: f64 = 1e5;
 
+/// Checks a contact stiffness pair `K_s` (forward, backward), N m/rad, against
+/// `(0, MAX_STIFFNESS]`; the error names `plant.friction.stiffness_<side>`.
+pub(crate) fn validate_stiffness(forward: f64, backward: f64) -> Result<()> {
+    for (side, k) in [("forward", forward), ("backward", backward)] {
+        within(
+            &format!("plant.friction.stiffness_{side}"),
+            k,
+            f64::MIN_POSITIVE,
+            MAX_STIFFNESS,
+            "N m/rad (> 0)",
+        )?;
+    }
+    Ok(())
+}
+
 /// LuGre friction with direction-dependent stiffness and levels.
 ///
 /// `sigma0 = stiffness_forward` if `z >= 0` else `stiffness_backward`;
@@ -61,20 +76,7 @@ impl LuGre {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        within(
-            "plant.friction.stiffness_forward",
-            self.stiffness_forward,
-            f64::MIN_POSITIVE,
-            MAX_STIFFNESS,
-            "N m/rad (> 0)",
-        )?;
-        within(
-            "plant.friction.stiffness_backward",
-            self.stiffness_backward,
-            f64::MIN_POSITIVE,
-            MAX_STIFFNESS,
-            "N m/rad (> 0)",
-        )?;
+        validate_stiffness(self.stiffness_forward, self.stiffness_backward)?;
         self.levels.validate("plant.friction")?;
         positive(
             "plant.friction.stribeck_velocity",

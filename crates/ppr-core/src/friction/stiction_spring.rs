@@ -1,8 +1,8 @@
 //! The stiction spring: a linear presliding spring up to breakaway, Coulomb friction in slip.
 
-use super::Levels;
-use super::lugre::MAX_STIFFNESS;
-use crate::error::{Result, non_negative, within};
+use super::lugre::validate_stiffness;
+use super::{Levels, LocalContact};
+use crate::error::{Result, non_negative};
 
 /// Stiction spring friction, direction-dependent: with the voltage held it makes the plant
 /// piecewise affine, so it can be advanced exactly ([`crate::exact::ExactStepper`]) as well
@@ -45,13 +45,7 @@ impl StictionSpring {
 
     /// Checks every field (names `plant.friction.<field>`).
     pub fn validate(&self) -> Result<()> {
-        for (side, k) in [
-            ("forward", self.stiffness_forward),
-            ("backward", self.stiffness_backward),
-        ] {
-            let name = format!("plant.friction.stiffness_{side}");
-            within(&name, k, f64::MIN_POSITIVE, MAX_STIFFNESS, "N m/rad (> 0)")?;
-        }
+        validate_stiffness(self.stiffness_forward, self.stiffness_backward)?;
         self.levels.validate("plant.friction")?;
         non_negative(
             "plant.friction.bristle_damping",
@@ -60,22 +54,26 @@ impl StictionSpring {
         )
     }
 
+    /// The contact as levels and stiffness (what the bristle models call it).
+    #[inline(always)]
+    fn contact(&self) -> LocalContact {
+        LocalContact {
+            levels: self.levels,
+            stiffness_forward: self.stiffness_forward,
+            stiffness_backward: self.stiffness_backward,
+        }
+    }
+
     /// `K_s` on the side of `delta` (forward when `delta >= 0`), N m/rad.
     #[inline(always)]
     pub fn stiffness(&self, delta: f64) -> f64 {
-        if delta >= 0.0 {
-            self.stiffness_forward
-        } else {
-            self.stiffness_backward
-        }
+        self.contact().stiffness(delta)
     }
 
     /// The breakaway deflections `(T_sf / K_sf, T_sb / K_sb)`, rad (magnitudes).
     pub fn breakaway_deflections(&self) -> (f64, f64) {
-        (
-            self.levels.static_forward / self.stiffness_forward,
-            self.levels.static_backward / self.stiffness_backward,
-        )
+        let (low, high) = self.contact().deflection_bounds();
+        (high, -low)
     }
 
     /// The deflection at which a slip in direction `s` (+-1) sticks again,

@@ -82,6 +82,11 @@ def test_result_shapes_units_and_velocity_estimate(plant):
     assert run.velocity_estimate[0] == 0.0
     with pytest.raises(ValueError):
         run.position[0] = 1.0  # results are read-only
+    # simulate fills the frozen result without its __init__: every field is there, and the
+    # object equals one built through the constructor
+    names = [f.name for f in dataclasses.fields(ppr.SimulationResult)]
+    assert sorted(vars(run)) == sorted(names)
+    assert ppr.SimulationResult(**{n: getattr(run, n) for n in names}) == run
 
 
 def test_pid_run_has_no_regions(plant):

@@ -177,7 +177,7 @@ impl<const N: usize> LuGreLanes<N> {
     /// One sub-step of every lane of `x` under `u` (V).
     #[inline(always)]
     fn substep(&mut self, x: &mut LaneState<N>, u: Lanes<N>) {
-        let c = self.c;
+        let c = &self.c;
         let h = self.h;
         let fe = self.evaluate(x.0[SPEED], x.0[BRISTLE]);
         let f0 = self.rate(x, u, &fe);

@@ -128,6 +128,10 @@ def test_validation_before_any_run(monkeypatch):
         spec(vary={"plant.inertia": 1.0})
     with pytest.raises(ppr.InvalidParameter):
         spec(seed=-1)
+    with pytest.raises(ppr.InvalidParameter, match="stuck_band.high"):
+        spec(stuck_band=(2e-3, 1e-3))
+    with pytest.raises(ppr.InvalidParameter, match="stuck_band"):
+        spec(stuck_band=1e-3)
     assert calls == []
 
 
@@ -135,10 +139,10 @@ def test_core_validates_the_distribution_tuples():
     """The core itself rejects bad tuples (not only the Python constructors)."""
     s = spec()
     args = list(s._core_args())
-    args[8] = [("plant.inertia", ("uniform", 2e-3, 1e-3))]
+    args[9] = [("plant.inertia", ("uniform", 2e-3, 1e-3))]
     with pytest.raises(ppr.InvalidParameter):
         ppr._core.sweep_validate(tuple(args))
-    args[8] = [("plant.inertia", ("normal", 2e-3, -1.0))]
+    args[9] = [("plant.inertia", ("normal", 2e-3, -1.0))]
     with pytest.raises(ppr.InvalidParameter):
         ppr._core.sweep_validate(tuple(args))
 

@@ -153,6 +153,32 @@ def test_metrics_match_a_direct_computation(plant):
     assert m.final_error == 0.1 - run.position[-1]
 
 
+def _longest_stuck(run, low, high):
+    e = np.abs(run.reference - run.measured)
+    inside = (e >= low - 1e-9) & (e <= high + 1e-9)
+    best, k, n = 0.0, 0, len(e)
+    while k < n:
+        if not inside[k]:
+            k += 1
+            continue
+        j = k
+        while j + 1 < n and inside[j + 1] and run.measured[j + 1] == run.measured[k]:
+            j += 1
+        best = max(best, (run.time[j + 1] if j + 1 < n else run.time[j]) - run.time[k])
+        k = j + 1
+    return best
+
+
+@pytest.mark.parametrize("band", [(1.5e-3, 4e-3), (0.5e-3, 1.5e-3), (0.0, 0.0)])
+def test_longest_stuck_matches_a_direct_computation(plant, band):
+    run = ppr.simulate(plant, ppr.PID.paper(), reference=-0.1, duration=2.0)
+    m = run.step_metrics(stuck_band=band)
+    assert m.stuck_band == band
+    assert m.longest_stuck == pytest.approx(_longest_stuck(run, *band), abs=1e-12)
+    with pytest.raises(ppr.InvalidParameter, match="stuck_band.high"):
+        run.step_metrics(stuck_band=(2e-3, 1e-3))
+
+
 def test_ctrl_c_stops_a_long_run_promptly():
     import signal
     import subprocess

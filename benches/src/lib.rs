@@ -64,6 +64,7 @@ pub fn w2() -> SweepSpec {
         reference: 0.1,
         config,
         tolerance: 1e-3,
+        stuck_band: ppr_core::metrics::StuckBand::paper(),
         seed: W2_SEED,
         varied,
         grid: vec![],

@@ -27,8 +27,10 @@ def step_metrics(
     time: npt.NDArray[np.float64],
     reference: npt.NDArray[np.float64],
     position: npt.NDArray[np.float64],
+    measured: npt.NDArray[np.float64],
     region: npt.NDArray[np.int8],
     tolerance: float,
+    stuck_band: tuple[float, float],
 ) -> dict[str, Any]: ...
 def p_loop(plant: Any, kp: float) -> tuple[float, float, float]: ...
 def steady_state_error_band(plant: Any, kp: float) -> tuple[float, float]: ...
@@ -44,15 +46,16 @@ Distribution = tuple[Any, ...]
 def sweep_paths(plant: Any, controller: Any) -> list[str]: ...
 
 #: A sweep as the core reads it: (plant, controller, reference mm, duration s, sample_rate Hz,
-#: substep s, seed, tolerance mm, varied [(path, distribution tuple)], grid [(path, [values])]).
-SweepArgs = tuple[Any, Any, float, float, float, float, int, float,
+#: substep s, seed, tolerance mm, stuck_band (low, high) mm, varied [(path, distribution tuple)],
+#: grid [(path, [values])]).
+SweepArgs = tuple[Any, Any, float, float, float, float, int, float, tuple[float, float],
                   list[tuple[str, Distribution]], list[tuple[str, list[float]]]]
 
 def sweep_validate(spec: SweepArgs) -> None: ...
 def sweep_run(spec: SweepArgs, start: int, stop: int, threads: int | None) -> dict[str, npt.NDArray[Any]]:
     """Columns of length stop - start: "trial" (uint64), "status" (uint8: 0 ok, 1 invalid
     parameters drawn, 2 truncation gave up), each swept path (float64), settling_time,
-    overshoot, overshoot_abs, final_error, rise_time, peak, peak_time (float64, NaN unless
+    overshoot, overshoot_abs, final_error, rise_time, peak, peak_time, longest_stuck (float64, NaN unless
     status 0), pulse_count, ramp_count, region_0 .. region_3 (uint32, 0 unless status 0)."""
     ...
 def sweep_trial_values(spec: SweepArgs, trial: int) -> list[tuple[str, float]]: ...

@@ -61,8 +61,15 @@ class StepMetrics:
         Runs of consecutive region-I samples (each is one variable-width pulse).
     ramp_count : int
         Runs of region-II samples; single region-0 samples do not split a ramp.
+    longest_stuck : float
+        Longest stuck period, s: the longest run of samples over which the measured position
+        does not change while the measured error ``|r - y_m|`` lies in ``stuck_band`` (the
+        paper's long-lasting 2-3 um PID errors), counted to the first sample after it (or the
+        last sample); 0 if none.
     tolerance : float
-        The band used, mm.
+        The settling band used, mm.
+    stuck_band : (float, float)
+        The error band of ``longest_stuck``, mm.
     """
 
     settling_time: float
@@ -75,7 +82,9 @@ class StepMetrics:
     region_samples: tuple[int, int, int, int]
     pulse_count: int
     ramp_count: int
+    longest_stuck: float
     tolerance: float
+    stuck_band: tuple[float, float] = (1.5e-3, 4e-3)
 
 
 @dataclass(frozen=True)
@@ -123,11 +132,16 @@ class SimulationResult:
     substep: float = 10e-6
     seed: int = 0
 
-    def step_metrics(self, tolerance: float = 1e-3) -> StepMetrics:
-        """Step-response metrics within ``tolerance`` (mm, > 0; default one 1 um count)."""
-        m = _core.step_metrics(self.time, self.reference, self.position, self.region, tolerance)
+    def step_metrics(self, tolerance: float = 1e-3,
+                     stuck_band: tuple[float, float] = (1.5e-3, 4e-3)) -> StepMetrics:
+        """Step-response metrics settled within ``tolerance`` (mm, > 0; default one 1 um
+        count), stuck periods within the measured error band ``stuck_band`` (mm,
+        ``0 <= low <= high``; default 1.5-4 um)."""
+        low, high = stuck_band
+        m = _core.step_metrics(self.time, self.reference, self.position, self.measured,
+                               self.region, tolerance, (float(low), float(high)))
         m["region_samples"] = tuple(m["region_samples"])
-        return StepMetrics(tolerance=float(tolerance), **m)
+        return StepMetrics(tolerance=float(tolerance), stuck_band=(float(low), float(high)), **m)
 
     def to_pandas(self) -> "pandas.DataFrame":
         """The signals as a DataFrame indexed by time (s); needs pandas."""

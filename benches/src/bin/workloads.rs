@@ -141,8 +141,10 @@ fn w1_entry(duration: f64, substep: Option<f64>, repeats: usize) -> Result<Strin
         &trajectory.time,
         &trajectory.reference,
         &trajectory.position,
+        &trajectory.measured,
         &trajectory.region,
         1e-3,
+        ppr_core::metrics::StuckBand::paper(),
     )
     .map_err(|e| e.to_string())?;
     let times = time_repeats(repeats, || {

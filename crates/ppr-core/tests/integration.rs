@@ -2,7 +2,7 @@
 
 use ppr_core::controller::{PidParams, PprParams};
 use ppr_core::friction::{Coulomb, ElastoPlastic, LuGre, StictionSpring};
-use ppr_core::metrics::step_metrics;
+use ppr_core::metrics::{StuckBand, step_metrics};
 use ppr_core::{ControllerSpec, Friction, Plant, SimulationConfig, Stepper, analysis, simulate};
 
 const STEPS: [f64; 6] = [0.05, 0.1, 0.2, -0.05, -0.1, -0.2];
@@ -14,7 +14,16 @@ fn ppr_meets_the_paper_claims_on_all_six_steps() {
     let config = SimulationConfig::paper(2.0);
     for step in STEPS {
         let run = simulate(&plant, &spec, &[step], &config).unwrap();
-        let m = step_metrics(&run.time, &run.reference, &run.position, &run.region, 1e-3).unwrap();
+        let m = step_metrics(
+            &run.time,
+            &run.reference,
+            &run.position,
+            &run.measured,
+            &run.region,
+            1e-3,
+            StuckBand::paper(),
+        )
+        .unwrap();
         assert!(m.settling_time <= 0.5, "step {step}: {m:?}");
         assert!(m.overshoot_abs <= 1.5e-3, "step {step}: {m:?}");
         assert!(m.pulse_count >= 1, "step {step}: {m:?}");

@@ -167,21 +167,31 @@ fn sample_times<'py>(
 
 /// Step metrics of a sampled response; returns a dict.
 #[pyfunction]
+#[allow(clippy::too_many_arguments)] // the Python signature: five signals and two bands
 fn step_metrics<'py>(
     py: Python<'py>,
     time: PyReadonlyArray1<'py, f64>,
     reference: PyReadonlyArray1<'py, f64>,
     position: PyReadonlyArray1<'py, f64>,
+    measured: PyReadonlyArray1<'py, f64>,
     region: PyReadonlyArray1<'py, i8>,
     tolerance: f64,
+    stuck_band: (f64, f64),
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (t, r, y, g) = (
+    let (t, r, y, ym, g) = (
         time.as_array().to_vec(),
         reference.as_array().to_vec(),
         position.as_array().to_vec(),
+        measured.as_array().to_vec(),
         region.as_array().to_vec(),
     );
-    let m = no_panic(|| metrics::step_metrics(&t, &r, &y, &g, tolerance).map_err(CoreError))?;
+    let band = metrics::StuckBand {
+        low: stuck_band.0,
+        high: stuck_band.1,
+    };
+    let m = no_panic(|| {
+        metrics::step_metrics(&t, &r, &y, &ym, &g, tolerance, band).map_err(CoreError)
+    })?;
     let out = PyDict::new(py);
     out.set_item("settling_time", m.settling_time)?;
     out.set_item("overshoot", m.overshoot)?;
@@ -193,6 +203,7 @@ fn step_metrics<'py>(
     out.set_item("region_samples", m.region_samples.to_vec())?;
     out.set_item("pulse_count", m.pulse_count)?;
     out.set_item("ramp_count", m.ramp_count)?;
+    out.set_item("longest_stuck", m.longest_stuck)?;
     Ok(out)
 }
 

@@ -100,7 +100,7 @@ fn distribution(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Distribution> {
 }
 
 /// The sweep described by `MonteCarlo._core_args()`: the tuple `(plant, controller,
-/// reference, duration, sample_rate, substep, seed, tolerance, varied, grid)`.
+/// reference, duration, sample_rate, substep, seed, tolerance, stuck_band, varied, grid)`.
 fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
     type Args<'py> = (
         Bound<'py, PyAny>,
@@ -111,6 +111,7 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
         f64,
         u64,
         f64,
+        (f64, f64),
         Bound<'py, PyAny>,
         Bound<'py, PyAny>,
     );
@@ -123,12 +124,13 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
         substep,
         seed,
         tolerance,
+        stuck_band,
         varied,
         grid,
     ): Args<'_> = args.extract().map_err(|_| {
         PyTypeError::new_err(
             "a sweep is the tuple (plant, controller, reference, duration, sample_rate, \
-                 substep, seed, tolerance, varied, grid)",
+                 substep, seed, tolerance, stuck_band, varied, grid)",
         )
     })?;
     let varied = varied
@@ -153,6 +155,10 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
             stepper: ppr_core::Stepper::FixedStep,
         },
         tolerance,
+        stuck_band: ppr_core::metrics::StuckBand {
+            low: stuck_band.0,
+            high: stuck_band.1,
+        },
         seed,
         varied,
         grid,

@@ -32,6 +32,7 @@ METRICS: dict[str, str] = {
     "rise_time": "s",
     "peak": "mm",
     "peak_time": "s",
+    "longest_stuck": "s",
     "pulse_count": "-",
     "ramp_count": "-",
     "region_0": "samples",
@@ -240,7 +241,7 @@ class SweepResult:
         result = simulate(plant, controller, reference=reference, duration=spec.duration,
                           sample_rate=spec.sample_rate, substep=spec.substep, seed=seed)
         if row is not None:
-            m = result.step_metrics(spec.tolerance)
+            m = result.step_metrics(spec.tolerance, spec.stuck_band)
             got = _metrics_row(m)
             same = all(_same(got[k], row[k]) for k in METRICS)
             if not same:

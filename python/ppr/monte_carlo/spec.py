@@ -63,6 +63,9 @@ class MonteCarlo:
         Seed of the sweep, in [0, 2**64).
     tolerance : float
         Settling band of the metrics, mm.
+    stuck_band : (float, float)
+        ``(low, high)``, mm, ``0 <= low <= high``: the measured error band of the metric
+        ``longest_stuck`` (default 1.5-4 um, the paper's long-lasting 2-3 um PID errors).
 
     Raises
     ------
@@ -80,6 +83,7 @@ class MonteCarlo:
     substep: float = 10e-6
     seed: int = 0
     tolerance: float = 1e-3
+    stuck_band: tuple[float, float] = (1.5e-3, 4e-3)
 
     def __post_init__(self) -> None:
         if not isinstance(self.vary, Mapping):
@@ -106,11 +110,19 @@ class MonteCarlo:
         for name, allowed in (("duration", "> 0 (s)"), ("sample_rate", "> 0 (Hz)"),
                               ("substep", "> 0 (s)"), ("tolerance", "> 0 (mm)")):
             object.__setattr__(self, name, _number(name, getattr(self, name), allowed, lambda v: v > 0))
+        band = self.stuck_band
+        if isinstance(band, (str, bytes)) or not hasattr(band, "__len__") or len(band) != 2:
+            raise InvalidParameter(f"invalid parameter stuck_band = {band!r}: must be a pair (low, high) in mm",
+                                   "stuck_band", repr(band), "a pair (low, high), mm")
+        object.__setattr__(self, "stuck_band", (
+            _number("stuck_band.low", band[0], "a finite number >= 0 (mm)", lambda v: v >= 0),
+            _number("stuck_band.high", band[1], "a finite number >= stuck_band.low (mm)", lambda v: True)))
         _core.sweep_validate(self._core_args())
 
     def __hash__(self) -> int:
         return hash((self.plant, self.controller, tuple(self.vary.items()), self.reference,
-                     self.duration, self.sample_rate, self.substep, self.seed, self.tolerance))
+                     self.duration, self.sample_rate, self.substep, self.seed, self.tolerance,
+                     self.stuck_band))
 
     # -- what the core takes -------------------------------------------------------------
 
@@ -137,7 +149,7 @@ class MonteCarlo:
     def _core_args(self) -> tuple:
         """The sweep as the core reads it (``_core.SweepArgs``)."""
         return (self.plant, self.controller, self.reference, self.duration, self.sample_rate,
-                self.substep, self.seed, self.tolerance, self.varied, self.grid)
+                self.substep, self.seed, self.tolerance, self.stuck_band, self.varied, self.grid)
 
     def paths(self) -> list[str]:
         """Every path this plant and controller allow in ``vary`` (incl. ``"reference"``)."""

@@ -28,6 +28,7 @@ pub use run::{STATUS_GAVE_UP, STATUS_INVALID, STATUS_OK, SweepTable, run_range};
 
 use crate::controller::ControllerSpec;
 use crate::error::{Error, Result, positive};
+use crate::metrics::StuckBand;
 use crate::plant::Plant;
 use crate::simulation::SimulationConfig;
 use rand::rngs::ChaCha8Rng;
@@ -47,6 +48,8 @@ pub struct SweepSpec {
     pub config: SimulationConfig,
     /// Settling band of the metrics, mm.
     pub tolerance: f64,
+    /// Error band of the metrics' stuck periods ([`crate::metrics::StepMetrics::longest_stuck`]).
+    pub stuck_band: StuckBand,
     /// Seed of the draws.
     pub seed: u64,
     /// Paths drawn from distributions, in draw order.
@@ -92,6 +95,7 @@ impl SweepSpec {
         check_target(&base)?;
         self.config.validate()?;
         positive("tolerance", self.tolerance, "mm")?;
+        self.stuck_band.validate()?;
         let mut seen: Vec<&str> = Vec::new();
         let grid = self.grid.iter().map(|(p, _)| ("grid", p.as_str()));
         let varied = self.varied.iter().map(|(p, _)| ("vary", p.as_str()));

@@ -41,6 +41,7 @@ pub struct SweepTable {
     pub rise_time: Vec<f64>,
     pub peak: Vec<f64>,
     pub peak_time: Vec<f64>,
+    pub longest_stuck: Vec<f64>,
     pub pulse_count: Vec<u32>,
     pub ramp_count: Vec<u32>,
     /// Samples in PPR regions 0, I, II and III (`region_0` .. `region_3`).
@@ -78,7 +79,7 @@ impl SweepTable {
     }
 
     /// The real-valued metric columns by name, in a fixed order.
-    pub fn real_columns(&self) -> [(&'static str, &Vec<f64>); 7] {
+    pub fn real_columns(&self) -> [(&'static str, &Vec<f64>); 8] {
         [
             ("settling_time", &self.settling_time),
             ("overshoot", &self.overshoot),
@@ -87,6 +88,7 @@ impl SweepTable {
             ("rise_time", &self.rise_time),
             ("peak", &self.peak),
             ("peak_time", &self.peak_time),
+            ("longest_stuck", &self.longest_stuck),
         ]
     }
 
@@ -102,7 +104,7 @@ impl SweepTable {
         ]
     }
 
-    fn reals_mut(&mut self) -> [&mut Vec<f64>; 7] {
+    fn reals_mut(&mut self) -> [&mut Vec<f64>; 8] {
         [
             &mut self.settling_time,
             &mut self.overshoot,
@@ -111,6 +113,7 @@ impl SweepTable {
             &mut self.rise_time,
             &mut self.peak,
             &mut self.peak_time,
+            &mut self.longest_stuck,
         ]
     }
 
@@ -149,7 +152,7 @@ impl SweepTable {
             column.push(v);
         }
         let m = row.metrics;
-        let reals = m.map_or([f64::NAN; 7], |m| {
+        let reals = m.map_or([f64::NAN; 8], |m| {
             [
                 m.settling_time,
                 m.overshoot,
@@ -158,6 +161,7 @@ impl SweepTable {
                 m.rise_time,
                 m.peak,
                 m.peak_time,
+                m.longest_stuck,
             ]
         });
         for (column, v) in self.reals_mut().into_iter().zip(reals) {
@@ -243,8 +247,10 @@ fn finish_trial(spec: &SweepSpec, trial: Prepared, run: Result<Trajectory>) -> R
         &trajectory.time,
         &trajectory.reference,
         &trajectory.position,
+        &trajectory.measured,
         &trajectory.region,
         spec.tolerance,
+        spec.stuck_band,
     )?;
     Ok(Row {
         status: STATUS_OK,

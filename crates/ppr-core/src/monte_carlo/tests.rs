@@ -15,6 +15,7 @@ fn spec() -> SweepSpec {
             ..SimulationConfig::paper(0.2)
         },
         tolerance: 1e-3,
+        stuck_band: crate::metrics::StuckBand::paper(),
         seed: 11,
         varied: vec![
             (

@@ -1,0 +1,20 @@
+"""Fidelity: how well a friction model reproduces the paper's evidence, and calibration.
+
+* :mod:`.claims` - the seven claims C1-C7 that together constrain the table's friction;
+* :mod:`.experiments` - the simulated evidence they are decided on;
+* :mod:`.targets` - calibration targets (presliding, breakaway, pulse, step metric, claim);
+* :func:`calibrate` - fit parameters to targets by differential evolution;
+* :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and two sub-steps.
+"""
+
+from .calibrate import CalibrationResult, TargetResidual, calibrate, evaluate_targets, with_values
+from .claims import CLAIMS, ClaimSpec, ClaimValue
+from .experiments import Evidence, gather
+from .robust import HOLD_RATE, ClaimScore, RobustClaims, neighbourhood, robust_claims
+from .targets import (CLAIM_TARGETS, Breakaway, ClaimMargin, Presliding, PulseDisplacement,
+                      StepMetric, Target)
+
+__all__ = ["calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets", "with_values",
+           "CLAIMS", "ClaimSpec", "ClaimValue", "Evidence", "gather", "HOLD_RATE", "ClaimScore",
+           "RobustClaims", "neighbourhood", "robust_claims", "CLAIM_TARGETS", "Breakaway",
+           "ClaimMargin", "Presliding", "PulseDisplacement", "StepMetric", "Target"]

@@ -1,0 +1,181 @@
+"""The seven claims C1-C7 of the paper that together constrain its table's friction.
+
+Each claim is decided on one :class:`~ppr.fidelity.experiments.Evidence` and gives three
+things: its headline ``number`` (with ``unit``), whether it ``holds``, and a continuous
+``margin`` >= 0 that is 0 when it holds and grows with the distance from holding (what the
+calibration minimises; counts such as "at least 4 of 6" use the distance of the 4th-best
+step, so the margin moves before the count does).
+
+Thresholds (issue 6; the paper's figures in brackets):
+
+* C1 PPR settles to ``|e| <= 1 um`` for good within 0.5 s on all six steps (Figs. 14-15).
+* C2 PPR overshoot <= 1.5 um on all six.
+* C3 the best PID (1, 10, 0.003) overshoots 10-60 % on at least 4 of 6, and at least 5 % on
+  the four larger steps (+-0.1, +-0.2 mm) (Figs. 14-15).
+* C4 that PID settles (1 um) in 1.0-2.5 s on at least 4 of 6, all within 2.5 s, and its median
+  settling time is at least twice PPR's worst (the paper: 1.5-2 s against PPR's 0.5 s).
+* C5 that PID shows long-lasting 2-3 um errors: stuck periods (no count change, measured
+  ``|e|`` in 1.5-4 um) of at least 0.3 s on at least 2 of 6 (Sec. 4).
+* C6 presliding at the friction peak under Fig. 12's loading (about 0.065 N m/s) of 3.5-4.5 um
+  forward and 4.5-6 um backward, the peak reaching at least 0.9 ``T_s`` on each side.
+* C7 a single 0.1 V, 4 ms pulse from rest moves the table 1-6 um in each direction, and
+  identical pulses at different positions give visibly different displacements: every
+  measured pulse in 1-6 um, and the largest and smallest differ by at least 1 um (one count of
+  the sensor) in each direction (Figs. 9-11).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .experiments import PID_DURATION, PPR_DURATION, Evidence
+
+__all__ = ["ClaimSpec", "ClaimValue", "CLAIMS", "evaluate"]
+
+UM = 1e3  # um per mm
+
+
+@dataclass(frozen=True)
+class ClaimValue:
+    """One claim decided on one evidence: headline ``number``, ``holds``, ``margin`` >= 0
+    (0 iff it holds), and ``detail`` (the numbers behind it, as text)."""
+
+    number: float
+    holds: bool
+    margin: float
+    detail: str
+
+
+@dataclass(frozen=True)
+class ClaimSpec:
+    """A claim: its id, what it says, the unit of its number, the experiments it needs and
+    how it is decided."""
+
+    id: str
+    statement: str
+    number_name: str
+    unit: str
+    needs: tuple[str, ...]
+    decide: Callable[[Evidence], ClaimValue]
+
+
+def _outside(x: float, low: float, high: float) -> float:
+    """Distance of ``x`` from ``[low, high]`` (inf for NaN)."""
+    if not math.isfinite(x):
+        return math.inf
+    return max(low - x, 0.0, x - high)
+
+
+def _kth_smallest(values: Sequence[float], k: int) -> float:
+    return float(sorted(values)[k - 1])
+
+
+def _settle(t: float, duration: float) -> float:
+    """A settling time, with 'never' counted as twice the run length (finite margins)."""
+    return t if math.isfinite(t) else 2.0 * duration
+
+
+def _c1(ev: Evidence) -> ClaimValue:
+    worst = max(_settle(r.settling_time, PPR_DURATION) for r in ev.ppr)
+    holds = worst <= 0.5
+    return ClaimValue(worst, holds, max(worst - 0.5, 0.0) / 0.5,
+                      "settling " + ", ".join(f"{r.settling_time:.3f}" for r in ev.ppr) + " s")
+
+
+def _c2(ev: Evidence) -> ClaimValue:
+    worst = max(r.overshoot_abs for r in ev.ppr) * UM
+    return ClaimValue(worst, worst <= 1.5, max(worst - 1.5, 0.0) / 1.5,
+                      "overshoot " + ", ".join(f"{r.overshoot_abs * UM:.2f}" for r in ev.ppr) + " um")
+
+
+def _c3(ev: Evidence) -> ClaimValue:
+    o = [r.overshoot for r in ev.pid]
+    in_band = sum(10.0 <= x <= 60.0 for x in o)
+    larger = [r.overshoot for r in ev.pid if abs(r.step) > 0.075]
+    low = min(larger)
+    holds = in_band >= 4 and low >= 5.0
+    margin = _kth_smallest([_outside(x, 10.0, 60.0) / 10.0 for x in o], 4) + max(5.0 - low, 0.0) / 5.0
+    return ClaimValue(float(in_band), holds, margin,
+                      f"{in_band} of 6 in 10-60 %, smallest on the larger steps {low:.1f} %; overshoot "
+                      + ", ".join(f"{x:.1f}" for x in o) + " %")
+
+
+def _c4(ev: Evidence) -> ClaimValue:
+    s = [_settle(r.settling_time, PID_DURATION) for r in ev.pid]
+    ppr_worst = max(_settle(r.settling_time, PPR_DURATION) for r in ev.ppr)
+    in_band = sum(1.0 <= x <= 2.5 for x in s)
+    median = float(np.median(s))
+    holds = in_band >= 4 and max(s) <= 2.5 and median >= 2.0 * ppr_worst
+    margin = (_kth_smallest([_outside(x, 1.0, 2.5) for x in s], 4) + max(max(s) - 2.5, 0.0)
+              + max(2.0 * ppr_worst - median, 0.0))
+    return ClaimValue(float(in_band), holds, margin,
+                      f"{in_band} of 6 in 1.0-2.5 s, worst {max(s):.2f} s, median {median:.2f} s "
+                      f"vs 2 x PPR worst {2 * ppr_worst:.2f} s; settling "
+                      + ", ".join(f"{r.settling_time:.2f}" for r in ev.pid) + " s")
+
+
+def _c5(ev: Evidence) -> ClaimValue:
+    stuck = sorted((r.longest_stuck for r in ev.pid), reverse=True)
+    count = sum(x >= 0.3 for x in stuck)
+    return ClaimValue(float(count), count >= 2, max(0.3 - stuck[1], 0.0) / 0.3,
+                      f"{count} of 6 stuck >= 0.3 s; longest " + ", ".join(f"{x:.3f}" for x in stuck) + " s")
+
+
+def _c6(ev: Evidence) -> ClaimValue:
+    fwd, bwd = ev.loading
+    d = (fwd.displacement * UM, bwd.displacement * UM)
+    ratio = (fwd.peak_torque / fwd.static_level, bwd.peak_torque / bwd.static_level)
+    holds = 3.5 <= d[0] <= 4.5 and 4.5 <= d[1] <= 6.0 and min(ratio) >= 0.9
+    margin = (_outside(d[0], 3.5, 4.5) / 0.5 + _outside(d[1], 4.5, 6.0) / 0.75
+              + sum(max(0.9 - r, 0.0) / 0.1 for r in ratio))
+    return ClaimValue(d[0], holds, margin,
+                      f"presliding {d[0]:.2f} / {d[1]:.2f} um at peaks {ratio[0]:.2f} / {ratio[1]:.2f} T_s")
+
+
+def _c7(ev: Evidence) -> ClaimValue:
+    margin, holds, parts, lows = 0.0, True, [], []
+    for d, name in ((1, "forward"), (-1, "backward")):
+        x = ev.pulses[d] * UM
+        lo, hi = float(x.min()), float(x.max())
+        worst = max(_outside(v, 1.0, 6.0) for v in x)
+        spread = hi - lo
+        holds = holds and worst == 0.0 and spread >= 1.0
+        margin += worst + max(1.0 - spread, 0.0)
+        lows.append(lo)
+        parts.append(f"{name} {lo:.2f}-{hi:.2f} um")
+    return ClaimValue(min(lows), holds, margin, "pulses " + ", ".join(parts))
+
+
+CLAIMS: tuple[ClaimSpec, ...] = (
+    ClaimSpec("C1", "PPR settles to |e| <= 1 um for good within 0.5 s on all six steps",
+              "worst PPR settling time", "s", ("ppr_steps",), _c1),
+    ClaimSpec("C2", "PPR overshoot <= 1.5 um on all six steps", "worst PPR overshoot", "um",
+              ("ppr_steps",), _c2),
+    ClaimSpec("C3", "best PID overshoots 10-60 % on >= 4 of 6 and >= 5 % on the four larger steps",
+              "PID steps with overshoot in 10-60 %", "of 6", ("pid_steps",), _c3),
+    ClaimSpec("C4", "best PID settles in 1.0-2.5 s on >= 4 of 6, all within 2.5 s, median >= 2x PPR's worst",
+              "PID steps settling in 1.0-2.5 s", "of 6", ("pid_steps", "ppr_steps"), _c4),
+    ClaimSpec("C5", "best PID stuck at 2-3 um errors for >= 0.3 s on >= 2 of 6",
+              "PID steps stuck >= 0.3 s", "of 6", ("pid_steps",), _c5),
+    ClaimSpec("C6", "presliding at the peak 3.5-4.5 um forward, 4.5-6 um backward, peak >= 0.9 T_s",
+              "forward presliding at the peak", "um", ("loading",), _c6),
+    ClaimSpec("C7", "a 0.1 V, 4 ms pulse moves the table 1-6 um each way; identical pulses differ by >= 1 um",
+              "smallest pulse displacement", "um", ("pulses",), _c7),
+)
+
+
+def by_id(claim_id: str) -> ClaimSpec:
+    """The claim ``claim_id`` ("C1" .. "C7")."""
+    for c in CLAIMS:
+        if c.id == claim_id:
+            return c
+    raise KeyError(f"unknown claim {claim_id!r}; known: {[c.id for c in CLAIMS]}")
+
+
+def evaluate(evidence: Evidence, claims: Sequence[ClaimSpec] = CLAIMS) -> dict[str, ClaimValue]:
+    """Decide ``claims`` on ``evidence`` (which must hold what they need)."""
+    return {c.id: c.decide(evidence) for c in claims}

@@ -1,0 +1,167 @@
+"""What the paper's evidence is made of, simulated for one plant: :class:`Evidence`.
+
+* the six pointing steps (+-0.05, +-0.1, +-0.2 mm) under Table 2's PPR and the paper's best
+  PID (1, 10, 0.003), through the Monte Carlo engine (one sweep per controller, the steps as a
+  ``Grid``; only metrics are kept);
+* the presliding loading of Fig. 12: a 2 um/s position ramp under P control with
+  ``K_p = 3`` V/mm at 250 Hz, which loads a stuck contact at
+  ``K_p * 2 um/s * K_A K_T / R`` = 0.0626 N m/s ("about 0.065 N m/s"); the friction peak is
+  the largest ``|T_f|`` before the first breakaway (:func:`first_peak`), the presliding
+  the displacement there;
+* trains of single 0.1 V, 4 ms pulses from rest (Figs. 9-11): at each of four positions along
+  the travel, after a 0.4 s dwell, one conditioning pulse and then ``MEASURED_PULSES``
+  identical pulses 0.3 s apart, in each direction.
+
+Every run starts at rest at 0 mm; the pulse positions place the run along the friction's
+position variation (``FrictionVariation.start_position``) when the model has one.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+from ..controllers import PID, PPR, OpenLoop
+from ..experiments.common import COUNT, STEPS
+from ..monte_carlo.distributions import Grid
+from ..monte_carlo.spec import MonteCarlo
+from ..plant import Plant
+from ..simulation import simulate
+
+__all__ = ["Evidence", "gather", "EXPERIMENTS", "PPR_DURATION", "PID_DURATION"]
+
+#: Lengths of the step runs, s: PPR's claim is about 0.5 s, PID's about 1-2.5 s; the runs go
+#: on well past both so that "settled for good" means something.
+PPR_DURATION, PID_DURATION = 2.0, 3.5
+SAMPLE_RATE = 250.0
+#: Fig. 12's loading: position ramp (mm/s), P gain (V/mm).
+LOADING_SPEED, LOADING_KP = 2e-3, 3.0
+#: Breakaway: the friction, once above ARMED T_s, falls DROP T_s below its running maximum.
+ARMED, DROP = 0.5, 0.2
+#: Pulses (Figs. 9-11): level V, width in samples, dwell and rest s, positions mm.
+PULSE_LEVEL, PULSE_WIDTH, PULSE_DWELL, PULSE_REST = 0.1, 1, 0.4, 0.3
+PULSE_POSITIONS = (0.0, 0.3, 0.6, 0.9)
+MEASURED_PULSES = 2
+#: The experiments a quantity may ask for.
+EXPERIMENTS = ("ppr_steps", "pid_steps", "loading", "pulses")
+
+
+@dataclass(frozen=True)
+class StepRow:
+    """Metrics of one step (units of :class:`ppr.StepMetrics`)."""
+
+    step: float
+    settling_time: float
+    overshoot: float
+    overshoot_abs: float
+    longest_stuck: float
+
+
+@dataclass(frozen=True)
+class Loading:
+    """The Fig. 12 loading in one direction: displacement (mm) and friction torque (N m) at
+    the friction peak, and the static level ``T_s`` (N m) of that side."""
+
+    direction: int
+    displacement: float
+    peak_torque: float
+    static_level: float
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """The simulated evidence of one plant at one sub-step (only what was asked for).
+
+    Attributes
+    ----------
+    ppr, pid : tuple of StepRow
+        The six steps, in the order of ``STEPS``.
+    loading : tuple of Loading
+        Forward, then backward.
+    pulses : dict
+        ``{+1: array, -1: array}`` of pulse displacements (mm, signed in the pulse's
+        direction), every measured pulse of every position.
+    """
+
+    substep: float
+    ppr: tuple[StepRow, ...] = ()
+    pid: tuple[StepRow, ...] = ()
+    loading: tuple[Loading, ...] = ()
+    pulses: dict[int, np.ndarray] = dataclasses.field(default_factory=dict)
+
+
+def _steps(plant: Plant, controller: Any, duration: float, substep: float,
+           steps: Sequence[float]) -> tuple[StepRow, ...]:
+    spec = MonteCarlo(plant, controller, vary={"reference": Grid(list(steps))},
+                      duration=duration, substep=substep, tolerance=COUNT)
+    data = spec.run(threads=1, progress=False).data
+    return tuple(StepRow(float(r["reference"]), float(r["settling_time"]), float(r["overshoot"]),
+                         float(r["overshoot_abs"]), float(r["longest_stuck"])) for r in data)
+
+
+def _loading(plant: Plant, direction: int, substep: float) -> Loading:
+    friction = plant.friction
+    static = friction.static_forward if direction > 0 else friction.static_backward
+    rate = LOADING_KP * LOADING_SPEED * plant.amplifier_gain * plant.torque_constant / plant.resistance
+    duration = 1.5 * static / rate + 2.0
+    run = simulate(plant, PID(kp=LOADING_KP), reference=lambda t: direction * LOADING_SPEED * t,
+                   duration=duration, sample_rate=SAMPLE_RATE, substep=substep)
+    k = first_peak(np.abs(run.friction_torque), static)
+    return Loading(direction, float(abs(run.position[k])), float(abs(run.friction_torque[k])), float(static))
+
+
+def first_peak(torque: np.ndarray, static: float) -> int:
+    """Index of the friction peak of the first breakaway in ``|T_f|`` samples: the largest
+    value before the friction, once above ``ARMED * static``, first falls ``DROP * static``
+    below its running maximum (the whole run if it never does: a contact that creeps)."""
+    running = np.maximum.accumulate(torque)
+    dropped = np.flatnonzero((running >= ARMED * static) & (torque <= running - DROP * static))
+    end = int(dropped[0]) if dropped.size else len(torque)
+    return int(np.argmax(torque[:end]))
+
+
+def _pulse_plant(plant: Plant, position: float) -> Plant:
+    friction = plant.friction
+    variation = getattr(friction, "variation", None)
+    if variation is None:
+        return plant
+    return dataclasses.replace(plant, friction=dataclasses.replace(
+        friction, variation=dataclasses.replace(variation, start_position=position)))
+
+
+def pulse_train(plant: Plant, direction: int, position: float = 0.0,
+                substep: float = 10e-6) -> np.ndarray:
+    """Displacements (mm, signed in ``direction``) of the measured pulses of one train: after
+    the dwell, one conditioning pulse and ``MEASURED_PULSES`` more, each followed by the rest."""
+    per = int(round(PULSE_REST * SAMPLE_RATE))
+    dwell = int(round(PULSE_DWELL * SAMPLE_RATE))
+    pulse = np.r_[np.full(PULSE_WIDTH, direction * PULSE_LEVEL), np.zeros(per)]
+    u = np.r_[np.zeros(dwell), np.tile(pulse, 1 + MEASURED_PULSES)]
+    run = simulate(_pulse_plant(plant, position), OpenLoop(u), reference=0.0,
+                   duration=len(u) / SAMPLE_RATE, sample_rate=SAMPLE_RATE, substep=substep)
+    starts = dwell + len(pulse) * np.arange(2 + MEASURED_PULSES)
+    y = run.position[np.minimum(starts, len(run.position) - 1)]
+    return direction * np.diff(y)[1:]
+
+
+def gather(plant: Plant, needs: Sequence[str] = EXPERIMENTS, substep: float = 10e-6,
+           steps: Sequence[float] = STEPS) -> Evidence:
+    """Run the experiments in ``needs`` (names of ``EXPERIMENTS``) on ``plant`` with the
+    integrator sub-step ``substep`` (s); sequential (callers parallelise over plants)."""
+    unknown = set(needs) - set(EXPERIMENTS)
+    if unknown:
+        raise ValueError(f"unknown experiments {sorted(unknown)}; known: {EXPERIMENTS}")
+    out: dict[str, Any] = {"substep": substep}
+    if "ppr_steps" in needs:
+        out["ppr"] = _steps(plant, PPR.paper(), PPR_DURATION, substep, steps)
+    if "pid_steps" in needs:
+        out["pid"] = _steps(plant, PID.paper(), PID_DURATION, substep, steps)
+    if "loading" in needs:
+        out["loading"] = tuple(_loading(plant, d, substep) for d in (1, -1))
+    if "pulses" in needs:
+        out["pulses"] = {d: np.concatenate([pulse_train(plant, d, p, substep) for p in PULSE_POSITIONS])
+                         for d in (1, -1)}
+    return Evidence(**out)

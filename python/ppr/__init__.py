@@ -16,10 +16,11 @@ True
 from __future__ import annotations
 
 from . import analysis
-from . import design, identify
+from . import design, fidelity, identify
 from ._core import __version__
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
 from .errors import InvalidParameter
+from .fidelity import calibrate
 from .friction import (Coulomb, DwellStiction, ElastoPlastic, FrictionModel, FrictionVariation,
                        LuGre, StictionSpring)
 from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, SignedUniform,
@@ -32,6 +33,8 @@ __all__ = [
     "analysis",
     "design",
     "identify",
+    "fidelity",
+    "calibrate",
     "Plant",
     "Sensor",
     "LuGre",

@@ -7,7 +7,7 @@
 * :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and two sub-steps.
 """
 
-from .calibrate import CalibrationResult, TargetResidual, calibrate, evaluate_targets, with_values
+from .calibration import CalibrationResult, TargetResidual, calibrate, evaluate_targets, with_values
 from .claims import CLAIMS, ClaimSpec, ClaimValue
 from .experiments import Evidence, gather
 from .robust import HOLD_RATE, ClaimScore, RobustClaims, neighbourhood, robust_claims

@@ -26,7 +26,7 @@ from ..errors import InvalidParameter
 from ..monte_carlo.distributions import Uniform
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
-from .calibrate import with_values
+from .calibration import with_values
 from .claims import CLAIMS, ClaimSpec, ClaimValue, evaluate
 from .experiments import gather
 

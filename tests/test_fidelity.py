@@ -1,0 +1,204 @@
+"""`ppr.fidelity`: the claims' decisions, the targets, calibration (recovers known parameters)
+and the robust pass rates."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import ppr
+from ppr.fidelity import (CLAIM_TARGETS, CLAIMS, Breakaway, ClaimMargin, Presliding,
+                          PulseDisplacement, StepMetric, Target, calibrate, evaluate_targets,
+                          neighbourhood, robust_claims, with_values)
+from ppr.fidelity.claims import by_id, evaluate
+from ppr.fidelity.experiments import Evidence, Loading, StepRow, first_peak, pulse_train
+
+STEPS = (0.05, 0.1, 0.2, -0.05, -0.1, -0.2)
+
+
+def spring_plant(**friction) -> ppr.Plant:
+    return dataclasses.replace(ppr.Plant.paper(),
+                               friction=dataclasses.replace(ppr.StictionSpring.paper(), **friction))
+
+
+def rows(settling, overshoot, stuck=None, overshoot_abs=None):
+    stuck = stuck or [0.0] * 6
+    overshoot_abs = overshoot_abs or [o * abs(s) / 100 for o, s in zip(overshoot, STEPS)]
+    return tuple(StepRow(s, t, o, a, k) for s, t, o, a, k in zip(STEPS, settling, overshoot, overshoot_abs, stuck))
+
+
+def evidence(**kw) -> Evidence:
+    base = dict(substep=1e-5,
+                ppr=rows([0.3] * 6, [0.5] * 6, overshoot_abs=[1e-3] * 6),
+                pid=rows([1.5, 1.6, 1.8, 1.2, 2.0, 1.7], [12, 20, 30, 0, 15, 40], [0.4, 0.35, 0, 0, 0, 0]),
+                loading=(Loading(1, 4e-3, 0.43, 0.44), Loading(-1, 5e-3, 0.66, 0.67)),
+                pulses={1: np.array([2e-3, 3.5e-3]), -1: np.array([1.5e-3, 4e-3])})
+    base.update(kw)
+    return Evidence(**base)
+
+
+def test_every_claim_holds_on_evidence_made_to_meet_it_with_zero_margin():
+    for cid, v in evaluate(evidence()).items():
+        assert v.holds and v.margin == 0.0, (cid, v)
+
+
+@pytest.mark.parametrize("claim, change", [
+    ("C1", dict(ppr=rows([0.3] * 5 + [0.51], [0.5] * 6, overshoot_abs=[1e-3] * 6))),
+    ("C1", dict(ppr=rows([0.3] * 5 + [math.nan], [0.5] * 6, overshoot_abs=[1e-3] * 6))),
+    ("C2", dict(ppr=rows([0.3] * 6, [0.5] * 6, overshoot_abs=[1e-3] * 5 + [1.6e-3]))),
+    ("C3", dict(pid=rows([1.5] * 6, [12, 20, 30, 0, 9, 70], [0.4, 0.4, 0, 0, 0, 0]))),   # 3 of 6 in band
+    ("C3", dict(pid=rows([1.5] * 6, [12, 20, 30, 15, 4, 40], [0.4, 0.4, 0, 0, 0, 0]))),  # -0.1 mm below 5 %
+    ("C4", dict(pid=rows([1.5, 1.6, 0.5, 0.4, 0.9, 1.7], [12, 20, 30, 0, 15, 40], [0.4, 0.4, 0, 0, 0, 0]))),
+    ("C4", dict(pid=rows([1.5, 1.6, 1.8, 1.2, 2.0, 2.6], [12, 20, 30, 0, 15, 40], [0.4, 0.4, 0, 0, 0, 0]))),
+    ("C4", dict(pid=rows([1.5, 1.6, 1.8, 1.2, 2.0, math.nan], [12, 20, 30, 0, 15, 40], [0.4, 0.4, 0, 0, 0, 0]))),
+    ("C5", dict(pid=rows([1.5, 1.6, 1.8, 1.2, 2.0, 1.7], [12, 20, 30, 0, 15, 40], [0.4, 0.29, 0, 0, 0, 0]))),
+    ("C6", dict(loading=(Loading(1, 4.6e-3, 0.43, 0.44), Loading(-1, 5e-3, 0.66, 0.67)))),
+    ("C6", dict(loading=(Loading(1, 4e-3, 0.43, 0.44), Loading(-1, 4.4e-3, 0.66, 0.67)))),
+    ("C6", dict(loading=(Loading(1, 4e-3, 0.39, 0.44), Loading(-1, 5e-3, 0.66, 0.67)))),
+    ("C7", dict(pulses={1: np.array([2e-3, 2.5e-3]), -1: np.array([1.5e-3, 4e-3])})),  # spread < 1 um
+    ("C7", dict(pulses={1: np.array([2e-3, 6.5e-3]), -1: np.array([1.5e-3, 4e-3])})),  # above 6 um
+    ("C7", dict(pulses={1: np.array([2e-3, 3.5e-3]), -1: np.array([0.5e-3, 4e-3])})),  # below 1 um
+])
+def test_each_threshold_fails_its_claim_alone_with_a_positive_margin(claim, change):
+    values = evaluate(evidence(**change))
+    assert not values[claim].holds and values[claim].margin > 0, values[claim]
+    others = {k: v.holds for k, v in values.items() if k != claim}
+    # C4 compares with PPR's worst, so a PPR change may move it too; nothing else changes
+    assert all(v for k, v in others.items() if not (claim == "C1" and k == "C4")), others
+
+
+def test_claim_margins_shrink_towards_holding():
+    far = evaluate(evidence(loading=(Loading(1, 9e-3, 0.43, 0.44), Loading(-1, 5e-3, 0.66, 0.67))))["C6"]
+    near = evaluate(evidence(loading=(Loading(1, 4.7e-3, 0.43, 0.44), Loading(-1, 5e-3, 0.66, 0.67))))["C6"]
+    assert far.margin > near.margin > 0
+
+
+def test_first_peak_stops_at_the_first_breakaway():
+    t = np.r_[np.linspace(0, 0.44, 50), np.full(20, 0.2), np.linspace(0.2, 0.5, 40)]
+    assert first_peak(t, 0.44) == 49
+    creeping = np.r_[np.linspace(0, 0.2, 50), np.full(20, 0.21)]  # never armed: whole run
+    assert first_peak(creeping, 0.44) == 50
+
+
+def test_the_stiction_spring_presliding_is_its_elastic_range():
+    # breakaway at T_s exactly, displacement T_s / K_s * G_r (to the sample rate's step)
+    plant = spring_plant()
+    got = evaluate_targets(plant, [Target(Breakaway(1), value=0.44, tolerance=0.005),
+                                   Target(Presliding(1), value=0.44 / 72 * plant.screw_ratio * 1e3, tolerance=0.05),
+                                   Target(Breakaway(-1), value=0.67, tolerance=0.007)], substep=50e-6)
+    assert all(r.met for r in got), got
+
+
+def test_identical_pulses_of_a_uniform_model_are_identical():
+    x = pulse_train(ppr.Plant.paper(), 1, substep=50e-6)
+    assert x.shape == (2,) and x[0] > 0
+    assert x[0] == pytest.approx(x[1], abs=1e-9)
+
+
+def test_targets_validate_their_arguments():
+    with pytest.raises(ppr.InvalidParameter, match="direction"):
+        Presliding(0)
+    with pytest.raises(ppr.InvalidParameter, match="controller"):
+        StepMetric("pi", 0.1)
+    with pytest.raises(ppr.InvalidParameter, match="step"):
+        StepMetric("pid", 0.3)
+    with pytest.raises(ppr.InvalidParameter, match="metric"):
+        StepMetric("pid", 0.1, "peak")
+    with pytest.raises(ppr.InvalidParameter, match="claim"):
+        ClaimMargin("C8")
+    with pytest.raises(ppr.InvalidParameter, match="tolerance"):
+        Target(Presliding(1), value=4.0, tolerance=0.0)
+    with pytest.raises(ppr.InvalidParameter, match="high"):
+        Target(Presliding(1), low=5.0, high=4.0)
+    with pytest.raises(ppr.InvalidParameter):
+        Target(Presliding(1), value=4.0, low=3.0, high=5.0)
+    with pytest.raises(ppr.InvalidParameter, match="weight"):
+        Target(PulseDisplacement(1), value=2.0, weight=-1.0)
+
+
+def test_target_residuals():
+    t = Target(Presliding(1), low=3.5, high=4.5, tolerance=0.5)
+    assert t.residual(4.0) == 0.0 and t.met(4.0)
+    assert t.residual(5.5) == pytest.approx(-2.0) and not t.met(5.5)
+    assert t.residual(2.5) == pytest.approx(2.0)
+    v = Target(Presliding(1), value=4.0, tolerance=0.5)
+    assert v.residual(4.25) == pytest.approx(0.5) and v.met(4.25) and not v.met(4.6)
+    assert [t.quantity.claim for t in CLAIM_TARGETS] == [c.id for c in CLAIMS]
+
+
+def test_calibrate_rejects_bad_parameters_before_simulating(monkeypatch):
+    import ppr.fidelity.calibration as cal
+
+    monkeypatch.setattr(cal, "gather", lambda *a, **k: pytest.fail("simulated"))
+    plant = spring_plant()
+    with pytest.raises(ppr.InvalidParameter, match="plant.friction.statc_forward"):
+        calibrate(plant, {"plant.friction.statc_forward": (0.3, 0.6)})
+    with pytest.raises(ppr.InvalidParameter, match="low < high"):
+        calibrate(plant, {"plant.friction.static_forward": (0.6, 0.3)})
+    with pytest.raises(ppr.InvalidParameter, match="controller.kp"):
+        calibrate(plant, {"controller.kp": (0.5, 2.0)})
+    with pytest.raises(ppr.InvalidParameter, match="parameters"):
+        calibrate(plant, {})
+    with pytest.raises(ppr.InvalidParameter, match="targets"):
+        calibrate(plant, {"plant.friction.static_forward": (0.3, 0.6)}, targets=[])
+
+
+def test_calibration_recovers_known_parameters():
+    """Targets computed on a plant with known T_s and K_s (forward) are fitted from a box four
+    times wider than the truth; the fit meets every target within its 1 % tolerance and
+    recovers both parameters within 1 %."""
+    base = spring_plant()
+    truth = {"plant.friction.static_forward": 0.5, "plant.friction.stiffness_forward": 60.0}
+    quantities = [Breakaway(1), Presliding(1)]
+    measured = evaluate_targets(with_values(base, truth), [Target(q, value=0.0) for q in quantities],
+                                substep=50e-6)
+    targets = [Target(q, value=m.value, tolerance=0.01 * abs(m.value)) for q, m in zip(quantities, measured)]
+    result = calibrate(base, {"plant.friction.static_forward": (0.3, 0.8),
+                              "plant.friction.stiffness_forward": (30.0, 120.0)},
+                       targets, substep=50e-6, maxiter=15, popsize=8, seed=1)
+    assert all(r.met for r in result.residuals), result.table()
+    for path, value in truth.items():
+        assert result.parameters[path] == pytest.approx(value, rel=0.01), result.parameters
+    assert result.plant.friction.static_forward == result.parameters["plant.friction.static_forward"]
+    assert result.evaluations >= 8 * 2 and result.generations >= 1
+
+
+def test_calibration_does_not_depend_on_the_thread_count():
+    base = spring_plant()
+    targets = [Target(Breakaway(1), value=0.5, tolerance=0.005)]
+    kw = dict(substep=100e-6, maxiter=2, popsize=4, seed=3)
+    one = calibrate(base, {"plant.friction.static_forward": (0.3, 0.8)}, targets, threads=1, **kw)
+    two = calibrate(base, {"plant.friction.static_forward": (0.3, 0.8)}, targets, threads=2, **kw)
+    assert one.parameters == two.parameters and one.cost == two.cost
+
+
+def test_neighbourhood_is_reproducible_and_within_the_spread():
+    plant = spring_plant()
+    a = neighbourhood(plant, 5, 0.05, seed=7)
+    b = neighbourhood(plant, 5, 0.05, seed=7)
+    assert [v for v, _ in a] == [v for v, _ in b]
+    nominal = plant.friction
+    for values, p in a:
+        assert p is not None
+        for path, v in values.items():
+            base = getattr(nominal, path.rsplit(".", 1)[1])
+            assert abs(v / base - 1) <= 0.05 + 1e-12
+    assert len(a[0][0]) == 7  # every field of the stiction spring
+    with pytest.raises(ppr.InvalidParameter, match="spread"):
+        neighbourhood(plant, 5, 1.5)
+
+
+def test_robust_claims_are_pass_rates_independent_of_threads():
+    plant = spring_plant()
+    kw = dict(points=3, substeps=(50e-6, 25e-6), claims=[by_id("C6")])
+    one = robust_claims(plant, threads=1, **kw)
+    two = robust_claims(plant, threads=2, **kw)
+    s1, s2 = one.score("C6"), two.score("C6")
+    assert np.array_equal(s1.numbers, s2.numbers) and s1.pass_rate == s2.pass_rate
+    assert len(s1.numbers) == 6
+    # the stiction spring's presliding is the elastic range: inside C6's bands everywhere
+    assert s1.pass_rate == 1.0 and s1.holds and one.holding == 1
+    assert one.to_json()["claims"][0]["pass_rate"] == 1.0

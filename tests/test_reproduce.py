@@ -76,3 +76,24 @@ def test_paper_figure_numbers_appear_in_the_figure_titles(report):
     md = (report / "report.md").read_text()
     for fig in ("Fig. 6", "Fig. 8", "Fig. 14", "Fig. 15", "Fig. 16"):
         assert f"*{fig} (simulated)" in md, fig
+
+
+def test_fidelity_claims_of_the_chosen_preset_are_in_results_json(report):
+    results = json.loads((report / "results.json").read_text())
+    fidelity = results["fidelity"]
+    families = results["experiments"]["fidelity"]["families"]
+    assert fidelity["preset"] in families
+    claims = fidelity["claims"]
+    assert [c["id"] for c in claims] == [f"C{k}" for k in range(1, 8)]
+    for c in claims:
+        assert 0.0 <= c["pass_rate"] <= 1.0, c
+        assert c["holds"] == (c["pass_rate"] >= 0.9), c
+        assert c["number"] is not None and c["detail"], c
+    # the preset is the family with the most claims holding
+    most = max(f["claims_holding"] for f in families.values())
+    assert families[fidelity["preset"]]["claims_holding"] == most
+    md = (report / "report.md").read_text()
+    assert "## Fidelity: friction models calibrated to the claims" in md
+    for c in claims:
+        if not c["holds"]:  # every miss is explained in the report
+            assert f"**{c['id']} not reproduced**" in md, c["id"]

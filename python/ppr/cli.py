@@ -103,7 +103,30 @@ def _parser() -> argparse.ArgumentParser:
                      help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786")
     swp.add_argument("--chunk-size", type=int, metavar="N",
                      help="trials per chunk (default: 1000; does not change the results)")
+    cal = sub.add_parser(
+        "calibrate",
+        help="calibrate a friction family to the paper's seven claims (needs scipy)",
+        description="Fit a friction family's parameters (levels within +-20 % of Table 1, "
+        "stiffness N m/rad, Stribeck velocity rad/s, damping N m s/rad, ...) to the claims "
+        "C1-C7 by differential evolution; prints every claim's margin and, with --out, records "
+        "the run (parameters, settings, residuals) in a JSON file under the family's name.",
+    )
+    cal.add_argument("family", help="friction family: " + ", ".join(_families()))
+    cal.add_argument("--maxiter", type=int, default=12, metavar="N", help="generations (default: 12)")
+    cal.add_argument("--popsize", type=int, default=5, metavar="N",
+                     help="population per parameter (default: 5)")
+    cal.add_argument("--seed", type=int, default=0, help="seed of the optimiser (default: 0)")
+    cal.add_argument("--substep", type=float, default=10e-6, metavar="S",
+                     help="integrator sub-step of the evaluations, s (default: 1e-5)")
+    cal.add_argument("--threads", type=int, metavar="N", help="candidates at once (default: all cores)")
+    cal.add_argument("--out", metavar="FILE.json", help="record the run in FILE.json")
     return parser
+
+
+def _families() -> list[str]:
+    from .fidelity.families import FAMILIES
+
+    return sorted(FAMILIES)
 
 
 def _controller(args: argparse.Namespace) -> PID | PPR:
@@ -295,6 +318,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _reproduce(args)
         if args.command == "sweep":
             return _sweep(args)
+        if args.command == "calibrate":
+            from .fidelity.command import run
+
+            return run(args.family, maxiter=args.maxiter, popsize=args.popsize, seed=args.seed,
+                       substep=args.substep, threads=args.threads, out=args.out)
         return _simulate(args)
     except InvalidParameter as exc:
         print(f"ppr {args.command}: error: {exc}", file=sys.stderr)

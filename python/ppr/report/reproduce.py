@@ -13,7 +13,7 @@ from typing import Callable
 from .. import __version__
 from ..experiments.steps import step_comparison
 from ..plant import Plant
-from . import ident_sections, loop_sections, pulse_sections
+from . import fidelity_section, ident_sections, loop_sections, pulse_sections
 from .section import Section
 from .writer import write_report
 
@@ -90,6 +90,8 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
             ("robustness to the 20 kgw load (Fig. 16)", lambda: loop_sections.robustness_section(plant, staging)),
             ("microscopic slips (Sec. 4)", lambda: loop_sections.slips_section(plant, comparison)),
             ("the phase plane (Fig. 6)", lambda: loop_sections.phase_plane_section(plant, staging)),
+            ("fidelity: friction models calibrated to the claims C1-C7",
+             lambda: fidelity_section.fidelity_section(quick)),
         ]
         sections = []
         for k, (title, run) in enumerate(plan, 1):
@@ -99,8 +101,10 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
             say(f"[{k}/{len(plan)}] {title}: done in {time.perf_counter() - t0:.1f} s")
         seconds = time.perf_counter() - start
         header = HEADER.format(version=__version__, quick=", quick run (reduced)" if quick else "")
+        fidelity = next(s.data for s in sections if s.key == "fidelity")
         write_report(staging, sections, header,
-                     {"ppr_version": __version__, "quick": quick, "runtime_s": seconds})
+                     {"ppr_version": __version__, "quick": quick, "runtime_s": seconds,
+                      "fidelity": {k: fidelity[k] for k in ("preset", "claims")}})
         if target.exists():
             shutil.rmtree(target)
         staging.rename(target)

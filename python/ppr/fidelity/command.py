@@ -1,0 +1,63 @@
+"""``ppr calibrate FAMILY``: calibrate a friction family to the paper's claims, record the run."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from .. import __version__
+from .calibration import calibrate
+from .families import base_plant, bounds
+from .targets import CLAIM_TARGETS
+
+__all__ = ["run"]
+
+
+def _merge(path: Path, family: str, entry: dict[str, Any]) -> None:
+    """Put ``entry`` under ``family`` in the JSON file ``path`` (written whole or not at all)."""
+    data = json.loads(path.read_text()) if path.exists() else {}
+    data[family] = entry
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".ppr-", suffix=".json")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(data, f, indent=2, sort_keys=True)
+            f.write("\n")
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def run(family: str, *, maxiter: int, popsize: int, seed: int, substep: float,
+        threads: int | None, out: str | None) -> int:
+    plant, box = base_plant(family), bounds(family)
+    x0 = {p: _get(plant, p) for p in box}
+
+    def progress(generation: int, best: float) -> None:
+        print(f"ppr calibrate {family}: generation {generation}, best cost {best:.4g}",
+              file=sys.stderr, flush=True)
+
+    result = calibrate(plant, box, CLAIM_TARGETS, substep=substep, seed=seed, maxiter=maxiter,
+                       popsize=popsize, threads=threads, x0=x0, progress=progress)
+    print(result.table())
+    print(f"cost {result.cost:.4g} after {result.evaluations} evaluations, "
+          f"{result.generations} generations, {result.seconds:.0f} s ({result.message})")
+    if out is not None:
+        entry = {**result.to_json(), "ppr_version": __version__,
+                 "settings": {"targets": "CLAIM_TARGETS", "maxiter": maxiter, "popsize": popsize,
+                              "seed": seed, "substep_s": substep, "bounds": box,
+                              "start": "the family's paper() preset in the initial population"}}
+        _merge(Path(out), family, entry)
+        print(f"wrote {family} to {out}")
+    return 0
+
+
+def _get(plant: Any, path: str) -> float:
+    obj = plant
+    for part in path.split(".")[1:]:
+        obj = getattr(obj, part)
+    return float(obj)

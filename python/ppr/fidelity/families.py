@@ -1,0 +1,91 @@
+"""The friction model families calibrated to the claims, with their search boxes, and the
+calibrated parameter sets shipped with ppr (``calibrated.json``).
+
+Every family starts from Table 1's plant with its ``paper()`` preset. The friction levels may
+move +-20 % around Table 1 (the paper identified them, Sec. 2); the dynamic parameters
+(stiffness, Stribeck velocity, damping, breakaway ratio) range widely: they are what the
+claims constrain. ``calibrated.json`` is written by ``ppr calibrate --claims FAMILY`` and
+records, per family, the settings of the run that produced it, so it can be re-made.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from importlib import resources
+from typing import Any, Callable
+
+from .. import friction as _friction
+from ..errors import InvalidParameter
+from ..plant import Plant
+from .calibration import with_values
+
+__all__ = ["FAMILIES", "base_plant", "bounds", "calibrated", "calibrated_plant"]
+
+_LEVELS = {"coulomb_forward": 0.20, "coulomb_backward": 0.41, "static_forward": 0.44, "static_backward": 0.67}
+
+
+def _levels(spread: float = 0.2) -> dict[str, tuple[float, float]]:
+    return {f"plant.friction.{k}": (v * (1 - spread), v * (1 + spread)) for k, v in _LEVELS.items()}
+
+
+def _stiffness(low: float = 20.0, high: float = 400.0) -> dict[str, tuple[float, float]]:
+    return {f"plant.friction.stiffness_{s}": (low, high) for s in ("forward", "backward")}
+
+
+def _bristle() -> dict[str, tuple[float, float]]:
+    return {"plant.friction.stribeck_velocity": (2e-4, 5e-2), "plant.friction.bristle_damping": (0.05, 3.0)}
+
+
+def _families() -> dict[str, tuple[Callable[[], Any], dict[str, tuple[float, float]]]]:
+    out: dict[str, tuple[Callable[[], Any], dict[str, tuple[float, float]]]] = {
+        "lugre": (_friction.LuGre.paper, {**_stiffness(), **_levels(), **_bristle()}),
+        "elastoplastic": (_friction.ElastoPlastic.paper,
+                          {**_stiffness(), **_levels(), **_bristle(),
+                           "plant.friction.breakaway_ratio": (0.05, 0.99)}),
+        "stiction_spring": (_friction.StictionSpring.paper,
+                            {**_stiffness(), **_levels(), "plant.friction.bristle_damping": (0.05, 3.0)}),
+    }
+    gms = getattr(_friction, "GMS", None)
+    if gms is not None:
+        out["gms"] = (gms.paper, {**_stiffness(), **_levels(), **_bristle(),
+                                  "plant.friction.spread": (0.0, 3.0),
+                                  "plant.friction.attraction": (0.5, 200.0),
+                                  "plant.friction.asperity_spread": (0.0, 0.6)})
+    return out
+
+
+#: Family name -> (preset friction factory, search box of dotted paths).
+FAMILIES = _families()
+
+
+def _family(name: str) -> tuple[Callable[[], Any], dict[str, tuple[float, float]]]:
+    if name not in FAMILIES:
+        raise InvalidParameter(f"invalid parameter family = {name!r}: must be one of {sorted(FAMILIES)}",
+                               "family", repr(name), ", ".join(sorted(FAMILIES)))
+    return FAMILIES[name]
+
+
+def base_plant(family: str) -> Plant:
+    """Table 1's plant with the family's ``paper()`` friction."""
+    return dataclasses.replace(Plant.paper(), friction=_family(family)[0]())
+
+
+def bounds(family: str) -> dict[str, tuple[float, float]]:
+    """The family's search box (path -> (low, high), units of the fields)."""
+    return dict(_family(family)[1])
+
+
+def calibrated() -> dict[str, dict[str, Any]]:
+    """The shipped calibration runs: family -> {"parameters": ..., "settings": ..., ...}."""
+    text = resources.files(__package__).joinpath("calibrated.json").read_text()
+    return json.loads(text)
+
+
+def calibrated_plant(family: str) -> Plant:
+    """Table 1's plant with the family's friction as calibrated to the claims."""
+    runs = calibrated()
+    if family not in runs:
+        raise InvalidParameter(f"invalid parameter family = {family!r}: calibrated are {sorted(runs)}",
+                               "family", repr(family), ", ".join(sorted(runs)))
+    return with_values(base_plant(family), runs[family]["parameters"])

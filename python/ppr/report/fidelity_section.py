@@ -1,0 +1,83 @@
+"""Report section: every friction family, calibrated to the seven claims, scored robustly."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from ..experiments.common import markdown_table
+from ..fidelity import HOLD_RATE, RobustClaims, robust_claims
+from ..fidelity.claims import CLAIMS
+from ..fidelity.families import calibrated, calibrated_plant
+from ..plant import Plant
+from .section import Section
+
+#: Neighbourhood points (full, quick); each is evaluated with both sub-steps.
+POINTS = {False: 64, True: 3}
+SUBSTEPS = (10e-6, 5e-6)
+
+_WHY = {
+    "C1": "PPR does not settle to 1 um within 0.5 s on every step",
+    "C2": "PPR overshoots more than 1.5 um on some step",
+    "C3": "the best PID's overshoot is outside 10-60 % on more than two steps, or below 5 % on one "
+          "of the four larger steps",
+    "C4": "the best PID settles outside 1.0-2.5 s on more than two steps, later than 2.5 s (or "
+          "never) on one, or not twice as late as PPR's worst",
+    "C5": "the best PID is stuck at a 2-4 um error for 0.3 s on fewer than two steps",
+    "C6": "the presliding at the friction peak under Fig. 12's loading is outside 3.5-4.5 um "
+          "forward or 4.5-6 um backward, or the contact breaks away before the friction reaches "
+          "0.9 T_s",
+    "C7": "a single pulse moves the table less than 1 um or more than 6 um, or identical pulses "
+          "differ by less than one sensor count",
+}
+
+
+def choose(scores: dict[str, RobustClaims]) -> str:
+    """The family with the most claims holding robustly; ties by the mean pass rate, then by
+    name (deterministic)."""
+    return max(sorted(scores), key=lambda f: (scores[f].holding, scores[f].mean_pass_rate))
+
+
+def _cell(s: Any) -> str:
+    mark = "**" if s.holds else ""
+    return f"{mark}{100 * s.pass_rate:.0f} %{mark} ({s.nominal.number:.3g})"
+
+
+def fidelity_section(quick: bool, families: dict[str, Plant] | None = None) -> Section:
+    """Score every calibrated family (or ``families``) on the claims C1-C7."""
+    runs = calibrated()
+    if families is None:
+        families = {f: calibrated_plant(f) for f in sorted(runs)}
+    points = POINTS[quick]
+    scores = {f: robust_claims(p, points=points, substeps=SUBSTEPS) for f, p in families.items()}
+    best = choose(scores)
+    names = list(scores)
+    rows = [(c.id, c.statement, *(_cell(scores[f].score(c.id)) for f in names)) for c in CLAIMS]
+    rows.append(("", "claims holding (pass rate >= 90 %)", *(f"{scores[f].holding} of 7" for f in names)))
+    table = markdown_table(["claim", "statement", *names], rows)
+    chosen = scores[best]
+    misses = [s for s in chosen.scores if not s.holds]
+    miss_text = "\n".join(
+        f"- **{s.claim.id} not reproduced** (pass rate {100 * s.pass_rate:.0f} %): {_WHY[s.claim.id]}. "
+        f"Closest at the calibrated parameters: {s.nominal.detail}." for s in misses) or "- none"
+    settings = {f: runs[f].get("settings", {}) for f in names if f in runs}
+    body = (
+        "Each friction family was calibrated to the seven claims C1-C7 (`ppr calibrate FAMILY`, "
+        "differential evolution on the claims' margins at a 10 us sub-step, recorded in "
+        "`ppr/fidelity/calibrated.json`) and is scored here robustly: every friction parameter "
+        f"scaled by an independent factor in 1 +- 5 %, {points} such neighbours, each simulated with "
+        f"sub-steps of {', '.join(f'{h * 1e6:g} us' for h in SUBSTEPS)}; a claim holds when it holds "
+        f"in at least {100 * HOLD_RATE:.0f} % of the {points * len(SUBSTEPS)} evaluations. Cells: pass "
+        "rate (the claim's number at the calibrated parameters, 10 us; C1 s, C2 um, C3-C5 steps of "
+        "6, C6 um forward, C7 smallest pulse um); bold where the claim holds.\n\n"
+        + table + "\n\n"
+        f"The model with the most claims holding is **{best}** ({chosen.holding} of 7). "
+        "What it still misses, and why:\n\n" + miss_text + "\n"
+    )
+    data = {
+        "preset": best,
+        "claims": [s.to_json() for s in chosen.scores],
+        "families": {f: {**scores[f].to_json(), "parameters": runs.get(f, {}).get("parameters")}
+                     for f in names},
+        "calibration_settings": settings,
+    }
+    return Section("fidelity", "Fidelity: friction models calibrated to the claims", body, data=data)

@@ -20,8 +20,8 @@ from . import design, identify
 from ._core import __version__
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
 from .errors import InvalidParameter
-from .friction import (Coulomb, DwellStiction, ElastoPlastic, FrictionModel, FrictionVariation,
-                       LuGre, StictionSpring)
+from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel,
+                       FrictionVariation, LuGre, StictionSpring)
 from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, SignedUniform,
                           Summary, SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
@@ -38,6 +38,7 @@ __all__ = [
     "ElastoPlastic",
     "Coulomb",
     "StictionSpring",
+    "GMS",
     "FrictionModel",
     "FrictionVariation",
     "DwellStiction",

@@ -11,7 +11,7 @@ from typing import Sequence
 from . import __version__
 from .controllers import PID, PPR
 from .errors import InvalidParameter
-from .friction import Coulomb, ElastoPlastic, LuGre, StictionSpring
+from .friction import GMS, Coulomb, ElastoPlastic, LuGre, StictionSpring
 from .plant import Plant
 from .simulation import SIGNALS, SimulationResult, simulate
 
@@ -22,6 +22,7 @@ _FRICTION = {
     "elastoplastic": ElastoPlastic.paper,
     "coulomb": Coulomb.paper,
     "stiction_spring": StictionSpring.paper,
+    "gms": GMS.paper,
     "none": lambda: None,
 }
 

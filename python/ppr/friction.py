@@ -20,7 +20,7 @@ from typing import ClassVar, Union
 
 from . import _core
 
-__all__ = ["LuGre", "ElastoPlastic", "Coulomb", "StictionSpring", "FrictionModel",
+__all__ = ["LuGre", "ElastoPlastic", "Coulomb", "StictionSpring", "GMS", "FrictionModel",
            "FrictionVariation", "DwellStiction"]
 
 _PAPER_INERTIA = 2.02e-3
@@ -364,4 +364,109 @@ class StictionSpring:
         return cls(**{f.name: getattr(lugre, f.name) for f in fields(cls)})
 
 
-FrictionModel = Union[LuGre, ElastoPlastic, Coulomb, StictionSpring]
+@dataclass(frozen=True)
+class GMS:
+    """Generalized Maxwell-Slip friction (Lampaert, Al-Bender and Swevers 2003, "A
+    generalized Maxwell-slip friction model appropriate for control purposes").
+
+    ``N = elements`` parallel elements of equal stiffness ``k_i = K_s / N``; element ``i``
+    (1-based) breaks away at the deflection ``delta_i`` proportional to ``(i/N)**p`` with
+    ``alpha_i = k_i delta_i / T_s`` summing to 1, so a virgin loading follows the
+    piecewise-linear concave presliding curve ``F(x) = sum_i k_i min(x, delta_i)``, reaching
+    ``T_s`` at ``delta_N`` (``p = 0``: the stiction spring).
+
+    A stuck element follows the motor, ``F_i = k_i (theta - anchor_i)`` (``k_i`` from the side
+    of its deflection), and breaks away along the motion when ``|F_i|`` reaches
+    ``alpha_i m_i s(omega)``; a slipping one obeys ``dF_i/dt = sign(v) C (alpha_i - F_i /
+    s(v))``, relaxing to ``alpha_i s(v)`` at the rate ``C / |s(v)|`` (friction lag), and
+    sticks again, force unchanged, when the speed reaches 0 or reverses. The Stribeck curve
+    is ``|s(v)| = T_c + (T_s - T_c) exp(-|v / v_s|**delta)`` with the levels of the side of
+    ``v``. ``T_f = sum_i F_i + sum_stuck (k_i / K_s) sigma1 omega + sigma2 omega``.
+
+    Asperities: ``m_i`` is redrawn uniformly in ``[1 - a, 1 + a]`` every time element ``i``
+    sticks (and at ``t = 0``), from a counter-based stream of ``(seed, i, count)``
+    (splitmix64): bit-identical on every machine; ``a = 0`` is the deterministic model.
+
+    Only the fixed sub-step stepper runs it (``stepper="fixed"``). No ``variation`` or
+    ``dwell``.
+
+    Parameters
+    ----------
+    stiffness_forward, stiffness_backward : float
+        ``K_s``, total initial stiffness (all elements stuck) for positive / negative
+        deflection, N m/rad, in (0, 1e5].
+    coulomb_forward, coulomb_backward : float
+        ``T_c`` magnitudes, N m, >= 0.
+    static_forward, static_backward : float
+        ``T_s`` magnitudes, N m, > 0 and >= the Coulomb level on the same side.
+    stribeck_velocity : float
+        ``v_s``, rad/s, > 0.
+    stribeck_shape : float
+        ``delta``, the Stribeck exponent, in (0, 10] (2: Gaussian; any value is computed
+        with a portable ``pow``).
+    elements : int
+        ``N``, in [1, 16].
+    spread : float
+        ``p``, exponent of the break-away deflections, in [0, 20].
+    attraction : float
+        ``C``, N m/s, > 0: the slip rate is ``C / s(v)``.
+    bristle_damping : float
+        ``sigma1``, N m s/rad, >= 0, shared by the stuck elements by stiffness.
+    viscous : float
+        ``sigma2``, N m s/rad, >= 0.
+    asperity_spread : float
+        ``a``, in [0, 1).
+    seed : int
+        Seed of the asperity stream, in [0, 2**64).
+
+    Notes
+    -----
+    :meth:`paper` is a starting point, not a calibration: Table 1's levels (``T_c`` 0.20 /
+    0.41, ``T_s`` 0.44 / 0.67 N m) and ``K_s`` 72 / 79 N m/rad, ``N = 4``, ``p = 1``, ``C = 20``
+    N m/s, ``v_s = 5e-3`` rad/s, ``delta = 2``, the LuGre preset's critical ``sigma1 = 0.781``
+    N m s/rad, ``sigma2 = 0``, no asperity spread, seed 0.
+    """
+
+    stiffness_forward: float
+    stiffness_backward: float
+    coulomb_forward: float
+    coulomb_backward: float
+    static_forward: float
+    static_backward: float
+    stribeck_velocity: float
+    attraction: float
+    bristle_damping: float
+    stribeck_shape: float = 2.0
+    elements: int = 4
+    spread: float = 1.0
+    viscous: float = 0.0
+    asperity_spread: float = 0.0
+    seed: int = 0
+
+    _kind: ClassVar[str] = "gms"
+
+    def __post_init__(self) -> None:
+        _core.validate_friction(self)
+
+    @classmethod
+    def paper(cls) -> "GMS":
+        """A starting point, not calibrated: Table 1's levels and ``K_s``, ``N = 4``,
+        ``p = 1``, ``C = 20`` N m/s, ``v_s = 5e-3`` rad/s, ``delta = 2``, the LuGre preset's
+        critical ``sigma1``."""
+        return cls(
+            stiffness_forward=_PAPER_STIFFNESS[0],
+            stiffness_backward=_PAPER_STIFFNESS[1],
+            **_TABLE1_LEVELS,
+            stribeck_velocity=5e-3,
+            attraction=20.0,
+            bristle_damping=_critical_bristle_damping(),
+            stribeck_shape=2.0,
+            elements=4,
+            spread=1.0,
+            viscous=0.0,
+            asperity_spread=0.0,
+            seed=0,
+        )
+
+
+FrictionModel = Union[LuGre, ElastoPlastic, Coulomb, StictionSpring, GMS]

@@ -65,7 +65,7 @@ class Plant:
         ``L``, H, >= 0.
     resistance : float
         ``R``, ohm, > 0.
-    friction : LuGre, ElastoPlastic, Coulomb, StictionSpring or None
+    friction : LuGre, ElastoPlastic, Coulomb, StictionSpring, GMS or None
         The friction load ``T_f``; None switches friction off.
     sensor : Sensor
         The position sensor.

@@ -8,8 +8,8 @@
 //! torque N m, angles rad, speeds rad/s (motor shaft) or mm/s (table).
 //!
 //! * [`plant`]: the DC motor, amplifier and ball screw of Fig. 2(b) and Table 1.
-//! * [`friction`]: LuGre, elasto-plastic, Coulomb (Fig. 1) and stiction-spring friction,
-//!   direction-dependent.
+//! * [`friction`]: LuGre, elasto-plastic, Coulomb (Fig. 1), stiction-spring and GMS
+//!   (generalized Maxwell-slip) friction, direction-dependent; [`gms_stepper`] steps GMS.
 //! * [`sensor`]: quantisation and noise of the position sensor.
 //! * [`dynamics`] and [`integrator`]: the stiff fixed-sub-step integrator (ROS2 Rosenbrock);
 //!   [`stiction_stepper`]: its stick/slip stepper for the stiction spring.
@@ -27,6 +27,7 @@ pub mod dynamics;
 pub mod error;
 pub mod exact;
 pub mod friction;
+pub mod gms_stepper;
 pub mod integrator;
 pub mod metrics;
 pub mod monte_carlo;

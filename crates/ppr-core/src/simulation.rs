@@ -5,6 +5,7 @@ use crate::dynamics::Motor;
 use crate::error::{Error, Result, within};
 use crate::exact::ExactStepper;
 use crate::friction::{Friction, NoFriction};
+use crate::gms_stepper::GmsStepper;
 use crate::integrator::{BristleStepper, CoulombStepper, Observation, PlantStepper};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
@@ -67,6 +68,13 @@ impl Stepper {
         match (self, friction) {
             (Stepper::FixedStep, _)
             | (Stepper::Exact, Friction::None | Friction::StictionSpring(_)) => Ok(()),
+            (Stepper::Exact, Friction::Gms(_)) => Err(Error::invalid_text(
+                "stepper",
+                "\"exact\"",
+                "\"fixed\" for GMS friction: its slipping elements relax nonlinearly (friction \
+                 lag), the plant is not piecewise affine; the exact stepper runs only \
+                 StictionSpring friction or none (friction=None)",
+            )),
             (Stepper::Exact, _) => Err(Error::invalid_text(
                 "stepper",
                 "\"exact\"",
@@ -226,6 +234,7 @@ pub fn simulate_cancellable(
             ),
         },
         Friction::StictionSpring(m) => run.with(StictionSpringStepper::new(motor, m, h), built),
+        Friction::Gms(m) => run.with(GmsStepper::new(motor, m, h), built),
     }
 }
 

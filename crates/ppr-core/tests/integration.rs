@@ -1,7 +1,7 @@
 //! End-to-end checks of the core through its public API.
 
 use ppr_core::controller::{PidParams, PprParams};
-use ppr_core::friction::{Coulomb, ElastoPlastic, LuGre, StictionSpring};
+use ppr_core::friction::{Coulomb, ElastoPlastic, Gms, LuGre, StictionSpring};
 use ppr_core::metrics::step_metrics;
 use ppr_core::{ControllerSpec, Friction, Plant, SimulationConfig, Stepper, analysis, simulate};
 
@@ -227,4 +227,130 @@ fn closed_loop_ppr_sensor_sequences_fixed_step_against_exact() {
         }
     }
     assert_eq!((agree_10us, agree_1us), (6, 6));
+}
+
+fn gms_plant(model: Gms) -> Plant {
+    Plant {
+        friction: Friction::Gms(model),
+        ..Plant::paper()
+    }
+}
+
+/// Open-loop voltages per sample: `pulses` (start sample, length in samples) at 1.5 times the
+/// forward breakaway voltage, rest otherwise, over `samples`.
+fn pulses(samples: usize, pulses: &[(usize, usize)]) -> Vec<f64> {
+    let u_m = 0.44 / Plant::paper().torque_per_volt();
+    (0..samples)
+        .map(|k| {
+            let on = pulses.iter().any(|&(s, n)| (s..s + n).contains(&k));
+            if on { 1.5 * u_m } else { 0.0 }
+        })
+        .collect()
+}
+
+#[test]
+fn gms_substep_convergence() {
+    // a 0.2 s open-loop run: a 20 ms pulse, then rest
+    let plant = gms_plant(Gms::paper());
+    let spec = ControllerSpec::OpenLoop(pulses(50, &[(0, 5)]));
+    let substeps = [20e-6, 10e-6, 5e-6, 2.5e-6, 1.25e-6];
+    let finals: Vec<f64> = substeps
+        .iter()
+        .map(|&h| {
+            let run = simulate(
+                &plant,
+                &spec,
+                &[0.0],
+                &with_stepper(0.2, Stepper::FixedStep, h),
+            );
+            *run.unwrap().position.last().unwrap()
+        })
+        .collect();
+    let diffs: Vec<f64> = finals.windows(2).map(|w| (w[0] - w[1]).abs()).collect();
+    let orders: Vec<f64> = diffs.windows(2).map(|d| (d[0] / d[1]).log2()).collect();
+    println!("final positions {finals:?} mm, differences {diffs:?}, orders {orders:?}");
+    for d in diffs.windows(2) {
+        assert!(d[1] < d[0], "{diffs:?}");
+    }
+    // measured differences 8.5e-6, 3.5e-6, 8.9e-7, 4.4e-7 mm: orders 1.28, 1.97, 1.01, mean
+    // 1.42 (between 1 and 2: the breakaways are clamped at the end of their sub-step, the
+    // stops are located inside it)
+    assert!(orders.iter().all(|o| *o > 0.8), "{orders:?}");
+    assert!(diffs[0] < 1e-5, "20 us against 10 us: {} mm", diffs[0]);
+}
+
+#[test]
+fn gms_runs_repeat_bit_for_bit_and_zero_asperity_spread_is_the_deterministic_model() {
+    let spec = ControllerSpec::Ppr(PprParams::paper());
+    let config = SimulationConfig::paper(0.5);
+    let run = |m: Gms| simulate(&gms_plant(m), &spec, &[0.1], &config).unwrap();
+    let a = run(Gms::paper());
+    assert_eq!(a, run(Gms::paper()));
+    // with a = 0 the seed cannot matter: every multiplier is exactly 1
+    assert_eq!(
+        a,
+        run(Gms {
+            seed: 99,
+            ..Gms::paper()
+        })
+    );
+    let noisy = Gms {
+        asperity_spread: 0.3,
+        seed: 5,
+        ..Gms::paper()
+    };
+    assert_eq!(run(noisy), run(noisy));
+    assert_ne!(run(noisy).position, a.position);
+}
+
+#[test]
+fn gms_asperities_make_identical_pulses_move_differently() {
+    // four identical 12 ms pulses, 0.2 s apart
+    let starts = [0, 50, 100, 150];
+    let spec = ControllerSpec::OpenLoop(pulses(200, &starts.map(|s| (s, 3))));
+    let moves = |m: Gms| -> Vec<f64> {
+        let run = simulate(&gms_plant(m), &spec, &[0.0], &SimulationConfig::paper(0.8)).unwrap();
+        let at = |k: usize| run.position[k];
+        starts.iter().map(|&s| at(s + 49) - at(s)).collect()
+    };
+    let plain = moves(Gms::paper());
+    let rough = moves(Gms {
+        asperity_spread: 0.3,
+        seed: 11,
+        ..Gms::paper()
+    });
+    let spread = |d: &[f64]| {
+        d.iter().cloned().fold(f64::MIN, f64::max) - d.iter().cloned().fold(f64::MAX, f64::min)
+    };
+    println!("displacements, a = 0: {plain:?}; a = 0.3: {rough:?} mm");
+    println!("spreads {} {} mm", spread(&plain), spread(&rough));
+    assert!(
+        spread(&rough) > 5.0 * spread(&plain).max(1e-6),
+        "{plain:?} {rough:?}"
+    );
+}
+
+#[test]
+fn the_exact_stepper_refuses_gms_by_name() {
+    let err = simulate(
+        &gms_plant(Gms::paper()),
+        &ControllerSpec::Ppr(PprParams::paper()),
+        &[0.1],
+        &with_stepper(0.2, Stepper::Exact, 10e-6),
+    )
+    .unwrap_err();
+    assert_eq!(err.parameter(), "stepper");
+    assert!(err.to_string().contains("GMS"), "{err}");
+    let bad = gms_plant(Gms {
+        elements: 17,
+        ..Gms::paper()
+    });
+    let err = simulate(
+        &bad,
+        &ControllerSpec::Ppr(PprParams::paper()),
+        &[0.1],
+        &SimulationConfig::paper(0.1),
+    )
+    .unwrap_err();
+    assert_eq!(err.parameter(), "plant.friction.elements");
 }

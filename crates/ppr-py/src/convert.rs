@@ -4,9 +4,9 @@
 use crate::errors::CoreError;
 use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
 use ppr_core::friction::{
-    Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Levels, LuGre, StictionSpring,
+    Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, Levels, LuGre, StictionSpring,
 };
-use ppr_core::{ControllerSpec, Friction, Plant, Sensor};
+use ppr_core::{ControllerSpec, Error, Friction, Plant, Sensor};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 
@@ -97,7 +97,24 @@ fn dwell(model: &Bound<'_, PyAny>) -> PyResult<Option<DwellStiction>> {
     }))
 }
 
-/// `ppr.LuGre`, `ppr.ElastoPlastic`, `ppr.Coulomb`, `ppr.StictionSpring` or `None`.
+/// The integer field `plant.friction.<field>` as `T`: a value out of `T`'s range (from
+/// `low`) is an `InvalidParameter` naming it (the core checks the model's own range).
+fn ranged_integer<T: TryFrom<i128>>(
+    obj: &Bound<'_, PyAny>,
+    field: &str,
+    low: i128,
+    range: &str,
+) -> PyResult<T> {
+    let name = format!("plant.friction.{field}");
+    let value: i128 = integer(obj, "plant.friction", field, range)?;
+    let out_of_range = || CoreError(Error::invalid_text(&name, value.to_string(), range));
+    if value < low {
+        return Err(out_of_range().into());
+    }
+    T::try_from(value).map_err(|_| out_of_range().into())
+}
+
+/// `ppr.LuGre`, `ppr.ElastoPlastic`, `ppr.Coulomb`, `ppr.StictionSpring`, `ppr.GMS` or `None`.
 pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
     if obj.is_none() {
         return Ok(Friction::None);
@@ -133,8 +150,22 @@ pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
             levels: levels(obj)?,
             bristle_damping: number(obj, o, "bristle_damping")?,
         })),
+        "gms" => Ok(Friction::Gms(Gms {
+            stiffness_forward: number(obj, o, "stiffness_forward")?,
+            stiffness_backward: number(obj, o, "stiffness_backward")?,
+            levels: levels(obj)?,
+            stribeck_velocity: number(obj, o, "stribeck_velocity")?,
+            stribeck_shape: number(obj, o, "stribeck_shape")?,
+            elements: ranged_integer(obj, "elements", 0, "an integer in [1, 16]")?,
+            spread: number(obj, o, "spread")?,
+            attraction: number(obj, o, "attraction")?,
+            bristle_damping: number(obj, o, "bristle_damping")?,
+            viscous: number(obj, o, "viscous")?,
+            asperity_spread: number(obj, o, "asperity_spread")?,
+            seed: ranged_integer(obj, "seed", 0, "an integer in [0, 2**64)")?,
+        })),
         other => Err(PyTypeError::new_err(format!(
-            "plant.friction must be ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb, ppr.StictionSpring or None, got kind {other:?}"
+            "plant.friction must be ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb, ppr.StictionSpring, ppr.GMS or None, got kind {other:?}"
         ))),
     }
 }

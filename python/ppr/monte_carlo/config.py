@@ -4,7 +4,7 @@
 
     [base]
     plant = "paper"             # Table 1
-    friction = "lugre"          # lugre | elastoplastic | coulomb | stiction_spring | none
+    friction = "lugre"          # lugre | elastoplastic | coulomb | stiction_spring | gms | none
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
     gains = { kp = 1.0 }        # optional: any field of the controller
     reference = 0.1             # mm
@@ -33,7 +33,7 @@ from typing import Any
 
 from ..controllers import PID, PPR
 from ..errors import InvalidParameter
-from ..friction import Coulomb, ElastoPlastic, LuGre, StictionSpring
+from ..friction import GMS, Coulomb, ElastoPlastic, LuGre, StictionSpring
 from ..plant import Plant
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
@@ -41,7 +41,7 @@ from .spec import MonteCarlo
 __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 
 FRICTION = {"lugre": LuGre.paper, "elastoplastic": ElastoPlastic.paper, "coulomb": Coulomb.paper,
-            "stiction_spring": StictionSpring.paper,
+            "stiction_spring": StictionSpring.paper, "gms": GMS.paper,
             "none": lambda: None}
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",

@@ -10,6 +10,9 @@
 //! * [`StictionSpring`] is a linear presliding spring up to breakaway and Coulomb friction in
 //!   slip: piecewise affine, advanced exactly by [`crate::exact::ExactStepper`] or by the
 //!   fixed sub-step of [`crate::stiction_stepper::StictionSpringStepper`].
+//! * [`Gms`] is the Generalized Maxwell-Slip model (Lampaert et al. 2003): `N` elastoplastic
+//!   elements with friction lag and an optional stochastic asperity state, stepped by
+//!   [`crate::gms_stepper::GmsStepper`].
 //!
 //! Each model optionally varies its levels and stiffness with the table position
 //! ([`FrictionVariation`]) and raises its static level with the dwell time
@@ -17,6 +20,7 @@
 
 mod coulomb;
 mod elastoplastic;
+pub mod gms;
 mod lugre;
 mod stiction_spring;
 pub mod stribeck;
@@ -24,6 +28,7 @@ pub mod variation;
 
 pub use coulomb::Coulomb;
 pub use elastoplastic::ElastoPlastic;
+pub use gms::{Gms, MAX_ELEMENTS, asperity_multiplier};
 pub use lugre::{LuGre, PreparedLuGre};
 pub use stiction_spring::StictionSpring;
 pub use variation::{
@@ -45,6 +50,8 @@ pub enum Friction {
     Coulomb(Coulomb),
     /// A presliding spring up to breakaway, Coulomb friction in slip (piecewise affine).
     StictionSpring(StictionSpring),
+    /// The Generalized Maxwell-Slip model (Lampaert, Al-Bender and Swevers 2003).
+    Gms(Gms),
 }
 
 impl Friction {
@@ -56,13 +63,14 @@ impl Friction {
             Friction::ElastoPlastic(m) => m.validate(),
             Friction::Coulomb(m) => m.validate(),
             Friction::StictionSpring(m) => m.validate(),
+            Friction::Gms(m) => m.validate(),
         }
     }
 
     /// The position variation of the model, if it has one.
     pub fn variation(&self) -> Option<&FrictionVariation> {
         match self {
-            Friction::None | Friction::StictionSpring(_) => None,
+            Friction::None | Friction::StictionSpring(_) | Friction::Gms(_) => None,
             Friction::LuGre(m) => m.variation.as_ref(),
             Friction::ElastoPlastic(m) => m.contact.variation.as_ref(),
             Friction::Coulomb(m) => m.variation.as_ref(),
@@ -72,7 +80,7 @@ impl Friction {
     /// The dwell stiction of the model, if it has one.
     pub fn dwell(&self) -> Option<&DwellStiction> {
         match self {
-            Friction::None | Friction::StictionSpring(_) => None,
+            Friction::None | Friction::StictionSpring(_) | Friction::Gms(_) => None,
             Friction::LuGre(m) => m.dwell.as_ref(),
             Friction::ElastoPlastic(m) => m.contact.dwell.as_ref(),
             Friction::Coulomb(m) => m.dwell.as_ref(),
@@ -87,6 +95,7 @@ impl Friction {
             Friction::ElastoPlastic(m) => Some(&m.contact.levels),
             Friction::Coulomb(m) => Some(&m.levels),
             Friction::StictionSpring(m) => Some(&m.levels),
+            Friction::Gms(m) => Some(&m.levels),
         }
     }
 
@@ -99,6 +108,7 @@ impl Friction {
                 Some((m.contact.stiffness_forward, m.contact.stiffness_backward))
             }
             Friction::StictionSpring(m) => Some((m.stiffness_forward, m.stiffness_backward)),
+            Friction::Gms(m) => Some((m.stiffness_forward, m.stiffness_backward)),
             Friction::None | Friction::Coulomb(_) => None,
         }
     }

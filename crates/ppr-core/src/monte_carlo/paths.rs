@@ -32,6 +32,22 @@ const CONTACT: [&str; 5] = [
     "viscous",
 ];
 const SPRING: [&str; 3] = ["stiffness_forward", "stiffness_backward", "bristle_damping"];
+const GMS: [&str; 14] = [
+    "stiffness_forward",
+    "stiffness_backward",
+    "coulomb_forward",
+    "coulomb_backward",
+    "static_forward",
+    "static_backward",
+    "stribeck_velocity",
+    "stribeck_shape",
+    "elements",
+    "spread",
+    "attraction",
+    "bristle_damping",
+    "viscous",
+    "asperity_spread",
+];
 const VARIATION: [&str; 7] = [
     "static_amplitude",
     "coulomb_amplitude",
@@ -80,6 +96,7 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
         Friction::StictionSpring(_) => {
             out.extend(SPRING.iter().chain(&LEVELS).map(|f| friction(f)))
         }
+        Friction::Gms(_) => out.extend(GMS.iter().chain(&["seed"]).map(|f| friction(f))),
     }
     if plant.friction.variation().is_some() {
         out.extend(
@@ -112,6 +129,7 @@ enum Slot<'a> {
 
 enum IntegerSlot<'a> {
     Seed(&'a mut u64),
+    /// `variation.modes`, GMS `elements`.
     Modes(&'a mut usize),
 }
 
@@ -191,6 +209,20 @@ fn friction_slot<'a>(friction: &'a mut Friction, field: &str) -> Option<Slot<'a>
             "bristle_damping" => &mut m.bristle_damping,
             other => levels_slot(&mut m.levels, other)?,
         })),
+        Friction::Gms(m) => Some(match field {
+            "stiffness_forward" => Slot::Real(&mut m.stiffness_forward),
+            "stiffness_backward" => Slot::Real(&mut m.stiffness_backward),
+            "stribeck_velocity" => Slot::Real(&mut m.stribeck_velocity),
+            "stribeck_shape" => Slot::Real(&mut m.stribeck_shape),
+            "elements" => Slot::Integer(IntegerSlot::Modes(&mut m.elements)),
+            "spread" => Slot::Real(&mut m.spread),
+            "attraction" => Slot::Real(&mut m.attraction),
+            "bristle_damping" => Slot::Real(&mut m.bristle_damping),
+            "viscous" => Slot::Real(&mut m.viscous),
+            "asperity_spread" => Slot::Real(&mut m.asperity_spread),
+            "seed" => Slot::Integer(IntegerSlot::Seed(&mut m.seed)),
+            other => Slot::Real(levels_slot(&mut m.levels, other)?),
+        }),
     }
 }
 
@@ -293,7 +325,7 @@ pub fn get(target: &Target, path: &str) -> Option<f64> {
 mod tests {
     use super::*;
     use crate::controller::{PidParams, PprParams};
-    use crate::friction::{Coulomb, ElastoPlastic, StictionSpring};
+    use crate::friction::{Coulomb, ElastoPlastic, Gms, StictionSpring};
 
     fn target(friction: Friction, controller: ControllerSpec) -> Target {
         Target {
@@ -342,6 +374,10 @@ mod tests {
                 Friction::StictionSpring(StictionSpring::paper()),
                 ControllerSpec::Ppr(PprParams::paper()),
             ),
+            target(
+                Friction::Gms(Gms::paper()),
+                ControllerSpec::Ppr(PprParams::paper()),
+            ),
         ]
     }
 
@@ -361,6 +397,11 @@ mod tests {
         assert!(paths.contains(&"plant.friction.breakaway_ratio".to_string()));
         assert!(paths.contains(&"plant.friction.dwell.gain".to_string()));
         assert!(paths.contains(&"controller.ramp_slope".to_string()));
+        let t = &all_targets()[6];
+        let paths = valid_paths(&t.plant, &t.controller);
+        for f in GMS.iter().chain(&["seed"]) {
+            assert!(paths.contains(&format!("plant.friction.{f}")), "{f}");
+        }
         let t = &all_targets()[5];
         let paths = valid_paths(&t.plant, &t.controller);
         for f in ["stiffness_forward", "bristle_damping", "static_backward"] {

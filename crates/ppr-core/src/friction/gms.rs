@@ -1,0 +1,445 @@
+//! The Generalized Maxwell-Slip model (Lampaert, Al-Bender and Swevers 2003, "A generalized
+//! Maxwell-slip friction model appropriate for control purposes"), direction-dependent, with
+//! an optional stochastic asperity state. Stepped by [`crate::gms_stepper::GmsStepper`].
+
+use super::Levels;
+use super::lugre::validate_stiffness;
+use super::stribeck::{LN2_HI, LN2_LO, exp_neg};
+use crate::error::{Error, Result, non_negative, positive, within};
+
+/// Most Maxwell-slip elements `N` (fixed-size arrays: the model stays `Copy`).
+pub const MAX_ELEMENTS: usize = 16;
+/// Largest `spread` exponent `p` (beyond it `(1/N)^p` of the first element is negligible).
+pub const MAX_SPREAD: f64 = 20.0;
+/// Largest Stribeck shape exponent `delta`.
+pub const MAX_SHAPE: f64 = 10.0;
+
+/// Generalized Maxwell-slip friction: `N` parallel elements of equal stiffness
+/// `k_i = K_s / N`, element `i` (1-based) breaking away at the deflection
+/// `delta_i ∝ (i/N)^p` with `alpha_i = k_i delta_i / T_s`, `sum_i alpha_i = 1`.
+///
+/// * **Stuck** element: `F_i = k_i (theta - anchor_i)`, `k_i` from the side of its deflection.
+///   It breaks away, in the direction `s = sign(F_i)` of the motion (`s omega > 0`), when
+///   `|F_i|` reaches `alpha_i m_i s(omega)` on side `s`, `m_i` its asperity multiplier.
+/// * **Slipping** element (direction `s`): `dF_i/dt = sign(v) C (alpha_i - F_i / s(v))` with
+///   the signed Stribeck curve `s(v) = sign(v) (T_c + (T_s - T_c) exp(-|v/v_s|^delta))`:
+///   `F_i` relaxes to `alpha_i s(v)` at the rate `C / |s(v)|` (the friction lag). It sticks
+///   again when `omega` reaches 0 or changes sign, with `F_i` continuous.
+/// * `T_f = sum_i F_i + sum_stuck (k_i / K_s) sigma1 omega + sigma2 omega`.
+///
+/// Virgin presliding: `F(x) = sum_i k_i min(x, delta_i)`, piecewise linear and concave,
+/// reaching `T_s` at `x = delta_N`; `p = 0` (all elements alike) is the stiction spring.
+///
+/// Asperities: every time an element sticks (and at `t = 0`) `m_i` is redrawn uniformly in
+/// `[1 - a, 1 + a]` from a counter-based stream ([`asperity_multiplier`]: splitmix64 of
+/// `(seed, i, count)`), bit-identical everywhere; `a = 0` gives `m_i = 1` exactly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gms {
+    /// `K_s` (total, all elements stuck) for positive deflection, N m/rad.
+    pub stiffness_forward: f64,
+    /// `K_s` for negative deflection, N m/rad.
+    pub stiffness_backward: f64,
+    /// `T_c` and `T_s` per side, N m.
+    pub levels: Levels,
+    /// `v_s`, rad/s.
+    pub stribeck_velocity: f64,
+    /// `delta`, the Stribeck exponent (2 is Gaussian).
+    pub stribeck_shape: f64,
+    /// `N`, 1..=16.
+    pub elements: usize,
+    /// `p`: break-away deflections `delta_i ∝ (i/N)^p`.
+    pub spread: f64,
+    /// `C`, the attraction parameter, N m/s.
+    pub attraction: f64,
+    /// `sigma1`, total damping of the stuck elements (shared by stiffness), N m s/rad.
+    pub bristle_damping: f64,
+    /// `sigma2`, viscous friction, N m s/rad.
+    pub viscous: f64,
+    /// `a`: the asperity multipliers are uniform in `[1 - a, 1 + a]`, `0 <= a < 1`.
+    pub asperity_spread: f64,
+    /// Seed of the asperity stream.
+    pub seed: u64,
+}
+
+impl Gms {
+    /// A starting point (not calibrated): Table 1's levels and `K_s`, `N = 4`, `p = 1`,
+    /// `C = 20` N m/s, `v_s = 5e-3` rad/s, `delta = 2`, the LuGre preset's critical `sigma1`,
+    /// `sigma2 = 0`, no asperity spread.
+    pub fn paper() -> Self {
+        let lugre = super::LuGre::paper();
+        Gms {
+            stiffness_forward: lugre.stiffness_forward,
+            stiffness_backward: lugre.stiffness_backward,
+            levels: Levels::paper(),
+            stribeck_velocity: 5e-3,
+            stribeck_shape: 2.0,
+            elements: 4,
+            spread: 1.0,
+            attraction: 20.0,
+            bristle_damping: lugre.bristle_damping,
+            viscous: 0.0,
+            asperity_spread: 0.0,
+            seed: 0,
+        }
+    }
+
+    /// Checks every field (names `plant.friction.<field>`).
+    pub fn validate(&self) -> Result<()> {
+        validate_stiffness(self.stiffness_forward, self.stiffness_backward)?;
+        self.levels.validate("plant.friction")?;
+        // s(v) divides the attraction rate C / |s(v)|: a zero static level is refused
+        for (side, s) in [
+            ("forward", self.levels.static_forward),
+            ("backward", self.levels.static_backward),
+        ] {
+            if s <= 0.0 {
+                return Err(Error::invalid(
+                    format!("plant.friction.static_{side}"),
+                    s,
+                    "> 0 N m (the GMS slip rate is C / s(v))",
+                ));
+            }
+        }
+        positive(
+            "plant.friction.stribeck_velocity",
+            self.stribeck_velocity,
+            "rad/s",
+        )?;
+        if !(self.stribeck_shape.is_finite()
+            && self.stribeck_shape > 0.0
+            && self.stribeck_shape <= MAX_SHAPE)
+        {
+            return Err(Error::invalid(
+                "plant.friction.stribeck_shape",
+                self.stribeck_shape,
+                format!("in (0, {MAX_SHAPE}]"),
+            ));
+        }
+        if !(1..=MAX_ELEMENTS).contains(&self.elements) {
+            return Err(Error::invalid(
+                "plant.friction.elements",
+                self.elements as f64,
+                format!("an integer in [1, {MAX_ELEMENTS}]"),
+            ));
+        }
+        within("plant.friction.spread", self.spread, 0.0, MAX_SPREAD, "")?;
+        positive("plant.friction.attraction", self.attraction, "N m/s")?;
+        non_negative(
+            "plant.friction.bristle_damping",
+            self.bristle_damping,
+            "N m s/rad",
+        )?;
+        non_negative("plant.friction.viscous", self.viscous, "N m s/rad")?;
+        if !(self.asperity_spread.is_finite()
+            && self.asperity_spread >= 0.0
+            && self.asperity_spread < 1.0)
+        {
+            return Err(Error::invalid(
+                "plant.friction.asperity_spread",
+                self.asperity_spread,
+                "in [0, 1)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// `alpha_i = (i/N)^p / sum_j (j/N)^p`, `i = 1..=N` (the rest 0): portable (bit-identical
+    /// on every machine, [`portable_pow`]).
+    pub fn alphas(&self) -> [f64; MAX_ELEMENTS] {
+        let n = self.elements.clamp(1, MAX_ELEMENTS);
+        let mut w = [0.0; MAX_ELEMENTS];
+        let mut sum = 0.0;
+        for (i, wi) in w.iter_mut().enumerate().take(n) {
+            *wi = portable_pow((i + 1) as f64 / n as f64, self.spread);
+            sum += *wi;
+        }
+        for wi in w.iter_mut().take(n) {
+            *wi /= sum;
+        }
+        w
+    }
+
+    /// The virgin break-away deflections `delta_i = alpha_i T_s N / K_s` on side `s` (+-1),
+    /// rad (magnitudes).
+    pub fn breakaway_deflections(&self, s: f64) -> [f64; MAX_ELEMENTS] {
+        let (k, t_s) = if s >= 0.0 {
+            (self.stiffness_forward, self.levels.static_forward)
+        } else {
+            (self.stiffness_backward, self.levels.static_backward)
+        };
+        let n = self.elements as f64;
+        self.alphas().map(|a| a * t_s * n / k)
+    }
+
+    /// The virgin presliding curve `F(x) = sum_i k_i min(|x|, delta_i)` (signed), N m.
+    pub fn virgin_curve(&self, x: f64) -> f64 {
+        let s = if x >= 0.0 { 1.0 } else { -1.0 };
+        let k = if s > 0.0 {
+            self.stiffness_forward
+        } else {
+            self.stiffness_backward
+        } / self.elements as f64;
+        let deltas = self.breakaway_deflections(s);
+        s * deltas[..self.elements]
+            .iter()
+            .map(|d| k * x.abs().min(*d))
+            .sum::<f64>()
+    }
+
+    /// `|s(v)|`: `T_c + (T_s - T_c) exp(-|v/v_s|^delta)` with the levels of side `side`
+    /// (forward for `side >= 0`), N m. `delta = 2` and `1` are exact fast paths; otherwise
+    /// `|x|^delta` by [`portable_pow`]. Every exponential is the portable [`exp_neg`].
+    #[inline(always)]
+    pub fn stribeck(&self, side: f64, v: f64) -> f64 {
+        let (c, s) = self.levels.side(side);
+        let x = (v / self.stribeck_velocity).abs();
+        let t = if self.stribeck_shape == 2.0 {
+            x * x
+        } else if self.stribeck_shape == 1.0 {
+            x
+        } else {
+            portable_pow(x, self.stribeck_shape)
+        };
+        c + (s - c) * exp_neg(t)
+    }
+}
+
+/// splitmix64's finaliser.
+#[inline(always)]
+fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The asperity multiplier of element `element`'s `count`-th sticking: uniform in
+/// `[1 - a, 1 + a]` from `splitmix64(splitmix64(seed + golden * (element + 1)) ^ count)`
+/// (53 bits), integer and IEEE operations only: bit-identical on every machine.
+/// `a = 0` returns exactly 1.
+#[inline]
+pub fn asperity_multiplier(seed: u64, element: usize, count: u64, a: f64) -> f64 {
+    const GOLDEN: u64 = 0x9e37_79b9_7f4a_7c15;
+    let key = mix64(seed.wrapping_add(GOLDEN.wrapping_mul(element as u64 + 1)));
+    let bits = mix64(key ^ count.wrapping_mul(GOLDEN)) >> 11;
+    let u = bits as f64 * (1.0 / (1u64 << 53) as f64);
+    1.0 + a * (2.0 * u - 1.0)
+}
+
+/// `ln x` for finite `x > 0`, portable: `x = 2^e m`, `m` in `[sqrt(1/2), sqrt(2))`,
+/// `ln m = 2 atanh(z)`, `z = (m - 1)/(m + 1)`, `|z| < 0.172`, by its series to `z^25`
+/// (first omitted term below 1e-19 relative), `e ln 2` in Cody-Waite halves. A few ulp.
+/// `ln 0 = -inf`.
+pub fn portable_ln(x: f64) -> f64 {
+    if x == 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    let (x, bias) = if x < f64::MIN_POSITIVE {
+        (x * (1u64 << 54) as f64, 54)
+    } else {
+        (x, 0)
+    };
+    let bits = x.to_bits();
+    let mut e = ((bits >> 52) & 0x7ff) as i64 - 1023 - bias;
+    let mut m = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
+    if m > std::f64::consts::SQRT_2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let z = (m - 1.0) / (m + 1.0);
+    let z2 = z * z;
+    let mut p = 0.0;
+    for k in (1..=12).rev() {
+        p = (p + 1.0 / (2 * k + 1) as f64) * z2;
+    }
+    let e = e as f64;
+    e * LN2_HI + (e * LN2_LO + 2.0 * z * (1.0 + p))
+}
+
+/// `x^y` for finite `x >= 0`, `y >= 0`, portable (`exp(y ln x)` by [`portable_ln`] and
+/// [`exp_neg`]); `x^0 = 1`, `0^y = 0` for `y > 0`.
+pub fn portable_pow(x: f64, y: f64) -> f64 {
+    if y == 0.0 || x == 1.0 {
+        return 1.0;
+    }
+    if x == 0.0 {
+        return 0.0;
+    }
+    let l = y * portable_ln(x);
+    if l <= 0.0 {
+        exp_neg(-l)
+    } else {
+        let e = exp_neg(l);
+        if e == 0.0 { f64::INFINITY } else { 1.0 / e }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_preset_is_valid_and_alphas_sum_to_one() {
+        let m = Gms::paper();
+        m.validate().unwrap();
+        let a = m.alphas();
+        for (i, x) in [0.1, 0.2, 0.3, 0.4].iter().enumerate() {
+            assert!((a[i] - x).abs() < 1e-16, "{a:?}");
+        }
+        assert!((a.iter().sum::<f64>() - 1.0).abs() < 1e-15);
+        let d = m.breakaway_deflections(1.0);
+        assert!((d[3] - 0.4 * 0.44 * 4.0 / 72.0).abs() < 1e-17);
+        assert!((m.virgin_curve(d[3]) - 0.44).abs() < 1e-15);
+        assert!((m.virgin_curve(-1.0) + 0.67).abs() < 1e-15);
+        let p0 = Gms { spread: 0.0, ..m };
+        assert_eq!(p0.alphas()[..4], [0.25; 4]);
+    }
+
+    #[test]
+    fn portable_ln_and_pow_match_libm() {
+        let mut worst = 0.0f64;
+        let mut x = 1e-300;
+        while x < 1e300 {
+            worst = worst.max(((portable_ln(x) - x.ln()) / x.ln().abs().max(1.0)).abs());
+            x *= 1.37;
+        }
+        assert!(worst < 4e-16, "{worst}");
+        for (x, y) in [
+            (0.25, 1.0),
+            (0.5, 3.7),
+            (2.0, 0.5),
+            (1e-3, 2.0),
+            (10.0, 1.5),
+        ] {
+            let r = portable_pow(x, y);
+            assert!((r / x.powf(y) - 1.0).abs() < 1e-14, "{x} {y} {r}");
+        }
+        assert_eq!(portable_pow(0.3, 0.0), 1.0);
+        assert_eq!(portable_pow(0.0, 2.0), 0.0);
+    }
+
+    #[test]
+    fn stribeck_runs_from_static_to_coulomb_per_side() {
+        let m = Gms::paper();
+        assert_eq!(m.stribeck(1.0, 0.0), 0.44);
+        assert_eq!(m.stribeck(-1.0, 0.0), 0.67);
+        assert!((m.stribeck(-1.0, -1.0) - 0.41).abs() < 1e-15);
+        let general = Gms {
+            stribeck_shape: 1.5,
+            ..m
+        };
+        let v = 4e-3;
+        let expect = 0.2 + 0.24 * (-(0.8f64).powf(1.5)).exp();
+        assert!((general.stribeck(1.0, v) - expect).abs() < 1e-15);
+    }
+
+    #[test]
+    fn asperity_multipliers_are_in_range_and_exact_at_zero_spread() {
+        for c in 0..100 {
+            let m = asperity_multiplier(7, 3, c, 0.2);
+            assert!((0.8..=1.2).contains(&m), "{m}");
+            assert_eq!(asperity_multiplier(7, 3, c, 0.0), 1.0);
+        }
+        assert_ne!(
+            asperity_multiplier(7, 3, 0, 0.2),
+            asperity_multiplier(7, 3, 1, 0.2)
+        );
+        assert_ne!(
+            asperity_multiplier(7, 2, 0, 0.2),
+            asperity_multiplier(7, 3, 0, 0.2)
+        );
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let p = Gms::paper();
+        let cases = [
+            (
+                Gms {
+                    stiffness_forward: 0.0,
+                    ..p
+                },
+                "stiffness_forward",
+            ),
+            (
+                Gms {
+                    stiffness_backward: 2e5,
+                    ..p
+                },
+                "stiffness_backward",
+            ),
+            (
+                Gms {
+                    stribeck_velocity: 0.0,
+                    ..p
+                },
+                "stribeck_velocity",
+            ),
+            (
+                Gms {
+                    stribeck_shape: 0.0,
+                    ..p
+                },
+                "stribeck_shape",
+            ),
+            (
+                Gms {
+                    stribeck_shape: 11.0,
+                    ..p
+                },
+                "stribeck_shape",
+            ),
+            (Gms { elements: 0, ..p }, "elements"),
+            (Gms { elements: 17, ..p }, "elements"),
+            (Gms { spread: -1.0, ..p }, "spread"),
+            (
+                Gms {
+                    spread: f64::NAN,
+                    ..p
+                },
+                "spread",
+            ),
+            (
+                Gms {
+                    attraction: 0.0,
+                    ..p
+                },
+                "attraction",
+            ),
+            (
+                Gms {
+                    bristle_damping: -1.0,
+                    ..p
+                },
+                "bristle_damping",
+            ),
+            (
+                Gms {
+                    viscous: f64::INFINITY,
+                    ..p
+                },
+                "viscous",
+            ),
+            (
+                Gms {
+                    asperity_spread: 1.0,
+                    ..p
+                },
+                "asperity_spread",
+            ),
+            (
+                Gms {
+                    levels: Levels {
+                        static_forward: 0.1,
+                        ..Levels::paper()
+                    },
+                    ..p
+                },
+                "static_forward",
+            ),
+        ];
+        for (model, name) in cases {
+            let err = model.validate().unwrap_err();
+            assert_eq!(err.parameter(), format!("plant.friction.{name}"), "{err}");
+        }
+    }
+}

@@ -1,0 +1,334 @@
+//! The fixed-sub-step stepper of the Generalized Maxwell-Slip model ([`Gms`]).
+//!
+//! Scheme, per sub-step `h` (element modes frozen over it):
+//!
+//! * the slipping elements' forces are advanced by the exact solution of their relaxation
+//!   `dF_i/dt = (C / |s|) (s_i alpha_i |s| - F_i)`, with `|s| = |s(v_mid)|` evaluated at the
+//!   predicted mid-step speed `v_mid = omega + (h/2) domega/dt` (second order in `h`); the
+//!   motor sees their mean over the sub-step (`target + (F_i - target) (1 - e^-r) / r`), which
+//!   keeps the forced motor step second order;
+//! * the stuck elements are a piecewise-linear spring in `z = theta - theta_start` (each with
+//!   its own deflection side) plus their damping, the state `z` of a [`BristleFriction`]
+//!   adapter, so that one [`ros2_step`] advances `[i, theta, omega, z]` with the spring's
+//!   stiffness in its Jacobian (L-stable at any sub-step);
+//! * transitions at the end of the sub-step: a slipping element whose direction the speed
+//!   no longer has (`s omega <= 0`) sticks with its force unchanged (anchor moved); a stuck
+//!   element loaded along the motion past its threshold `alpha_i m_i |s(omega)|` breaks
+//!   away, its force set to the threshold at the crossing (linear interpolation of its
+//!   force over the sub-step) and relaxed over the rest of the sub-step.
+//!
+//! * a reversal of the slipping elements' motion inside the sub-step is located by linear
+//!   interpolation of the speed and the sub-step split there.
+//!
+//! Measured order (`tests/integration.rs`, `gms_substep_convergence`, a 0.2 s open-loop
+//! pulse, `h` = 20 us to 1.25 us): final-position differences 8.5e-6, 3.5e-6, 8.9e-7,
+//! 4.4e-7 mm per halving, observed orders 1.28, 1.97, 1.01 (mean 1.42): between 1 and 2, the
+//! breakaways being placed at sub-step ends (their force is clamped and relaxed from the
+//! interpolated crossing, but the motor step is not split there).
+//! No allocation: fixed-size arrays of [`MAX_ELEMENTS`].
+
+// the element state is parallel fixed-size arrays, indexed together
+#![allow(clippy::needless_range_loop)]
+
+use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
+use crate::friction::stribeck::{EXP_NEG_SHORT, exp_neg};
+use crate::friction::{BristleEval, BristleFriction, Gms, MAX_ELEMENTS, asperity_multiplier};
+use crate::integrator::{Observation, PlantStepper, ros2_step};
+
+/// One sub-step's frozen contact: the stuck elements as springs in `z = theta -
+/// theta_start` (deflections at the start, packed), the slipping ones as their mean force.
+#[derive(Debug, Clone, Copy)]
+struct Frozen {
+    deflection: [f64; MAX_ELEMENTS],
+    stuck: usize,
+    k_forward: f64,
+    k_backward: f64,
+    /// `sigma1 (stuck / N) + sigma2`.
+    damping: f64,
+    /// The slipping elements' mean force over the sub-step.
+    offset: f64,
+}
+
+impl BristleFriction for Frozen {
+    #[inline(always)]
+    fn evaluate(&self, _angle: f64, omega: f64, z: f64) -> BristleEval {
+        let mut torque = self.offset;
+        let mut stiffness = 0.0;
+        for d0 in &self.deflection[..self.stuck] {
+            let d = d0 + z;
+            let k = if d >= 0.0 {
+                self.k_forward
+            } else {
+                self.k_backward
+            };
+            torque += k * d;
+            stiffness += k;
+        }
+        BristleEval {
+            z_rate: omega,
+            z_rate_d_omega: 1.0,
+            z_rate_d_z: 0.0,
+            torque: torque + self.damping * omega,
+            torque_d_omega: self.damping,
+            torque_d_z: stiffness,
+        }
+    }
+}
+
+/// `(e^-r, (1 - e^-r) / r)` for `r >= 0` (the series of the second below [`EXP_NEG_SHORT`]).
+#[inline(always)]
+fn relaxation(r: f64) -> (f64, f64) {
+    let decay = exp_neg(r);
+    let mean = if r < EXP_NEG_SHORT {
+        1.0 - r * (0.5 - r * (1.0 / 6.0 - r * (1.0 / 24.0 - r * (1.0 / 120.0))))
+    } else {
+        (1.0 - decay) / r
+    };
+    (decay, mean)
+}
+
+/// Fixed-sub-step stepper of the GMS model with sub-step `h`; starts at rest, every element
+/// stuck and unloaded.
+#[derive(Debug, Clone)]
+pub struct GmsStepper {
+    motor: Motor,
+    model: Gms,
+    n: usize,
+    alpha: [f64; MAX_ELEMENTS],
+    /// `k_i = K_s / N` per side.
+    k_forward: f64,
+    k_backward: f64,
+    h: f64,
+    /// `[i, theta, omega, z]`, `z` = 0 between sub-steps.
+    x: State,
+    force: [f64; MAX_ELEMENTS],
+    /// Stuck elements: `theta - anchor_i`, rad.
+    deflection: [f64; MAX_ELEMENTS],
+    /// 0 stuck, `+-1` slipping in that direction.
+    slip: [f64; MAX_ELEMENTS],
+    multiplier: [f64; MAX_ELEMENTS],
+    sticks: [u64; MAX_ELEMENTS],
+}
+
+impl GmsStepper {
+    /// A stepper at rest with sub-step `h` (s); `model` assumed validated.
+    pub fn new(motor: Motor, model: Gms, h: f64) -> Self {
+        let n = model.elements.clamp(1, MAX_ELEMENTS);
+        let a = model.asperity_spread;
+        GmsStepper {
+            motor,
+            model,
+            n,
+            alpha: model.alphas(),
+            k_forward: model.stiffness_forward / n as f64,
+            k_backward: model.stiffness_backward / n as f64,
+            h,
+            x: State::zeros(),
+            force: [0.0; MAX_ELEMENTS],
+            deflection: [0.0; MAX_ELEMENTS],
+            slip: [0.0; MAX_ELEMENTS],
+            multiplier: std::array::from_fn(|i| asperity_multiplier(model.seed, i, 0, a)),
+            sticks: [0; MAX_ELEMENTS],
+        }
+    }
+
+    /// The state `[i, theta, omega, 0]`.
+    pub fn state(&self) -> &State {
+        &self.x
+    }
+
+    /// The element forces `F_i`, N m (the first `N`).
+    pub fn forces(&self) -> &[f64] {
+        &self.force[..self.n]
+    }
+
+    /// How many elements are stuck.
+    pub fn stuck(&self) -> usize {
+        self.slip[..self.n].iter().filter(|s| **s == 0.0).count()
+    }
+
+    #[inline(always)]
+    fn stiffness(&self, d: f64) -> f64 {
+        if d >= 0.0 {
+            self.k_forward
+        } else {
+            self.k_backward
+        }
+    }
+
+    /// One frozen-mode step of length `h` from the current state: the plant state at its end
+    /// (`z` = the angle increment) and the element forces there.
+    #[inline(always)]
+    fn frozen_step(&self, u: f64, h: f64) -> (State, [f64; MAX_ELEMENTS]) {
+        let (n, m) = (self.n, self.model);
+        let mut frozen = Frozen {
+            deflection: [0.0; MAX_ELEMENTS],
+            stuck: 0,
+            k_forward: self.k_forward,
+            k_backward: self.k_backward,
+            damping: 0.0,
+            offset: 0.0,
+        };
+        let mut slipping = false;
+        for i in 0..n {
+            if self.slip[i] == 0.0 {
+                frozen.deflection[frozen.stuck] = self.deflection[i];
+                frozen.stuck += 1;
+            } else {
+                frozen.offset += self.force[i];
+                slipping = true;
+            }
+        }
+        frozen.damping = m.bristle_damping * (frozen.stuck as f64 / n as f64) + m.viscous;
+        let mut end = self.force;
+        if slipping {
+            let omega = self.x[SPEED];
+            let fe = frozen.evaluate(self.x[ANGLE], omega, 0.0);
+            let v_mid = omega + 0.5 * h * self.motor.rate(&self.x, u, &fe)[SPEED];
+            let mut mean = 0.0;
+            for i in 0..n {
+                let s = self.slip[i];
+                if s == 0.0 {
+                    continue;
+                }
+                let level = m.stribeck(s, v_mid);
+                let target = s * self.alpha[i] * level;
+                let (decay, average) = relaxation(m.attraction / level * h);
+                end[i] = target + (self.force[i] - target) * decay;
+                mean += target + (self.force[i] - target) * average;
+            }
+            frozen.offset = mean;
+        }
+        let next = ros2_step(&self.motor, &frozen, &self.x, u, h).0;
+        let dtheta = next[BRISTLE];
+        for i in 0..n {
+            if self.slip[i] == 0.0 {
+                let d = self.deflection[i] + dtheta;
+                end[i] = self.stiffness(d) * d;
+            }
+        }
+        (next, end)
+    }
+
+    /// Takes the result of [`Self::frozen_step`] as the new state.
+    #[inline(always)]
+    fn commit(&mut self, mut next: State, forces: [f64; MAX_ELEMENTS]) {
+        let dtheta = next[BRISTLE];
+        next[BRISTLE] = 0.0;
+        self.x = next;
+        for i in 0..self.n {
+            if self.slip[i] == 0.0 {
+                self.deflection[i] += dtheta;
+            }
+        }
+        self.force = forces;
+    }
+
+    /// One sub-step (see the module documentation). When the slipping elements' motion
+    /// reverses inside it, the reversal is placed by linear interpolation of the speed: a
+    /// frozen step up to it, the speed set to 0 and those elements stuck, a frozen step of
+    /// the rest (second order where the axis stops, instead of first).
+    #[inline(always)]
+    fn step(&mut self, u: f64) {
+        let h = self.h;
+        let previous = self.force;
+        let omega0 = self.x[SPEED];
+        let (next, forces) = self.frozen_step(u, h);
+        let omega1 = next[SPEED];
+        let reverses = self.slip[..self.n]
+            .iter()
+            .any(|s| *s != 0.0 && s * omega1 <= 0.0);
+        if reverses && omega0 != omega1 {
+            let fraction = omega0 / (omega0 - omega1);
+            if fraction > 0.0 && fraction < 1.0 {
+                let (mid, mid_forces) = self.frozen_step(u, fraction * h);
+                self.commit(mid, mid_forces);
+                self.x[SPEED] = 0.0;
+                self.transitions(&previous);
+                let (end, end_forces) = self.frozen_step(u, (1.0 - fraction) * h);
+                self.commit(end, end_forces);
+                self.transitions(&previous);
+                return;
+            }
+        }
+        self.commit(next, forces);
+        self.transitions(&previous);
+    }
+
+    /// Stick/slip switches at the end of a sub-step; `previous` the forces at its start.
+    #[inline(always)]
+    fn transitions(&mut self, previous: &[f64; MAX_ELEMENTS]) {
+        let omega = self.x[SPEED];
+        let m = self.model;
+        for i in 0..self.n {
+            let f = self.force[i];
+            if self.slip[i] != 0.0 {
+                if self.slip[i] * omega <= 0.0 {
+                    // the motion stopped or reversed: stick, the force unchanged
+                    self.slip[i] = 0.0;
+                    self.deflection[i] = f / self.stiffness(f);
+                    self.sticks[i] += 1;
+                    self.multiplier[i] =
+                        asperity_multiplier(m.seed, i, self.sticks[i], m.asperity_spread);
+                }
+                continue;
+            }
+            let s = if f >= 0.0 { 1.0 } else { -1.0 };
+            if s * omega <= 0.0 {
+                continue;
+            }
+            let level = m.stribeck(s, omega);
+            let threshold = self.alpha[i] * self.multiplier[i] * level;
+            if s * f < threshold {
+                continue;
+            }
+            let before = s * previous[i];
+            let rise = s * f - before;
+            let crossed = if rise > 0.0 {
+                ((threshold - before) / rise).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let target = s * self.alpha[i] * level;
+            let r = m.attraction / level * (1.0 - crossed) * self.h;
+            self.force[i] = target + (s * threshold - target) * exp_neg(r);
+            self.slip[i] = s;
+        }
+    }
+
+    /// `T_f = sum F_i + (sigma1 stuck / N + sigma2) omega`, N m.
+    pub fn friction_torque(&self) -> f64 {
+        let sum: f64 = self.force[..self.n].iter().sum();
+        let share = self.stuck() as f64 / self.n as f64;
+        sum + (self.model.bristle_damping * share + self.model.viscous) * self.x[SPEED]
+    }
+}
+
+impl PlantStepper for GmsStepper {
+    #[inline]
+    fn advance(&mut self, u: f64, substeps: usize) {
+        for _ in 0..substeps {
+            self.step(u);
+        }
+    }
+
+    fn observe(&self, u: f64) -> Observation {
+        let sum: f64 = self.force[..self.n].iter().sum();
+        let k = if sum >= 0.0 {
+            self.model.stiffness_forward
+        } else {
+            self.model.stiffness_backward
+        };
+        Observation {
+            angle: self.x[ANGLE],
+            speed: self.x[SPEED],
+            current: self.motor.current(&self.x, u),
+            friction_torque: self.friction_torque(),
+            // the equivalent presliding deflection sum F_i / K_s
+            bristle: sum / k,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -171,7 +171,7 @@ fn run<S: LaneStepper<LANES>>(
 mod tests {
     use super::*;
     use crate::controller::{PidParams, PprParams};
-    use crate::friction::{Coulomb, ElastoPlastic, LuGre};
+    use crate::friction::{Coulomb, ElastoPlastic, Gms, LuGre};
     use crate::simulation::simulate;
 
     fn plants(friction: impl Fn(usize) -> Friction) -> Vec<Plant> {
@@ -285,6 +285,8 @@ mod tests {
         });
         assert!(check(&mixed));
         assert!(check(&plants(|_| Friction::Coulomb(Coulomb::paper()))));
+        // GMS lanes run the scalar per-trial stepper
+        assert!(check(&plants(|_| Friction::Gms(Gms::paper()))));
         let mut invalid = plants(|_| Friction::LuGre(LuGre::paper()));
         invalid[1].inertia = -1.0;
         assert!(check(&invalid));

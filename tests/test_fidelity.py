@@ -13,6 +13,7 @@ import ppr
 from ppr.fidelity import (CLAIM_TARGETS, CLAIMS, Breakaway, ClaimMargin, Presliding,
                           PulseDisplacement, StepMetric, Target, calibrate, evaluate_targets,
                           neighbourhood, robust_claims, with_values)
+import ppr.fidelity.families  # noqa: F401
 from ppr.fidelity.claims import by_id, evaluate
 from ppr.fidelity.experiments import Evidence, Loading, StepRow, first_peak, pulse_train
 
@@ -202,3 +203,42 @@ def test_robust_claims_are_pass_rates_independent_of_threads():
     # the stiction spring's presliding is the elastic range: inside C6's bands everywhere
     assert s1.pass_rate == 1.0 and s1.holds and one.holding == 1
     assert one.to_json()["claims"][0]["pass_rate"] == 1.0
+
+
+def test_ppr_calibrate_records_its_run(tmp_path, capsys):
+    from ppr.cli import main
+
+    out = tmp_path / "cal.json"
+    args = ["calibrate", "stiction_spring", "--maxiter", "1", "--popsize", "1", "--substep", "100e-6",
+            "--threads", "2", "--out", str(out)]
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    assert "C7 margin" in printed and "wrote stiction_spring" in printed
+    import json
+
+    run = json.loads(out.read_text())["stiction_spring"]
+    assert set(run["parameters"]) == set(ppr.fidelity.families.bounds("stiction_spring"))
+    assert run["settings"]["maxiter"] == 1 and run["settings"]["substep_s"] == 100e-6
+    assert [r["name"] for r in run["residuals"]] == [f"C{k} margin" for k in range(1, 8)]
+    # continuing from the recorded run puts it into the first population: never worse
+    assert main(args[:-2] + ["--out", str(out), "--start", str(out)]) == 0
+    again = json.loads(out.read_text())["stiction_spring"]
+    assert again["cost"] <= run["cost"]
+    assert "recorded" in again["settings"]["start"]
+    assert main(["calibrate", "nonsense"]) == 2
+
+
+def test_a_robust_fit_costs_the_mean_over_the_neighbourhood():
+    from ppr.fidelity.calibration import NEIGHBOUR_SEED
+    from ppr.fidelity.targets import cost, needs, residuals
+    from ppr.fidelity.experiments import gather
+
+    base = spring_plant()
+    targets = [Target(Breakaway(1), value=0.5, tolerance=0.005)]
+    fit = calibrate(base, {"plant.friction.static_forward": (0.3, 0.8)}, targets, substep=100e-6,
+                    maxiter=2, popsize=4, seed=3, neighbours=2, neighbour_substeps=(100e-6,))
+    hood = neighbourhood(fit.plant, 2, 0.05, NEIGHBOUR_SEED)
+    costs = [cost(targets, residuals(targets, gather(p, needs(targets), 100e-6))) for _, p in hood]
+    assert fit.cost == pytest.approx(np.mean(costs), rel=1e-12)
+    # the neighbours scale T_s by different factors, so their breakaways differ
+    assert costs[0] != costs[1]

@@ -11,7 +11,7 @@ from typing import Sequence
 from . import __version__
 from .controllers import PID, PPR
 from .errors import InvalidParameter
-from .friction import Coulomb, ElastoPlastic, LuGre, StictionSpring
+from .friction import GMS, Coulomb, ElastoPlastic, LuGre, StictionSpring
 from .plant import Plant
 from .simulation import SIGNALS, SimulationResult, simulate
 
@@ -22,6 +22,7 @@ _FRICTION = {
     "elastoplastic": ElastoPlastic.paper,
     "coulomb": Coulomb.paper,
     "stiction_spring": StictionSpring.paper,
+    "gms": GMS.paper,
     "none": lambda: None,
 }
 
@@ -120,6 +121,13 @@ def _parser() -> argparse.ArgumentParser:
                      help="integrator sub-step of the evaluations, s (default: 1e-5)")
     cal.add_argument("--threads", type=int, metavar="N", help="candidates at once (default: all cores)")
     cal.add_argument("--out", metavar="FILE.json", help="record the run in FILE.json")
+    cal.add_argument("--neighbours", type=int, default=0, metavar="K",
+                     help="robust fit: the cost of a candidate is its mean over K neighbours "
+                     "(friction parameters +-5 %%, sub-steps 10 and 5 us in turn); K times slower "
+                     "(default: 0, the candidate alone)")
+    cal.add_argument("--start", metavar="FILE.json",
+                     help="put the family's parameters recorded in FILE.json (instead of its "
+                     "paper() preset) into the initial population: continue a calibration")
     return parser
 
 
@@ -322,7 +330,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .fidelity.command import run
 
             return run(args.family, maxiter=args.maxiter, popsize=args.popsize, seed=args.seed,
-                       substep=args.substep, threads=args.threads, out=args.out)
+                       substep=args.substep, threads=args.threads, out=args.out, start=args.start,
+                       neighbours=args.neighbours)
         return _simulate(args)
     except InvalidParameter as exc:
         print(f"ppr {args.command}: error: {exc}", file=sys.stderr)

@@ -38,6 +38,8 @@ __all__ = ["calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets
 
 #: Cost of a candidate the parameter objects reject (e.g. T_c above T_s).
 INVALID_COST = 1e12
+#: Seed of the neighbourhood of a robust fit (common to all candidates).
+NEIGHBOUR_SEED = 7
 
 
 @dataclass(frozen=True)
@@ -138,7 +140,8 @@ def _check_parameters(plant: Plant, parameters: Mapping[str, Sequence[float]]) -
 def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
               targets: Sequence[Target] = CLAIM_TARGETS, *, substep: float = 10e-6, seed: int = 0,
               maxiter: int = 20, popsize: int = 8, tol: float = 1e-3, threads: int | None = None,
-              x0: Mapping[str, float] | None = None,
+              x0: Mapping[str, float] | None = None, neighbours: int = 0, spread: float = 0.05,
+              neighbour_substeps: Sequence[float] = (10e-6, 5e-6),
               progress: Callable[[int, float], None] | None = None) -> CalibrationResult:
     """Fit ``parameters`` of ``plant`` to ``targets`` by differential evolution.
 
@@ -161,7 +164,15 @@ def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
     threads : int, optional
         Candidates simulated at once (default: all cores). Does not change the result.
     x0 : mapping, optional
-        A starting guess put into the initial population.
+        A starting guess (path -> value, clipped into the bounds) put into the initial
+        population.
+    neighbours, spread, neighbour_substeps : int, float, sequence of float
+        With ``neighbours`` > 0 the cost of a candidate is the mean cost over that many
+        neighbours (every friction parameter scaled by a factor in ``1 +- spread``, the same
+        factors for every candidate: :func:`ppr.fidelity.neighbourhood`), simulated with the
+        sub-steps ``neighbour_substeps`` in turn: a robust fit, for targets scored by pass
+        rates (:func:`ppr.fidelity.robust_claims`); ``neighbours`` times the cost. 0 (default):
+        the candidate itself at ``substep``.
     progress : callable, optional
         ``f(generation, best_cost)`` after each generation.
 
@@ -194,7 +205,17 @@ def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
             candidate = with_values(plant, dict(zip(names, map(float, x))))
         except InvalidParameter:
             return INVALID_COST
-        ev = gather(candidate, need, substep)
+        if neighbours == 0:
+            return single(candidate, substep)
+        from .robust import neighbourhood
+
+        hood = neighbourhood(candidate, neighbours, spread, NEIGHBOUR_SEED)
+        hs = tuple(neighbour_substeps)
+        return float(np.mean([single(p, hs[k % len(hs)]) if p is not None else INVALID_COST
+                              for k, (_, p) in enumerate(hood)]))
+
+    def single(candidate: Plant, h: float) -> float:
+        ev = gather(candidate, need, h)
         return _targets.cost(targets, _targets.residuals(targets, ev))
 
     generation = 0
@@ -217,7 +238,7 @@ def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
         rng = np.random.default_rng(seed)
         n = max(5, popsize * len(names))
         pop = np.column_stack([rng.uniform(lo, hi, n) for lo, hi in bounds])
-        pop[0] = [float(x0[p]) for p in names]
+        pop[0] = [min(max(float(x0[p]), lo), hi) for p, (lo, hi) in zip(names, bounds)]
         init = pop
     start = time.perf_counter()
     workers = threads or os.cpu_count() or 1

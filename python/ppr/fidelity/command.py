@@ -33,16 +33,25 @@ def _merge(path: Path, family: str, entry: dict[str, Any]) -> None:
 
 
 def run(family: str, *, maxiter: int, popsize: int, seed: int, substep: float,
-        threads: int | None, out: str | None) -> int:
+        threads: int | None, out: str | None, start: str | None = None, neighbours: int = 0) -> int:
     plant, box = base_plant(family), bounds(family)
     x0 = {p: _get(plant, p) for p in box}
+    origin = "the family's paper() preset in the initial population"
+    if start is not None:
+        recorded = json.loads(Path(start).read_text()).get(family)
+        if recorded is None:
+            print(f"ppr calibrate: error: {start} has no run of {family}", file=sys.stderr)
+            return 2
+        x0.update({p: v for p, v in recorded["parameters"].items() if p in box})
+        origin = f"the parameters recorded in {Path(start).name} in the initial population"
 
     def progress(generation: int, best: float) -> None:
         print(f"ppr calibrate {family}: generation {generation}, best cost {best:.4g}",
               file=sys.stderr, flush=True)
 
     result = calibrate(plant, box, CLAIM_TARGETS, substep=substep, seed=seed, maxiter=maxiter,
-                       popsize=popsize, threads=threads, x0=x0, progress=progress)
+                       popsize=popsize, threads=threads, x0=x0, neighbours=neighbours,
+                       progress=progress)
     print(result.table())
     print(f"cost {result.cost:.4g} after {result.evaluations} evaluations, "
           f"{result.generations} generations, {result.seconds:.0f} s ({result.message})")
@@ -50,7 +59,9 @@ def run(family: str, *, maxiter: int, popsize: int, seed: int, substep: float,
         entry = {**result.to_json(), "ppr_version": __version__,
                  "settings": {"targets": "CLAIM_TARGETS", "maxiter": maxiter, "popsize": popsize,
                               "seed": seed, "substep_s": substep, "bounds": box,
-                              "start": "the family's paper() preset in the initial population"}}
+                              "neighbours": neighbours, "neighbour_spread": 0.05,
+                              "neighbour_substeps_s": [10e-6, 5e-6] if neighbours else [],
+                              "start": origin}}
         _merge(Path(out), family, entry)
         print(f"wrote {family} to {out}")
     return 0

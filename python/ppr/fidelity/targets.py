@@ -228,8 +228,9 @@ class Target:
         return f"{self.low:g}..{self.high:g} {self.quantity.unit}"
 
 
-#: The seven claims of the paper as targets: each claim's margin wanted at 0.
-CLAIM_TARGETS: tuple[Target, ...] = tuple(Target(ClaimMargin(c.id), value=0.0, tolerance=1.0)
+#: The seven claims of the paper as targets: each claim's margin wanted at 0 (met only when
+#: the claim holds; the residual is the margin).
+CLAIM_TARGETS: tuple[Target, ...] = tuple(Target(ClaimMargin(c.id), low=0.0, high=0.0, tolerance=1.0)
                                           for c in _claims.CLAIMS)
 
 

@@ -123,8 +123,8 @@ def test_targets_validate_their_arguments():
 def test_target_residuals():
     t = Target(Presliding(1), low=3.5, high=4.5, tolerance=0.5)
     assert t.residual(4.0) == 0.0 and t.met(4.0)
-    assert t.residual(5.5) == pytest.approx(-2.0) and not t.met(5.5)
-    assert t.residual(2.5) == pytest.approx(2.0)
+    assert t.residual(5.5) == pytest.approx(2.0) and not t.met(5.5)
+    assert t.residual(2.5) == pytest.approx(-2.0)
     v = Target(Presliding(1), value=4.0, tolerance=0.5)
     assert v.residual(4.25) == pytest.approx(0.5) and v.met(4.25) and not v.met(4.6)
     assert [t.quantity.claim for t in CLAIM_TARGETS] == [c.id for c in CLAIMS]
@@ -242,3 +242,17 @@ def test_a_robust_fit_costs_the_mean_over_the_neighbourhood():
     assert fit.cost == pytest.approx(np.mean(costs), rel=1e-12)
     # the neighbours scale T_s by different factors, so their breakaways differ
     assert costs[0] != costs[1]
+
+
+def test_the_search_history_records_every_simulation_and_what_was_met_together():
+    base = spring_plant()
+    targets = [Target(Breakaway(1), value=0.5, tolerance=0.05),
+               Target(Breakaway(-1), value=0.3, tolerance=0.003)]  # below T_c: never met
+    fit = calibrate(base, {"plant.friction.static_forward": (0.3, 0.8)}, targets, substep=100e-6,
+                    maxiter=3, popsize=4, seed=3)
+    assert fit.history.shape == (fit.evaluations, 2)
+    summary = fit.met_together(targets)
+    assert summary["simulations"] == fit.evaluations
+    assert summary["met_alone_ever"] == {"breakaway forward": True, "breakaway backward": False}
+    assert summary["most_met_at_once"] == 1
+    assert summary["pairs_never_met_together"] == ["breakaway forward+breakaway backward"]

@@ -72,6 +72,10 @@ class CalibrationResult:
     seconds : float
     message : str
         The optimiser's stopping reason.
+    history : numpy.ndarray
+        Every simulation of the search (rows: a candidate, or one of its neighbours in a
+        robust fit; columns: the targets' simulated values), sorted (the order of a parallel
+        search is not reproducible, the set is).
     """
 
     parameters: dict[str, float]
@@ -82,6 +86,7 @@ class CalibrationResult:
     generations: int
     seconds: float
     message: str
+    history: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 0)))
 
     def table(self) -> str:
         """The residuals as a markdown table."""
@@ -90,6 +95,23 @@ class CalibrationResult:
         rows = [(r.name, r.wanted, f"{r.value:.4g}", f"{r.residual:.3g}", "yes" if r.met else "**no**")
                 for r in self.residuals]
         return markdown_table(["target", "wanted", "simulated", "residual", "met"], rows)
+
+    def met_together(self, targets: Sequence[Target] = CLAIM_TARGETS) -> dict[str, Any]:
+        """Which targets the search ever met at once: over every simulated parameter set of
+        the search, the most met together, the most frequent combinations met, and the pairs
+        never met together (evidence of a conflict within the searched box)."""
+        met = np.array([[t.met(x) for t, x in zip(targets, row)] for row in self.history], dtype=bool)
+        names = [getattr(t.quantity, "claim", t.name) for t in targets]
+        combos: dict[str, int] = {}
+        for row in met:
+            key = "+".join(n for n, m in zip(names, row) if m) or "none"
+            combos[key] = combos.get(key, 0) + 1
+        never = [f"{a}+{b}" for i, a in enumerate(names) for j, b in enumerate(names)
+                 if i < j and met.size and not np.any(met[:, i] & met[:, j])]
+        return {"simulations": int(len(met)), "most_met_at_once": int(met.sum(axis=1).max()) if met.size else 0,
+                "met_alone_ever": {n: bool(met[:, i].any()) for i, n in enumerate(names)} if met.size else {},
+                "top_combinations": dict(sorted(combos.items(), key=lambda kv: (-kv[1], kv[0]))[:8]),
+                "pairs_never_met_together": never}
 
     def to_json(self) -> dict[str, Any]:
         return {"parameters": self.parameters, "cost": self.cost, "evaluations": self.evaluations,
@@ -214,9 +236,13 @@ def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
         return float(np.mean([single(p, hs[k % len(hs)]) if p is not None else INVALID_COST
                               for k, (_, p) in enumerate(hood)]))
 
+    history: list[tuple[float, ...]] = []
+
     def single(candidate: Plant, h: float) -> float:
         ev = gather(candidate, need, h)
-        return _targets.cost(targets, _targets.residuals(targets, ev))
+        values = _targets.residuals(targets, ev)
+        history.append(tuple(x for x, _ in values))
+        return _targets.cost(targets, values)
 
     generation = 0
 
@@ -251,4 +277,5 @@ def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
     rows = tuple(evaluate_targets(fitted_plant, targets, substep))
     evaluations = next(counter) - 1
     return CalibrationResult(best, fitted_plant, float(res.fun), rows, evaluations, generation,
-                             time.perf_counter() - start, str(res.message))
+                             time.perf_counter() - start, str(res.message),
+                             np.array(sorted(history), dtype=float).reshape(-1, len(targets)))

@@ -57,6 +57,7 @@ def run(family: str, *, maxiter: int, popsize: int, seed: int, substep: float,
           f"{result.generations} generations, {result.seconds:.0f} s ({result.message})")
     if out is not None:
         entry = {**result.to_json(), "ppr_version": __version__,
+                 "search": result.met_together(CLAIM_TARGETS),
                  "settings": {"targets": "CLAIM_TARGETS", "maxiter": maxiter, "popsize": popsize,
                               "seed": seed, "substep_s": substep, "bounds": box,
                               "neighbours": neighbours, "neighbour_spread": 0.05,

@@ -168,7 +168,8 @@ class Target:
     """A wanted value of a quantity.
 
     Either ``value`` (the residual is ``(x - value) / tolerance``) or a band ``low``..``high``
-    (the residual is the distance outside the band over ``tolerance``, 0 inside). A target is
+    (the residual is the distance outside the band over ``tolerance``, 0 inside, positive
+    above the band and negative below). A target is
     met when ``|residual| <= 1`` (``value``) or 0 (band). The cost is the weighted sum of the
     squared residuals; a quantity that cannot be computed (NaN) costs ``1e6`` times its weight.
 
@@ -216,7 +217,7 @@ class Target:
             return (x - self.value) / self.tolerance
         if not math.isfinite(x):
             return math.nan
-        return (max(self.low - x, 0.0) - max(x - self.high, 0.0)) / self.tolerance
+        return (max(x - self.high, 0.0) - max(self.low - x, 0.0)) / self.tolerance
 
     def met(self, x: float) -> bool:
         r = self.residual(x)

@@ -109,6 +109,8 @@ def test_grid_config_defaults_trials_to_grid_size(tmp_path, capsys):
     (("overshoot_below = 1.5e-3", "overshoot_below = \"small\""), "criteria.overshoot_below"),
     (("trials = 12", "trials = 0"), "base.trials"),
     (("[criteria]", "[criteria\n"), "sweep.toml"),
+    (("seed = 7", "seed = 7\nstuck_band = [2e-3, 1e-3]"), "stuck_band.high"),
+    (("seed = 7", "seed = 7\nstuck_band = 3e-3"), "base.stuck_band"),
 ])
 def test_bad_config_exits_2_naming_the_key(tmp_path, capsys, change, key):
     code, out, err = run(capsys, "sweep", write(tmp_path, SMALL.replace(*change)))
@@ -126,6 +128,14 @@ def test_missing_trials_and_bad_out(tmp_path, capsys):
     assert code == 2 and "--out" in err
     code, _, err = run(capsys, "sweep", str(tmp_path / "missing.toml"))
     assert code == 2 and "missing.toml" in err
+
+
+def test_stuck_band_reaches_the_spec(tmp_path):
+    from ppr.monte_carlo.config import load_config
+
+    cfg = load_config(write(tmp_path, SMALL.replace("seed = 7", "seed = 7\nstuck_band = [0.5e-3, 2e-3]")))
+    assert cfg.spec.stuck_band == (0.5e-3, 2e-3)
+    assert load_config(write(tmp_path, SMALL)).spec.stuck_band == (1.5e-3, 4e-3)
 
 
 def test_example_config_parses():

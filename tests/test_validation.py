@@ -39,6 +39,7 @@ LUGRE = dataclasses.asdict(ppr.LuGre.paper())
 ELASTO = dataclasses.asdict(ppr.ElastoPlastic.paper())
 COULOMB = dataclasses.asdict(ppr.Coulomb.paper())
 SPRING = dataclasses.asdict(ppr.StictionSpring.paper())
+GMS = dataclasses.asdict(ppr.GMS.paper())
 PPR_PAPER = dataclasses.asdict(ppr.PPR.paper())
 
 
@@ -122,7 +123,7 @@ def test_sensor_fields_are_checked(field, bad, text):
 
 
 @pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO),
-                                         (ppr.Coulomb, COULOMB)])
+                                         (ppr.Coulomb, COULOMB), (ppr.GMS, GMS)])
 @pytest.mark.parametrize("side, static, text, coulomb", [("forward", 0.1, "0.1", "0.2 N m"),
                                                          ("backward", 0.3, "0.3", "0.41 N m"),
                                                          ("forward", NAN, "NaN", "0.2 N m")])
@@ -132,13 +133,14 @@ def test_static_friction_below_coulomb_is_rejected(model, base, side, static, te
 
 
 @pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO),
-                                         (ppr.Coulomb, COULOMB)])
+                                         (ppr.Coulomb, COULOMB), (ppr.GMS, GMS)])
 def test_static_equal_to_coulomb_is_accepted(model, base):
     model(**{**base, "static_forward": base["coulomb_forward"],
              "static_backward": base["coulomb_backward"]})
 
 
-@pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO)])
+@pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO),
+                                         (ppr.StictionSpring, SPRING), (ppr.GMS, GMS)])
 @pytest.mark.parametrize("side", ["forward", "backward"])
 @pytest.mark.parametrize("bad, text", [(1.5e5, "150000.0"), (1e9, "1000000000.0"),
                                        (1.0000001e5, "100000.01"), (0.0, "0.0"),
@@ -148,7 +150,8 @@ def test_stiffness_must_lie_in_its_range(model, base, side, bad, text):
                   f"plant.friction.stiffness_{side}", text, ("1e5", "N m/rad"))
 
 
-@pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO)])
+@pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO),
+                                         (ppr.StictionSpring, SPRING), (ppr.GMS, GMS)])
 def test_stiffness_of_1e5_is_the_largest_accepted(model, base):
     model(**{**base, "stiffness_forward": 1e5, "stiffness_backward": 1e5})
 

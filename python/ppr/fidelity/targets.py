@@ -30,65 +30,57 @@ __all__ = ["Presliding", "Breakaway", "PulseDisplacement", "StepMetric", "ClaimM
            "Quantity", "Target", "CLAIM_TARGETS", "residuals"]
 
 
-def _direction(direction: int) -> int:
-    if direction not in (1, -1):
-        raise InvalidParameter(f"invalid parameter direction = {direction!r}: must be +1 or -1",
-                               "direction", repr(direction), "+1 (forward) or -1 (backward)")
-    return direction
-
-
 @dataclass(frozen=True)
-class Presliding:
-    """Displacement at the friction peak under Fig. 12's loading in ``direction`` (+1/-1), um."""
+class _Directional:
+    """A quantity measured in one direction, ``direction`` +1 (forward) or -1 (backward)."""
 
     direction: int = 1
-    unit = "um"
-    needs = ("loading",)
+    label = ""
 
     def __post_init__(self) -> None:
-        _direction(self.direction)
+        if self.direction not in (1, -1):
+            raise InvalidParameter(f"invalid parameter direction = {self.direction!r}: must be +1 or -1",
+                                   "direction", repr(self.direction), "+1 (forward) or -1 (backward)")
 
     @property
     def name(self) -> str:
-        return f"presliding {'forward' if self.direction > 0 else 'backward'}"
+        return f"{self.label} {'forward' if self.direction > 0 else 'backward'}"
 
-    def value(self, ev: Evidence) -> float:
-        return ev.loading[0 if self.direction > 0 else 1].displacement * 1e3
+    def _loading(self, ev: Evidence) -> Any:
+        return ev.loading[0 if self.direction > 0 else 1]
 
 
 @dataclass(frozen=True)
-class Breakaway:
+class Presliding(_Directional):
+    """Displacement at the friction peak under Fig. 12's loading in ``direction`` (+1/-1), um."""
+
+    label = "presliding"
+    unit = "um"
+    needs = ("loading",)
+
+    def value(self, ev: Evidence) -> float:
+        return self._loading(ev).displacement * 1e3
+
+
+@dataclass(frozen=True)
+class Breakaway(_Directional):
     """Friction peak under Fig. 12's loading (0.0626 N m/s) in ``direction``, N m."""
 
-    direction: int = 1
+    label = "breakaway"
     unit = "N m"
     needs = ("loading",)
 
-    def __post_init__(self) -> None:
-        _direction(self.direction)
-
-    @property
-    def name(self) -> str:
-        return f"breakaway {'forward' if self.direction > 0 else 'backward'}"
-
     def value(self, ev: Evidence) -> float:
-        return ev.loading[0 if self.direction > 0 else 1].peak_torque
+        return self._loading(ev).peak_torque
 
 
 @dataclass(frozen=True)
-class PulseDisplacement:
+class PulseDisplacement(_Directional):
     """Mean displacement of the measured single 0.1 V, 4 ms pulses in ``direction``, um."""
 
-    direction: int = 1
+    label = "pulse"
     unit = "um"
     needs = ("pulses",)
-
-    def __post_init__(self) -> None:
-        _direction(self.direction)
-
-    @property
-    def name(self) -> str:
-        return f"pulse {'forward' if self.direction > 0 else 'backward'}"
 
     def value(self, ev: Evidence) -> float:
         return float(np.mean(ev.pulses[self.direction])) * 1e3

@@ -11,6 +11,7 @@
     duration = 2.0              # s
     seed = 42
     tolerance = 1e-3            # mm, settling band
+    stuck_band = [1.5e-3, 4e-3] # optional: mm, error band of longest_stuck
     trials = 1000               # optional (default: the grid size)
 
     [vary]
@@ -45,7 +46,7 @@ FRICTION = {"lugre": LuGre.paper, "elastoplastic": ElastoPlastic.paper, "coulomb
             "none": lambda: None}
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
-              "tolerance", "sample_rate", "substep", "trials"}
+              "tolerance", "sample_rate", "substep", "trials", "stuck_band"}
 _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,
          "lognormal": LogNormal}
 
@@ -155,6 +156,11 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
     for k in ("reference", "duration", "tolerance", "sample_rate", "substep"):
         if k in base:
             kwargs[k] = _number(f"base.{k}", base[k])
+    if "stuck_band" in base:
+        band = base["stuck_band"]
+        if not isinstance(band, list) or len(band) != 2:
+            raise ConfigError("base.stuck_band", f"must be [low, high] in mm, got {band!r}")
+        kwargs["stuck_band"] = (_number("base.stuck_band[0]", band[0]), _number("base.stuck_band[1]", band[1]))
     if "seed" in base:
         if isinstance(base["seed"], bool) or not isinstance(base["seed"], int) or base["seed"] < 0:
             raise ConfigError("base.seed", f"must be an integer >= 0, got {base['seed']!r}")

@@ -256,3 +256,46 @@ def test_the_search_history_records_every_simulation_and_what_was_met_together()
     assert summary["met_alone_ever"] == {"breakaway forward": True, "breakaway backward": False}
     assert summary["most_met_at_once"] == 1
     assert summary["pairs_never_met_together"] == ["breakaway forward+breakaway backward"]
+
+
+def test_the_paper_preset_is_the_recorded_calibrated_family():
+    from ppr.fidelity.families import PRESET, calibrated, calibrated_plant
+
+    table1 = ppr.Plant.table1()
+    assert table1.friction == ppr.LuGre.paper() and table1.inertia == 2.02e-3
+    paper = ppr.Plant.paper()
+    assert dataclasses.replace(paper, friction=table1.friction) == table1  # only the friction differs
+    if PRESET is None:
+        assert paper == table1
+    else:
+        assert PRESET["family"] in calibrated()
+        assert paper.friction == calibrated_plant(PRESET["family"]).friction
+        assert PRESET["scores"][PRESET["family"]]["claims_holding"] == max(
+            s["claims_holding"] for s in PRESET["scores"].values())
+
+
+def test_every_calibrated_family_lies_inside_its_search_box():
+    from ppr.fidelity.families import bounds, calibrated
+
+    for family, run in calibrated().items():
+        box = bounds(family)
+        assert set(run["parameters"]) == set(box), family
+        for path, value in run["parameters"].items():
+            low, high = box[path]
+            assert low <= value <= high, (family, path, value)
+
+
+def test_choose_prefers_more_claims_then_the_higher_mean_pass_rate():
+    from ppr.fidelity.preset import choose
+    from ppr.fidelity.robust import ClaimScore, RobustClaims
+
+    def fake(rates):
+        scores = tuple(ClaimScore(c, None, r, r >= 0.9, np.array([r])) for c, r in zip(CLAIMS, rates))
+        return RobustClaims(scores, 1, 0.05, (1e-5,), 0)
+
+    a = fake([1, 1, 0, 0, 0, 0.85, 0.5])
+    b = fake([1, 1, 0.8, 0, 0, 0, 0])
+    c = fake([1, 0.95, 0.9, 0, 0, 0, 0])
+    assert choose({"a": a, "b": b}) == "a"          # same count (2), a's mean is higher
+    assert choose({"a": a, "b": b, "c": c}) == "c"  # three claims hold
+    assert choose({"y": a, "x": a}) == "x" and choose({"x": a, "y": a}) == "x"  # ties: the first name

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
@@ -93,6 +94,18 @@ class Plant:
 
     @classmethod
     def paper(cls) -> "Plant":
+        """The paper preset: Table 1's motor, amplifier and screw, the 1 um sensor, and the
+        friction model and parameters under which the most of the paper's claims C1-C7 hold
+        (:data:`ppr.fidelity.families.PRESET`, chosen by the robust scoring of
+        ``ppr reproduce``); :meth:`table1` when none is recorded."""
+        from .fidelity.families import preset_friction
+
+        friction = preset_friction()
+        plant = cls.table1()
+        return plant if friction is None else dataclasses.replace(plant, friction=friction)
+
+    @classmethod
+    def table1(cls) -> "Plant":
         """Table 1 exactly, the :meth:`ppr.LuGre.paper` friction and the 1 um sensor."""
         return cls(
             inertia=2.02e-3,

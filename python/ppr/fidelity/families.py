@@ -11,6 +11,7 @@ records, per family, the settings of the run that produced it, so it can be re-m
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 from importlib import resources
 from typing import Any, Callable
@@ -67,8 +68,8 @@ def _family(name: str) -> tuple[Callable[[], Any], dict[str, tuple[float, float]
 
 
 def base_plant(family: str) -> Plant:
-    """Table 1's plant with the family's ``paper()`` friction."""
-    return dataclasses.replace(Plant.paper(), friction=_family(family)[0]())
+    """Table 1's plant (:meth:`ppr.Plant.table1`) with the family's ``paper()`` friction."""
+    return dataclasses.replace(Plant.table1(), friction=_family(family)[0]())
 
 
 def bounds(family: str) -> dict[str, tuple[float, float]]:
@@ -80,6 +81,24 @@ def calibrated() -> dict[str, dict[str, Any]]:
     """The shipped calibration runs: family -> {"parameters": ..., "settings": ..., ...}."""
     text = resources.files(__package__).joinpath("calibrated.json").read_text()
     return json.loads(text)
+
+
+def _preset() -> dict[str, Any] | None:
+    path = resources.files(__package__).joinpath("preset.json")
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+#: The paper preset: ``{"family": ..., "scores": ...}`` (``preset.json``, written from the robust
+#: scoring of ``ppr reproduce``), or None (then :meth:`ppr.Plant.paper` is Table 1 with LuGre).
+PRESET = _preset()
+
+
+@functools.lru_cache(maxsize=1)
+def preset_friction() -> Any:
+    """The friction of :meth:`ppr.Plant.paper`: the preset family as calibrated, or None."""
+    if PRESET is None:
+        return None
+    return calibrated_plant(PRESET["family"]).friction
 
 
 def calibrated_plant(family: str) -> Plant:

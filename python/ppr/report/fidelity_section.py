@@ -5,15 +5,15 @@ from __future__ import annotations
 from typing import Any
 
 from ..experiments.common import markdown_table
-from ..fidelity import HOLD_RATE, RobustClaims, robust_claims
+from ..fidelity import HOLD_RATE, robust_claims
 from ..fidelity.claims import CLAIMS
-from ..fidelity.families import calibrated, calibrated_plant
+from ..fidelity.families import PRESET, calibrated, calibrated_plant
+from ..fidelity.preset import SUBSTEPS, choose
 from ..plant import Plant
 from .section import Section
 
 #: Neighbourhood points (full, quick); each is evaluated with both sub-steps.
 POINTS = {False: 64, True: 3}
-SUBSTEPS = (10e-6, 5e-6)
 
 _WHY = {
     "C1": "PPR does not settle to 1 um within 0.5 s on every step",
@@ -31,15 +31,18 @@ _WHY = {
 }
 
 
-def choose(scores: dict[str, RobustClaims]) -> str:
-    """The family with the most claims holding robustly; ties by the mean pass rate, then by
-    name (deterministic)."""
-    return max(sorted(scores), key=lambda f: (scores[f].holding, scores[f].mean_pass_rate))
-
-
 def _cell(s: Any) -> str:
     mark = "**" if s.holds else ""
     return f"{mark}{100 * s.pass_rate:.0f} %{mark} ({s.nominal.number:.3g})"
+
+
+def _preset_note(best: str) -> str:
+    if PRESET is None:
+        return "No preset is recorded: `ppr.Plant.paper()` is Table 1 with LuGre (`ppr.Plant.table1()`)."
+    recorded = PRESET["family"]
+    agree = "the same" if recorded == best else f"this run's scoring picks {best} instead"
+    return (f"The paper preset `ppr.Plant.paper()` is the calibrated **{recorded}** (recorded in "
+            f"`ppr/fidelity/preset.json` from a {PRESET['points']}-point scoring; {agree}).")
 
 
 def fidelity_section(quick: bool, families: dict[str, Plant] | None = None) -> Section:
@@ -71,7 +74,7 @@ def fidelity_section(quick: bool, families: dict[str, Plant] | None = None) -> S
         "6, C6 um forward, C7 smallest pulse um); bold where the claim holds.\n\n"
         + table + "\n\n"
         f"The model with the most claims holding is **{best}** ({chosen.holding} of 7). "
-        "What it still misses, and why:\n\n" + miss_text + "\n"
+        + _preset_note(best) + " What it still misses, and why:\n\n" + miss_text + "\n"
     )
     data = {
         "preset": best,

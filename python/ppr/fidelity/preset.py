@@ -1,0 +1,64 @@
+"""Choose the paper preset: score every calibrated family robustly, keep the one with the most
+claims holding, and record it (``preset.json``, read by :meth:`ppr.Plant.paper`).
+
+``python -m ppr.fidelity.preset --points 64 --out python/ppr/fidelity/preset.json``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Sequence
+
+from .. import __version__
+from .families import calibrated, calibrated_plant
+from .robust import RobustClaims, robust_claims
+
+__all__ = ["choose", "score_families", "main"]
+
+SUBSTEPS = (10e-6, 5e-6)
+
+
+def choose(scores: dict[str, RobustClaims]) -> str:
+    """The family with the most claims holding robustly; ties by the mean pass rate, then the
+    first name in sorted order (deterministic)."""
+    return max(sorted(scores), key=lambda f: (scores[f].holding, scores[f].mean_pass_rate))
+
+
+def score_families(points: int, families: Sequence[str] | None = None) -> dict[str, RobustClaims]:
+    """Every calibrated family (or ``families``) scored over ``points`` neighbours x ``SUBSTEPS``."""
+    names = sorted(calibrated()) if families is None else list(families)
+    return {f: robust_claims(calibrated_plant(f), points=points, substeps=SUBSTEPS) for f in names}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ppr.fidelity.preset", description=__doc__)
+    parser.add_argument("--points", type=int, default=64, help="neighbours per family (default 64)")
+    parser.add_argument("--out", required=True, help="the preset file to write")
+    args = parser.parse_args(argv)
+    scores = score_families(args.points)
+    best = choose(scores)
+    record = {"family": best, "ppr_version": __version__, "points": args.points,
+              "substeps_s": list(SUBSTEPS),
+              "scores": {f: {"claims_holding": s.holding, "mean_pass_rate": s.mean_pass_rate,
+                             "pass_rates": {c.claim.id: c.pass_rate for c in s.scores}}
+                         for f, s in scores.items()}}
+    out = Path(args.out)
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=".ppr-", suffix=".json")
+    with os.fdopen(fd, "w") as f:
+        json.dump(record, f, indent=2, sort_keys=True)
+        f.write("\n")
+    os.replace(tmp, out)
+    for f, s in scores.items():
+        print(f"{f}: {s.holding} of 7 hold; pass rates "
+              + ", ".join(f"{c.claim.id} {100 * c.pass_rate:.0f} %" for c in s.scores), file=sys.stderr)
+    print(f"preset: {best}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -21,11 +21,22 @@ HEADER = """# ppr: the paper reproduced on the simulated table
 
 Huang, Chen and Lee, "Fast Pointing Control for Systems With Stick-Slip Friction", ASME
 JDSMC 126 (2004), DOI 10.1115/1.1789977, rerun on the simulated experimental system: Table 1's
-plant with LuGre friction (`ppr.Plant.paper()`), the 1 um sensor at 250 Hz, Table 2's PPR
+plant with {friction} friction ({plant}), the 1 um sensor at 250 Hz, Table 2's PPR
 controller and the paper's best PID. ppr {version}{quick}. Each claim of the paper is set
 against what the simulation gives; a claim that does not hold is reported as such, with the
 numbers.
 """
+
+
+def _describe(plant: Plant) -> str:
+    from ..fidelity.families import PRESET
+
+    if plant != Plant.paper():
+        return "a plant given to `reproduce`"
+    if PRESET is None:
+        return "`ppr.Plant.paper()`: Table 1 with the LuGre preset"
+    return (f"`ppr.Plant.paper()`: Table 1 with the {PRESET['family']} friction calibrated to the "
+            "claims C1-C7, see the fidelity section")
 
 
 @dataclass(frozen=True)
@@ -100,7 +111,9 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
             sections.append(run())
             say(f"[{k}/{len(plan)}] {title}: done in {time.perf_counter() - t0:.1f} s")
         seconds = time.perf_counter() - start
-        header = HEADER.format(version=__version__, quick=", quick run (reduced)" if quick else "")
+        header = HEADER.format(version=__version__, quick=", quick run (reduced)" if quick else "",
+                               friction=type(plant.friction).__name__ if plant.friction else "no",
+                               plant=_describe(plant))
         fidelity = next(s.data for s in sections if s.key == "fidelity")
         write_report(staging, sections, header,
                      {"ppr_version": __version__, "quick": quick, "runtime_s": seconds,

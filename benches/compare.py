@@ -107,7 +107,7 @@ def first_divergence(y_a: np.ndarray, m_a: np.ndarray, y_b: np.ndarray,
 
 def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
     """W1 through every leg, its metrics and its accuracy."""
-    plant, controller = ppr.Plant.paper(), ppr.PPR.paper()
+    plant, controller = ppr.Plant.table1(), ppr.PPR.paper()
     p = model.parameters()
     legs: dict[str, dict[str, Any]] = {}
     times, run = timed(lambda: ppr.simulate(plant, controller, reference=0.1, duration=2.0),
@@ -185,7 +185,7 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
     """W2 through every leg, and the agreement of the trials' metrics."""
     vary: dict[str, Any] = {path: ppr.Uniform(0.9 * v, 1.1 * v) for path, v, _ in model.W2_VARIED}
     vary["reference"] = ppr.SignedUniform(0.05, 0.2)
-    sweep = ppr.MonteCarlo(plant=ppr.Plant.paper(), controller=ppr.PPR.paper(), vary=vary,
+    sweep = ppr.MonteCarlo(plant=ppr.Plant.table1(), controller=ppr.PPR.paper(), vary=vary,
                            duration=model.DURATION, seed=model.W2_SEED)
     n = args.trials
     legs: dict[str, dict[str, Any]] = {}

@@ -5,7 +5,7 @@
 
 Both sides run in this one invocation on this machine: the Rust side is
 ``target/release/workloads`` (``ppr_core::simulate`` on ``ppr_benches::w1()``, built on demand
-with ``cargo build --release``), the Python side ``ppr.simulate(ppr.Plant.paper(),
+with ``cargo build --release``), the Python side ``ppr.simulate(ppr.Plant.table1(),
 ppr.PPR.paper(), reference=0.1, duration=...)``. ``--rounds`` alternating rounds of
 ``--repeats`` timed calls each (default 3 x 10) average out drifts of the machine's load;
 the medians are over all calls. Durations: 2 s (W1), 0.004 s (one sample interval: the fixed
@@ -124,7 +124,7 @@ def size_split(rounds_: int, repeats: int) -> dict[str, float]:
     """``_core.simulate - Rust`` on W1 at 10 us and at 100 us sub-steps (the same 501
     samples, 10x fewer sub-steps), us: what stays is per call or per sample, what goes is
     per sub-step (a difference between the two builds' machine code, not the boundary)."""
-    plant, controller = ppr.Plant.paper(), ppr.PPR.paper()
+    plant, controller = ppr.Plant.table1(), ppr.PPR.paper()
     reference = np.array([0.1])
     out = {}
     for substep in (10e-6, 100e-6):
@@ -146,7 +146,7 @@ def size_split(rounds_: int, repeats: int) -> dict[str, float]:
 
 def rounds(args: argparse.Namespace, durations: list[float]) -> dict[str, Any]:
     """Alternating Rust and Python rounds; all the times per duration."""
-    plant, controller = ppr.Plant.paper(), ppr.PPR.paper()
+    plant, controller = ppr.Plant.table1(), ppr.PPR.paper()
     rust: dict[float, list[float]] = {d: [] for d in durations}
     python: dict[float, list[float]] = {d: [] for d in durations}
     core: dict[float, list[float]] = {d: [] for d in durations}
@@ -224,9 +224,9 @@ def main() -> None:
           f" {w1['overhead_us']:.1f} us")
     print(f"  same run: settling {data['checks']['rust_settling_time']} s (Rust) vs "
           f"{data['checks']['python_settling_time']} s (Python)")
-    parts = breakdown(ppr.Plant.paper(), ppr.PPR.paper())
+    parts = breakdown(ppr.Plant.table1(), ppr.PPR.paper())
     parts["Python wrapper at W1, paired ppr.simulate - _core.simulate"] = paired_wrapper_cost(
-        ppr.Plant.paper(), ppr.PPR.paper(), W1_DURATION, 20 if args.quick else 60)
+        ppr.Plant.table1(), ppr.PPR.paper(), W1_DURATION, 20 if args.quick else 60)
     print("\n  where a call's fixed cost goes (us per call, median of 7 x thousands of calls):")
     for name, t in parts.items():
         print(f"    {name:70s} {t * 1e6:8.2f}")

@@ -31,7 +31,7 @@ def main() -> int:
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2], help="thread counts to time")
     args = ap.parse_args()
     sweep = ppr.MonteCarlo(
-        plant=ppr.Plant.paper(), controller=ppr.PPR.paper(),
+        plant=ppr.Plant.table1(), controller=ppr.PPR.paper(),
         vary={"plant.friction.static_forward": ppr.Uniform(0.35, 0.55),
               "plant.inertia": ppr.Normal(2.02e-3, 0.02 * 2.02e-3),
               "reference": ppr.Choice([-0.2, -0.1, -0.05, 0.05, 0.1, 0.2])},

@@ -72,7 +72,7 @@ def _plant(friction, **overrides):
         voltage_limit=None,
     )
     fields.update(overrides)
-    return dataclasses.replace(ppr.Plant.paper(), **fields)
+    return dataclasses.replace(ppr.Plant.table1(), **fields)
 
 
 def _lugre():

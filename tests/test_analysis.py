@@ -74,7 +74,7 @@ def tau_e(ki: float, k_s: float = 0.5 * (K_S_FORWARD + K_S_BACKWARD)) -> float:
 
 @pytest.fixture(scope="module")
 def plant() -> ppr.Plant:
-    return ppr.Plant.paper()
+    return ppr.Plant.table1()
 
 
 def test_paper_preset_is_table_1(plant):

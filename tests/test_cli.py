@@ -51,7 +51,7 @@ def formatted(value: float, scale: float = 1.0, digits: int = 3) -> str:
 
 def expected_rows(controller, friction, step=0.1) -> dict[str, str]:
     """What ``ppr simulate`` must print, computed through the Python API."""
-    plant = dataclasses.replace(ppr.Plant.paper(), friction=friction)
+    plant = dataclasses.replace(ppr.Plant.table1(), friction=friction)
     m = ppr.simulate(plant, controller, reference=step, duration=2.0).step_metrics(1e-3)
     rows = {
         SETTLING: formatted(m.settling_time),
@@ -280,7 +280,7 @@ def test_simulate_writes_plot_and_csv(tmp_path, capsys):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = list(csv.reader(table.open()))
     assert rows[0][0] == "time [s]" and "position [mm]" in rows[0] and "control [V]" in rows[0]
-    run = ppr.simulate(ppr.Plant.paper(), ppr.PPR.paper(), reference=0.05, duration=2.0)
+    run = ppr.simulate(ppr.Plant.table1(), ppr.PPR.paper(), reference=0.05, duration=2.0)
     assert len(rows) == 1 + run.time.size
     column = rows[0].index("position [mm]")
     assert [float(r[column]) for r in rows[1:]] == run.position.tolist()  # exact round trip

@@ -43,7 +43,7 @@ SLACK = 1e-9  # the documented relative slack of the PPR thresholds
 
 @pytest.fixture(scope="module")
 def plant() -> ppr.Plant:
-    return ppr.Plant.paper()
+    return ppr.Plant.table1()
 
 
 def replay(stepper: ppr.ControllerStepper, reference, measured) -> tuple[np.ndarray, np.ndarray]:

@@ -31,7 +31,7 @@ TABLE_2 = dict(stick_velocity=0.05, kp=1.0, pulse_error_limit=3e-3, target_toler
 
 
 def test_paper_plant_gives_table_2():
-    d = design.controller(ppr.Plant.paper())
+    d = design.controller(ppr.Plant.table1())
     print("\n" + d.table() + "\n" + "\n".join(d.rules()))
     c = d.controller
     assert d.breakaway_voltages == pytest.approx(U_M, rel=1e-9)
@@ -45,7 +45,7 @@ def test_paper_plant_gives_table_2():
     assert c.pulse_level == pytest.approx(0.1, rel=0.07)
     assert c.ramp_slope == pytest.approx(1e-3, rel=0.07)
     assert c.pulse_level == pytest.approx(U_M[0] + U_M[1])
-    rounded = design.controller(ppr.Plant.paper(), breakaway_rounding=0.01)
+    rounded = design.controller(ppr.Plant.table1(), breakaway_rounding=0.01)
     assert rounded.breakaway_voltage == pytest.approx(0.05)
     assert rounded.controller == ppr.PPR.paper()
     for name, value in TABLE_2.items():
@@ -103,8 +103,8 @@ def identified() -> identify.Identification:
     import test_identify as ti
 
     sensor = ppr.Sensor(resolution=1e-3, noise_std=0.0)
-    lugre = ti.with_sensor(ppr.Plant.paper(), sensor)
-    elasto = ti.with_sensor(ppr.Plant.paper(), sensor, ppr.ElastoPlastic.paper())
+    lugre = ti.with_sensor(ppr.Plant.table1(), sensor)
+    elasto = ti.with_sensor(ppr.Plant.table1(), sensor, ppr.ElastoPlastic.paper())
     return identify.table1(
         ti.MOTOR,
         steps_forward=ti.step_log(lugre, 1), steps_backward=ti.step_log(lugre, -1),
@@ -115,7 +115,7 @@ def identified() -> identify.Identification:
 
 def test_design_from_identified_quantities_matches_the_true_plant(identified):
     got = design.controller(identified)
-    true = design.controller(ppr.Plant.paper())
+    true = design.controller(ppr.Plant.table1())
     print("\nidentified:\n" + got.table() + "\n" + "\n".join(got.rules()))
     assert got.sensor_resolution == pytest.approx(1e-3)
     assert got.controller.pulse_error_limit == pytest.approx(true.controller.pulse_error_limit)
@@ -131,7 +131,7 @@ def test_designed_controller_points_like_the_papers(identified, step):
     """The design from identified quantities settles a 0.1 mm step to one count within 0.5 s
     on the paper plant, as Table 2's controller does (tests/test_simulation.py)."""
     c = design.controller(identified).controller
-    m = ppr.simulate(ppr.Plant.paper(), c, reference=step, duration=1.0).step_metrics(tolerance=1e-3)
+    m = ppr.simulate(ppr.Plant.table1(), c, reference=step, duration=1.0).step_metrics(tolerance=1e-3)
     print(f"\n{step:+.1f} mm: settles at {m.settling_time:.3f} s, overshoot {m.overshoot_abs * 1e3:.2f} um, "
           f"{m.pulse_count} pulses, {m.ramp_count} ramps")
     assert m.settling_time <= 0.5
@@ -161,9 +161,9 @@ def test_bad_inputs_are_rejected():
     check_invalid(lambda: design.controller(**{**ok, "ramp_time": -1.0}), "ramp_time", "> 0")
     check_invalid(lambda: design.controller(**{**ok, "breakaway_rounding": 1.0}), "breakaway_rounding", "above zero")
     check_invalid(lambda: design.controller("paper"), "source", "Identification")
-    exact = dataclasses.replace(ppr.Plant.paper(), sensor=ppr.Sensor(resolution=0.0))
+    exact = dataclasses.replace(ppr.Plant.table1(), sensor=ppr.Sensor(resolution=0.0))
     check_invalid(lambda: design.controller(exact), "sensor_resolution", "> 0")
-    coulomb = dataclasses.replace(ppr.Plant.paper(), friction=ppr.Coulomb.paper())
+    coulomb = dataclasses.replace(ppr.Plant.table1(), friction=ppr.Coulomb.paper())
     check_invalid(lambda: design.controller(coulomb), "presliding_ranges", "stiffness")
     # explicit values override the source
     d = design.controller(coulomb, presliding_ranges=(4e-3, 5e-3))

@@ -16,8 +16,8 @@ import pytest
 import ppr
 import ppr.cli
 
-SPRING = dataclasses.replace(ppr.Plant.paper(), friction=ppr.StictionSpring.paper())
-NO_FRICTION = dataclasses.replace(ppr.Plant.paper(), friction=None)
+SPRING = dataclasses.replace(ppr.Plant.table1(), friction=ppr.StictionSpring.paper())
+NO_FRICTION = dataclasses.replace(ppr.Plant.table1(), friction=None)
 U_M = 0.44 / (19.88 * 0.278 / 0.53)  # forward breakaway voltage of Table 1, V
 
 
@@ -88,7 +88,7 @@ def test_exact_and_fine_fixed_step_read_the_same_sensor_counts():
 @pytest.mark.parametrize("friction", [ppr.LuGre.paper(), ppr.ElastoPlastic.paper(),
                                       ppr.Coulomb.paper()])
 def test_exact_stepper_rejects_the_other_models(friction):
-    plant = dataclasses.replace(ppr.Plant.paper(), friction=friction)
+    plant = dataclasses.replace(ppr.Plant.table1(), friction=friction)
     with pytest.raises(ppr.InvalidParameter) as info:
         ppr.simulate(plant, ppr.PPR.paper(), reference=0.1, duration=0.1, stepper="exact")
     assert isinstance(info.value, ValueError)

@@ -14,7 +14,7 @@ TORQUE_RAMP = 0.0065  # N m/s: creep stays far below the Stribeck velocity (quas
 
 def _torque_ramp(model, direction: int, static: float):
     """Open-loop voltage ramp giving a motor torque rising at TORQUE_RAMP until past T_s."""
-    plant = dataclasses.replace(ppr.Plant.paper(), friction=model, sensor=ppr.Sensor(resolution=0.0))
+    plant = dataclasses.replace(ppr.Plant.table1(), friction=model, sensor=ppr.Sensor(resolution=0.0))
     per_volt = plant.amplifier_gain * plant.torque_constant / plant.resistance
     rate = 1000.0
     duration = 1.05 * static / TORQUE_RAMP
@@ -51,7 +51,7 @@ def test_elastoplastic_breaks_away_at_static_friction_after_eq24_presliding(dire
 def _load_and_hold(model, fraction: float):
     """Torque raised over 2 s (slowly: presliding speeds stay below the Stribeck velocity)
     to ``fraction`` of T_s forward, then held for 4 s."""
-    plant = dataclasses.replace(ppr.Plant.paper(), friction=model, sensor=ppr.Sensor(resolution=0.0))
+    plant = dataclasses.replace(ppr.Plant.table1(), friction=model, sensor=ppr.Sensor(resolution=0.0))
     per_volt = plant.amplifier_gain * plant.torque_constant / plant.resistance
     t = np.arange(1501) / 250.0
     u = np.minimum(t / 2.0, 1.0) * fraction * 0.44 / per_volt
@@ -83,7 +83,7 @@ FRICTION = {
 @pytest.mark.parametrize("name", sorted(FRICTION))
 @pytest.mark.parametrize("step", [-0.2, -0.1, 0.1, 0.2])
 def test_p_control_stalls_inside_the_eq11_band(name, step):
-    plant = dataclasses.replace(ppr.Plant.paper(), friction=FRICTION[name])
+    plant = dataclasses.replace(ppr.Plant.table1(), friction=FRICTION[name])
     run = ppr.simulate(plant, ppr.PID(kp=1.0), reference=step, duration=2.0)
     e_n, e_p = ppr.analysis.steady_state_error_band(plant, 1.0)
     error = step - run.position[-1]
@@ -96,7 +96,7 @@ def test_p_control_stalls_inside_the_eq11_band(name, step):
 
 
 def test_coulomb_stick_slip_does_not_chatter():
-    plant = dataclasses.replace(ppr.Plant.paper(), friction=ppr.Coulomb.paper(), sensor=ppr.Sensor(resolution=0.0))
+    plant = dataclasses.replace(ppr.Plant.table1(), friction=ppr.Coulomb.paper(), sensor=ppr.Sensor(resolution=0.0))
     run = ppr.simulate(plant, ppr.PID(kp=1.0), reference=0.1, duration=2.0, substep=1e-6)
     late = run.time >= 1.0
     assert np.all(run.speed[late] == 0.0)

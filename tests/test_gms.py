@@ -14,7 +14,7 @@ import pytest
 
 import ppr
 
-GMS_PLANT = dataclasses.replace(ppr.Plant.paper(), friction=ppr.GMS.paper())
+GMS_PLANT = dataclasses.replace(ppr.Plant.table1(), friction=ppr.GMS.paper())
 U_M = 0.44 / (19.88 * 0.278 / 0.53)  # forward breakaway voltage of Table 1, V
 
 
@@ -94,7 +94,7 @@ def test_asperities_make_identical_pulses_move_differently():
     starts = [0, 50, 100, 150]
 
     def moves(model: ppr.GMS) -> np.ndarray:
-        plant = dataclasses.replace(ppr.Plant.paper(), friction=model)
+        plant = dataclasses.replace(ppr.Plant.table1(), friction=model)
         r = ppr.simulate(plant, pulses(starts), reference=0.0, duration=0.8)
         return np.array([r.position[s + 49] - r.position[s] for s in starts])
 

@@ -4,7 +4,7 @@ The truth is Table 1, written out here again. The logs are made the way the pape
 measurements, with ``ppr.simulate``:
 
 * steps (Sec. 2, Fig. 3): open-loop voltage steps of one sign, six levels of 0.25 s, sampled at
-  2 kHz, on the paper plant (``ppr.Plant.paper()``: LuGre friction, 1.1 mH inductance).
+  2 kHz, on the paper plant (``ppr.Plant.table1()``: LuGre friction, 1.1 mH inductance).
   Recover ``J``, ``D`` (each direction) and ``T_c`` within 5 %.
 * breakaway ramps (Eq. 5): an open-loop voltage ramp from rest at 5 mV/s, 1 kHz, on the
   elasto-plastic friction (``ppr.ElastoPlastic.paper()``). Not LuGre: LuGre has no true
@@ -88,8 +88,8 @@ def with_sensor(plant: ppr.Plant, sensor: ppr.Sensor, friction=None) -> ppr.Plan
 def identified(request):
     """Table 1 from the six logs, for each sensor; printed against the truth."""
     sensor = SENSORS[request.param]
-    lugre = with_sensor(ppr.Plant.paper(), sensor)
-    elasto = with_sensor(ppr.Plant.paper(), sensor, ppr.ElastoPlastic.paper())
+    lugre = with_sensor(ppr.Plant.table1(), sensor)
+    elasto = with_sensor(ppr.Plant.table1(), sensor, ppr.ElastoPlastic.paper())
     start = time.perf_counter()
     logs = dict(
         steps_forward=step_log(lugre, 1), steps_backward=step_log(lugre, -1),
@@ -171,7 +171,7 @@ def test_fit_quality_is_reported(identified):
         assert fit.resolution == (0.0 if name == "exact" else pytest.approx(1e-3))
         if name == "1um+noise":
             assert fit.noise_std == pytest.approx(0.5e-3, rel=0.2)
-    assert r.presliding_range[0] == pytest.approx(ppr.analysis.presliding_range(ppr.Plant.paper())[0], rel=0.1)
+    assert r.presliding_range[0] == pytest.approx(ppr.analysis.presliding_range(ppr.Plant.table1())[0], rel=0.1)
     assert "K_s" in r.table()
 
 
@@ -179,7 +179,7 @@ def test_the_papers_first_order_fit_is_biased_by_the_inductance():
     """Eq. (2) neglects L = 1.1 mH: on the paper plant it reads J 5 % high and T_c 6 % high
     (forward). Without inductance it is exact, and the default fit, which keeps the data-sheet
     L, is exact on the paper plant."""
-    plant = with_sensor(ppr.Plant.paper(), SENSORS["exact"])
+    plant = with_sensor(ppr.Plant.table1(), SENSORS["exact"])
     no_l = dataclasses.replace(plant, inductance=0.0)
     print()
     for s in (1, -1):
@@ -204,7 +204,7 @@ def test_the_papers_first_order_fit_is_biased_by_the_inductance():
 def test_lugre_breakaway_and_presliding_are_recorded():
     """For the record: Eq. (5) and Eq. (24) on the LuGre preset (exact sensor), which has no
     true stiction and a nonlinear presliding spring; not asserted."""
-    plant = with_sensor(ppr.Plant.paper(), SENSORS["exact"])
+    plant = with_sensor(ppr.Plant.table1(), SENSORS["exact"])
     print()
     for s in (1, -1):
         b = ramp_log(plant, s)
@@ -225,7 +225,7 @@ def test_lugre_breakaway_and_presliding_are_recorded():
 )
 def test_random_axes_are_recovered(inertia, damping, coulomb, direction):
     """J, D and T_c of random axes (Coulomb friction, exact sensor) within 1 %."""
-    base = ppr.Plant.paper()
+    base = ppr.Plant.table1()
     plant = dataclasses.replace(
         base, inertia=inertia, damping_forward=damping, damping_backward=damping,
         friction=ppr.Coulomb(coulomb, coulomb, 1.2 * coulomb, 1.2 * coulomb), sensor=SENSORS["exact"],
@@ -256,7 +256,7 @@ def check_invalid(call, name: str, fragment: str) -> ppr.InvalidParameter:
 
 @pytest.fixture(scope="module")
 def good_steps():
-    return step_log(with_sensor(ppr.Plant.paper(), SENSORS["1um"]), 1)
+    return step_log(with_sensor(ppr.Plant.table1(), SENSORS["1um"]), 1)
 
 
 def steps(t, u, y, **kw):
@@ -292,7 +292,7 @@ def test_non_monotonic_or_non_uniform_time_is_rejected(good_steps):
 
 
 def test_no_motion_is_rejected():
-    plant = with_sensor(ppr.Plant.paper(), SENSORS["1um"])
+    plant = with_sensor(ppr.Plant.table1(), SENSORS["1um"])
     below = step_log(plant, 1, levels=(0.01, 0.015))  # below the Coulomb level: presliding only
     check_invalid(steps(below.time, below.voltage, below.position), "position", "no motion")
     zero = np.zeros_like(below.voltage)
@@ -304,7 +304,7 @@ def test_no_motion_is_rejected():
 
 
 def test_reversal_inside_a_step_is_rejected():
-    plant = with_sensor(ppr.Plant.paper(), SENSORS["1um"])
+    plant = with_sensor(ppr.Plant.table1(), SENSORS["1um"])
     n = int(0.25 * STEP_RATE)
     u = np.concatenate([np.full(n, 0.5), np.full(n, -0.5), np.full(n, 0.8)])
     run = ppr.simulate(plant, ppr.OpenLoop(u), reference=0.0, duration=len(u) / STEP_RATE, sample_rate=STEP_RATE)
@@ -312,7 +312,7 @@ def test_reversal_inside_a_step_is_rejected():
 
 
 def test_a_stop_inside_a_step_is_rejected():
-    plant = with_sensor(ppr.Plant.paper(), SENSORS["1um"])
+    plant = with_sensor(ppr.Plant.table1(), SENSORS["1um"])
     log = step_log(plant, 1, levels=(0.5, 0.8, 0.01))  # the last step lets the table stick
     check_invalid(steps(log.time, log.voltage, log.position), "voltage", "no stop inside a step")
     ok = identify.step_response(log.time, log.voltage, log.position, MOTOR, stop=0.5)
@@ -320,7 +320,7 @@ def test_a_stop_inside_a_step_is_rejected():
 
 
 def test_one_level_or_steps_too_short_for_steady_state_are_rejected():
-    plant = with_sensor(ppr.Plant.paper(), SENSORS["1um"])
+    plant = with_sensor(ppr.Plant.table1(), SENSORS["1um"])
     one = step_log(plant, 1, levels=(0.5,), hold=1.0)
     check_invalid(steps(one.time, one.voltage, one.position), "voltage", "two distinct voltage levels")
     short = step_log(plant, 1, levels=(0.5, 0.8) * 10, hold=0.02)
@@ -328,7 +328,7 @@ def test_one_level_or_steps_too_short_for_steady_state_are_rejected():
 
 
 def test_breakaway_needs_rest_at_start_and_a_rising_ramp():
-    plant = with_sensor(ppr.Plant.paper(), SENSORS["1um"], ppr.ElastoPlastic.paper())
+    plant = with_sensor(ppr.Plant.table1(), SENSORS["1um"], ppr.ElastoPlastic.paper())
     moving = step_log(plant, 1, levels=(0.5,), hold=1.0)
     check_invalid(lambda: identify.breakaway(moving.time, moving.voltage, moving.position, MOTOR),
                   "position", "at rest at the start")
@@ -345,7 +345,7 @@ def test_presliding_needs_a_displacement():
 
 
 def test_table1_names_the_log_and_its_direction(good_steps):
-    backward = step_log(with_sensor(ppr.Plant.paper(), SENSORS["1um"]), -1)
+    backward = step_log(with_sensor(ppr.Plant.table1(), SENSORS["1um"]), -1)
     bad = good_steps.position.copy()
     bad[7] = np.inf
     logs = dict(steps_forward=good_steps, steps_backward=good_steps, ramp_forward=good_steps,
@@ -360,7 +360,7 @@ def test_motor_constants_are_checked():
     check_invalid(lambda: dataclasses.replace(MOTOR, resistance=0.0), "motor.resistance", "> 0")
     check_invalid(lambda: dataclasses.replace(MOTOR, inductance=float("nan")), "motor.inductance", ">= 0")
     check_invalid(lambda: identify.step_response([0, 1], [0, 1], [0, 1], "paper"), "motor", "MotorConstants")
-    assert identify.MotorConstants.from_plant(ppr.Plant.paper()) == MOTOR
+    assert identify.MotorConstants.from_plant(ppr.Plant.table1()) == MOTOR
     assert MOTOR.torque_per_volt == pytest.approx(K_A * K_T / R)
 
 
@@ -371,7 +371,7 @@ def test_presliding_at_the_papers_sample_rate_needs_the_coulomb_level():
     drop of its breakaway deflection), so the presliding curve bends there. Fitted below
     T_c (as ``table1`` does) K_s is recovered; over the whole stick phase the backward fit
     (3 counts of creep) reads low (recorded, not asserted)."""
-    plant = with_sensor(ppr.Plant.paper(), SENSORS["1um"], ppr.ElastoPlastic.paper())
+    plant = with_sensor(ppr.Plant.table1(), SENSORS["1um"], ppr.ElastoPlastic.paper())
     print()
     for s in (1, -1):
         run = ppr.simulate(plant, ppr.PID(kp=3.0), reference=lambda t: s * 2e-3 * t,

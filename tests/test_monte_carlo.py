@@ -20,7 +20,7 @@ DURATION = 0.2
 
 def spec(**changes):
     kwargs = dict(
-        plant=ppr.Plant.paper(), controller=ppr.PPR.paper(),
+        plant=ppr.Plant.table1(), controller=ppr.PPR.paper(),
         vary={"plant.friction.static_forward": ppr.Uniform(0.35, 0.55),
               "plant.inertia": ppr.Normal(2.02e-3, 0.02 * 2.02e-3),
               "reference": ppr.Choice([-0.2, -0.1, -0.05, 0.05, 0.1, 0.2])},
@@ -183,7 +183,7 @@ def test_truncated_draws_stay_in_range_or_give_up():
 
 def test_grid_is_the_cartesian_product_in_row_major_order():
     kp, ki, kd = [0.5, 1, 2, 3], [0, 5, 10, 20], [0, 0.001, 0.003, 0.005, 0.01]
-    s = ppr.MonteCarlo(plant=ppr.Plant.paper(), controller=ppr.PID.paper(),
+    s = ppr.MonteCarlo(plant=ppr.Plant.table1(), controller=ppr.PID.paper(),
                        vary={"controller.kp": ppr.Grid(kp), "controller.ki": ppr.Grid(ki),
                              "controller.kd": ppr.Grid(kd)},
                        duration=0.02)
@@ -302,17 +302,17 @@ def test_keyboard_interrupt_discards_the_run(monkeypatch):
 
 
 def test_apply_paths_together():
-    plant, controller, ref = apply(ppr.Plant.paper(), ppr.PPR.paper(), 0.1,
+    plant, controller, ref = apply(ppr.Plant.table1(), ppr.PPR.paper(), 0.1,
                                    [("plant.friction.coulomb_forward", 0.5),
                                     ("plant.friction.static_forward", 0.6),
                                     ("controller.kp", 2.0), ("reference", -0.05)])
     assert plant.friction.coulomb_forward == 0.5 and plant.friction.static_forward == 0.6
     assert controller.kp == 2.0 and ref == -0.05
-    assert ppr.Plant.paper().friction.static_forward == 0.44  # the base is untouched
+    assert ppr.Plant.table1().friction.static_forward == 0.44  # the base is untouched
     with pytest.raises(ppr.InvalidParameter):
-        apply(ppr.Plant.paper(), ppr.PPR.paper(), 0.1, [("plant.nope", 1.0)])
+        apply(ppr.Plant.table1(), ppr.PPR.paper(), 0.1, [("plant.nope", 1.0)])
     with pytest.raises(ppr.InvalidParameter):
-        apply(ppr.Plant.paper(), ppr.PPR.paper(), 0.1, [("plant.inertia", -1.0)])
+        apply(ppr.Plant.table1(), ppr.PPR.paper(), 0.1, [("plant.inertia", -1.0)])
 
 
 def test_distributions_are_frozen_and_checked():
@@ -330,7 +330,7 @@ def test_distributions_are_frozen_and_checked():
 
 
 def test_replay_is_exact_with_sensor_noise():
-    noisy = dataclasses.replace(ppr.Plant.paper(), sensor=ppr.Sensor(resolution=1e-3, noise_std=0.5e-3))
+    noisy = dataclasses.replace(ppr.Plant.table1(), sensor=ppr.Sensor(resolution=1e-3, noise_std=0.5e-3))
     s = spec(plant=noisy, vary={"plant.sensor.noise_std": ppr.Uniform(0.2e-3, 1e-3),
                                 "reference": ppr.Choice([-0.1, 0.1])})
     out = s.run(trials=8, progress=False)
@@ -349,7 +349,7 @@ def test_replay_is_exact_with_sensor_noise():
 
 def test_keep_trajectories_keeps_the_first_k_bit_identical_to_their_rows():
     sweep = ppr.MonteCarlo(
-        plant=ppr.Plant.paper(), controller=ppr.PPR.paper(),
+        plant=ppr.Plant.table1(), controller=ppr.PPR.paper(),
         vary={"reference": ppr.Choice([-0.1, 0.05, 0.1]),
               "plant.inertia": ppr.Normal(2.02e-3, 4e-5)},
         duration=0.2, seed=3)

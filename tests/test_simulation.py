@@ -15,7 +15,7 @@ COUNT = 1e-3  # mm: one sensor count
 
 @pytest.fixture(scope="module")
 def plant() -> ppr.Plant:
-    return ppr.Plant.paper()
+    return ppr.Plant.table1()
 
 
 @pytest.mark.parametrize("step", STEPS)
@@ -64,7 +64,7 @@ def test_sensor_quantises_to_its_resolution(plant):
 
 
 def test_noise_has_the_requested_spread():
-    plant = dataclasses.replace(ppr.Plant.paper(), friction=None,
+    plant = dataclasses.replace(ppr.Plant.table1(), friction=None,
                                 sensor=ppr.Sensor(resolution=0.0, noise_std=2e-3))
     run = ppr.simulate(plant, ppr.OpenLoop([0.0]), reference=0.0, duration=20.0)
     noise = run.measured - run.position
@@ -190,7 +190,7 @@ def test_ctrl_c_stops_a_long_run_promptly():
         "signal.signal(signal.SIGINT, signal.default_int_handler)  # even if the parent ignores it\n"
         "print('started', flush=True)\n"
         "try:\n"
-        "    ppr.simulate(ppr.Plant.paper(), ppr.PPR.paper(), reference=0.1, duration=3000.0)\n"
+        "    ppr.simulate(ppr.Plant.table1(), ppr.PPR.paper(), reference=0.1, duration=3000.0)\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted', flush=True)\n"
         "    sys.exit(7)\n"

@@ -34,7 +34,7 @@ settings.register_profile(
 )
 PROFILE = settings.get_profile("ppr-validation")
 
-PAPER = ppr.Plant.paper()
+PAPER = ppr.Plant.table1()
 LUGRE = dataclasses.asdict(ppr.LuGre.paper())
 ELASTO = dataclasses.asdict(ppr.ElastoPlastic.paper())
 COULOMB = dataclasses.asdict(ppr.Coulomb.paper())

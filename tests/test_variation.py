@@ -13,7 +13,7 @@ import pytest
 
 import ppr
 
-EXACT = dataclasses.replace(ppr.Plant.paper(), sensor=ppr.Sensor(resolution=0.0))
+EXACT = dataclasses.replace(ppr.Plant.table1(), sensor=ppr.Sensor(resolution=0.0))
 ALL_THREE = dict(static_amplitude=0.3, coulomb_amplitude=0.3, stiffness_amplitude=0.3)
 BRISTLE_MODELS = {"lugre": ppr.LuGre.paper(), "elastoplastic": ppr.ElastoPlastic.paper()}
 PULSE_VOLTS = 0.1  # u_PL of Table 2, one 4 ms sample at 250 Hz
@@ -50,7 +50,7 @@ def pulse_train(model, pulses: int = 6, gap: float = 0.3) -> np.ndarray:
 def test_defaults_leave_every_model_and_preset_unchanged():
     for model in (ppr.LuGre.paper(), ppr.ElastoPlastic.paper(), ppr.Coulomb.paper()):
         assert model.variation is None and model.dwell is None
-    assert ppr.Plant.paper().friction.variation is None
+    assert ppr.Plant.table1().friction.variation is None
     v = ppr.FrictionVariation()
     assert (v.static_amplitude, v.coulomb_amplitude, v.stiffness_amplitude) == (0.0, 0.0, 0.0)
     assert (v.correlation_length, v.seed, v.modes, v.start_position) == (0.1, 0, 32, 0.0)
@@ -137,7 +137,7 @@ def test_varied_runs_are_deterministic_for_a_seed_and_differ_for_another(name):
     def run(seed: int) -> ppr.SimulationResult:
         varied = _with(model, variation=ppr.FrictionVariation(**ALL_THREE, seed=seed),
                        dwell=ppr.DwellStiction(gain=0.3, time_constant=0.2))
-        plant = dataclasses.replace(ppr.Plant.paper(), friction=varied)
+        plant = dataclasses.replace(ppr.Plant.table1(), friction=varied)
         return ppr.simulate(plant, ppr.PPR.paper(), reference=0.1, duration=0.6)
 
     a, b, c = run(7), run(7), run(8)

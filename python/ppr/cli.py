@@ -174,7 +174,7 @@ def _check_output(parser: argparse.ArgumentParser, option: str, path: str | None
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    plant = dataclasses.replace(Plant.paper(), friction=_FRICTION[args.friction]())
+    plant = dataclasses.replace(Plant.table1(), friction=_FRICTION[args.friction]())
     controller = _controller(args)
     result = simulate(plant, controller, reference=args.step, duration=args.duration,
                       sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper)

@@ -1,7 +1,7 @@
 """PPR parameters from identified quantities, by the paper's rules (Secs. 3.2-3.6, Table 2).
 
 >>> import ppr
->>> d = ppr.design.controller(ppr.Plant.paper(), breakaway_rounding=0.01)
+>>> d = ppr.design.controller(ppr.Plant.table1(), breakaway_rounding=0.01)
 >>> d.controller == ppr.PPR.paper()
 True
 

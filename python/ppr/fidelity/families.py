@@ -4,7 +4,8 @@ calibrated parameter sets shipped with ppr (``calibrated.json``).
 Every family starts from Table 1's plant with its ``paper()`` preset. The friction levels may
 move +-20 % around Table 1 (the paper identified them, Sec. 2); the dynamic parameters
 (stiffness, Stribeck velocity, damping, breakaway ratio) range widely: they are what the
-claims constrain. ``calibrated.json`` is written by ``ppr calibrate --claims FAMILY`` and
+claims constrain. ``gms_table1`` is the GMS model with Table 1's levels kept and fewer free
+parameters (a smaller search), started from its analytic fit to C6. ``calibrated.json`` is written by ``ppr calibrate --claims FAMILY`` and
 records, per family, the settings of the run that produced it, so it can be re-made.
 """
 
@@ -47,13 +48,31 @@ def _families() -> dict[str, tuple[Callable[[], Any], dict[str, tuple[float, flo
         "stiction_spring": (_friction.StictionSpring.paper,
                             {**_stiffness(), **_levels(), "plant.friction.bristle_damping": (0.05, 3.0)}),
     }
-    gms = getattr(_friction, "GMS", None)
-    if gms is not None:
-        out["gms"] = (gms.paper, {**_stiffness(), **_levels(), **_bristle(),
-                                  "plant.friction.spread": (0.0, 3.0),
-                                  "plant.friction.attraction": (0.5, 200.0),
-                                  "plant.friction.asperity_spread": (0.0, 0.6)})
+    gms = _friction.GMS
+    out["gms"] = (gms.paper, {**_stiffness(), **_levels(), **_bristle(),
+                              "plant.friction.spread": (0.0, 3.0),
+                              "plant.friction.attraction": (0.5, 200.0),
+                              "plant.friction.asperity_spread": (0.0, 0.6)})
+    out["gms_table1"] = (_gms_table1, {**_stiffness(50.0, 250.0),
+                                       "plant.friction.stribeck_velocity": (5e-3, 0.2),
+                                       "plant.friction.bristle_damping": (0.05, 2.0),
+                                       "plant.friction.spread": (0.0, 4.0),
+                                       "plant.friction.attraction": (1.0, 500.0),
+                                       "plant.friction.asperity_spread": (0.0, 0.6)})
     return out
+
+
+def _gms_table1() -> Any:
+    """GMS with Table 1's levels kept (not fitted), started where its virgin presliding curve
+    meets C6: with ``N = 4``, ``p = 1`` the curve reaches ``T_s`` at ``delta_N = N T_s /
+    (K_s sum_i (i/N)^p)`` = ``1.6 T_s / K_s``, so 4.0 / 5.25 um at the table (mid-band) need
+    ``K_s`` = 112 / 129 N m/rad; ``v_s`` = 0.05 rad/s keeps the static level under the loading's
+    presliding speeds."""
+    g = _friction.GMS.paper()
+    per_um = 1e-3 / (4.0 / (2.0 * 3.141592653589793))  # rad per um at the table
+    k = [1.6 * t / (x * per_um) for t, x in ((g.static_forward, 4.0), (g.static_backward, 5.25))]
+    return dataclasses.replace(g, stiffness_forward=round(k[0]), stiffness_backward=round(k[1]),
+                               stribeck_velocity=0.05)
 
 
 #: Family name -> (preset friction factory, search box of dotted paths).

@@ -55,7 +55,7 @@ class MotorConstants:
     def paper(cls) -> "MotorConstants":
         """Table 1: ``K_A`` 19.88, ``K_B`` 0.278 V/(rad/s), ``K_T`` 0.278 N m/A, ``R`` 0.53 ohm,
         ``L`` 1.1 mH, ``G_r = 4 / (2 pi)`` mm/rad."""
-        return cls.from_plant(Plant.paper())
+        return cls.from_plant(Plant.table1())
 
     @classmethod
     def from_plant(cls, plant: Plant) -> "MotorConstants":

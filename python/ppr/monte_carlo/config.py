@@ -151,7 +151,7 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
         controller = dataclasses.replace(controller, **gains)
     except InvalidParameter as exc:
         raise ConfigError(f"base.gains.{exc.name or ''}".rstrip("."), str(exc)) from exc
-    plant = dataclasses.replace(Plant.paper(), friction=FRICTION[friction]())
+    plant = dataclasses.replace(Plant.table1(), friction=FRICTION[friction]())
     kwargs: dict[str, Any] = {}
     for k in ("reference", "duration", "tolerance", "sample_rate", "substep"):
         if k in base:

@@ -94,7 +94,7 @@ def test_the_stiction_spring_presliding_is_its_elastic_range():
 
 
 def test_identical_pulses_of_a_uniform_model_are_identical():
-    x = pulse_train(ppr.Plant.paper(), 1, substep=50e-6)
+    x = pulse_train(ppr.Plant.table1(), 1, substep=50e-6)
     assert x.shape == (2,) and x[0] > 0
     assert x[0] == pytest.approx(x[1], abs=1e-9)
 

@@ -8,7 +8,7 @@ Units, everywhere: positions mm, time s, voltage V, torque N m, angles rad, moto
 rad/s, table speed mm/s.
 
 >>> import ppr
->>> r = ppr.simulate(ppr.Plant.paper(), ppr.PPR.paper(), reference=0.1, duration=2.0)
+>>> r = ppr.simulate(ppr.Plant.table1(), ppr.PPR.paper(), reference=0.1, duration=2.0)
 >>> r.step_metrics().settling_time < 0.5
 True
 """

@@ -46,7 +46,10 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", default="ppr-report", metavar="DIR",
                      help="output folder, replaced if it exists (default: ppr-report)")
     rep.add_argument("--quick", action="store_true",
-                     help="reduced run for tests, well under a minute")
+                     help="reduced run for tests, about a minute")
+    rep.add_argument("--fidelity-points", type=int, metavar="N",
+                     help="neighbours per friction family in the fidelity section (default: 64, "
+                     "--quick 3); the full default takes about 20 minutes on 2 cores")
     sim = sub.add_parser(
         "simulate",
         help="one closed-loop step response; prints its metrics",
@@ -239,7 +242,10 @@ def _write_csv(result: SimulationResult, path: str) -> None:
 def _reproduce(args: argparse.Namespace) -> int:
     from .report import reproduce
 
-    result = reproduce(args.out, quick=args.quick)
+    if args.fidelity_points is not None and args.fidelity_points < 1:
+        print(f"ppr reproduce: error: --fidelity-points {args.fidelity_points}: must be >= 1", file=sys.stderr)
+        return 2
+    result = reproduce(args.out, quick=args.quick, fidelity_points=args.fidelity_points)
     claims = [c for s in result.sections for c in s.claims]
     held = sum(c.holds for c in claims)
     print(f"wrote {result.folder}/report.md, report.html, results.json and "

@@ -192,11 +192,16 @@ def identification_study(plant: Plant, label: str) -> IdentificationStudy:
 
 
 def elastoplastic(plant: Plant) -> Plant:
-    """``plant`` with the elasto-plastic model of the same contact (true stiction)."""
+    """``plant`` with the elasto-plastic model of the same contact (true stiction); fields the
+    contact lacks (a stiction spring's Stribeck velocity and viscous term) are LuGre.paper()'s."""
     from ..friction import ElastoPlastic
 
-    f = plant.friction
-    fields = {k: getattr(f, k) for k in ("stiffness_forward", "stiffness_backward", "coulomb_forward",
-                                         "coulomb_backward", "static_forward", "static_backward",
-                                         "stribeck_velocity", "bristle_damping", "viscous")}
+    from ..friction import LuGre
+
+    f, lugre = plant.friction, LuGre.paper()
+    # a contact without a Stribeck velocity or viscous term (stiction spring) takes LuGre's
+    fields = {k: getattr(f, k, getattr(lugre, k))
+              for k in ("stiffness_forward", "stiffness_backward", "coulomb_forward",
+                        "coulomb_backward", "static_forward", "static_backward",
+                        "stribeck_velocity", "bristle_damping", "viscous")}
     return dataclasses.replace(plant, friction=ElastoPlastic(**fields))

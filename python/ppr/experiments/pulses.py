@@ -156,7 +156,13 @@ class PulseStudy:
 
 def pulse_study(plant: Plant, positions: Sequence[float] = POSITIONS,
                 widths: Sequence[int] = WIDTHS, levels: Sequence[float] = LEVELS) -> PulseStudy:
-    """Run the pulse experiments on every friction variant of ``plant.friction``."""
+    """Run the pulse experiments on every friction variant of ``plant.friction`` (a model
+    without position variation, the stiction spring or GMS, is replaced by the elasto-plastic
+    model of the same contact, :func:`ppr.experiments.identification.elastoplastic`)."""
+    if not hasattr(plant.friction, "variation"):
+        from .identification import elastoplastic
+
+        plant = elastoplastic(plant)
     table = variants(plant.friction)
     names = tuple(table)
     plants = {n: dataclasses.replace(plant, friction=f) for n, f in table.items()}

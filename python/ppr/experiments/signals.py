@@ -25,13 +25,3 @@ def time_to_band(result: SimulationResult, tolerance: float) -> float:
     return float(result.time[inside[0]]) if inside.size else float("nan")
 
 
-def longest_stuck_error(result: SimulationResult, low: float = 1.5e-3, high: float = 4e-3) -> float:
-    """Longest stretch (s) with no change of sensor count and ``low <= |e| <= high`` (mm).
-
-    The paper's "long-lasting errors of two or three micrometers" of the PID (Sec. 4).
-    """
-    error = np.abs(result.reference - result.measured)
-    still = np.r_[False, np.diff(result.measured) == 0.0]
-    mask = still & (error >= low) & (error <= high)
-    period = 1.0 / result.sample_rate
-    return max(((stop - start) * period for start, stop in runs_of(mask)), default=0.0)

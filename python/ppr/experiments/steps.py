@@ -12,7 +12,7 @@ from ..controllers import PID, PPR, Controller
 from ..plant import Plant
 from ..simulation import SimulationResult, StepMetrics, shade_regions
 from .common import COUNT, STEPS, fmt, markdown_table, step_runs
-from .signals import longest_stuck_error, pulse_widths, time_to_band
+from .signals import pulse_widths, time_to_band
 
 
 @dataclass(frozen=True)
@@ -50,7 +50,7 @@ class StepComparison:
                     "time_to_band_s": time_to_band(run, self.tolerance),
                     "pulses": m.pulse_count, "pulse_widths_samples": pulse_widths(run),
                     "ramps": m.ramp_count,
-                    "longest_stuck_error_s": longest_stuck_error(run),
+                    "longest_stuck_error_s": m.longest_stuck,
                 })
         return out
 

@@ -53,6 +53,8 @@ def _families() -> dict[str, tuple[Callable[[], Any], dict[str, tuple[float, flo
                               "plant.friction.spread": (0.0, 3.0),
                               "plant.friction.attraction": (0.5, 200.0),
                               "plant.friction.asperity_spread": (0.0, 0.6)})
+    # the Table 1 preset itself, not calibrated (an empty box): ppr.Plant.table1()
+    out["lugre_table1"] = (_friction.LuGre.paper, {})
     out["gms_table1"] = (_gms_table1, {**_stiffness(50.0, 250.0),
                                        "plant.friction.stribeck_velocity": (5e-3, 0.2),
                                        "plant.friction.bristle_damping": (0.05, 2.0),

@@ -39,14 +39,23 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m ppr.fidelity.preset", description=__doc__)
     parser.add_argument("--points", type=int, default=64, help="neighbours per family (default 64)")
     parser.add_argument("--out", required=True, help="the preset file to write")
+    parser.add_argument("--only", nargs="+", metavar="FAMILY",
+                        help="score only these families; keep the other scores recorded in --out "
+                        "(made with the same --points: the scoring is deterministic)")
     args = parser.parse_args(argv)
-    scores = score_families(args.points)
-    best = choose(scores)
+    scores = score_families(args.points, args.only)
+    recorded: dict = {}
+    if args.only and Path(args.out).exists():
+        old = json.loads(Path(args.out).read_text())
+        if old["points"] != args.points:
+            parser.error(f"--only: {args.out} was scored with {old['points']} points, not {args.points}")
+        recorded = {f: s for f, s in old["scores"].items() if f not in scores}
+    table = {**recorded, **{f: {"claims_holding": s.holding, "mean_pass_rate": s.mean_pass_rate,
+                                "pass_rates": {c.claim.id: c.pass_rate for c in s.scores}}
+                            for f, s in scores.items()}}
+    best = max(sorted(table), key=lambda f: (table[f]["claims_holding"], table[f]["mean_pass_rate"]))
     record = {"family": best, "ppr_version": __version__, "points": args.points,
-              "substeps_s": list(SUBSTEPS),
-              "scores": {f: {"claims_holding": s.holding, "mean_pass_rate": s.mean_pass_rate,
-                             "pass_rates": {c.claim.id: c.pass_rate for c in s.scores}}
-                         for f, s in scores.items()}}
+              "substeps_s": list(SUBSTEPS), "scores": dict(sorted(table.items()))}
     out = Path(args.out)
     fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=".ppr-", suffix=".json")
     with os.fdopen(fd, "w") as f:

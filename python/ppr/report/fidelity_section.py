@@ -45,12 +45,14 @@ def _preset_note(best: str) -> str:
             f"`ppr/fidelity/preset.json` from a {PRESET['points']}-point scoring; {agree}).")
 
 
-def fidelity_section(quick: bool, families: dict[str, Plant] | None = None) -> Section:
-    """Score every calibrated family (or ``families``) on the claims C1-C7."""
+def fidelity_section(quick: bool, families: dict[str, Plant] | None = None,
+                     points: int | None = None) -> Section:
+    """Score every calibrated family (or ``families``) on the claims C1-C7 over ``points``
+    neighbours (default 64, quick 3)."""
     runs = calibrated()
     if families is None:
         families = {f: calibrated_plant(f) for f in sorted(runs)}
-    points = POINTS[quick]
+    points = POINTS[quick] if points is None else points
     scores = {f: robust_claims(p, points=points, substeps=SUBSTEPS) for f, p in families.items()}
     best = choose(scores)
     names = list(scores)

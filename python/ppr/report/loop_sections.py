@@ -13,7 +13,6 @@ from ..experiments.common import COUNT, STEPS, fmt, markdown_table, step_runs
 from ..experiments.phase_plane import plot_phase_plane
 from ..experiments.pid_search import CRITERION, PAPER_CHOICE, pid_search
 from ..experiments.robustness import LOAD, robustness
-from ..experiments.signals import longest_stuck_error
 from ..experiments.slips import DEFINITION, slip_study
 from ..experiments.steps import StepComparison
 from ..experiments.stick_velocity import stick_velocity
@@ -117,9 +116,15 @@ def steps_section(plant: Plant, folder: Path, comparison: StepComparison) -> Sec
     in_range = int(np.sum((pid_over >= 10) & (pid_over <= 60)))
     pid_settled = pid_t[np.isfinite(pid_t)]
     in_time = int(np.sum((pid_t >= 1.5) & (pid_t <= 2.0)))
-    stuck = [longest_stuck_error(r) for r in c.pid]
+    stuck = [m.longest_stuck for m in pid_m]
     long_stuck = sum(t >= 0.3 for t in stuck)
-    ratio = (np.max(pid_t) / np.max(ppr_t)) if np.isfinite(pid_t).all() else math.inf
+    ppr_unsettled = int(np.sum(~np.isfinite(ppr_t)))
+    if ppr_unsettled:  # PPR's worst is "never": no ratio
+        ratio: float | str = f"undefined: PPR does not settle on {ppr_unsettled} of {len(ppr_t)}"
+    elif not np.isfinite(pid_t).all():  # the PID never settles on some step: slower without bound
+        ratio = f"unbounded: PID does not settle on {int(np.sum(~np.isfinite(pid_t)))} of {len(pid_t)}"
+    else:
+        ratio = float(np.max(pid_t) / np.max(ppr_t))
     n = len(c.steps)
     claims = (
         Claim("PPR finishes most tasks within 0.5 s (Sec. 4)", "s",
@@ -135,7 +140,8 @@ def steps_section(plant: Plant, folder: Path, comparison: StepComparison) -> Sec
         Claim("best PID finishes in about 1.5-2 s (Sec. 4)", "s", "1.5-2",
               f"{fmt(np.nanmin(pid_settled) if pid_settled.size else math.nan)}-{fmt(np.max(pid_t))} ({in_time} of {n} in range)",
               in_time >= 4, "at least 4 of 6 settle (to 1 um) within 1.5-2 s", PID_NOTE),
-        Claim("best PID at least 2x slower than PPR (Sec. 5)", "-", ">= 2", float(ratio), ratio >= 2.0,
+        Claim("best PID at least 2x slower than PPR (Sec. 5)", "-", ">= 2", ratio,
+              ratio.startswith("unbounded") if isinstance(ratio, str) else ratio >= 2.0,
               "worst PID settling / worst PPR settling"),
         Claim("best PID shows long-lasting 2-3 um errors (Sec. 4)", "s", "long-lasting",
               f"longest {max(stuck):.2f} ({long_stuck} of {n} >= 0.3 s)", long_stuck >= 2,

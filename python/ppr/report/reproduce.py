@@ -49,7 +49,7 @@ class Reproduction:
 
 
 def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
-              plant: Plant | None = None,
+              plant: Plant | None = None, fidelity_points: int | None = None,
               progress: Callable[[str], None] | None = None) -> Reproduction:
     """Run every experiment and write ``report.md``, ``report.html``, ``results.json`` and
     the PNG figures into ``out``.
@@ -64,6 +64,9 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
         A reduced run (fewer PID candidates' steps, shorter logs) for tests, well under a minute.
     plant : Plant, optional
         The simulated table; default :meth:`ppr.Plant.paper`.
+    fidelity_points : int, optional
+        Neighbours per friction family in the fidelity section (default 64, quick 3; each is
+        simulated with two sub-steps).
     progress : callable, optional
         Receives one status line per experiment; default prints to stderr.
     """
@@ -102,7 +105,7 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
             ("microscopic slips (Sec. 4)", lambda: loop_sections.slips_section(plant, comparison)),
             ("the phase plane (Fig. 6)", lambda: loop_sections.phase_plane_section(plant, staging)),
             ("fidelity: friction models calibrated to the claims C1-C7",
-             lambda: fidelity_section.fidelity_section(quick)),
+             lambda: fidelity_section.fidelity_section(quick, points=fidelity_points)),
         ]
         sections = []
         for k, (title, run) in enumerate(plan, 1):

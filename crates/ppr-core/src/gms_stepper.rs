@@ -186,12 +186,13 @@ impl GmsStepper {
             let fe = frozen.evaluate(self.x[ANGLE], omega, 0.0);
             let v_mid = omega + 0.5 * h * self.motor.rate(&self.x, u, &fe)[SPEED];
             let mut mean = 0.0;
+            let levels = m.stribeck_pair(v_mid);
             for i in 0..n {
                 let s = self.slip[i];
                 if s == 0.0 {
                     continue;
                 }
-                let level = m.stribeck(s, v_mid);
+                let level = levels.side(s);
                 let target = s * self.alpha[i] * level;
                 let (decay, average) = relaxation(m.attraction / level * h);
                 end[i] = target + (self.force[i] - target) * decay;
@@ -260,6 +261,8 @@ impl GmsStepper {
     fn transitions(&mut self, previous: &[f64; MAX_ELEMENTS]) {
         let omega = self.x[SPEED];
         let m = self.model;
+        // |s(omega)| of both sides, computed at the first element that needs it
+        let mut levels = None;
         for i in 0..self.n {
             let f = self.force[i];
             if self.slip[i] != 0.0 {
@@ -277,7 +280,7 @@ impl GmsStepper {
             if s * omega <= 0.0 {
                 continue;
             }
-            let level = m.stribeck(s, omega);
+            let level = levels.get_or_insert_with(|| m.stribeck_pair(omega)).side(s);
             let threshold = self.alpha[i] * self.multiplier[i] * level;
             if s * f < threshold {
                 continue;

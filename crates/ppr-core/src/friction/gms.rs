@@ -192,6 +192,12 @@ impl Gms {
     #[inline(always)]
     pub fn stribeck(&self, side: f64, v: f64) -> f64 {
         let (c, s) = self.levels.side(side);
+        c + (s - c) * self.stribeck_decay(v)
+    }
+
+    /// `exp(-|v / v_s|^delta)`, the part of `|s(v)|` both sides share.
+    #[inline(always)]
+    fn stribeck_decay(&self, v: f64) -> f64 {
         let x = (v / self.stribeck_velocity).abs();
         let t = if self.stribeck_shape == 2.0 {
             x * x
@@ -200,7 +206,38 @@ impl Gms {
         } else {
             portable_pow(x, self.stribeck_shape)
         };
-        c + (s - c) * exp_neg(t)
+        exp_neg(t)
+    }
+
+    /// `|s(v)|` of both sides at speed `v`, the exponential computed once (each side equals
+    /// [`Gms::stribeck`] bit for bit).
+    #[inline(always)]
+    pub(crate) fn stribeck_pair(&self, v: f64) -> StribeckPair {
+        let e = self.stribeck_decay(v);
+        let l = &self.levels;
+        StribeckPair {
+            forward: l.coulomb_forward + (l.static_forward - l.coulomb_forward) * e,
+            backward: l.coulomb_backward + (l.static_backward - l.coulomb_backward) * e,
+        }
+    }
+}
+
+/// `|s(v)|` on both sides at one speed ([`Gms::stribeck_pair`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct StribeckPair {
+    forward: f64,
+    backward: f64,
+}
+
+impl StribeckPair {
+    /// The level of side `side` (forward when `side >= 0`, as [`Levels::side`]).
+    #[inline(always)]
+    pub(crate) fn side(&self, side: f64) -> f64 {
+        if side >= 0.0 {
+            self.forward
+        } else {
+            self.backward
+        }
     }
 }
 

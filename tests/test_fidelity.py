@@ -286,7 +286,7 @@ def test_every_calibrated_family_lies_inside_its_search_box():
 
 
 def test_choose_prefers_more_claims_then_the_higher_mean_pass_rate():
-    from ppr.fidelity.preset import choose
+    from ppr.fidelity.preset import choose, ranks
     from ppr.fidelity.robust import ClaimScore, RobustClaims
 
     def fake(rates):
@@ -296,6 +296,21 @@ def test_choose_prefers_more_claims_then_the_higher_mean_pass_rate():
     a = fake([1, 1, 0, 0, 0, 0.85, 0.5])
     b = fake([1, 1, 0.8, 0, 0, 0, 0])
     c = fake([1, 0.95, 0.9, 0, 0, 0, 0])
-    assert choose({"a": a, "b": b}) == "a"          # same count (2), a's mean is higher
-    assert choose({"a": a, "b": b, "c": c}) == "c"  # three claims hold
-    assert choose({"y": a, "x": a}) == "x" and choose({"x": a, "y": a}) == "x"  # ties: the first name
+    assert choose(ranks({"a": a, "b": b})) == "a"          # same count (2), a's mean is higher
+    assert choose(ranks({"a": a, "b": b, "c": c})) == "c"  # three claims hold
+    assert choose(ranks({"y": a, "x": a})) == "x" == choose(ranks({"x": a, "y": a}))  # ties: first name
+
+
+def test_a_starting_guess_enters_the_first_population():
+    """One generation from a tiny population meets a tight target only when the guess that
+    meets it is put into the population (the same search without it does not)."""
+    base = spring_plant()
+    truth = evaluate_targets(with_values(base, {"plant.friction.static_forward": 0.6123}),
+                             [Target(Breakaway(1), value=0.0)], substep=100e-6)[0].value
+    targets = [Target(Breakaway(1), value=truth, tolerance=1e-4)]
+    kw = dict(substep=100e-6, maxiter=1, popsize=2, seed=5)
+    box = {"plant.friction.static_forward": (0.3, 0.8)}
+    guessed = calibrate(base, box, targets, x0={"plant.friction.static_forward": 0.6123}, **kw)
+    blind = calibrate(base, box, targets, **kw)
+    assert guessed.residuals[0].met and guessed.cost <= 1e-12
+    assert not blind.residuals[0].met

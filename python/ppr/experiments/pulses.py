@@ -57,16 +57,22 @@ def variants(base: Any) -> dict[str, Any]:
     }
 
 
+def at_position(plant: Plant, position: float) -> Plant:
+    """``plant`` started at ``position`` (mm) along its friction's variation field
+    (``FrictionVariation.start_position``); unchanged when the friction has no variation."""
+    variation = getattr(plant.friction, "variation", None)
+    if variation is None:
+        return plant
+    return dataclasses.replace(plant, friction=dataclasses.replace(
+        plant.friction, variation=dataclasses.replace(variation, start_position=position)))
+
+
 def pulse_displacement(plant: Plant, position: float, width: int = 1, level: float = 0.1,
                        dwell: float = 0.4, settle: float = 0.3) -> tuple[float, np.ndarray, np.ndarray]:
     """Displacement (mm) of one pulse of ``width`` samples at ``level`` V from rest at
     ``position`` (mm) along the friction's variation field, after ``dwell`` s at rest; also
     the time (s, from the pulse) and the displacement signal (mm) for plotting."""
-    friction = plant.friction
-    if friction.variation is not None:
-        friction = dataclasses.replace(
-            friction, variation=dataclasses.replace(friction.variation, start_position=position))
-    plant = dataclasses.replace(plant, friction=friction)
+    plant = at_position(plant, position)
     before = int(round(dwell * SAMPLE_RATE))
     after = int(round(settle * SAMPLE_RATE))
     voltages = np.r_[np.zeros(before), np.full(width, level), np.zeros(after)]

@@ -122,6 +122,14 @@ class CalibrationResult:
                                "met": r.met} for r in self.residuals]}
 
 
+def value_at(plant: Plant, path: str) -> float:
+    """The value at the dotted path ``path`` (``"plant.friction.static_forward"``) of ``plant``."""
+    obj: Any = plant
+    for part in path.split(".")[1:]:
+        obj = getattr(obj, part)
+    return float(obj)
+
+
 def with_values(plant: Plant, values: Mapping[str, float]) -> Plant:
     """``plant`` with ``values`` set along their dotted paths (``"plant.friction.static_forward"``)."""
     new, _, _ = _paths.apply(plant, PID.paper(), 0.0, list(values.items()))

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import __version__
-from .calibration import calibrate
+from .calibration import calibrate, value_at
 from .families import base_plant, bounds
 from .targets import CLAIM_TARGETS
 
@@ -35,7 +35,7 @@ def _merge(path: Path, family: str, entry: dict[str, Any]) -> None:
 def run(family: str, *, maxiter: int, popsize: int, seed: int, substep: float,
         threads: int | None, out: str | None, start: str | None = None, neighbours: int = 0) -> int:
     plant, box = base_plant(family), bounds(family)
-    x0 = {p: _get(plant, p) for p in box}
+    x0 = {p: value_at(plant, p) for p in box}
     origin = "the family's paper() preset in the initial population"
     if start is not None:
         recorded = json.loads(Path(start).read_text()).get(family)
@@ -66,10 +66,3 @@ def run(family: str, *, maxiter: int, popsize: int, seed: int, substep: float,
         _merge(Path(out), family, entry)
         print(f"wrote {family} to {out}")
     return 0
-
-
-def _get(plant: Any, path: str) -> float:
-    obj = plant
-    for part in path.split(".")[1:]:
-        obj = getattr(obj, part)
-    return float(obj)

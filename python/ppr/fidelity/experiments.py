@@ -26,6 +26,8 @@ import numpy as np
 
 from ..controllers import PID, PPR, OpenLoop
 from ..experiments.common import COUNT, STEPS
+from ..experiments.identification import PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED
+from ..experiments.pulses import SAMPLE_RATE, at_position
 from ..monte_carlo.distributions import Grid
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
@@ -36,9 +38,8 @@ __all__ = ["Evidence", "gather", "EXPERIMENTS", "PPR_DURATION", "PID_DURATION"]
 #: Lengths of the step runs, s: PPR's claim is about 0.5 s, PID's about 1-2.5 s; the runs go
 #: on well past both so that "settled for good" means something.
 PPR_DURATION, PID_DURATION = 2.0, 3.5
-SAMPLE_RATE = 250.0
-#: Fig. 12's loading: position ramp (mm/s), P gain (V/mm).
-LOADING_SPEED, LOADING_KP = 2e-3, 3.0
+#: Fig. 12's loading: position ramp (mm/s), P gain (V/mm), as the identification's log.
+LOADING_SPEED, LOADING_KP = PRESLIDING_SPEED, PRESLIDING_KP
 #: Breakaway: the friction, once above ARMED T_s, falls DROP T_s below its running maximum.
 ARMED, DROP = 0.5, 0.2
 #: Pulses (Figs. 9-11): level V, width in samples, dwell and rest s, positions mm.
@@ -108,7 +109,7 @@ def _loading(plant: Plant, direction: int, substep: float) -> Loading:
     rate = LOADING_KP * LOADING_SPEED * plant.amplifier_gain * plant.torque_constant / plant.resistance
     duration = 1.5 * static / rate + 2.0
     run = simulate(plant, PID(kp=LOADING_KP), reference=lambda t: direction * LOADING_SPEED * t,
-                   duration=duration, sample_rate=SAMPLE_RATE, substep=substep)
+                   duration=duration, sample_rate=PRESLIDING_RATE, substep=substep)
     k = first_peak(np.abs(run.friction_torque), static)
     return Loading(direction, float(abs(run.position[k])), float(abs(run.friction_torque[k])), float(static))
 
@@ -123,15 +124,6 @@ def first_peak(torque: np.ndarray, static: float) -> int:
     return int(np.argmax(torque[:end]))
 
 
-def _pulse_plant(plant: Plant, position: float) -> Plant:
-    friction = plant.friction
-    variation = getattr(friction, "variation", None)
-    if variation is None:
-        return plant
-    return dataclasses.replace(plant, friction=dataclasses.replace(
-        friction, variation=dataclasses.replace(variation, start_position=position)))
-
-
 def pulse_train(plant: Plant, direction: int, position: float = 0.0,
                 substep: float = 10e-6) -> np.ndarray:
     """Displacements (mm, signed in ``direction``) of the measured pulses of one train: after
@@ -140,7 +132,7 @@ def pulse_train(plant: Plant, direction: int, position: float = 0.0,
     dwell = int(round(PULSE_DWELL * SAMPLE_RATE))
     pulse = np.r_[np.full(PULSE_WIDTH, direction * PULSE_LEVEL), np.zeros(per)]
     u = np.r_[np.zeros(dwell), np.tile(pulse, 1 + MEASURED_PULSES)]
-    run = simulate(_pulse_plant(plant, position), OpenLoop(u), reference=0.0,
+    run = simulate(at_position(plant, position), OpenLoop(u), reference=0.0,
                    duration=len(u) / SAMPLE_RATE, sample_rate=SAMPLE_RATE, substep=substep)
     starts = dwell + len(pulse) * np.arange(2 + MEASURED_PULSES)
     y = run.position[np.minimum(starts, len(run.position) - 1)]

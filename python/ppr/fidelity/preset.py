@@ -12,7 +12,7 @@ import os
 import sys
 import tempfile
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 from .. import __version__
 from .families import calibrated, calibrated_plant
@@ -23,10 +23,16 @@ __all__ = ["choose", "score_families", "main"]
 SUBSTEPS = (10e-6, 5e-6)
 
 
-def choose(scores: dict[str, RobustClaims]) -> str:
+def choose(ranks: Mapping[str, tuple[int, float]]) -> str:
     """The family with the most claims holding robustly; ties by the mean pass rate, then the
-    first name in sorted order (deterministic)."""
-    return max(sorted(scores), key=lambda f: (scores[f].holding, scores[f].mean_pass_rate))
+    first name in sorted order (deterministic). ``ranks``: family -> (claims holding, mean
+    pass rate)."""
+    return max(sorted(ranks), key=lambda f: tuple(ranks[f]))
+
+
+def ranks(scores: Mapping[str, RobustClaims]) -> dict[str, tuple[int, float]]:
+    """``choose``'s input from scores."""
+    return {f: (s.holding, s.mean_pass_rate) for f, s in scores.items()}
 
 
 def score_families(points: int, families: Sequence[str] | None = None) -> dict[str, RobustClaims]:
@@ -53,7 +59,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     table = {**recorded, **{f: {"claims_holding": s.holding, "mean_pass_rate": s.mean_pass_rate,
                                 "pass_rates": {c.claim.id: c.pass_rate for c in s.scores}}
                             for f, s in scores.items()}}
-    best = max(sorted(table), key=lambda f: (table[f]["claims_holding"], table[f]["mean_pass_rate"]))
+    best = choose({f: (t["claims_holding"], t["mean_pass_rate"]) for f, t in table.items()})
     record = {"family": best, "ppr_version": __version__, "points": args.points,
               "substeps_s": list(SUBSTEPS), "scores": dict(sorted(table.items()))}
     out = Path(args.out)

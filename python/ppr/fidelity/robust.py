@@ -26,7 +26,7 @@ from ..errors import InvalidParameter
 from ..monte_carlo.distributions import Uniform
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
-from .calibration import with_values
+from .calibration import value_at, with_values
 from .claims import CLAIMS, ClaimSpec, ClaimValue, evaluate
 from .experiments import gather
 
@@ -38,19 +38,12 @@ HOLD_RATE = 0.9
 _FIXED = ("seed", "modes", "elements", "start_position")
 
 
-def _value(plant: Plant, path: str) -> float:
-    obj: Any = plant
-    for part in path.split(".")[1:]:
-        obj = getattr(obj, part)
-    return float(obj)
-
-
 def friction_paths(plant: Plant) -> list[str]:
     """The friction parameters the neighbourhood scales: every numeric friction path but
     integers, seeds and start positions, and those at 0."""
     paths = [p for p in MonteCarlo(plant, PPR.paper()).paths()
              if p.startswith("plant.friction.") and p.rsplit(".", 1)[1] not in _FIXED]
-    return [p for p in paths if _value(plant, p) != 0.0]
+    return [p for p in paths if value_at(plant, p) != 0.0]
 
 
 def neighbourhood(plant: Plant, points: int, spread: float = 0.05,
@@ -65,7 +58,7 @@ def neighbourhood(plant: Plant, points: int, spread: float = 0.05,
                                repr(points), ">= 1")
     vary = {}
     for p in friction_paths(plant):
-        v = _value(plant, p)
+        v = value_at(plant, p)
         lo, hi = sorted((v * (1 - spread), v * (1 + spread)))
         vary[p] = Uniform(lo, hi)
     spec = MonteCarlo(plant, PPR.paper(), vary=vary, seed=seed)

@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import InvalidParameter
 from ..experiments.common import STEPS
 from . import claims as _claims
-from .experiments import Evidence
+from .experiments import EXPERIMENTS, Evidence
 
 __all__ = ["Presliding", "Breakaway", "PulseDisplacement", "StepMetric", "ClaimMargin",
            "Quantity", "Target", "CLAIM_TARGETS", "residuals"]
@@ -230,7 +230,7 @@ CLAIM_TARGETS: tuple[Target, ...] = tuple(Target(ClaimMargin(c.id), low=0.0, hig
 def needs(targets: Sequence[Target]) -> tuple[str, ...]:
     """The experiments the targets need, in a fixed order."""
     wanted = {n for t in targets for n in t.quantity.needs}
-    return tuple(n for n in ("ppr_steps", "pid_steps", "loading", "pulses") if n in wanted)
+    return tuple(n for n in EXPERIMENTS if n in wanted)
 
 
 def residuals(targets: Sequence[Target], ev: Evidence) -> list[tuple[float, float]]:

@@ -8,7 +8,7 @@ from ..experiments.common import markdown_table
 from ..fidelity import HOLD_RATE, robust_claims
 from ..fidelity.claims import CLAIMS
 from ..fidelity.families import PRESET, calibrated, calibrated_plant
-from ..fidelity.preset import SUBSTEPS, choose
+from ..fidelity.preset import SUBSTEPS, choose, ranks
 from ..plant import Plant
 from .section import Section
 
@@ -54,7 +54,7 @@ def fidelity_section(quick: bool, families: dict[str, Plant] | None = None,
         families = {f: calibrated_plant(f) for f in sorted(runs)}
     points = POINTS[quick] if points is None else points
     scores = {f: robust_claims(p, points=points, substeps=SUBSTEPS) for f, p in families.items()}
-    best = choose(scores)
+    best = choose(ranks(scores))
     names = list(scores)
     rows = [(c.id, c.statement, *(_cell(scores[f].score(c.id)) for f in names)) for c in CLAIMS]
     rows.append(("", "claims holding (pass rate >= 90 %)", *(f"{scores[f].holding} of 7" for f in names)))

@@ -258,26 +258,11 @@ def test_the_search_history_records_every_simulation_and_what_was_met_together()
     assert summary["pairs_never_met_together"] == ["breakaway forward+breakaway backward"]
 
 
-def test_the_paper_preset_is_the_recorded_calibrated_family():
-    from ppr.fidelity.families import PRESET, calibrated, calibrated_plant
-
-    table1 = ppr.Plant.table1()
-    assert table1.friction == ppr.LuGre.paper() and table1.inertia == 2.02e-3
-    paper = ppr.Plant.paper()
-    assert dataclasses.replace(paper, friction=table1.friction) == table1  # only the friction differs
-    if PRESET is None:
-        assert paper == table1
-    else:
-        assert PRESET["family"] in calibrated()
-        assert paper.friction == calibrated_plant(PRESET["family"]).friction
-        assert PRESET["scores"][PRESET["family"]]["claims_holding"] == max(
-            s["claims_holding"] for s in PRESET["scores"].values())
-
-
 def test_every_calibrated_family_lies_inside_its_search_box():
-    from ppr.fidelity.families import bounds, calibrated
+    from ppr import presets
+    from ppr.fidelity.families import bounds
 
-    for family, run in calibrated().items():
+    for family, run in presets.records().items():
         box = bounds(family)
         assert set(run["parameters"]) == set(box), family
         for path, value in run["parameters"].items():

@@ -8,23 +8,20 @@ import math
 import sys
 from typing import Sequence
 
-from . import __version__
+from . import presets
+from ._core import __version__
 from .controllers import PID, PPR
 from .errors import InvalidParameter
-from .friction import GMS, Coulomb, ElastoPlastic, LuGre, StictionSpring
-from .plant import Plant
 from .simulation import SIGNALS, SimulationResult, simulate
 
 __all__ = ["main"]
 
-_FRICTION = {
-    "lugre": LuGre.paper,
-    "elastoplastic": ElastoPlastic.paper,
-    "coulomb": Coulomb.paper,
-    "stiction_spring": StictionSpring.paper,
-    "gms": GMS.paper,
-    "none": lambda: None,
-}
+_FRICTION = presets.FRICTION_MODELS
+
+
+_PRESET_HELP = ("the simulated table, a name of ppr.presets: paper (Table 1 as printed, LuGre "
+                "friction; the default) or a friction family calibrated to the claims C1-C7: "
+                + ", ".join(presets.names()[1:]))
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -45,6 +42,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--out", default="ppr-report", metavar="DIR",
                      help="output folder, replaced if it exists (default: ppr-report)")
+    rep.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
+                     help=_PRESET_HELP)
     rep.add_argument("--quick", action="store_true",
                      help="reduced run for tests, about a minute")
     rep.add_argument("--fidelity-points", type=int, metavar="N",
@@ -60,8 +59,11 @@ def _parser() -> argparse.ArgumentParser:
                      "--kp/--ki/--kd are given; p: P control, Eq. 10 (default: ppr)")
     sim.add_argument("--step", type=float, default=0.1, metavar="MM",
                      help="reference step from rest at 0, mm (default: 0.1)")
-    sim.add_argument("--friction", choices=sorted(_FRICTION), default="lugre",
-                     help="friction model with Table 1's levels (default: lugre)")
+    sim.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
+                     help=_PRESET_HELP)
+    sim.add_argument("--friction", choices=sorted(_FRICTION),
+                     help="replace the preset's friction by this model's paper() preset, with "
+                     "Table 1's levels (default: the preset's own; paper: lugre)")
     sim.add_argument("--duration", type=float, default=2.0, metavar="S",
                      help="length of the run, s (default: 2)")
     sim.add_argument("--sample-rate", type=float, default=250.0, metavar="HZ",
@@ -177,14 +179,19 @@ def _check_output(parser: argparse.ArgumentParser, option: str, path: str | None
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    plant = dataclasses.replace(Plant.table1(), friction=_FRICTION[args.friction]())
+    plant = presets.get(args.preset)
+    if args.friction is not None:
+        plant = dataclasses.replace(plant, friction=_FRICTION[args.friction]())
+    kinds = {type(make()): name for name, make in _FRICTION.items() if name != "none"}
+    friction = "none" if plant.friction is None else kinds[type(plant.friction)]
     controller = _controller(args)
     result = simulate(plant, controller, reference=args.step, duration=args.duration,
                       sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper)
     m = result.step_metrics(tolerance=args.tolerance)
     rows = [
         ("controller", repr(controller)),
-        ("friction", args.friction),
+        ("preset", args.preset),
+        ("friction", friction),
         ("step [mm]", f"{args.step:g}"),
         (f"settling time to +-{args.tolerance * 1e3:g} um [s]", _format(m.settling_time)),
         ("overshoot [%]", _format(m.overshoot, digits=2)),
@@ -206,7 +213,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
         matplotlib.use("Agg")
         fig = result.plot()
-        fig.suptitle(f"{args.controller.upper()} step of {args.step:g} mm, {args.friction} friction")
+        fig.suptitle(f"{args.controller.upper()} step of {args.step:g} mm, {args.preset}, {friction} friction")
         fig.savefig(args.plot, dpi=110)
         print(f"{'plot':<{width}}  {args.plot}")
     if args.csv:
@@ -245,7 +252,8 @@ def _reproduce(args: argparse.Namespace) -> int:
     if args.fidelity_points is not None and args.fidelity_points < 1:
         print(f"ppr reproduce: error: --fidelity-points {args.fidelity_points}: must be >= 1", file=sys.stderr)
         return 2
-    result = reproduce(args.out, quick=args.quick, fidelity_points=args.fidelity_points)
+    result = reproduce(args.out, quick=args.quick, plant=presets.get(args.preset),
+                       fidelity_points=args.fidelity_points)
     claims = [c for s in result.sections for c in s.claims]
     held = sum(c.holds for c in claims)
     print(f"wrote {result.folder}/report.md, report.html, results.json and "

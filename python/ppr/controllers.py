@@ -15,15 +15,18 @@ from typing import ClassVar, Literal, Sequence, Union
 
 import numpy as np
 
-from . import _core
+from ._core import (
+    ControllerStepper as _ControllerStepper,
+    validate_controller as _validate_controller,
+)
 
 __all__ = ["PID", "PPR", "OpenLoop", "Controller", "ControllerStepper"]
 
-ControllerStepper = _core.ControllerStepper
+ControllerStepper = _ControllerStepper
 
 
 class _Steppable:
-    def stepper(self, sample_rate: float = 250.0) -> _core.ControllerStepper:
+    def stepper(self, sample_rate: float = 250.0) -> _ControllerStepper:
         """A stateful controller for a real axis at ``sample_rate`` (Hz).
 
         Returns
@@ -32,7 +35,7 @@ class _Steppable:
             With ``step(reference, measured) -> volts`` (positions in mm), ``region``
             (0-3 for PPR, -1 otherwise), ``ramp`` (PPR's ``u_r`` in V) and ``reset()``.
         """
-        return _core.ControllerStepper(self, sample_rate)
+        return _ControllerStepper(self, sample_rate)
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,7 @@ class PID(_Steppable):
     _kind: ClassVar[str] = "pid"
 
     def __post_init__(self) -> None:
-        _core.validate_controller(self)
+        _validate_controller(self)
 
     @classmethod
     def paper(cls) -> "PID":
@@ -126,7 +129,7 @@ class PPR(_Steppable):
     _kind: ClassVar[str] = "ppr"
 
     def __post_init__(self) -> None:
-        _core.validate_controller(self)
+        _validate_controller(self)
 
     @classmethod
     def paper(cls) -> "PPR":
@@ -159,7 +162,7 @@ class OpenLoop(_Steppable):
 
     def __init__(self, voltages: Sequence[float] | np.ndarray) -> None:
         object.__setattr__(self, "voltages", tuple(float(v) for v in np.ravel(voltages)))
-        _core.validate_controller(self)
+        _validate_controller(self)
 
 
 Controller = Union[PID, PPR, OpenLoop]

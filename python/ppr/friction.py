@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass, fields
 from typing import ClassVar, Union
 
-from . import _core
+from ._core import validate_friction as _validate_friction
 
 __all__ = ["LuGre", "ElastoPlastic", "Coulomb", "StictionSpring", "GMS", "FrictionModel",
            "FrictionVariation", "DwellStiction"]
@@ -86,7 +86,7 @@ class FrictionVariation:
 
     def __post_init__(self) -> None:
         # validated by the core, as part of a friction model
-        _core.validate_friction(_Probe(self, None))
+        _validate_friction(_Probe(self, None))
 
 
 @dataclass(frozen=True)
@@ -122,7 +122,7 @@ class DwellStiction:
     _kind: ClassVar[str] = "dwell_stiction"
 
     def __post_init__(self) -> None:
-        _core.validate_friction(_Probe(None, self))
+        _validate_friction(_Probe(None, self))
 
 
 class _Probe:
@@ -192,7 +192,7 @@ class LuGre:
     _kind: ClassVar[str] = "lugre"
 
     def __post_init__(self) -> None:
-        _core.validate_friction(self)
+        _validate_friction(self)
 
     @classmethod
     def paper(cls) -> "LuGre":
@@ -245,7 +245,7 @@ class ElastoPlastic:
     _kind: ClassVar[str] = "elastoplastic"
 
     def __post_init__(self) -> None:
-        _core.validate_friction(self)
+        _validate_friction(self)
 
     @classmethod
     def paper(cls) -> "ElastoPlastic":
@@ -297,7 +297,7 @@ class Coulomb:
     _kind: ClassVar[str] = "coulomb"
 
     def __post_init__(self) -> None:
-        _core.validate_friction(self)
+        _validate_friction(self)
 
     @classmethod
     def paper(cls) -> "Coulomb":
@@ -355,7 +355,7 @@ class StictionSpring:
     _kind: ClassVar[str] = "stiction_spring"
 
     def __post_init__(self) -> None:
-        _core.validate_friction(self)
+        _validate_friction(self)
 
     @classmethod
     def paper(cls) -> "StictionSpring":
@@ -446,7 +446,7 @@ class GMS:
     _kind: ClassVar[str] = "gms"
 
     def __post_init__(self) -> None:
-        _core.validate_friction(self)
+        _validate_friction(self)
 
     @classmethod
     def paper(cls) -> "GMS":

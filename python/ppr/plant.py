@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from . import _core
+from ._core import validate_plant as _validate_plant, validate_sensor as _validate_sensor
 from .friction import FrictionModel, LuGre
 
 __all__ = ["Plant", "Sensor"]
@@ -32,7 +31,7 @@ class Sensor:
     _kind: ClassVar[str] = "sensor"
 
     def __post_init__(self) -> None:
-        _core.validate_sensor(self)
+        _validate_sensor(self)
 
     @classmethod
     def paper(cls) -> "Sensor":
@@ -90,23 +89,28 @@ class Plant:
     _kind: ClassVar[str] = "plant"
 
     def __post_init__(self) -> None:
-        _core.validate_plant(self)
+        _validate_plant(self)
 
     @classmethod
     def paper(cls) -> "Plant":
-        """The paper preset: Table 1's motor, amplifier and screw, the 1 um sensor, and the
-        friction model and parameters under which the most of the paper's claims C1-C7 hold
-        (:data:`ppr.fidelity.families.PRESET`, chosen by the robust scoring of
-        ``ppr reproduce``); :meth:`table1` when none is recorded."""
-        from .fidelity.families import preset_friction
+        """Table 1 of the paper as printed, with the LuGre friction preset and the 1 um sensor.
 
-        friction = preset_friction()
-        plant = cls.table1()
-        return plant if friction is None else dataclasses.replace(plant, friction=friction)
+        Motor, amplifier and screw: ``J`` = 2.02e-3 N m s^2, ``D`` = 50.46e-3 / 13.85e-3
+        N m/(rad/s) forward / backward, ``G_r`` = 4 / (2 pi) mm/rad, ``K_A`` = 19.88,
+        ``K_B`` = 0.278 V/(rad/s), ``K_T`` = 0.278 N m/A, ``L`` = 1.1 mH, ``R`` = 0.53 ohm;
+        friction (:meth:`ppr.LuGre.paper`): ``K_s`` = 72 / 79 N m/rad, ``T_c`` = 0.20 / 0.41
+        N m, ``T_s`` = 0.44 / 0.67 N m, with the LuGre dynamics the paper does not print
+        (Stribeck velocity 5e-3 rad/s, critically damped bristles, see :class:`ppr.LuGre`).
+        The same plant as the Rust core's ``Plant::paper()``.
 
-    @classmethod
-    def table1(cls) -> "Plant":
-        """Table 1 exactly, the :meth:`ppr.LuGre.paper` friction and the 1 um sensor."""
+        Why LuGre: it keeps every value of Table 1, has presliding (Eq. 22) and the
+        static-to-Coulomb drop, and under it the paper's headline holds (PPR settles to 1 um
+        within 0.5 s, overshoot at most 1.5 um, on the six paper steps). What it does not
+        reproduce is listed, with the numbers, by ``ppr reproduce`` (among them the best PID's
+        10-60 % overshoot and long-lasting 2-3 um errors, and the pulse-to-pulse scatter of
+        Figs. 9-11: the model is deterministic). Friction calibrated to the paper's claims
+        is in :mod:`ppr.presets`, under its own names.
+        """
         return cls(
             inertia=2.02e-3,
             damping_forward=50.46e-3,
@@ -121,3 +125,8 @@ class Plant:
             sensor=Sensor.paper(),
             voltage_limit=None,
         )
+
+    @classmethod
+    def table1(cls) -> "Plant":
+        """Alias of :meth:`paper`: Table 1 exactly, :meth:`ppr.LuGre.paper`, the 1 um sensor."""
+        return cls.paper()

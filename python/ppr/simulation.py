@@ -7,7 +7,11 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from . import _core
+from ._core import (
+    sample_times as _sample_times,
+    simulate as _simulate,
+    step_metrics as _step_metrics,
+)
 from .controllers import Controller
 from .errors import InvalidParameter
 from .plant import Plant
@@ -138,7 +142,7 @@ class SimulationResult:
         count), stuck periods within the measured error band ``stuck_band`` (mm,
         ``0 <= low <= high``; default 1.5-4 um)."""
         low, high = stuck_band
-        m = _core.step_metrics(self.time, self.reference, self.position, self.measured,
+        m = _step_metrics(self.time, self.reference, self.position, self.measured,
                                self.region, tolerance, (float(low), float(high)))
         m["region_samples"] = tuple(m["region_samples"])
         return StepMetrics(tolerance=float(tolerance), stuck_band=(float(low), float(high)), **m)
@@ -205,7 +209,7 @@ def _reference_array(reference: Any, duration: float, sample_rate: float, subste
     if type(reference) is float or type(reference) is int:
         return np.array([reference], dtype=float)
     if callable(reference):
-        t = _core.sample_times(duration, sample_rate, substep)  # checks the run's size first
+        t = _sample_times(duration, sample_rate, substep)  # checks the run's size first
         values = np.asarray(reference(t), dtype=float)
         return np.broadcast_to(values, t.shape).astype(float)
     values = np.asarray(reference, dtype=float)
@@ -277,7 +281,7 @@ def simulate(
             "seed", repr(seed), "an integer in [0, 2**64)",
         )
     r = _reference_array(reference, float(duration), float(sample_rate), float(substep))
-    out = _core.simulate(
+    out = _simulate(
         plant, controller, np.ascontiguousarray(r, dtype=float), float(duration),
         float(sample_rate), float(substep), int(seed), bool(computation_delay), str(stepper),
     )

@@ -4,6 +4,7 @@
 
 mod convert;
 mod errors;
+mod presets;
 mod stepper;
 mod sweep;
 
@@ -247,6 +248,7 @@ fn breakaway_voltage(plant: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(presets::paper_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_friction, m)?)?;
     m.add_function(wrap_pyfunction!(validate_sensor, m)?)?;

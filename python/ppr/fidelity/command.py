@@ -9,7 +9,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from .. import __version__
+from .._core import __version__
 from .calibration import calibrate, value_at
 from .families import base_plant, bounds
 from .targets import CLAIM_TARGETS

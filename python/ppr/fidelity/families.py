@@ -1,28 +1,28 @@
-"""The friction model families calibrated to the claims, with their search boxes, and the
-calibrated parameter sets shipped with ppr (``calibrated.json``).
+"""The friction model families calibrated to the claims and their search boxes; the
+calibrated parameter sets shipped with ppr are read by :mod:`ppr.presets`
+(``ppr/data/calibrated.json``).
 
 Every family starts from Table 1's plant with its ``paper()`` preset. The friction levels may
 move +-20 % around Table 1 (the paper identified them, Sec. 2); the dynamic parameters
 (stiffness, Stribeck velocity, damping, breakaway ratio) range widely: they are what the
 claims constrain. ``gms_table1`` is the GMS model with Table 1's levels kept and fewer free
-parameters (a smaller search), started from its analytic fit to C6. ``calibrated.json`` is written by ``ppr calibrate --claims FAMILY`` and
-records, per family, the settings of the run that produced it, so it can be re-made.
+parameters (a smaller search), started from its analytic fit to C6. ``calibrated.json`` is
+written by ``ppr calibrate FAMILY --out FILE`` and records, per family, the settings of the
+run that produced it, so it can be re-made. ``paper`` is Table 1 itself (an empty box).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import functools
-import json
-from importlib import resources
 from typing import Any, Callable
 
 from .. import friction as _friction
+from .. import presets
 from ..errors import InvalidParameter
 from ..plant import Plant
 from .calibration import with_values
 
-__all__ = ["FAMILIES", "base_plant", "bounds", "calibrated", "calibrated_plant"]
+__all__ = ["FAMILIES", "base_plant", "bounds", "calibrated_plant"]
 
 _LEVELS = {"coulomb_forward": 0.20, "coulomb_backward": 0.41, "static_forward": 0.44, "static_backward": 0.67}
 
@@ -53,8 +53,8 @@ def _families() -> dict[str, tuple[Callable[[], Any], dict[str, tuple[float, flo
                               "plant.friction.spread": (0.0, 3.0),
                               "plant.friction.attraction": (0.5, 200.0),
                               "plant.friction.asperity_spread": (0.0, 0.6)})
-    # the Table 1 preset itself, not calibrated (an empty box): ppr.Plant.table1()
-    out["lugre_table1"] = (_friction.LuGre.paper, {})
+    # the Table 1 preset itself, not calibrated (an empty box): ppr.Plant.paper()
+    out[presets.PAPER] = (_friction.LuGre.paper, {})
     out["gms_table1"] = (_gms_table1, {**_stiffness(50.0, 250.0),
                                        "plant.friction.stribeck_velocity": (5e-3, 0.2),
                                        "plant.friction.bristle_damping": (0.05, 2.0),
@@ -89,8 +89,8 @@ def _family(name: str) -> tuple[Callable[[], Any], dict[str, tuple[float, float]
 
 
 def base_plant(family: str) -> Plant:
-    """Table 1's plant (:meth:`ppr.Plant.table1`) with the family's ``paper()`` friction."""
-    return dataclasses.replace(Plant.table1(), friction=_family(family)[0]())
+    """Table 1's plant (:meth:`ppr.Plant.paper`) with the family's ``paper()`` friction."""
+    return dataclasses.replace(Plant.paper(), friction=_family(family)[0]())
 
 
 def bounds(family: str) -> dict[str, tuple[float, float]]:
@@ -98,34 +98,8 @@ def bounds(family: str) -> dict[str, tuple[float, float]]:
     return dict(_family(family)[1])
 
 
-def calibrated() -> dict[str, dict[str, Any]]:
-    """The shipped calibration runs: family -> {"parameters": ..., "settings": ..., ...}."""
-    text = resources.files(__package__).joinpath("calibrated.json").read_text()
-    return json.loads(text)
-
-
-def _preset() -> dict[str, Any] | None:
-    path = resources.files(__package__).joinpath("preset.json")
-    return json.loads(path.read_text()) if path.is_file() else None
-
-
-#: The paper preset: ``{"family": ..., "scores": ...}`` (``preset.json``, written from the robust
-#: scoring of ``ppr reproduce``), or None (then :meth:`ppr.Plant.paper` is Table 1 with LuGre).
-PRESET = _preset()
-
-
-@functools.lru_cache(maxsize=1)
-def preset_friction() -> Any:
-    """The friction of :meth:`ppr.Plant.paper`: the preset family as calibrated, or None."""
-    if PRESET is None:
-        return None
-    return calibrated_plant(PRESET["family"]).friction
-
-
 def calibrated_plant(family: str) -> Plant:
-    """Table 1's plant with the family's friction as calibrated to the claims."""
-    runs = calibrated()
-    if family not in runs:
-        raise InvalidParameter(f"invalid parameter family = {family!r}: calibrated are {sorted(runs)}",
-                               "family", repr(family), ", ".join(sorted(runs)))
-    return with_values(base_plant(family), runs[family]["parameters"])
+    """Table 1's plant with the family's friction as calibrated to the claims
+    (:func:`ppr.presets.get`: ``"paper"`` is Table 1 itself)."""
+    _family(family)
+    return presets.get(family)

@@ -14,8 +14,9 @@ import tempfile
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from .. import __version__
-from .families import calibrated, calibrated_plant
+from .._core import __version__
+from .. import presets
+from .families import calibrated_plant
 from .robust import RobustClaims, robust_claims
 
 __all__ = ["choose", "score_families", "main"]
@@ -37,7 +38,7 @@ def ranks(scores: Mapping[str, RobustClaims]) -> dict[str, tuple[int, float]]:
 
 def score_families(points: int, families: Sequence[str] | None = None) -> dict[str, RobustClaims]:
     """Every calibrated family (or ``families``) scored over ``points`` neighbours x ``SUBSTEPS``."""
-    names = sorted(calibrated()) if families is None else list(families)
+    names = list(presets.names()) if families is None else list(families)
     return {f: robust_claims(calibrated_plant(f), points=points, substeps=SUBSTEPS) for f in names}
 
 

@@ -3,8 +3,9 @@
 ::
 
     [base]
-    plant = "paper"             # Table 1
-    friction = "lugre"          # lugre | elastoplastic | coulomb | stiction_spring | gms | none
+    plant = "paper"             # a preset of ppr.presets: paper (Table 1, LuGre) or a calibrated family
+    friction = "lugre"          # optional, replaces the preset's friction by its paper() model:
+                                # lugre | elastoplastic | coulomb | stiction_spring | gms | none
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
     gains = { kp = 1.0 }        # optional: any field of the controller
     reference = 0.1             # mm
@@ -34,16 +35,13 @@ from typing import Any
 
 from ..controllers import PID, PPR
 from ..errors import InvalidParameter
-from ..friction import GMS, Coulomb, ElastoPlastic, LuGre, StictionSpring
-from ..plant import Plant
+from .. import presets
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
 
 __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 
-FRICTION = {"lugre": LuGre.paper, "elastoplastic": ElastoPlastic.paper, "coulomb": Coulomb.paper,
-            "stiction_spring": StictionSpring.paper, "gms": GMS.paper,
-            "none": lambda: None}
+FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
               "tolerance", "sample_rate", "substep", "trials", "stuck_band"}
@@ -130,10 +128,12 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
     unknown = sorted(set(base) - _BASE_KEYS)
     if unknown:
         raise ConfigError(f"base.{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(_BASE_KEYS))})")
-    if base.get("plant", "paper") != "paper":
-        raise ConfigError("base.plant", f"must be \"paper\", got {base['plant']!r}")
-    friction = base.get("friction", "lugre")
-    if friction not in FRICTION:
+    preset = base.get("plant", presets.PAPER)
+    if preset not in presets.names():
+        raise ConfigError("base.plant", f"must be a preset name ({', '.join(presets.names())}), "
+                          f"got {preset!r}")
+    friction = base.get("friction")
+    if friction is not None and friction not in FRICTION:
         raise ConfigError("base.friction", f"must be one of {', '.join(FRICTION)}, got {friction!r}")
     name = base.get("controller", "ppr")
     if name not in CONTROLLER:
@@ -151,7 +151,9 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
         controller = dataclasses.replace(controller, **gains)
     except InvalidParameter as exc:
         raise ConfigError(f"base.gains.{exc.name or ''}".rstrip("."), str(exc)) from exc
-    plant = dataclasses.replace(Plant.table1(), friction=FRICTION[friction]())
+    plant = presets.get(preset)
+    if friction is not None:
+        plant = dataclasses.replace(plant, friction=FRICTION[friction]())
     kwargs: dict[str, Any] = {}
     for k in ("reference", "duration", "tolerance", "sample_rate", "substep"):
         if k in base:

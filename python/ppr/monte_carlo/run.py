@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .. import _core
+from .._core import sweep_run as _sweep_run
 from ..errors import InvalidParameter
 from .progress import make_progress
 from .result import METRICS, SweepResult
@@ -18,7 +18,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["run", "run_chunk", "DEFAULT_CHUNK"]
 
-#: Trials per ``_core.sweep_run`` call (each call runs its trials on all threads).
+#: Trials per ``_sweep_run`` call (each call runs its trials on all threads).
 DEFAULT_CHUNK = 1000
 
 
@@ -28,7 +28,7 @@ def run_chunk(spec: "MonteCarlo", start: int, stop: int, threads: int | None = N
     Module-level and fed only picklable arguments, so any ``concurrent.futures.Executor``
     (a process pool, dask's ``Client.get_executor()``) can run it.
     """
-    return _core.sweep_run(spec._core_args(), int(start), int(stop), threads)
+    return _sweep_run(spec._core_args(), int(start), int(stop), threads)
 
 
 def _count(name: str, value: Any, minimum: int) -> int:
@@ -60,7 +60,7 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
     trials : int, optional
         Number of trials, >= 1; default: the grid size (required without a ``Grid``).
     threads : int, optional
-        Threads of each ``_core.sweep_run`` call; None: all cores (with an ``executor``:
+        Threads of each ``_sweep_run`` call; None: all cores (with an ``executor``:
         1 per chunk job, the executor provides the parallelism). The GIL is released.
         The results do not depend on it, bit for bit.
     executor : concurrent.futures.Executor, optional

@@ -6,7 +6,12 @@ import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Mapping
 
-from .. import _core
+from .._core import (
+    sweep_paths as _sweep_paths,
+    sweep_trial_seed as _sweep_trial_seed,
+    sweep_trial_values as _sweep_trial_values,
+    sweep_validate as _sweep_validate,
+)
 from ..controllers import PID, PPR
 from ..errors import InvalidParameter
 from ..plant import Plant
@@ -117,7 +122,7 @@ class MonteCarlo:
         object.__setattr__(self, "stuck_band", (
             _number("stuck_band.low", band[0], "a finite number >= 0 (mm)", lambda v: v >= 0),
             _number("stuck_band.high", band[1], "a finite number >= stuck_band.low (mm)", lambda v: True)))
-        _core.sweep_validate(self._core_args())
+        _sweep_validate(self._core_args())
 
     def __hash__(self) -> int:
         return hash((self.plant, self.controller, tuple(self.vary.items()), self.reference,
@@ -147,21 +152,21 @@ class MonteCarlo:
         return [p for p, _ in self.grid] + [p for p, _ in self.varied]
 
     def _core_args(self) -> tuple:
-        """The sweep as the core reads it (``_core.SweepArgs``)."""
+        """The sweep as the core reads it (``ppr._core.SweepArgs`` in the stubs)."""
         return (self.plant, self.controller, self.reference, self.duration, self.sample_rate,
                 self.substep, self.seed, self.tolerance, self.stuck_band, self.varied, self.grid)
 
     def paths(self) -> list[str]:
         """Every path this plant and controller allow in ``vary`` (incl. ``"reference"``)."""
-        return list(_core.sweep_paths(self.plant, self.controller))
+        return list(_sweep_paths(self.plant, self.controller))
 
     def trial_values(self, trial: int) -> list[tuple[str, float]]:
         """The values trial ``trial`` uses, ``(path, value)``, as the core draws them."""
-        return list(_core.sweep_trial_values(self._core_args(), int(trial)))
+        return list(_sweep_trial_values(self._core_args(), int(trial)))
 
     def trial_seed(self, trial: int) -> int:
         """The sensor-noise seed of trial ``trial`` (``seed`` of :func:`ppr.simulate` to replay it)."""
-        return int(_core.sweep_trial_seed(self.seed, int(trial)))
+        return int(_sweep_trial_seed(self.seed, int(trial)))
 
     # -- running -------------------------------------------------------------------------
 

@@ -7,7 +7,8 @@ from typing import Any
 from ..experiments.common import markdown_table
 from ..fidelity import HOLD_RATE, robust_claims
 from ..fidelity.claims import CLAIMS
-from ..fidelity.families import PRESET, calibrated, calibrated_plant
+from .. import presets
+from ..fidelity.families import calibrated_plant
 from ..fidelity.preset import SUBSTEPS, choose, ranks
 from ..plant import Plant
 from .section import Section
@@ -37,21 +38,19 @@ def _cell(s: Any) -> str:
 
 
 def _preset_note(best: str) -> str:
-    if PRESET is None:
-        return "No preset is recorded: `ppr.Plant.paper()` is Table 1 with LuGre (`ppr.Plant.table1()`)."
-    recorded = PRESET["family"]
-    agree = "the same" if recorded == best else f"this run's scoring picks {best} instead"
-    return (f"The paper preset `ppr.Plant.paper()` is the calibrated **{recorded}** (recorded in "
-            f"`ppr/fidelity/preset.json` from a {PRESET['points']}-point scoring; {agree}).")
+    if best == presets.PAPER:
+        return "That is the paper preset `ppr.Plant.paper()`, Table 1 with LuGre."
+    return (f"It is `ppr.presets.calibrated({best!r})`; the paper preset `ppr.Plant.paper()` stays "
+            "Table 1 with LuGre (`paper` in the table).")
 
 
 def fidelity_section(quick: bool, families: dict[str, Plant] | None = None,
                      points: int | None = None) -> Section:
     """Score every calibrated family (or ``families``) on the claims C1-C7 over ``points``
     neighbours (default 64, quick 3)."""
-    runs = calibrated()
+    runs = presets.records()
     if families is None:
-        families = {f: calibrated_plant(f) for f in sorted(runs)}
+        families = {f: calibrated_plant(f) for f in presets.names()}
     points = POINTS[quick] if points is None else points
     scores = {f: robust_claims(p, points=points, substeps=SUBSTEPS) for f, p in families.items()}
     best = choose(ranks(scores))
@@ -68,7 +67,7 @@ def fidelity_section(quick: bool, families: dict[str, Plant] | None = None,
     body = (
         "Each friction family was calibrated to the seven claims C1-C7 (`ppr calibrate FAMILY`, "
         "differential evolution on the claims' margins at a 10 us sub-step, recorded in "
-        "`ppr/fidelity/calibrated.json`) and is scored here robustly: every friction parameter "
+        "`ppr/data/calibrated.json`) and is scored here robustly: every friction parameter "
         f"scaled by an independent factor in 1 +- 5 %, {points} such neighbours, each simulated with "
         f"sub-steps of {', '.join(f'{h * 1e6:g} us' for h in SUBSTEPS)}; a claim holds when it holds "
         f"in at least {100 * HOLD_RATE:.0f} % of the {points * len(SUBSTEPS)} evaluations. Cells: pass "

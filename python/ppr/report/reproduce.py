@@ -10,7 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-from .. import __version__
+from .. import presets
+from .._core import __version__
 from ..experiments.steps import step_comparison
 from ..plant import Plant
 from . import fidelity_section, ident_sections, loop_sections, pulse_sections
@@ -29,14 +30,13 @@ numbers.
 
 
 def _describe(plant: Plant) -> str:
-    from ..fidelity.families import PRESET
-
-    if plant != Plant.paper():
-        return "a plant given to `reproduce`"
-    if PRESET is None:
-        return "`ppr.Plant.paper()`: Table 1 with the LuGre preset"
-    return (f"`ppr.Plant.paper()`: Table 1 with the {PRESET['family']} friction calibrated to the "
-            "claims C1-C7, see the fidelity section")
+    for name in presets.names():
+        if plant == presets.get(name):
+            if name == presets.PAPER:
+                return "preset `paper`, `ppr.Plant.paper()`: Table 1 as printed with the LuGre friction"
+            return (f"preset `{name}`, `ppr.presets.calibrated({name!r})`: Table 1's motor and screw "
+                    f"with the {name} friction calibrated to the claims C1-C7")
+    return "a plant given to `reproduce`"
 
 
 @dataclass(frozen=True)

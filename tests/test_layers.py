@@ -1,0 +1,43 @@
+"""The Python layers import downwards only: the import-linter contract in pyproject.toml."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_import_linter_contract_is_kept():
+    exe = shutil.which("lint-imports")
+    assert exe is not None, "import-linter is a test dependency (pip install '.[test]')"
+    run = subprocess.run([exe, "--config", str(ROOT / "pyproject.toml"), "--no-cache"],
+                         cwd=ROOT, capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
+    assert "1 kept, 0 broken" in run.stdout
+
+
+def test_the_parameter_layer_imports_nothing_above_it():
+    """Importing the parameter types (and the presets leaf) loads no higher layer."""
+    code = ("import sys; import ppr.presets; "
+            "print(sorted(m for m in sys.modules if m.startswith('ppr.')))")
+    # ppr/__init__ imports everything; load the submodules without it.
+    stub = ("import importlib.util, sys, types, pathlib; "
+            "import ppr as real; path = list(real.__path__); "
+            "[sys.modules.pop(m) for m in list(sys.modules) if m == 'ppr' or m.startswith('ppr.')]; "
+            "pkg = types.ModuleType('ppr'); pkg.__path__ = path; sys.modules['ppr'] = pkg; ")
+    run = subprocess.run([sys.executable, "-c", stub + code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    loaded = set(eval(run.stdout))
+    assert loaded <= {"ppr._core", "ppr.errors", "ppr.friction", "ppr.plant", "ppr.presets"}, loaded
+
+
+@pytest.mark.parametrize("module", ["plant", "friction", "controllers", "errors", "presets"])
+def test_no_parameter_module_imports_the_package_root(module):
+    """``from . import X`` of the root would pull every layer in through ``ppr/__init__``."""
+    text = (ROOT / "python" / "ppr" / f"{module}.py").read_text()
+    assert "from . import" not in text and "import ppr" not in text.replace("import ppr.", "")

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import re
 import shutil
+import stat
 import subprocess
 import sys
 
@@ -291,10 +293,102 @@ def test_simulate_writes_plot_and_csv(tmp_path, capsys):
 @pytest.mark.parametrize("option, path, reason", [
     ("--csv", "/nonexistent-folder/x.csv", "does not exist"),
     ("--plot", "step.jpg", "must be a .png file"),
+    ("--csv", "{file}/x.csv", "is not a folder"),
+    ("--plot", "{file}/x.png", "is not a folder"),
+    ("--csv", "{folder}", "is a folder"),
 ])
-def test_simulate_rejects_unwritable_outputs_before_running(option, path, reason, capsys):
+def test_simulate_rejects_unwritable_outputs_before_running(option, path, reason, capsys, tmp_path,
+                                                            monkeypatch):
+    (tmp_path / "file").write_text("")
+    path = path.format(file=tmp_path / "file", folder=tmp_path)
+    monkeypatch.setattr(ppr.cli, "simulate", lambda *a, **k: pytest.fail("ran before the check"))
     with pytest.raises(SystemExit) as info:
         ppr.cli.main(["simulate", option, path])
     assert info.value.code == 2
     err = capsys.readouterr().err
-    assert reason in err and err.count("error:") == 1
+    assert reason in err and err.count("error:") == 1 and path in err
+    assert len(reason_lines(err)) == 1
+
+
+@pytest.mark.parametrize("option, name", [("--csv", "step.csv"), ("--plot", "step.png")])
+def test_simulate_write_failure_after_the_run_is_one_line(option, name, capsys, tmp_path, monkeypatch):
+    """The output folder is removed during the run: one line naming the file, exit 1."""
+    folder = tmp_path / "out"
+    folder.mkdir()
+    real = ppr.cli.simulate
+
+    def run_then_lose_the_folder(*args, **kwargs):
+        result = real(*args, **kwargs)
+        folder.rmdir()
+        return result
+
+    monkeypatch.setattr(ppr.cli, "simulate", run_then_lose_the_folder)
+    path = str(folder / name)
+    code, out, err = run(capsys, "simulate", "--duration", "0.2", option, path)
+    assert code == 1 and SETTLING in out
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert err.startswith(f"ppr simulate: error: cannot write {path}: ")
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077])
+def test_simulate_outputs_get_the_umask(capsys, tmp_path, umask):
+    old = os.umask(umask)
+    try:
+        code, _, err = run(capsys, "simulate", "--duration", "0.2", "--csv", str(tmp_path / "s.csv"),
+                           "--plot", str(tmp_path / "s.png"))
+    finally:
+        os.umask(old)
+    assert code == 0, err
+    for name in ("s.csv", "s.png"):
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o666 & ~umask, name
+
+
+def test_reproduce_refuses_an_unwritable_out_before_any_work(capsys, tmp_path, monkeypatch):
+    import ppr.report
+
+    (tmp_path / "file").write_text("")
+    monkeypatch.setattr(ppr.report, "reproduce", lambda *a, **k: pytest.fail("ran before the check"))
+    for out in (tmp_path / "file", tmp_path / "file" / "report"):
+        code, stdout, err = run(capsys, "reproduce", "--out", str(out))
+        assert code == 2 and stdout == ""
+        assert len(err.strip().splitlines()) == 1 and str(out) in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("failure", ["folder removed", "figure write fails"])
+def test_reproduce_write_failure_after_the_work_is_one_line(capsys, tmp_path, monkeypatch, failure):
+    import ppr.report
+    from ppr.files import staged_folder
+
+    parent = tmp_path / "reports"
+    parent.mkdir()
+    out = parent / "report"
+
+    def fake_reproduce(target, **kwargs):
+        with staged_folder(target) as staging:
+            (staging / "report.md").write_text("done")
+            if failure == "folder removed":
+                shutil.rmtree(parent)
+            else:
+                raise PermissionError(13, "Permission denied", str(staging / "fig.png"))
+
+    monkeypatch.setattr(ppr.report, "reproduce", fake_reproduce)
+    code, _, err = run(capsys, "reproduce", "--out", str(out))
+    assert code == 1
+    assert err.count("\n") == 1 and "Traceback" not in err, err
+    assert err.startswith(f"ppr reproduce: error: cannot write {out}: ")
+
+
+def test_calibrate_without_scipy_says_how_to_install_it(capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "scipy", None)
+    code, _, err = run(capsys, "calibrate", "lugre", "--maxiter", "1")
+    assert code == 2 and "pip install 'ppr[calibrate]'" in err and "Traceback" not in err
+
+
+def test_calibrate_refuses_an_unwritable_out_before_any_work(capsys, tmp_path, monkeypatch):
+    import ppr.fidelity.command
+
+    (tmp_path / "file").write_text("")
+    monkeypatch.setattr(ppr.fidelity.command, "calibrate", lambda *a, **k: pytest.fail("ran"))
+    out = tmp_path / "file" / "fit.json"
+    code, _, err = run(capsys, "calibrate", "lugre", "--out", str(out))
+    assert code == 2 and str(out) in err and len(err.strip().splitlines()) == 1

@@ -220,6 +220,33 @@ def test_save_load_round_trip(base_run, tmp_path, ext):
     assert sorted(os.listdir(tmp_path)) == [path.name]
 
 
+def test_csv_header_states_the_units(base_run, tmp_path):
+    path = tmp_path / "sweep.csv"
+    base_run.save(path)
+    header = path.read_text().splitlines()[0].split(",")
+    assert header[:2] == ["trial", "status"]
+    for column in ("settling_time [s]", "overshoot [%]", "overshoot_abs [mm]", "pulse_count [-]",
+                   "region_0 [samples]", "plant.inertia [N m s^2]"):
+        assert column in header, header
+    assert ppr.SweepResult.load(path).data.dtype.names == base_run.data.dtype.names
+    # a file written before the units were in the header still loads
+    old = tmp_path / "old.csv"
+    old.write_text(path.read_text().replace(",".join(header), ",".join(base_run.data.dtype.names), 1))
+    back = ppr.SweepResult.load(old).data
+    for name in base_run.data.dtype.names:
+        np.testing.assert_array_equal(back[name], base_run.data[name])
+
+
+def test_units_in_pandas_and_parquet(base_run, tmp_path):
+    pa = pytest.importorskip("pyarrow.parquet")
+    assert base_run.to_pandas().attrs["units"]["settling_time"] == "s"
+    path = tmp_path / "sweep.parquet"
+    base_run.save(path)
+    schema = pa.read_schema(path)
+    assert schema.field("plant.inertia").metadata == {b"unit": b"N m s^2"}
+    assert schema.field("peak").metadata == {b"unit": b"mm"}
+
+
 def test_failed_save_leaves_nothing(base_run, tmp_path, monkeypatch):
     def boom(*a, **k):
         raise OSError("disk full")

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
 import re
+import stat
 from pathlib import Path
 
 import pytest
@@ -17,8 +19,18 @@ PNG = b"\x89PNG\r\n\x1a\n"
 @pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("reproduce") / "report"
-    assert main(["reproduce", "--quick", "--out", str(out)]) == 0
+    umask = os.umask(0o022)  # the modes below are this umask's
+    try:
+        assert main(["reproduce", "--quick", "--out", str(out)]) == 0
+    finally:
+        os.umask(umask)
     return out
+
+
+def test_the_report_gets_the_umask(report):
+    assert stat.S_IMODE(report.stat().st_mode) == 0o755
+    for name in ("report.md", "report.html", "results.json"):
+        assert stat.S_IMODE((report / name).stat().st_mode) == 0o644, name
 
 
 def test_the_three_documents_exist(report):

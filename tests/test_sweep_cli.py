@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import os
 import pathlib
+import stat
 import subprocess
 import sys
+import tempfile
 import textwrap
 
 import numpy as np
@@ -128,6 +130,69 @@ def test_missing_trials_and_bad_out(tmp_path, capsys):
     assert code == 2 and "--out" in err
     code, _, err = run(capsys, "sweep", str(tmp_path / "missing.toml"))
     assert code == 2 and "missing.toml" in err
+
+
+def test_unwritable_out_is_refused_before_the_run(tmp_path, capsys, monkeypatch):
+    (tmp_path / "file").write_text("")
+    ran = []
+    monkeypatch.setattr(ppr.MonteCarlo, "run", lambda *a, **k: ran.append(1))
+    for out in (tmp_path / "file" / "rows.csv", tmp_path / "missing" / "rows.csv", tmp_path):
+        code, stdout, err = run(capsys, "sweep", write(tmp_path, SMALL), "--out", str(out))
+        assert code == 2 and stdout == "", err
+        assert len(err.strip().splitlines()) == 1 and str(out) in err and "Traceback" not in err
+    assert ran == []
+
+
+@pytest.mark.parametrize("ext", [".csv", ".npz"])
+def test_a_finished_sweep_is_never_lost_to_a_write_error(tmp_path, capsys, monkeypatch, ext):
+    """The folder of --out goes away during the run: one line naming it, the rows saved in the
+    system temp folder, and where."""
+    folder = tmp_path / "results"
+    folder.mkdir()
+    real_run = ppr.MonteCarlo.run
+
+    def run_then_lose_the_folder(self, *args, **kwargs):
+        result = real_run(self, *args, **kwargs)
+        folder.rmdir()
+        return result
+
+    monkeypatch.setattr(ppr.MonteCarlo, "run", run_then_lose_the_folder)
+    out_file = folder / f"rows{ext}"
+    code, out, err = run(capsys, "sweep", write(tmp_path, SMALL), "--out", str(out_file))
+    assert code == 1 and "yield" in out
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert str(out_file) in lines[0] and "12 rows were saved to " in lines[0]
+    spare = pathlib.Path(lines[0].split("saved to ", 1)[1].split(" instead")[0])
+    try:
+        assert spare.parent == pathlib.Path(tempfile.gettempdir()) and spare.suffix == ext
+        assert len(ppr.SweepResult.load(spare)) == 12
+    finally:
+        spare.unlink()
+
+
+def test_a_failed_rescue_still_names_both_paths(tmp_path, capsys, monkeypatch):
+    from ppr import files
+
+    (tmp_path / "file").write_text("")
+    monkeypatch.setattr(ppr.cli, "check_writable", lambda *a, **k: None)  # as if it changed later
+    monkeypatch.setattr(files.tempfile, "gettempdir", lambda: str(tmp_path / "file"))
+    out_file = tmp_path / "file" / "rows.csv"
+    code, _, err = run(capsys, "sweep", write(tmp_path, SMALL), "--out", str(out_file))
+    assert code == 1 and len(err.strip().splitlines()) == 1, err
+    assert str(out_file) in err and "elsewhere failed too" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077])
+def test_out_file_gets_the_umask(tmp_path, capsys, umask):
+    old = os.umask(umask)
+    try:
+        out_file = tmp_path / "rows.csv"
+        code, _, err = run(capsys, "sweep", write(tmp_path, SMALL), "--trials", "2", "--out", str(out_file))
+    finally:
+        os.umask(old)
+    assert code == 0, err
+    assert stat.S_IMODE(out_file.stat().st_mode) == 0o666 & ~umask
 
 
 def test_stuck_band_reaches_the_spec(tmp_path):

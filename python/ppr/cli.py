@@ -6,14 +6,18 @@ import argparse
 import dataclasses
 import math
 import sys
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from . import __version__
 from .controllers import PID, PPR
 from .errors import InvalidParameter
+from .files import WriteError, atomic_write, check_writable, spare_path
 from .friction import GMS, Coulomb, ElastoPlastic, LuGre, StictionSpring
 from .plant import Plant
 from .simulation import SIGNALS, SimulationResult, simulate
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .monte_carlo import SweepResult
 
 __all__ = ["main"]
 
@@ -102,7 +106,10 @@ def _parser() -> argparse.ArgumentParser:
                      help="threads of the Rust engine (default: all cores; the results do not "
                      "depend on it)")
     swp.add_argument("--out", metavar="FILE",
-                     help="save one row per trial to FILE: .npz, .csv or .parquet (needs pyarrow)")
+                     help="save one row per trial to FILE: .npz, .csv (units in the header) or "
+                     ".parquet (needs pyarrow); checked before the run; if FILE cannot be written "
+                     "after it, the rows go to a new file in the system temp folder, named in the "
+                     "error (exit code 1)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
                      help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786")
     swp.add_argument("--chunk-size", type=int, metavar="N",
@@ -165,15 +172,14 @@ def _format(value: float, scale: float = 1.0, digits: int = 3) -> str:
 
 def _check_output(parser: argparse.ArgumentParser, option: str, path: str | None) -> None:
     """Exit 2 before any work when an output file cannot be written."""
-    import os
-
     if path is None:
         return
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        parser.error(f"{option} {path}: folder {folder} does not exist")
     if option == "--plot" and not path.lower().endswith(".png"):
         parser.error(f"--plot {path}: must be a .png file")
+    try:
+        check_writable(path)
+    except WriteError as exc:
+        parser.error(f"{option} {exc}")
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -207,7 +213,7 @@ def _simulate(args: argparse.Namespace) -> int:
         matplotlib.use("Agg")
         fig = result.plot()
         fig.suptitle(f"{args.controller.upper()} step of {args.step:g} mm, {args.friction} friction")
-        fig.savefig(args.plot, dpi=110)
+        atomic_write(args.plot, lambda f: fig.savefig(f, format="png", dpi=110))
         print(f"{'plot':<{width}}  {args.plot}")
     if args.csv:
         _write_csv(result, args.csv)
@@ -219,8 +225,6 @@ def _write_csv(result: SimulationResult, path: str) -> None:
     """Every per-sample signal, one row per sample; written whole or not at all."""
     import csv
     import io
-    import os
-    import tempfile
 
     names = ["time", *SIGNALS]
     buffer = io.StringIO()
@@ -228,15 +232,7 @@ def _write_csv(result: SimulationResult, path: str) -> None:
     writer.writerow(["time [s]"] + [f"{n} [{SIGNALS[n]}]" for n in SIGNALS])
     columns = [getattr(result, n).tolist() for n in names]  # plain floats and ints
     writer.writerows(zip(*columns))
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".ppr-", suffix=".csv")
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            f.write(buffer.getvalue())
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    atomic_write(path, buffer.getvalue().encode())
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -245,7 +241,17 @@ def _reproduce(args: argparse.Namespace) -> int:
     if args.fidelity_points is not None and args.fidelity_points < 1:
         print(f"ppr reproduce: error: --fidelity-points {args.fidelity_points}: must be >= 1", file=sys.stderr)
         return 2
-    result = reproduce(args.out, quick=args.quick, fidelity_points=args.fidelity_points)
+    try:
+        check_writable(args.out, folder=True)
+    except WriteError as exc:
+        print(f"ppr reproduce: error: --out {exc}", file=sys.stderr)
+        return 2
+    try:
+        result = reproduce(args.out, quick=args.quick, fidelity_points=args.fidelity_points)
+    except WriteError:
+        raise
+    except OSError as exc:  # the folder went away or became read-only during the run
+        raise WriteError(args.out, _one_line(exc)) from exc
     claims = [c for s in result.sections for c in s.claims]
     held = sum(c.holds for c in claims)
     print(f"wrote {result.folder}/report.md, report.html, results.json and "
@@ -263,9 +269,9 @@ def _sweep(args: argparse.Namespace) -> int:
 
     from .monte_carlo.config import ConfigError, load_config
 
-    def fail(message: str) -> int:
+    def fail(message: str, code: int = 2) -> int:
         print(f"ppr sweep: error: {' '.join(message.split())}", file=sys.stderr)
-        return 2
+        return code
 
     try:
         cfg = load_config(args.config)
@@ -282,9 +288,10 @@ def _sweep(args: argparse.Namespace) -> int:
         ext = os.path.splitext(args.out)[1].lower()
         if ext not in (".npz", ".csv", ".parquet"):
             return fail(f"--out {args.out}: must end in .npz, .csv or .parquet")
-        folder = os.path.dirname(os.path.abspath(args.out))
-        if not os.path.isdir(folder):
-            return fail(f"--out {args.out}: folder {folder} does not exist")
+        try:
+            check_writable(args.out)
+        except WriteError as exc:
+            return fail(f"--out {exc}")
         if ext == ".parquet":
             try:
                 import pyarrow  # noqa: F401
@@ -312,9 +319,29 @@ def _sweep(args: argparse.Namespace) -> int:
             client.close()
     print(result.summary(cfg.settled_within, cfg.overshoot_below))
     if args.out is not None:
-        result.save(args.out)
+        try:
+            result.save(args.out)
+        except WriteError as exc:
+            return fail(f"{exc}; {_rescue(result, args.out)}", code=1)
         print(f"wrote {len(result)} rows to {args.out}")
     return 0
+
+
+def _rescue(result: "SweepResult", out: str) -> str:
+    """Save a finished sweep that ``out`` could not take to a new file in the system temp
+    folder; says where (or that this failed too)."""
+    try:
+        spare = spare_path(out)
+        result.save(spare)
+    except WriteError as exc:
+        return f"saving the {len(result)} rows elsewhere failed too: {exc}"
+    return f"the {len(result)} rows were saved to {spare} instead"
+
+
+def _one_line(exc: OSError) -> str:
+    """An OS error as one line: its reason and, if it has one, the file it concerns."""
+    reason = exc.strerror or str(exc).splitlines()[0]
+    return f"{reason}: {exc.filename}" if exc.filename else reason
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -335,6 +362,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.command == "calibrate":
             from .fidelity.command import run
 
+            try:
+                import scipy  # noqa: F401
+            except ImportError:
+                print("ppr calibrate: error: needs SciPy: pip install 'ppr[calibrate]'", file=sys.stderr)
+                return 2
             return run(args.family, maxiter=args.maxiter, popsize=args.popsize, seed=args.seed,
                        substep=args.substep, threads=args.threads, out=args.out, start=args.start,
                        neighbours=args.neighbours)
@@ -342,6 +374,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InvalidParameter as exc:
         print(f"ppr {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except WriteError as exc:  # after the work: the output could not be written
+        print(f"ppr {args.command}: error: {exc}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any
 
 from .. import __version__
+from ..files import WriteError, atomic_write, check_writable
 from .calibration import calibrate, value_at
 from .families import base_plant, bounds
 from .targets import CLAIM_TARGETS
@@ -21,19 +20,17 @@ def _merge(path: Path, family: str, entry: dict[str, Any]) -> None:
     """Put ``entry`` under ``family`` in the JSON file ``path`` (written whole or not at all)."""
     data = json.loads(path.read_text()) if path.exists() else {}
     data[family] = entry
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".ppr-", suffix=".json")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=2, sort_keys=True)
-            f.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    atomic_write(path, (json.dumps(data, indent=2, sort_keys=True) + "\n").encode())
 
 
 def run(family: str, *, maxiter: int, popsize: int, seed: int, substep: float,
         threads: int | None, out: str | None, start: str | None = None, neighbours: int = 0) -> int:
+    if out is not None:
+        try:
+            check_writable(out)
+        except WriteError as exc:
+            print(f"ppr calibrate: error: --out {exc}", file=sys.stderr)
+            return 2
     plant, box = base_plant(family), bounds(family)
     x0 = {p: value_at(plant, p) for p in box}
     origin = "the family's paper() preset in the initial population"

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Mapping, Sequence
 
 from .. import __version__
+from ..files import atomic_write
 from .families import calibrated, calibrated_plant
 from .robust import RobustClaims, robust_claims
 
@@ -62,12 +61,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     best = choose({f: (t["claims_holding"], t["mean_pass_rate"]) for f, t in table.items()})
     record = {"family": best, "ppr_version": __version__, "points": args.points,
               "substeps_s": list(SUBSTEPS), "scores": dict(sorted(table.items()))}
-    out = Path(args.out)
-    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=".ppr-", suffix=".json")
-    with os.fdopen(fd, "w") as f:
-        json.dump(record, f, indent=2, sort_keys=True)
-        f.write("\n")
-    os.replace(tmp, out)
+    atomic_write(args.out, (json.dumps(record, indent=2, sort_keys=True) + "\n").encode())
     for f, s in scores.items():
         print(f"{f}: {s.holding} of 7 hold; pass rates "
               + ", ".join(f"{c.claim.id} {100 * c.pass_rate:.0f} %" for c in s.scores), file=sys.stderr)

@@ -5,13 +5,14 @@ from __future__ import annotations
 import csv
 import io
 import os
-import tempfile
+import re
 import warnings
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InvalidParameter
+from ..files import atomic_write
 from ..simulation import SimulationResult, simulate
 from . import paths as _paths
 
@@ -49,20 +50,6 @@ _INT_COLUMNS = ("pulse_count", "ramp_count", "region_0", "region_1", "region_2",
 
 class ReplayMismatch(UserWarning):
     """:meth:`SweepResult.replay` did not reproduce the trial's row exactly."""
-
-
-def _atomic_write(path: str, write) -> None:
-    folder = os.path.dirname(os.path.abspath(path))
-    suffix = os.path.splitext(path)[1]
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=".ppr-sweep-", suffix=suffix)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _pyarrow():
@@ -110,13 +97,15 @@ class SweepResult:
     # -- views -----------------------------------------------------------------------------
 
     def to_pandas(self) -> "pandas.DataFrame":
-        """The rows as a DataFrame indexed by trial; needs pandas."""
+        """The rows as a DataFrame indexed by trial, columns named as in :attr:`data`, their
+        units in ``frame.attrs["units"]``; needs pandas."""
         try:
             import pandas as pd
         except ImportError as exc:  # pragma: no cover - depends on the environment
             raise ImportError("to_pandas() needs pandas: pip install 'ppr[pandas]'") from exc
         frame = pd.DataFrame({n: self.data[n] for n in self.data.dtype.names if n != "trial"})
         frame.index = pd.Index(self.data["trial"], name="trial")
+        frame.attrs["units"] = {n: column_unit(n) for n in frame.columns}
         return frame
 
     def summary(self, settled_within: float = 0.5, overshoot_below: float = 1.5e-3) -> "Summary":
@@ -140,19 +129,28 @@ class SweepResult:
         """Write the rows to ``path`` by extension: ``.npz``, ``.csv`` or ``.parquet``.
 
         Atomic: written to a temporary file in the same folder and renamed, so ``path`` is
-        either the whole result or untouched. ``.parquet`` needs pyarrow (ImportError
-        otherwise). CSV values are written with Python's round-trip ``repr``.
+        either the whole result or untouched; the file gets the user's umask. ``.parquet``
+        needs pyarrow (ImportError otherwise). CSV values are written with Python's round-trip
+        ``repr``; the CSV header gives each column's unit (``settling_time [s]``,
+        ``plant.inertia [N m s^2]``), parquet each field's in its metadata (``unit``).
+
+        Raises
+        ------
+        ppr.files.WriteError
+            ``path`` cannot be written (an ``OSError`` naming it).
         """
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()
         if ext == ".npz":
-            _atomic_write(path, lambda f: np.savez(f, data=self.data))
+            atomic_write(path, lambda f: np.savez(f, data=self.data))
         elif ext == ".csv":
-            _atomic_write(path, lambda f: f.write(self._csv().encode()))
+            atomic_write(path, self._csv().encode())
         elif ext == ".parquet":
             pa = _pyarrow()
             table = pa.table({n: self.data[n] for n in self.data.dtype.names})
-            _atomic_write(path, lambda f: pa.parquet.write_table(table, f))
+            table = table.cast(pa.schema([f.with_metadata({"unit": column_unit(f.name)})
+                                          for f in table.schema]))
+            atomic_write(path, lambda f: pa.parquet.write_table(table, f))
         else:
             raise InvalidParameter(f"invalid parameter path = {path!r}: must end in .npz, .csv or .parquet",
                                    "path", repr(path), ".npz, .csv or .parquet")
@@ -161,7 +159,7 @@ class SweepResult:
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         names = list(self.data.dtype.names)
-        writer.writerow(names)
+        writer.writerow([_with_unit(n) for n in names])
         writer.writerows(zip(*(self.data[n].tolist() for n in names)))
         return buffer.getvalue()
 
@@ -183,7 +181,7 @@ class SweepResult:
         elif ext == ".csv":
             with open(path, newline="") as f:
                 rows = list(csv.reader(f))
-            names, body = rows[0], rows[1:]
+            names, body = [_UNIT.sub("", n) for n in rows[0]], rows[1:]
             cols = {}
             for j, n in enumerate(names):
                 text = [r[j] for r in body]
@@ -247,6 +245,25 @@ class SweepResult:
             if not same:
                 warnings.warn(f"replay({i}) does not reproduce row {i} exactly", ReplayMismatch, stacklevel=2)
         return result
+
+
+#: The unit suffix of a CSV column name: "settling_time [s]" is the column settling_time.
+_UNIT = re.compile(r" \[[^\]]*\]$")
+
+
+def column_unit(name: str) -> str:
+    """The unit of a column: a metric's (:data:`METRICS`), a varied path's field's, or ""
+    (``trial``, ``status``, a path of unknown unit)."""
+    if name in ("trial", "status"):
+        return ""
+    return METRICS.get(name) or _paths.unit(name)
+
+
+def _with_unit(name: str) -> str:
+    """A column's CSV header: its name and unit, e.g. ``settling_time [s]``,
+    ``plant.inertia [N m s^2]``."""
+    unit = column_unit(name)
+    return f"{name} [{unit}]" if unit else name
 
 
 def _metrics_row(m: Any) -> dict[str, float]:

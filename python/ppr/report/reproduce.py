@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import shutil
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,6 +10,7 @@ from typing import Callable
 
 from .. import __version__
 from ..experiments.steps import step_comparison
+from ..files import staged_folder
 from ..plant import Plant
 from . import fidelity_section, ident_sections, loop_sections, pulse_sections
 from .section import Section
@@ -73,10 +72,8 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
     plant = Plant.paper() if plant is None else plant
     say = progress or (lambda line: print(line, file=sys.stderr, flush=True))
     target = Path(out)
-    target.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
-    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
-    try:
+    with staged_folder(target) as staging:
         comparison = None
         identification = None
 
@@ -121,10 +118,4 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
         write_report(staging, sections, header,
                      {"ppr_version": __version__, "quick": quick, "runtime_s": seconds,
                       "fidelity": {k: fidelity[k] for k in ("preset", "claims")}})
-        if target.exists():
-            shutil.rmtree(target)
-        staging.rename(target)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return Reproduction(folder=target, sections=tuple(sections), seconds=seconds)

@@ -445,13 +445,68 @@ def test_coulomb_friction_has_levels_for_the_other_formulas():
     lambda: ppr.simulate(PAPER, "ppr", reference=0.1, duration=0.1),
     lambda: ppr.simulate(None, ppr.PPR.paper(), reference=0.1, duration=0.1),
     lambda: ppr.ControllerStepper("ppr", 250.0),
-    lambda: ppr.PPR.paper().stepper().step("0.1", 0.0),
+    lambda: simulate(computation_delay="no"),
 ], ids=["inertia-str", "inertia-None", "friction-str", "sensor-None", "kp-None",
         "derivative-int", "ramp_reset-None", "controller-str", "plant-None", "stepper-str",
-        "step-str"])
+        "delay-str"])
 def test_wrong_types_raise_type_error(call):
     with pytest.raises(TypeError):
         call()
+
+
+# --------------------------------------------------------------------------------------------
+# A non-number for a number argument: InvalidParameter (a string is not read, a bool is no number)
+# --------------------------------------------------------------------------------------------
+
+RUN = simulate(duration=0.2)
+STEPPER = ppr.PPR.paper().stepper()
+NUMBER_ARGUMENTS: dict[str, Callable[[Any], Any]] = {
+    "reference": lambda v: simulate(reference=v),
+    "duration": lambda v: simulate(duration=v),
+    "sample_rate": lambda v: simulate(sample_rate=v),
+    "substep": lambda v: simulate(substep=v),
+    "tolerance": lambda v: RUN.step_metrics(tolerance=v),
+    "stuck_band.low": lambda v: RUN.step_metrics(stuck_band=(v, 4e-3)),
+    "kp": lambda v: ppr.analysis.p_loop(PAPER, v),
+    "ki": lambda v: ppr.analysis.stick_time_constant(PAPER, v),
+    "stepper.sample_rate": lambda v: ppr.PPR.paper().stepper(v),
+    "step.reference": lambda v: STEPPER.step(v, 0.0),
+    "step.measured": lambda v: STEPPER.step(0.1, v),
+    "MonteCarlo.reference": lambda v: ppr.MonteCarlo(PAPER, ppr.PPR.paper(), reference=v),
+    "MonteCarlo.duration": lambda v: ppr.MonteCarlo(PAPER, ppr.PPR.paper(), duration=v),
+    "MonteCarlo.tolerance": lambda v: ppr.MonteCarlo(PAPER, ppr.PPR.paper(), tolerance=v),
+}
+NON_NUMBERS = ["0.1", b"1", True, False, np.True_, None, 1 + 0j, np.array("0.1"), np.array(True)]
+
+
+@pytest.mark.parametrize("bad", NON_NUMBERS, ids=repr)
+@pytest.mark.parametrize("argument", NUMBER_ARGUMENTS)
+def test_a_non_number_is_an_invalid_parameter(argument, bad):
+    name = argument.split(".", 1)[1] if argument.startswith(("step", "MonteCarlo")) else argument
+    with pytest.raises(ppr.InvalidParameter) as info:
+        NUMBER_ARGUMENTS[argument](bad)
+    err = info.value
+    assert err.name == name and name in str(err), str(err)
+    assert err.value and err.value in str(err) and err.allowed and err.allowed in str(err)
+
+
+def test_the_reference_string_is_rejected_not_read():
+    err = check_invalid(lambda: simulate(reference="0.1"), "reference", "'0.1'", "a number")
+    assert "mm" in err.allowed
+    # the same for an array of strings, and for a function of time returning strings
+    check_invalid(lambda: simulate(reference=["0.1", "0.2"]), "reference", None, "a number")
+    check_invalid(lambda: simulate(reference=lambda t: np.full(t.shape, "0.1")), "reference", None,
+                  "a number")
+
+
+@pytest.mark.parametrize("good", [0.1, 1, np.float64(0.1), np.float32(0.1), np.int64(1), np.array(0.1)],
+                         ids=repr)
+def test_numpy_numbers_are_numbers(good):
+    assert simulate(reference=good).reference[-1] == pytest.approx(float(good))
+    assert simulate(duration=good).time[-1] == pytest.approx(float(good), abs=4e-3)
+    assert isinstance(ppr.PID.paper().stepper(250 * good).step(good, 0.0), float)
+    if not isinstance(good, np.ndarray):  # a sweep's base values are scalars
+        assert ppr.MonteCarlo(PAPER, ppr.PPR.paper(), reference=good).reference == pytest.approx(float(good))
 
 
 # --------------------------------------------------------------------------------------------

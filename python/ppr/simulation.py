@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import reprlib
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -139,7 +140,7 @@ class SimulationResult:
         ``0 <= low <= high``; default 1.5-4 um)."""
         low, high = stuck_band
         m = _core.step_metrics(self.time, self.reference, self.position, self.measured,
-                               self.region, tolerance, (float(low), float(high)))
+                               self.region, tolerance, (low, high))
         m["region_samples"] = tuple(m["region_samples"])
         return StepMetrics(tolerance=float(tolerance), stuck_band=(float(low), float(high)), **m)
 
@@ -201,14 +202,31 @@ def shade_regions(ax: Any, run: "SimulationResult", alpha: float = 0.15) -> None
                             transform=ax.get_xaxis_transform(), label=label)
 
 
-def _reference_array(reference: Any, duration: float, sample_rate: float, substep: float) -> np.ndarray:
+_ALLOWED_REFERENCE = "a number, an array of numbers or a function of the sample times (mm)"
+
+
+def _numbers(reference: Any, shown: str) -> np.ndarray:
+    """``reference`` as floats; strings, bools, None and other non-numbers are rejected
+    (``np.asarray(..., dtype=float)`` alone would read ``"0.1"`` as 0.1 and True as 1).
+    ``shown``: the value as the error message names it."""
+    values = np.asarray(reference)
+    if values.dtype.kind not in "iuf":
+        raise InvalidParameter(
+            f"invalid parameter reference = {shown}: must be {_ALLOWED_REFERENCE}",
+            "reference", shown, _ALLOWED_REFERENCE,
+        )
+    return values.astype(float, copy=False)
+
+
+def _reference_array(reference: Any, duration: Any, sample_rate: Any, substep: Any) -> np.ndarray:
     if type(reference) is float or type(reference) is int:
         return np.array([reference], dtype=float)
     if callable(reference):
         t = _core.sample_times(duration, sample_rate, substep)  # checks the run's size first
-        values = np.asarray(reference(t), dtype=float)
+        out = reference(t)
+        values = _numbers(out, f"{reprlib.repr(reference)} returning {reprlib.repr(out)}")
         return np.broadcast_to(values, t.shape).astype(float)
-    values = np.asarray(reference, dtype=float)
+    values = _numbers(reference, reprlib.repr(reference))
     if values.ndim > 1:
         raise InvalidParameter(
             f"invalid parameter reference with shape {values.shape}: must be a number or a 1-d array (mm)",
@@ -267,7 +285,9 @@ def simulate(
     Raises
     ------
     InvalidParameter
-        Any input outside its range; the message names it, its value and the range.
+        Any input outside its range, or not a number where a number is expected (a string,
+        a bool, None: ``reference="0.1"`` is rejected, not read); the message names it, its
+        value and the range.
     KeyboardInterrupt
         Ctrl-C during a long run: the run stops within about 0.1 s and nothing is returned.
     """
@@ -276,10 +296,10 @@ def simulate(
             f"invalid parameter seed = {seed!r}: must be an integer in [0, 2**64)",
             "seed", repr(seed), "an integer in [0, 2**64)",
         )
-    r = _reference_array(reference, float(duration), float(sample_rate), float(substep))
+    r = _reference_array(reference, duration, sample_rate, substep)
     out = _core.simulate(
-        plant, controller, np.ascontiguousarray(r, dtype=float), float(duration),
-        float(sample_rate), float(substep), int(seed), bool(computation_delay), str(stepper),
+        plant, controller, np.ascontiguousarray(r, dtype=float), duration,
+        sample_rate, substep, int(seed), computation_delay, str(stepper),
     )
     # the core's arrays come read-only and the fields are checked: fill the frozen result
     # directly instead of through its __init__ (one object.__setattr__ per field)

@@ -16,6 +16,38 @@ fn number(obj: &Bound<'_, PyAny>, owner: &str, field: &str) -> PyResult<f64> {
         .map_err(|_| PyTypeError::new_err(format!("{owner}.{field} must be a real number")))
 }
 
+/// `value` as a real number, for the argument `name`: a bool, a string or any other non-number
+/// is an `InvalidParameter` naming it, its value and `allowed` (the range is the core's).
+pub fn real(value: &Bound<'_, PyAny>, name: &str, allowed: &str) -> PyResult<f64> {
+    let not_a_number = || {
+        let text = value
+            .repr()
+            .map(|r| r.to_string())
+            .unwrap_or_else(|_| "?".into());
+        CoreError(Error::invalid_text(name, text, allowed)).into()
+    };
+    if value.is_exact_instance_of::<pyo3::types::PyFloat>()
+        || value.is_exact_instance_of::<pyo3::types::PyInt>()
+    {
+        return value.extract::<f64>().map_err(|_| not_a_number());
+    }
+    if value.is_instance_of::<pyo3::types::PyBool>()
+        || value.is_instance_of::<pyo3::types::PyString>()
+        || value.is_instance_of::<pyo3::types::PyBytes>()
+    {
+        return Err(not_a_number());
+    }
+    // numpy arrays and scalars convert through `__float__` whatever they hold ("0.1", True):
+    // only integer and floating-point dtypes are numbers
+    if let Some(dtype) = value.getattr_opt("dtype")? {
+        let kind = dtype.getattr("kind").and_then(|k| k.extract::<String>());
+        if !matches!(kind.as_deref(), Ok("i" | "u" | "f")) {
+            return Err(not_a_number());
+        }
+    }
+    value.extract::<f64>().map_err(|_| not_a_number())
+}
+
 fn kind(obj: &Bound<'_, PyAny>) -> PyResult<String> {
     obj.getattr("_kind")
         .and_then(|k| k.extract::<String>())

@@ -1,6 +1,7 @@
 //! `ppr._core`: thin pyo3 bindings of `ppr-core`. They convert Python parameter objects to
-//! core types, release the GIL around long work and map core errors to
-//! `ppr.InvalidParameter`; all validation is the core's.
+//! core types (a non-number where a number belongs is an `ppr.InvalidParameter`, see
+//! `convert::real`), release the GIL around long work and map core errors to
+//! `ppr.InvalidParameter`; all range validation is the core's.
 
 mod convert;
 mod errors;
@@ -57,13 +58,14 @@ fn simulate<'py>(
     plant: &Bound<'py, PyAny>,
     controller: &Bound<'py, PyAny>,
     reference: PyReadonlyArray1<'py, f64>,
-    duration: f64,
-    sample_rate: f64,
-    substep: f64,
+    duration: &Bound<'py, PyAny>,
+    sample_rate: &Bound<'py, PyAny>,
+    substep: &Bound<'py, PyAny>,
     seed: u64,
     computation_delay: bool,
     stepper: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let (duration, sample_rate, substep) = run_length(duration, sample_rate, substep)?;
     let plant = convert::plant(plant)?;
     let spec = convert::controller(controller)?;
     let reference = reference.as_array().to_vec();
@@ -145,14 +147,28 @@ fn readonly<T: numpy::Element>(py: Python<'_>, values: Vec<T>) -> Bound<'_, PyAr
     array
 }
 
+/// `(duration s, sample_rate Hz, substep s)` as numbers (their ranges are the core's).
+fn run_length(
+    duration: &Bound<'_, PyAny>,
+    sample_rate: &Bound<'_, PyAny>,
+    substep: &Bound<'_, PyAny>,
+) -> PyResult<(f64, f64, f64)> {
+    Ok((
+        convert::real(duration, "duration", "a real number (s)")?,
+        convert::real(sample_rate, "sample_rate", "a real number (Hz)")?,
+        convert::real(substep, "substep", "a real number (s)")?,
+    ))
+}
+
 /// The sample times (s) of a run, after checking duration and sample rate.
 #[pyfunction]
 fn sample_times<'py>(
     py: Python<'py>,
-    duration: f64,
-    sample_rate: f64,
-    substep: f64,
+    duration: &Bound<'py, PyAny>,
+    sample_rate: &Bound<'py, PyAny>,
+    substep: &Bound<'py, PyAny>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (duration, sample_rate, substep) = run_length(duration, sample_rate, substep)?;
     let config = SimulationConfig {
         duration,
         sample_rate,
@@ -175,9 +191,14 @@ fn step_metrics<'py>(
     position: PyReadonlyArray1<'py, f64>,
     measured: PyReadonlyArray1<'py, f64>,
     region: PyReadonlyArray1<'py, i8>,
-    tolerance: f64,
-    stuck_band: (f64, f64),
+    tolerance: &Bound<'py, PyAny>,
+    stuck_band: (Bound<'py, PyAny>, Bound<'py, PyAny>),
 ) -> PyResult<Bound<'py, PyDict>> {
+    let tolerance = convert::real(tolerance, "tolerance", "a real number (mm)")?;
+    let band = metrics::StuckBand {
+        low: convert::real(&stuck_band.0, "stuck_band.low", "a real number (mm)")?,
+        high: convert::real(&stuck_band.1, "stuck_band.high", "a real number (mm)")?,
+    };
     let (t, r, y, ym, g) = (
         time.as_array().to_vec(),
         reference.as_array().to_vec(),
@@ -185,10 +206,6 @@ fn step_metrics<'py>(
         measured.as_array().to_vec(),
         region.as_array().to_vec(),
     );
-    let band = metrics::StuckBand {
-        low: stuck_band.0,
-        high: stuck_band.1,
-    };
     let m = no_panic(|| {
         metrics::step_metrics(&t, &r, &y, &ym, &g, tolerance, band).map_err(CoreError)
     })?;
@@ -209,7 +226,8 @@ fn step_metrics<'py>(
 
 /// `(natural frequency Hz, zeta forward, zeta backward)` of the P loop, Eqs. (8)-(9).
 #[pyfunction]
-fn p_loop(plant: &Bound<'_, PyAny>, kp: f64) -> PyResult<(f64, f64, f64)> {
+fn p_loop(plant: &Bound<'_, PyAny>, kp: &Bound<'_, PyAny>) -> PyResult<(f64, f64, f64)> {
+    let kp = convert::real(kp, "kp", "a real number (V/mm)")?;
     let p = convert::plant(plant)?;
     let m = no_panic(|| analysis::p_loop(&p, kp).map_err(CoreError))?;
     Ok((m.natural_frequency, m.damping_forward, m.damping_backward))
@@ -217,7 +235,11 @@ fn p_loop(plant: &Bound<'_, PyAny>, kp: f64) -> PyResult<(f64, f64, f64)> {
 
 /// `(e_n, e_p)`, mm, Eq. (11).
 #[pyfunction]
-fn steady_state_error_band(plant: &Bound<'_, PyAny>, kp: f64) -> PyResult<(f64, f64)> {
+fn steady_state_error_band(
+    plant: &Bound<'_, PyAny>,
+    kp: &Bound<'_, PyAny>,
+) -> PyResult<(f64, f64)> {
+    let kp = convert::real(kp, "kp", "a real number (V/mm)")?;
     let p = convert::plant(plant)?;
     no_panic(|| analysis::steady_state_error_band(&p, kp).map_err(CoreError))
 }
@@ -231,7 +253,8 @@ fn presliding_range(plant: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
 
 /// `tau_e`, s, Eq. (27).
 #[pyfunction]
-fn stick_time_constant(plant: &Bound<'_, PyAny>, ki: f64) -> PyResult<f64> {
+fn stick_time_constant(plant: &Bound<'_, PyAny>, ki: &Bound<'_, PyAny>) -> PyResult<f64> {
+    let ki = convert::real(ki, "ki", "a real number (V/(mm s))")?;
     let p = convert::plant(plant)?;
     no_panic(|| analysis::stick_time_constant(&p, ki).map_err(CoreError))
 }

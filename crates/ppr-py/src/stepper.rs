@@ -18,8 +18,9 @@ pub struct ControllerStepper {
 #[pymethods]
 impl ControllerStepper {
     #[new]
-    fn new(controller: &Bound<'_, PyAny>, sample_rate: f64) -> PyResult<Self> {
+    fn new(controller: &Bound<'_, PyAny>, sample_rate: &Bound<'_, PyAny>) -> PyResult<Self> {
         let spec = convert::controller(controller)?;
+        let sample_rate = convert::real(sample_rate, "sample_rate", "a real number (Hz)")?;
         let built = no_panic(|| {
             check_sample_rate(sample_rate).map_err(CoreError)?;
             spec.build(1.0 / sample_rate).map_err(CoreError)
@@ -31,7 +32,9 @@ impl ControllerStepper {
     }
 
     /// The voltage (V) for reference and measured position (mm) at this sample.
-    fn step(&mut self, reference: f64, measured: f64) -> PyResult<f64> {
+    fn step(&mut self, reference: &Bound<'_, PyAny>, measured: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let reference = convert::real(reference, "reference", "a finite real number (mm)")?;
+        let measured = convert::real(measured, "measured", "a finite real number (mm)")?;
         for (name, value) in [("reference", reference), ("measured", measured)] {
             if !value.is_finite() {
                 return Err(CoreError(Error::invalid(name, value, "finite (mm)")).into());

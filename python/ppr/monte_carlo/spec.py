@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Mapping
 
@@ -21,7 +22,7 @@ _DISTRIBUTIONS = (Fixed, Uniform, SignedUniform, Normal, LogNormal, Truncated, C
 
 
 def _number(name: str, value: Any, allowed: str, ok) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise InvalidParameter(f"invalid parameter {name} = {value!r}: must be {allowed}",
                                name, repr(value), allowed)
     v = float(value)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
+import sys
 
 import numpy as np
 import pytest
@@ -145,6 +147,33 @@ def test_calibrate_rejects_bad_parameters_before_simulating(monkeypatch):
         calibrate(plant, {})
     with pytest.raises(ppr.InvalidParameter, match="targets"):
         calibrate(plant, {"plant.friction.static_forward": (0.3, 0.6)}, targets=[])
+
+
+def test_calibrate_without_scipy_says_how_to_install_it(monkeypatch):
+    import ppr.fidelity.calibration as cal
+
+    monkeypatch.setattr(cal, "gather", lambda *a, **k: pytest.fail("simulated"))
+    for name in [m for m in sys.modules if m == "scipy" or m.startswith("scipy.")]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "scipy", None)  # import scipy... raises ImportError
+    with pytest.raises(ImportError, match=re.escape("pip install 'ppr[calibrate]'")):
+        ppr.calibrate(spring_plant(), {"plant.friction.static_forward": (0.3, 0.6)})
+
+
+def test_fit_table_states_every_unit():
+    from ppr.fidelity.calibration import CalibrationResult, TargetResidual
+
+    fit = CalibrationResult(
+        parameters={"plant.friction.static_forward": 0.5, "plant.friction.stiffness_forward": 60.0},
+        plant=spring_plant(), cost=1.0, evaluations=1, generations=1, seconds=0.0, message="",
+        residuals=(TargetResidual("breakaway forward", "0.1 +- 0.001 V", "V", 0.1005, 0.5, True),
+                   TargetResidual("settling", "0..0.5 s", "s", math.nan, math.nan, False)))
+    table = fit.table()
+    assert "| plant.friction.static_forward | 0.5 | N m |" in table
+    assert "| plant.friction.stiffness_forward | 60 | N m/rad |" in table
+    assert "| breakaway forward | 0.1 +- 0.001 V | 0.1005 V | 0.5 | yes |" in table
+    assert "| settling | 0..0.5 s | n/a | n/a | **no** |" in table
+    assert "residual [tolerances]" in table and "nan" not in table
 
 
 def test_calibration_recovers_known_parameters():

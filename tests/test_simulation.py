@@ -205,3 +205,16 @@ def test_ctrl_c_stops_a_long_run_promptly():
     assert proc.returncode == 7, out
     assert "interrupted" in out
     print(f"stopped {waited:.2f} s after SIGINT")
+
+
+def test_step_metrics_repr_states_units_and_never(plant):
+    run = ppr.simulate(plant, ppr.PPR.paper(), reference=0.1, duration=0.5)
+    m = run.step_metrics()
+    text = repr(m)
+    assert f"settling_time={m.settling_time:.6g} s," in text
+    assert f"overshoot={m.overshoot:.6g} %" in text and f"peak={m.peak:.6g} mm" in text
+    assert "tolerance=0.001 mm" in text and "stuck_band=(0.0015, 0.004) mm" in text
+    short = ppr.simulate(plant, ppr.PPR.paper(), reference=0.1, duration=0.01).step_metrics()
+    assert np.isnan(short.settling_time) and np.isnan(short.rise_time)
+    assert "settling_time=never" in repr(short) and "rise_time=never" in repr(short)
+    assert "nan" not in repr(short)

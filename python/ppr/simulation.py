@@ -87,6 +87,21 @@ class StepMetrics:
     tolerance: float
     stuck_band: tuple[float, float] = (1.5e-3, 4e-3)
 
+    def __repr__(self) -> str:
+        """Every field with its unit; a time never reached reads "never" (not nan)."""
+        def num(value: float, unit: str) -> str:
+            return "never" if value != value else f"{value:.6g} {unit}"
+
+        low, high = self.stuck_band
+        return (f"StepMetrics(settling_time={num(self.settling_time, 's')}, "
+                f"overshoot={num(self.overshoot, '%')}, overshoot_abs={num(self.overshoot_abs, 'mm')}, "
+                f"final_error={num(self.final_error, 'mm')}, rise_time={num(self.rise_time, 's')}, "
+                f"peak={num(self.peak, 'mm')}, peak_time={num(self.peak_time, 's')}, "
+                f"region_samples={self.region_samples} samples in 0/I/II/III, "
+                f"pulse_count={self.pulse_count}, ramp_count={self.ramp_count}, "
+                f"longest_stuck={num(self.longest_stuck, 's')}, tolerance={self.tolerance:g} mm, "
+                f"stuck_band=({low:g}, {high:g}) mm)")
+
 
 @dataclass(frozen=True)
 class SimulationResult:

@@ -89,12 +89,19 @@ class CalibrationResult:
     history: np.ndarray = field(repr=False, default_factory=lambda: np.empty((0, 0)))
 
     def table(self) -> str:
-        """The residuals as a markdown table."""
+        """The calibrated parameters and the residuals as markdown tables, every value with
+        its unit (a residual is in tolerances of its target; "n/a" where a value could not
+        be measured)."""
         from ..experiments.common import markdown_table
 
-        rows = [(r.name, r.wanted, f"{r.value:.4g}", f"{r.residual:.3g}", "yes" if r.met else "**no**")
-                for r in self.residuals]
-        return markdown_table(["target", "wanted", "simulated", "residual", "met"], rows)
+        def with_unit(value: float, unit: str) -> str:
+            return "n/a" if not math.isfinite(value) else f"{value:.4g} {unit}".rstrip()
+
+        parameters = [(p, f"{v:.6g}", _paths.unit(p) or "?") for p, v in self.parameters.items()]
+        rows = [(r.name, r.wanted, with_unit(r.value, r.unit), with_unit(r.residual, ""),
+                 "yes" if r.met else "**no**") for r in self.residuals]
+        return (markdown_table(["parameter", "value", "unit"], parameters) + "\n\n"
+                + markdown_table(["target", "wanted", "simulated", "residual [tolerances]", "met"], rows))
 
     def met_together(self, targets: Sequence[Target] = CLAIM_TARGETS) -> dict[str, Any]:
         """Which targets the search ever met at once: over every simulated parameter set of
@@ -217,7 +224,10 @@ def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
     ImportError
         Without SciPy (``pip install 'ppr[calibrate]'``).
     """
-    from scipy.optimize import differential_evolution
+    try:
+        from scipy.optimize import differential_evolution
+    except ImportError as exc:
+        raise ImportError("ppr.calibrate needs SciPy: pip install 'ppr[calibrate]'") from exc
 
     targets = tuple(targets)
     if not targets or not all(isinstance(t, Target) for t in targets):

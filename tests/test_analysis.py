@@ -74,7 +74,7 @@ def tau_e(ki: float, k_s: float = 0.5 * (K_S_FORWARD + K_S_BACKWARD)) -> float:
 
 @pytest.fixture(scope="module")
 def plant() -> ppr.Plant:
-    return ppr.Plant.table1()
+    return ppr.Plant.paper()
 
 
 def test_paper_preset_is_table_1(plant):
@@ -109,8 +109,8 @@ def test_p_loop_of_the_paper(plant):
 
 def test_steady_state_error_band_of_the_paper(plant):
     e_n, e_p = ppr.analysis.steady_state_error_band(plant, kp=1.0)
-    assert e_n * 1e3 == pytest.approx(-64.3, abs=0.05)  # um
-    assert e_p * 1e3 == pytest.approx(42.2, abs=0.05)
+    assert e_n * 1e3 == pytest.approx(-64.25, abs=0.005)  # um
+    assert e_p * 1e3 == pytest.approx(42.20, abs=0.005)
     # Eq. (12) prints them to the micrometre
     assert round(e_n * 1e3) == -64 and round(e_p * 1e3) == 42
     assert (e_n, e_p) == pytest.approx(band(1.0), rel=REL)

@@ -109,7 +109,7 @@ mod tests {
         assert!(close(m.damping_backward, 0.689, 0.0005), "{m:?}");
         let (en, ep) = steady_state_error_band(&p, 1.0).unwrap();
         assert!(
-            close(en * 1e3, -64.3, 0.05) && close(ep * 1e3, 42.2, 0.05),
+            close(en * 1e3, -64.25, 0.005) && close(ep * 1e3, 42.20, 0.005),
             "{en} {ep}"
         );
         let (f, b) = presliding_range(&p).unwrap();

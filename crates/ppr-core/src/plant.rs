@@ -115,6 +115,34 @@ mod tests {
     }
 
     #[test]
+    fn paper_preset_is_table1_as_printed() {
+        let p = Plant::paper();
+        let printed = [
+            (p.inertia, 2.02e-3),
+            (p.damping_forward, 50.46e-3),
+            (p.damping_backward, 13.85e-3),
+            (p.screw_ratio, 4.0 / (2.0 * std::f64::consts::PI)),
+            (p.amplifier_gain, 19.88),
+            (p.back_emf_constant, 0.278),
+            (p.torque_constant, 0.278),
+            (p.inductance, 1.1e-3),
+            (p.resistance, 0.53),
+            (p.sensor.resolution, 1e-3),
+        ];
+        for (value, table) in printed {
+            assert_eq!(value, table);
+        }
+        let Friction::LuGre(f) = p.friction else {
+            panic!("the paper preset's friction is LuGre");
+        };
+        assert_eq!((f.stiffness_forward, f.stiffness_backward), (72.0, 79.0));
+        let l = f.levels;
+        assert_eq!((l.coulomb_forward, l.coulomb_backward), (0.20, 0.41));
+        assert_eq!((l.static_forward, l.static_backward), (0.44, 0.67));
+        assert!(p.voltage_limit.is_infinite() && p.sensor.noise_std == 0.0);
+    }
+
+    #[test]
     fn bad_inertia_is_named() {
         for bad in [-1.0, 0.0, f64::NAN] {
             let plant = Plant {

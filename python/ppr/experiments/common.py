@@ -1,4 +1,4 @@
-"""Shared pieces of the paper's experiments: the step set, parallel runs, tables."""
+"""Shared pieces of the paper's experiments: the step set, the run lengths, parallel runs."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Iterable, Sequence, TypeVar
 
 from ..controllers import Controller
+from ..formatting import fmt, markdown_table  # noqa: F401  (re-exported for callers not yet moved)
 from ..plant import Plant
 from ..simulation import SimulationResult, simulate
 
@@ -17,6 +18,9 @@ R = TypeVar("R")
 STEPS: tuple[float, ...] = (0.05, 0.1, 0.2, -0.05, -0.1, -0.2)
 #: One count of the paper's 1 um sensor, mm: the settling band of the pointing claims.
 COUNT = 1e-3
+#: Lengths of the step runs of the pointing claims, s: PPR's claim is about 0.5 s, PID's about
+#: 1.5-2 s; the runs go on well past both so that "settled for good" means something.
+PPR_DURATION, PID_DURATION = 2.0, 3.5
 
 
 def parallel_map(function: Callable[[T], R], items: Iterable[T], threads: int | None = None) -> list[R]:
@@ -40,21 +44,3 @@ def step_runs(plant: Plant, controller: Controller, steps: Sequence[float] = STE
         lambda step: simulate(plant, controller, reference=step, duration=duration, **options),
         steps,
     )
-
-
-def markdown_table(header: Sequence[str], rows: Iterable[Sequence[object]]) -> str:
-    """A GitHub-flavoured markdown table (a ``|`` inside a cell is escaped as ``\\|``)."""
-    def cell(c: object) -> str:
-        return str(c).replace("|", "\\|")
-
-    lines = ["| " + " | ".join(cell(h) for h in header) + " |", "|" + "---|" * len(header)]
-    for row in rows:
-        lines.append("| " + " | ".join(cell(c) for c in row) + " |")
-    return "\n".join(lines)
-
-
-def fmt(value: float, digits: int = 3, scale: float = 1.0, nan: str = "never") -> str:
-    """A number for a table: ``nan`` for NaN."""
-    if value != value:  # NaN
-        return nan
-    return f"{value * scale:.{digits}f}"

@@ -21,7 +21,8 @@ from .. import design, identify
 from ..controllers import PID, OpenLoop
 from ..plant import Plant
 from ..simulation import SimulationResult, simulate
-from .common import fmt, markdown_table, parallel_map
+from ..formatting import fmt, markdown_table
+from .common import parallel_map
 
 STEP_LEVELS = (0.15, 0.6, 0.3, 1.0, 0.2, 0.8)  # V
 STEP_HOLD, STEP_RATE = 0.25, 2000.0  # s, Hz

@@ -11,7 +11,8 @@ from typing import Any, Sequence
 from ..controllers import PID
 from ..plant import Plant
 from ..simulation import simulate
-from .common import COUNT, STEPS, fmt, markdown_table, parallel_map
+from ..formatting import fmt, markdown_table
+from .common import COUNT, STEPS, parallel_map
 
 #: The selection criterion, which the paper does not give.
 CRITERION = (

@@ -24,7 +24,8 @@ from ..controllers import OpenLoop
 from ..friction import DwellStiction, FrictionVariation
 from ..plant import Plant
 from ..simulation import simulate
-from .common import fmt, markdown_table, parallel_map
+from ..formatting import fmt, markdown_table
+from .common import parallel_map
 
 SAMPLE_RATE = 250.0
 #: Positions of the pulses, mm (Fig. 9 uses four; the spread statistics use all).

@@ -13,7 +13,8 @@ from typing import Any, Sequence
 from ..controllers import PPR
 from ..plant import Plant
 from ..simulation import SimulationResult
-from .common import COUNT, STEPS, fmt, markdown_table, step_runs
+from ..formatting import fmt, markdown_table
+from .common import COUNT, STEPS, step_runs
 
 #: Relative changes of the 20 kgw load (Sec. 4).
 LOAD = {"static": 0.12, "coulomb": 0.05, "inertia": 0.02, "damping": 0.02}

@@ -10,7 +10,7 @@ import numpy as np
 from ..controllers import PID, PPR
 from ..plant import Plant
 from ..simulation import SimulationResult, simulate
-from .common import fmt, markdown_table
+from ..formatting import fmt, markdown_table
 
 
 #: What counts as a slip and how its correction is timed, against the paper's words.

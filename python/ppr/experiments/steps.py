@@ -11,7 +11,8 @@ import numpy as np
 from ..controllers import PID, PPR, Controller
 from ..plant import Plant
 from ..simulation import SimulationResult, StepMetrics, shade_regions
-from .common import COUNT, STEPS, fmt, markdown_table, step_runs
+from ..formatting import fmt, markdown_table
+from .common import COUNT, STEPS, step_runs
 from .signals import pulse_widths, time_to_band
 
 

@@ -90,7 +90,7 @@ class CalibrationResult:
 
     def table(self) -> str:
         """The residuals as a markdown table."""
-        from ..experiments.common import markdown_table
+        from ..formatting import markdown_table
 
         rows = [(r.name, r.wanted, f"{r.value:.4g}", f"{r.residual:.3g}", "yes" if r.met else "**no**")
                 for r in self.residuals]

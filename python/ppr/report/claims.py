@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-from ..experiments.common import fmt, markdown_table
+from ..formatting import fmt, markdown_table
 
 
 @dataclass(frozen=True)

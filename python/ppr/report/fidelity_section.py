@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..experiments.common import markdown_table
+from ..formatting import markdown_table
 from ..fidelity import HOLD_RATE, robust_claims
 from ..fidelity.claims import CLAIMS
 from .. import presets

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..experiments.common import fmt, markdown_table
+from ..formatting import fmt, markdown_table
 from ..experiments.identification import IdentificationStudy, elastoplastic, identification_study
 from ..plant import Plant
 from .claims import Claim

@@ -9,7 +9,8 @@ import numpy as np
 
 from .. import analysis
 from ..controllers import PID, PPR
-from ..experiments.common import COUNT, STEPS, fmt, markdown_table, step_runs
+from ..experiments.common import COUNT, STEPS, step_runs
+from ..formatting import fmt, markdown_table
 from ..experiments.phase_plane import plot_phase_plane
 from ..experiments.pid_search import CRITERION, PAPER_CHOICE, pid_search
 from ..experiments.robustness import LOAD, robustness

@@ -25,7 +25,7 @@ def plot_phase_plane(run: SimulationResult, controller: PPR, path: Path) -> None
     vs = controller.stick_velocity
     e1, e2 = controller.pulse_error_limit * 1e3, controller.target_tolerance * 1e3
     span = max(float(np.max(np.abs(e))), 4 * e1)
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    fig, ax = plt.subplots(figsize=(8.5, 4.5))
     ax.set_yscale("symlog", linthresh=vs)
     ax.set_xscale("symlog", linthresh=e1)
     vmax = max(float(np.max(np.abs(v))), 10 * vs) * 1.5
@@ -41,10 +41,22 @@ def plot_phase_plane(run: SimulationResult, controller: PPR, path: Path) -> None
     ax.plot(e, v, "-o", ms=2.5, lw=0.6, color="k", label="trajectory (samples)")
     ax.set_xlim(-span, span)
     ax.set_ylim(-vmax, vmax)
+    from matplotlib.ticker import FixedLocator, NullLocator
+
+    # a few labelled ticks: the region edges and the decades beyond them
+    xt = sorted({0.0, e1, -e1, *(d for d in 10.0 ** np.arange(1, 4) if d < span)}
+                | {-d for d in 10.0 ** np.arange(1, 4) if d < span})
+    yt = sorted({0.0, vs, -vs, *(d for d in 10.0 ** np.arange(0, 3) if vs < d < vmax)}
+                | {-d for d in 10.0 ** np.arange(0, 3) if vs < d < vmax})
+    ax.xaxis.set_major_locator(FixedLocator(xt))
+    ax.yaxis.set_major_locator(FixedLocator(yt))
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.yaxis.set_minor_locator(NullLocator())
+    ax.set_xticklabels([f"{x:g}" for x in xt], fontsize=8)
+    ax.set_yticklabels([f"{y:g}" for y in yt], fontsize=8)
     ax.set_xlabel("error e = r - y [um] (symlog)")
     ax.set_ylabel("velocity estimate [mm/s] (symlog)")
     ax.set_title(f"Fig. 6 (simulated): PPR regions and a {run.reference[-1]:+.2f} mm step")
-    ax.legend(fontsize=7, loc="upper left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)

@@ -106,24 +106,44 @@ class PidSearch:
                 for i, c in enumerate(self.ranking)]
 
     def plot(self, path: Path) -> None:
-        """Worst settling time of every candidate against Ki, one line per (Kp, Kd)."""
+        """One panel per Kp: a Ki x Kd grid coloured by the worst settling time (grey where a
+        step never settles within the run), each cell labelled with the time in s or with
+        the number of steps that settle; the paper's choice outlined."""
         import matplotlib.pyplot as plt
+        import numpy as np
+        from matplotlib.patches import Rectangle
 
-        fig, axes = plt.subplots(1, len(KP), figsize=(12, 3.6), sharey=True)
+        by_gains = {(c.kp, c.ki, c.kd): c for c in self.ranking}
+        finite = [c.worst_settling for c in self.ranking if math.isfinite(c.worst_settling)]
+        vmax = max(finite) if finite else self.duration
+        cmap = plt.get_cmap("viridis_r").with_extremes(bad="0.85")
+        fig, axes = plt.subplots(1, len(KP), figsize=(13, 3.9), sharey=True)
+        image = None
         for ax, kp in zip(axes, KP):
-            for kd in KD:
-                ys = []
-                for ki in KI:
-                    c = next(c for c in self.ranking if (c.kp, c.ki, c.kd) == (kp, ki, kd))
-                    ys.append(c.worst_settling if math.isfinite(c.worst_settling) else self.duration)
-                ax.plot(KI, ys, marker="o", label=f"Kd = {kd:g}")
+            grid = np.array([[by_gains[(kp, ki, kd)].worst_settling for ki in KI] for kd in KD])
+            image = ax.imshow(np.ma.masked_invalid(grid), cmap=cmap, vmin=0.0, vmax=vmax,
+                              origin="lower", aspect="auto")
+            for r, kd in enumerate(KD):
+                for q, ki in enumerate(KI):
+                    c = by_gains[(kp, ki, kd)]
+                    text = (f"{c.worst_settling:.2f}" if math.isfinite(c.worst_settling)
+                            else f"{c.settled}/{len(self.steps)}")
+                    dark = math.isfinite(c.worst_settling) and c.worst_settling > 0.6 * vmax
+                    ax.text(q, r, text, ha="center", va="center", fontsize=7,
+                            color="white" if dark else "black")
+                    if (kp, ki, kd) == PAPER_CHOICE:
+                        ax.add_patch(Rectangle((q - 0.5, r - 0.5), 1, 1, fill=False, lw=2.2,
+                                               color="tab:red"))
+            ax.set_xticks(range(len(KI)), [f"{k:g}" for k in KI])
+            ax.set_yticks(range(len(KD)), [f"{k:g}" for k in KD])
             ax.set_title(f"Kp = {kp:g} V/mm")
             ax.set_xlabel("Ki [V/(mm s)]")
-        axes[0].set_ylabel(f"worst settling to 1 um [s] ({self.duration:g} = never)")
-        axes[-1].legend(fontsize=7)
-        fig.suptitle("Sec. 4 (simulated): the 80-candidate PID search")
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
+        axes[0].set_ylabel("Kd [V s/mm]")
+        fig.colorbar(image, ax=list(axes), label="worst settling to 1 um [s]", shrink=0.9)
+        fig.suptitle(f"Sec. 4 (simulated): the 80 PID candidates, {len(self.steps)} steps, "
+                     f"{self.duration:g} s runs; cell: worst settling [s], or grey with the steps "
+                     f"settled when one never settles; red: the paper's (1, 10, 0.003)", fontsize=9)
+        fig.savefig(path, dpi=110, bbox_inches="tight")
         plt.close(fig)
 
 

@@ -83,13 +83,24 @@ class SlipStudy:
             return float("nan")
         return float(np.median(pid) / np.median(ppr))
 
-    def table(self) -> str:
-        """Markdown table."""
-        return markdown_table(
+    def table(self, top: int = 5) -> str:
+        """Markdown table of the ``top`` slips the claims depend on (slowest PPR correction
+        first: the 0.2 s claim is decided by the worst), the rest summarised below it."""
+        pairs = sorted(zip(self.slips, self.pid_correction_times),
+                       key=lambda p: -p[0].correction_time if np.isfinite(p[0].correction_time) else -np.inf)
+        table = markdown_table(
             ["step [mm]", "slip at [s]", "overrun [um]", "second ramp", "PPR correction [s]",
              "PID correction of the same error [s]"],
             [(f"{s.step:+.2f}", fmt(s.start_time), fmt(s.overrun, 1, 1e3), "yes" if s.second_ramp else "no",
-              fmt(s.correction_time), fmt(t)) for s, t in zip(self.slips, self.pid_correction_times)])
+              fmt(s.correction_time), fmt(t)) for s, t in pairs[:top]])
+        rest = pairs[top:]
+        if not rest:
+            return table
+        ppr = [s.correction_time for s, _ in rest]
+        over = [s.overrun * 1e3 for s, _ in rest]
+        return table + (f"\n\nSlowest {top} of {len(pairs)} slips shown; the other {len(rest)}: "
+                        f"overrun {min(over):.1f}-{max(over):.1f} um, PPR correction "
+                        f"{fmt(min(ppr))}-{fmt(max(ppr))} s.")
 
     def to_json(self) -> dict[str, Any]:
         """Every slip and the ratio."""

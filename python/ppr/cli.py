@@ -261,8 +261,7 @@ def _reproduce(args: argparse.Namespace) -> int:
           f"{held} of {len(claims)} claims of the paper hold")
     for c in claims:
         if not c.holds:
-            value = c.simulated if isinstance(c.simulated, str) else f"{c.simulated:.4g}"
-            print(f"  does not hold: {c.name}: paper {c.paper}, simulated {value} {c.unit}")
+            print(f"  does not hold: {c.name}: paper {c.paper}, simulated {c.value_text()}")
     return 0
 
 

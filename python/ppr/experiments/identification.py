@@ -28,6 +28,19 @@ STEP_LEVELS = (0.15, 0.6, 0.3, 1.0, 0.2, 0.8)  # V
 STEP_HOLD, STEP_RATE = 0.25, 2000.0  # s, Hz
 RAMP_SLOPE, RAMP_RATE = 5e-3, 1000.0  # V/s, Hz
 PRESLIDING_SPEED, PRESLIDING_KP, PRESLIDING_RATE = 2e-3, 3.0, 250.0  # mm/s, V/mm, Hz
+#: Breakaway: the friction, once above ARMED T_s, falls DROP T_s below its running maximum.
+ARMED, DROP = 0.5, 0.2
+
+
+def first_peak(torque: np.ndarray, static: float) -> int:
+    """Index of the friction peak of the first breakaway in ``|T_f|`` samples (N m): the
+    largest value before the friction, once above ``ARMED * static``, first falls
+    ``DROP * static`` below its running maximum (the whole run if it never does: a contact
+    that creeps). The presliding range is the displacement there (Fig. 12, claim C6)."""
+    running = np.maximum.accumulate(torque)
+    dropped = np.flatnonzero((running >= ARMED * static) & (torque <= running - DROP * static))
+    end = int(dropped[0]) if dropped.size else len(torque)
+    return int(np.argmax(torque[:end]))
 
 
 def logs(plant: Plant) -> dict[str, SimulationResult]:
@@ -103,12 +116,15 @@ class IdentificationStudy:
         return markdown_table(["parameter (units of Table 2: mm, V, V/sample)", "Table 2", "designed", "difference [%]"], rows)
 
     def presliding_at_peak(self) -> tuple[float, float]:
-        """Displacement (mm) at the friction peak of the Fig. 12 logs, forward and backward:
-        the simulator's own reading of the presliding range (it knows the friction torque)."""
+        """Displacement (mm) at the friction peak of the first breakaway (:func:`first_peak`)
+        of the Fig. 12 logs, forward and backward: the simulator's own reading of the presliding
+        range (it knows the friction torque), the definition of claim C6."""
         out = []
         for side in ("forward", "backward"):
             run = self.logs[f"presliding_{side}"]
-            k = int(np.argmax(np.abs(run.friction_torque)))
+            static = getattr(self.plant.friction, f"static_{side}", None) if self.plant.friction else None
+            torque = np.abs(run.friction_torque)
+            k = first_peak(torque, static) if static else int(np.argmax(torque))
             out.append(float(abs(run.position[k])))
         return out[0], out[1]
 

@@ -12,7 +12,7 @@ from ..controllers import PID, PPR, Controller
 from ..plant import Plant
 from ..simulation import SimulationResult, StepMetrics, shade_regions
 from ..formatting import fmt, markdown_table
-from .common import COUNT, STEPS, step_runs
+from .common import COUNT, PID_DURATION, PPR_DURATION, STEPS, step_runs
 from .signals import pulse_widths, time_to_band
 
 
@@ -112,7 +112,8 @@ class StepComparison:
 
 
 def step_comparison(plant: Plant, ppr: Controller | None = None, pid: Controller | None = None,
-                    steps: Sequence[float] = STEPS, duration: float = 2.0) -> StepComparison:
+                    steps: Sequence[float] = STEPS, duration: float = PPR_DURATION,
+                    pid_duration: float = PID_DURATION) -> StepComparison:
     """Run PPR (default Table 2) and PID (default the paper's best, (1, 10, 0.003)) on ``steps``.
 
     Parameters
@@ -121,15 +122,15 @@ def step_comparison(plant: Plant, ppr: Controller | None = None, pid: Controller
     ppr, pid : controllers, optional
     steps : sequence of float
         Step sizes, mm.
-    duration : float
-        Length of each run, s.
+    duration, pid_duration : float
+        Length of each PPR and PID run, s (the protocol of the claims C1-C5: 2 s and 3.5 s).
     """
     ppr = PPR.paper() if ppr is None else ppr
     pid = PID.paper() if pid is None else pid
     return StepComparison(
         steps=tuple(steps),
         ppr=tuple(step_runs(plant, ppr, steps, duration)),
-        pid=tuple(step_runs(plant, pid, steps, duration)),
+        pid=tuple(step_runs(plant, pid, steps, pid_duration)),
     )
 
 

@@ -32,9 +32,14 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .experiments import PID_DURATION, PPR_DURATION, Evidence
+from ..experiments.identification import PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED
+from ..experiments.pulses import SAMPLE_RATE
+from ..formatting import fmt
+from .experiments import (MEASURED_PULSES, PID_DURATION, PPR_DURATION, PULSE_DWELL, PULSE_LEVEL,
+                          PULSE_POSITIONS, PULSE_REST, PULSE_WIDTH, Evidence)
 
-__all__ = ["ClaimSpec", "ClaimValue", "CLAIMS", "evaluate"]
+__all__ = ["ClaimSpec", "ClaimValue", "CLAIMS", "evaluate", "STEPS_PROTOCOL", "LOADING_PROTOCOL",
+           "PULSE_PROTOCOL"]
 
 UM = 1e3  # um per mm
 
@@ -50,10 +55,31 @@ class ClaimValue:
     detail: str
 
 
+#: How the evidence of each claim is made (stated beside every verdict, report and fidelity).
+STEPS_PROTOCOL = (
+    f"steps +-0.05, +-0.1, +-0.2 mm from rest, 250 Hz, 10 us sub-step; PPR (Table 2) runs "
+    f"{PPR_DURATION:g} s, PID (1, 10, 0.003) {PID_DURATION:g} s; settling: the first time from which "
+    "the true position stays within 1 um of the target to the end of the run, 'never' if it "
+    "does not")
+LOADING_PROTOCOL = (
+    f"Fig. 12's loading: a {PRESLIDING_SPEED * 1e3:g} um/s position ramp under P control "
+    f"(Kp = {PRESLIDING_KP:g} V/mm) at {PRESLIDING_RATE:g} Hz, each direction; presliding read at "
+    "the friction peak of the first breakaway")
+PULSE_PROTOCOL = (
+    f"at {', '.join(f'{x:g}' for x in PULSE_POSITIONS)} mm, each direction: a {PULSE_DWELL:g} s "
+    f"dwell at rest, one conditioning pulse (not measured), then "
+    f"{MEASURED_PULSES} measured pulses of {PULSE_LEVEL:g} V for "
+    f"{PULSE_WIDTH * 1e3 / SAMPLE_RATE:g} ms, {PULSE_REST:g} s apart; displacement from one pulse "
+    "start to the next")
+
+
 @dataclass(frozen=True)
 class ClaimSpec:
-    """A claim: its id, what it says, the unit of its number, the experiments it needs and
-    how it is decided."""
+    """A claim: its id, what it says (with its thresholds), the unit of its number, the
+    experiments it needs and how it is decided, the paper's own words and numbers
+    (``paper``, the reference), how the evidence is made (``protocol``), and why it fails
+    when it does (``failure``). The report's claims table and the fidelity section both
+    use this one definition."""
 
     id: str
     statement: str
@@ -61,6 +87,9 @@ class ClaimSpec:
     unit: str
     needs: tuple[str, ...]
     decide: Callable[[Evidence], ClaimValue]
+    paper: str = ""
+    protocol: str = ""
+    failure: str = ""
 
 
 def _outside(x: float, low: float, high: float) -> float:
@@ -75,15 +104,27 @@ def _kth_smallest(values: Sequence[float], k: int) -> float:
 
 
 def _settle(t: float, duration: float) -> float:
-    """A settling time, with 'never' counted as twice the run length (finite margins)."""
+    """A settling time for the *margin* only, with 'never' counted as twice the run length
+    (finite margins); never shown: numbers and details say "never"."""
     return t if math.isfinite(t) else 2.0 * duration
 
 
+def _worst(times: Sequence[float]) -> float:
+    """The worst settling time, s: NaN ("never") when a step never settles."""
+    return max(times) if all(math.isfinite(t) for t in times) else math.nan
+
+
+def _times(times: Sequence[float], digits: int) -> str:
+    return ", ".join(fmt(t, digits) for t in times) + " s"
+
+
 def _c1(ev: Evidence) -> ClaimValue:
-    worst = max(_settle(r.settling_time, PPR_DURATION) for r in ev.ppr)
-    holds = worst <= 0.5
-    return ClaimValue(worst, holds, max(worst - 0.5, 0.0) / 0.5,
-                      "settling " + ", ".join(f"{r.settling_time:.3f}" for r in ev.ppr) + " s")
+    times = [r.settling_time for r in ev.ppr]
+    margin_worst = max(_settle(t, PPR_DURATION) for t in times)
+    holds = margin_worst <= 0.5
+    return ClaimValue(_worst(times), holds, max(margin_worst - 0.5, 0.0) / 0.5,
+                      f"{sum(t <= 0.5 for t in times)} of {len(times)} within 0.5 s; settling "
+                      + _times(times, 3))
 
 
 def _c2(ev: Evidence) -> ClaimValue:
@@ -105,17 +146,22 @@ def _c3(ev: Evidence) -> ClaimValue:
 
 
 def _c4(ev: Evidence) -> ClaimValue:
-    s = [_settle(r.settling_time, PID_DURATION) for r in ev.pid]
+    times = [r.settling_time for r in ev.pid]
+    s = [_settle(t, PID_DURATION) for t in times]
     ppr_worst = max(_settle(r.settling_time, PPR_DURATION) for r in ev.ppr)
     in_band = sum(1.0 <= x <= 2.5 for x in s)
     median = float(np.median(s))
     holds = in_band >= 4 and max(s) <= 2.5 and median >= 2.0 * ppr_worst
     margin = (_kth_smallest([_outside(x, 1.0, 2.5) for x in s], 4) + max(max(s) - 2.5, 0.0)
               + max(2.0 * ppr_worst - median, 0.0))
+    # a "never" is later than any time: the median is "never" when half or more never settle
+    never = sum(not math.isfinite(t) for t in times)
+    median_text = fmt(float(np.median(times)) if never == 0 else
+                      (median if never < len(times) / 2 else math.nan), 2)
+    ppr_text = fmt(2 * _worst([r.settling_time for r in ev.ppr]), 2)
     return ClaimValue(float(in_band), holds, margin,
-                      f"{in_band} of 6 in 1.0-2.5 s, worst {max(s):.2f} s, median {median:.2f} s "
-                      f"vs 2 x PPR worst {2 * ppr_worst:.2f} s; settling "
-                      + ", ".join(f"{r.settling_time:.2f}" for r in ev.pid) + " s")
+                      f"{in_band} of 6 in 1.0-2.5 s, worst {fmt(_worst(times), 2)}, median "
+                      f"{median_text} vs 2 x PPR worst {ppr_text} (s); settling " + _times(times, 2))
 
 
 def _c5(ev: Evidence) -> ClaimValue:
@@ -152,19 +198,49 @@ def _c7(ev: Evidence) -> ClaimValue:
 
 CLAIMS: tuple[ClaimSpec, ...] = (
     ClaimSpec("C1", "PPR settles to |e| <= 1 um for good within 0.5 s on all six steps",
-              "worst PPR settling time", "s", ("ppr_steps",), _c1),
+              "worst PPR settling time", "s", ("ppr_steps",), _c1,
+              paper="\"most of the tasks accomplished within 0.5 s\" (Sec. 4, Figs. 14-15); "
+                    "C1 asks it of all six",
+              protocol=STEPS_PROTOCOL,
+              failure="PPR does not settle to 1 um within 0.5 s on every step"),
     ClaimSpec("C2", "PPR overshoot <= 1.5 um on all six steps", "worst PPR overshoot", "um",
-              ("ppr_steps",), _c2),
+              ("ppr_steps",), _c2,
+              paper="\"without overshoot\" (Sec. 4); 1.5 um: one sensor count plus the "
+                    "round-off of the true position",
+              protocol=STEPS_PROTOCOL,
+              failure="PPR overshoots more than 1.5 um on some step"),
     ClaimSpec("C3", "best PID overshoots 10-60 % on >= 4 of 6 and >= 5 % on the four larger steps",
-              "PID steps with overshoot in 10-60 %", "of 6", ("pid_steps",), _c3),
+              "PID steps with overshoot in 10-60 %", "of 6", ("pid_steps",), _c3,
+              paper="\"conspicuous overshoots (10%-60% in Fig. 14)\" (Sec. 4)",
+              protocol=STEPS_PROTOCOL,
+              failure="the best PID's overshoot is outside 10-60 % on more than two steps, or "
+                      "below 5 % on one of the four larger steps"),
     ClaimSpec("C4", "best PID settles in 1.0-2.5 s on >= 4 of 6, all within 2.5 s, median >= 2x PPR's worst",
-              "PID steps settling in 1.0-2.5 s", "of 6", ("pid_steps", "ppr_steps"), _c4),
+              "PID steps settling in 1.0-2.5 s", "of 6", ("pid_steps", "ppr_steps"), _c4,
+              paper="\"did not finish the tasks until about 1.5-2 s\" (Sec. 4), \"at least 2 "
+                    "times longer than the PPR controller\" (Sec. 5); C4 widens 1.5-2 s to 1.0-2.5 s",
+              protocol=STEPS_PROTOCOL,
+              failure="the best PID settles outside 1.0-2.5 s on more than two steps, later than "
+                      "2.5 s (or never) on one, or not twice as late as PPR's worst"),
     ClaimSpec("C5", "best PID stuck at 2-3 um errors for >= 0.3 s on >= 2 of 6",
-              "PID steps stuck >= 0.3 s", "of 6", ("pid_steps",), _c5),
+              "PID steps stuck >= 0.3 s", "of 6", ("pid_steps",), _c5,
+              paper="\"long-lasting errors of two or three micrometers\" (Sec. 4)",
+              protocol=STEPS_PROTOCOL + "; stuck: no count change with the measured |e| in 1.5-4 um",
+              failure="the best PID is stuck at a 1.5-4 um error for 0.3 s on fewer than two steps"),
     ClaimSpec("C6", "presliding at the peak 3.5-4.5 um forward, 4.5-6 um backward, peak >= 0.9 T_s",
-              "forward presliding at the peak", "um", ("loading",), _c6),
+              "forward presliding at the peak", "um", ("loading",), _c6,
+              paper="\"about 4 um in the forward direction and 5 um, backward\" (Fig. 12)",
+              protocol=LOADING_PROTOCOL,
+              failure="the presliding at the friction peak under Fig. 12's loading is outside "
+                      "3.5-4.5 um forward or 4.5-6 um backward, or the contact breaks away before "
+                      "the friction reaches 0.9 T_s"),
     ClaimSpec("C7", "a 0.1 V, 4 ms pulse moves the table 1-6 um each way; identical pulses differ by >= 1 um",
-              "smallest pulse displacement", "um", ("pulses",), _c7),
+              "smallest pulse displacement", "um", ("pulses",), _c7,
+              paper="identical pulses at four positions: \"the deviation in pulse responses is "
+                    "large\" (Figs. 9-11, Sec. 3.4); 1-6 um read from Figs. 9-11",
+              protocol=PULSE_PROTOCOL,
+              failure="a single pulse moves the table less than 1 um or more than 6 um, or "
+                      "identical pulses differ by less than one sensor count"),
 )
 
 

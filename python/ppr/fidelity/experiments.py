@@ -25,23 +25,20 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..controllers import PID, PPR, OpenLoop
-from ..experiments.common import COUNT, STEPS
-from ..experiments.identification import PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED
+from ..experiments.common import COUNT, PID_DURATION, PPR_DURATION, STEPS
+from ..experiments.identification import (PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED,
+                                          first_peak)
 from ..experiments.pulses import SAMPLE_RATE, at_position
 from ..monte_carlo.distributions import Grid
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
 from ..simulation import simulate
 
-__all__ = ["Evidence", "gather", "EXPERIMENTS", "PPR_DURATION", "PID_DURATION"]
+__all__ = ["Evidence", "gather", "EXPERIMENTS", "PPR_DURATION", "PID_DURATION", "first_peak",
+           "step_rows"]
 
-#: Lengths of the step runs, s: PPR's claim is about 0.5 s, PID's about 1-2.5 s; the runs go
-#: on well past both so that "settled for good" means something.
-PPR_DURATION, PID_DURATION = 2.0, 3.5
 #: Fig. 12's loading: position ramp (mm/s), P gain (V/mm), as the identification's log.
 LOADING_SPEED, LOADING_KP = PRESLIDING_SPEED, PRESLIDING_KP
-#: Breakaway: the friction, once above ARMED T_s, falls DROP T_s below its running maximum.
-ARMED, DROP = 0.5, 0.2
 #: Pulses (Figs. 9-11): level V, width in samples, dwell and rest s, positions mm.
 PULSE_LEVEL, PULSE_WIDTH, PULSE_DWELL, PULSE_REST = 0.1, 1, 0.4, 0.3
 PULSE_POSITIONS = (0.0, 0.3, 0.6, 0.9)
@@ -103,6 +100,15 @@ def _steps(plant: Plant, controller: Any, duration: float, substep: float,
                          float(r["overshoot_abs"]), float(r["longest_stuck"])) for r in data)
 
 
+def step_rows(steps: Sequence[float], metrics: Sequence[Any]) -> tuple[StepRow, ...]:
+    """:class:`StepRow` s of step runs already made (``metrics``: one
+    :class:`ppr.StepMetrics` per step of ``steps``, mm, settling band ``COUNT``); the
+    report's Figs. 14-15 runs give the evidence of C1-C5 this way, with the protocol of
+    :func:`gather` (the same durations and sub-step)."""
+    return tuple(StepRow(float(s), float(m.settling_time), float(m.overshoot), float(m.overshoot_abs),
+                         float(m.longest_stuck)) for s, m in zip(steps, metrics))
+
+
 def _loading(plant: Plant, direction: int, substep: float) -> Loading:
     friction = plant.friction
     static = friction.static_forward if direction > 0 else friction.static_backward
@@ -112,16 +118,6 @@ def _loading(plant: Plant, direction: int, substep: float) -> Loading:
                    duration=duration, sample_rate=PRESLIDING_RATE, substep=substep)
     k = first_peak(np.abs(run.friction_torque), static)
     return Loading(direction, float(abs(run.position[k])), float(abs(run.friction_torque[k])), float(static))
-
-
-def first_peak(torque: np.ndarray, static: float) -> int:
-    """Index of the friction peak of the first breakaway in ``|T_f|`` samples: the largest
-    value before the friction, once above ``ARMED * static``, first falls ``DROP * static``
-    below its running maximum (the whole run if it never does: a contact that creeps)."""
-    running = np.maximum.accumulate(torque)
-    dropped = np.flatnonzero((running >= ARMED * static) & (torque <= running - DROP * static))
-    end = int(dropped[0]) if dropped.size else len(torque)
-    return int(np.argmax(torque[:end]))
 
 
 def pulse_train(plant: Plant, direction: int, position: float = 0.0,

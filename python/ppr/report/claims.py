@@ -6,7 +6,8 @@ import math
 from dataclasses import dataclass
 from typing import Any, Iterable
 
-from ..formatting import fmt, markdown_table
+from ..fidelity.claims import ClaimSpec, ClaimValue
+from ..formatting import fmt, markdown_table, with_unit
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,11 @@ class Claim:
     criterion: str
     note: str = ""
 
+    def value_text(self) -> str:
+        """The simulated value with its unit, for a sentence (a text value with words in it
+        carries its own units)."""
+        return with_unit(self.simulated, self.unit)
+
     def to_json(self) -> dict[str, Any]:
         """The entry of ``results.json``'s ``claims`` list."""
         value = self.simulated
@@ -46,6 +52,25 @@ class Claim:
             value = None
         return {"name": self.name, "unit": self.unit, "paper": self.paper, "simulated": value,
                 "holds": bool(self.holds), "criterion": self.criterion, "note": self.note}
+
+
+def from_spec(spec: ClaimSpec, value: ClaimValue, model: str) -> Claim:
+    """The claims-table row of the fidelity claim ``spec`` decided on the run plant (its
+    nominal parameters): the one definition both the table and the fidelity section use.
+
+    Parameters
+    ----------
+    spec : ClaimSpec
+        One of ``ppr.fidelity.claims.CLAIMS``.
+    value : ClaimValue
+        ``spec`` decided on the evidence of the run plant.
+    model : str
+        The friction model (class name) of the run plant, named in the note.
+    """
+    simulated: float | str = value.number if spec.unit in ("s", "um") else f"{value.number:.0f} {spec.unit}"
+    return Claim(f"{spec.id}: {spec.statement}", "" if isinstance(simulated, str) else spec.unit,
+                 spec.paper, simulated, bool(value.holds), f"{spec.number_name}; protocol: {spec.protocol}",
+                 f"{model} (this run, nominal parameters): {value.detail}")
 
 
 def within(value: float, target: float, relative: float) -> bool:

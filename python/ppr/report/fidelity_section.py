@@ -16,22 +16,6 @@ from .section import Section
 #: Neighbourhood points (full, quick); each is evaluated with both sub-steps.
 POINTS = {False: 64, True: 3}
 
-_WHY = {
-    "C1": "PPR does not settle to 1 um within 0.5 s on every step",
-    "C2": "PPR overshoots more than 1.5 um on some step",
-    "C3": "the best PID's overshoot is outside 10-60 % on more than two steps, or below 5 % on one "
-          "of the four larger steps",
-    "C4": "the best PID settles outside 1.0-2.5 s on more than two steps, later than 2.5 s (or "
-          "never) on one, or not twice as late as PPR's worst",
-    "C5": "the best PID is stuck at a 2-4 um error for 0.3 s on fewer than two steps",
-    "C6": "the presliding at the friction peak under Fig. 12's loading is outside 3.5-4.5 um "
-          "forward or 4.5-6 um backward, or the contact breaks away before the friction reaches "
-          "0.9 T_s",
-    "C7": "a single pulse moves the table less than 1 um or more than 6 um, or identical pulses "
-          "differ by less than one sensor count",
-}
-
-
 def _cell(s: Any) -> str:
     mark = "**" if s.holds else ""
     return f"{mark}{100 * s.pass_rate:.0f} %{mark} ({s.nominal.number:.3g})"
@@ -61,7 +45,7 @@ def fidelity_section(quick: bool, families: dict[str, Plant] | None = None,
     chosen = scores[best]
     misses = [s for s in chosen.scores if not s.holds]
     miss_text = "\n".join(
-        f"- **{s.claim.id} not reproduced** (pass rate {100 * s.pass_rate:.0f} %): {_WHY[s.claim.id]}. "
+        f"- **{s.claim.id} not reproduced** (pass rate {100 * s.pass_rate:.0f} %): {s.claim.failure}. "
         f"Closest at the calibrated parameters: {s.nominal.detail}." for s in misses) or "- none"
     settings = {f: runs[f].get("settings", {}) for f in names if f in runs}
     body = (
@@ -74,6 +58,10 @@ def fidelity_section(quick: bool, families: dict[str, Plant] | None = None,
         "rate (the claim's number at the calibrated parameters, 10 us; C1 s, C2 um, C3-C5 steps of "
         "6, C6 um forward, C7 smallest pulse um); bold where the claim holds.\n\n"
         + table + "\n\n"
+        "Whose verdict: each column is that preset's robust verdict over its neighbourhood. The "
+        "claims table at the top gives the same claims (same definitions, protocols and "
+        "thresholds, `ppr.fidelity.claims`) decided once on the nominal plant of this run; for "
+        "the same preset the number in brackets is that nominal value.\n\n"
         f"The model with the most claims holding is **{best}** ({chosen.holding} of 7). "
         + _preset_note(best) + " What it still misses, and why:\n\n" + miss_text + "\n"
     )

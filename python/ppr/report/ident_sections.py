@@ -4,10 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..formatting import fmt, markdown_table
 from ..experiments.identification import IdentificationStudy, elastoplastic, identification_study
+from ..fidelity.claims import by_id
+from ..fidelity.experiments import gather
+from ..formatting import fmt, markdown_table
 from ..plant import Plant
-from .claims import Claim
+from .claims import Claim, from_spec
 from .section import Figure, Section
 
 #: The issue's recovery tolerances: J, D, T_c, T_s within 5 %, K_s within 10 %.
@@ -16,13 +18,39 @@ TOLERANCE = {"inertia": 5.0, "damping": 5.0, "coulomb": 5.0, "static": 5.0, "sti
 
 def studies(plant: Plant) -> tuple[IdentificationStudy, IdentificationStudy]:
     """The identification of ``plant`` and of the same contact with elasto-plastic friction."""
-    return (identification_study(plant, "paper preset"),
+    model = type(plant.friction).__name__ if plant.friction is not None else "no friction"
+    return (identification_study(plant, f"this run ({model})"),
             identification_study(elastoplastic(plant), "elasto-plastic"))
 
 
-def _recovered(study: IdentificationStudy, prefix: str) -> bool:
-    return all(abs(r["error_percent"]) <= TOLERANCE[prefix] for r in study.rows()
-               if r["quantity"].startswith(prefix))
+#: Why a friction model's identification misses (only the run model's is ever named).
+_WHY_MODEL = {
+    ("LuGre", "static"): ("LuGre has no true stiction: its bristles creep under any load, and the "
+                          "slow ramp sets the table sliding below T_s"),
+    ("LuGre", "stiffness"): ("LuGre presliding is no linear spring (tangent stiffness "
+                             "sigma0 (1 - T_f / g)), so Eq. (24) reads K_s low"),
+}
+
+
+def _model(study: IdentificationStudy) -> str:
+    f = study.plant.friction
+    return type(f).__name__ if f is not None else "no friction"
+
+
+def _errors(study: IdentificationStudy, prefix: str, reference: str = "table1") -> list[float]:
+    """Identified against Table 1 as printed (``reference="table1"``, ``Plant.paper()``) or
+    against the simulated plant's own values (``"own"``), percent."""
+    truth = Plant.paper() if reference == "table1" else study.plant
+    ref = IdentificationStudy(study.label, truth, study.identified, {}, study.design).truth()
+    return [100 * (getattr(study.identified, k) - v) / v for k, v in ref.items() if k.startswith(prefix)]
+
+
+def _recovered(study: IdentificationStudy, prefix: str, reference: str = "table1") -> bool:
+    return all(abs(e) <= TOLERANCE[prefix] for e in _errors(study, prefix, reference))
+
+
+def _why(study: IdentificationStudy, quantity: str) -> str:
+    return _WHY_MODEL.get((_model(study), quantity), "")
 
 
 def identification_section(pair: tuple[IdentificationStudy, IdentificationStudy], folder: Path) -> Section:
@@ -36,24 +64,29 @@ def identification_section(pair: tuple[IdentificationStudy, IdentificationStudy]
         "a fit of Eq. (1) with the data-sheet inductance (the paper's first-order Eq. (2) misreads "
         "J by 5 % with the 1.1 mH armature), T_c from Eq. (4), T_s from Eq. (5), K_s from "
         "Eq. (24) (`ppr.identify.table1`).\n\n"
-        f"The paper preset ({type(preset.plant.friction).__name__}):\n\n" + preset.table() + "\n\n"
+        f"The plant of this run ({_model(preset)}; 'true' is its own value):\n\n" + preset.table() + "\n\n"
         "The same contact with elasto-plastic friction (true stiction):\n\n" + ep.table() + "\n\n"
-        "On the LuGre preset the breakaway of Eq. (5) comes out 30-35 % below T_s: LuGre has no "
-        "true stiction, its bristles creep under any load and the slow ramp sets the table "
-        "sliding near the Coulomb level. Its presliding is not the linear spring of Eq. (22) "
-        "either (tangent stiffness sigma0 (1 - T_f / g)), so Eq. (24) reads K_s low. With the "
-        "elasto-plastic model both are recovered within the tolerances."
+        f"The claims are judged against Table 1 as printed (the paper's numbers). On the "
+        f"{_model(preset)} plant run here the breakaway of Eq. (5) reads T_s "
+        + " / ".join(f"{e:+.1f} %" for e in _errors(preset, "static")) + " from Table 1"
+        + (f" ({_why(preset, 'static')})" if _why(preset, "static") else "") + "; with elasto-plastic friction "
+        "(the same contact with true stiction) " + " / ".join(f"{e:+.1f} %" for e in _errors(ep, "static"))
+        + "."
     )
+    t1 = Plant.paper().friction
+    statics = (preset.identified.static_forward, preset.identified.static_backward)
     claims = (
-        Claim("J and D identified from open-loop steps (Sec. 2, Eqs. 2-3, Figs. 3-4)", "%", "conformity",
-              max(abs(r["error_percent"]) for r in preset.rows() if r["quantity"].startswith(("inertia", "damping"))),
+        Claim("J and D identified from open-loop steps (Sec. 2, Eqs. 2-3, Figs. 3-4)", "%",
+              "Table 1's J, D", max(abs(e) for e in _errors(preset, "inertia") + _errors(preset, "damping")),
               _recovered(preset, "inertia") and _recovered(preset, "damping"),
-              "largest error of J, D (both directions) within 5 %"),
-        Claim("T_s from the breakaway command (Eq. 5)", "%", "T_s of Table 1",
-              max(abs(r["error_percent"]) for r in preset.rows() if r["quantity"].startswith("static")),
-              _recovered(preset, "static"), "largest error within 5 %",
-              "LuGre creeps below T_s (no true stiction)"
-              + ("; elasto-plastic: within 5 %" if _recovered(ep, "static") else "")),
+              "reference: Table 1 as printed; largest error of J, D (both directions) within 5 %",
+              f"{_model(preset)} (this run)"),
+        Claim("T_s from the breakaway command (Eq. 5)", "N m",
+              f"{t1.static_forward:g} / {t1.static_backward:g} (Table 1)",
+              f"{statics[0]:.3f} / {statics[1]:.3f}", _recovered(preset, "static"),
+              "reference: Table 1 as printed; both within 5 %",
+              f"{_model(preset)} (this run): " + " / ".join(f"{e:+.1f} %" for e in _errors(preset, "static"))
+              + (f"; {_why(preset, 'static')}" if not _recovered(preset, "static") and _why(preset, "static") else "")),
     )
     data = {"paper_preset": preset.rows(), "elastoplastic": ep.rows()}
     return Section("identification", "Identification of the plant (Sec. 2, Figs. 3-4, Eqs. 2-5)", body,
@@ -71,23 +104,29 @@ def presliding_section(pair: tuple[IdentificationStudy, IdentificationStudy], fo
         peak = s.presliding_at_peak()
         rows.append((s.label, fmt(peak[0], 2, 1e3), fmt(peak[1], 2, 1e3),
                      fmt(s.identified.stiffness_forward, 1), fmt(s.identified.stiffness_backward, 1)))
-    peak = preset.presliding_at_peak()
+    c6 = by_id("C6")
+    c6_value = c6.decide(gather(preset.plant, c6.needs))
+    t1 = Plant.paper().friction
+    model = _model(preset)
     body = (
         "A 2 um/s position ramp under P control (Kp = 3 V/mm) loads the contact at about "
-        "0.063 N m/s. The presliding range is read where the friction torque peaks; K_s by "
-        "Eq. (24) from the slope of displacement against command below T_c.\n\n"
+        "0.063 N m/s. The presliding range is read at the friction peak of the first breakaway "
+        "(claim C6's definition); K_s by Eq. (24) from the slope of displacement against command "
+        "below T_c, judged against Table 1's printed 72 / 79 N m/rad.\n\n"
         + markdown_table(["friction", "range forward [um]", "range backward [um]",
                           "K_s forward [N m/rad]", "K_s backward [N m/rad]"], rows)
     )
+    ks = (preset.identified.stiffness_forward, preset.identified.stiffness_backward)
     claims = (
-        Claim("presliding range forward (Fig. 12)", "um", "about 4", peak[0] * 1e3,
-              3.5e-3 <= peak[0] <= 4.5e-3, "3.5-4.5 um at the friction peak", _range_note(ep, 0)),
-        Claim("presliding range backward (Fig. 12)", "um", "about 5", peak[1] * 1e3,
-              4.5e-3 <= peak[1] <= 6e-3, "4.5-6 um at the friction peak", _range_note(ep, 1)),
-        Claim("K_s by Eq. (24): 72 forward, 79 backward (Table 1)", "N m/rad", "72 / 79",
-              f"{preset.identified.stiffness_forward:.1f} / {preset.identified.stiffness_backward:.1f}",
-              _recovered(preset, "stiffness"), "both within 10 %",
-              "elasto-plastic: within 10 %" if _recovered(ep, "stiffness") else ""),
+        from_spec(c6, c6_value, model),
+        Claim("K_s by Eq. (24) (Sec. 3.5.1, Table 1)", "N m/rad",
+              f"{t1.stiffness_forward:g} / {t1.stiffness_backward:g}", f"{ks[0]:.1f} / {ks[1]:.1f}",
+              _recovered(preset, "stiffness"),
+              "reference: the paper's K_s (Table 1 as printed); both within 10 %",
+              f"{model} (this run): " + " / ".join(f"{e:+.1f} %" for e in _errors(preset, "stiffness"))
+              + f" from the paper's; the simulated plant's own K_s "
+              + " / ".join(f"{v:g}" for v in _truth(preset, "stiffness")) + " N m/rad"
+              + (f"; {_why(preset, 'stiffness')}" if not _recovered(preset, "stiffness") and _why(preset, "stiffness") else "")),
     )
     return Section("presliding", "Presliding displacement (Fig. 12, Eq. 24)", body,
                    (Figure("fig12_presliding.png", "Fig. 12 (simulated): presliding, paper preset"),
@@ -98,33 +137,33 @@ def presliding_section(pair: tuple[IdentificationStudy, IdentificationStudy], fo
                    claims=claims)
 
 
-def _range_note(ep: IdentificationStudy, side: int) -> str:
-    return (f"LuGre presliding is no linear spring; elasto-plastic: "
-            f"{ep.presliding_at_peak()[side] * 1e3:.2f} um")
+def _truth(study: IdentificationStudy, prefix: str) -> list[float]:
+    return [v for k, v in study.truth().items() if k.startswith(prefix)]
 
 
 def design_section(pair: tuple[IdentificationStudy, IdentificationStudy]) -> Section:
     """Secs. 3.4-3.6, Eq. 28, Table 2, from the identified quantities."""
     preset, ep = pair
-    body = (
-        "The paper's design rules (`ppr.design.controller`): u_PL = 2 u_m, E_I the largest whole "
-        "number of sensor counts below the smaller presliding range, E_II half a count, "
-        "S_r = u_m / (F_s T_r) with T_r = 0.2 s, V_s = 0.05 mm/s from Sec. 3.2, K_p = 1 V/mm; "
-        "u_m is the mean of the two identified breakaway commands.\n\n"
-        "From the identified paper preset:\n\n" + preset.design_table() + "\n\n"
-        "From the identified elasto-plastic table:\n\n" + ep.design_table()
-    )
     def matches(s: IdentificationStudy) -> bool:
         c = s.design.controller
         return (abs(c.pulse_error_limit - 3e-3) < 1e-12 and abs(c.target_tolerance - 0.5e-3) < 1e-12
                 and abs(c.pulse_level / 0.1 - 1) <= 0.1 and abs(c.ramp_slope / 1e-3 - 1) <= 0.1)
 
+    body = (
+        "The paper's design rules (`ppr.design.controller`): u_PL = 2 u_m, E_I the largest whole "
+        "number of sensor counts below the smaller presliding range, E_II half a count, "
+        "S_r = u_m / (F_s T_r) with T_r = 0.2 s, V_s = 0.05 mm/s from Sec. 3.2, K_p = 1 V/mm; "
+        "u_m is the mean of the two identified breakaway commands.\n\n"
+        "From the identified plant of this run:\n\n" + preset.design_table() + "\n\n"
+        "From the identified elasto-plastic table:\n\n" + ep.design_table() + "\n\n"
+        f"Elasto-plastic friction {'matches' if matches(ep) else 'does not match'} Table 2."
+    )
     claims = (Claim("the design rules give Table 2 (Secs. 3.4-3.6, Eq. 28)", "-", "Table 2",
                     "E_I {:.0f} um, u_PL {:.1f} mV".format(preset.design.controller.pulse_error_limit * 1e3,
                                                           preset.design.controller.pulse_level * 1e3),
-                    matches(preset), "E_I, E_II equal; u_PL, S_r within 10 %",
-                    "from the LuGre preset's low T_s and K_s; elasto-plastic: "
-                    + ("matches" if matches(ep) else "differs")),)
+                    matches(preset), "reference: Table 2 as printed; E_I, E_II equal; u_PL, S_r within 10 %",
+                    f"{_model(preset)} (this run): designed from its identified u_m and presliding "
+                    "range (the tables below)"),)
     return Section("design", "Design of the PPR parameters (Secs. 3.4-3.6, Table 2)", body,
                    data={s.label: {k: getattr(s.design.controller, k) for k in
                                    ("stick_velocity", "kp", "pulse_error_limit", "target_tolerance",

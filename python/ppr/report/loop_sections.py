@@ -10,7 +10,7 @@ import numpy as np
 from .. import analysis
 from ..controllers import PID, PPR
 from ..experiments.common import COUNT, STEPS, step_runs
-from ..formatting import fmt, markdown_table
+from ..formatting import fmt, markdown_table, settling_text
 from ..experiments.phase_plane import plot_phase_plane
 from ..experiments.pid_search import CRITERION, PAPER_CHOICE, pid_search
 from ..experiments.robustness import LOAD, robustness
@@ -18,12 +18,10 @@ from ..experiments.slips import DEFINITION, slip_study
 from ..experiments.steps import StepComparison
 from ..experiments.stick_velocity import stick_velocity
 from ..plant import Plant
-from .claims import Claim, within
+from ..fidelity.claims import by_id, evaluate
+from ..fidelity.experiments import Evidence, step_rows
+from .claims import Claim, from_spec, within
 from .section import Figure, Section
-
-#: Why the PID claims fail on the simulated table.
-PID_NOTE = ("the LuGre preset's friction lets the PID settle sooner and overshoot less than on "
-            "the paper's table; friction fidelity is open (the paper's PID figures are not reproduced)")
 
 #: The paper's own arithmetic differs from its Table 1 by up to 2 % (it prints 9.15 Hz and
 #: 1.12 s where Table 1 gives 9.12 Hz and 1.14 s): the tolerance of the analysis claims.
@@ -100,63 +98,46 @@ def stick_velocity_section(plant: Plant, folder: Path) -> Section:
                    data=d, claims=claims)
 
 
-def _settling(c: StepComparison, which: str) -> np.ndarray:
-    return np.array([m.settling_time for m in c.metrics(which)])
+def model_name(plant: Plant) -> str:
+    """The friction model of ``plant`` as the notes name it (its class name)."""
+    return type(plant.friction).__name__ if plant.friction is not None else "no friction"
+
+
+def step_evidence(c: StepComparison) -> Evidence:
+    """The evidence of C1-C5 from the Figs. 14-15 runs (the protocol of
+    ``ppr.fidelity.experiments.gather``: the same durations, sub-step and settling band)."""
+    return Evidence(substep=c.ppr[0].substep, ppr=step_rows(c.steps, c.metrics("ppr")),
+                    pid=step_rows(c.steps, c.metrics("pid")))
 
 
 def steps_section(plant: Plant, folder: Path, comparison: StepComparison) -> Section:
-    """Figs. 14-15 and the pointing claims."""
+    """Figs. 14-15 and the pointing claims: C1-C5 (``ppr.fidelity.claims``) on these runs, and
+    the final accuracy."""
     c = comparison
     c.plot_positions(folder / "fig14_steps.png")
     c.plot_controls(folder / "fig15_control.png")
-    ppr_t, pid_t = _settling(c, "ppr"), _settling(c, "pid")
-    ppr_m, pid_m = c.metrics("ppr"), c.metrics("pid")
-    ppr_over = max(m.overshoot_abs for m in ppr_m) * 1e3
-    ppr_final = max(abs(m.final_error) for m in ppr_m) * 1e3
-    pid_over = np.array([m.overshoot for m in pid_m])
-    in_range = int(np.sum((pid_over >= 10) & (pid_over <= 60)))
-    pid_settled = pid_t[np.isfinite(pid_t)]
-    in_time = int(np.sum((pid_t >= 1.5) & (pid_t <= 2.0)))
-    stuck = [m.longest_stuck for m in pid_m]
-    long_stuck = sum(t >= 0.3 for t in stuck)
-    ppr_unsettled = int(np.sum(~np.isfinite(ppr_t)))
-    if ppr_unsettled:  # PPR's worst is "never": no ratio
-        ratio: float | str = f"undefined: PPR does not settle on {ppr_unsettled} of {len(ppr_t)}"
-    elif not np.isfinite(pid_t).all():  # the PID never settles on some step: slower without bound
-        ratio = f"unbounded: PID does not settle on {int(np.sum(~np.isfinite(pid_t)))} of {len(pid_t)}"
-    else:
-        ratio = float(np.max(pid_t) / np.max(ppr_t))
-    n = len(c.steps)
+    ppr_final = max(abs(m.final_error) for m in c.metrics("ppr")) * 1e3
+    specs = [by_id(k) for k in ("C1", "C2", "C3", "C4", "C5")]
+    values = evaluate(step_evidence(c), specs)
+    model = model_name(plant)
+    rows = [from_spec(spec, values[spec.id], model) for spec in specs]
     claims = (
-        Claim("PPR finishes most tasks within 0.5 s (Sec. 4)", "s",
-              "most within 0.5", f"{int(np.sum(ppr_t <= 0.5))} of {n}; worst {fmt(np.max(ppr_t))}",
-              int(np.sum(ppr_t <= 0.5)) >= math.ceil(n / 2 + 0.5), "settled to +-1 um within 0.5 s on more than half"),
-        Claim("PPR without overshoot (Sec. 4)", "um", "none", ppr_over, ppr_over <= 1.5,
-              "largest overshoot at most 1.5 um (one sensor count, plus round-off of the true position)"),
+        *rows[:2],
         Claim("PPR accuracy up to 1 um (Sec. 5)", "um", "1", ppr_final, ppr_final <= 1.0,
-              "largest |final error| over the six steps"),
-        Claim("best PID overshoots 10-60 % (Sec. 4, Fig. 14)", "%", "10-60",
-              f"{pid_over.min():.1f}-{pid_over.max():.1f} ({in_range} of {n} in range)", in_range >= 4,
-              "at least 4 of 6 steps in 10-60 %", PID_NOTE),
-        Claim("best PID finishes in about 1.5-2 s (Sec. 4)", "s", "1.5-2",
-              f"{fmt(np.nanmin(pid_settled) if pid_settled.size else math.nan)}-{fmt(np.max(pid_t))} ({in_time} of {n} in range)",
-              in_time >= 4, "at least 4 of 6 settle (to 1 um) within 1.5-2 s", PID_NOTE),
-        Claim("best PID at least 2x slower than PPR (Sec. 5)", "-", ">= 2", ratio,
-              ratio.startswith("unbounded") if isinstance(ratio, str) else ratio >= 2.0,
-              "worst PID settling / worst PPR settling"),
-        Claim("best PID shows long-lasting 2-3 um errors (Sec. 4)", "s", "long-lasting",
-              f"longest {max(stuck):.2f} ({long_stuck} of {n} >= 0.3 s)", long_stuck >= 2,
-              "no count change with |e| in 1.5-4 um for >= 0.3 s on at least 2 of 6",
-              "the simulated PID's integrator pushes through the stuck phases in under 0.15 s"),
+              "largest |final error| over the six steps at the end of the run"),
+        *rows[2:],
     )
+    durations = [float(r.time[-1]) for r in (c.ppr[0], c.pid[0])]
     body = (
-        "Steps of 0.05, 0.1 and 0.2 mm in both directions from rest, 2 s each, PPR with Table 2 "
-        "against the paper's best PID (Kp = 1, Ki = 10, Kd = 0.003, derivative on the "
-        "measurement). Settling: the first time from which the true position stays within "
-        "1 um of the target. Pulse widths count consecutive region-I samples (4 ms each): the "
-        "variable-width pulses of Sec. 3.4.\n\n" + c.table()
+        "Steps of 0.05, 0.1 and 0.2 mm in both directions from rest, PPR with Table 2 against "
+        "the paper's best PID (Kp = 1, Ki = 10, Kd = 0.003, derivative on the measurement); "
+        f"runs of {' and '.join(f'{d:g} s' for d in durations)} (PPR, PID). Settling: the first "
+        "time from which the true position stays within 1 um of the target to the end of the run "
+        "('never' when it does not settle within the run). These runs are the evidence of the "
+        "claims C1-C5, decided as in the fidelity section. Pulse widths count consecutive "
+        "region-I samples (4 ms each): the variable-width pulses of Sec. 3.4.\n\n" + c.table()
     )
-    data = {"rows": c.rows()}
+    data = {"rows": c.rows(), "claims": {spec.id: values[spec.id].detail for spec in specs}}
     return Section("step_responses", "Step responses, PPR against PID (Figs. 14-15)", body,
                    (Figure("fig14_steps.png", "Fig. 14 (simulated): responses to input steps"),
                     Figure("fig15_control.png", "Fig. 15 (simulated): control efforts, PPR regions shaded")),
@@ -178,7 +159,9 @@ def pid_search_section(plant: Plant, folder: Path, quick: bool) -> Section:
     )
     claims = (Claim("(1, 10, 0.003) is the best of the 80 PID candidates (Sec. 4)", "rank", "1", f"{rank}",
                     rank == 1, "rank under the worst-settling criterion above",
-                    "on the simulated table higher gains settle faster, at 20-55 % overshoot"),)
+                    f"{model_name(plant)} (this run): best ({best.kp:g}, {best.ki:g}, {best.kd:g}) settles "
+                    f"{best.settled} of {len(steps)} steps, worst {settling_text(best.worst_settling)}, "
+                    f"worst overshoot {best.worst_overshoot:.1f} %"),)
     return Section("pid_search", "The PID search (Sec. 4)", body,
                    (Figure("pid_search.png", "The 80-candidate PID search, worst settling time"),),
                    data={"steps_mm": list(steps), "paper_rank": rank, "candidates": search.to_json()},
@@ -191,18 +174,32 @@ def robustness_section(plant: Plant, folder: Path) -> Section:
     r.plot(folder / "fig16_robustness.png")
     rows = r.rows()
     loaded = [x for x in rows if x["load"] == "loaded"]
-    worst_t = max(x["settling_time_s"] for x in loaded)
+    times = [x["settling_time_s"] for x in loaded]
+    never = sum(not math.isfinite(t) for t in times)
+    worst_t = max(times) if never == 0 else math.nan  # a step that never settles: "never"
     worst_o = max(x["overshoot_um"] for x in loaded)
-    ok = all(x["settling_time_s"] <= 0.5 for x in loaded) and worst_o <= 1.5
+    late = sum(math.isfinite(t) and t > 0.5 for t in times)
+    ok = never == 0 and late == 0 and worst_o <= 1.5
+    duration = float(r.loaded[0].time[-1])
     body = (
         f"The load raises T_s by {LOAD['static']:.0%}, T_c by {LOAD['coulomb']:.0%} and J and D by "
-        f"{LOAD['inertia']:.0%}; the PPR controller is Table 2's, designed for the unloaded table.\n\n"
-        + r.table()
+        f"{LOAD['inertia']:.0%}; the PPR controller is Table 2's, designed for the unloaded table. "
+        f"Runs of {duration:g} s; settling to 1 um as in Figs. 14-15 ('never' when a step does "
+        "not settle within the run).\n\n" + r.table()
     )
-    claims = (Claim("PPR keeps its performance with the 20 kgw load (Fig. 16)", "s / um",
-                    "uniform performance", f"worst settling {fmt(worst_t)} s, overshoot {worst_o:.2f} um",
-                    ok, "loaded: every step settles within 0.5 s, overshoot <= 1.5 um",
-                    "all settle within 0.4 s; one step slides past the target after a pulse (Sec. 3.7)"),)
+    over = [x for x in loaded if x["overshoot_um"] > 1.5]
+    note = (f"{model_name(plant)}, loaded: {len(times) - never} of {len(times)} steps settle"
+            + (f" (the slowest at {fmt(max(t for t in times if math.isfinite(t)))} s)" if never < len(times) else "")
+            + (f", {never} never settle within the {duration:g} s run" if never else "")
+            + (f", {late} settle later than 0.5 s" if late else "")
+            + (f"; overshoot above 1.5 um on {len(over)} ("
+               + ", ".join(f"{x['step_mm']:+.2f} mm: {x['overshoot_um']:.2f} um" for x in over) + ")"
+               if over else ""))
+    claims = (Claim("PPR keeps its performance with the 20 kgw load (Fig. 16)", "s, um",
+                    "uniform performance",
+                    f"worst settling {settling_text(worst_t)}, worst overshoot {worst_o:.2f} um",
+                    ok, "loaded: every step settles to 1 um within 0.5 s, overshoot <= 1.5 um; "
+                    "the paper's claim, its Fig. 14 thresholds (C1, C2)", note),)
     return Section("robustness", "Robustness to a 20 kgw load (Fig. 16)", body,
                    (Figure("fig16_robustness.png", "Fig. 16 (simulated): loaded table"),),
                    data={"rows": rows, "load": LOAD}, claims=claims)

@@ -5,8 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..experiments.pulses import LEVELS, POSITIONS, WIDTHS, pulse_study
+from ..fidelity.claims import by_id
+from ..fidelity.experiments import gather
 from ..plant import Plant
-from .claims import Claim
+from .claims import from_spec
 from .section import Figure, Section
 
 #: Quick-run reduction: fewer positions, widths and levels.
@@ -20,24 +22,26 @@ def pulses_section(plant: Plant, folder: Path, quick: bool) -> Section:
     from ..experiments import pulses as module
 
     none, spread = study.spread("none"), study.spread(study.spread_variant)
+    c7 = by_id("C7")
+    c7_value = c7.decide(gather(plant, c7.needs))
     best = max(study.variant_names, key=lambda n: study.spread(n)["std_um"])
     body = (
         (module.__doc__ or "").split("\n\n", 1)[1].replace("\n", " ").strip()
         + f" Positions: {len(study.positions)} over {study.positions[-1]:g} mm; correlation length "
         "0.1 mm; dwell before each pulse 0.1-2.5 s (cycled over the positions).\n\n"
-        "Displacement of a single 0.1 V, 4 ms pulse from rest:\n\n" + study.table() + "\n\n"
+        "Figs. 9-11 protocol: displacement of a single 0.1 V, 4 ms pulse from rest, no pulse "
+        "before it:\n\n" + study.table() + "\n\n"
+        f"The claim C7 (the claims table and the fidelity section) uses another protocol: "
+        f"{c7.protocol}. On this plant it measures "
+        + c7_value.detail.removeprefix("pulses ") + f"; the single pulse from rest above (forward, no variation) moves it "
+        f"{none['min_um']:.2f}-{none['max_um']:.2f} um.\n\n"
         f"Varying T_s barely moves a pulse: the pulse loads the contact so fast that the presliding "
         f"speed is far above the Stribeck velocity and the static peak is never felt. The spread "
         f"comes from the Coulomb level and the contact stiffness; the largest is with "
         f"'{best}'. Figs. 9-11 use '{study.spread_variant}'."
     )
-    claims = (
-        Claim("identical pulses at different positions move the table differently (Fig. 9)", "um",
-              "large deviation", none["max_um"] - none["min_um"],
-              none["max_um"] - none["min_um"] >= 1.0,
-              "range over positions at least one sensor count (1 um), paper preset (uniform friction)",
-              f"with '{study.spread_variant}': range {spread['max_um'] - spread['min_um']:.2f} um"),
-    )
+    model = type(plant.friction).__name__ if plant.friction is not None else "no friction"
+    claims = (from_spec(c7, c7_value, model),)
     figures = tuple(Figure(n, c) for n, c in zip(names, (
         "Fig. 9 (simulated): identical pulses at four positions",
         "Fig. 10 (simulated): displacement against pulse width",

@@ -92,7 +92,7 @@ class CalibrationResult:
         """The calibrated parameters and the residuals as markdown tables, every value with
         its unit (a residual is in tolerances of its target; "n/a" where a value could not
         be measured)."""
-        from ..experiments.common import markdown_table
+        from ..formatting import markdown_table
 
         def with_unit(value: float, unit: str) -> str:
             return "n/a" if not math.isfinite(value) else f"{value:.4g} {unit}".rstrip()

@@ -8,6 +8,7 @@ from typing import Callable, Iterable, Sequence, TypeVar
 
 from ..controllers import Controller
 from ..plant import Plant
+from ..progress import track
 from ..simulation import SimulationResult, simulate
 
 T = TypeVar("T")
@@ -23,14 +24,15 @@ def parallel_map(function: Callable[[T], R], items: Iterable[T], threads: int | 
     """``[function(x) for x in items]`` on a thread pool, in order.
 
     ``ppr.simulate`` releases the GIL, so the runs use every core; results keep the order
-    of ``items``, so the outcome does not depend on the number of threads.
+    of ``items``, so the outcome does not depend on the number of threads. Each item done is
+    a sub-step of the running report section (:func:`ppr.progress.track`).
     """
     items = list(items)
     workers = threads or min(len(items), os.cpu_count() or 1) or 1
     if workers == 1:
-        return [function(x) for x in items]
+        return list(track(map(function, items), len(items)))
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(function, items))
+        return list(track(pool.map(function, items), len(items)))
 
 
 def step_runs(plant: Plant, controller: Controller, steps: Sequence[float] = STEPS,

@@ -26,6 +26,7 @@ from ..errors import InvalidParameter
 from ..monte_carlo.distributions import Uniform
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
+from ..progress import track
 from .calibration import value_at, with_values
 from .claims import CLAIMS, ClaimSpec, ClaimValue, evaluate
 from .experiments import gather
@@ -135,7 +136,8 @@ def robust_claims(plant: Plant, *, points: int = 64, spread: float = 0.05,
     """Score ``claims`` on ``plant`` over ``points`` neighbours x ``substeps`` (s).
 
     The runs of one evaluation are sequential; evaluations run ``threads`` at a time (default:
-    all cores; the result does not depend on it).
+    all cores; the result does not depend on it). Each evaluation done is a sub-step of the
+    running report section (:func:`ppr.progress.track`).
     """
     substeps = tuple(float(h) for h in substeps)
     if not substeps:
@@ -151,7 +153,7 @@ def robust_claims(plant: Plant, *, points: int = 64, spread: float = 0.05,
 
     with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
         nominal_future = pool.submit(lambda: evaluate(gather(plant, needs, substeps[0]), claims))
-        results = list(pool.map(run, jobs))
+        results = list(track(pool.map(run, jobs), len(jobs)))
         nominal = nominal_future.result()
     scores = []
     for c in claims:

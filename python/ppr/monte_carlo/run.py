@@ -10,7 +10,7 @@ import numpy as np
 
 from .._core import sweep_run as _sweep_run
 from ..errors import InvalidParameter
-from .progress import make_progress
+from ..progress import make_progress
 from .result import METRICS, SweepResult
 
 if TYPE_CHECKING:  # pragma: no cover

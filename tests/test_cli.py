@@ -298,3 +298,29 @@ def test_simulate_rejects_unwritable_outputs_before_running(option, path, reason
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert reason in err and err.count("error:") == 1
+
+
+@pytest.mark.parametrize("argv, rescore, points", [
+    ([], False, None), (["--rescore"], True, None), (["--fidelity-points", "2"], False, 2),
+])
+def test_reproduce_reads_the_recorded_scores_unless_told_to_rescore(monkeypatch, capsys, argv, rescore, points):
+    import ppr.report
+    from ppr.report import Reproduction
+
+    calls = []
+
+    def fake(out, **options):
+        calls.append(options)
+        return Reproduction(folder=out, sections=(), seconds=0.0)
+
+    monkeypatch.setattr(ppr.report, "reproduce", fake)
+    code, _, _ = run(capsys, "reproduce", "--quick", "--out", "x", *argv)
+    assert code == 0
+    assert (calls[0]["rescore"], calls[0]["fidelity_points"]) == (rescore, points)
+
+
+def test_reproduce_help_gives_the_measured_durations(capsys):
+    _, out, _ = run(capsys, "reproduce", "--help")
+    assert "20 minutes" not in out
+    assert re.search(r"--quick.*about \d+ s", " ".join(out.split()))
+    assert re.search(r"--rescore.*\b\d+(-\d+)? minutes", " ".join(out.split()))

@@ -270,20 +270,25 @@ def test_every_calibrated_family_lies_inside_its_search_box():
             assert low <= value <= high, (family, path, value)
 
 
-def test_choose_prefers_more_claims_then_the_higher_mean_pass_rate():
-    from ppr.fidelity.preset import choose, ranks
+def test_most_claims_prefers_more_claims_then_the_higher_mean_pass_rate():
+    from ppr.fidelity.recording import most_claims
     from ppr.fidelity.robust import ClaimScore, RobustClaims
 
     def fake(rates):
         scores = tuple(ClaimScore(c, None, r, r >= 0.9, np.array([r])) for c, r in zip(CLAIMS, rates))
-        return RobustClaims(scores, 1, 0.05, (1e-5,), 0)
+        s = RobustClaims(scores, 1, 0.05, (1e-5,), 0)
+        return {"claims_holding": s.holding, "mean_pass_rate": s.mean_pass_rate}
 
     a = fake([1, 1, 0, 0, 0, 0.85, 0.5])
     b = fake([1, 1, 0.8, 0, 0, 0, 0])
     c = fake([1, 0.95, 0.9, 0, 0, 0, 0])
-    assert choose(ranks({"a": a, "b": b})) == "a"          # same count (2), a's mean is higher
-    assert choose(ranks({"a": a, "b": b, "c": c})) == "c"  # three claims hold
-    assert choose(ranks({"y": a, "x": a})) == "x" == choose(ranks({"x": a, "y": a}))  # ties: first name
+
+    def best(**scored):
+        return most_claims({"presets": scored})
+
+    assert best(a=a, b=b) == "a"          # same count (2), a's mean is higher
+    assert best(a=a, b=b, c=c) == "c"  # three claims hold
+    assert best(y=a, x=a) == "x"       # ties: first name
 
 
 def test_a_starting_guess_enters_the_first_population():

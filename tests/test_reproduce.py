@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import re
 from pathlib import Path
@@ -15,10 +17,18 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """The report folder and what went to stderr (not a terminal)."""
     out = tmp_path_factory.mktemp("reproduce") / "report"
-    assert main(["reproduce", "--quick", "--out", str(out)]) == 0
-    return out
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        assert main(["reproduce", "--quick", "--out", str(out)]) == 0
+    return out, err.getvalue()
+
+
+@pytest.fixture(scope="module")
+def report(run: tuple[Path, str]) -> Path:
+    return run[0]
 
 
 def test_the_three_documents_exist(report):
@@ -78,22 +88,35 @@ def test_paper_figure_numbers_appear_in_the_figure_titles(report):
         assert f"*{fig} (simulated)" in md, fig
 
 
-def test_fidelity_claims_of_the_chosen_preset_are_in_results_json(report):
+def test_the_fidelity_section_reports_the_recorded_scores(report):
+    from ppr.fidelity import recording
+
+    record = recording.load()
     results = json.loads((report / "results.json").read_text())
     fidelity = results["fidelity"]
-    families = results["experiments"]["fidelity"]["families"]
-    assert fidelity["preset"] in families
-    claims = fidelity["claims"]
-    assert [c["id"] for c in claims] == [f"C{k}" for k in range(1, 8)]
-    for c in claims:
-        assert 0.0 <= c["pass_rate"] <= 1.0, c
-        assert c["holds"] == (c["pass_rate"] >= 0.9), c
-        assert c["number"] is not None and c["detail"], c
-    # the preset is the family with the most claims holding
-    most = max(f["claims_holding"] for f in families.values())
-    assert families[fidelity["preset"]]["claims_holding"] == most
+    assert fidelity["scores"] == "recorded" and fidelity["stale"] == []
+    assert (fidelity["ppr_version"], fidelity["scored_utc"]) == (record["ppr_version"], record["scored_utc"])
+    scored = results["experiments"]["fidelity"]["presets"]
+    assert set(scored) == set(record["presets"])
+    best = fidelity["most_claims"]
+    assert scored[best]["claims_holding"] == max(f["claims_holding"] for f in scored.values())
     md = (report / "report.md").read_text()
     assert "## Fidelity: friction models calibrated to the claims" in md
-    for c in claims:
+    assert f"scored by ppr {record['ppr_version']} on {record['scored_utc']}" in md
+    for c in scored[best]["claims"]:
         if not c["holds"]:  # every miss is explained in the report
             assert f"**{c['id']} not reproduced**" in md, c["id"]
+
+
+def test_plain_progress_lines_per_section_when_not_a_terminal(run):
+    """One line when a section starts, one with its seconds when it ends; no bar."""
+    report, err = run
+    timed = json.loads((report / "results.json").read_text())["section_seconds"]
+    count = len(timed)
+    lines = err.splitlines()
+    assert len(lines) == 2 * count and "\r" not in err
+    for k, title in enumerate(timed):
+        assert lines[2 * k] == f"[{k + 1}/{count}] {title} ...", lines[2 * k]
+        done = re.fullmatch(rf"\[{k + 1}/{count}\] (.+): done in (\d+\.\d) s", lines[2 * k + 1])
+        assert done and done[1] == title, lines[2 * k + 1]
+        assert float(done[2]) == pytest.approx(timed[title], abs=0.06)

@@ -45,10 +45,13 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
                      help=_PRESET_HELP)
     rep.add_argument("--quick", action="store_true",
-                     help="reduced run for tests, about a minute")
+                     help="reduced run for tests, about 13 s on 2 cores (the full run: about 30 s)")
+    rep.add_argument("--rescore", action="store_true",
+                     help="score every preset's fidelity in this run (8-21 minutes on 2 cores, by "
+                     "the load) instead of reading the recorded scores")
     rep.add_argument("--fidelity-points", type=int, metavar="N",
-                     help="neighbours per friction family in the fidelity section (default: 64, "
-                     "--quick 3); the full default takes about 20 minutes on 2 cores")
+                     help="neighbours per preset when rescoring (default: 64, --quick 3); implies "
+                     "--rescore")
     sim = sub.add_parser(
         "simulate",
         help="one closed-loop step response; prints its metrics",
@@ -253,7 +256,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         print(f"ppr reproduce: error: --fidelity-points {args.fidelity_points}: must be >= 1", file=sys.stderr)
         return 2
     result = reproduce(args.out, quick=args.quick, plant=presets.get(args.preset),
-                       fidelity_points=args.fidelity_points)
+                       rescore=args.rescore, fidelity_points=args.fidelity_points)
     claims = [c for s in result.sections for c in s.claims]
     held = sum(c.holds for c in claims)
     print(f"wrote {result.folder}/report.md, report.html, results.json and "

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import shutil
-import sys
 import tempfile
 import time
 from dataclasses import dataclass
@@ -14,6 +13,7 @@ from .. import presets
 from .._core import __version__
 from ..experiments.steps import step_comparison
 from ..plant import Plant
+from ..progress import Sections
 from . import fidelity_section, ident_sections, loop_sections, pulse_sections
 from .section import Section
 from .writer import write_report
@@ -49,8 +49,8 @@ class Reproduction:
 
 
 def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
-              plant: Plant | None = None, fidelity_points: int | None = None,
-              progress: Callable[[str], None] | None = None) -> Reproduction:
+              plant: Plant | None = None, rescore: bool = False, fidelity_points: int | None = None,
+              progress: bool | Callable[[str], None] | None = None) -> Reproduction:
     """Run every experiment and write ``report.md``, ``report.html``, ``results.json`` and
     the PNG figures into ``out``.
 
@@ -64,14 +64,18 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
         A reduced run (fewer PID candidates' steps, shorter logs) for tests, well under a minute.
     plant : Plant, optional
         The simulated table; default :meth:`ppr.Plant.paper`.
+    rescore : bool
+        Score every preset in the fidelity section in this run (minutes) instead of reading
+        the recorded scores (:mod:`ppr.fidelity.recording`).
     fidelity_points : int, optional
-        Neighbours per friction family in the fidelity section (default 64, quick 3; each is
-        simulated with two sub-steps).
-    progress : callable, optional
-        Receives one status line per experiment; default prints to stderr.
+        Neighbours per preset when rescoring (default 64, quick 3; each is simulated with two
+        sub-steps); giving it implies ``rescore``.
+    progress : None, bool or callable
+        None: a progress bar per section on a terminal, else one line on stderr when a section
+        starts and one when it ends, with its seconds; False: nothing; True: bars; a callable
+        receives those lines instead (:class:`ppr.progress.Sections`).
     """
     plant = Plant.paper() if plant is None else plant
-    say = progress or (lambda line: print(line, file=sys.stderr, flush=True))
     target = Path(out)
     target.parent.mkdir(parents=True, exist_ok=True)
     start = time.perf_counter()
@@ -105,14 +109,13 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
             ("microscopic slips (Sec. 4)", lambda: loop_sections.slips_section(plant, comparison)),
             ("the phase plane (Fig. 6)", lambda: loop_sections.phase_plane_section(plant, staging)),
             ("fidelity: friction models calibrated to the claims C1-C7",
-             lambda: fidelity_section.fidelity_section(quick, points=fidelity_points)),
+             lambda: fidelity_section.fidelity_section(quick, rescore=rescore, points=fidelity_points)),
         ]
         sections = []
-        for k, (title, run) in enumerate(plan, 1):
-            t0 = time.perf_counter()
-            say(f"[{k}/{len(plan)}] {title} ...")
-            sections.append(run())
-            say(f"[{k}/{len(plan)}] {title}: done in {time.perf_counter() - t0:.1f} s")
+        bars = Sections(len(plan), progress)
+        for title, run in plan:
+            with bars.section(title):
+                sections.append(run())
         seconds = time.perf_counter() - start
         header = HEADER.format(version=__version__, quick=", quick run (reduced)" if quick else "",
                                friction=type(plant.friction).__name__ if plant.friction else "no",
@@ -120,7 +123,9 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
         fidelity = next(s.data for s in sections if s.key == "fidelity")
         write_report(staging, sections, header,
                      {"ppr_version": __version__, "quick": quick, "runtime_s": seconds,
-                      "fidelity": {k: fidelity[k] for k in ("preset", "claims")}})
+                      "section_seconds": dict(bars.seconds),
+                      "fidelity": {k: fidelity[k] for k in ("scores", "ppr_version", "scored_utc",
+                                                             "points", "stale", "most_claims")}})
         if target.exists():
             shutil.rmtree(target)
         staging.rename(target)

@@ -1,0 +1,71 @@
+"""Re-record the robust scores of every preset (what the report's fidelity section reads).
+
+``python -m ppr.fidelity.rescore --out python/ppr/data/fidelity_scores.json``
+
+About 8-9 minutes on 2 cores with the default 64 neighbours. ``--only NAME ...`` rescores
+some presets and keeps the others' recorded scores (the scoring is deterministic; the kept
+ones must have been scored with the same neighbourhood and claim definitions).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any, Sequence
+
+from .. import presets
+from ..progress import Sections
+from .recording import POINTS, claims_fingerprint, most_claims, score
+
+__all__ = ["main"]
+
+
+def _write(record: dict[str, Any], out: Path) -> None:
+    fd, tmp = tempfile.mkstemp(dir=out.parent, prefix=".ppr-", suffix=".json")
+    try:
+        with os.fdopen(fd, "w") as f:
+            json.dump(record, f, indent=2, sort_keys=True)
+            f.write("\n")
+        os.replace(tmp, out)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m ppr.fidelity.rescore", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--points", type=int, default=POINTS,
+                        help=f"neighbours per preset (default {POINTS})")
+    parser.add_argument("--out", required=True, type=Path, help="the recording to write")
+    parser.add_argument("--only", nargs="+", metavar="NAME", choices=presets.names(),
+                        help="score only these presets; keep the others recorded in --out")
+    args = parser.parse_args(argv)
+    if args.points < 1:
+        parser.error(f"--points {args.points}: must be >= 1")
+    kept: dict[str, Any] = {}
+    if args.only and args.out.exists():
+        old = json.loads(args.out.read_text())
+        if old["points"] != args.points or old["claims_fingerprint"] != claims_fingerprint():
+            parser.error(f"--only: {args.out} was scored with {old['points']} points or other claim "
+                         "definitions; rescore every preset")
+        kept = {n: s for n, s in old["presets"].items() if n not in args.only}
+    names = args.only or presets.names()
+    with Sections(1).section(f"scoring {len(names)} presets over {args.points} neighbours"):
+        record = score(args.points, names)
+    record["presets"] = dict(sorted({**kept, **record["presets"]}.items()))
+    _write(record, args.out)
+    for name in names:
+        s = record["presets"][name]
+        print(f"{name}: {s['claims_holding']} of 7 hold; pass rates "
+              + ", ".join(f"{c['id']} {100 * c['pass_rate']:.0f} %" for c in s["claims"]), file=sys.stderr)
+    print(f"wrote {args.out}; most claims holding: {most_claims(record)}")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

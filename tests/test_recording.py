@@ -1,0 +1,138 @@
+"""The recorded fidelity scores: packaged, read by the report with their provenance, checked
+for staleness, and recomputed by ``--rescore`` / ``python -m ppr.fidelity.rescore``."""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import json
+from importlib import resources
+
+import numpy as np
+import pytest
+
+from ppr import presets
+from ppr.fidelity import recording
+from ppr.fidelity.claims import CLAIMS, ClaimValue
+from ppr.fidelity.rescore import main as rescore_main
+from ppr.report.fidelity_section import fidelity_section
+
+
+@pytest.fixture(scope="module")
+def record() -> dict:
+    return recording.load()
+
+
+def test_the_recording_is_package_data_and_scores_every_preset(record):
+    path = resources.files("ppr").joinpath("data", "fidelity_scores.json")
+    assert json.loads(path.read_text()) == record
+    assert set(record["presets"]) == set(presets.names())
+    assert record["points"] == recording.POINTS and record["substeps_s"] == list(recording.SUBSTEPS)
+    scored = datetime.datetime.fromisoformat(record["scored_utc"])
+    assert scored.utcoffset() == datetime.timedelta(0)
+    assert record["ppr_version"]
+    for name, entry in record["presets"].items():
+        claims = entry["claims"]
+        assert [c["id"] for c in claims] == [c.id for c in CLAIMS], name
+        for c in claims:
+            assert 0.0 <= c["pass_rate"] <= 1.0 and c["detail"], (name, c)
+            assert c["holds"] == (c["pass_rate"] >= record["hold_rate"]), (name, c)
+        assert entry["claims_holding"] == sum(c["holds"] for c in claims)
+        assert entry["mean_pass_rate"] == pytest.approx(np.mean([c["pass_rate"] for c in claims]))
+        assert entry["points"] == record["points"]
+
+
+def test_the_packaged_recording_describes_this_code(record):
+    """Fails when a preset's parameters or a claim's definition change without re-recording
+    (``python -m ppr.fidelity.rescore --out python/ppr/data/fidelity_scores.json``)."""
+    assert recording.stale(record) == []
+
+
+def test_staleness_names_what_changed(record):
+    changed = json.loads(json.dumps(record))
+    changed["presets"]["lugre"]["fingerprint"] = "0" * 16
+    del changed["presets"]["gms"]
+    changed["presets"]["retired"] = changed["presets"]["paper"]
+    changed["claims_fingerprint"] = "x"
+    reasons = recording.stale(changed)
+    assert reasons == ["the claim definitions (statements, thresholds or protocol) changed since",
+                       "preset 'gms' was not scored",
+                       "the parameters of preset 'lugre' changed since",
+                       "'retired' is no longer a preset"]
+
+
+def test_the_plant_fingerprint_follows_every_parameter():
+    paper = presets.get("paper")
+    assert recording.plant_fingerprint(paper) == recording.plant_fingerprint(presets.paper())
+    stiffer = dataclasses.replace(paper, friction=dataclasses.replace(
+        paper.friction, stiffness_forward=paper.friction.stiffness_forward * 1.001))
+    heavier = dataclasses.replace(paper, inertia=paper.inertia * 1.001)
+    prints = {recording.plant_fingerprint(p) for p in (paper, stiffer, heavier, presets.get("lugre"))}
+    assert len(prints) == 4
+
+
+def test_the_claims_fingerprint_follows_a_threshold_and_a_statement(monkeypatch):
+    before = recording.claims_fingerprint()
+    c1 = CLAIMS[0]
+
+    def within_0_6_s(ev):  # C1 with 0.6 s instead of 0.5 s
+        worst = max(r.settling_time for r in ev.ppr)
+        return ClaimValue(worst, worst <= 0.6, max(worst - 0.6, 0.0), "")
+
+    monkeypatch.setattr(recording, "CLAIMS", (dataclasses.replace(c1, decide=within_0_6_s), *CLAIMS[1:]))
+    threshold = recording.claims_fingerprint()
+    monkeypatch.setattr(recording, "CLAIMS", (dataclasses.replace(c1, statement="other"), *CLAIMS[1:]))
+    statement = recording.claims_fingerprint()
+    monkeypatch.setattr(recording, "CLAIMS", CLAIMS)
+    assert recording.claims_fingerprint() == before
+    assert len({before, threshold, statement}) == 3
+
+
+def test_the_report_reads_the_recording_and_says_from_which_version_and_date(record):
+    section = fidelity_section()
+    assert section.data["scores"] == "recorded" and section.data["stale"] == []
+    assert "**recorded scores**" in section.body
+    assert f"scored by ppr {record['ppr_version']} on {record['scored_utc']}" in section.body
+    assert "--rescore" in section.body and "stale" not in section.body
+    assert f"{record['points']} such neighbours" in section.body
+    assert section.data["most_claims"] == recording.most_claims(record)
+
+
+def test_a_stale_recording_is_flagged_in_the_report(record, monkeypatch):
+    changed = json.loads(json.dumps(record))
+    changed["presets"]["paper"]["fingerprint"] = "0" * 16
+    monkeypatch.setattr(recording, "load", lambda: changed)
+    section = fidelity_section()
+    assert "**The recording is stale**: the parameters of preset 'paper' changed since" in section.body
+    assert section.data["stale"] == ["the parameters of preset 'paper' changed since"]
+
+
+def test_rescore_computes_the_scores_in_this_run(record, monkeypatch):
+    monkeypatch.setattr(presets, "names", lambda: ("paper",))
+    section = fidelity_section(rescore=True, points=1)
+    assert section.data["scores"] == "computed in this run"
+    assert "computed in this run (`--rescore`" in section.body and "recorded scores" not in section.body
+    assert section.data["points"] == 1 and list(section.data["presets"]) == ["paper"]
+    fresh = section.data["presets"]["paper"]["claims"]
+    # the nominal evaluation (first sub-step, calibrated parameters) is the recorded one
+    recorded = record["presets"]["paper"]["claims"]
+    assert [(c["number"], c["detail"]) for c in fresh] == [(c["number"], c["detail"]) for c in recorded]
+    assert all(c["pass_rate"] in (0.0, 0.5, 1.0) for c in fresh)  # 1 point x 2 sub-steps
+
+
+def test_the_rescore_command_writes_a_recording_and_keeps_the_other_presets(tmp_path, capsys):
+    out = tmp_path / "scores.json"
+    assert rescore_main(["--points", "1", "--only", "paper", "--out", str(out)]) == 0
+    first = json.loads(out.read_text())
+    assert list(first["presets"]) == ["paper"] and first["points"] == 1
+    assert recording.stale(first) == [f"preset {n!r} was not scored" for n in presets.names()[1:]]
+    kept = {**first["presets"]["paper"], "kept": True}
+    first["presets"]["lugre"] = kept
+    out.write_text(json.dumps(first))
+    assert rescore_main(["--points", "1", "--only", "paper", "--out", str(out)]) == 0
+    second = json.loads(out.read_text())
+    assert second["presets"]["lugre"] == kept
+    assert second["presets"]["paper"] == first["presets"]["paper"]
+    assert "wrote" in capsys.readouterr().out
+    with pytest.raises(SystemExit):  # other points than the kept scores
+        rescore_main(["--points", "2", "--only", "paper", "--out", str(out)])

@@ -249,7 +249,7 @@ def test_summary_against_numpy(base_run):
     assert [q for q, _ in s.settling_percentiles] == [5, 50, 95, 99]
     worst = s.worst[0]
     assert st[worst] == st[ok].max()
-    assert dict(s.status_counts) == {"ok": int(ok.sum()), "invalid": 0, "truncation": 0}
+    assert dict(s.status_counts) == {"ok": int(ok.sum()), "invalid": 0, "truncation": 0, "diverged": 0}
     text = str(s)
     assert "yield" in text and "settling time p95 [s]" in text
     with pytest.raises(dataclasses.FrozenInstanceError):

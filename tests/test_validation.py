@@ -486,7 +486,7 @@ def perturbed(draw: Any, base: dict[str, float]) -> dict[str, float]:
 
 
 def outcome(call: Callable[[], Any]) -> Any:
-    """The result of ``call()``, or the InvalidParameter / TypeError it raised; anything else
+    """The result of ``call()``, or the InvalidParameter / TypeError / SimulationDiverged it raised; anything else
     (a pyo3 PanicException, the bindings' internal-error RuntimeError, ...) fails the test."""
     try:
         return call()
@@ -495,6 +495,9 @@ def outcome(call: Callable[[], Any]) -> Any:
         assert err.allowed and err.allowed in str(err), str(err)
         return err
     except TypeError as err:
+        return err
+    except ppr.SimulationDiverged as err:  # valid inputs that run away (issue 14)
+        assert "diverged at t =" in str(err), str(err)
         return err
     except (KeyboardInterrupt, SystemExit):
         raise

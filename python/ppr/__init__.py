@@ -19,7 +19,7 @@ from . import analysis
 from . import design, fidelity, identify
 from ._core import __version__
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
-from .errors import InvalidParameter
+from .errors import InvalidParameter, PprError, SimulationDiverged
 from .fidelity import calibrate
 from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel,
                        FrictionVariation, LuGre, StictionSpring)
@@ -55,6 +55,8 @@ __all__ = [
     "StepMetrics",
     "SIGNALS",
     "InvalidParameter",
+    "PprError",
+    "SimulationDiverged",
     "MonteCarlo",
     "SweepResult",
     "Summary",

@@ -57,7 +57,7 @@ SweepArgs = tuple[Any, Any, float, float, float, float, int, float, tuple[float,
 def sweep_validate(spec: SweepArgs) -> None: ...
 def sweep_run(spec: SweepArgs, start: int, stop: int, threads: int | None) -> dict[str, npt.NDArray[Any]]:
     """Columns of length stop - start: "trial" (uint64), "status" (uint8: 0 ok, 1 invalid
-    parameters drawn, 2 truncation gave up), each swept path (float64), settling_time,
+    parameters drawn, 2 truncation gave up, 3 diverged: SimulationDiverged), each swept path (float64), settling_time,
     overshoot, overshoot_abs, final_error, rise_time, peak, peak_time, longest_stuck (float64, NaN unless
     status 0), pulse_count, ramp_count, region_0 .. region_3 (uint32, 0 unless status 0)."""
     ...

@@ -46,7 +46,9 @@ class PID(_Steppable):
     once); ``D(k) = -(y(k) - y(k-1)) / T`` on the measurement (default: no kick when the
     reference steps) or ``(e(k) - e(k-1)) / T`` on the error; ``D(0) = 0``;
     ``u(k) = kp e(k) + ki I(k) + kd D(k)`` with ``e = r - y``. No derivative filter and no
-    anti-windup, as in the paper.
+    anti-windup, as in the paper. Any finite gain is allowed; one so large that the loop runs
+    away raises :class:`ppr.SimulationDiverged`, which a ``Plant.voltage_limit`` cures for
+    the plant (the integral, without anti-windup, still overflows at absurd ``ki``).
 
     Parameters
     ----------

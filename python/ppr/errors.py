@@ -1,11 +1,26 @@
-"""Exceptions of ppr."""
+"""Exceptions of ppr.
+
+Every error ppr raises on purpose derives from :class:`PprError`. Its two kinds are siblings:
+
+* :class:`InvalidParameter` (also a ``ValueError``): an input outside its allowed range,
+  found before anything runs;
+* :class:`SimulationDiverged` (also an ``ArithmeticError``): valid inputs whose run ran away
+  (its state or voltage became non-finite or absurd, or its sub-step refinement ran out of
+  budget). It is not an ``InvalidParameter``: the parameters are each allowed, their
+  combination is what fails, so code that screens inputs with ``except InvalidParameter``
+  does not silently swallow a runaway.
+"""
 
 from __future__ import annotations
 
-__all__ = ["InvalidParameter"]
+__all__ = ["InvalidParameter", "PprError", "SimulationDiverged"]
 
 
-class InvalidParameter(ValueError):
+class PprError(Exception):
+    """Base class of the errors of ppr."""
+
+
+class InvalidParameter(PprError, ValueError):
     """A parameter outside its allowed range.
 
     Raised by the Rust core (mapped by the bindings) and by the Python layer.
@@ -31,3 +46,46 @@ class InvalidParameter(ValueError):
         self.name = name
         self.value = value
         self.allowed = allowed
+
+
+class SimulationDiverged(PprError, ArithmeticError):
+    """A run that ran away: raised at the first sample where its state (or voltage) is not
+    finite or beyond 1e12 in magnitude (mm, rad/s, A, N m, V), or when its sub-step
+    refinement exceeds its budget (32 refinements per sub-step on average, plus 100 000).
+
+    The cure is one of: a voltage limit (``Plant.voltage_limit``, which bounds what the
+    controller can apply), smaller controller gains, or a shorter sub-step.
+
+    Attributes
+    ----------
+    time : float
+        Time where it showed, s.
+    reason : str
+        What ran away, in words.
+    position : float
+        Table position there, mm.
+    speed : float
+        Motor speed there, rad/s.
+    current : float
+        Armature current there, A.
+    control : float
+        The controller output there (before the voltage limit), V.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        time: float = float("nan"),
+        reason: str = "",
+        position: float = float("nan"),
+        speed: float = float("nan"),
+        current: float = float("nan"),
+        control: float = float("nan"),
+    ) -> None:
+        super().__init__(message)
+        self.time = time
+        self.reason = reason
+        self.position = position
+        self.speed = speed
+        self.current = current
+        self.control = control

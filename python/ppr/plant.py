@@ -70,7 +70,9 @@ class Plant:
     sensor : Sensor
         The position sensor.
     voltage_limit : float or None
-        ``|u| <= voltage_limit`` V on the command; None for no limit.
+        ``|u| <= voltage_limit`` V on the command; None for no limit. The cure for a run
+        that raises :class:`ppr.SimulationDiverged` with large gains: a physical limit (the
+        amplifier's, e.g. 10 V) keeps the plant's state bounded.
     """
 
     inertia: float

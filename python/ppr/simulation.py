@@ -272,8 +272,14 @@ def simulate(
     ------
     InvalidParameter
         Any input outside its range; the message names it, its value and the range.
+    SimulationDiverged
+        The run ran away (a state or voltage not finite or beyond 1e12, or the sub-step
+        refinement out of budget): raised at the sample where it shows, naming the time, the
+        state and the controller output there. Cure: a ``Plant.voltage_limit``, smaller
+        gains, or a shorter ``substep``. A returned result holds only finite numbers.
     KeyboardInterrupt
-        Ctrl-C during a long run: the run stops within about 0.1 s and nothing is returned.
+        Ctrl-C (or any signal handler that raises) during a run: the run stops within about
+        0.1 s and nothing is returned. Python signal handlers run during the run.
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise InvalidParameter(

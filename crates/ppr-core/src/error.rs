@@ -18,6 +18,29 @@ pub enum Error {
         value: String,
         allowed: String,
     },
+    /// The run ran away: its refinement budget ran out, or its state or voltage became
+    /// non-finite or absurd ([`crate::simulation::ABSURD`]). Raised at the first sample
+    /// (or sub-step chunk) where it shows, with the state there.
+    #[error(
+        "simulation diverged at t = {time} s: {reason}; state there: position {position} mm, \
+         speed {speed} rad/s, current {current} A, controller output {control} V. To avoid \
+         it, bound the voltage (plant.voltage_limit), use smaller controller gains, or a \
+         shorter sub-step"
+    )]
+    Diverged {
+        /// Time of the sample where it showed, s.
+        time: f64,
+        /// What ran away, in words.
+        reason: String,
+        /// Table position, mm.
+        position: f64,
+        /// Motor speed, rad/s.
+        speed: f64,
+        /// Armature current, A.
+        current: f64,
+        /// The controller output at that sample (before the voltage limit), V.
+        control: f64,
+    },
     /// The run was stopped from outside (Ctrl-C in Python) before it finished.
     #[error("cancelled before the run finished")]
     Cancelled,
@@ -46,11 +69,11 @@ impl Error {
         }
     }
 
-    /// The parameter's public name (empty for [`Error::Cancelled`]).
+    /// The parameter's public name (empty for [`Error::Diverged`] and [`Error::Cancelled`]).
     pub fn parameter(&self) -> &str {
         match self {
             Error::InvalidParameter { name, .. } => name,
-            Error::Cancelled => "",
+            Error::Diverged { .. } | Error::Cancelled => "",
         }
     }
 }

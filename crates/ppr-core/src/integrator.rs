@@ -39,8 +39,22 @@ pub struct Observation {
     pub bristle: f64,
 }
 
+/// Sub-steps the loop advances at once between two looks at its cancel flag and refinement
+/// budget: at most `SUBSTEP_CHUNK (2^(MAX_REFINEMENT+1) - 1)` ROS2 steps, a few ms.
+pub const SUBSTEP_CHUNK: usize = 32;
+
+/// Refinements a run may make per sub-step on average (the paper's runs make at most ~0.3 at
+/// 1 ms sub-steps, a chattering stiff contact at 1 ms ~8; the most is 1023), beside [`REFINEMENT_FLOOR`]: see `simulation::refinement_budget`.
+pub const REFINEMENT_BUDGET: u64 = 32;
+
+/// Refinements every run may make whatever its length.
+pub const REFINEMENT_FLOOR: u64 = 100_000;
+
 /// Something that advances the plant over sub-steps of fixed length under a held voltage.
 pub trait PlantStepper {
+    /// Most sub-steps per [`PlantStepper::advance`] call from the loop; `usize::MAX` for a
+    /// stepper whose advance over a sample must not be split (its cost is bounded apart).
+    const CHUNK: usize = SUBSTEP_CHUNK;
     /// Advances `substeps` sub-steps under voltage `u` (V).
     fn advance(&mut self, u: f64, substeps: usize);
     /// The current state; `u` is the voltage being held (for an algebraic current).
@@ -154,7 +168,10 @@ pub fn refined_step<F: BristleFriction>(
     depth: u32,
 ) -> u64 {
     let (next, estimate) = ros2_step(motor, friction, x, u, h);
-    if depth >= MAX_REFINEMENT || within_tolerance(friction, x, &next, &estimate) {
+    // a non-finite step is not refined (halving cannot repair it, and NaN fails every
+    // test): it goes on to the sample, whose check stops the run; tested only on rejection
+    if depth >= MAX_REFINEMENT || within_tolerance(friction, x, &next, &estimate) || !finite(&next)
+    {
         *x = next;
         return 0;
     }
@@ -190,6 +207,12 @@ fn within_tolerance<F: BristleFriction>(
     }
     let z_scale = 1e-2 * friction.deflection_scale();
     ok & (estimate[BRISTLE].abs() <= z_scale || !z_scale.is_finite())
+}
+
+/// Whether every entry of `x` is finite (`|x| < inf`, false for NaN).
+#[inline(always)]
+pub(crate) fn finite(x: &State) -> bool {
+    (x[0].abs() + x[1].abs() + x[2].abs() + x[3].abs()) < f64::INFINITY
 }
 
 /// ROS2 stepper for a bristle friction model `F`.

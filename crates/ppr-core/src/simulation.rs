@@ -7,6 +7,7 @@ use crate::exact::ExactStepper;
 use crate::friction::{Friction, NoFriction};
 use crate::gms_stepper::GmsStepper;
 use crate::integrator::{BristleStepper, CoulombStepper, Observation, PlantStepper};
+pub use crate::integrator::{REFINEMENT_BUDGET, REFINEMENT_FLOOR, SUBSTEP_CHUNK};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
 use crate::stiction_stepper::StictionSpringStepper;
@@ -185,14 +186,27 @@ pub fn simulate(
     )
 }
 
-/// [`simulate`], stopping with [`Error::Cancelled`] soon after `cancel` is set (it is read
-/// every [`CANCEL_CHECK_SAMPLES`] samples).
+/// Something a run asks, between chunks of sub-steps, whether to stop.
+pub trait Cancel {
+    /// Whether the run should stop now with [`Error::Cancelled`].
+    fn cancelled(&self) -> bool;
+}
+
+impl Cancel for AtomicBool {
+    #[inline]
+    fn cancelled(&self) -> bool {
+        self.load(Ordering::Relaxed)
+    }
+}
+
+/// [`simulate`], stopping with [`Error::Cancelled`] soon after `cancel` says so (it is asked
+/// after every [`SUBSTEP_CHUNK`] sub-steps and at every sample).
 pub fn simulate_cancellable(
     plant: &Plant,
     controller: &ControllerSpec,
     reference: &[f64],
     config: &SimulationConfig,
-    cancel: &AtomicBool,
+    cancel: &dyn Cancel,
 ) -> Result<Trajectory> {
     let built = check_run(plant, controller, reference, config)?;
     let motor = Motor::new(plant);
@@ -268,7 +282,7 @@ struct Run<'a> {
     plant: &'a Plant,
     reference: &'a [f64],
     config: &'a SimulationConfig,
-    cancel: &'a AtomicBool,
+    cancel: &'a dyn Cancel,
 }
 
 impl Run<'_> {
@@ -288,34 +302,70 @@ impl Run<'_> {
     }
 }
 
-/// How often (in samples) the loop looks at its cancel flag.
-pub const CANCEL_CHECK_SAMPLES: usize = 64;
+/// Largest magnitude of a state (mm, rad/s, A, N m, rad) or held voltage (V) that is not a
+/// divergence: a run whose state passes it, or turns non-finite, stops with
+/// [`Error::Diverged`] at that sample.
+pub const ABSURD: f64 = 1e12;
+
+/// Refinements a run of `substeps` sub-steps in all may make ([`REFINEMENT_BUDGET`] per
+/// sub-step on average, and [`REFINEMENT_FLOOR`] more); a run that needs more stops with
+/// [`Error::Diverged`]. Its work is then at most about `1 + 2 REFINEMENT_BUDGET` times that
+/// of its sub-steps.
+pub fn refinement_budget(config: &SimulationConfig) -> u64 {
+    let (substeps, _) = config.substeps();
+    (config.intervals() as u64)
+        .saturating_mul(substeps as u64)
+        .saturating_mul(REFINEMENT_BUDGET)
+        .saturating_add(REFINEMENT_FLOOR)
+}
 
 /// The loop itself, monomorphised over plant stepper and controller.
 ///
 /// At `t = k T`: read the sensor, compute `u(k)`, record; then hold the voltage (clipped to
-/// the limit) over `[k T, (k+1) T)`, or `u(k-1)` with a computation delay.
+/// the limit) over `[k T, (k+1) T)`, or `u(k-1)` with a computation delay. The hold is
+/// advanced in chunks of at most [`PlantStepper::CHUNK`] sub-steps; after each the loop
+/// asks `cancel` and checks the refinement budget ([`refinement_budget`]), and every sample
+/// checks that the state and voltage are finite and not absurd ([`ABSURD`]).
 pub fn run_loop<S: PlantStepper, C: Controller>(
     mut stepper: S,
     controller: C,
     plant: &Plant,
     reference: &[f64],
     config: &SimulationConfig,
-    cancel: &AtomicBool,
+    cancel: &dyn Cancel,
 ) -> Result<Trajectory> {
     let intervals = config.intervals();
-    let (substeps, _) = config.substeps();
+    let (substeps, h) = config.substeps();
+    let budget = refinement_budget(config);
     let mut side = SampledSide::new(controller, plant, reference, config);
     for k in 0..=intervals {
-        if k % CANCEL_CHECK_SAMPLES == 0 && cancel.load(Ordering::Relaxed) {
+        if cancel.cancelled() {
             return Err(Error::Cancelled);
         }
-        let u = side.sample(k, stepper.observe(side.applied));
-        if k < intervals {
-            stepper.advance(u, substeps);
+        let u = side.sample(k, stepper.observe(side.applied))?;
+        let mut done = 0;
+        while k < intervals && done < substeps {
+            let n = (substeps - done).min(S::CHUNK);
+            stepper.advance(u, n);
+            done += n;
+            if stepper.refinements() > budget {
+                let t = k as f64 * side.period + done as f64 * h;
+                return Err(side.diverged(t, stepper.observe(u), out_of_budget(budget)));
+            }
+            if cancel.cancelled() {
+                return Err(Error::Cancelled);
+            }
         }
     }
     Ok(side.finish(stepper.refinements()))
+}
+
+/// The reason of a run that ran out of its refinement budget.
+pub(crate) fn out_of_budget(budget: u64) -> String {
+    format!(
+        "the sub-step refinement ran out of its budget of {budget} refinements (the state \
+         changes faster than the sub-step can follow)"
+    )
 }
 
 /// The sampled side of one closed loop: sensor, controller, velocity estimate, zero-order
@@ -327,7 +377,7 @@ pub(crate) struct SampledSide<'a, C: Controller> {
     velocity: VelocityEstimator,
     out: Trajectory,
     reference: &'a [f64],
-    period: f64,
+    pub(crate) period: f64,
     screw_ratio: f64,
     limit: f64,
     delay: bool,
@@ -360,9 +410,10 @@ impl<'a, C: Controller> SampledSide<'a, C> {
     }
 
     /// Sample `k` of the plant state `state`: records it and returns the voltage to hold
-    /// over `[k T, (k+1) T)` (also kept in `applied`).
+    /// over `[k T, (k+1) T)` (also kept in `applied`), or [`Error::Diverged`] if a recorded
+    /// value is not finite or a state or the held voltage passes [`ABSURD`].
     #[inline]
-    pub(crate) fn sample(&mut self, k: usize, state: Observation) -> f64 {
+    pub(crate) fn sample(&mut self, k: usize, state: Observation) -> Result<f64> {
         let r = if self.reference.len() == 1 {
             self.reference[0]
         } else {
@@ -388,7 +439,67 @@ impl<'a, C: Controller> SampledSide<'a, C> {
             u
         };
         self.applied = next.clamp(-self.limit, self.limit);
-        self.applied
+        let sane = |v: f64| v.abs() <= ABSURD;
+        let estimate = *out.velocity_estimate.last().unwrap_or(&0.0);
+        let ok = sane(position)
+            & sane(state.speed)
+            & sane(state.current)
+            & sane(state.friction_torque)
+            & sane(state.bristle)
+            & sane(self.applied)
+            & measured.is_finite()
+            & estimate.is_finite()
+            & u.is_finite();
+        if ok {
+            Ok(self.applied)
+        } else {
+            Err(self.diverge_at(k as f64 * self.period, &state, u))
+        }
+    }
+
+    /// [`Error::Diverged`] at time `t` (s) with the stepper's state `state` under the held
+    /// voltage (out of the refinement budget, between samples).
+    #[cold]
+    pub(crate) fn diverged(&self, t: f64, state: Observation, reason: String) -> Error {
+        Error::Diverged {
+            time: t,
+            reason,
+            position: self.screw_ratio * state.angle,
+            speed: state.speed,
+            current: state.current,
+            control: *self.out.control.last().unwrap_or(&0.0),
+        }
+    }
+
+    /// [`Error::Diverged`] at sample time `t` (s): names what is not finite or absurd.
+    #[cold]
+    fn diverge_at(&self, t: f64, state: &Observation, u: f64) -> Error {
+        let out = &self.out;
+        let last = |v: &Vec<f64>| *v.last().unwrap_or(&0.0);
+        // (name, value, whether it is bounded by ABSURD or only needs to be finite)
+        let values = [
+            ("the position (mm)", last(&out.position), true),
+            ("the measured position (mm)", last(&out.measured), false),
+            (
+                "the velocity estimate (mm/s)",
+                last(&out.velocity_estimate),
+                false,
+            ),
+            ("the speed (rad/s)", state.speed, true),
+            ("the current (A)", state.current, true),
+            ("the friction torque (N m)", state.friction_torque, true),
+            ("the bristle deflection (rad)", state.bristle, true),
+            ("the controller output (V)", u, false),
+            ("the held voltage (V)", self.applied, true),
+        ];
+        let what = values
+            .iter()
+            .filter(|(_, v, bounded)| !v.is_finite() || (*bounded && v.abs() > ABSURD))
+            .map(|(name, v, _)| format!("{name} is {v:e}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        let reason = format!("{what} (not finite, or beyond {ABSURD:e} in magnitude)");
+        self.diverged(t, *state, reason)
     }
 
     /// The record, with the stepper's refinement count.
@@ -498,6 +609,153 @@ mod tests {
         let a = with_seed(1);
         assert_eq!(a, with_seed(1));
         assert_ne!(a.friction_torque, with_seed(2).friction_torque);
+    }
+
+    #[test]
+    fn a_runaway_state_is_caught_at_its_sample() {
+        // integral gain 1e12 with no voltage limit: the state overflows within 0.2 s
+        let spec = ControllerSpec::Pid(PidParams {
+            ki: 1e12,
+            ..PidParams::proportional(1.0)
+        });
+        let err = simulate(
+            &Plant::paper(),
+            &spec,
+            &[0.1],
+            &SimulationConfig::paper(0.2),
+        );
+        match err {
+            Err(Error::Diverged { time, reason, .. }) => {
+                assert!(time > 0.0 && time <= 0.2, "{time}");
+                assert!(!reason.is_empty());
+            }
+            other => panic!("expected Diverged, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_sample_check_names_what_is_not_finite() {
+        let plant = Plant::paper();
+        let config = SimulationConfig::paper(0.1);
+        let controller = ControllerSpec::Pid(PidParams::proportional(1.0))
+            .build(1.0 / config.sample_rate)
+            .unwrap();
+        let mut side = SampledSide::new(controller, &plant, &[0.1], &config);
+        let fine = Observation {
+            angle: 0.0,
+            speed: 0.0,
+            current: 0.0,
+            friction_torque: 0.0,
+            bristle: 0.0,
+        };
+        assert!(side.sample(0, fine).is_ok());
+        let err = side
+            .sample(
+                1,
+                Observation {
+                    speed: f64::NAN,
+                    ..fine
+                },
+            )
+            .unwrap_err();
+        assert!(err.to_string().contains("speed (rad/s) is NaN"), "{err}");
+        let err = side
+            .sample(
+                2,
+                Observation {
+                    current: 2.0 * ABSURD,
+                    ..fine
+                },
+            )
+            .unwrap_err();
+        assert!(err.to_string().contains("current (A) is 2e12"), "{err}");
+        assert!(err.to_string().contains("voltage_limit"), "{err}");
+    }
+
+    /// A plant that refines `per_substep` times in every sub-step, and counts its calls.
+    struct Splitter {
+        per_substep: u64,
+        refinements: u64,
+        calls: usize,
+    }
+
+    impl PlantStepper for Splitter {
+        fn advance(&mut self, _u: f64, substeps: usize) {
+            assert!(substeps <= SUBSTEP_CHUNK);
+            self.calls += 1;
+            self.refinements += self.per_substep * substeps as u64;
+        }
+        fn observe(&self, _u: f64) -> Observation {
+            Observation {
+                angle: 0.0,
+                speed: 0.0,
+                current: 0.0,
+                friction_torque: 0.0,
+                bristle: 0.0,
+            }
+        }
+        fn refinements(&self) -> u64 {
+            self.refinements
+        }
+    }
+
+    fn run_splitter(per_substep: u64, cancel: &dyn Cancel) -> (Result<Trajectory>, u64) {
+        let plant = Plant::paper();
+        let config = SimulationConfig::paper(1.0);
+        let controller = ControllerSpec::Pid(PidParams::proportional(1.0))
+            .build(1.0 / config.sample_rate)
+            .unwrap();
+        let budget = refinement_budget(&config);
+        let stepper = Splitter {
+            per_substep,
+            refinements: 0,
+            calls: 0,
+        };
+        (
+            run_loop(stepper, controller, &plant, &[0.1], &config, cancel),
+            budget,
+        )
+    }
+
+    #[test]
+    fn the_refinement_budget_bounds_the_work_of_a_run() {
+        let config = SimulationConfig::paper(1.0);
+        assert_eq!(
+            refinement_budget(&config),
+            250 * 400 * REFINEMENT_BUDGET + REFINEMENT_FLOOR
+        );
+        // within the budget: the run ends normally
+        let (ok, _) = run_splitter(REFINEMENT_BUDGET, &AtomicBool::new(false));
+        assert_eq!(ok.unwrap().refinements, 250 * 400 * REFINEMENT_BUDGET);
+        // over it: stopped within one chunk of running out, naming the budget and the time
+        let (err, budget) = run_splitter(1000, &AtomicBool::new(false));
+        match err.unwrap_err() {
+            Error::Diverged { time, reason, .. } => {
+                let substeps = budget.div_ceil(1000) as f64;
+                let chunk = SUBSTEP_CHUNK as f64 * 10e-6;
+                assert!((time - substeps * 10e-6).abs() <= chunk, "{time}");
+                assert!(reason.contains("budget"), "{reason}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    /// Says cancel on its `n`-th question.
+    struct CancelAt(std::cell::Cell<usize>);
+
+    impl Cancel for CancelAt {
+        fn cancelled(&self) -> bool {
+            let n = self.0.get();
+            self.0.set(n.saturating_sub(1));
+            n == 1
+        }
+    }
+
+    #[test]
+    fn cancel_is_asked_between_chunks_within_a_sample() {
+        // 400 sub-steps per sample: the third question falls inside sample 0's hold
+        let (err, _) = run_splitter(0, &CancelAt(std::cell::Cell::new(3)));
+        assert_eq!(err.unwrap_err(), Error::Cancelled);
     }
 
     #[test]

@@ -5,6 +5,7 @@ use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError};
 use pyo3::prelude::*;
 
 pyo3::import_exception!(ppr.errors, InvalidParameter);
+pyo3::import_exception!(ppr.errors, SimulationDiverged);
 
 /// A core error on its way to Python.
 pub struct CoreError(pub ppr_core::Error);
@@ -27,6 +28,22 @@ impl From<CoreError> for PyErr {
                 name.clone(),
                 value.clone(),
                 allowed.clone(),
+            )),
+            ppr_core::Error::Diverged {
+                time,
+                ref reason,
+                position,
+                speed,
+                current,
+                control,
+            } => SimulationDiverged::new_err((
+                e.0.to_string(),
+                time,
+                reason.clone(),
+                position,
+                speed,
+                current,
+                control,
             )),
             ppr_core::Error::Cancelled => PyKeyboardInterrupt::new_err(e.0.to_string()),
         }

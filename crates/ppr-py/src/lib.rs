@@ -13,13 +13,53 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use ppr_core::{SimulationConfig, Stepper, analysis, metrics};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
+use std::cell::{Cell, RefCell};
+use std::time::{Duration, Instant};
 
-/// Runs with less work than this (sub-steps) run on the calling thread; longer ones on a
-/// worker, while the caller checks for Ctrl-C every `SIGNAL_POLL`.
-const INLINE_WORK: f64 = 2e6;
+/// How often a run (or the caller of a sweep) looks for Ctrl-C and runs Python's signal
+/// handlers.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// The cancel check of a run on the calling thread, with the GIL released: every
+/// `SIGNAL_POLL` (the clock read every `CLOCK_EVERY` questions, a chunk of sub-steps each) it
+/// takes the GIL back and runs Python's signal handlers; one that raises (Ctrl-C:
+/// `KeyboardInterrupt`) cancels the run, and its exception is the run's.
+struct SignalPoll {
+    asked: Cell<u32>,
+    last: Cell<Instant>,
+    raised: RefCell<Option<PyErr>>,
+}
+
+/// Questions between two clock reads: a chunk is at most a few ms, usually a few us.
+const CLOCK_EVERY: u32 = 4;
+
+impl SignalPoll {
+    fn new() -> Self {
+        SignalPoll {
+            asked: Cell::new(0),
+            last: Cell::new(Instant::now()),
+            raised: RefCell::new(None),
+        }
+    }
+}
+
+impl ppr_core::simulation::Cancel for SignalPoll {
+    fn cancelled(&self) -> bool {
+        let asked = self.asked.get().wrapping_add(1);
+        self.asked.set(asked);
+        if !asked.is_multiple_of(CLOCK_EVERY) || self.last.get().elapsed() < SIGNAL_POLL {
+            return false;
+        }
+        self.last.set(Instant::now());
+        match Python::attach(|py| py.check_signals()) {
+            Ok(()) => false,
+            Err(e) => {
+                *self.raised.borrow_mut() = Some(e);
+                true
+            }
+        }
+    }
+}
 
 /// Checks a `ppr.Plant` (with its friction and sensor); raises `InvalidParameter`.
 #[pyfunction]
@@ -77,43 +117,19 @@ fn simulate<'py>(
         computation_delay,
         stepper,
     };
-    let cancel = AtomicBool::new(false);
-    let work = duration * sample_rate * (1.0 / sample_rate / substep).ceil();
-    let run = || {
-        no_panic(|| {
-            ppr_core::simulation::simulate_cancellable(&plant, &spec, &reference, &config, &cancel)
+    // on this thread without the GIL, taking it back every SIGNAL_POLL for signal handlers
+    let (run, raised) = py.detach(|| {
+        let poll = SignalPoll::new();
+        let run = no_panic(|| {
+            ppr_core::simulation::simulate_cancellable(&plant, &spec, &reference, &config, &poll)
                 .map_err(CoreError)
-        })
-    };
-    let trajectory = if work.is_nan() || work <= INLINE_WORK {
-        py.detach(run)?
-    } else {
-        py.detach(|| {
-            std::thread::scope(|scope| {
-                // the worker hands its result over a channel: the caller wakes the moment it
-                // ends, and every SIGNAL_POLL meanwhile to look for Ctrl-C
-                let (done, finished) = std::sync::mpsc::channel();
-                scope.spawn(move || {
-                    // the receiver outlives the worker unless the caller has gone: ignore
-                    let _ = done.send(run());
-                });
-                loop {
-                    match finished.recv_timeout(SIGNAL_POLL) {
-                        Ok(result) => break result,
-                        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
-                            if Python::attach(|py| py.check_signals()).is_err() {
-                                cancel.store(true, Ordering::Relaxed);
-                            }
-                        }
-                        Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
-                            break Err(pyo3::exceptions::PyRuntimeError::new_err(
-                                "internal error in the ppr core: worker thread failed",
-                            ));
-                        }
-                    }
-                }
-            })
-        })?
+        });
+        (run, poll.raised.into_inner())
+    });
+    let trajectory = match (run, raised) {
+        (Ok(t), _) => t,
+        (Err(_), Some(raised)) => return Err(raised),
+        (Err(e), None) => return Err(e),
     };
     let out = PyDict::new(py);
     out.set_item("time", readonly(py, trajectory.time))?;

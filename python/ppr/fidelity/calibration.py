@@ -26,7 +26,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ..controllers import PID
-from ..errors import InvalidParameter
+from ..errors import InvalidParameter, SimulationDiverged
 from ..monte_carlo import paths as _paths
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
@@ -247,7 +247,10 @@ def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
     history: list[tuple[float, ...]] = []
 
     def single(candidate: Plant, h: float) -> float:
-        ev = gather(candidate, need, h)
+        try:
+            ev = gather(candidate, need, h)
+        except SimulationDiverged:  # a point whose runs diverge meets no target
+            return INVALID_COST
         values = _targets.residuals(targets, ev)
         history.append(tuple(x for x, _ in values))
         return _targets.cost(targets, values)

@@ -22,7 +22,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..controllers import PPR
-from ..errors import InvalidParameter
+from ..errors import InvalidParameter, SimulationDiverged
 from ..monte_carlo.distributions import Uniform
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
@@ -147,7 +147,12 @@ def robust_claims(plant: Plant, *, points: int = 64, spread: float = 0.05,
 
     def run(job: tuple[Plant | None, float]) -> dict[str, ClaimValue] | None:
         p, h = job
-        return None if p is None else evaluate(gather(p, needs, h), claims)
+        if p is None:
+            return None
+        try:
+            return evaluate(gather(p, needs, h), claims)
+        except SimulationDiverged:  # a point whose runs diverge fails every claim
+            return None
 
     with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
         nominal_future = pool.submit(lambda: evaluate(gather(plant, needs, substeps[0]), claims))

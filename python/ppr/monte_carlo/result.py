@@ -42,7 +42,7 @@ METRICS: dict[str, str] = {
 }
 
 #: Trial status codes.
-STATUS: dict[int, str] = {0: "ok", 1: "invalid parameters", 2: "truncation gave up"}
+STATUS: dict[int, str] = {0: "ok", 1: "invalid parameters", 2: "truncation gave up", 3: "diverged"}
 
 _INT_COLUMNS = ("pulse_count", "ramp_count", "region_0", "region_1", "region_2", "region_3")
 

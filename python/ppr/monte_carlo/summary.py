@@ -10,7 +10,7 @@ import numpy as np
 __all__ = ["Summary", "summarize", "PERCENTILES"]
 
 PERCENTILES = (5, 50, 95, 99)
-_STATUS_NAMES = {0: "ok", 1: "invalid", 2: "truncation"}
+_STATUS_NAMES = {0: "ok", 1: "invalid", 2: "truncation", 3: "diverged"}
 
 
 @dataclass(frozen=True)
@@ -36,7 +36,8 @@ class Summary:
         ``inverted_cdf`` method (each is a value of some trial); NaN when no trial is ok.
     status_counts : tuple of (name, count)
         Trials by status: ok, invalid (parameters drawn for the trial were rejected),
-        truncation (a ``Truncated`` draw gave up).
+        truncation (a ``Truncated`` draw gave up), diverged (the run ran away:
+        ``ppr.SimulationDiverged``; its metrics are NaN).
     worst : tuple of int
         Up to 5 ok trials with the longest settling time (never-settled first), largest
         overshoot breaking ties.

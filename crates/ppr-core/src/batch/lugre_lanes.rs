@@ -15,7 +15,7 @@ use super::lanes::{Lanes, Mask, exp_neg};
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::{BristleFriction, PreparedLuGre};
 use crate::integrator::{
-    GAMMA, Observation, PlantStepper, REFINE_ATOL, REFINE_RTOL, refined_step, split_step,
+    GAMMA, Observation, PlantStepper, REFINE_ATOL, REFINE_RTOL, finite, refined_step, split_step,
 };
 
 /// The per-lane coefficients of plant and friction, as lanes.
@@ -245,7 +245,8 @@ impl<const N: usize> LuGreLanes<N> {
             return;
         }
         for l in 0..N {
-            if ok[l] {
+            // as in the scalar `refined_step`: a non-finite step is accepted, not split
+            if ok[l] || (factored[l] && !finite(&State::from_fn(|j, _| next.0[j].0[l]))) {
                 for j in 0..4 {
                     x.0[j].0[l] = next.0[j].0[l];
                 }

@@ -23,9 +23,12 @@ use crate::error::{Error, Result};
 use crate::friction::{BristleFriction, Friction, NoFriction};
 use crate::integrator::BristleStepper;
 use crate::plant::Plant;
-use crate::simulation::{CANCEL_CHECK_SAMPLES, SampledSide, SimulationConfig, Stepper, check_run};
+use crate::simulation::{
+    Cancel, SUBSTEP_CHUNK, SampledSide, SimulationConfig, Stepper, check_run, out_of_budget,
+    refinement_budget,
+};
 use crate::trajectory::Trajectory;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 /// Trials per batch: 8 measured fastest on W2 (2 AVX registers per value: 120 trials/s on
 /// one core, against 83 with 4, 72 with 2 and 99 with 16 lanes).
@@ -45,7 +48,9 @@ pub struct Lane<'a> {
 /// a batch (different friction kinds, a modulated contact, a Coulomb model, different
 /// timing, or an input that fails its checks: the caller then runs each with
 /// [`crate::simulation::simulate_cancellable`], which reports the error). Each result
-/// equals that of the single run bit for bit; `Err(Cancelled)` once `cancel` is set.
+/// equals that of the single run bit for bit; `Err(Cancelled)` once `cancel` is set, and
+/// [`Error::Diverged`] (of the first lane that diverges) if any lane does: the caller then
+/// runs the lanes one by one to tell which.
 pub fn simulate_batch(
     lanes: &[Lane<'_>; LANES],
     cancel: &AtomicBool,
@@ -149,15 +154,27 @@ fn run<S: LaneStepper<LANES>>(
         )
     });
     let mut u = [0.0; LANES];
+    let (budget, h) = (refinement_budget(config), config.substeps().1);
     for k in 0..=intervals {
-        if k % CANCEL_CHECK_SAMPLES == 0 && cancel.load(Ordering::Relaxed) {
+        if cancel.cancelled() {
             return Err(Error::Cancelled);
         }
         for l in 0..LANES {
-            u[l] = sides[l].sample(k, steppers.observe(l, sides[l].applied));
+            u[l] = sides[l].sample(k, steppers.observe(l, sides[l].applied))?;
         }
-        if k < intervals {
-            steppers.advance(&u, substeps);
+        let mut done = 0;
+        while k < intervals && done < substeps {
+            let n = (substeps - done).min(SUBSTEP_CHUNK);
+            steppers.advance(&u, n);
+            done += n;
+            if let Some(l) = (0..LANES).find(|&l| steppers.refinements(l) > budget) {
+                let t = k as f64 * sides[l].period + done as f64 * h;
+                let state = steppers.observe(l, u[l]);
+                return Err(sides[l].diverged(t, state, out_of_budget(budget)));
+            }
+            if cancel.cancelled() {
+                return Err(Error::Cancelled);
+            }
         }
     }
     let mut l = 0;

@@ -282,6 +282,9 @@ impl ExactStepper {
 }
 
 impl PlantStepper for ExactStepper {
+    /// A sample is one propagation (its mode switches are bounded by `MAX_SWITCHES`).
+    const CHUNK: usize = usize::MAX;
+
     #[inline]
     fn advance(&mut self, u: f64, substeps: usize) {
         let total = (substeps as f64 * self.ticks_per_substep).round() as u64;

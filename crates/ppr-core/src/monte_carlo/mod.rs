@@ -24,7 +24,7 @@ mod tests;
 
 pub use distribution::{Distribution, TRUNCATION_TRIES};
 pub use paths::{Target, valid_paths};
-pub use run::{STATUS_GAVE_UP, STATUS_INVALID, STATUS_OK, SweepTable, run_range};
+pub use run::{STATUS_DIVERGED, STATUS_GAVE_UP, STATUS_INVALID, STATUS_OK, SweepTable, run_range};
 
 use crate::controller::ControllerSpec;
 use crate::error::{Error, Result, positive};

@@ -15,6 +15,8 @@ pub const STATUS_OK: u8 = 0;
 pub const STATUS_INVALID: u8 = 1;
 /// Status of a trial whose truncated distribution gave up.
 pub const STATUS_GAVE_UP: u8 = 2;
+/// Status of a trial whose run diverged ([`Error::Diverged`]).
+pub const STATUS_DIVERGED: u8 = 3;
 
 /// One row of the table.
 struct Row {
@@ -29,7 +31,7 @@ struct Row {
 pub struct SweepTable {
     /// Trial index.
     pub trial: Vec<u64>,
-    /// [`STATUS_OK`], [`STATUS_INVALID`] or [`STATUS_GAVE_UP`].
+    /// [`STATUS_OK`], [`STATUS_INVALID`], [`STATUS_GAVE_UP`] or [`STATUS_DIVERGED`].
     pub status: Vec<u8>,
     /// The swept values by path: grid, then varied, in spec order (NaN where a truncation
     /// gave up).
@@ -235,9 +237,13 @@ fn finish_trial(spec: &SweepSpec, trial: Prepared, run: Result<Trajectory>) -> R
     let trajectory = match run {
         Ok(t) => t,
         Err(Error::Cancelled) => return Err(Error::Cancelled),
-        Err(_) => {
+        Err(e) => {
             return Ok(Row {
-                status: STATUS_INVALID,
+                status: if matches!(e, Error::Diverged { .. }) {
+                    STATUS_DIVERGED
+                } else {
+                    STATUS_INVALID
+                },
                 values: trial.numbers,
                 metrics: None,
             });
@@ -299,8 +305,9 @@ fn run_trials(spec: &SweepSpec, lo: u64, hi: u64, cancel: &AtomicBool) -> Result
                 .zip(runs)
                 .map(|(trial, run)| finish_trial(spec, trial, Ok(run)))
                 .collect(),
-            Some(Err(e)) => Err(e),
-            None => trials
+            Some(Err(Error::Cancelled)) => Err(Error::Cancelled),
+            // a lane diverged (or failed): run them one by one, each gets its own status
+            Some(Err(_)) | None => trials
                 .into_iter()
                 .map(|trial| run_single(spec, trial, cancel))
                 .collect(),

@@ -24,6 +24,7 @@ from .. import presets
 from .._core import __version__
 from ..plant import Plant
 from ..progress import announce
+from ..experiments import identification
 from . import experiments
 from .claims import CLAIMS
 from .robust import HOLD_RATE, RobustClaims, robust_claims
@@ -67,7 +68,8 @@ def claims_fingerprint() -> str:
     thresholds in its decision (float constants), the evidence's protocol and the hold rate."""
     claims = [(c.id, c.statement, c.number_name, c.unit, list(c.needs),
                sorted(set(_numbers(c.decide.__code__)))) for c in CLAIMS]
-    protocol = {name: getattr(experiments, name) for name in _PROTOCOL}
+    protocol = {name: getattr(experiments, name, None) for name in _PROTOCOL}
+    protocol.update({name: getattr(identification, name) for name, v in protocol.items() if v is None})
     return _digest({"claims": claims, "protocol": protocol, "hold_rate": HOLD_RATE})
 
 

@@ -154,3 +154,16 @@ def test_a_diverging_trial_is_a_row_of_the_sweep() -> None:
     counts = dict(result.summary().status_counts)
     assert counts["diverged"] == 4 and counts["ok"] == 14
     assert ppr.monte_carlo.result.STATUS[3] == "diverged"
+
+
+def test_sigint_stops_a_sweep_within_0_2_s() -> None:
+    """The sweep path (rayon workers, the binding polling signals) stops as quickly."""
+    sweep = ppr.MonteCarlo(plant=ppr.Plant.paper(), controller=ppr.PPR.paper(),
+                           vary={"reference": ppr.Uniform(0.05, 0.2)}, duration=20.0, seed=1)
+    timer = _interrupt_after(0.3)
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run(trials=2000, progress=False)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    assert elapsed < 0.3 + 0.2, elapsed

@@ -7,7 +7,6 @@ from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Iterable, Sequence, TypeVar
 
 from ..controllers import Controller
-from ..formatting import fmt, markdown_table  # noqa: F401  (re-exported for callers not yet moved)
 from ..plant import Plant
 from ..progress import track
 from ..simulation import SimulationResult, simulate

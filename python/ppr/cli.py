@@ -51,15 +51,16 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quick", action="store_true",
                      help="reduced run for tests, about 13 s on 2 cores (the full run: about 30 s)")
     rep.add_argument("--rescore", action="store_true",
-                     help="score every preset's fidelity in this run (8-21 minutes on 2 cores, by "
-                     "the load) instead of reading the recorded scores")
+                     help="score every preset's fidelity in this run (about 7 minutes on 2 cores) "
+                     "instead of reading the recorded scores")
     rep.add_argument("--fidelity-points", type=int, metavar="N",
                      help="neighbours per preset when rescoring (default: 64, --quick 3); implies "
                      "--rescore")
     sim = sub.add_parser(
         "simulate",
         help="one closed-loop step response; prints its metrics",
-        description="Simulate one step of the paper's table (Table 1) and print its step metrics.",
+        description="Simulate one step of the paper's table (a preset of ppr.presets; default: "
+        "Table 1 as printed with LuGre friction) and print its step metrics.",
     )
     sim.add_argument("--controller", choices=["ppr", "pid", "p"], default="ppr",
                      help="ppr: Table 2; pid: the paper's best PID (1, 10, 0.003) unless "

@@ -108,10 +108,12 @@ class Plant:
         Why LuGre: it keeps every value of Table 1, has presliding (Eq. 22) and the
         static-to-Coulomb drop, and under it the paper's headline holds (PPR settles to 1 um
         within 0.5 s, overshoot at most 1.5 um, on the six paper steps). What it does not
-        reproduce is listed, with the numbers, by ``ppr reproduce`` (among them the best PID's
-        10-60 % overshoot and long-lasting 2-3 um errors, and the pulse-to-pulse scatter of
-        Figs. 9-11: the model is deterministic). Friction calibrated to the paper's claims
-        is in :mod:`ppr.presets`, under its own names.
+        reproduce is listed, with the numbers, by ``ppr reproduce``: the best PID's 10-60 %
+        overshoot on most steps and its long-lasting 2-3 um errors; the pulse-to-pulse scatter
+        of Figs. 9-11 (the model is deterministic); the presliding of Fig. 12 (LuGre's
+        bristles creep under the slow loading, so the friction peaks below ``T_s`` after more
+        presliding, and Eqs. 5 and 24 read ``T_s`` and ``K_s`` low from it). Friction
+        calibrated to the paper's claims is in :mod:`ppr.presets`, under its own names.
         """
         return cls(
             inertia=2.02e-3,

@@ -120,3 +120,20 @@ def test_unknown_preset_names_the_parameter_and_the_choices(bad):
 def test_records_are_copies():
     presets.records()["stiction_spring"]["parameters"].clear()
     assert presets.record("stiction_spring")["parameters"]
+
+
+def test_cli_sweep_example_and_python_run_the_same_paper_plant():
+    """``ppr simulate``, ``examples/sweep.toml`` and ``ppr.Plant.paper()`` are one plant."""
+    from pathlib import Path
+
+    from ppr.cli import _parser
+    from ppr.monte_carlo.config import load_config, parse_config
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "sweep.toml"
+    assert load_config(str(example)).spec.plant == ppr.Plant.paper()
+    args = _parser().parse_args(["simulate"])
+    assert presets.get(args.preset) == ppr.Plant.paper() and args.friction is None
+    calibrated = parse_config({"base": {"plant": "stiction_spring"}}).spec.plant
+    assert calibrated == presets.calibrated("stiction_spring")
+    with pytest.raises(ValueError, match="base.plant"):
+        parse_config({"base": {"plant": "table1"}})

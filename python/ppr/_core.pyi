@@ -23,7 +23,7 @@ def simulate(
     substep: float,
     seed: int,
     computation_delay: bool,
-    stepper: str = "fixed",
+    stepper: str = "fixed",  # "fixed", "exact" or "split"; checked by the core
 ) -> dict[str, Any]: ...
 def sample_times(duration: float, sample_rate: float, substep: float) -> npt.NDArray[np.float64]: ...
 def step_metrics(

@@ -78,9 +78,11 @@ def _parser() -> argparse.ArgumentParser:
                      help="controller sample rate, Hz (default: 250)")
     sim.add_argument("--substep", type=float, default=10e-6, metavar="S",
                      help="integrator sub-step, s, 1e-6 to 1e-3 (default: 1e-5)")
-    sim.add_argument("--stepper", choices=["fixed", "exact"], default="fixed",
-                     help="plant stepper: fixed sub-step, or exact (matrix exponentials and "
-                     "located mode switches; stiction_spring or none friction only) "
+    sim.add_argument("--stepper", choices=["fixed", "exact", "split"], default="fixed",
+                     help="plant stepper: fixed sub-step (ROS2), exact (matrix exponentials and "
+                     "located mode switches; stiction_spring or none friction only), or split "
+                     "(cheaper explicit split step; lugre or none friction, a contact not stiff "
+                     "at the sub-step: substep * sqrt(K_s / J) <= 0.5, checked) "
                      "(default: fixed)")
     sim.add_argument("--tolerance", type=float, default=1e-3, metavar="MM",
                      help="settling band, mm (default: 0.001, one sensor count)")

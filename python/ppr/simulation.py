@@ -291,11 +291,21 @@ def simulate(
         Seed of the sensor noise (ChaCha8), >= 0.
     computation_delay : bool
         Apply ``u(k)`` one sample late.
-    stepper : {"fixed", "exact"}
+    stepper : {"fixed", "exact", "split"}
         How the plant is advanced over a sample: ``"fixed"``, the fixed sub-step ``substep``
-        (every friction model); ``"exact"``, matrix exponentials with the mode switches
-        located to round-off (``substep`` unused), only for :class:`~ppr.StictionSpring`
-        friction or none.
+        (ROS2, every friction model); ``"exact"``, matrix exponentials with the mode
+        switches located to round-off (``substep`` unused), only for
+        :class:`~ppr.StictionSpring` friction or none; ``"split"``, a cheaper explicit split
+        step at the fixed ``substep`` (predicted speed, exact current and bristle
+        relaxations, explicit mechanics; second order), only for :class:`~ppr.LuGre`
+        friction without ``variation`` and ``dwell``, or none. It is stable only where the
+        contact is not stiff at the sub-step, and each run checks that from the parameters:
+        ``substep * sqrt(K_s / J) <= 0.5`` (``K_s`` the larger stiffness, N m/rad, ``J`` the
+        inertia, N m s^2), ``substep * c / J <= 0.5`` with
+        ``c = bristle_damping + viscous + max(D) + K_T K_B / R`` (N m s/rad), and the
+        contact's damping at least four times the scheme's own anti-damping; a run outside
+        raises :class:`InvalidParameter` naming ``substep`` (or
+        ``plant.friction.bristle_damping``) and the bound, it does not fall back.
 
     Returns
     -------

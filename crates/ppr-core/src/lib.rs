@@ -12,7 +12,8 @@
 //!   (generalized Maxwell-slip) friction, direction-dependent; [`gms_stepper`] steps GMS.
 //! * [`sensor`]: quantisation and noise of the position sensor.
 //! * [`dynamics`] and [`integrator`]: the stiff fixed-sub-step integrator (ROS2 Rosenbrock);
-//!   [`stiction_stepper`]: its stick/slip stepper for the stiction spring.
+//!   [`stiction_stepper`]: its stick/slip stepper for the stiction spring; [`split_stepper`]:
+//!   the cheaper explicit split step where the contact is not stiff at the sub-step.
 //! * [`exact`]: the exact (matrix-exponential, event-locating) stepper of the piecewise-affine
 //!   plant: stiction spring or no friction.
 //! * [`controller`]: PID, PPR (Table 2) and open-loop sample-by-sample controllers.
@@ -35,6 +36,7 @@ pub mod plant;
 pub mod random;
 pub mod sensor;
 pub mod simulation;
+pub mod split_stepper;
 pub mod stiction_stepper;
 pub mod trajectory;
 

@@ -10,6 +10,7 @@ use crate::integrator::{BristleStepper, CoulombStepper, Observation, PlantSteppe
 pub use crate::integrator::{REFINEMENT_BUDGET, REFINEMENT_FLOOR, SUBSTEP_CHUNK};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
+use crate::split_stepper::{self, SplitStepper};
 use crate::stiction_stepper::StictionSpringStepper;
 use crate::trajectory::Trajectory;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -48,18 +49,24 @@ pub enum Stepper {
     /// exact to round-off; the sub-step is not used. Only for
     /// [`Friction::StictionSpring`] and [`Friction::None`].
     Exact,
+    /// The split step ([`crate::split_stepper`]): explicit mechanics, exact current and
+    /// bristle relaxations for a predicted speed, at the fixed sub-step. Only for uniform
+    /// [`Friction::LuGre`] and [`Friction::None`], and only where its stability bounds hold
+    /// ([`crate::split_stepper::check_stable`]).
+    Split,
 }
 
 impl Stepper {
-    /// `"fixed"` or `"exact"`.
+    /// `"fixed"`, `"exact"` or `"split"`.
     pub fn from_name(name: &str) -> Result<Self> {
         match name {
             "fixed" => Ok(Stepper::FixedStep),
             "exact" => Ok(Stepper::Exact),
+            "split" => Ok(Stepper::Split),
             other => Err(Error::invalid_text(
                 "stepper",
                 format!("{other:?}"),
-                "\"fixed\" or \"exact\"",
+                "\"fixed\", \"exact\" or \"split\"",
             )),
         }
     }
@@ -69,6 +76,7 @@ impl Stepper {
         match (self, friction) {
             (Stepper::FixedStep, _)
             | (Stepper::Exact, Friction::None | Friction::StictionSpring(_)) => Ok(()),
+            (Stepper::Split, f) => split_stepper::check_friction(f),
             (Stepper::Exact, Friction::Gms(_)) => Err(Error::invalid_text(
                 "stepper",
                 "\"exact\"",
@@ -83,6 +91,16 @@ impl Stepper {
                  StictionSpring friction or none (friction=None)",
             )),
         }
+    }
+
+    /// [`Stepper::check`], and the split step's stability bounds for `plant` at the
+    /// sub-step `h` used (s).
+    pub fn check_plant(&self, plant: &Plant, h: f64) -> Result<()> {
+        self.check(&plant.friction)?;
+        if *self == Stepper::Split {
+            split_stepper::check_stable(plant, h)?;
+        }
+        Ok(())
     }
 }
 
@@ -230,6 +248,12 @@ pub fn simulate_cancellable(
             built,
         );
     }
+    if config.stepper == Stepper::Split {
+        return match plant.friction {
+            Friction::LuGre(m) => run.with(SplitStepper::new(motor, m.prepared(), h), built),
+            _ => run.with(SplitStepper::new(motor, NoFriction, h), built),
+        };
+    }
     match plant.friction {
         Friction::None => run.with(BristleStepper::new(motor, NoFriction, h), built),
         Friction::LuGre(m) => match m.modulation(g) {
@@ -261,7 +285,7 @@ pub(crate) fn check_run(
 ) -> Result<AnyController> {
     plant.validate()?;
     config.validate()?;
-    config.stepper.check(&plant.friction)?;
+    config.stepper.check_plant(plant, config.substeps().1)?;
     let samples = config.intervals() + 1;
     if reference.len() != 1 && reference.len() != samples {
         return Err(Error::invalid_text(

@@ -119,3 +119,80 @@ def test_stiction_spring_fields_are_sweepable():
     out = sweep.run(trials=3)
     values = out.data["plant.friction.stiffness_forward"]
     assert len(values) == 3 and ((65.0 <= values) & (values <= 80.0)).all()
+
+
+# -- the exact stepper in sweeps (ppr.MonteCarlo(stepper="exact")) and its capped samples --
+
+#: A degenerate contact, T_c = T_s: PPR's steps chatter between stick and slip and some
+#: samples hit the exact stepper's cap of 64 mode switches.
+DEGENERATE = dataclasses.replace(SPRING, friction=dataclasses.replace(
+    ppr.StictionSpring.paper(), coulomb_forward=0.44, coulomb_backward=0.67))
+
+
+def exact_sweep(plant=DEGENERATE, **changes) -> ppr.MonteCarlo:
+    kwargs = dict(plant=plant, controller=ppr.PPR.paper(),
+                  vary={"plant.inertia": ppr.Normal(2.02e-3, 4.04e-5),
+                        "reference": ppr.Choice([-0.1, 0.05, 0.1])},
+                  duration=0.5, seed=3, stepper="exact")
+    kwargs.update(changes)
+    return ppr.MonteCarlo(**kwargs)
+
+
+def test_simulation_result_counts_the_capped_samples():
+    run = ppr.simulate(DEGENERATE, ppr.PPR.paper(), reference=0.1, duration=0.5, stepper="exact")
+    assert isinstance(run.capped_samples, int) and 0 < run.capped_samples < len(run.time)
+    assert ppr.simulate(SPRING, ppr.PPR.paper(), reference=0.1, duration=0.5,
+                        stepper="exact").capped_samples == 0
+    assert ppr.simulate(DEGENERATE, ppr.PPR.paper(), reference=0.1, duration=0.5).capped_samples == 0
+
+
+def test_exact_sweeps_are_bit_identical_across_threads_chunks_and_a_process_pool():
+    from concurrent.futures import ProcessPoolExecutor
+
+    for plant in (SPRING, DEGENERATE):
+        sweep = exact_sweep(plant)
+        one = sweep.run(30, threads=1, progress=False).data
+        assert (one["status"] == 0).all()
+        for other in (sweep.run(30, threads=2, chunk_size=7, progress=False).data,
+                      sweep.run(30, chunk_size=1, progress=False).data):
+            assert other.tobytes() == one.tobytes()
+        with ProcessPoolExecutor(2) as pool:
+            assert sweep.run(30, executor=pool, chunk_size=4, progress=False).data.tobytes() == one.tobytes()
+        # the exact stepper is not the fixed step
+        fixed = dataclasses.replace(sweep, stepper="fixed").run(30, threads=2, progress=False).data
+        assert fixed["peak"].tobytes() != one["peak"].tobytes()
+        assert (fixed["capped_samples"] == 0).all()
+    assert one.dtype["capped_samples"] == np.uint32 and (one["capped_samples"] > 0).all()
+
+
+def test_exact_sweep_rows_replay_with_their_capped_samples():
+    import warnings
+
+    out = exact_sweep().run(6, progress=False, keep_trajectories=2)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ppr.monte_carlo.ReplayMismatch)
+        for i in (0, 5):
+            run = out.replay(i)
+            assert run.capped_samples == out.data["capped_samples"][i] > 0
+            assert run.step_metrics().peak == out.data["peak"][i]
+    assert [t.capped_samples for t in out.trajectories] == out.data["capped_samples"][:2].tolist()
+    assert "capped_samples" not in out.columns
+    assert ppr.monte_carlo.DIAGNOSTICS == {"capped_samples": "samples"}
+
+
+@pytest.mark.parametrize("plant, stepper, words", [
+    (ppr.Plant.table1(), "exact", "StictionSpring"),  # LuGre is not piecewise affine
+    (dataclasses.replace(ppr.Plant.table1(), friction=ppr.GMS.paper()), "exact", "GMS"),
+    (SPRING, "rk4", '"fixed" or "exact"'),
+    (SPRING, 1, '"fixed" or "exact"'),
+])
+def test_a_sweeps_stepper_is_checked_at_construction(plant, stepper, words):
+    with pytest.raises(ppr.InvalidParameter) as info:
+        exact_sweep(plant, stepper=stepper)
+    assert info.value.name == "stepper" and words in str(info.value)
+
+
+def test_stepper_is_part_of_the_sweeps_identity():
+    fixed = exact_sweep(SPRING, stepper="fixed")
+    assert fixed != exact_sweep(SPRING) and hash(fixed) != hash(exact_sweep(SPRING))
+    assert ppr.MonteCarlo(plant=SPRING, controller=ppr.PPR.paper()).stepper == "fixed"

@@ -48,6 +48,8 @@ def test_columns_and_status(base_run):
     assert (d["status"] == 0).all()
     assert ((d["plant.friction.static_forward"] >= 0.35) & (d["plant.friction.static_forward"] <= 0.55)).all()
     assert set(np.unique(d["reference"])) <= {-0.2, -0.1, -0.05, 0.05, 0.1, 0.2}
+    assert d.dtype["capped_samples"] == np.uint32 and (d["capped_samples"] == 0).all()  # fixed step
+    assert base_run.columns == ["plant.friction.static_forward", "plant.inertia", "reference"]
 
 
 def test_threads_1_equals_threads_2(base_run):

@@ -113,6 +113,8 @@ def test_grid_config_defaults_trials_to_grid_size(tmp_path, capsys):
     (("[criteria]", "[criteria\n"), "sweep.toml"),
     (("seed = 7", "seed = 7\nstuck_band = [2e-3, 1e-3]"), "stuck_band.high"),
     (("seed = 7", "seed = 7\nstuck_band = 3e-3"), "base.stuck_band"),
+    (("seed = 7", "seed = 7\nstepper = \"rk4\""), "base.stepper"),
+    (("seed = 7", "seed = 7\nstepper = \"exact\""), "base.stepper"),  # LuGre: not piecewise affine
 ])
 def test_bad_config_exits_2_naming_the_key(tmp_path, capsys, change, key):
     code, out, err = run(capsys, "sweep", write(tmp_path, SMALL.replace(*change)))
@@ -201,6 +203,28 @@ def test_stuck_band_reaches_the_spec(tmp_path):
     cfg = load_config(write(tmp_path, SMALL.replace("seed = 7", "seed = 7\nstuck_band = [0.5e-3, 2e-3]")))
     assert cfg.spec.stuck_band == (0.5e-3, 2e-3)
     assert load_config(write(tmp_path, SMALL)).spec.stuck_band == (1.5e-3, 4e-3)
+
+
+def test_the_stepper_reaches_the_spec_and_the_rows(tmp_path, capsys):
+    from ppr.monte_carlo.config import load_config
+
+    spring = SMALL.replace('friction = "lugre"', 'friction = "stiction_spring"')
+    assert load_config(write(tmp_path, SMALL)).spec.stepper == "fixed"
+    exact = write(tmp_path, spring.replace("seed = 7", 'seed = 7\nstepper = "exact"'))
+    spec = load_config(exact).spec
+    assert spec.stepper == "exact" and isinstance(spec.plant.friction, ppr.StictionSpring)
+    expected = spec.run(12, progress=False).data.tobytes()
+    out_file = tmp_path / "rows.npz"
+    code, _, err = run(capsys, "sweep", exact, "--out", str(out_file))
+    assert code == 0, err
+    assert np.load(out_file)["data"].tobytes() == expected
+    # --stepper overrides base.stepper, and is checked against the friction model
+    code, _, err = run(capsys, "sweep", write(tmp_path, spring), "--stepper", "exact", "--out", str(out_file))
+    assert code == 0, err
+    assert np.load(out_file)["data"].tobytes() == expected
+    code, out, err = run(capsys, "sweep", write(tmp_path, SMALL), "--stepper", "exact")
+    assert code == 2 and out == ""
+    assert "--stepper exact" in err and "StictionSpring" in err and len(err.strip().splitlines()) == 1
 
 
 def test_example_config_parses():

@@ -24,7 +24,10 @@ def simulate(
     seed: int,
     computation_delay: bool,
     stepper: str = "fixed",
-) -> dict[str, Any]: ...
+) -> dict[str, Any]:
+    """The per-sample signals (read-only float64 arrays, region int8) by name, and the ints
+    "refinements" and "capped_samples"."""
+    ...
 def sample_times(duration: float, sample_rate: float, substep: float) -> npt.NDArray[np.float64]: ...
 def step_metrics(
     time: npt.NDArray[np.float64],
@@ -50,16 +53,17 @@ def sweep_paths(plant: Any, controller: Any) -> list[str]: ...
 
 #: A sweep as the core reads it: (plant, controller, reference mm, duration s, sample_rate Hz,
 #: substep s, seed, tolerance mm, stuck_band (low, high) mm, varied [(path, distribution tuple)],
-#: grid [(path, [values])]).
+#: grid [(path, [values])], stepper "fixed" | "exact").
 SweepArgs = tuple[Any, Any, float, float, float, float, int, float, tuple[float, float],
-                  list[tuple[str, Distribution]], list[tuple[str, list[float]]]]
+                  list[tuple[str, Distribution]], list[tuple[str, list[float]]], str]
 
 def sweep_validate(spec: SweepArgs) -> None: ...
 def sweep_run(spec: SweepArgs, start: int, stop: int, threads: int | None) -> dict[str, npt.NDArray[Any]]:
     """Columns of length stop - start: "trial" (uint64), "status" (uint8: 0 ok, 1 invalid
     parameters drawn, 2 truncation gave up, 3 diverged: SimulationDiverged), each swept path (float64), settling_time,
     overshoot, overshoot_abs, final_error, rise_time, peak, peak_time, longest_stuck (float64, NaN unless
-    status 0), pulse_count, ramp_count, region_0 .. region_3 (uint32, 0 unless status 0)."""
+    status 0), pulse_count, ramp_count, region_0 .. region_3, capped_samples (uint32, 0 unless
+    status 0; capped_samples: samples where the exact stepper hit its cap of mode switches)."""
     ...
 def sweep_trial_values(spec: SweepArgs, trial: int) -> list[tuple[str, float]]: ...
 def sweep_trial_seed(seed: int, trial: int) -> int:

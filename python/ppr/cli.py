@@ -101,9 +101,9 @@ def _parser() -> argparse.ArgumentParser:
         "gains, reference (mm), duration (s), seed, tolerance (settling band, mm); [vary] dotted "
         "paths with distributions in the unit of the field (reference mm, plant.inertia N m s^2, "
         "friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "
-        "overshoot_below (mm). Prints a progress bar (on a terminal) and a summary table. Exit "
-        "code 0 even when trials fail the criteria, 2 for a bad configuration; Ctrl-C discards "
-        "the run and writes nothing.",
+        "overshoot_below (mm); optional stepper (fixed|exact). Prints a progress bar (on a "
+        "terminal) and a summary table. Exit code 0 even when trials fail the criteria, 2 for a "
+        "bad configuration; Ctrl-C discards the run and writes nothing.",
     )
     swp.add_argument("config", metavar="CONFIG.toml", help="the sweep configuration")
     swp.add_argument("--trials", type=int, metavar="N",
@@ -116,6 +116,9 @@ def _parser() -> argparse.ArgumentParser:
                      ".parquet (needs pyarrow); checked before the run; if FILE cannot be written "
                      "after it, the rows go to a new file in the system temp folder, named in the "
                      "error (exit code 1)")
+    swp.add_argument("--stepper", choices=["fixed", "exact"],
+                     help="plant stepper of every trial: fixed sub-step, or exact (stiction_spring "
+                     "or none friction only) (default: base.stepper, else fixed)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
                      help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786")
     swp.add_argument("--chunk-size", type=int, metavar="N",
@@ -288,8 +291,14 @@ def _sweep(args: argparse.Namespace) -> int:
         cfg = load_config(args.config)
     except ConfigError as exc:
         return fail(str(exc))
+    spec = cfg.spec
+    if args.stepper is not None and args.stepper != spec.stepper:
+        try:
+            spec = dataclasses.replace(spec, stepper=args.stepper)
+        except InvalidParameter as exc:
+            return fail(f"--stepper {args.stepper}: {exc}")
     trials = args.trials if args.trials is not None else cfg.trials
-    if trials is None and not cfg.spec.grid:
+    if trials is None and not spec.grid:
         return fail("base.trials: required when [vary] has no grid (or give --trials)")
     for option, value in (("--trials", args.trials), ("--threads", args.threads),
                           ("--chunk-size", args.chunk_size)):
@@ -320,8 +329,8 @@ def _sweep(args: argparse.Namespace) -> int:
             return fail(f"--scheduler {args.scheduler}: cannot connect: {exc}")
         executor = client.get_executor()
     try:
-        result = cfg.spec.run(trials, threads=args.threads, executor=executor,
-                              chunk_size=args.chunk_size)
+        result = spec.run(trials, threads=args.threads, executor=executor,
+                          chunk_size=args.chunk_size)
     except KeyboardInterrupt:
         print("ppr sweep: interrupted; nothing written", file=sys.stderr)
         return 130

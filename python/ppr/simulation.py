@@ -132,6 +132,11 @@ class SimulationResult:
     refinements : int
         Integrator sub-steps split because the fixed step could not follow the dynamics;
         0 means plain fixed-step ROS2 throughout.
+    capped_samples : int
+        Samples where ``stepper="exact"`` hit its cap of 64 mode switches per sample and
+        finished the sample in the mode reached, without locating further switches (only a
+        degenerate contact, ``T_c = T_s``, chattering between stick and slip asks for that);
+        0 means every switch was located. Always 0 with the fixed step.
     plant, controller, sample_rate, substep, seed : the inputs of the run.
     """
 
@@ -146,6 +151,7 @@ class SimulationResult:
     speed: np.ndarray
     friction_torque: np.ndarray
     refinements: int
+    capped_samples: int
     plant: Plant = field(repr=False)
     controller: Controller = field(repr=False)
     sample_rate: float = 250.0
@@ -330,6 +336,7 @@ def simulate(
     # directly instead of through its __init__ (one object.__setattr__ per field)
     result = object.__new__(SimulationResult)
     out["refinements"] = int(out["refinements"])
+    out["capped_samples"] = int(out["capped_samples"])
     result.__dict__.update(out, plant=plant, controller=controller, sample_rate=float(sample_rate),
                            substep=float(substep), seed=int(seed))
     return result

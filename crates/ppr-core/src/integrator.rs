@@ -63,6 +63,11 @@ pub trait PlantStepper {
     fn refinements(&self) -> u64 {
         0
     }
+    /// Samples that hit a cap on the work per sample and were finished in a simpler way
+    /// (the exact stepper's [`crate::exact::MAX_SWITCHES`]; 0 for steppers without one).
+    fn capped_samples(&self) -> u64 {
+        0
+    }
 }
 
 /// One ROS2 step of length `h` from `x` under voltage `u`, with the bristle state projected

@@ -357,7 +357,9 @@ pub fn run_loop<S: PlantStepper, C: Controller>(
             }
         }
     }
-    Ok(side.finish(stepper.refinements()))
+    let mut out = side.finish(stepper.refinements());
+    out.capped_samples = stepper.capped_samples();
+    Ok(out)
 }
 
 /// The reason of a run that ran out of its refinement budget.

@@ -27,6 +27,10 @@ pub struct Trajectory {
     /// Sub-steps the integrator had to split because the fixed step could not follow the
     /// dynamics ([`crate::integrator::refined_step`]); 0 means plain fixed-step ROS2 throughout.
     pub refinements: u64,
+    /// Samples where the exact stepper hit its cap of mode switches
+    /// ([`crate::exact::MAX_SWITCHES`]) and finished the sample without event detection
+    /// ([`crate::exact::ExactStepper::capped_samples`]); always 0 for the fixed step.
+    pub capped_samples: u64,
 }
 
 impl Trajectory {
@@ -44,6 +48,7 @@ impl Trajectory {
             speed: Vec::with_capacity(samples),
             friction_torque: Vec::with_capacity(samples),
             refinements: 0,
+            capped_samples: 0,
         }
     }
 

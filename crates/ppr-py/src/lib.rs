@@ -148,6 +148,7 @@ fn simulate<'py>(
     out.set_item("speed", readonly(py, trajectory.speed))?;
     out.set_item("friction_torque", readonly(py, trajectory.friction_torque))?;
     out.set_item("refinements", trajectory.refinements)?;
+    out.set_item("capped_samples", trajectory.capped_samples)?;
     Ok(out)
 }
 

@@ -100,7 +100,8 @@ fn distribution(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Distribution> {
 }
 
 /// The sweep described by `MonteCarlo._core_args()`: the tuple `(plant, controller,
-/// reference, duration, sample_rate, substep, seed, tolerance, stuck_band, varied, grid)`.
+/// reference, duration, sample_rate, substep, seed, tolerance, stuck_band, varied, grid,
+/// stepper)`.
 fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
     type Args<'py> = (
         Bound<'py, PyAny>,
@@ -114,6 +115,7 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
         (f64, f64),
         Bound<'py, PyAny>,
         Bound<'py, PyAny>,
+        String,
     );
     let (
         plant,
@@ -127,12 +129,14 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
         stuck_band,
         varied,
         grid,
+        stepper,
     ): Args<'_> = args.extract().map_err(|_| {
         PyTypeError::new_err(
             "a sweep is the tuple (plant, controller, reference, duration, sample_rate, \
-                 substep, seed, tolerance, stuck_band, varied, grid)",
+                 substep, seed, tolerance, stuck_band, varied, grid, stepper)",
         )
     })?;
+    let stepper = no_panic(|| ppr_core::Stepper::from_name(&stepper).map_err(CoreError))?;
     let varied = varied
         .extract::<Vec<(String, Bound<'_, PyAny>)>>()
         .map_err(|_| PyTypeError::new_err("varied must be a list of (path, distribution) pairs"))?
@@ -152,7 +156,7 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
             substep,
             seed: 0,
             computation_delay: false,
-            stepper: ppr_core::Stepper::FixedStep,
+            stepper,
         },
         tolerance,
         stuck_band: ppr_core::metrics::StuckBand {

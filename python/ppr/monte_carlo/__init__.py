@@ -13,11 +13,11 @@ from __future__ import annotations
 
 from .distributions import (Choice, Distribution, Fixed, Grid, LogNormal, Normal, SignedUniform,
                             Truncated, Uniform)
-from .result import METRICS, STATUS, ReplayMismatch, SweepResult
+from .result import DIAGNOSTICS, METRICS, STATUS, ReplayMismatch, SweepResult
 from .run import run_chunk
 from .spec import MonteCarlo
 from .summary import Summary
 
 __all__ = ["MonteCarlo", "SweepResult", "Summary", "Fixed", "Uniform", "SignedUniform", "Normal", "LogNormal",
-           "Truncated", "Choice", "Grid", "Distribution", "METRICS", "STATUS", "ReplayMismatch",
+           "Truncated", "Choice", "Grid", "Distribution", "METRICS", "DIAGNOSTICS", "STATUS", "ReplayMismatch",
            "run_chunk"]

@@ -14,6 +14,8 @@
     tolerance = 1e-3            # mm, settling band
     stuck_band = [1.5e-3, 4e-3] # optional: mm, error band of longest_stuck
     trials = 1000               # optional (default: the grid size)
+    stepper = "fixed"           # optional: fixed (the default) | exact (stiction_spring or none
+                                # friction only; see ppr.MonteCarlo)
 
     [vary]
     "plant.inertia" = { normal = [2.02e-3, 4.04e-5] }
@@ -44,7 +46,7 @@ __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
-              "tolerance", "sample_rate", "substep", "trials", "stuck_band"}
+              "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper"}
 _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,
          "lognormal": LogNormal}
 
@@ -163,6 +165,10 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
         if not isinstance(band, list) or len(band) != 2:
             raise ConfigError("base.stuck_band", f"must be [low, high] in mm, got {band!r}")
         kwargs["stuck_band"] = (_number("base.stuck_band[0]", band[0]), _number("base.stuck_band[1]", band[1]))
+    if "stepper" in base:
+        if base["stepper"] not in ("fixed", "exact"):
+            raise ConfigError("base.stepper", f'must be "fixed" or "exact", got {base["stepper"]!r}')
+        kwargs["stepper"] = base["stepper"]
     if "seed" in base:
         if isinstance(base["seed"], bool) or not isinstance(base["seed"], int) or base["seed"] < 0:
             raise ConfigError("base.seed", f"must be an integer >= 0, got {base['seed']!r}")

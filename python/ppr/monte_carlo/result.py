@@ -22,7 +22,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from .spec import MonteCarlo
     from .summary import Summary
 
-__all__ = ["SweepResult", "METRICS", "STATUS", "ReplayMismatch"]
+__all__ = ["SweepResult", "METRICS", "DIAGNOSTICS", "STATUS", "ReplayMismatch"]
 
 #: The metric columns, in order, with units (those of :class:`ppr.StepMetrics`).
 METRICS: dict[str, str] = {
@@ -42,10 +42,18 @@ METRICS: dict[str, str] = {
     "region_3": "samples",
 }
 
+#: Counts of how a trial's run went (not step metrics), with units: ``capped_samples``, the
+#: samples where ``stepper="exact"`` hit its cap of 64 mode switches per sample and finished
+#: the sample in the mode reached, without locating further switches (only a degenerate
+#: contact, ``T_c = T_s``, asks for that; :attr:`ppr.SimulationResult.capped_samples`);
+#: always 0 with the fixed step, and 0 for trials whose status is not 0.
+DIAGNOSTICS: dict[str, str] = {"capped_samples": "samples"}
+
 #: Trial status codes.
 STATUS: dict[int, str] = {0: "ok", 1: "invalid parameters", 2: "truncation gave up", 3: "diverged"}
 
-_INT_COLUMNS = ("pulse_count", "ramp_count", "region_0", "region_1", "region_2", "region_3")
+_INT_COLUMNS = ("pulse_count", "ramp_count", "region_0", "region_1", "region_2", "region_3",
+                "capped_samples")
 
 
 class ReplayMismatch(UserWarning):
@@ -68,8 +76,9 @@ class SweepResult:
     ----------
     data : numpy structured array
         One row per trial: ``trial`` (uint64), ``status`` (uint8; :data:`STATUS`), the grid
-        and varied values (keyed by path, in the field's unit), and the metrics of
-        :data:`METRICS` (NaN / 0 for trials whose status is not 0).
+        and varied values (keyed by path, in the field's unit), the metrics of
+        :data:`METRICS` (NaN / 0 for trials whose status is not 0) and the counts of
+        :data:`DIAGNOSTICS` (uint32).
     spec : MonteCarlo or None
         The sweep (None for a result loaded without one).
     trajectories : tuple of SimulationResult or None
@@ -92,7 +101,8 @@ class SweepResult:
     @property
     def columns(self) -> list[str]:
         """The varied paths among the columns (grid first, then drawn)."""
-        return [n for n in self.data.dtype.names if n not in ("trial", "status") and n not in METRICS]
+        return [n for n in self.data.dtype.names
+                if n not in ("trial", "status") and n not in METRICS and n not in DIAGNOSTICS]
 
     # -- views -----------------------------------------------------------------------------
 
@@ -237,11 +247,13 @@ class SweepResult:
         plant, controller, reference = _paths.apply(spec.plant, spec.controller, spec.reference,
                                                     spec.trial_values(i))
         result = simulate(plant, controller, reference=reference, duration=spec.duration,
-                          sample_rate=spec.sample_rate, substep=spec.substep, seed=seed)
+                          sample_rate=spec.sample_rate, substep=spec.substep, seed=seed,
+                          stepper=spec.stepper)
         if row is not None:
             m = result.step_metrics(spec.tolerance, spec.stuck_band)
-            got = _metrics_row(m)
-            same = all(_same(got[k], row[k]) for k in METRICS)
+            got = {**_metrics_row(m), "capped_samples": result.capped_samples}
+            names = [k for k in (*METRICS, *DIAGNOSTICS) if k in row.dtype.names]
+            same = all(_same(got[k], row[k]) for k in names)
             if not same:
                 warnings.warn(f"replay({i}) does not reproduce row {i} exactly", ReplayMismatch, stacklevel=2)
         return result
@@ -252,11 +264,11 @@ _UNIT = re.compile(r" \[[^\]]*\]$")
 
 
 def column_unit(name: str) -> str:
-    """The unit of a column: a metric's (:data:`METRICS`), a varied path's field's, or ""
-    (``trial``, ``status``, a path of unknown unit)."""
+    """The unit of a column: a metric's (:data:`METRICS`, :data:`DIAGNOSTICS`), a varied
+    path's field's, or "" (``trial``, ``status``, a path of unknown unit)."""
     if name in ("trial", "status"):
         return ""
-    return METRICS.get(name) or _paths.unit(name)
+    return METRICS.get(name) or DIAGNOSTICS.get(name) or _paths.unit(name)
 
 
 def _with_unit(name: str) -> str:

@@ -11,7 +11,7 @@ import numpy as np
 from .._core import sweep_run as _sweep_run
 from ..errors import InvalidParameter
 from ..progress import make_progress
-from .result import METRICS, SweepResult
+from .result import DIAGNOSTICS, METRICS, SweepResult
 
 if TYPE_CHECKING:  # pragma: no cover
     from .spec import MonteCarlo
@@ -43,7 +43,7 @@ def _count(name: str, value: Any, minimum: int) -> int:
 
 
 def _dtype(spec: "MonteCarlo", chunk: dict[str, np.ndarray]) -> np.dtype:
-    names = ["trial", "status", *spec.columns, *METRICS]
+    names = ["trial", "status", *spec.columns, *METRICS, *DIAGNOSTICS]
     missing = [n for n in names if n not in chunk]
     if missing:
         raise RuntimeError(f"ppr._core.sweep_run returned no column(s) {missing}")

@@ -64,7 +64,7 @@ class MonteCarlo:
     sample_rate : float
         Controller sample rate, Hz.
     substep : float
-        Integrator sub-step, s.
+        Integrator sub-step, s (unused by ``stepper="exact"``).
     seed : int
         Seed of the sweep, in [0, 2**64).
     tolerance : float
@@ -72,12 +72,23 @@ class MonteCarlo:
     stuck_band : (float, float)
         ``(low, high)``, mm, ``0 <= low <= high``: the measured error band of the metric
         ``longest_stuck`` (default 1.5-4 um, the paper's long-lasting 2-3 um PID errors).
+    stepper : {"fixed", "exact"}
+        How every trial's plant is advanced, as in :func:`ppr.simulate`: ``"fixed"`` (the
+        default), the fixed sub-step ``substep``, every friction model; ``"exact"``, matrix
+        exponentials with located mode switches, only for a base plant with
+        :class:`~ppr.StictionSpring` friction or none (the sweep paths change numbers, never
+        the model). Each trial runs alone either way (the batched lanes serve the fixed-step
+        bristle models), and its row does not depend on threads, chunks or executor. Its
+        rows' ``capped_samples`` count the samples that hit the exact stepper's cap of
+        mode switches (:data:`ppr.monte_carlo.DIAGNOSTICS`).
 
     Raises
     ------
     InvalidParameter
         Any bad part of the spec (unknown path, listing the valid ones; ``Uniform`` with
-        ``low > high``; ``Normal`` with ``std < 0``; ...), before any trial runs.
+        ``low > high``; ``Normal`` with ``std < 0``; a ``stepper`` other than "fixed" or
+        "exact", or "exact" with a friction model it cannot run, naming ``stepper``; ...),
+        before any trial runs.
     """
 
     plant: Plant
@@ -90,6 +101,7 @@ class MonteCarlo:
     seed: int = 0
     tolerance: float = 1e-3
     stuck_band: tuple[float, float] = (1.5e-3, 4e-3)
+    stepper: str = "fixed"
 
     def __post_init__(self) -> None:
         if not isinstance(self.vary, Mapping):
@@ -123,12 +135,15 @@ class MonteCarlo:
         object.__setattr__(self, "stuck_band", (
             _number("stuck_band.low", band[0], "a finite number >= 0 (mm)", lambda v: v >= 0),
             _number("stuck_band.high", band[1], "a finite number >= stuck_band.low (mm)", lambda v: True)))
+        if not isinstance(self.stepper, str):  # its value and friction model: the core's check
+            raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be \"fixed\" or \"exact\"",
+                                   "stepper", repr(self.stepper), '"fixed" or "exact"')
         _sweep_validate(self._core_args())
 
     def __hash__(self) -> int:
         return hash((self.plant, self.controller, tuple(self.vary.items()), self.reference,
                      self.duration, self.sample_rate, self.substep, self.seed, self.tolerance,
-                     self.stuck_band))
+                     self.stuck_band, self.stepper))
 
     # -- what the core takes -------------------------------------------------------------
 
@@ -155,7 +170,8 @@ class MonteCarlo:
     def _core_args(self) -> tuple:
         """The sweep as the core reads it (``ppr._core.SweepArgs`` in the stubs)."""
         return (self.plant, self.controller, self.reference, self.duration, self.sample_rate,
-                self.substep, self.seed, self.tolerance, self.stuck_band, self.varied, self.grid)
+                self.substep, self.seed, self.tolerance, self.stuck_band, self.varied, self.grid,
+                self.stepper)
 
     def paths(self) -> list[str]:
         """Every path this plant and controller allow in ``vary`` (incl. ``"reference"``)."""

@@ -293,6 +293,10 @@ impl PlantStepper for ExactStepper {
         self.run(u, total, MAX_SWITCHES.saturating_mul(samples));
     }
 
+    fn capped_samples(&self) -> u64 {
+        self.capped
+    }
+
     fn observe(&self, u: f64) -> Observation {
         let t = &self.table;
         let current = if t.inductive {

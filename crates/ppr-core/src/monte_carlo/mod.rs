@@ -43,8 +43,8 @@ pub struct SweepSpec {
     pub controller: ControllerSpec,
     /// The step size, mm (the path `reference`).
     pub reference: f64,
-    /// Duration, sample rate, sub-step and computation delay of every trial. Its `seed` is
-    /// not used: trial `i`'s sensor noise is seeded by [`trial_sensor_seed`].
+    /// Duration, sample rate, sub-step, computation delay and plant stepper of every trial.
+    /// Its `seed` is not used: trial `i`'s sensor noise is seeded by [`trial_sensor_seed`].
     pub config: SimulationConfig,
     /// Settling band of the metrics, mm.
     pub tolerance: f64,
@@ -88,12 +88,15 @@ impl SweepSpec {
     }
 
     /// Checks everything that is the same for all trials: the base plant, controller and
-    /// step (valid on their own), the configuration, the tolerance, every path (known, not
+    /// step (valid on their own), the configuration, the stepper against the base's friction
+    /// model ([`crate::simulation::Stepper::check`]), the tolerance, every path (known, not
     /// swept twice), every distribution and every grid list (non-empty, finite values).
     pub fn validate(&self) -> Result<()> {
         let base = self.base();
         check_target(&base)?;
         self.config.validate()?;
+        // the sweep paths change numbers only, never the friction model: the base's decides
+        self.config.stepper.check(&self.plant.friction)?;
         positive("tolerance", self.tolerance, "mm")?;
         self.stuck_band.validate()?;
         let mut seen: Vec<&str> = Vec::new();

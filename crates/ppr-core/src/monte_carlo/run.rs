@@ -23,6 +23,8 @@ struct Row {
     status: u8,
     values: Vec<f64>,
     metrics: Option<StepMetrics>,
+    /// The run's [`Trajectory::capped_samples`] (0 unless it ran).
+    capped_samples: u64,
 }
 
 /// The results of a range of trials, one entry per trial in trial order, column-wise.
@@ -48,6 +50,9 @@ pub struct SweepTable {
     pub ramp_count: Vec<u32>,
     /// Samples in PPR regions 0, I, II and III (`region_0` .. `region_3`).
     pub region_samples: [Vec<u32>; 4],
+    /// Samples where the exact stepper hit its cap of mode switches
+    /// ([`Trajectory::capped_samples`]; 0 with the fixed step).
+    pub capped_samples: Vec<u32>,
 }
 
 impl SweepTable {
@@ -94,8 +99,9 @@ impl SweepTable {
         ]
     }
 
-    /// The count columns by name (`pulse_count`, `ramp_count`, `region_0` .. `region_3`).
-    pub fn count_columns(&self) -> [(&'static str, &Vec<u32>); 6] {
+    /// The count columns by name (`pulse_count`, `ramp_count`, `region_0` .. `region_3`,
+    /// `capped_samples`).
+    pub fn count_columns(&self) -> [(&'static str, &Vec<u32>); 7] {
         [
             ("pulse_count", &self.pulse_count),
             ("ramp_count", &self.ramp_count),
@@ -103,6 +109,7 @@ impl SweepTable {
             ("region_1", &self.region_samples[1]),
             ("region_2", &self.region_samples[2]),
             ("region_3", &self.region_samples[3]),
+            ("capped_samples", &self.capped_samples),
         ]
     }
 
@@ -119,9 +126,18 @@ impl SweepTable {
         ]
     }
 
-    fn counts_mut(&mut self) -> [&mut Vec<u32>; 6] {
+    fn counts_mut(&mut self) -> [&mut Vec<u32>; 7] {
         let [r0, r1, r2, r3] = &mut self.region_samples;
-        [&mut self.pulse_count, &mut self.ramp_count, r0, r1, r2, r3]
+        let capped = &mut self.capped_samples;
+        [
+            &mut self.pulse_count,
+            &mut self.ramp_count,
+            r0,
+            r1,
+            r2,
+            r3,
+            capped,
+        ]
     }
 
     fn with_paths(spec: &SweepSpec, capacity: usize) -> Self {
@@ -170,7 +186,8 @@ impl SweepTable {
             column.push(v);
         }
         let count = |n: usize| u32::try_from(n).unwrap_or(u32::MAX);
-        let counts = m.map_or([0; 6], |m| {
+        let capped = usize::try_from(row.capped_samples).unwrap_or(usize::MAX);
+        let counts = m.map_or([0; 7], |m| {
             let r = m.region_samples;
             [
                 count(m.pulse_count),
@@ -179,6 +196,7 @@ impl SweepTable {
                 count(r[1]),
                 count(r[2]),
                 count(r[3]),
+                count(capped),
             ]
         });
         for (column, v) in self.counts_mut().into_iter().zip(counts) {
@@ -208,6 +226,7 @@ fn prepare_trial(spec: &SweepSpec, trial: u64) -> Drawn {
         status,
         values: numbers.clone(),
         metrics: None,
+        capped_samples: 0,
     };
     if gave_up(spec, &values) {
         return Drawn::Done(invalid(STATUS_GAVE_UP));
@@ -246,6 +265,7 @@ fn finish_trial(spec: &SweepSpec, trial: Prepared, run: Result<Trajectory>) -> R
                 },
                 values: trial.numbers,
                 metrics: None,
+                capped_samples: 0,
             });
         }
     };
@@ -262,6 +282,7 @@ fn finish_trial(spec: &SweepSpec, trial: Prepared, run: Result<Trajectory>) -> R
         status: STATUS_OK,
         values: trial.numbers,
         metrics: Some(metrics),
+        capped_samples: trajectory.capped_samples,
     })
 }
 

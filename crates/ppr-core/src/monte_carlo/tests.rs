@@ -253,3 +253,79 @@ fn sensor_noise_is_seeded_per_trial() {
     );
     assert_eq!(trial_sensor_seed(11, 1), trial_rng(11, 1).next_u64());
 }
+
+/// [`spec`] on the exact stepper with a degenerate stiction spring (`T_c = T_s`): its PPR
+/// steps chatter between stick and slip and hit the cap of mode switches in some samples.
+fn exact_spec() -> SweepSpec {
+    use crate::friction::{Friction, StictionSpring};
+    let mut contact = StictionSpring::paper();
+    contact.levels.coulomb_forward = contact.levels.static_forward;
+    contact.levels.coulomb_backward = contact.levels.static_backward;
+    let mut s = spec();
+    s.plant.friction = Friction::StictionSpring(contact);
+    s.config.stepper = crate::simulation::Stepper::Exact;
+    s
+}
+
+#[test]
+fn exact_stepper_tables_are_bit_identical_and_count_capped_samples() {
+    let s = exact_spec();
+    let one = run(&s, 0, 10, Some(1));
+    let mut parts = run(&s, 0, 3, Some(2));
+    parts.append(run(&s, 3, 10, None));
+    assert_identical(&one, &parts);
+    assert!(
+        one.status.iter().all(|s| *s == STATUS_OK),
+        "{:?}",
+        one.status
+    );
+    // each row is its trial run alone, capped samples included
+    for trial in [0u64, 7] {
+        let mut target = s.base();
+        for (path, value) in trial_values(&s, trial).unwrap() {
+            paths::set(&mut target, &path, value).unwrap();
+        }
+        let config = SimulationConfig {
+            seed: trial_sensor_seed(s.seed, trial),
+            ..s.config
+        };
+        let alone = crate::simulation::simulate(
+            &target.plant,
+            &target.controller,
+            &[target.reference],
+            &config,
+        )
+        .unwrap();
+        let k = trial as usize;
+        assert!(alone.capped_samples > 0);
+        assert_eq!(u64::from(one.capped_samples[k]), alone.capped_samples);
+        let m = crate::metrics::step_metrics(
+            &alone.time,
+            &alone.reference,
+            &alone.position,
+            &alone.measured,
+            &alone.region,
+            s.tolerance,
+            s.stuck_band,
+        )
+        .unwrap();
+        assert_eq!(one.final_error[k].to_bits(), m.final_error.to_bits());
+        assert_eq!(one.peak[k].to_bits(), m.peak.to_bits());
+    }
+    // the fixed step never caps
+    assert!(
+        run(&spec(), 0, 4, Some(2))
+            .capped_samples
+            .iter()
+            .all(|c| *c == 0)
+    );
+}
+
+#[test]
+fn the_exact_stepper_refuses_other_friction_models_before_any_trial() {
+    let mut s = exact_spec();
+    s.plant.friction = crate::friction::Friction::LuGre(crate::friction::LuGre::paper());
+    let err = run_range(&s, 0, 1, Some(1), &AtomicBool::new(false)).unwrap_err();
+    assert_eq!(err.parameter(), "stepper");
+    assert!(err.to_string().contains("StictionSpring"), "{err}");
+}

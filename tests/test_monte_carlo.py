@@ -3,6 +3,7 @@ per-trial status; grid order; files; summary; memory per trial."""
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import dataclasses
 import math
 import os
@@ -82,6 +83,37 @@ def test_dask_local_cluster_is_bit_identical(base_run):
             distributed.Client(cluster) as client:
         out = spec().run(trials=200, executor=client.get_executor(), chunk_size=40, progress=False)
     same(out.data, base_run.data)
+
+
+class FailingExecutor(cf.Executor):
+    """Runs chunks in this process; the job of the chunk starting at ``fail_at`` raises
+    ``error`` (as a lost worker's job does on dask: ``KilledWorker``)."""
+
+    def __init__(self, fail_at: int, error: BaseException) -> None:
+        self.fail_at, self.error, self.futures = fail_at, error, []
+
+    def submit(self, fn, *args, **kwargs):
+        future: cf.Future = cf.Future()
+        if args[1] == self.fail_at:
+            future.set_exception(self.error)
+        else:
+            future.set_result(fn(*args, **kwargs))
+        self.futures.append(future)
+        return future
+
+
+def test_a_failed_chunk_fails_the_sweep_naming_the_chunk():
+    pool = FailingExecutor(40, OSError("connection to the worker lost"))
+    with pytest.raises(ppr.SweepChunkFailed) as info:
+        spec().run(trials=100, executor=pool, chunk_size=20, progress=False)
+    err = info.value
+    assert (err.start, err.stop, err.index, err.chunks) == (40, 60, 2, 5)
+    assert "chunk 3 of 5 (trials 40..59)" in str(err) and "OSError: connection to the worker lost" in str(err)
+    assert isinstance(err, ppr.PprError) and isinstance(err.__cause__, OSError)
+    # ppr's own errors pass unchanged
+    with pytest.raises(ppr.InvalidParameter):
+        spec().run(trials=100, executor=FailingExecutor(0, ppr.InvalidParameter("bad", "x")),
+                   chunk_size=20, progress=False)
 
 
 def test_spec_is_frozen_and_picklable():

@@ -19,7 +19,7 @@ from . import analysis
 from . import design, fidelity, identify
 from ._core import __version__
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
-from .errors import InvalidParameter, PprError, SimulationDiverged
+from .errors import InvalidParameter, PprError, SimulationDiverged, SweepChunkFailed
 from .fidelity import calibrate
 from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel,
                        FrictionVariation, LuGre, StictionSpring)
@@ -57,6 +57,7 @@ __all__ = [
     "InvalidParameter",
     "PprError",
     "SimulationDiverged",
+    "SweepChunkFailed",
     "MonteCarlo",
     "SweepResult",
     "Summary",

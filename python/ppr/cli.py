@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Sequence
 from . import presets
 from ._core import __version__
 from .controllers import PID, PPR
-from .errors import InvalidParameter
+from .errors import InvalidParameter, SweepChunkFailed
 from .files import WriteError, atomic_write, check_writable, spare_path
 from .simulation import SIGNALS, SimulationResult, simulate
 
@@ -103,7 +103,8 @@ def _parser() -> argparse.ArgumentParser:
         "friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "
         "overshoot_below (mm); optional stepper (fixed|exact). Prints a progress bar (on a "
         "terminal) and a summary table. Exit code 0 even when trials fail the criteria, 2 for a "
-        "bad configuration; Ctrl-C discards the run and writes nothing.",
+        "bad configuration, 1 when a chunk failed on the scheduler; Ctrl-C discards the run. "
+        "A failed or interrupted sweep writes nothing.",
     )
     swp.add_argument("config", metavar="CONFIG.toml", help="the sweep configuration")
     swp.add_argument("--trials", type=int, metavar="N",
@@ -120,7 +121,10 @@ def _parser() -> argparse.ArgumentParser:
                      help="plant stepper of every trial: fixed sub-step, or exact (stiction_spring "
                      "or none friction only) (default: base.stepper, else fixed)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
-                     help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786")
+                     help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786; "
+                     "a chunk whose worker is lost is rerun (the rows are the same bits), up to "
+                     "the scheduler's allowed-failures; past that the sweep fails naming the chunk "
+                     "(exit code 1) and writes nothing")
     swp.add_argument("--chunk-size", type=int, metavar="N",
                      help="trials per chunk (default: 1000; does not change the results)")
     cal = sub.add_parser(
@@ -334,6 +338,8 @@ def _sweep(args: argparse.Namespace) -> int:
     except KeyboardInterrupt:
         print("ppr sweep: interrupted; nothing written", file=sys.stderr)
         return 130
+    except SweepChunkFailed as exc:
+        return fail(f"{exc}; nothing written", code=1)
     finally:
         if client is not None:
             client.close()

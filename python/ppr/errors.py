@@ -8,12 +8,15 @@ Every error ppr raises on purpose derives from :class:`PprError`. Its two kinds 
   (its state or voltage became non-finite or absurd, or its sub-step refinement ran out of
   budget). It is not an ``InvalidParameter``: the parameters are each allowed, their
   combination is what fails, so code that screens inputs with ``except InvalidParameter``
-  does not silently swallow a runaway.
+  does not silently swallow a runaway;
+* :class:`SweepChunkFailed` (also a ``RuntimeError``): a chunk of a sweep run on an executor
+  failed (its worker was lost more often than the executor retries, or the job raised);
+  the sweep returns and writes nothing.
 """
 
 from __future__ import annotations
 
-__all__ = ["InvalidParameter", "PprError", "SimulationDiverged"]
+__all__ = ["InvalidParameter", "PprError", "SimulationDiverged", "SweepChunkFailed"]
 
 
 class PprError(Exception):
@@ -89,3 +92,29 @@ class SimulationDiverged(PprError, ArithmeticError):
         self.speed = speed
         self.current = current
         self.control = control
+
+
+class SweepChunkFailed(PprError, RuntimeError):
+    """A chunk of a sweep run on an executor that did not come back: its job raised, or its
+    worker died more often than the executor reruns a job (dask.distributed reruns a chunk
+    whose worker was lost, up to ``distributed.scheduler.allowed-failures`` times, default
+    3, and then fails it with ``KilledWorker``). The other chunks are cancelled; the sweep
+    returns nothing, so nothing partial is saved. The original error is ``__cause__``.
+
+    Attributes
+    ----------
+    start, stop : int
+        The chunk: trials ``start .. stop - 1``.
+    index : int
+        Its position among the sweep's chunks, from 0.
+    chunks : int
+        The number of chunks of the sweep.
+    """
+
+    def __init__(self, message: str, start: int = -1, stop: int = -1, index: int = -1,
+                 chunks: int = 0) -> None:
+        super().__init__(message)
+        self.start = start
+        self.stop = stop
+        self.index = index
+        self.chunks = chunks

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._core import sweep_run as _sweep_run
-from ..errors import InvalidParameter
+from ..errors import InvalidParameter, PprError, SweepChunkFailed
 from ..progress import make_progress
 from .result import DIAGNOSTICS, METRICS, SweepResult
 
@@ -50,6 +50,23 @@ def _dtype(spec: "MonteCarlo", chunk: dict[str, np.ndarray]) -> np.dtype:
     return np.dtype([(n, np.asarray(chunk[n]).dtype) for n in names])
 
 
+def _chunk_result(future: cf.Future, k: int, bounds: list[tuple[int, int]]) -> dict[str, np.ndarray]:
+    """The columns of chunk ``k`` from its finished job, or :class:`SweepChunkFailed` naming
+    the chunk (the spec's own errors, ``PprError``, and interrupts pass unchanged)."""
+    try:
+        return future.result()
+    except (PprError, KeyboardInterrupt):
+        raise
+    except Exception as exc:
+        start, stop = bounds[k]
+        text = " ".join(str(exc).split()).rstrip(".")
+        cause = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+        raise SweepChunkFailed(
+            f"sweep chunk {k + 1} of {len(bounds)} (trials {start}..{stop - 1}) failed on the "
+            f"executor: {cause}; the other chunks were cancelled and nothing was returned",
+            start, stop, k, len(bounds)) from exc
+
+
 def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = None,
         executor: Any = None, chunk_size: int | None = None, progress: Any = None,
         keep_trajectories: int = 0) -> SweepResult:
@@ -66,6 +83,10 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
     executor : concurrent.futures.Executor, optional
         Runs the chunks as jobs ``run_chunk(spec, start, stop, threads)`` (e.g.
         ``dask.distributed.Client(...).get_executor()``); results are put in trial order.
+        A chunk whose worker is lost is rerun by the executor if it reruns jobs (dask
+        does, see :class:`ppr.SweepChunkFailed`); as a chunk depends only on the spec and
+        its trials, the result is then bit-identical to an undisturbed run. A chunk that
+        does not come back fails the sweep.
     chunk_size : int, optional
         Trials per chunk (default 1000); the progress bar advances per chunk. Does not change
         the results.
@@ -83,6 +104,11 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
 
     Raises
     ------
+    SweepChunkFailed
+        With an ``executor``: a chunk's job raised, or its worker was lost more often than
+        the executor reruns it. Names the chunk (trials ``start .. stop - 1``); the other
+        jobs are cancelled and nothing is returned. (ppr's own errors of a job, such as
+        ``InvalidParameter``, pass unchanged.)
     KeyboardInterrupt
         On Ctrl-C: the run is discarded (pending executor jobs cancelled), nothing is
         returned or written, and the interrupt is re-raised.
@@ -118,11 +144,12 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
             for start, stop in bounds:
                 store(start, run_chunk(spec, start, stop, threads))
         else:
-            jobs = {executor.submit(run_chunk, spec, a, b, 1 if threads is None else threads): a
-                    for a, b in bounds}
+            jobs = {executor.submit(run_chunk, spec, a, b, 1 if threads is None else threads): k
+                    for k, (a, b) in enumerate(bounds)}
             try:
                 for future in cf.as_completed(jobs):
-                    store(jobs[future], future.result())
+                    k = jobs[future]
+                    store(bounds[k][0], _chunk_result(future, k, bounds))
             except BaseException:
                 for future in jobs:
                     future.cancel()

@@ -99,3 +99,19 @@ def test_cli_runs_the_split_stepper(capsys):
     assert f"{expected.settling_time:.4g}" in out
     assert ppr.cli.main(["simulate", "--stepper", "split", "--substep", "1e-3",
                          "--friction", "coulomb"]) != 0
+
+
+def test_a_sweep_takes_the_split_stepper_and_its_rows_are_the_single_runs():
+    sweep = ppr.MonteCarlo(plant=ppr.Plant.paper(), controller=ppr.PPR.paper(),
+                           vary={"reference": ppr.SignedUniform(0.05, 0.2),
+                                 "plant.friction.stiffness_forward": ppr.Uniform(65.0, 80.0)},
+                           duration=1.0, seed=3, stepper="split")
+    one = sweep.run(trials=6, threads=1, progress=False)
+    two = sweep.run(trials=6, threads=2, chunk_size=4, progress=False)
+    assert one.data.tobytes() == two.data.tobytes()
+    fixed = dataclasses.replace(sweep, stepper="fixed").run(trials=6, progress=False)
+    assert one.data.tobytes() != fixed.data.tobytes()
+    for i in range(6):
+        m = one.replay(i).step_metrics()
+        assert m.settling_time == one.data["settling_time"][i]
+        assert m.overshoot_abs == one.data["overshoot_abs"][i]

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Sequence
 from . import presets
 from ._core import __version__
 from .controllers import PID, PPR
-from .errors import InvalidParameter
+from .errors import InvalidParameter, SweepChunkFailed
 from .files import WriteError, atomic_write, check_writable, spare_path
 from .simulation import SIGNALS, SimulationResult, simulate
 
@@ -103,9 +103,10 @@ def _parser() -> argparse.ArgumentParser:
         "gains, reference (mm), duration (s), seed, tolerance (settling band, mm); [vary] dotted "
         "paths with distributions in the unit of the field (reference mm, plant.inertia N m s^2, "
         "friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "
-        "overshoot_below (mm). Prints a progress bar (on a terminal) and a summary table. Exit "
-        "code 0 even when trials fail the criteria, 2 for a bad configuration; Ctrl-C discards "
-        "the run and writes nothing.",
+        "overshoot_below (mm); optional stepper (fixed|exact). Prints a progress bar (on a "
+        "terminal) and a summary table. Exit code 0 even when trials fail the criteria, 2 for a "
+        "bad configuration, 1 when a chunk failed on the scheduler; Ctrl-C discards the run. "
+        "A failed or interrupted sweep writes nothing.",
     )
     swp.add_argument("config", metavar="CONFIG.toml", help="the sweep configuration")
     swp.add_argument("--trials", type=int, metavar="N",
@@ -118,8 +119,15 @@ def _parser() -> argparse.ArgumentParser:
                      ".parquet (needs pyarrow); checked before the run; if FILE cannot be written "
                      "after it, the rows go to a new file in the system temp folder, named in the "
                      "error (exit code 1)")
+    swp.add_argument("--stepper", choices=["fixed", "exact", "split"],
+                     help="plant stepper of every trial: fixed sub-step, exact (stiction_spring "
+                     "or none friction only) or split (LuGre or none, within its stability "
+                     "bounds) (default: base.stepper, else fixed)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
-                     help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786")
+                     help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786; "
+                     "a chunk whose worker is lost is rerun (the rows are the same bits), up to "
+                     "the scheduler's allowed-failures; past that the sweep fails naming the chunk "
+                     "(exit code 1) and writes nothing")
     swp.add_argument("--chunk-size", type=int, metavar="N",
                      help="trials per chunk (default: 1000; does not change the results)")
     cal = sub.add_parser(
@@ -290,8 +298,14 @@ def _sweep(args: argparse.Namespace) -> int:
         cfg = load_config(args.config)
     except ConfigError as exc:
         return fail(str(exc))
+    spec = cfg.spec
+    if args.stepper is not None and args.stepper != spec.stepper:
+        try:
+            spec = dataclasses.replace(spec, stepper=args.stepper)
+        except InvalidParameter as exc:
+            return fail(f"--stepper {args.stepper}: {exc}")
     trials = args.trials if args.trials is not None else cfg.trials
-    if trials is None and not cfg.spec.grid:
+    if trials is None and not spec.grid:
         return fail("base.trials: required when [vary] has no grid (or give --trials)")
     for option, value in (("--trials", args.trials), ("--threads", args.threads),
                           ("--chunk-size", args.chunk_size)):
@@ -322,11 +336,13 @@ def _sweep(args: argparse.Namespace) -> int:
             return fail(f"--scheduler {args.scheduler}: cannot connect: {exc}")
         executor = client.get_executor()
     try:
-        result = cfg.spec.run(trials, threads=args.threads, executor=executor,
-                              chunk_size=args.chunk_size)
+        result = spec.run(trials, threads=args.threads, executor=executor,
+                          chunk_size=args.chunk_size)
     except KeyboardInterrupt:
         print("ppr sweep: interrupted; nothing written", file=sys.stderr)
         return 130
+    except SweepChunkFailed as exc:
+        return fail(f"{exc}; nothing written", code=1)
     finally:
         if client is not None:
             client.close()

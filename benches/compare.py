@@ -1,27 +1,35 @@
-"""W1 and W2 through ppr and two independent peers, in one run on one machine.
+"""W1 and W2 through ppr and three independent peers, in one run on one machine.
 
     python benches/compare.py [--quick] [--json OUT] [--repeats N] [--trials N]
                               [--scipy-trials N] [--threads 1,2] [--max-load 1.5]
+                              [--skip-ros2-w2]
 
-Legs: (a) ppr (``ppr.simulate`` / ``ppr.MonteCarlo``), and from Rust (``target/release/
-workloads``, built on demand); (b) ``scipy.integrate.solve_ivp`` LSODA, rtol 1e-8, restarted
-at every sample (``peers/scipy_loop.py``); (c) a numba ``@njit`` ROS2 loop at 10 us with a
-hand-written 4x4 LU per sub-step, ``prange`` over W2 trials (``peers/numba_loop.py``), and the
-same loop with ``np.linalg.solve`` (LAPACK) per sub-step for W1. The peers share no code with
-ppr: their equations are written from the paper and ppr's documentation (``peers/model.py``).
+Legs: (a) ppr's default path (``ppr.simulate(plant, controller, reference=..., duration=...)``
+/ ``ppr.MonteCarlo(...).run(trials=...)``; with ``--threads`` also ``run(threads=N)``), and
+W1 from Rust (``target/release/workloads``, built on demand); (b) ``scipy.integrate.
+solve_ivp`` LSODA, rtol 1e-8, restarted at every sample (``peers/scipy_loop.py``); (c) the
+yardstick of issue 12, a numba ``@njit`` split-step loop at 10 us (exact current and bristle
+relaxation for a predicted mid-step velocity, explicit mechanics; ``peers/split_step.py``),
+``prange`` over W2 trials; (d) a numba ``@njit`` port of ppr's ROS2 step at 10 us with a
+hand-written 4x4 LU per sub-step (``peers/numba_loop.py``), ``prange`` over W2 trials, and
+the same loop with ``np.linalg.solve`` (LAPACK) per sub-step for W1. The peers share no code
+with ppr: their equations are written from the paper and ppr's documentation
+(``peers/model.py``).
 
-Prints medians of ``--repeats`` runs (default 5), the ratios peer / ppr, whether the step
-metrics agree (position metrics to one sensor count, 1 um; times on the same sample), and
-the accuracy of ppr's and numba's W1 positions against LSODA (all three under ppr's voltage
-sequence, so that the comparison is one of integration, not of closed-loop divergence).
-W2 through scipy runs a subset of trials (``--scipy-trials``), extrapolated per trial.
+Prints the best and the median of ``--repeats`` runs (default 5; ratios from the best, the
+machine being shared), ppr's speed against the split-step peer with issue 12's targets,
+whether the step metrics agree (position metrics to one sensor count, 1 um; times on the
+same sample), and the accuracy of ppr's and the peers' W1 positions (nm) against a tight
+LSODA reference (all under ppr's voltage sequence, so that the comparison is one of
+integration, not of closed-loop divergence). W2 through scipy runs a subset of trials
+(``--scipy-trials``), extrapolated per trial.
 """
-
 from __future__ import annotations
 
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -44,9 +52,9 @@ from peers.common import (
 
 try:
     import numba
-    from peers import numba_loop
+    from peers import numba_loop, split_step
 except ImportError as exc:  # pragma: no cover - depends on the environment
-    numba = numba_loop = None  # type: ignore[assignment]
+    numba = numba_loop = split_step = None  # type: ignore[assignment]
     NUMBA_MISSING = (f"numba is not importable ({exc}); the numba leg is skipped. Install it "
                      "with: pip install -e '.[bench]' (numba>=0.61, scipy>=1.11)")
 try:
@@ -63,6 +71,15 @@ TIME_METRICS = ("settling_time", "rise_time")
 COUNT = 1e-3  # one sensor count, mm
 SIZE = model.loop_size()
 INTERVALS, SUBSTEPS, H, PERIOD = SIZE
+#: rtol of the tight LSODA reference of the accuracy figures (atol scaled alike); its own
+#: error is measured against half its tolerances and printed.
+REFERENCE_RTOL = 1e-11
+#: Issue 12's targets: ppr's default path against the split-step peer, W1 speed and W2
+#: throughput on all cores.
+W1_TARGET, W2_TARGET = 3.0, 6.0
+PPR_W1 = "ppr.simulate (default path)"
+PPR_W2 = "ppr MonteCarlo.run (default path)"
+SPLIT_W1 = "numba split-step peer"
 
 
 def ppr_row(m: ppr.StepMetrics) -> np.ndarray:
@@ -105,6 +122,11 @@ def first_divergence(y_a: np.ndarray, m_a: np.ndarray, y_b: np.ndarray,
             "distance_to_count_boundary_mm": float(boundary)}
 
 
+def best(times: list[float]) -> float:
+    """The fastest of the repeats (the machine is shared: the others add noise, not work)."""
+    return float(min(times))
+
+
 def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
     """W1 through every leg, its metrics and its accuracy."""
     plant, controller = ppr.Plant.table1(), ppr.PPR.paper()
@@ -112,39 +134,51 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
     legs: dict[str, dict[str, Any]] = {}
     times, run = timed(lambda: ppr.simulate(plant, controller, reference=0.1, duration=2.0),
                        args.repeats)
-    legs["ppr (Python)"] = {"times_s": times, "metrics": ppr_row(run.step_metrics())}
+    legs[PPR_W1] = {"times_s": times, "metrics": ppr_row(run.step_metrics())}
     rust = rust_workloads(["--repeats", str(max(args.repeats, 10))]) if not args.no_rust else None
     if rust:
         legs["ppr (Rust binary)"] = {"times_s": rust["w1"][0]["times_s"]}
-    rows = {"ppr": legs["ppr (Python)"]["metrics"]}
+    rows = {"ppr": legs[PPR_W1]["metrics"]}
     if numba_loop is not None:
+        compile_times, _ = timed(
+            lambda: split_step.w1_metrics(p, *SIZE[:2], H, PERIOD, model.TOLERANCE), 1, 0)
+        times, row = timed(lambda: split_step.w1_metrics(p, INTERVALS, SUBSTEPS, H, PERIOD,
+                                                         model.TOLERANCE), args.repeats)
+        legs[SPLIT_W1] = {"times_s": times, "compile_s": compile_times[0], "metrics": row}
+        rows["split"] = row
         compile_times, _ = timed(
             lambda: numba_loop.w1_metrics(p, *SIZE[:2], H, PERIOD, model.TOLERANCE, False), 1, 0)
         times, row = timed(lambda: numba_loop.w1_metrics(p, INTERVALS, SUBSTEPS, H, PERIOD,
                                                          model.TOLERANCE, False), args.repeats)
-        legs["numba njit, hand LU"] = {"times_s": times, "compile_s": compile_times[0],
-                                       "metrics": row}
-        rows["numba"] = row
+        legs["numba ROS2 port, hand LU"] = {"times_s": times, "compile_s": compile_times[0],
+                                            "metrics": row}
+        rows["ros2"] = row
         if not args.quick:
             times, _ = timed(lambda: numba_loop.w1_metrics(
                 p, INTERVALS, SUBSTEPS, H, PERIOD, model.TOLERANCE, True), args.repeats)
-            legs["numba njit, np.linalg.solve"] = {"times_s": times}
+            legs["numba ROS2 port, np.linalg.solve"] = {"times_s": times}
     if scipy_loop is not None:
         times, row = timed(lambda: scipy_loop.w1_metrics(p, INTERVALS, PERIOD, model.TOLERANCE),
                            args.repeats, warmup=0)
-        legs["scipy solve_ivp LSODA"] = {"times_s": times, "metrics": row}
+        legs["scipy solve_ivp LSODA rtol 1e-8"] = {"times_s": times, "metrics": row}
         rows["scipy"] = row
-    base = median(legs["ppr (Python)"]["times_s"])
+    base = best(legs[PPR_W1]["times_s"])
     print(f"\nW1: one 2 s closed-loop PPR step of +0.1 mm, {INTERVALS * SUBSTEPS} sub-steps "
-          f"of {H * 1e6:g} us; median of {args.repeats} (Rust binary: of its own repeats)")
+          f"of {H * 1e6:g} us; best and median of {args.repeats} (Rust binary: of its own)")
     for name, leg in legs.items():
-        t = median(leg["times_s"])
-        leg["median_s"] = t
+        t = best(leg["times_s"])
+        leg["best_s"], leg["median_s"] = t, median(leg["times_s"])
         leg["ratio_to_ppr"] = t / base
         extra = f"  (+ {leg['compile_s']:.1f} s JIT compile once)" if "compile_s" in leg else ""
         per_step = (f"{t / (INTERVALS * SUBSTEPS) * 1e9:7.1f} ns/sub-step" if "scipy" not in name
                     else f"{'(adaptive)':>18s}")
-        print(f"  {name:30s} {fmt_time(t)}  {per_step}  {t / base:7.2f} x ppr's time{extra}")
+        print(f"  {name:34s} {fmt_time(t)} (median {fmt_time(leg['median_s']).strip()})  "
+              f"{per_step}  {t / base:6.2f} x ppr's time{extra}")
+    if SPLIT_W1 in legs:
+        speed = best(legs[SPLIT_W1]["times_s"]) / base
+        report["w1_ppr_speed_vs_split_step"] = speed
+        print(f"  ppr's default path is {speed:.2f}x as fast as the split-step peer "
+              f"(issue 12 target: >= {W1_TARGET:g}x)")
     print("  step metrics (settling time s, overshoot um, final error um, pulses, ramps):")
     for name, row in rows.items():
         print(f"    {name:7s} {row[0]:.3f}  {row[2] * 1e3:7.3f}  {row[3] * 1e3:7.3f}  "
@@ -163,21 +197,35 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
 
 
 def accuracy(run: ppr.SimulationResult, p: np.ndarray, report: dict[str, Any]) -> None:
-    """Max |y - y_LSODA| at the samples, every leg under ppr's voltage sequence."""
-    y_ref, m_ref, _, _ = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control)
-    y_tight = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control, rtol=1e-11)[0]
-    acc = {"ppr_vs_lsoda_mm": float(np.abs(run.position - y_ref).max()),
-           "lsoda_rtol_1e-8_vs_1e-11_mm": float(np.abs(y_ref - y_tight).max()),
-           "ppr_measured_equals_lsoda": int(np.sum(run.measured != m_ref)) == 0}
+    """Max |y - y_ref| at the samples, every leg under ppr's voltage sequence, against a tight
+    LSODA reference (``REFERENCE_RTOL``, atol scaled alike) checked at half its tolerances."""
+    scale = REFERENCE_RTOL / scipy_loop.RTOL
+    y_ref, m_ref, _, _ = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control,
+                                                rtol=REFERENCE_RTOL, atol_scale=scale)
+    y_half = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control,
+                                    rtol=0.5 * REFERENCE_RTOL, atol_scale=0.5 * scale)[0]
+    y_loose = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control)[0]
+    nm = 1e6
+    acc: dict[str, Any] = {
+        "reference_self_error_nm": float(np.abs(y_ref - y_half).max() * nm),
+        "ppr_nm": float(np.abs(run.position - y_ref).max() * nm),
+        "ppr_readings_equal_reference": bool(np.all(run.measured == m_ref)),
+        "lsoda_rtol_1e-8_nm": float(np.abs(y_loose - y_ref).max() * nm)}
     if numba_loop is not None:
-        y_nb = numba_loop.closed_loop(p, INTERVALS, SUBSTEPS, H, PERIOD,
-                                      np.ascontiguousarray(run.control), False)[0]
-        acc["numba_vs_lsoda_mm"] = float(np.abs(y_nb - y_ref).max())
-        acc["numba_vs_ppr_mm"] = float(np.abs(y_nb - run.position).max())
-    print("  accuracy at the 501 samples under ppr's voltage sequence, max |y - y_LSODA|:")
+        control = np.ascontiguousarray(run.control)
+        for key, closed_loop in (
+                ("split_step_peer", lambda: split_step.closed_loop(
+                    p, INTERVALS, SUBSTEPS, H, PERIOD, control)),
+                ("ros2_peer", lambda: numba_loop.closed_loop(
+                    p, INTERVALS, SUBSTEPS, H, PERIOD, control, False))):
+            y, m, _, _ = closed_loop()
+            acc[f"{key}_nm"] = float(np.abs(y - y_ref).max() * nm)
+            acc[f"{key}_readings_equal_reference"] = bool(np.all(m == m_ref))
+    print(f"  accuracy at the {INTERVALS + 1} samples under ppr's voltage sequence, "
+          f"max |y - y_ref| in nm, y_ref LSODA rtol {REFERENCE_RTOL:g}:")
     for key, value in acc.items():
-        print(f"    {key:32s} {value:.3e}" if isinstance(value, float) else
-              f"    {key:32s} {value}")
+        print(f"    {key:40s} {value:.4g}" if isinstance(value, float) else
+              f"    {key:40s} {value}")
     report["w1_accuracy"] = acc
 
 
@@ -189,11 +237,11 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
                            duration=model.DURATION, seed=model.W2_SEED)
     n = args.trials
     legs: dict[str, dict[str, Any]] = {}
-    out = None
-    for threads in args.threads:
-        times, out = timed(lambda t=threads: sweep.run(trials=n, threads=t), args.repeats, 0)
+    times, out = timed(lambda: sweep.run(trials=n), args.repeats, 0)
+    legs[PPR_W2] = {"times_s": times, "trials": n}
+    for threads in args.ppr_threads:
+        times, _ = timed(lambda t=threads: sweep.run(trials=n, threads=t), args.repeats, 0)
         legs[f"ppr MonteCarlo, {threads} thread(s)"] = {"times_s": times, "trials": n}
-    assert out is not None
     if args.rust_w2:
         rust = rust_workloads(["--repeats", str(args.repeats), "--durations", "0.004",
                                "--w2-trials", str(n), "--threads",
@@ -205,15 +253,22 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
     params = model.w2_parameters(data)
     cols = list(model.METRICS)
     rows = {"ppr": np.column_stack([data[c].astype(float) for c in cols])}
+    split_name = None
     if numba_loop is not None:
-        for threads in args.threads:
-            numba.set_num_threads(threads)
-            compile_t, _ = timed(lambda: numba_loop.monte_carlo(
-                params[:2], INTERVALS, SUBSTEPS, H, PERIOD, model.TOLERANCE), 1, 0)
-            times, rows["numba"] = timed(lambda: numba_loop.monte_carlo(
-                params, INTERVALS, SUBSTEPS, H, PERIOD, model.TOLERANCE), args.repeats, 0)
-            legs[f"numba prange, {threads} thread(s)"] = {"times_s": times, "trials": n,
-                                                         "first_call_2_trials_s": compile_t[0]}
+        peers = [("split", split_step.monte_carlo, "numba split-step prange")]
+        if not args.skip_ros2_w2:
+            peers.append(("ros2", numba_loop.monte_carlo, "numba ROS2 port prange"))
+        for key, monte_carlo, label in peers:
+            for threads in args.threads:
+                numba.set_num_threads(threads)
+                compile_t, _ = timed(lambda f=monte_carlo: f(
+                    params[:2], INTERVALS, SUBSTEPS, H, PERIOD, model.TOLERANCE), 1, 0)
+                times, rows[key] = timed(lambda f=monte_carlo: f(
+                    params, INTERVALS, SUBSTEPS, H, PERIOD, model.TOLERANCE), args.repeats, 0)
+                name = f"{label}, {threads} thread(s)"
+                legs[name] = {"times_s": times, "trials": n, "first_call_2_trials_s": compile_t[0]}
+                if key == "split" and threads == max(args.threads):
+                    split_name = name
     if scipy_loop is not None:
         m = min(args.scipy_trials, n)
 
@@ -224,20 +279,25 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
         times, rows["scipy"] = timed(subset, max(1, args.scipy_repeats), 0)
         legs["scipy LSODA, 1 thread"] = {"times_s": [t / m * n for t in times], "trials": m,
                                          "extrapolated_from_trials": m}
-    base_name = f"ppr MonteCarlo, {max(args.threads)} thread(s)"
-    base = median(legs[base_name]["times_s"])
+    base = best(legs[PPR_W2]["times_s"])
     print(f"\nW2: {n} trials of W1, friction levels, K_s and D +-10 %, steps +-(0.05..0.2) mm,"
-          f" seed {model.W2_SEED}; median of {args.repeats} runs")
+          f" seed {model.W2_SEED}; best and median of {args.repeats} runs")
     for name, leg in legs.items():
-        t = median(leg["times_s"])
-        leg["median_s"] = t
+        t = best(leg["times_s"])
+        leg["best_s"], leg["median_s"] = t, median(leg["times_s"])
+        leg["trials_per_s"] = n / t
         leg["ratio_to_ppr"] = t / base
         note = (f"  (extrapolated from {leg['trials']} trials x {args.scipy_repeats} runs)"
                 if "extrapolated_from_trials" in leg else "")
-        print(f"  {name:32s} {fmt_time(t)}  {t / n * 1e3:8.2f} ms/trial"
-              f"  {t / base:7.2f} x the time of {base_name}{note}")
+        print(f"  {name:36s} {fmt_time(t)} (median {fmt_time(leg['median_s']).strip()})  "
+              f"{n / t:7.1f} trials/s  {t / base:6.2f} x ppr's time{note}")
+    if split_name is not None:
+        speed = best(legs[split_name]["times_s"]) / base
+        report["w2_ppr_throughput_vs_split_step"] = speed
+        print(f"  ppr's default path runs {speed:.2f}x the trials/s of the {split_name} "
+              f"(issue 12 target: >= {W2_TARGET:g}x)")
     agreements: dict[str, Any] = {}
-    for name in ("numba", "scipy"):
+    for name in ("split", "ros2", "scipy"):
         if name not in rows:
             continue
         k = len(rows[name])
@@ -263,12 +323,27 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
 def investigate(out: ppr.SweepResult, params: np.ndarray, peer: str, i: int) -> dict[str, Any]:
     """Replays trial ``i`` in ppr and in ``peer`` and finds where the runs part."""
     a = out.replay(i)
-    if peer == "numba":
+    if peer == "ros2":
         y, m, _, _ = numba_loop.closed_loop(params[i], INTERVALS, SUBSTEPS, H, PERIOD,
                                             np.empty(0), False)
+    elif peer == "split":
+        y, m, _, _ = split_step.closed_loop(params[i], INTERVALS, SUBSTEPS, H, PERIOD,
+                                            np.empty(0))
     else:
         y, m, _, _ = scipy_loop.closed_loop(params[i], INTERVALS, PERIOD)
     info = first_divergence(a.position, a.measured, y, m)
+    if info["first_differing_sample"] is not None and scipy_loop is not None:
+        # which of the two reads right: both under ppr's voltages against the tight reference
+        scale = REFERENCE_RTOL / scipy_loop.RTOL
+        m_ref = scipy_loop.closed_loop(params[i], INTERVALS, PERIOD, replay=a.control,
+                                       rtol=REFERENCE_RTOL, atol_scale=scale)[1]
+        info["ppr_readings_off_reference"] = int(np.sum(a.measured != m_ref))
+        if peer in ("ros2", "split"):
+            control = np.ascontiguousarray(a.control)
+            m_peer = (numba_loop.closed_loop(params[i], INTERVALS, SUBSTEPS, H, PERIOD, control,
+                                             False) if peer == "ros2" else split_step.closed_loop(
+                params[i], INTERVALS, SUBSTEPS, H, PERIOD, control))[1]
+            info["peer_readings_off_reference_under_ppr_voltage"] = int(np.sum(m_peer != m_ref))
     direction = np.sign(params[i][model.P_REF])
     ka, kb = int(np.argmax(a.position * direction)), int(np.argmax(y * direction))
     if ka != kb:
@@ -287,17 +362,22 @@ def main() -> None:
     parser.add_argument("--trials", type=int, help="W2 trials (default 1000; quick 40)")
     parser.add_argument("--scipy-trials", type=int, help="W2 trials through scipy (default 50)")
     parser.add_argument("--scipy-repeats", type=int, help="runs of the scipy subset (default 5)")
-    parser.add_argument("--threads", default="2", help="W2 thread counts, e.g. 1,2 (default 2)")
+    parser.add_argument("--threads", help="W2 thread counts of the peers and of extra ppr legs "
+                        "with threads=N, e.g. 1,2 (default: the peers on all cores, ppr's "
+                        "default path only)")
     parser.add_argument("--max-load", type=float, help="wait for the 1-min load to drop below")
     parser.add_argument("--no-rust", action="store_true", help="skip the Rust binary")
     parser.add_argument("--skip-w2", action="store_true", help="W1 only")
     parser.add_argument("--rust-w2", action="store_true", help="W2 from the Rust binary too")
+    parser.add_argument("--skip-ros2-w2", action="store_true",
+                        help="W2 without the ROS2 numba peer (it takes ~20 s a run)")
     args = parser.parse_args()
     args.repeats = args.repeats or (3 if args.quick else 5)
     args.trials = args.trials or (40 if args.quick else 1000)
     args.scipy_trials = args.scipy_trials or (4 if args.quick else 50)
     args.scipy_repeats = args.scipy_repeats or (1 if args.quick else 5)
-    args.threads = [int(t) for t in args.threads.split(",")]
+    args.ppr_threads = [int(t) for t in args.threads.split(",")] if args.threads else []
+    args.threads = args.ppr_threads or [os.cpu_count() or 1]
     problems = model.check_against_ppr(ppr)
     if problems:
         sys.exit("the peers' parameters differ from ppr's presets:\n  " + "\n  ".join(problems))
@@ -311,7 +391,7 @@ def main() -> None:
     w1(args, report)
     if not args.skip_w2:
         w2(args, report)
-    report["load_1min_at_end"] = round(__import__("os").getloadavg()[0], 2)
+    report["load_1min_at_end"] = round(os.getloadavg()[0], 2)
     print(f"\nload average at the end: {report['load_1min_at_end']}")
     if args.json:
         args.json.write_text(json.dumps(report, indent=1, default=_jsonable))

@@ -96,13 +96,18 @@ class Plant:
 
 
 def closed_loop(p: np.ndarray, intervals: int, period: float, replay: np.ndarray | None = None,
-                rtol: float = RTOL) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+                rtol: float = RTOL, atol_scale: float = 1.0, method: str = "LSODA",
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """One run from rest: ``(position, measured, control, region)`` at the ``N + 1`` samples.
 
     ``replay``: voltages per sample to apply instead of PPR's (open loop; the regions are
-    still PPR's reading of the measurement).
+    still PPR's reading of the measurement). ``rtol`` and ``atol_scale * ATOL`` are the
+    tolerances of ``method`` (any ``solve_ivp`` method; the implicit ones get the analytic
+    Jacobian).
     """
+    atol = [a * atol_scale for a in ATOL]
     plant = Plant(p)
+    options = {"jac": plant.jacobian} if method in ("LSODA", "Radau", "BDF") else {}
     n = intervals + 1
     position = np.empty(n)
     measured = np.empty(n)
@@ -122,10 +127,10 @@ def closed_loop(p: np.ndarray, intervals: int, period: float, replay: np.ndarray
             u = float(replay[k])
         position[k], measured[k], control[k], region[k] = y, ym, u, g
         if k < intervals:
-            sol = solve_ivp(plant.rate, (k * period, (k + 1) * period), x, method="LSODA",
-                            rtol=rtol, atol=ATOL, jac=plant.jacobian, args=(float(u),))
+            sol = solve_ivp(plant.rate, (k * period, (k + 1) * period), x, method=method,
+                            rtol=rtol, atol=atol, args=(float(u),), **options)
             if not sol.success:
-                raise RuntimeError(f"LSODA failed at sample {k}: {sol.message}")
+                raise RuntimeError(f"{method} failed at sample {k}: {sol.message}")
             x = sol.y[:, -1]
     return position, measured, control, region
 

@@ -78,6 +78,7 @@ REFERENCE_RTOL = 1e-11
 #: throughput on all cores.
 W1_TARGET, W2_TARGET = 3.0, 6.0
 PPR_W1 = "ppr.simulate (default path)"
+PPR_SPLIT_W1 = "ppr.simulate, stepper=\"split\""
 PPR_W2 = "ppr MonteCarlo.run (default path)"
 SPLIT_W1 = "numba split-step peer"
 
@@ -135,10 +136,13 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
     times, run = timed(lambda: ppr.simulate(plant, controller, reference=0.1, duration=2.0),
                        args.repeats)
     legs[PPR_W1] = {"times_s": times, "metrics": ppr_row(run.step_metrics())}
+    times, split_run = timed(lambda: ppr.simulate(plant, controller, reference=0.1, duration=2.0,
+                                                  stepper="split"), args.repeats)
+    legs[PPR_SPLIT_W1] = {"times_s": times, "metrics": ppr_row(split_run.step_metrics())}
     rust = rust_workloads(["--repeats", str(max(args.repeats, 10))]) if not args.no_rust else None
     if rust:
         legs["ppr (Rust binary)"] = {"times_s": rust["w1"][0]["times_s"]}
-    rows = {"ppr": legs[PPR_W1]["metrics"]}
+    rows = {"ppr": legs[PPR_W1]["metrics"], "ppr-split": legs[PPR_SPLIT_W1]["metrics"]}
     if numba_loop is not None:
         compile_times, _ = timed(
             lambda: split_step.w1_metrics(p, *SIZE[:2], H, PERIOD, model.TOLERANCE), 1, 0)
@@ -179,6 +183,9 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
         report["w1_ppr_speed_vs_split_step"] = speed
         print(f"  ppr's default path is {speed:.2f}x as fast as the split-step peer "
               f"(issue 12 target: >= {W1_TARGET:g}x)")
+        split_speed = best(legs[SPLIT_W1]["times_s"]) / best(legs[PPR_SPLIT_W1]["times_s"])
+        report["w1_ppr_split_speed_vs_split_step"] = split_speed
+        print(f"  ppr with stepper=\"split\" is {split_speed:.2f}x as fast as the split-step peer")
     print("  step metrics (settling time s, overshoot um, final error um, pulses, ramps):")
     for name, row in rows.items():
         print(f"    {name:7s} {row[0]:.3f}  {row[2] * 1e3:7.3f}  {row[3] * 1e3:7.3f}  "

@@ -227,6 +227,33 @@ pub fn simulate_cancellable(
     cancel: &dyn Cancel,
 ) -> Result<Trajectory> {
     let built = check_run(plant, controller, reference, config)?;
+    run_plant(plant, reference, config, cancel, built)
+}
+
+/// [`simulate_cancellable`] with any controller `controller` (the caller's own type: a
+/// binding's, a user's), which the loop calls once per sample with the sensor value the
+/// built-in controllers see; statically dispatched, with the same checks per sample
+/// (finiteness, [`ABSURD`], refinement budget) and the same `cancel` questions. The
+/// controller is used as given (not reset).
+pub fn simulate_with<C: Controller>(
+    plant: &Plant,
+    controller: C,
+    reference: &[f64],
+    config: &SimulationConfig,
+    cancel: &dyn Cancel,
+) -> Result<Trajectory> {
+    check_inputs(plant, reference, config)?;
+    run_plant(plant, reference, config, cancel, Single(controller))
+}
+
+/// Picks the plant stepper for `plant` and `config` and runs the loop with `controller`.
+fn run_plant<K: LoopController>(
+    plant: &Plant,
+    reference: &[f64],
+    config: &SimulationConfig,
+    cancel: &dyn Cancel,
+    built: K,
+) -> Result<Trajectory> {
     let motor = Motor::new(plant);
     let (n, h) = config.substeps();
     let run = Run {
@@ -283,6 +310,12 @@ pub(crate) fn check_run(
     reference: &[f64],
     config: &SimulationConfig,
 ) -> Result<AnyController> {
+    check_inputs(plant, reference, config)?;
+    controller.build(1.0 / config.sample_rate)
+}
+
+/// Checks plant, reference and configuration of one run.
+fn check_inputs(plant: &Plant, reference: &[f64], config: &SimulationConfig) -> Result<()> {
     plant.validate()?;
     config.validate()?;
     config.stepper.check_plant(plant, config.substeps().1)?;
@@ -297,7 +330,7 @@ pub(crate) fn check_run(
     if let Some((k, r)) = reference.iter().enumerate().find(|(_, r)| !r.is_finite()) {
         return Err(Error::invalid(format!("reference[{k}]"), *r, "finite (mm)"));
     }
-    controller.build(1.0 / config.sample_rate)
+    Ok(())
 }
 
 /// The inputs of one run, checked.
@@ -310,19 +343,44 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
-    /// Dispatches once on the controller, then runs the monomorphised loop.
-    fn with<S: PlantStepper>(self, stepper: S, controller: AnyController) -> Result<Trajectory> {
+    /// Runs the loop with `controller`, monomorphised over stepper and controller.
+    fn with<S: PlantStepper, K: LoopController>(
+        self,
+        stepper: S,
+        controller: K,
+    ) -> Result<Trajectory> {
+        controller.run(stepper, self)
+    }
+}
+
+/// A controller the loop can run: [`AnyController`] dispatches once on its variant, a
+/// [`Single`] controller runs as it is.
+trait LoopController {
+    fn run<S: PlantStepper>(self, stepper: S, run: Run<'_>) -> Result<Trajectory>;
+}
+
+impl LoopController for AnyController {
+    fn run<S: PlantStepper>(self, stepper: S, run: Run<'_>) -> Result<Trajectory> {
+        match self {
+            AnyController::Pid(c) => Single(c).run(stepper, run),
+            AnyController::Ppr(c) => Single(c).run(stepper, run),
+            AnyController::OpenLoop(c) => Single(c).run(stepper, run),
+        }
+    }
+}
+
+/// One concrete controller type.
+struct Single<C>(C);
+
+impl<C: Controller> LoopController for Single<C> {
+    fn run<S: PlantStepper>(self, stepper: S, run: Run<'_>) -> Result<Trajectory> {
         let Run {
             plant,
             reference,
             config,
             cancel,
-        } = self;
-        match controller {
-            AnyController::Pid(c) => run_loop(stepper, c, plant, reference, config, cancel),
-            AnyController::Ppr(c) => run_loop(stepper, c, plant, reference, config, cancel),
-            AnyController::OpenLoop(c) => run_loop(stepper, c, plant, reference, config, cancel),
-        }
+        } = run;
+        run_loop(stepper, self.0, plant, reference, config, cancel)
     }
 }
 
@@ -795,6 +853,71 @@ mod tests {
         )
         .unwrap_err();
         assert_eq!(err, Error::Cancelled);
+    }
+
+    /// A P controller outside the built-in ones: `u = r - y`, region 7, counting its calls.
+    struct OwnP<'a>(&'a std::cell::Cell<usize>);
+
+    impl Controller for OwnP<'_> {
+        fn step(&mut self, reference: f64, measured: f64) -> f64 {
+            self.0.set(self.0.get() + 1);
+            1.0 * (reference - measured)
+        }
+        fn region(&self) -> i8 {
+            7
+        }
+        fn reset(&mut self) {}
+    }
+
+    #[test]
+    fn any_controller_runs_like_the_built_in_one() {
+        let plant = Plant::paper();
+        let config = SimulationConfig::paper(0.5);
+        let calls = std::cell::Cell::new(0);
+        let no = AtomicBool::new(false);
+        let own = simulate_with(&plant, OwnP(&calls), &[0.1], &config, &no).unwrap();
+        let pid = ControllerSpec::Pid(PidParams::proportional(1.0));
+        let built = simulate(&plant, &pid, &[0.1], &config).unwrap();
+        assert_eq!(calls.get(), 126);
+        assert!(own.region.iter().all(|&g| g == 7));
+        assert_eq!(own.control, built.control);
+        assert_eq!(own.position, built.position);
+        // the inputs are checked before the first call
+        let bad = SimulationConfig {
+            duration: -1.0,
+            ..config
+        };
+        let err = simulate_with(&plant, OwnP(&calls), &[0.1], &bad, &no).unwrap_err();
+        assert_eq!(err.parameter(), "duration");
+        assert_eq!(calls.get(), 126);
+    }
+
+    #[test]
+    fn a_non_finite_output_of_any_controller_stops_the_run_there() {
+        struct Nan(usize);
+        impl Controller for Nan {
+            fn step(&mut self, _: f64, _: f64) -> f64 {
+                self.0 += 1;
+                if self.0 == 10 { f64::NAN } else { 0.0 }
+            }
+            fn reset(&mut self) {}
+        }
+        let no = AtomicBool::new(false);
+        let err = simulate_with(
+            &Plant::paper(),
+            Nan(0),
+            &[0.1],
+            &SimulationConfig::paper(1.0),
+            &no,
+        )
+        .unwrap_err();
+        match err {
+            Error::Diverged { time, reason, .. } => {
+                assert_eq!(time, 9.0 * (1.0 / 250.0));
+                assert!(reason.contains("controller output (V) is NaN"), "{reason}");
+            }
+            other => panic!("{other:?}"),
+        }
     }
 
     #[test]

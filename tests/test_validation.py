@@ -442,12 +442,13 @@ def test_coulomb_friction_has_levels_for_the_other_formulas():
     lambda: ppr.PID(kp=None),
     lambda: ppr.PID(kp=1.0, derivative=3),
     lambda: ppr.PPR(**{**PPR_PAPER, "ramp_reset": None}),
-    lambda: ppr.simulate(PAPER, "ppr", reference=0.1, duration=0.1),
+    # a controller that is none (a str): InvalidParameter naming controller, since issue 13
+    # (tests/test_python_controller.py::test_something_that_is_no_controller_is_refused)
     lambda: ppr.simulate(None, ppr.PPR.paper(), reference=0.1, duration=0.1),
     lambda: ppr.ControllerStepper("ppr", 250.0),
     lambda: simulate(computation_delay="no"),
 ], ids=["inertia-str", "inertia-None", "friction-str", "sensor-None", "kp-None",
-        "derivative-int", "ramp_reset-None", "controller-str", "plant-None", "stepper-str",
+        "derivative-int", "ramp_reset-None", "plant-None", "stepper-str",
         "delay-str"])
 def test_wrong_types_raise_type_error(call):
     with pytest.raises(TypeError):

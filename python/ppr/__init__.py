@@ -18,7 +18,7 @@ from __future__ import annotations
 from . import analysis
 from . import design, fidelity, identify
 from ._core import __version__
-from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
+from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop, StepController
 from .errors import InvalidParameter, PprError, SimulationDiverged, SweepChunkFailed
 from .fidelity import calibrate
 from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel,
@@ -50,6 +50,7 @@ __all__ = [
     "OpenLoop",
     "Controller",
     "ControllerStepper",
+    "StepController",
     "simulate",
     "SimulationResult",
     "StepMetrics",

@@ -28,6 +28,22 @@ def simulate(
     """The per-sample signals (read-only float64 arrays, region int8) by name, and the ints
     "refinements" and "capped_samples"."""
     ...
+def simulate_python(
+    plant: Any,
+    call: Any,  # call(time, reference, measured) if takes_time, else call(reference, measured)
+    takes_time: bool,
+    region_of: Any,  # None, or the object whose int attribute `region` is read after each step
+    reference: npt.NDArray[np.float64],
+    duration: float,
+    sample_rate: float,
+    substep: float,
+    seed: int,
+    computation_delay: bool,
+    stepper: str = "fixed",
+) -> dict[str, Any]:
+    """`simulate` with a controller written in Python (the GIL held throughout); its
+    exceptions propagate with a note naming the sample and time."""
+    ...
 def sample_times(duration: float, sample_rate: float, substep: float) -> npt.NDArray[np.float64]: ...
 def step_metrics(
     time: npt.NDArray[np.float64],

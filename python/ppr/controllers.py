@@ -6,12 +6,16 @@ real axis with the same Rust code::
     c = ppr.PPR.paper().stepper(sample_rate=250.0)
     u = c.step(reference_mm, measured_mm)   # volts, once per sample
     c.region                                 # 0-3 for PPR
+
+A controller written in Python runs in :func:`ppr.simulate` and :class:`ppr.MonteCarlo`
+too: an object with ``step(reference, measured) -> voltage`` (:class:`StepController`) or a
+plain function ``f(time, reference, measured) -> voltage`` (:data:`ControllerFunction`).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import ClassVar, Literal, Sequence, Union
+from typing import Any, Callable, ClassVar, Literal, Protocol, Sequence, Union, runtime_checkable
 
 import numpy as np
 
@@ -19,8 +23,10 @@ from ._core import (
     ControllerStepper as _ControllerStepper,
     validate_controller as _validate_controller,
 )
+from .errors import InvalidParameter
 
-__all__ = ["PID", "PPR", "OpenLoop", "Controller", "ControllerStepper"]
+__all__ = ["PID", "PPR", "OpenLoop", "Controller", "ControllerStepper", "StepController",
+           "ControllerFunction", "AnyController", "is_builtin", "python_controller"]
 
 ControllerStepper = _ControllerStepper
 
@@ -168,3 +174,57 @@ class OpenLoop(_Steppable):
 
 
 Controller = Union[PID, PPR, OpenLoop]
+
+
+@runtime_checkable
+class StepController(Protocol):
+    """A controller written in Python, as :func:`ppr.simulate` runs it.
+
+    ``step(reference, measured)`` is called once per sample with the reference and the
+    sensor's reading (mm) and returns the voltage (V). Optional: ``reset()``, called once
+    before each run (so one object can run several times); an integer attribute ``region``
+    (or None for -1), read after each step into ``SimulationResult.region``. A
+    :class:`ControllerStepper` (``ppr.PPR.paper().stepper()``) is one.
+    """
+
+    def step(self, reference: float, measured: float) -> float:
+        """The voltage (V) for reference and measured position (mm)."""
+        ...  # pragma: no cover
+
+
+#: A controller written as a plain function ``f(time, reference, measured) -> voltage``
+#: (s, mm, mm -> V), called once per sample.
+ControllerFunction = Callable[[float, float, float], float]
+
+#: What ``controller`` of :func:`ppr.simulate` and :class:`ppr.MonteCarlo` takes.
+AnyController = Union[PID, PPR, OpenLoop, StepController, ControllerFunction]
+
+_ALLOWED = ("ppr.PID, ppr.PPR, ppr.OpenLoop, an object with step(reference, measured) -> voltage, "
+            "or a function f(time, reference, measured) -> voltage")
+
+
+def is_builtin(controller: Any) -> bool:
+    """Whether ``controller`` is one of ppr's parameter objects (run by the Rust core alone)."""
+    return isinstance(controller, (PID, PPR, OpenLoop))
+
+
+def python_controller(controller: Any) -> tuple[Callable[..., Any], bool, Any]:
+    """How the core calls a controller written in Python: ``(call, takes_time, region_of)``.
+
+    An object with ``step`` is called as ``step(reference, measured)`` (even if it is also
+    callable), its ``region`` read after each step when it has one; a plain callable as
+    ``f(time, reference, measured)``.
+
+    Raises
+    ------
+    InvalidParameter
+        ``controller`` is neither (naming ``controller``).
+    """
+    if not isinstance(controller, type):  # a class is callable, but not a controller
+        step = getattr(controller, "step", None)
+        if callable(step):
+            return step, False, controller if hasattr(controller, "region") else None
+        if callable(controller):
+            return controller, True, None
+    raise InvalidParameter(f"invalid parameter controller = {controller!r}: must be {_ALLOWED}",
+                           "controller", repr(controller), _ALLOWED)

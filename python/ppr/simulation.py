@@ -11,9 +11,10 @@ import numpy as np
 from ._core import (
     sample_times as _sample_times,
     simulate as _simulate,
+    simulate_python as _simulate_python,
     step_metrics as _step_metrics,
 )
-from .controllers import Controller
+from .controllers import AnyController, is_builtin, python_controller
 from .errors import InvalidParameter
 from .plant import Plant
 
@@ -153,7 +154,7 @@ class SimulationResult:
     refinements: int
     capped_samples: int
     plant: Plant = field(repr=False)
-    controller: Controller = field(repr=False)
+    controller: AnyController = field(repr=False)
     sample_rate: float = 250.0
     substep: float = 10e-6
     seed: int = 0
@@ -262,7 +263,7 @@ def _reference_array(reference: Any, duration: Any, sample_rate: Any, substep: A
 
 def simulate(
     plant: Plant,
-    controller: Controller,
+    controller: AnyController,
     *,
     reference: float | np.ndarray | Callable[[np.ndarray], np.ndarray],
     duration: float,
@@ -281,8 +282,15 @@ def simulate(
     ----------
     plant : Plant
         The axis, its friction and its sensor.
-    controller : PID, PPR or OpenLoop
-        The controller.
+    controller : PID, PPR, OpenLoop, object with ``step``, or callable
+        The controller. Besides ppr's own, one written in Python: an object with
+        ``step(reference, measured) -> voltage`` and optionally ``reset()`` (called once
+        before the run) and an integer ``region`` (read after each step into
+        ``result.region``; see :class:`ppr.StepController`), or a plain function
+        ``f(time, reference, measured) -> voltage`` (s, mm, mm -> V). It is called once per
+        sample with the sensor reading the built-in controllers see, and the run holds the
+        GIL (about 1 us per sample on top of the callback, see BENCHMARKS.md). An exception
+        it raises propagates unchanged, with a note naming the sample and its time.
     reference : float, array or callable
         ``r`` in mm: a constant (a step at t = 0), one value per sample (``N + 1`` values,
         ``N = round(duration * sample_rate)``), or a function of the sample times (s).
@@ -322,7 +330,9 @@ def simulate(
     InvalidParameter
         Any input outside its range, or not a number where a number is expected (a string,
         a bool, None: ``reference="0.1"`` is rejected, not read); the message names it, its
-        value and the range.
+        value and the range. A ``controller`` that is none of the above; a Python
+        controller's output that is not a finite number (naming ``controller``, the sample
+        and its time; the run stops there).
     SimulationDiverged
         The run ran away (a state or voltage not finite or beyond 1e12, or the sub-step
         refinement out of budget): raised at the sample where it shows, naming the time, the
@@ -337,11 +347,17 @@ def simulate(
             f"invalid parameter seed = {seed!r}: must be an integer in [0, 2**64)",
             "seed", repr(seed), "an integer in [0, 2**64)",
         )
-    r = _reference_array(reference, duration, sample_rate, substep)
-    out = _simulate(
-        plant, controller, np.ascontiguousarray(r, dtype=float), duration,
-        sample_rate, substep, int(seed), computation_delay, str(stepper),
-    )
+    r = np.ascontiguousarray(_reference_array(reference, duration, sample_rate, substep), dtype=float)
+    if is_builtin(controller):
+        out = _simulate(plant, controller, r, duration, sample_rate, substep, int(seed),
+                        computation_delay, str(stepper))
+    else:
+        call, takes_time, region_of = python_controller(controller)
+        reset = getattr(controller, "reset", None) if not takes_time else None
+        if callable(reset):
+            reset()
+        out = _simulate_python(plant, call, takes_time, region_of, r, duration, sample_rate,
+                               substep, int(seed), computation_delay, str(stepper))
     # the core's arrays come read-only and the fields are checked: fill the frozen result
     # directly instead of through its __init__ (one object.__setattr__ per field)
     result = object.__new__(SimulationResult)

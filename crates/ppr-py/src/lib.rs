@@ -6,6 +6,7 @@
 mod convert;
 mod errors;
 mod presets;
+mod py_controller;
 mod stepper;
 mod sweep;
 
@@ -106,19 +107,11 @@ fn simulate<'py>(
     computation_delay: bool,
     stepper: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (duration, sample_rate, substep) = run_length(duration, sample_rate, substep)?;
+    let length = run_length(duration, sample_rate, substep)?;
     let plant = convert::plant(plant)?;
     let spec = convert::controller(controller)?;
     let reference = reference.as_array().to_vec();
-    let stepper = no_panic(|| Stepper::from_name(stepper).map_err(CoreError))?;
-    let config = SimulationConfig {
-        duration,
-        sample_rate,
-        substep,
-        seed,
-        computation_delay,
-        stepper,
-    };
+    let config = run_config(length, seed, computation_delay, stepper)?;
     // on this thread without the GIL, taking it back every SIGNAL_POLL for signal handlers
     let (run, raised) = py.detach(|| {
         let poll = SignalPoll::new();
@@ -133,6 +126,33 @@ fn simulate<'py>(
         (Err(_), Some(raised)) => return Err(raised),
         (Err(e), None) => return Err(e),
     };
+    trajectory_dict(py, trajectory)
+}
+
+/// The configuration of one run from its checked length `(duration s, sample_rate Hz,
+/// substep s)` and the rest of `simulate`'s arguments.
+fn run_config(
+    (duration, sample_rate, substep): (f64, f64, f64),
+    seed: u64,
+    computation_delay: bool,
+    stepper: &str,
+) -> PyResult<SimulationConfig> {
+    let stepper = no_panic(|| Stepper::from_name(stepper).map_err(CoreError))?;
+    Ok(SimulationConfig {
+        duration,
+        sample_rate,
+        substep,
+        seed,
+        computation_delay,
+        stepper,
+    })
+}
+
+/// What `simulate` returns: the per-sample arrays (read-only) and the counts, by name.
+fn trajectory_dict(
+    py: Python<'_>,
+    trajectory: ppr_core::Trajectory,
+) -> PyResult<Bound<'_, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("time", readonly(py, trajectory.time))?;
     out.set_item("reference", readonly(py, trajectory.reference))?;
@@ -294,6 +314,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(validate_sensor, m)?)?;
     m.add_function(wrap_pyfunction!(validate_controller, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(py_controller::simulate_python, m)?)?;
     m.add_function(wrap_pyfunction!(sample_times, m)?)?;
     m.add_function(wrap_pyfunction!(step_metrics, m)?)?;
     m.add_function(wrap_pyfunction!(p_loop, m)?)?;

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import csv
 import io
 import os
@@ -246,6 +247,8 @@ class SweepResult:
         seed = spec.trial_seed(i)
         plant, controller, reference = _paths.apply(spec.plant, spec.controller, spec.reference,
                                                     spec.trial_values(i))
+        if spec.python_controller:  # a fresh copy, as the trial had
+            controller = copy.deepcopy(controller)
         result = simulate(plant, controller, reference=reference, duration=spec.duration,
                           sample_rate=spec.sample_rate, substep=spec.substep, seed=seed,
                           stepper=spec.stepper)

@@ -9,8 +9,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._core import sweep_run as _sweep_run
+from ..controllers import is_builtin
 from ..errors import InvalidParameter, PprError, SweepChunkFailed
 from ..progress import make_progress
+from . import python_trials as _py
 from .result import DIAGNOSTICS, METRICS, SweepResult
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -58,6 +60,8 @@ def _chunk_result(future: cf.Future, k: int, bounds: list[tuple[int, int]]) -> d
     except (PprError, KeyboardInterrupt):
         raise
     except Exception as exc:
+        if _py.raised_by_trial(exc):  # a Python controller's error in a trial
+            raise
         start, stop = bounds[k]
         text = " ".join(str(exc).split()).rstrip(".")
         cause = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
@@ -79,7 +83,9 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
     threads : int, optional
         Threads of each ``_sweep_run`` call; None: all cores (with an ``executor``:
         1 per chunk job, the executor provides the parallelism). The GIL is released.
-        The results do not depend on it, bit for bit.
+        The results do not depend on it, bit for bit. With a controller written in Python
+        (which holds the GIL): the number of worker processes (None: one per core; 1: in
+        this process), unused with an ``executor``.
     executor : concurrent.futures.Executor, optional
         Runs the chunks as jobs ``run_chunk(spec, start, stop, threads)`` (e.g.
         ``dask.distributed.Client(...).get_executor()``); results are put in trial order.
@@ -88,8 +94,8 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
         its trials, the result is then bit-identical to an undisturbed run. A chunk that
         does not come back fails the sweep.
     chunk_size : int, optional
-        Trials per chunk (default 1000); the progress bar advances per chunk. Does not change
-        the results.
+        Trials per chunk (default 1000; with a Python controller, a quarter of a worker's
+        share); the progress bar advances per chunk. Does not change the results.
     progress : None, bool or callable
         None: a bar on stderr when it is a terminal; True / False; or ``f(done, total)``.
     keep_trajectories : int
@@ -112,6 +118,21 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
     KeyboardInterrupt
         On Ctrl-C: the run is discarded (pending executor jobs cancelled), nothing is
         returned or written, and the interrupt is re-raised.
+    InvalidParameter
+        A Python controller that cannot be pickled for worker processes (naming
+        ``controller``), or a non-finite output of it in a trial.
+    Exception
+        Whatever a Python controller raised in a trial, unchanged, with notes naming the
+        sample and the trial; the sweep stops and returns nothing.
+
+    Notes
+    -----
+    A controller written in Python (:func:`ppr.simulate`) runs trial by trial through
+    :func:`ppr.simulate` in worker processes (a "spawn" process pool of ``threads``
+    workers, or the ``executor``), since the GIL serialises threads; each trial gets a fresh
+    copy of it (``copy.deepcopy``), so the rows are bit-identical for any number of workers
+    and chunks. For processes it must be picklable: a module-level function or an instance
+    of a module-level class, not a lambda (``threads=1`` runs it in this process).
     """
     if trials is None:
         if not spec.grid:
@@ -120,9 +141,24 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
         trials = spec.grid_size
     trials = _count("trials", trials, 1)
     keep = _count("keep_trajectories", keep_trajectories, 0)
-    chunk = _count("chunk_size", DEFAULT_CHUNK if chunk_size is None else chunk_size, 1)
     if threads is not None:
         threads = _count("threads", threads, 1)
+    python = not is_builtin(spec.controller)
+    own_pool = None
+    if python:
+        n = _py.workers(threads)
+        if chunk_size is None:
+            chunk_size = max(1, min(DEFAULT_CHUNK, -(-trials // (4 * n))))
+        if executor is None and n > 1:
+            executor = own_pool = _py.pool(n)
+        if executor is not None and (own_pool is not None or _py.is_process_pool(executor)):
+            _py.check_picklable(spec)
+    chunk = _count("chunk_size", DEFAULT_CHUNK if chunk_size is None else chunk_size, 1)
+
+    def job(start: int, stop: int, threads: int | None) -> Any:
+        if python:
+            return executor.submit(_py.run_python_chunk, spec, start, stop)
+        return executor.submit(run_chunk, spec, start, stop, threads)
     bounds = [(a, min(a + chunk, trials)) for a in range(0, trials, chunk)]
     bar = make_progress(progress, trials)
     data: np.ndarray | None = None
@@ -142,9 +178,10 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
     try:
         if executor is None:
             for start, stop in bounds:
-                store(start, run_chunk(spec, start, stop, threads))
+                store(start, _py.run_python_chunk(spec, start, stop) if python
+                      else run_chunk(spec, start, stop, threads))
         else:
-            jobs = {executor.submit(run_chunk, spec, a, b, 1 if threads is None else threads): k
+            jobs = {job(a, b, 1 if threads is None else threads): k
                     for k, (a, b) in enumerate(bounds)}
             try:
                 for future in cf.as_completed(jobs):
@@ -158,6 +195,9 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
         if bar is not None and hasattr(bar, "close"):
             bar.close()
         raise
+    finally:
+        if own_pool is not None:
+            own_pool.shutdown(wait=True, cancel_futures=True)
     assert data is not None
     result = SweepResult(data, spec)
     if keep:

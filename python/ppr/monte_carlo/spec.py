@@ -13,7 +13,7 @@ from .._core import (
     sweep_trial_values as _sweep_trial_values,
     sweep_validate as _sweep_validate,
 )
-from ..controllers import PID, PPR
+from ..controllers import PID, PPR, AnyController, OpenLoop, is_builtin, python_controller
 from ..errors import InvalidParameter
 from ..plant import Plant
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
@@ -22,6 +22,10 @@ if TYPE_CHECKING:  # pragma: no cover
     from .result import SweepResult
 
 __all__ = ["MonteCarlo"]
+
+#: What the core validates and draws with in place of a controller written in Python (it
+#: has no parameter paths; the trials run through ``ppr.simulate`` with the real one).
+_STAND_IN = OpenLoop([0.0])
 
 _DISTRIBUTIONS = (Fixed, Uniform, SignedUniform, Normal, LogNormal, Truncated, Choice, Grid)
 
@@ -50,8 +54,11 @@ class MonteCarlo:
     ----------
     plant : Plant
         The base plant.
-    controller : PID or PPR
-        The base controller.
+    controller : PID, PPR, or a controller written in Python
+        The base controller; or an object with ``step`` or a function
+        ``f(time, reference, measured)``, as :func:`ppr.simulate` takes. A Python controller
+        has no parameter paths (``vary`` takes ``plant.*`` and ``reference``), runs in
+        worker processes and must then be picklable (see :func:`ppr.monte_carlo.run.run`).
     vary : mapping of str to distribution
         Dotted path (``"plant.inertia"``, ``"plant.friction.static_forward"``,
         ``"controller.kp"``, ``"reference"``; see :meth:`paths`) to ``Fixed``, ``Uniform``,
@@ -94,7 +101,7 @@ class MonteCarlo:
     """
 
     plant: Plant
-    controller: PID | PPR
+    controller: PID | PPR | AnyController
     vary: Mapping[str, Any] = field(default_factory=dict)
     reference: float = 0.1
     duration: float = 2.0
@@ -121,6 +128,14 @@ class MonteCarlo:
                     "SignedUniform, Normal, LogNormal, Truncated, Choice or Grid", path, repr(dist),
                     "Fixed, Uniform, SignedUniform, Normal, LogNormal, Truncated, Choice or Grid")
         object.__setattr__(self, "vary", vary)
+        if not is_builtin(self.controller):
+            python_controller(self.controller)  # raises InvalidParameter unless it is one
+            for path in vary:
+                if path == "controller" or path.startswith("controller."):
+                    raise InvalidParameter(
+                        f"invalid parameter vary[{path!r}]: a controller written in Python has no "
+                        "parameter paths", f"vary[{path!r}]", repr(path),
+                        "a path of plant.* or reference (a Python controller has none)")
         s = self.seed
         if isinstance(s, bool) or not hasattr(s, "__index__") or not 0 <= int(s) < 2**64:
             raise InvalidParameter(f"invalid parameter seed = {s!r}: must be an integer in [0, 2**64)",
@@ -171,9 +186,16 @@ class MonteCarlo:
 
     def _core_args(self) -> tuple:
         """The sweep as the core reads it (``ppr._core.SweepArgs`` in the stubs)."""
-        return (self.plant, self.controller, self.reference, self.duration, self.sample_rate,
+        # a Python controller has no paths: the core sees a stand-in without any
+        controller = self.controller if is_builtin(self.controller) else _STAND_IN
+        return (self.plant, controller, self.reference, self.duration, self.sample_rate,
                 self.substep, self.seed, self.tolerance, self.stuck_band, self.varied, self.grid,
                 self.stepper)
+
+    @property
+    def python_controller(self) -> bool:
+        """Whether the controller is written in Python (its trials run in processes)."""
+        return not is_builtin(self.controller)
 
     def paths(self) -> list[str]:
         """Every path this plant and controller allow in ``vary`` (incl. ``"reference"``)."""

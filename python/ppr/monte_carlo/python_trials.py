@@ -1,0 +1,131 @@
+"""The trials of a sweep whose controller is written in Python.
+
+The GIL serialises Python threads, so such a sweep runs its chunks in worker processes (or
+on the given executor), each trial through :func:`ppr.simulate` with the values and sensor
+seed the core gives it (``_core.sweep_trial_values``, ``sweep_trial_seed``) and a fresh copy
+of the controller: a row depends only on the spec and its trial, never on workers or chunks,
+and has the layout and status of the Rust sweep's.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import copy
+import math
+import multiprocessing
+import os
+import pickle
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..errors import InvalidParameter, SimulationDiverged
+from ..simulation import simulate
+from . import paths as _paths
+from .result import DIAGNOSTICS, METRICS, _metrics_row
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .spec import MonteCarlo
+
+__all__ = ["run_python_chunk", "raised_by_trial", "workers", "pool", "check_picklable", "is_process_pool"]
+
+#: The note a failing trial adds to the exception it raises (followed by the trial index).
+TRIAL_NOTE = "raised in sweep trial "
+_CONTROLLER_NOTE = "raised by the controller at sample "
+_COUNTS = ("pulse_count", "ramp_count", "region_0", "region_1", "region_2", "region_3")
+
+
+def _from_controller(exc: BaseException) -> bool:
+    """Whether ``exc`` comes from the user's controller (its code or its output), not from
+    the trial's parameters or plant."""
+    if isinstance(exc, InvalidParameter) and exc.name in ("controller", "controller.region"):
+        return True
+    return any(str(n).startswith(_CONTROLLER_NOTE) for n in getattr(exc, "__notes__", ()))
+
+
+def raised_by_trial(exc: BaseException) -> bool:
+    """Whether ``exc`` is a trial's failure (see :data:`TRIAL_NOTE`), to pass unchanged."""
+    return any(str(n).startswith(TRIAL_NOTE) for n in getattr(exc, "__notes__", ()))
+
+
+def _row(spec: "MonteCarlo", trial: int) -> tuple[int, list[float], dict[str, float] | None]:
+    """``(status, values, metrics or None)`` of one trial, statuses as the Rust sweep's."""
+    values = spec.trial_values(trial)
+    numbers = [float(v) for _, v in values]
+    if any(math.isnan(v) for v in numbers[len(spec.grid):]):
+        return 2, numbers, None
+    try:
+        plant, controller, reference = _paths.apply(spec.plant, spec.controller, spec.reference, values)
+    except InvalidParameter:
+        return 1, numbers, None
+    try:
+        result = simulate(plant, copy.deepcopy(controller), reference=reference,
+                          duration=spec.duration, sample_rate=spec.sample_rate,
+                          substep=spec.substep, seed=spec.trial_seed(trial), stepper=spec.stepper)
+    except (InvalidParameter, SimulationDiverged) as exc:
+        if _from_controller(exc):
+            raise
+        return (3 if isinstance(exc, SimulationDiverged) else 1), numbers, None
+    m = result.step_metrics(spec.tolerance, spec.stuck_band)
+    return 0, numbers, {**_metrics_row(m), "capped_samples": result.capped_samples}
+
+
+def run_python_chunk(spec: "MonteCarlo", start: int, stop: int) -> dict[str, np.ndarray]:
+    """Trials ``start .. stop - 1`` of ``spec`` (a Python controller), columns as
+    :func:`ppr.monte_carlo.run_chunk` returns them. Module-level, for process pools.
+
+    Raises
+    ------
+    Exception
+        What the controller raised in a trial (or the ``InvalidParameter`` of its
+        non-finite output), unchanged, with a note naming the trial.
+    """
+    n = stop - start
+    out: dict[str, np.ndarray] = {"trial": np.arange(start, stop, dtype=np.uint64),
+                                  "status": np.zeros(n, dtype=np.uint8)}
+    for path in spec.columns:
+        out[path] = np.empty(n)
+    for name in METRICS:
+        out[name] = np.zeros(n, dtype=np.uint32) if name in _COUNTS else np.full(n, np.nan)
+    for name in DIAGNOSTICS:
+        out[name] = np.zeros(n, dtype=np.uint32)
+    for j, trial in enumerate(range(start, stop)):
+        try:
+            status, numbers, metrics = _row(spec, trial)
+        except BaseException as exc:
+            exc.add_note(f"{TRIAL_NOTE}{trial} (nothing of the sweep was returned)")
+            raise
+        out["status"][j] = status
+        for path, v in zip(spec.columns, numbers):
+            out[path][j] = v
+        for name, v in (metrics or {}).items():
+            out[name][j] = v
+    return out
+
+
+def workers(threads: int | None) -> int:
+    """Worker processes of a sweep: ``threads``, or one per core."""
+    return threads if threads is not None else (os.cpu_count() or 1)
+
+
+def check_picklable(spec: "MonteCarlo") -> None:
+    """Raise :class:`InvalidParameter` naming ``controller`` if it cannot go to a process."""
+    try:
+        pickle.dumps(spec.controller)
+    except Exception as exc:
+        allowed = ("picklable to run in worker processes: a module-level function or an instance "
+                   "of a module-level class (not a lambda or a local function); or threads=1 to "
+                   "run the sweep in this process")
+        raise InvalidParameter(f"invalid parameter controller = {spec.controller!r}: must be {allowed} "
+                               f"({type(exc).__name__}: {exc})", "controller",
+                               repr(spec.controller), allowed) from exc
+
+
+def pool(n: int) -> cf.ProcessPoolExecutor:
+    """``n`` worker processes, started fresh ("spawn": no state forked from this process)."""
+    return cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
+
+
+def is_process_pool(executor: Any) -> bool:
+    """Whether ``executor`` pickles its jobs with :mod:`pickle` (a process pool)."""
+    return isinstance(executor, cf.ProcessPoolExecutor)

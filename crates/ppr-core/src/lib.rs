@@ -17,11 +17,13 @@
 //! * [`exact`]: the exact (matrix-exponential, event-locating) stepper of the piecewise-affine
 //!   plant: stiction spring or no friction.
 //! * [`controller`]: PID, PPR (Table 2) and open-loop sample-by-sample controllers.
-//! * [`simulation`]: the sampled closed loop; [`trajectory`] holds its output.
+//! * [`simulation`]: the sampled closed loop; [`trajectory`] holds its output; [`axis`]: the
+//!   plant stepped sample by sample from the caller's own loop.
 //! * [`metrics`]: step-response metrics; [`analysis`]: the paper's closed-form results.
 //! * [`monte_carlo`]: Monte Carlo runs and parameter sweeps of the step response.
 
 pub mod analysis;
+pub mod axis;
 pub mod batch;
 pub mod controller;
 pub mod dynamics;

@@ -227,14 +227,33 @@ pub fn simulate_cancellable(
     cancel: &dyn Cancel,
 ) -> Result<Trajectory> {
     let built = check_run(plant, controller, reference, config)?;
-    let motor = Motor::new(plant);
-    let (n, h) = config.substeps();
     let run = Run {
         plant,
         reference,
         config,
         cancel,
     };
+    with_stepper(plant, config, RunWith(run, built))?
+}
+
+/// What to do with the plant stepper [`with_stepper`] builds: [`simulate`] runs its loop on
+/// it, [`crate::axis::Axis`] keeps it.
+pub(crate) trait WithStepper {
+    /// What comes back.
+    type Output;
+    /// Takes the stepper, monomorphised.
+    fn with<S: PlantStepper + Send + Sync + 'static>(self, stepper: S) -> Self::Output;
+}
+
+/// The one stepper dispatch: builds the plant stepper of `config.stepper` for `plant` (both
+/// checked) and hands it to `then`.
+pub(crate) fn with_stepper<W: WithStepper>(
+    plant: &Plant,
+    config: &SimulationConfig,
+    then: W,
+) -> Result<W::Output> {
+    let motor = Motor::new(plant);
+    let (n, h) = config.substeps();
     // One dispatch per run: uniform models (no variation, no dwell) run the plain
     // monomorphised loop, modulated ones their own.
     let g = plant.screw_ratio;
@@ -243,37 +262,36 @@ pub fn simulate_cancellable(
             Friction::StictionSpring(m) => Some(m),
             _ => None,
         };
-        return run.with(
-            ExactStepper::new(plant, contact, 1.0 / config.sample_rate, n)?,
-            built,
-        );
+        return Ok(then.with(ExactStepper::new(
+            plant,
+            contact,
+            1.0 / config.sample_rate,
+            n,
+        )?));
     }
     if config.stepper == Stepper::Split {
-        return match plant.friction {
-            Friction::LuGre(m) => run.with(SplitStepper::new(motor, m.prepared(), h), built),
-            _ => run.with(SplitStepper::new(motor, NoFriction, h), built),
-        };
+        return Ok(match plant.friction {
+            Friction::LuGre(m) => then.with(SplitStepper::new(motor, m.prepared(), h)),
+            _ => then.with(SplitStepper::new(motor, NoFriction, h)),
+        });
     }
-    match plant.friction {
-        Friction::None => run.with(BristleStepper::new(motor, NoFriction, h), built),
+    Ok(match plant.friction {
+        Friction::None => then.with(BristleStepper::new(motor, NoFriction, h)),
         Friction::LuGre(m) => match m.modulation(g) {
-            None => run.with(BristleStepper::new(motor, m.prepared(), h), built),
-            Some(md) => run.with(BristleStepper::new(motor, m.prepared_with(md), h), built),
+            None => then.with(BristleStepper::new(motor, m.prepared(), h)),
+            Some(md) => then.with(BristleStepper::new(motor, m.prepared_with(md), h)),
         },
         Friction::ElastoPlastic(m) => match m.modulation(g) {
-            None => run.with(BristleStepper::new(motor, m.prepared(), h), built),
-            Some(md) => run.with(BristleStepper::new(motor, m.prepared_with(md), h), built),
+            None => then.with(BristleStepper::new(motor, m.prepared(), h)),
+            Some(md) => then.with(BristleStepper::new(motor, m.prepared_with(md), h)),
         },
         Friction::Coulomb(m) => match m.modulation(g) {
-            None => run.with(CoulombStepper::new(motor, m.levels, h), built),
-            Some(md) => run.with(
-                CoulombStepper::with_modulation(motor, m.levels, md, h),
-                built,
-            ),
+            None => then.with(CoulombStepper::new(motor, m.levels, h)),
+            Some(md) => then.with(CoulombStepper::with_modulation(motor, m.levels, md, h)),
         },
-        Friction::StictionSpring(m) => run.with(StictionSpringStepper::new(motor, m, h), built),
-        Friction::Gms(m) => run.with(GmsStepper::new(motor, m, h), built),
-    }
+        Friction::StictionSpring(m) => then.with(StictionSpringStepper::new(motor, m, h)),
+        Friction::Gms(m) => then.with(GmsStepper::new(motor, m, h)),
+    })
 }
 
 /// Checks the inputs of one run and builds its controller.
@@ -309,15 +327,23 @@ struct Run<'a> {
     cancel: &'a dyn Cancel,
 }
 
-impl Run<'_> {
+/// A checked run and its controller, waiting for the plant stepper.
+struct RunWith<'a>(Run<'a>, AnyController);
+
+impl WithStepper for RunWith<'_> {
+    type Output = Result<Trajectory>;
+
     /// Dispatches once on the controller, then runs the monomorphised loop.
-    fn with<S: PlantStepper>(self, stepper: S, controller: AnyController) -> Result<Trajectory> {
-        let Run {
-            plant,
-            reference,
-            config,
-            cancel,
-        } = self;
+    fn with<S: PlantStepper + Send + Sync + 'static>(self, stepper: S) -> Result<Trajectory> {
+        let RunWith(
+            Run {
+                plant,
+                reference,
+                config,
+                cancel,
+            },
+            controller,
+        ) = self;
         match controller {
             AnyController::Pid(c) => run_loop(stepper, c, plant, reference, config, cancel),
             AnyController::Ppr(c) => run_loop(stepper, c, plant, reference, config, cancel),
@@ -349,7 +375,9 @@ pub fn refinement_budget(config: &SimulationConfig) -> u64 {
 /// the limit) over `[k T, (k+1) T)`, or `u(k-1)` with a computation delay. The hold is
 /// advanced in chunks of at most [`PlantStepper::CHUNK`] sub-steps; after each the loop
 /// asks `cancel` and checks the refinement budget ([`refinement_budget`]), and every sample
-/// checks that the state and voltage are finite and not absurd ([`ABSURD`]).
+/// checks that the state and voltage are finite and not absurd ([`ABSURD`]). That hold is
+/// `hold_sample`, shared with [`crate::axis::Axis`], which steps the same plant sample by
+/// sample from the caller's loop.
 pub fn run_loop<S: PlantStepper, C: Controller>(
     mut stepper: S,
     controller: C,
@@ -367,23 +395,60 @@ pub fn run_loop<S: PlantStepper, C: Controller>(
             return Err(Error::Cancelled);
         }
         let u = side.sample(k, stepper.observe(side.applied))?;
-        let mut done = 0;
-        while k < intervals && done < substeps {
-            let n = (substeps - done).min(S::CHUNK);
-            stepper.advance(u, n);
-            done += n;
-            if stepper.refinements() > budget {
-                let t = k as f64 * side.period + done as f64 * h;
-                return Err(side.diverged(t, stepper.observe(u), out_of_budget(budget)));
-            }
-            if cancel.cancelled() {
-                return Err(Error::Cancelled);
-            }
+        if k < intervals
+            && let Err(stop) = hold_sample(&mut stepper, u, substeps, budget, cancel)
+        {
+            return Err(match stop {
+                HoldStop::Cancelled => Error::Cancelled,
+                HoldStop::OutOfBudget { done } => {
+                    let t = k as f64 * side.period + done as f64 * h;
+                    side.diverged(t, stepper.observe(u), out_of_budget(budget))
+                }
+            });
         }
     }
     let mut out = side.finish(stepper.refinements());
     out.capped_samples = stepper.capped_samples();
     Ok(out)
+}
+
+/// Why [`hold_sample`] stopped before the end of the sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum HoldStop {
+    /// `cancel` said so.
+    Cancelled,
+    /// The stepper's refinements passed the budget after `done` sub-steps of the sample.
+    OutOfBudget {
+        /// Sub-steps of the sample done, of `substeps`.
+        done: usize,
+    },
+}
+
+/// Holds voltage `u` (V) over one sample interval of `substeps` sub-steps, in chunks of at
+/// most [`PlantStepper::CHUNK`]; after each it checks the stepper's refinements against
+/// `budget` (a total for the run so far) and asks `cancel`. [`run_loop`] and
+/// [`crate::axis::Axis`] both advance the plant with it.
+#[inline(always)]
+pub(crate) fn hold_sample<S: PlantStepper>(
+    stepper: &mut S,
+    u: f64,
+    substeps: usize,
+    budget: u64,
+    cancel: &dyn Cancel,
+) -> std::result::Result<(), HoldStop> {
+    let mut done = 0;
+    while done < substeps {
+        let n = (substeps - done).min(S::CHUNK);
+        stepper.advance(u, n);
+        done += n;
+        if stepper.refinements() > budget {
+            return Err(HoldStop::OutOfBudget { done });
+        }
+        if cancel.cancelled() {
+            return Err(HoldStop::Cancelled);
+        }
+    }
+    Ok(())
 }
 
 /// The reason of a run that ran out of its refinement budget.
@@ -405,11 +470,41 @@ pub(crate) struct SampledSide<'a, C: Controller> {
     reference: &'a [f64],
     pub(crate) period: f64,
     screw_ratio: f64,
-    limit: f64,
-    delay: bool,
+    hold: ZeroOrderHold,
     /// The voltage held over the current interval, V.
     pub(crate) applied: f64,
+}
+
+/// The zero-order hold in front of the plant: the voltage limit, and the computation delay
+/// that holds `u(k-1)` over `[k T, (k+1) T)` (0 V over the first interval).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ZeroOrderHold {
+    limit: f64,
+    delay: bool,
     pending: f64,
+}
+
+impl ZeroOrderHold {
+    /// The hold of `plant`'s voltage limit, with `delay` a computation delay.
+    pub(crate) fn new(plant: &Plant, delay: bool) -> Self {
+        ZeroOrderHold {
+            limit: plant.voltage_limit,
+            delay,
+            pending: 0.0,
+        }
+    }
+
+    /// The voltage (V) to hold over this sample's interval for the controller output `u`
+    /// (V): `u`, or the last sample's with a delay, clipped to the limit.
+    #[inline(always)]
+    pub(crate) fn apply(&mut self, u: f64) -> f64 {
+        let next = if self.delay {
+            std::mem::replace(&mut self.pending, u)
+        } else {
+            u
+        };
+        next.clamp(-self.limit, self.limit)
+    }
 }
 
 impl<'a, C: Controller> SampledSide<'a, C> {
@@ -428,10 +523,8 @@ impl<'a, C: Controller> SampledSide<'a, C> {
             reference,
             period,
             screw_ratio: plant.screw_ratio,
-            limit: plant.voltage_limit,
-            delay: config.computation_delay,
+            hold: ZeroOrderHold::new(plant, config.computation_delay),
             applied: 0.0,
-            pending: 0.0,
         }
     }
 
@@ -459,12 +552,7 @@ impl<'a, C: Controller> SampledSide<'a, C> {
         out.current.push(state.current);
         out.speed.push(state.speed);
         out.friction_torque.push(state.friction_torque);
-        let next = if self.delay {
-            std::mem::replace(&mut self.pending, u)
-        } else {
-            u
-        };
-        self.applied = next.clamp(-self.limit, self.limit);
+        self.applied = self.hold.apply(u);
         let sane = |v: f64| v.abs() <= ABSURD;
         let estimate = *out.velocity_estimate.last().unwrap_or(&0.0);
         let ok = sane(position)

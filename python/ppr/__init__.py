@@ -18,6 +18,7 @@ from __future__ import annotations
 from . import analysis
 from . import design, fidelity, identify
 from ._core import __version__
+from .axis import Axis, AxisState
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop
 from .errors import InvalidParameter, PprError, SimulationDiverged, SweepChunkFailed
 from .fidelity import calibrate
@@ -51,6 +52,8 @@ __all__ = [
     "Controller",
     "ControllerStepper",
     "simulate",
+    "Axis",
+    "AxisState",
     "SimulationResult",
     "StepMetrics",
     "SIGNALS",

@@ -82,3 +82,31 @@ class ControllerStepper:
     def ramp(self) -> float | None: ...
     @property
     def sample_rate(self) -> float: ...
+
+class Axis:
+    """A simulated axis stepped sample by sample: `step(volts) -> measured_mm`."""
+
+    def __init__(self, plant: Any, sample_rate: float, substep: float, seed: int,
+                 computation_delay: bool, stepper: str = "fixed") -> None: ...
+    def step(self, voltage: float) -> float: ...
+    def reset(self) -> None: ...
+    @property
+    def time(self) -> float: ...  # s
+    @property
+    def samples(self) -> int: ...
+    @property
+    def position(self) -> float: ...  # mm, true
+    @property
+    def measured(self) -> float: ...  # mm
+    @property
+    def state(self) -> tuple[float, float, float, float, float]:
+        """(current A, angle rad, speed rad/s, friction torque N m, bristle deflection rad)."""
+        ...
+    @property
+    def applied(self) -> float: ...  # V
+    @property
+    def refinements(self) -> int: ...
+    @property
+    def capped_samples(self) -> int: ...
+    @property
+    def period(self) -> float: ...  # s

@@ -3,6 +3,7 @@
 //! `convert::real`), release the GIL around long work and map core errors to
 //! `ppr.InvalidParameter`; all range validation is the core's.
 
+mod axis;
 mod convert;
 mod errors;
 mod presets;
@@ -307,5 +308,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep::sweep_trial_values, m)?)?;
     m.add_function(wrap_pyfunction!(sweep::sweep_trial_seed, m)?)?;
     m.add_class::<stepper::ControllerStepper>()?;
+    m.add_class::<axis::Axis>()?;
     Ok(())
 }

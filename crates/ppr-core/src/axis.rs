@@ -30,8 +30,8 @@ use crate::integrator::{Observation, PlantStepper};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
 use crate::simulation::{
-    ABSURD, Cancel, HoldStop, REFINEMENT_BUDGET, REFINEMENT_FLOOR, SimulationConfig, WithStepper,
-    ZeroOrderHold, hold_sample, out_of_budget, with_stepper,
+    ABSURD, Cancel, HoldStop, SimulationConfig, WithStepper, ZeroOrderHold, budget_for,
+    hold_sample, out_of_budget, with_stepper,
 };
 use std::sync::atomic::AtomicBool;
 
@@ -176,10 +176,7 @@ impl Axis {
             return Err(self.fail(self.time(), self.state, voltage, reason));
         }
         // the budget of a `simulate` run of the samples so far, this one included
-        let budget = (self.k + 1)
-            .saturating_mul(self.substeps as u64)
-            .saturating_mul(REFINEMENT_BUDGET)
-            .saturating_add(REFINEMENT_FLOOR);
+        let budget = budget_for((self.k + 1).saturating_mul(self.substeps as u64));
         match self.stepper.hold(applied, self.substeps, budget, cancel) {
             Ok(()) => {}
             Err(HoldStop::Cancelled) => {

@@ -415,8 +415,12 @@ pub const ABSURD: f64 = 1e12;
 /// of its sub-steps.
 pub fn refinement_budget(config: &SimulationConfig) -> u64 {
     let (substeps, _) = config.substeps();
-    (config.intervals() as u64)
-        .saturating_mul(substeps as u64)
+    budget_for((config.intervals() as u64).saturating_mul(substeps as u64))
+}
+
+/// The refinement budget of `substeps` sub-steps in all (see [`refinement_budget`]).
+pub(crate) fn budget_for(substeps: u64) -> u64 {
+    substeps
         .saturating_mul(REFINEMENT_BUDGET)
         .saturating_add(REFINEMENT_FLOOR)
 }

@@ -122,7 +122,6 @@ fn split_step_follows_ros2_at_one_microsecond() {
     let (fine, default) = (worst(&fine, &ros2), worst(&default, &ros2));
     assert!(fine < 1e-8, "{fine:e} rad");
     assert!(default < 1e-6, "{default:e} rad");
-    eprintln!("split vs ROS2 at 1 us: 1 us {fine:e} rad, 10 us {default:e} rad");
 }
 
 fn paper_run(

@@ -22,7 +22,7 @@ from ..errors import InvalidParameter
 from ..plant import Plant
 from .calibration import with_values
 
-__all__ = ["FAMILIES", "base_plant", "bounds", "calibrated_plant"]
+__all__ = ["FAMILIES", "base_plant", "bounds"]
 
 _LEVELS = {"coulomb_forward": 0.20, "coulomb_backward": 0.41, "static_forward": 0.44, "static_backward": 0.67}
 
@@ -96,10 +96,3 @@ def base_plant(family: str) -> Plant:
 def bounds(family: str) -> dict[str, tuple[float, float]]:
     """The family's search box (path -> (low, high), units of the fields)."""
     return dict(_family(family)[1])
-
-
-def calibrated_plant(family: str) -> Plant:
-    """Table 1's plant with the family's friction as calibrated to the claims
-    (:func:`ppr.presets.get`: ``"paper"`` is Table 1 itself)."""
-    _family(family)
-    return presets.get(family)

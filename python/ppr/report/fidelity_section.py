@@ -7,7 +7,7 @@ from typing import Any
 from .. import presets
 from .._core import __version__
 from ..fidelity import recording
-from ..fidelity.claims import CLAIMS
+from ..fidelity.claims import CLAIMS, by_id
 from ..formatting import markdown_table
 from .section import Section
 
@@ -15,11 +15,6 @@ from .section import Section
 POINTS = {False: recording.POINTS, True: 3}
 #: The command that re-records the packaged scores.
 RECORD_COMMAND = "python -m ppr.fidelity.rescore --out python/ppr/data/fidelity_scores.json"
-
-def _failure(claim_id: str) -> str:
-    """What a failing claim means (its definition's ``failure`` text)."""
-    return next((c.failure for c in CLAIMS if c.id == claim_id), claim_id)
-
 
 def _cell(entry: dict[str, Any], claim_id: str) -> str:
     c = next((x for x in entry["claims"] if x["id"] == claim_id), None)
@@ -76,7 +71,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
     table = markdown_table(["claim", "statement", *names], rows)
     misses = [c for c in scored[best]["claims"] if not c["holds"]]
     miss_text = "\n".join(
-        f"- **{c['id']} not reproduced** (pass rate {100 * c['pass_rate']:.0f} %): {_failure(c['id'])}. "
+        f"- **{c['id']} not reproduced** (pass rate {100 * c['pass_rate']:.0f} %): {by_id(c['id']).failure}. "
         f"Closest at the calibrated parameters: {c['detail']}." for c in misses) or "- none"
     runs = presets.records()
     body = (

@@ -143,7 +143,8 @@ def test_a_diverging_trial_is_a_row_of_the_sweep() -> None:
     assert time.perf_counter() - start < 10
     data = result.data
     diverged = data["status"] == 3
-    assert list(np.flatnonzero(diverged)) == [1, 4, 10, 13]
+    expected = [i for i in range(18) if ki[i % len(ki)] >= 1e12]  # the two runaway gains
+    assert list(np.flatnonzero(diverged)) == expected
     assert np.isnan(data["settling_time"][diverged]).all()
     assert np.isfinite(data["settling_time"][~diverged]).all()
     assert (data["status"][~diverged] == 0).all()
@@ -151,8 +152,10 @@ def test_a_diverging_trial_is_a_row_of_the_sweep() -> None:
     alone = ppr.MonteCarlo(ppr.Plant.paper(), ppr.PID(kp=1.0, ki=10.0, kd=0.003),
                            vary={"controller.ki": ppr.Grid([10.0])}, seed=1).run(1)
     assert alone.data["settling_time"][0] == data["settling_time"][0]
+    for i in np.flatnonzero(~diverged):
+        assert result.replay(int(i)).step_metrics().settling_time == data["settling_time"][i]
     counts = dict(result.summary().status_counts)
-    assert counts["diverged"] == 4 and counts["ok"] == 14
+    assert counts["diverged"] == len(expected) and counts["ok"] == 18 - len(expected)
     assert ppr.monte_carlo.result.STATUS[3] == "diverged"
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import shutil
 import subprocess
 import sys
@@ -38,6 +39,13 @@ def test_the_parameter_layer_imports_nothing_above_it():
 
 @pytest.mark.parametrize("module", ["plant", "friction", "controllers", "errors", "presets"])
 def test_no_parameter_module_imports_the_package_root(module):
-    """``from . import X`` of the root would pull every layer in through ``ppr/__init__``."""
-    text = (ROOT / "python" / "ppr" / f"{module}.py").read_text()
-    assert "from . import" not in text and "import ppr" not in text.replace("import ppr.", "")
+    """``from . import X``, ``from ppr import X`` or ``import ppr.x`` would run ``ppr/__init__``
+    and pull every layer in; a parameter module imports its siblings by ``from .x import``."""
+    tree = ast.parse((ROOT / "python" / "ppr" / f"{module}.py").read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            assert not any(a.name == "ppr" or a.name.startswith("ppr.") for a in node.names), \
+                ast.unparse(node)
+        elif isinstance(node, ast.ImportFrom):
+            absolute = node.level == 0 and (node.module or "").split(".")[0] == "ppr"
+            assert not absolute and not (node.level and node.module is None), ast.unparse(node)

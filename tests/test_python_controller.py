@@ -236,12 +236,18 @@ def test_a_python_sweep_in_worker_processes_is_bit_identical(rust_rows) -> None:
                          rust_rows)
 
 
-def test_a_replayed_python_trial_reproduces_its_row(rust_rows) -> None:
+def test_a_replayed_python_trial_reproduces_its_row() -> None:
     spec = _sweep(Counting())
     rows = spec.run(trials=4, threads=1, progress=False, keep_trajectories=4)
     i = int(np.flatnonzero(rows.data["status"] == 0)[0])
     assert rows.trajectories[i].region.tolist()[:4] == [0, 1, 0, 1]
     assert spec.controller.resets == 0  # each trial ran a copy
+    run = rows.replay(i)
+    m = run.step_metrics()
+    names = ("settling_time", "final_error", "peak", "pulse_count")
+    assert np.array_equal([getattr(m, n) for n in names], [rows.data[n][i] for n in names],
+                          equal_nan=True)
+    assert run.region.tolist() == rows.trajectories[i].region.tolist()
 
 
 def test_a_lambda_cannot_go_to_worker_processes() -> None:

@@ -30,8 +30,8 @@ use crate::integrator::{Observation, PlantStepper};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
 use crate::simulation::{
-    ABSURD, Cancel, HoldStop, SimulationConfig, WithStepper, ZeroOrderHold, budget_for,
-    hold_sample, out_of_budget, with_stepper,
+    ABSURD, Cancel, HoldStop, SimulationConfig, WithStepper, ZeroOrderHold, budget_for, diverged,
+    hold_sample, out_of_budget, runaway, with_stepper,
 };
 use std::sync::atomic::AtomicBool;
 
@@ -207,15 +207,7 @@ impl Axis {
             ("the friction torque (N m)", s.friction_torque, true),
             ("the bristle deflection (rad)", s.bristle, true),
         ];
-        let bad = |v: f64, bounded: bool| !v.is_finite() || (bounded && v.abs() > ABSURD);
-        if values.iter().any(|&(_, v, b)| bad(v, b)) {
-            let what = values
-                .iter()
-                .filter(|&&(_, v, b)| bad(v, b))
-                .map(|(name, v, _)| format!("{name} is {v:e}"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            let reason = format!("{what} (not finite, or beyond {ABSURD:e} in magnitude)");
+        if let Some(reason) = runaway(&values) {
             return Err(self.fail(self.time(), self.state, voltage, reason));
         }
         Ok(self.measured)
@@ -224,14 +216,7 @@ impl Axis {
     /// Marks the axis broken with [`Error::Diverged`] at `t` (s) and returns the error.
     #[cold]
     fn fail(&mut self, t: f64, state: Observation, control: f64, reason: String) -> Error {
-        let e = Error::Diverged {
-            time: t,
-            reason,
-            position: self.plant.screw_ratio * state.angle,
-            speed: state.speed,
-            current: state.current,
-            control,
-        };
+        let e = diverged(t, reason, self.plant.screw_ratio, &state, control);
         self.broken = Some(e.clone());
         e
     }

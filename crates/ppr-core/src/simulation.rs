@@ -507,6 +507,43 @@ pub(crate) fn hold_sample<S: PlantStepper>(
     Ok(())
 }
 
+/// What of `values` (name, value, whether bounded by [`ABSURD`] or only required finite) ran
+/// away, as the reason of an [`Error::Diverged`]; `None` when every value is sane.
+#[cold]
+pub(crate) fn runaway(values: &[(&str, f64, bool)]) -> Option<String> {
+    let what = values
+        .iter()
+        .filter(|(_, v, bounded)| !v.is_finite() || (*bounded && v.abs() > ABSURD))
+        .map(|(name, v, _)| format!("{name} is {v:e}"))
+        .collect::<Vec<_>>();
+    (!what.is_empty()).then(|| {
+        format!(
+            "{} (not finite, or beyond {ABSURD:e} in magnitude)",
+            what.join(", ")
+        )
+    })
+}
+
+/// [`Error::Diverged`] at `t` (s) for `reason`, with the state `state` (position through
+/// the screw ratio `screw_ratio`, mm/rad) and the controller output `control` (V).
+#[cold]
+pub(crate) fn diverged(
+    t: f64,
+    reason: String,
+    screw_ratio: f64,
+    state: &Observation,
+    control: f64,
+) -> Error {
+    Error::Diverged {
+        time: t,
+        reason,
+        position: screw_ratio * state.angle,
+        speed: state.speed,
+        current: state.current,
+        control,
+    }
+}
+
 /// The reason of a run that ran out of its refinement budget.
 pub(crate) fn out_of_budget(budget: u64) -> String {
     format!(
@@ -631,14 +668,8 @@ impl<'a, C: Controller> SampledSide<'a, C> {
     /// voltage (out of the refinement budget, between samples).
     #[cold]
     pub(crate) fn diverged(&self, t: f64, state: Observation, reason: String) -> Error {
-        Error::Diverged {
-            time: t,
-            reason,
-            position: self.screw_ratio * state.angle,
-            speed: state.speed,
-            current: state.current,
-            control: *self.out.control.last().unwrap_or(&0.0),
-        }
+        let control = *self.out.control.last().unwrap_or(&0.0);
+        diverged(t, reason, self.screw_ratio, &state, control)
     }
 
     /// [`Error::Diverged`] at sample time `t` (s): names what is not finite or absurd.
@@ -662,13 +693,7 @@ impl<'a, C: Controller> SampledSide<'a, C> {
             ("the controller output (V)", u, false),
             ("the held voltage (V)", self.applied, true),
         ];
-        let what = values
-            .iter()
-            .filter(|(_, v, bounded)| !v.is_finite() || (*bounded && v.abs() > ABSURD))
-            .map(|(name, v, _)| format!("{name} is {v:e}"))
-            .collect::<Vec<_>>()
-            .join(", ");
-        let reason = format!("{what} (not finite, or beyond {ABSURD:e} in magnitude)");
+        let reason = runaway(&values).unwrap_or_default();
         self.diverged(t, *state, reason)
     }
 

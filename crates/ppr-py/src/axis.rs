@@ -4,7 +4,6 @@
 use crate::errors::{CoreError, no_panic};
 use crate::{SignalPoll, convert};
 use ppr_core::axis::Axis as CoreAxis;
-use ppr_core::{SimulationConfig, Stepper};
 use pyo3::prelude::*;
 
 /// A simulated axis stepped one sample at a time: `step(volts) -> measured_mm`.
@@ -28,18 +27,14 @@ impl Axis {
         let sample_rate = convert::real(sample_rate, "sample_rate", "a real number (Hz)")?;
         let substep = convert::real(substep, "substep", "a real number (s)")?;
         let plant = convert::plant(plant)?;
-        let axis = no_panic(|| {
-            let stepper = Stepper::from_name(stepper).map_err(CoreError)?;
-            let config = SimulationConfig {
-                duration: 1.0 / sample_rate,
-                sample_rate,
-                substep,
-                seed,
-                computation_delay,
-                stepper,
-            };
-            CoreAxis::new(&plant, &config).map_err(CoreError)
-        })?;
+        // the duration is not an axis's: `Axis::new` uses one sample's
+        let config = crate::run_config(
+            (0.0, sample_rate, substep),
+            seed,
+            computation_delay,
+            stepper,
+        )?;
+        let axis = no_panic(|| CoreAxis::new(&plant, &config).map_err(CoreError))?;
         Ok(Axis { axis })
     }
 

@@ -165,9 +165,7 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
         if not isinstance(band, list) or len(band) != 2:
             raise ConfigError("base.stuck_band", f"must be [low, high] in mm, got {band!r}")
         kwargs["stuck_band"] = (_number("base.stuck_band[0]", band[0]), _number("base.stuck_band[1]", band[1]))
-    if "stepper" in base:
-        if base["stepper"] not in ("fixed", "exact", "split"):
-            raise ConfigError("base.stepper", f'must be "fixed", "exact" or "split", got {base["stepper"]!r}')
+    if "stepper" in base:  # its value is the core's to check (named base.stepper below)
         kwargs["stepper"] = base["stepper"]
     if "seed" in base:
         if isinstance(base["seed"], bool) or not isinstance(base["seed"], int) or base["seed"] < 0:

@@ -1,13 +1,14 @@
-//! `cargo bench --bench closed_loop`: W1 (one closed-loop trial), W3 (the PPR controller
-//! alone) and the cost of one sub-step per friction model.
+//! `cargo bench --bench closed_loop`: W1 (one closed-loop trial) under LuGre and under GMS,
+//! W3 (the PPR controller alone) and the cost of one sub-step per friction model.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use ppr_core::batch::{LANES, LaneStepper, LuGreLanes};
 use ppr_core::controller::{Controller, PprParams};
 use ppr_core::dynamics::{Motor, State};
-use ppr_core::friction::{ElastoPlastic, Levels, LuGre, NoFriction};
+use ppr_core::friction::{ElastoPlastic, Gms, Levels, LuGre, NoFriction};
+use ppr_core::gms_stepper::GmsStepper;
 use ppr_core::integrator::{BristleStepper, CoulombStepper, PlantStepper, ros2_step_dense};
-use ppr_core::{ControllerSpec, Plant, simulate};
+use ppr_core::{ControllerSpec, Friction, Plant, simulate};
 use std::hint::black_box;
 
 /// W1: one 2 s closed-loop PPR step (200 000 sub-steps).
@@ -18,6 +19,14 @@ fn w1_ppr_step(c: &mut Criterion) {
     group.throughput(Throughput::Elements(200_000));
     group.bench_function("w1_ppr_step_2s_lugre_10us", |b| {
         b.iter(|| simulate(black_box(&plant), &spec, &reference, &config).unwrap())
+    });
+    // issue 12: GMS must cost at most 2x LuGre per trial (Table 1's levels kept)
+    let gms = Plant {
+        friction: Friction::Gms(Gms::paper()),
+        ..plant
+    };
+    group.bench_function("w1_ppr_step_2s_gms_10us", |b| {
+        b.iter(|| simulate(black_box(&gms), &spec, &reference, &config).unwrap())
     });
     group.finish();
 }
@@ -96,6 +105,7 @@ fn substep_per_model(c: &mut Criterion) {
     );
     per_substep(c, "none", BristleStepper::new(motor, NoFriction, h));
     per_substep(c, "coulomb", CoulombStepper::new(motor, Levels::paper(), h));
+    per_substep(c, "gms", GmsStepper::new(motor, Gms::paper(), h));
 }
 
 /// One sub-step of the LANES-lane LuGre kernel (per trial-sub-step), against LANES scalar steppers

@@ -1,0 +1,114 @@
+"""GMS against LuGre: the cost of one trial, single runs and sweeps, in one run.
+
+    python benches/gms_cost.py [--quick] [--repeats N] [--trials N] [--json OUT]
+                               [--max-load 1.5]
+
+Issue 12: "GMS must cost at most 2x LuGre per trial". Both plants keep Table 1's levels:
+``ppr.Plant.paper()`` (LuGre, ``LuGre.paper()``) and the same plant with ``GMS.paper()``
+(four elements, Table 1's levels, presliding range matched), the ``gms_table1`` preset
+(Table 1's levels, its free parameters calibrated) and the calibrated ``gms`` preset. Legs, all on the default path at the
+default 10 us sub-step:
+
+* **W1**: one 2 s PPR step of +0.1 mm (``ppr.simulate``), best of ``--repeats``;
+* **W2**: ``--trials`` trials of W1 with the friction levels and ``K_s`` drawn within
+  +-10 % and the step from +-(0.05..0.2) mm (``ppr.MonteCarlo(...).run``, all cores). LuGre
+  sweeps run the SIMD lane kernel; GMS sweeps run one trial per task (the scalar stepper).
+
+Prints each leg's time per trial and its ratio to LuGre's in the same run, against the 2x
+bound. The machine record and the load are printed first; ``--max-load`` waits for a quiet
+machine.
+"""
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import ppr
+from ppr import presets
+from peers.common import fmt_time, machine, median, print_machine, timed, wait_for_quiet
+
+#: Issue 12's bound on GMS's cost per trial, as a multiple of LuGre's.
+BOUND = 2.0
+#: The friction fields drawn within +-10 % in W2 (every model here has them).
+VARIED = ("coulomb_forward", "coulomb_backward", "static_forward", "static_backward",
+          "stiffness_forward", "stiffness_backward")
+DURATION = 2.0
+SEED = 2005
+
+
+def plants() -> dict[str, ppr.Plant]:
+    """The plants compared: LuGre first (the baseline)."""
+    table1 = ppr.Plant.paper()
+    return {
+        "LuGre (Plant.paper())": table1,
+        "GMS (GMS.paper(), Table 1 levels)": dataclasses.replace(table1, friction=ppr.GMS.paper()),
+        "GMS (preset 'gms_table1')": presets.get("gms_table1"),
+        "GMS (preset 'gms', calibrated)": presets.get("gms"),
+    }
+
+
+def sweep(plant: ppr.Plant) -> ppr.MonteCarlo:
+    """W2 on ``plant``: levels and stiffness +-10 % of the plant's own, steps +-(0.05..0.2) mm."""
+    vary: dict[str, Any] = {}
+    for field in VARIED:
+        nominal = getattr(plant.friction, field)
+        vary[f"plant.friction.{field}"] = ppr.Uniform(0.9 * nominal, 1.1 * nominal)
+    vary["reference"] = ppr.SignedUniform(0.05, 0.2)
+    return ppr.MonteCarlo(plant=plant, controller=ppr.PPR.paper(), vary=vary,
+                          duration=DURATION, seed=SEED)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="2 repeats, 100 trials")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--trials", type=int, default=400)
+    parser.add_argument("--json", type=Path, help="write the figures here")
+    parser.add_argument("--max-load", type=float, default=None,
+                        help="wait until the 1-minute load is below this")
+    args = parser.parse_args(argv)
+    if args.quick:
+        args.repeats, args.trials = 2, 100
+    record = machine()
+    print_machine(record)
+    if args.max_load is not None:
+        wait_for_quiet(args.max_load)
+    report: dict[str, Any] = {"machine": record, "bound": BOUND, "legs": {}}
+    controller = ppr.PPR.paper()
+    base_w1 = base_w2 = None
+    print(f"\nper trial, best of {args.repeats} (median); W2 {args.trials} trials, all cores")
+    for name, plant in plants().items():
+        w1_times, result = timed(lambda p=plant: ppr.simulate(p, controller, reference=0.1,
+                                                              duration=DURATION),
+                                 args.repeats)
+        mc = sweep(plant)
+        w2_times, _ = timed(lambda m=mc: m.run(trials=args.trials), args.repeats)
+        w1, w2 = min(w1_times), min(w2_times) / args.trials
+        base_w1 = w1 if base_w1 is None else base_w1
+        base_w2 = w2 if base_w2 is None else base_w2
+        leg = {"w1_s": w1, "w1_median_s": median(w1_times), "w2_per_trial_s": w2,
+               "w2_median_per_trial_s": median(w2_times) / args.trials,
+               "w1_ratio_to_lugre": w1 / base_w1, "w2_ratio_to_lugre": w2 / base_w2,
+               "w1_settling_time_s": result.step_metrics().settling_time}
+        report["legs"][name] = leg
+        print(f"  {name:36s} W1 {fmt_time(w1)} ({fmt_time(leg['w1_median_s']).strip()}) "
+              f"{w1 / base_w1:5.2f}x   W2 {fmt_time(w2)}/trial "
+              f"({fmt_time(leg['w2_median_per_trial_s']).strip()}) {w2 / base_w2:5.2f}x")
+    worst = max(max(leg["w1_ratio_to_lugre"], leg["w2_ratio_to_lugre"])
+                for leg in report["legs"].values())
+    report["worst_ratio"] = worst
+    verdict = "met" if worst <= BOUND else "NOT met"
+    print(f"\nworst GMS / LuGre cost per trial: {worst:.2f}x (bound {BOUND:g}x: {verdict})")
+    if args.json:
+        args.json.write_text(json.dumps(report, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

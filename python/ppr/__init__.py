@@ -16,9 +16,10 @@ True
 from __future__ import annotations
 
 from . import analysis
-from . import design, fidelity, identify
+from . import comparison, design, fidelity, identify
 from ._core import __version__
 from .axis import Axis, AxisState
+from .comparison import Comparison, compare
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop, StepController
 from .errors import InvalidParameter, PprError, SimulationDiverged, SweepChunkFailed
 from .fidelity import calibrate
@@ -35,6 +36,7 @@ __all__ = [
     "design",
     "identify",
     "fidelity",
+    "comparison",
     "calibrate",
     "Plant",
     "Sensor",
@@ -53,6 +55,8 @@ __all__ = [
     "ControllerStepper",
     "StepController",
     "simulate",
+    "compare",
+    "Comparison",
     "Axis",
     "AxisState",
     "SimulationResult",

@@ -23,7 +23,8 @@ if TYPE_CHECKING:  # pragma: no cover
     from .spec import MonteCarlo
     from .summary import Summary
 
-__all__ = ["SweepResult", "METRICS", "DIAGNOSTICS", "STATUS", "ReplayMismatch"]
+__all__ = ["SweepResult", "METRICS", "DIAGNOSTICS", "STATUS", "ReplayMismatch", "column_header", "column_unit",
+           "csv_text"]
 
 #: The metric columns, in order, with units (those of :class:`ppr.StepMetrics`).
 METRICS: dict[str, str] = {
@@ -167,12 +168,7 @@ class SweepResult:
                                    "path", repr(path), ".npz, .csv or .parquet")
 
     def _csv(self) -> str:
-        buffer = io.StringIO()
-        writer = csv.writer(buffer, lineterminator="\n")
-        names = list(self.data.dtype.names)
-        writer.writerow([_with_unit(n) for n in names])
-        writer.writerows(zip(*(self.data[n].tolist() for n in names)))
-        return buffer.getvalue()
+        return csv_text(self.data)
 
     @classmethod
     def load(cls, path: str | os.PathLike, spec: "MonteCarlo | None" = None) -> "SweepResult":
@@ -274,11 +270,22 @@ def column_unit(name: str) -> str:
     return METRICS.get(name) or DIAGNOSTICS.get(name) or _paths.unit(name)
 
 
-def _with_unit(name: str) -> str:
+def column_header(name: str) -> str:
     """A column's CSV header: its name and unit, e.g. ``settling_time [s]``,
     ``plant.inertia [N m s^2]``."""
     unit = column_unit(name)
     return f"{name} [{unit}]" if unit else name
+
+
+def csv_text(data: np.ndarray) -> str:
+    """Rows of a structured array as CSV text: a header of :func:`column_header` names (units
+    in brackets), values in Python's round-trip ``repr`` (``nan`` where a metric has none)."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    names = list(data.dtype.names)
+    writer.writerow([column_header(n) for n in names])
+    writer.writerows(zip(*(data[n].tolist() for n in names)))
+    return buffer.getvalue()
 
 
 def _metrics_row(m: Any) -> dict[str, float]:

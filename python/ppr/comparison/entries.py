@@ -1,0 +1,69 @@
+"""What ``ppr compare`` runs: the built-in controllers, the friction models, the steps.
+
+Each built-in controller is one line of :data:`CONTROLLERS` (a name and a factory of its
+parameter object), so a new compensator of the Rust core joins the comparison by one line.
+Each friction model is one line of :data:`FRICTION`: its ``paper()`` preset (from
+:data:`ppr.presets.FRICTION_MODELS`, Table 1's levels) and the stepper its trials run on.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from ..controllers import PID, PPR, Controller
+
+__all__ = ["CONTROLLERS", "FRICTION", "VARIED_FIELDS", "STEP_SIZES", "QUICK_TRIAL_BUDGET",
+           "FULL_TRIALS_PER_STEP", "p_control", "quick_trials_per_step"]
+
+
+def p_control() -> PID:
+    """The paper's P controller, Eq. 10: ``K_p`` = 1 V/mm (Table 2's), no integral or derivative."""
+    return PID(kp=PPR.paper().kp)
+
+
+#: The built-in controllers: name (as the tables print it) -> factory of the controller.
+#: The PID is the one the paper compares PPR with (Figs. 14-15, ``ppr reproduce``'s step
+#: responses, :func:`ppr.experiments.step_comparison`): the best of its 80-candidate search
+#: of Sec. 4, :meth:`ppr.PID.paper`.
+CONTROLLERS: dict[str, Callable[[], Controller]] = {
+    "PPR (Table 2)": PPR.paper,
+    "PID (1, 10, 0.003)": PID.paper,
+    "P (Eq. 10)": p_control,
+}
+
+#: The friction models: name of :data:`ppr.presets.FRICTION_MODELS` -> the stepper of its
+#: trials (``"exact"`` for the piecewise-affine stiction spring: exact to round-off and
+#: 20-26x faster than the fixed step; ``"fixed"``, the 10 us fixed sub-step, for the others).
+FRICTION: dict[str, str] = {
+    "lugre": "fixed",
+    "elastoplastic": "fixed",
+    "stiction_spring": "exact",
+    "gms": "fixed",
+}
+
+#: The friction fields varied per trial, each drawn uniformly within +-``variation`` of the
+#: model's preset value (every model above has them): stiffness ``K_s`` (N m/rad), Coulomb
+#: level ``T_c`` and static level ``T_s`` (N m), forward and backward.
+VARIED_FIELDS: tuple[str, ...] = (
+    "static_forward", "static_backward", "coulomb_forward", "coulomb_backward",
+    "stiffness_forward", "stiffness_backward",
+)
+
+#: The step magnitudes, mm: 5 um to 0.5 mm, four per decade (log-spaced); each is run in both
+#: directions.
+STEP_SIZES: tuple[float, ...] = tuple(5e-3 * 10 ** (k / 4) for k in range(9))
+
+#: Trials per signed step and cell (controller x friction model) of the full run (``ppr
+#: compare``): 9 sizes x 2 directions x 56 = 1008 trials per cell.
+FULL_TRIALS_PER_STEP = 56
+
+#: The trials of ``ppr compare --quick`` in all, shared out among its cells (at least 2 per
+#: signed step and cell): 5 per step with the 12 cells of 3 controllers and 4 models, so that
+#: more controllers keep the quick run within its minute.
+QUICK_TRIAL_BUDGET = 1080
+
+
+def quick_trials_per_step(cells: int, sizes: int = len(STEP_SIZES)) -> int:
+    """Trials per signed step of ``ppr compare --quick`` with ``cells`` cells of ``sizes``
+    step sizes: :data:`QUICK_TRIAL_BUDGET` shared out, at least 2."""
+    return max(2, QUICK_TRIAL_BUDGET // (cells * 2 * sizes))

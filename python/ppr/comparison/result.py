@@ -1,0 +1,215 @@
+"""The result of :func:`ppr.compare`: the table of cells and every trial."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Any, Mapping
+
+import numpy as np
+
+from ..formatting import fmt, markdown_table
+from ..monte_carlo import SweepResult
+from ..monte_carlo.result import csv_text
+from .cells import Cell, summarize_cell
+
+if TYPE_CHECKING:  # pragma: no cover
+    import os
+    from pathlib import Path
+
+    import pandas
+
+    from ..monte_carlo import MonteCarlo
+    from ..simulation import SimulationResult
+
+__all__ = ["Comparison", "Settings", "TABLE_HEADER"]
+
+#: The columns of :meth:`Comparison.table`, with their units.
+TABLE_HEADER = ("controller", "friction", "trials", "failed runs", "settled [%] (95 % CI)",
+                "settling p50 [s]", "settling p95 [s]", "overshoot p50 [um]", "overshoot p95 [um]",
+                "final error p95 [um]", "longest stuck p95 [s]", "longest stuck max [s]")
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What a comparison ran (see :func:`ppr.compare`).
+
+    Attributes
+    ----------
+    steps : tuple of float
+        Step magnitudes, mm, each run in both directions.
+    trials_per_step : int
+        Trials per signed step and cell.
+    variation : float
+        Relative half-width of the friction draws.
+    duration, settled_within : float
+        Length of each run and the settling deadline, s.
+    tolerance : float
+        Settling band, mm.
+    seed : int
+        Seed of every cell's sweep.
+    """
+
+    steps: tuple[float, ...]
+    trials_per_step: int
+    variation: float
+    duration: float
+    settled_within: float
+    tolerance: float
+    seed: int
+
+    @property
+    def trials_per_cell(self) -> int:
+        """Trials of each controller on each friction model."""
+        return self.trials_per_step * 2 * len(self.steps)
+
+
+def _share(c: Cell) -> str:
+    return f"{fmt(c.share, 1, 100, '-')} ({fmt(c.share_low, 1, 100, '-')}-{fmt(c.share_high, 1, 100, '-')})"
+
+
+def _no_value(c: Cell) -> str:
+    """What a metric of the ok trials reads when the cell has none."""
+    return "no run finished" if c.failed_runs == c.trials else "-"
+
+
+@dataclass(frozen=True, eq=False)
+class Comparison:
+    """Controllers against friction models (:func:`ppr.compare`).
+
+    Attributes
+    ----------
+    settings : Settings
+        What ran.
+    cells : tuple of Cell
+        One per controller and friction model, controllers in the order run (built-in first),
+        models within each.
+    controllers, friction : tuple of str
+        The names, in order.
+    specs : mapping of (controller, friction) to MonteCarlo
+        The sweep of each cell (replay a trial with :meth:`replay`).
+    trials : numpy structured array
+        Every trial: ``controller`` and ``friction`` (names), then the columns of
+        :attr:`ppr.SweepResult.data` (``trial``, ``status``, ``reference`` in mm, the varied
+        ``plant.friction.*`` values, the metrics: ``settling_time`` s, NaN when it never
+        settles; ``overshoot_abs`` mm, ``final_error`` mm, ``longest_stuck`` s, ...).
+    seconds : float
+        Run time of the trials, s.
+
+    Compared by identity (``eq=False``: it holds arrays); compare :attr:`cells` or
+    :attr:`trials` instead.
+    """
+
+    settings: Settings
+    cells: tuple[Cell, ...]
+    controllers: tuple[str, ...]
+    friction: tuple[str, ...]
+    specs: Mapping[tuple[str, str], "MonteCarlo"]
+    trials: np.ndarray
+    seconds: float
+
+    @classmethod
+    def from_sweeps(cls, settings: Settings, sweeps: Mapping[tuple[str, str], SweepResult],
+                    seconds: float) -> "Comparison":
+        """Gather the sweeps of the cells (keyed by (controller, friction), in order)."""
+        keys = list(sweeps)
+        first = next(iter(sweeps.values())).data
+        width = max(len(n) for key in keys for n in key)
+        dtype = [("controller", f"U{width}"), ("friction", f"U{width}"),
+                 *((n, first.dtype[n]) for n in first.dtype.names)]
+        parts = []
+        for (controller, model), result in sweeps.items():
+            part = np.empty(len(result.data), dtype=dtype)
+            part["controller"], part["friction"] = controller, model
+            for n in first.dtype.names:
+                part[n] = result.data[n]
+            parts.append(part)
+        cells = tuple(summarize_cell(c, m, sweeps[(c, m)].data, settings.settled_within) for c, m in keys)
+        return cls(settings=settings, cells=cells,
+                   controllers=tuple(dict.fromkeys(c for c, _ in keys)),
+                   friction=tuple(dict.fromkeys(m for _, m in keys)),
+                   specs=MappingProxyType({k: r.spec for k, r in sweeps.items()}),
+                   trials=np.concatenate(parts), seconds=seconds)
+
+    def cell(self, controller: str, friction: str) -> Cell:
+        """The cell of ``controller`` on ``friction``."""
+        for c in self.cells:
+            if (c.controller, c.friction) == (controller, friction):
+                return c
+        raise KeyError((controller, friction))
+
+    def rows(self, controller: str, friction: str) -> np.ndarray:
+        """The trials of one cell (rows of :attr:`trials`)."""
+        t = self.trials
+        return t[(t["controller"] == controller) & (t["friction"] == friction)]
+
+    def replay(self, controller: str, friction: str, trial: int) -> "SimulationResult":
+        """Trial ``trial`` of a cell again, with every trajectory (:meth:`ppr.SweepResult.replay`)."""
+        rows = self.rows(controller, friction)
+        columns = [n for n in rows.dtype.names if n not in ("controller", "friction")]
+        return SweepResult(rows[columns], self.specs[(controller, friction)]).replay(trial)
+
+    @property
+    def counts(self) -> str:
+        """The trial counts in words, e.g. ``3 controllers x 4 friction models x 126 trials``."""
+        s = self.settings
+        return (f"{len(self.controllers)} controllers x {len(self.friction)} friction models x "
+                f"{s.trials_per_cell} trials ({len(s.steps)} step sizes x 2 directions x "
+                f"{s.trials_per_step}) = {len(self.trials)} trials")
+
+    def table(self) -> str:
+        """The cells as a markdown table (:data:`TABLE_HEADER`): times s, lengths um; "never"
+        where a settling percentile falls on trials that never settle."""
+        rows = []
+        for c in self.cells:
+            none = _no_value(c)
+            rows.append((c.controller, c.friction, c.trials, c.failed_runs, _share(c),
+                         fmt(c.settling_median), fmt(c.settling_p95),
+                         fmt(c.overshoot_median, 2, 1e3, none), fmt(c.overshoot_p95, 2, 1e3, none),
+                         fmt(c.final_error_p95, 2, 1e3, none), fmt(c.longest_stuck_p95, 3, 1.0, none),
+                         fmt(c.longest_stuck_max, 3, 1.0, none)))
+        return markdown_table(TABLE_HEADER, rows)
+
+    def to_pandas(self) -> "pandas.DataFrame":
+        """The cells as a DataFrame (one row each; the fields of :class:`Cell`, times s,
+        lengths mm, units in ``frame.attrs["units"]``); needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("to_pandas() needs pandas: pip install 'ppr[pandas]'") from exc
+        frame = pd.DataFrame([asdict(c) for c in self.cells])
+        frame.attrs["units"] = {k.rsplit("_", 1)[0]: k.rsplit("_", 1)[1]
+                                for k in self.cells[0].to_json() if k.endswith(("_s", "_mm"))}
+        return frame
+
+    def trials_to_pandas(self) -> "pandas.DataFrame":
+        """Every trial as a DataFrame (the columns of :attr:`trials`); needs pandas."""
+        try:
+            import pandas as pd
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("trials_to_pandas() needs pandas: pip install 'ppr[pandas]'") from exc
+        return pd.DataFrame({n: self.trials[n] for n in self.trials.dtype.names})
+
+    def csv(self) -> str:
+        """Every trial as CSV text, one row each, units in the header as in the sweep CSV
+        (``settling_time [s]``, ``reference [mm]``); values in Python's round-trip ``repr``,
+        ``nan`` where a metric has no value (a settling time: never settled)."""
+        return csv_text(self.trials)
+
+    def write(self, out: "str | os.PathLike[str]") -> "Path":
+        """Write the folder ``out`` (:func:`ppr.comparison.writer.write`: markdown, HTML, CSV,
+        JSON, figures; whole or not at all). Returns the folder."""
+        from .writer import write
+
+        return write(self, out)
+
+    def to_json(self) -> dict[str, Any]:
+        """The summary: settings, counts, cells (keys with units), run time."""
+        s = self.settings
+        return {"settings": {"steps_mm": list(s.steps), "trials_per_step": s.trials_per_step,
+                             "trials_per_cell": s.trials_per_cell, "variation": s.variation,
+                             "duration_s": s.duration, "settled_within_s": s.settled_within,
+                             "tolerance_mm": s.tolerance, "seed": s.seed},
+                "controllers": list(self.controllers), "friction": list(self.friction),
+                "trials": len(self.trials), "seconds": self.seconds,
+                "cells": [c.to_json() for c in self.cells]}

@@ -1,0 +1,214 @@
+""":func:`compare`: every controller on every friction model, through the sweeps engine."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Any, Mapping, Sequence
+
+from .. import presets
+from ..controllers import AnyController, is_builtin, python_controller
+from ..errors import InvalidParameter
+from ..monte_carlo import Grid, MonteCarlo, Uniform
+from ..monte_carlo import python_trials
+from ..monte_carlo.run import _count
+from ..monte_carlo.spec import _number
+from ..plant import Plant
+from ..progress import make_progress
+from .entries import CONTROLLERS, FRICTION, FULL_TRIALS_PER_STEP, STEP_SIZES, VARIED_FIELDS
+from .result import Comparison, Settings
+
+__all__ = ["compare", "sweep_of"]
+
+
+def _names(name: str, given: Sequence[str] | None, allowed: Sequence[str], empty_ok: bool) -> tuple[str, ...]:
+    if given is None:
+        return tuple(allowed)
+    if isinstance(given, str) or not hasattr(given, "__iter__"):
+        raise InvalidParameter(f"invalid parameter {name} = {given!r}: must be a sequence of names out of "
+                               f"{', '.join(allowed)}", name, repr(given), ", ".join(allowed))
+    out = tuple(given)
+    for n in out:
+        if n not in allowed:
+            raise InvalidParameter(f"invalid parameter {name} = {n!r}: must be one of {', '.join(allowed)}",
+                                   name, repr(n), ", ".join(allowed))
+    if len(set(out)) != len(out):
+        raise InvalidParameter(f"invalid parameter {name} = {given!r}: names must not repeat",
+                               name, repr(given), "distinct names")
+    if not out and not empty_ok:
+        raise InvalidParameter(f"invalid parameter {name} = (): must name at least one of "
+                               f"{', '.join(allowed)}", name, "()", ", ".join(allowed))
+    return out
+
+
+def _user_controllers(controllers: Mapping[str, AnyController] | None,
+                      builtin: Sequence[str]) -> dict[str, AnyController]:
+    if controllers is None:
+        controllers = {}
+    if not isinstance(controllers, Mapping):
+        raise InvalidParameter(f"invalid parameter controllers = {controllers!r}: must be a mapping of "
+                               "names to controllers", "controllers", repr(controllers),
+                               "a mapping of names (str) to controllers")
+    out = {}
+    for name, controller in controllers.items():
+        key = f"controllers[{name!r}]"
+        if not isinstance(name, str) or not name.strip():
+            raise InvalidParameter(f"invalid parameter controllers key {name!r}: must be a non-empty name",
+                                   "controllers", repr(name), "a non-empty str")
+        if name in CONTROLLERS:
+            raise InvalidParameter(f"invalid parameter {key}: the name of a built-in controller; "
+                                   "choose another", key, repr(name), f"a name other than {', '.join(CONTROLLERS)}")
+        if not is_builtin(controller):
+            try:
+                python_controller(controller)
+            except InvalidParameter as exc:
+                raise InvalidParameter(f"invalid parameter {key} = {controller!r}: must be {exc.allowed}",
+                                       key, repr(controller), exc.allowed) from None
+        out[name] = controller
+    if not out and not builtin:
+        raise InvalidParameter("invalid parameter builtin = (): no controller to compare (give "
+                               "controllers= or built-in names)", "builtin", "()", "at least one controller")
+    return out
+
+
+def _steps(steps: Sequence[float]) -> tuple[float, ...]:
+    if isinstance(steps, (str, bytes)) or not hasattr(steps, "__iter__"):
+        raise InvalidParameter(f"invalid parameter steps = {steps!r}: must be a sequence of step sizes (mm)",
+                               "steps", repr(steps), "a non-empty sequence of numbers > 0 (mm)")
+    out = tuple(_number("steps", v, "a finite number > 0 (mm)", lambda v: v > 0) for v in steps)
+    if not out:
+        raise InvalidParameter("invalid parameter steps = (): must not be empty", "steps", "()",
+                               "a non-empty sequence of numbers > 0 (mm)")
+    return out
+
+
+def sweep_of(settings: Settings, controller: AnyController, friction: str) -> MonteCarlo:
+    """The :class:`ppr.MonteCarlo` of one cell: ``controller`` on the friction model named
+    ``friction``, every step in both directions (a grid, walked first) and each field of
+    :data:`~ppr.comparison.entries.VARIED_FIELDS` drawn within +-``variation``."""
+    model = presets.FRICTION_MODELS[friction]()
+    plant = dataclasses.replace(Plant.paper(), friction=model)
+    signed = [s for size in settings.steps for s in (size, -size)]
+    vary: dict[str, Any] = {"reference": Grid(signed)}
+    v = settings.variation
+    for name in VARIED_FIELDS:
+        base = getattr(model, name)
+        vary[f"plant.friction.{name}"] = Uniform(base * (1 - v), base * (1 + v))
+    return MonteCarlo(plant=plant, controller=controller, vary=vary, duration=settings.duration,
+                      seed=settings.seed, tolerance=settings.tolerance, stepper=FRICTION[friction])
+
+
+def compare(controllers: Mapping[str, AnyController] | None = None, *,
+            builtin: Sequence[str] | None = None, friction: Sequence[str] | None = None,
+            steps: Sequence[float] = STEP_SIZES, trials_per_step: int = FULL_TRIALS_PER_STEP,
+            variation: float = 0.10, duration: float = 2.5, settled_within: float = 2.0,
+            tolerance: float = 1e-3, seed: int = 0, threads: int | None = None,
+            progress: Any = None) -> Comparison:
+    """Compare controllers on every friction model: which controller for which table.
+
+    Each cell (a controller on a friction model) is a Monte Carlo through the sweeps engine
+    (:class:`ppr.MonteCarlo`): Table 1's motor, amplifier, screw and 1 um sensor
+    (:meth:`ppr.Plant.paper`) with the model's ``paper()`` preset, steps from rest of every
+    size in ``steps``, both directions (a grid: trial ``i`` takes signed step
+    ``i mod (2 len(steps))``), ``trials_per_step`` trials each, and every friction level and
+    stiffness (:data:`~ppr.comparison.entries.VARIED_FIELDS`) drawn uniformly within
+    +-``variation`` of the preset's value. All cells share ``seed``: trial ``i`` gets the same
+    step and friction values (relative to the preset) in every cell, so the controllers are
+    compared on the same draws.
+
+    Parameters
+    ----------
+    controllers : mapping of str to controller, optional
+        Controllers of yours, by name, run beside the built-in ones: a ``ppr.PID`` /
+        ``ppr.PPR``, an object with ``step(reference, measured) -> voltage`` or a function
+        ``f(time, reference, measured) -> voltage``, as :func:`ppr.simulate` takes. One
+        written in Python runs in worker processes (``threads`` of them) and must then be
+        picklable (a module-level function or an instance of a module-level class).
+    builtin : sequence of str, optional
+        Which built-in controllers (names of :data:`~ppr.comparison.entries.CONTROLLERS`);
+        default all, ``()`` none.
+    friction : sequence of str, optional
+        Which friction models (names of :data:`~ppr.comparison.entries.FRICTION`: lugre,
+        elastoplastic, stiction_spring, gms); default all.
+    steps : sequence of float
+        Step magnitudes, mm, each > 0 and run in both directions; default
+        :data:`~ppr.comparison.entries.STEP_SIZES`, 5 um to 0.5 mm, four per decade.
+    trials_per_step : int
+        Trials per signed step and cell, >= 1; default 56 (the full run; ``ppr compare
+        --quick`` takes :func:`~ppr.comparison.entries.quick_trials_per_step`, 5 with the
+        12 cells of the built-in controllers and models).
+    variation : float
+        Relative half-width of the friction draws, in [0, 1); default 0.10 (+-10 %).
+    duration : float
+        Length of each run, s; default 2.5.
+    settled_within : float
+        A trial settles when the true position is within ``tolerance`` of the target from a
+        time at most this (s, in (0, duration]) to the end of the run; default 2.0.
+    tolerance : float
+        The settling band, mm; default 0.001 (one sensor count).
+    seed : int
+        Seed of every cell's sweep, in [0, 2**64).
+    threads : int, optional
+        Threads of the Rust engine (the worker processes of a controller written in Python);
+        default all cores. The results do not depend on it, bit for bit.
+    progress : None, bool or callable
+        One bar over all trials (:func:`ppr.progress.make_progress`): None, a bar on stderr
+        when it is a terminal; True / False; or ``f(done, total)``.
+
+    Returns
+    -------
+    Comparison
+        Its :attr:`~Comparison.cells` (the table), :attr:`~Comparison.trials` (every trial)
+        and :meth:`~Comparison.write` (markdown, HTML, CSV, JSON, figures).
+
+    Raises
+    ------
+    InvalidParameter
+        A bad argument, naming it, before any trial runs.
+    KeyboardInterrupt
+        On Ctrl-C: nothing is returned.
+    Exception
+        What a controller written in Python raised in a trial (see :meth:`ppr.MonteCarlo.run`).
+    """
+    builtin = _names("builtin", builtin, tuple(CONTROLLERS), empty_ok=True)
+    mine = _user_controllers(controllers, builtin)
+    models = _names("friction", friction, tuple(FRICTION), empty_ok=False)
+    duration = _number("duration", duration, "a finite number > 0 (s)", lambda v: v > 0)
+    settings = Settings(
+        steps=_steps(steps), trials_per_step=_count("trials_per_step", trials_per_step, 1),
+        variation=_number("variation", variation, "a number in [0, 1)", lambda v: 0 <= v < 1),
+        duration=duration,
+        settled_within=_number("settled_within", settled_within, f"a number in (0, duration = {duration:g}] (s)",
+                               lambda v: 0 < v <= duration),
+        tolerance=_number("tolerance", tolerance, "a finite number > 0 (mm)", lambda v: v > 0),
+        seed=seed)
+    if threads is not None:
+        threads = _count("threads", threads, 1)
+    entries = {**{n: CONTROLLERS[n]() for n in builtin}, **mine}
+    # every spec first: a bad one (the seed, say) fails before any trial runs
+    specs = {(c, m): sweep_of(settings, entries[c], m) for c in entries for m in models}
+    settings = dataclasses.replace(settings, seed=next(iter(specs.values())).seed)  # as validated
+    trials = settings.trials_per_step * 2 * len(settings.steps)
+    total = trials * len(specs)
+    bar = make_progress(progress, total)
+    start = time.perf_counter()
+    pool = None
+    if any(not is_builtin(c) for c in mine.values()) and python_trials.workers(threads) > 1:
+        for spec in specs.values():  # before the pool starts: every one can go to a process
+            if spec.python_controller:
+                python_trials.check_picklable(spec)
+        pool = python_trials.pool(python_trials.workers(threads))
+    results = {}
+    try:
+        for k, (key, spec) in enumerate(specs.items()):
+            def step(done: int, _: int, offset: int = k * trials) -> None:
+                if bar is not None:
+                    bar(offset + done, total)
+            executor = pool if spec.python_controller else None
+            results[key] = spec.run(trials, threads=threads, executor=executor, progress=step)
+    finally:  # finished, failed or interrupted: the bar ends and the workers stop
+        if bar is not None and hasattr(bar, "close"):
+            bar.close()
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+    return Comparison.from_sweeps(settings, results, seconds=time.perf_counter() - start)

@@ -1,0 +1,113 @@
+"""Writing a comparison into a folder: markdown, self-contained HTML, CSV, JSON, figures."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from .. import presets
+from .._core import __version__
+from ..documents import json_safe, to_html
+from ..files import atomic_write, staged_folder
+from ..formatting import markdown_table
+from ..monte_carlo.paths import unit
+from .entries import FRICTION, VARIED_FIELDS
+from .figures import settling_figure, success_map
+from .result import Comparison
+
+__all__ = ["write", "markdown", "FILES"]
+
+#: What :func:`write` puts in the folder.
+FILES = ("compare.md", "compare.html", "trials.csv", "summary.json", "settling_times.png",
+         "success_map.png")
+
+_FIGURES = (("settling_times.png", settling_figure,
+             "Settling-time distributions per controller, a curve per friction model"),
+            ("success_map.png", success_map,
+             "Success map: share settled within the deadline per signed step and friction model"))
+
+
+def _value(v: Any) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def model_parameters(friction: str, variation: float) -> list[tuple[str, str]]:
+    """``(field [unit], value)`` of a friction model's preset as the comparison uses it; the
+    varied fields carry their range."""
+    model = presets.FRICTION_MODELS[friction]()
+    out = []
+    for f in dataclasses.fields(model):
+        v = getattr(model, f.name)
+        if v is None:
+            continue
+        u = unit(f"plant.friction.{f.name}")
+        label = f"{f.name} [{u}]" if u and u != "-" else f.name
+        text = _value(v)
+        if f.name in VARIED_FIELDS:
+            text += f" +-{variation:.0%}"
+        out.append((label, text))
+    return out
+
+
+def markdown(c: Comparison) -> str:
+    """The comparison as a markdown page (tables, settings, figures)."""
+    s = c.settings
+    sizes = ", ".join(f"{x * 1e3:.3g}" for x in s.steps)
+    models = [(m, type(presets.FRICTION_MODELS[m]()).__name__, FRICTION[m],
+               "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation)))
+              for m in c.friction]
+    return "\n".join([
+        "# ppr compare: which controller for which table", "",
+        f"ppr {__version__}. {c.counts}; seed {s.seed}; trials run in {c.seconds:.1f} s.", "",
+        "Table 1's motor, amplifier, ball screw and 1 um sensor (`ppr.Plant.paper()`), sampled at "
+        "250 Hz, with each friction model's `paper()` preset (Table 1's levels). Steps from rest of "
+        f"{sizes} um, each in both directions, {s.trials_per_step} trials per step and cell; in every "
+        f"trial the static and Coulomb levels and the stiffness, forward and backward, are drawn "
+        f"uniformly within +-{s.variation:.0%} of the preset, independently. Trial i draws the same "
+        "step and the same relative friction values in every cell, so all controllers meet the same "
+        "tables.", "",
+        f"A trial *settles* when the true position stays within +-{s.tolerance * 1e3:g} um of the "
+        f"target from a time of at most {s.settled_within:g} s to the end of its {s.duration:g} s run. "
+        "The settled share counts every trial (a run that failed counts as not settled); its 95 % "
+        "interval is Wilson's. Settling percentiles are over all trials, a trial that never settles "
+        "counting as the latest ('never' when the percentile falls on one); overshoot (beyond the "
+        "target), |final error| and the longest stuck period (no change of the measured position "
+        "while the error is 1.5-4 um, `ppr.StepMetrics.longest_stuck`) over the finished runs.", "",
+        "## Results", "", c.table(), "",
+        "## Friction models", "",
+        markdown_table(("model", "class", "stepper", "parameters of the preset"), models), "",
+        "## Figures", "",
+        *(f"![{caption}]({name})\n\n*{caption}*\n" for name, _, caption in _FIGURES),
+        "Every trial is in `trials.csv` (units in the header), the table in `summary.json`.", "",
+    ])
+
+
+def write(c: Comparison, out: str | os.PathLike) -> Path:
+    """Write :data:`FILES` into the folder ``out``: assembled in a temporary folder beside it
+    and moved into place at the end (an existing ``out`` replaced), so an error or Ctrl-C
+    leaves nothing partial. Returns the folder.
+
+    Raises
+    ------
+    ppr.files.WriteError
+        ``out`` cannot be written.
+    """
+    target = Path(out)
+    with staged_folder(target) as staging:
+        for name, draw, _ in _FIGURES:
+            fig = draw(c)
+            atomic_write(staging / name, lambda f, fig=fig: fig.savefig(f, format="png", dpi=110))
+        md = markdown(c)
+        atomic_write(staging / "compare.md", md.encode())
+        atomic_write(staging / "compare.html", to_html(md, staging, "ppr compare").encode())
+        atomic_write(staging / "trials.csv", c.csv().encode())
+        summary = {"ppr_version": __version__, **c.to_json(),
+                   "friction_models": {m: {"class": type(presets.FRICTION_MODELS[m]()).__name__,
+                                           "stepper": FRICTION[m],
+                                           "parameters": dict(model_parameters(m, c.settings.variation))}
+                                       for m in c.friction}}
+        atomic_write(staging / "summary.json", json.dumps(json_safe(summary), indent=2).encode())
+    return target

@@ -1,0 +1,312 @@
+"""`ppr compare` and `ppr.compare`: controllers against friction models through the sweeps engine."""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import ppr
+from ppr import comparison
+from ppr.cli import main
+from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, compare, write
+from ppr.comparison.writer import FILES
+from ppr.presets import FRICTION_MODELS
+
+PNG = b"\x89PNG\r\n\x1a\n"
+#: A small configuration that runs in a few seconds: 2 built-in controllers x 2 models x 8 trials.
+TINY = dict(builtin=["PPR (Table 2)", "P (Eq. 10)"], friction=["lugre", "stiction_spring"],
+            steps=[0.01, 0.1], trials_per_step=2, progress=False)
+
+
+def p_control(t: float, r: float, y: float) -> float:
+    """A Python P controller: the built-in P (Eq. 10) bit for bit."""
+    return 1.0 * (r - y)
+
+
+def boom(t: float, r: float, y: float) -> float:
+    if t > 0.1:
+        raise RuntimeError("boom")
+    return 0.0
+
+
+def same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+@pytest.fixture(scope="module")
+def tiny() -> comparison.Comparison:
+    return compare(**TINY)
+
+
+# -- the API ---------------------------------------------------------------------------------
+
+def test_the_tiny_comparison_has_a_cell_per_controller_and_model(tiny):
+    assert [(c.controller, c.friction) for c in tiny.cells] == [
+        (a, b) for a in TINY["builtin"] for b in TINY["friction"]]
+    assert tiny.settings.trials_per_cell == 8 and len(tiny.trials) == 32
+    for cell in tiny.cells:
+        rows = tiny.rows(cell.controller, cell.friction)
+        assert cell.trials == len(rows) == 8
+        # both directions of every step, trials_per_step times each
+        assert sorted(rows["reference"].tolist()) == sorted([0.01, -0.01, 0.1, -0.1] * 2)
+
+
+def test_the_friction_levels_and_stiffness_are_drawn_within_ten_percent(tiny):
+    for model in TINY["friction"]:
+        preset = FRICTION_MODELS[model]()
+        rows = tiny.trials[tiny.trials["friction"] == model]
+        for name in VARIED_FIELDS:
+            v = rows[f"plant.friction.{name}"] / getattr(preset, name)
+            assert v.min() >= 0.9 and v.max() <= 1.1 and v.std() > 0, name
+
+
+def test_every_cell_is_recomputed_from_its_trials(tiny):
+    for cell in tiny.cells:
+        rows = tiny.rows(cell.controller, cell.friction)
+        t = rows["settling_time"]
+        settled = int(np.sum((rows["status"] == 0) & (t <= 2.0)))
+        assert cell.settled == settled and cell.share == settled / 8
+        assert cell.longest_stuck_max == rows["longest_stuck"].max()
+        never = np.where(np.isnan(t), np.inf, t)
+        median = np.sort(never)[3]  # inverted_cdf: the 4th of 8
+        assert (math.isnan(cell.settling_median) and math.isinf(median)) or cell.settling_median == median
+        assert cell.share_low <= cell.share <= cell.share_high
+
+
+def test_the_p_controller_never_settles_and_reads_never(tiny):
+    """P control stalls short of 1 um (Eq. 10's band): the table says "never", not nan."""
+    cell = tiny.cell("P (Eq. 10)", "lugre")
+    assert cell.settled == 0 and math.isnan(cell.settling_median) and math.isnan(cell.settling_p95)
+    row = next(line for line in tiny.table().splitlines() if line.startswith("| P (Eq. 10) | lugre"))
+    cells = [x.strip() for x in row.strip("|").split("|")]
+    assert cells[5:7] == ["never", "never"] and "nan" not in row
+    assert all(cells), row
+
+
+def test_a_trial_replays_to_its_row(tiny):
+    rows = tiny.rows("PPR (Table 2)", "stiction_spring")
+    m = tiny.replay("PPR (Table 2)", "stiction_spring", 3).step_metrics()
+    assert m.overshoot_abs == rows["overshoot_abs"][3] and m.final_error == rows["final_error"][3]
+
+
+def test_a_python_controller_appears_with_every_metric_and_matches_the_builtin():
+    """Run in two worker processes; the Python P controller's rows are the built-in P's."""
+    c = compare({"python P": p_control}, builtin=["P (Eq. 10)"], friction=["stiction_spring"],
+                steps=[0.02], trials_per_step=3, threads=2, progress=False)
+    assert c.controllers == ("P (Eq. 10)", "python P")
+    mine, builtin = c.rows("python P", "stiction_spring"), c.rows("P (Eq. 10)", "stiction_spring")
+    for name in mine.dtype.names:
+        if name != "controller":
+            assert same_bits(mine[name], builtin[name]), name
+    row = next(line for line in c.table().splitlines() if line.startswith("| python P |"))
+    assert len(row.strip("|").split("|")) == len(comparison.result.TABLE_HEADER)
+    assert all(x.strip() for x in row.strip("|").split("|"))
+
+
+def test_the_results_do_not_depend_on_the_thread_count():
+    one = compare(**TINY, threads=1)
+    two = compare(**TINY, threads=2)
+    assert same_bits(one.trials, two.trials)
+    assert one.cells == two.cells
+
+
+def test_an_exception_in_a_python_controller_propagates_naming_the_trial():
+    with pytest.raises(RuntimeError, match="boom") as info:
+        compare({"boom": boom}, builtin=[], friction=["lugre"], steps=[0.01], trials_per_step=1,
+                threads=1, progress=False)
+    assert any("sweep trial 0" in n for n in info.value.__notes__)
+
+
+def test_the_progress_callback_counts_every_trial():
+    seen = []
+    compare(builtin=["P (Eq. 10)"], friction=["lugre", "stiction_spring"], steps=[0.01],
+            trials_per_step=1, progress=lambda done, total: seen.append((done, total)))
+    assert seen[-1] == (4, 4) and [d for d, _ in seen] == sorted(d for d, _ in seen)
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    ({"builtin": ["PPR"]}, "builtin"),
+    ({"builtin": "PPR (Table 2)"}, "builtin"),
+    ({"builtin": []}, "builtin"),
+    ({"friction": ["coulomb"]}, "friction"),
+    ({"friction": []}, "friction"),
+    ({"friction": ["lugre", "lugre"]}, "friction"),
+    ({"steps": [0.0]}, "steps"),
+    ({"steps": []}, "steps"),
+    ({"steps": [math.nan]}, "steps"),
+    ({"trials_per_step": 0}, "trials_per_step"),
+    ({"trials_per_step": 1.5}, "trials_per_step"),
+    ({"variation": 1.0}, "variation"),
+    ({"variation": -0.1}, "variation"),
+    ({"duration": 0.0}, "duration"),
+    ({"settled_within": 3.0}, "settled_within"),
+    ({"tolerance": 0.0}, "tolerance"),
+    ({"seed": -1}, "seed"),
+    ({"threads": 0}, "threads"),
+    ({"controllers": [p_control]}, "controllers"),
+    ({"controllers": {"x": 3.0}}, "controllers['x']"),
+    ({"controllers": {"PPR (Table 2)": p_control}}, "controllers['PPR (Table 2)']"),
+    ({"controllers": {"": p_control}}, "controllers"),
+])
+def test_bad_input_names_the_parameter(kwargs, name):
+    with pytest.raises(ppr.InvalidParameter) as info:
+        compare(**{**TINY, **kwargs})
+    assert info.value.name == name
+    assert name.split("[")[0] in str(info.value)
+
+
+def test_an_unpicklable_python_controller_is_refused_before_any_trial():
+    with pytest.raises(ppr.InvalidParameter, match="picklable") as info:
+        compare({"lambda": lambda t, r, y: r - y}, **{**TINY, "builtin": []}, threads=2)
+    assert info.value.name == "controller"
+
+
+def test_the_registries_cover_the_issue():
+    assert set(FRICTION) == {"lugre", "elastoplastic", "stiction_spring", "gms"}
+    assert CONTROLLERS["PPR (Table 2)"]() == ppr.PPR.paper()
+    assert CONTROLLERS["PID (1, 10, 0.003)"]() == ppr.PID.paper()
+    assert math.isclose(STEP_SIZES[0], 5e-3) and math.isclose(STEP_SIZES[-1], 0.5)
+
+
+# -- writing ----------------------------------------------------------------------------------
+
+def test_write_leaves_nothing_on_an_error(tiny, tmp_path, monkeypatch):
+    def fail(c):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(comparison.writer, "markdown", fail)
+    out = tmp_path / "out"
+    with pytest.raises(KeyboardInterrupt):
+        write(tiny, out)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_replaces_an_existing_folder_whole(tiny, tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old.txt").write_text("old")
+    write(tiny, out)
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+
+
+# -- the command line -------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, str]:
+    """The real ``ppr compare --quick`` (about 30 s on 2 busy cores): its folder and stdout."""
+    out = tmp_path_factory.mktemp("compare") / "out"
+    stdout = io.StringIO()
+    with contextlib.redirect_stdout(stdout):
+        assert main(["compare", "--quick", "--out", str(out)]) == 0
+    return out, stdout.getvalue()
+
+
+def _table_rows(text: str) -> list[list[str]]:
+    lines = [line for line in text.splitlines() if line.startswith("| ")]
+    return [[c.strip() for c in line.strip().strip("|").split("|")] for line in lines[1:]
+            if not line.startswith("| controller")]
+
+
+def test_quick_writes_every_file(quick):
+    out, _ = quick
+    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    for name in FILES:
+        if name.endswith(".png"):
+            assert (out / name).read_bytes().startswith(PNG)
+    html = (out / "compare.html").read_text()
+    assert re.findall(r'src="([^"]*)"', html) and all(
+        s.startswith("data:image/png;base64,") for s in re.findall(r'src="([^"]*)"', html))
+
+
+def test_quick_prints_the_trial_counts_and_every_row_has_all_metrics(quick):
+    out, stdout = quick
+    cells = len(CONTROLLERS) * len(FRICTION)
+    per_step = comparison.quick_trials_per_step(cells)
+    per_cell = per_step * 2 * len(STEP_SIZES)
+    counts = (f"{len(CONTROLLERS)} controllers x {len(FRICTION)} friction models x {per_cell} trials "
+              f"({len(STEP_SIZES)} step sizes x 2 directions x {per_step}) = {per_cell * cells} trials")
+    assert counts in stdout and counts in (out / "compare.md").read_text()
+    for text in (stdout, (out / "compare.md").read_text()):
+        rows = _table_rows(text.split("## Friction models")[0])
+        assert len(rows) == cells
+        for row in rows:
+            assert len(row) == len(comparison.result.TABLE_HEADER) and all(row), row
+            assert "nan" not in row, row
+            assert row[2] == str(per_cell)
+
+
+def test_the_settled_share_is_recomputed_from_the_trial_csv(quick):
+    """An independent count from trials.csv (status and settling time) against summary.json
+    and the markdown table."""
+    out, _ = quick
+    with open(out / "trials.csv", newline="") as f:
+        reader = csv.DictReader(f)
+        assert "settling_time [s]" in reader.fieldnames and "reference [mm]" in reader.fieldnames
+        counts: dict[tuple[str, str], list[int]] = {}
+        for row in reader:
+            t = float(row["settling_time [s]"])
+            ok = row["status"] == "0" and t == t and t <= 2.0
+            n = counts.setdefault((row["controller"], row["friction"]), [0, 0])
+            n[0] += ok
+            n[1] += 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["cells"]) == len(counts)
+    table = {(r[0], r[1]): r for r in _table_rows((out / "compare.md").read_text().split("## Friction")[0])}
+    for cell in summary["cells"]:
+        settled, trials = counts[(cell["controller"], cell["friction"])]
+        assert (cell["settled"], cell["trials"]) == (settled, trials)
+        assert cell["share"] == settled / trials
+        assert table[(cell["controller"], cell["friction"])][4].startswith(f"{100 * settled / trials:.1f} (")
+
+
+def test_the_cli_refuses_an_output_that_is_a_file_before_any_work(tmp_path, capsys):
+    target = tmp_path / "file"
+    target.write_text("keep")
+    assert main(["compare", "--out", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert "--out" in err and "not a folder" in err
+    assert target.read_text() == "keep"
+    assert main(["compare", "--out", str(target / "sub")]) == 2
+    assert "--out" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, text", [
+    (["--trials-per-step", "0"], "--trials-per-step 0: must be >= 1"),
+    (["--threads", "0"], "--threads 0: must be >= 1"),
+    (["--seed", "-1"], "--seed -1: must be >= 0"),
+])
+def test_the_cli_refuses_bad_numbers(tmp_path, capsys, args, text):
+    assert main(["compare", "--out", str(tmp_path / "o"), *args]) == 2
+    assert text in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_cli_with_a_smaller_size_and_its_seed(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["compare", "--trials-per-step", "1", "--seed", "3", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["settings"]["seed"] == 3 and summary["settings"]["trials_per_step"] == 1
+    assert summary["trials"] == len(CONTROLLERS) * len(FRICTION) * 2 * len(STEP_SIZES)
+
+
+def test_the_cli_writes_nothing_when_interrupted(tmp_path, capsys, monkeypatch):
+    def interrupted(**kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(comparison, "compare", interrupted)
+    assert main(["compare", "--quick", "--out", str(tmp_path / "o")]) == 130
+    assert "interrupted; nothing written" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_method_write_is_the_writer(tiny, tmp_path):
+    assert tiny.write(tmp_path / "o") == tmp_path / "o"
+    assert (tmp_path / "o" / "trials.csv").read_text() == tiny.csv()

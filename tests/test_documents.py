@@ -2,24 +2,12 @@
 
 from __future__ import annotations
 
-import ast
 import base64
 import math
-from pathlib import Path
 
 import numpy as np
 
-from ppr import documents
 from ppr.documents import json_safe, to_html
-
-
-def test_documents_imports_only_the_standard_library():
-    tree = ast.parse(Path(documents.__file__).read_text())
-    modules = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    modules |= {n.module.split(".")[0] for n in ast.walk(tree)
-                if isinstance(n, ast.ImportFrom) and n.module and n.level == 0}
-    assert not any(isinstance(n, ast.ImportFrom) and n.level for n in ast.walk(tree))
-    assert modules <= {"__future__", "base64", "html", "math", "re", "pathlib", "typing"}, modules
 
 
 def test_json_safe_turns_nan_and_infinities_into_none_and_numpy_into_numbers():

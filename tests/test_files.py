@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import ast
 import os
 import stat
 from pathlib import Path
@@ -22,16 +21,6 @@ def umask(request):
 
 def mode(path: Path) -> int:
     return stat.S_IMODE(path.stat().st_mode)
-
-
-def test_only_the_standard_library_is_imported():
-    tree = ast.parse(Path(files.__file__).read_text())
-    imported = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    imported |= {n.module.split(".")[0] for n in ast.walk(tree)
-                 if isinstance(n, ast.ImportFrom) and n.module and n.level == 0}
-    assert not any(isinstance(n, ast.ImportFrom) and n.level for n in ast.walk(tree))
-    assert imported <= {"__future__", "contextlib", "os", "secrets", "shutil", "tempfile", "pathlib",
-                        "typing"}, imported
 
 
 def test_atomic_write_bytes_and_callback(tmp_path):

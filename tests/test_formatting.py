@@ -2,21 +2,9 @@
 
 from __future__ import annotations
 
-import ast
 import math
-from pathlib import Path
 
-from ppr import formatting
 from ppr.formatting import fmt, markdown_table, settling_text, with_unit
-
-
-def test_formatting_imports_only_the_standard_library():
-    tree = ast.parse(Path(formatting.__file__).read_text())
-    modules = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
-    modules |= {n.module.split(".")[0] for n in ast.walk(tree)
-                if isinstance(n, ast.ImportFrom) and n.module and n.level == 0}
-    assert not any(isinstance(n, ast.ImportFrom) and n.level for n in ast.walk(tree))
-    assert modules <= {"__future__", "math", "typing"}, modules
 
 
 def test_fmt_and_settling_never_show_a_time_for_nan():

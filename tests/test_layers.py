@@ -49,3 +49,14 @@ def test_no_parameter_module_imports_the_package_root(module):
         elif isinstance(node, ast.ImportFrom):
             absolute = node.level == 0 and (node.module or "").split(".")[0] == "ppr"
             assert not absolute and not (node.level and node.module is None), ast.unparse(node)
+
+
+@pytest.mark.parametrize("module", ["files", "formatting", "documents"])
+def test_the_bottom_utilities_import_only_the_standard_library(module):
+    """files, formatting and documents import nothing from ppr nor outside the standard library."""
+    tree = ast.parse((ROOT / "python" / "ppr" / f"{module}.py").read_text())
+    imported = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    imported |= {n.module.split(".")[0] for n in ast.walk(tree)
+                 if isinstance(n, ast.ImportFrom) and n.module and n.level == 0}
+    assert not any(isinstance(n, ast.ImportFrom) and n.level for n in ast.walk(tree))
+    assert imported <= set(sys.stdlib_module_names) | {"__future__"}, imported

@@ -310,3 +310,13 @@ def test_the_cli_writes_nothing_when_interrupted(tmp_path, capsys, monkeypatch):
 def test_the_method_write_is_the_writer(tiny, tmp_path):
     assert tiny.write(tmp_path / "o") == tmp_path / "o"
     assert (tmp_path / "o" / "trials.csv").read_text() == tiny.csv()
+
+
+def test_to_pandas_gives_the_cells_and_the_trials(tiny):
+    pytest.importorskip("pandas")
+    cells = tiny.to_pandas()
+    assert len(cells) == len(tiny.cells) and cells.attrs["units"]["settling_p95"] == "s"
+    assert cells["settled"].tolist() == [c.settled for c in tiny.cells]
+    trials = tiny.trials_to_pandas()
+    assert len(trials) == len(tiny.trials) and trials["settling_time"].isna().sum() == np.isnan(
+        tiny.trials["settling_time"]).sum()

@@ -41,8 +41,9 @@ _COMPARE_HELP = (
     "error and the longest stuck period. Writes compare.md, compare.html (self-contained), "
     "trials.csv (every trial, units in the header), summary.json and the figures "
     "settling_times.png and success_map.png into --out. The full run is "
-    f"{_FULL} trials per controller and model ({_FULL * _CELLS} in all), about 11 times the "
-    "quick run; --quick took 29 s on 2 cores under a load of 8. A progress bar shows on a terminal; a failed or interrupted run writes "
+    f"{_FULL} trials per controller and model ({_FULL * _CELLS} in all), measured at 5 min 7 s "
+    "on 2 cores under a load of 7-9 (2 min 18 s of CPU); --quick (about a tenth of the trials) "
+    "29 s under a load of 8 (12 s of CPU). A progress bar shows on a terminal; a failed or interrupted run writes "
     "nothing. Controllers written in Python: ppr.compare(controllers={name: controller}).")
 
 

@@ -16,7 +16,7 @@ import pytest
 import ppr
 from ppr import comparison
 from ppr.cli import main
-from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, compare, write
+from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, command, compare, write
 from ppr.comparison.writer import FILES
 from ppr.presets import FRICTION_MODELS
 
@@ -301,7 +301,7 @@ def test_the_cli_writes_nothing_when_interrupted(tmp_path, capsys, monkeypatch):
     def interrupted(**kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(comparison, "compare", interrupted)
+    monkeypatch.setattr(command, "compare", interrupted)
     assert main(["compare", "--quick", "--out", str(tmp_path / "o")]) == 130
     assert "interrupted; nothing written" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []

@@ -8,8 +8,9 @@ import math
 import sys
 from typing import TYPE_CHECKING, Sequence
 
-from . import comparison, presets
+from . import presets
 from ._core import __version__
+from .comparison import command as compare_command
 from .controllers import PID, PPR
 from .errors import InvalidParameter, SweepChunkFailed
 from .files import WriteError, atomic_write, check_writable, spare_path
@@ -26,25 +27,6 @@ _FRICTION = presets.FRICTION_MODELS
 _PRESET_HELP = ("the simulated table, a name of ppr.presets: paper (Table 1 as printed, LuGre "
                 "friction; the default) or a friction family calibrated to the claims C1-C7: "
                 + ", ".join(presets.names()[1:]))
-
-
-_CELLS = len(comparison.CONTROLLERS) * len(comparison.FRICTION)
-_QUICK = comparison.quick_trials_per_step(_CELLS)
-_FULL = comparison.FULL_TRIALS_PER_STEP * 2 * len(comparison.STEP_SIZES)
-_COMPARE_HELP = (
-    "Run every built-in controller (" + ", ".join(comparison.CONTROLLERS) + ") on Table 1's "
-    "plant with each friction model (" + ", ".join(comparison.FRICTION) + "; their paper() "
-    f"presets), steps of 5 um to 0.5 mm ({len(comparison.STEP_SIZES)} sizes, both directions) "
-    "and every friction level and stiffness drawn within +-10 %, through the sweeps engine. Per "
-    "controller and model: the share of trials that reach and keep |e| <= 1 um within 2 s (2.5 s "
-    "runs, every trial counted), median and 95th-percentile settling time, overshoot, final "
-    "error and the longest stuck period. Writes compare.md, compare.html (self-contained), "
-    "trials.csv (every trial, units in the header), summary.json and the figures "
-    "settling_times.png and success_map.png into --out. The full run is "
-    f"{_FULL} trials per controller and model ({_FULL * _CELLS} in all), measured at 5 min 7 s "
-    "on 2 cores under a load of 7-9 (2 min 18 s of CPU); --quick (about a tenth of the trials) "
-    "29 s under a load of 8 (12 s of CPU). A progress bar shows on a terminal; a failed or interrupted run writes "
-    "nothing. Controllers written in Python: ppr.compare(controllers={name: controller}).")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -149,27 +131,7 @@ def _parser() -> argparse.ArgumentParser:
                      "(exit code 1) and writes nothing")
     swp.add_argument("--chunk-size", type=int, metavar="N",
                      help="trials per chunk (default: 1000; does not change the results)")
-    cmp = sub.add_parser(
-        "compare",
-        help="which controller for which table: every built-in controller on every friction "
-        "model (Monte Carlo); writes tables and figures",
-        description=_COMPARE_HELP,
-    )
-    cmp.add_argument("--out", default="ppr-compare", metavar="DIR",
-                     help="output folder, replaced if it exists; checked before the run "
-                     "(default: ppr-compare)")
-    cmp.add_argument("--quick", action="store_true",
-                     help=f"the quick run: {comparison.QUICK_TRIAL_BUDGET} trials shared among "
-                     f"the controllers and models ({_QUICK} per signed step with the "
-                     f"{_CELLS} built-in cells), within a minute on 2 cores")
-    cmp.add_argument("--trials-per-step", type=int, metavar="N",
-                     help=f"trials per signed step, controller and model (default: "
-                     f"{comparison.FULL_TRIALS_PER_STEP}; --quick: {_QUICK}); for smaller or "
-                     "larger runs")
-    cmp.add_argument("--seed", type=int, default=0, help="seed of the trials (default: 0)")
-    cmp.add_argument("--threads", type=int, metavar="N",
-                     help="threads of the Rust engine (default: all cores; the results do not "
-                     "depend on it)")
+    compare_command.add_parser(sub)
     cal = sub.add_parser(
         "calibrate",
         help="calibrate a friction family to the paper's seven claims (needs scipy)",
@@ -397,38 +359,12 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from .comparison import CONTROLLERS, FRICTION, compare, quick_trials_per_step, write
-
-    def fail(message: str, code: int = 2) -> int:
-        print(f"ppr compare: error: {message}", file=sys.stderr)
-        return code
-
-    for option, value in (("--trials-per-step", args.trials_per_step), ("--threads", args.threads)):
-        if value is not None and value < 1:
-            return fail(f"{option} {value}: must be >= 1")
-    if args.seed < 0:
-        return fail(f"--seed {args.seed}: must be >= 0")
     try:
-        check_writable(args.out, folder=True)
-    except WriteError as exc:
-        return fail(f"--out {exc}")
-    per_step = args.trials_per_step
-    if per_step is None:
-        per_step = quick_trials_per_step(len(CONTROLLERS) * len(FRICTION)) if args.quick else None
-    options = {} if per_step is None else {"trials_per_step": per_step}
-    try:
-        result = compare(seed=args.seed, threads=args.threads, **options)
-        print(f"{result.counts}; trials run in {result.seconds:.1f} s")
-        print(result.table())
-        folder = write(result, args.out)
-    except KeyboardInterrupt:
-        return fail("interrupted; nothing written", code=130)
+        return compare_command.run(args)
     except WriteError:
         raise
     except OSError as exc:  # the folder went away or became read-only during the run
         raise WriteError(args.out, _one_line(exc)) from exc
-    print(f"wrote {folder}/compare.md, compare.html, trials.csv, summary.json and 2 figures")
-    return 0
 
 
 def _rescue(result: "SweepResult", out: str) -> str:

@@ -320,3 +320,11 @@ def test_to_pandas_gives_the_cells_and_the_trials(tiny):
     trials = tiny.trials_to_pandas()
     assert len(trials) == len(tiny.trials) and trials["settling_time"].isna().sum() == np.isnan(
         tiny.trials["settling_time"]).sum()
+
+
+def test_a_builtin_object_passed_in_runs_in_the_core_like_the_registry_entry():
+    c = compare({"P again": ppr.PID(kp=1.0)}, builtin=["P (Eq. 10)"], friction=["lugre"],
+                steps=[0.05], trials_per_step=2, progress=False)
+    mine, builtin = c.rows("P again", "lugre"), c.rows("P (Eq. 10)", "lugre")
+    assert all(same_bits(mine[n], builtin[n]) for n in mine.dtype.names if n != "controller")
+    assert c.cell("P again", "lugre").settled == c.cell("P (Eq. 10)", "lugre").settled

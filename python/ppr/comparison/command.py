@@ -30,9 +30,9 @@ DESCRIPTION = (
     "settling_times.png and success_map.png into --out. The full run is "
     f"{FULL} trials per controller and model ({FULL * CELLS} in all), measured at 5 min 7 s "
     "on 2 cores under a load of 7-9 (2 min 18 s of CPU); --quick (about a tenth of the "
-    "trials) 29 s under a load of 8 (12 s of CPU). A progress bar shows on a terminal; a failed "
-    "or interrupted run writes nothing. Controllers written in Python: "
-    "ppr.compare(controllers={name: controller}).")
+    "trials) 29 s under a load of 8, 20 s under a load of 5 (12 s of CPU). A progress bar "
+    "shows on a terminal; a failed or interrupted run writes nothing. Controllers written in "
+    "Python: ppr.compare(controllers={name: controller}).")
 
 
 def add_parser(subcommands: Any) -> argparse.ArgumentParser:

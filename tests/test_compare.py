@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -115,7 +116,8 @@ def test_the_results_do_not_depend_on_the_thread_count():
     one = compare(**TINY, threads=1)
     two = compare(**TINY, threads=2)
     assert same_bits(one.trials, two.trials)
-    assert one.cells == two.cells
+    np.testing.assert_equal([dataclasses.asdict(c) for c in one.cells],  # NaN equals NaN
+                            [dataclasses.asdict(c) for c in two.cells])
 
 
 def test_an_exception_in_a_python_controller_propagates_naming_the_trial():

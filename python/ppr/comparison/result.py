@@ -204,7 +204,8 @@ class Comparison:
         return write(self, out)
 
     def to_json(self) -> dict[str, Any]:
-        """The summary: settings, counts, cells (keys with units), run time."""
+        """The summary: settings, counts, cells (keys with units), run time; for JSON (a NaN,
+        "never" or no value, is written as null by :func:`ppr.documents.json_safe`)."""
         s = self.settings
         return {"settings": {"steps_mm": list(s.steps), "trials_per_step": s.trials_per_step,
                              "trials_per_cell": s.trials_per_cell, "variation": s.variation,

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Sequence
 
 from . import presets
 from ._core import __version__
+from .comparison import command as compare_command
 from .controllers import PID, PPR
 from .errors import InvalidParameter, SweepChunkFailed
 from .files import WriteError, atomic_write, check_writable, spare_path
@@ -130,6 +131,7 @@ def _parser() -> argparse.ArgumentParser:
                      "(exit code 1) and writes nothing")
     swp.add_argument("--chunk-size", type=int, metavar="N",
                      help="trials per chunk (default: 1000; does not change the results)")
+    compare_command.add_parser(sub)
     cal = sub.add_parser(
         "calibrate",
         help="calibrate a friction family to the paper's seven claims (needs scipy)",
@@ -356,6 +358,15 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _compare(args: argparse.Namespace) -> int:
+    try:
+        return compare_command.run(args)
+    except WriteError:
+        raise
+    except OSError as exc:  # the folder went away or became read-only during the run
+        raise WriteError(args.out, _one_line(exc)) from exc
+
+
 def _rescue(result: "SweepResult", out: str) -> str:
     """Save a finished sweep that ``out`` could not take to a new file in the system temp
     folder; says where (or that this failed too)."""
@@ -388,6 +399,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _reproduce(args)
         if args.command == "sweep":
             return _sweep(args)
+        if args.command == "compare":
+            return _compare(args)
         if args.command == "calibrate":
             from .fidelity.command import run
 

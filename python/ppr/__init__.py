@@ -28,6 +28,7 @@ from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, Si
                           Summary, SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
 from .simulation import SIGNALS, SimulationResult, StepMetrics, simulate
+from .pulse_compensators import ImpulsiveControl, VariablePPR
 
 __all__ = [
     "__version__",
@@ -73,4 +74,6 @@ __all__ = [
     "Truncated",
     "Choice",
     "Grid",
+    "VariablePPR",
+    "ImpulsiveControl",
 ]

@@ -204,8 +204,9 @@ _ALLOWED = ("ppr.PID, ppr.PPR, ppr.OpenLoop, an object with step(reference, meas
 
 
 def is_builtin(controller: Any) -> bool:
-    """Whether ``controller`` is one of ppr's parameter objects (run by the Rust core alone)."""
-    return isinstance(controller, (PID, PPR, OpenLoop))
+    """Whether ``controller`` is one of ppr's parameter objects (run by the Rust core alone):
+    these, and the compensators of :mod:`ppr.pulse_compensators` (all have :meth:`stepper`)."""
+    return isinstance(controller, (PID, PPR, OpenLoop, _Steppable))
 
 
 def python_controller(controller: Any) -> tuple[Callable[..., Any], bool, Any]:

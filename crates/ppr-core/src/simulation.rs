@@ -385,6 +385,8 @@ impl LoopController for AnyController {
             AnyController::Pid(c) => Single(c).run(stepper, run),
             AnyController::Ppr(c) => Single(c).run(stepper, run),
             AnyController::OpenLoop(c) => Single(c).run(stepper, run),
+            AnyController::VariablePpr(c) => Single(c).run(stepper, run),
+            AnyController::Impulsive(c) => Single(c).run(stepper, run),
         }
     }
 }

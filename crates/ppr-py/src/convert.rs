@@ -2,7 +2,9 @@
 //! only: every range check lives in `ppr-core`.
 
 use crate::errors::CoreError;
-use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
+use ppr_core::controller::{
+    DerivativeOn, ImpulsiveParams, PidParams, PprParams, RampReset, VariablePprParams,
+};
 use ppr_core::friction::{
     Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, Levels, LuGre, StictionSpring,
 };
@@ -256,7 +258,23 @@ pub fn plant(obj: &Bound<'_, PyAny>) -> PyResult<Plant> {
     })
 }
 
-/// `ppr.PID`, `ppr.PPR` or `ppr.OpenLoop`.
+/// The PPR fields of `ppr.PPR` (and of the PPR variants).
+fn ppr_params(obj: &Bound<'_, PyAny>) -> PyResult<PprParams> {
+    let o = "controller";
+    let name = obj.getattr("ramp_reset")?.extract::<String>()?;
+    let ramp_reset = RampReset::from_name(&name).map_err(CoreError)?;
+    Ok(PprParams {
+        kp: number(obj, o, "kp")?,
+        stick_velocity: number(obj, o, "stick_velocity")?,
+        pulse_error_limit: number(obj, o, "pulse_error_limit")?,
+        target_tolerance: number(obj, o, "target_tolerance")?,
+        pulse_level: number(obj, o, "pulse_level")?,
+        ramp_slope: number(obj, o, "ramp_slope")?,
+        ramp_reset,
+    })
+}
+
+/// `ppr.PID`, `ppr.PPR`, `ppr.OpenLoop` or one of the compensators of `ppr.pulse_compensators`.
 pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
     let o = "controller";
     match kind(obj)?.as_str() {
@@ -270,19 +288,7 @@ pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
                 derivative,
             }))
         }
-        "ppr" => {
-            let name = obj.getattr("ramp_reset")?.extract::<String>()?;
-            let ramp_reset = RampReset::from_name(&name).map_err(CoreError)?;
-            Ok(ControllerSpec::Ppr(PprParams {
-                kp: number(obj, o, "kp")?,
-                stick_velocity: number(obj, o, "stick_velocity")?,
-                pulse_error_limit: number(obj, o, "pulse_error_limit")?,
-                target_tolerance: number(obj, o, "target_tolerance")?,
-                pulse_level: number(obj, o, "pulse_level")?,
-                ramp_slope: number(obj, o, "ramp_slope")?,
-                ramp_reset,
-            }))
-        }
+        "ppr" => Ok(ControllerSpec::Ppr(ppr_params(obj)?)),
         "open_loop" => Ok(ControllerSpec::OpenLoop(
             obj.getattr("voltages")?
                 .extract::<Vec<f64>>()
@@ -292,6 +298,21 @@ pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
                     )
                 })?,
         )),
+        "variable_ppr" => Ok(ControllerSpec::VariablePpr(VariablePprParams {
+            base: ppr_params(obj)?,
+            pulse_start: number(obj, o, "pulse_start")?,
+            pulse_growth: number(obj, o, "pulse_growth")?,
+        })),
+        "impulsive" => Ok(ControllerSpec::Impulsive(ImpulsiveParams {
+            kp: number(obj, o, "kp")?,
+            kd: number(obj, o, "kd")?,
+            switch_error: number(obj, o, "switch_error")?,
+            tolerance: number(obj, o, "tolerance")?,
+            pulse_height: number(obj, o, "pulse_height")?,
+            model_gain: number(obj, o, "model_gain")?,
+            model_offset: number(obj, o, "model_offset")?,
+            stop_time: number(obj, o, "stop_time")?,
+        })),
         other => Err(PyTypeError::new_err(format!(
             "controller must be ppr.PID, ppr.PPR or ppr.OpenLoop, got kind {other:?}"
         ))),

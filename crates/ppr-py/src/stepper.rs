@@ -59,6 +59,7 @@ impl ControllerStepper {
     fn ramp(&self) -> Option<f64> {
         match &self.controller {
             AnyController::Ppr(c) => Some(c.ramp()),
+            AnyController::VariablePpr(c) => Some(c.ramp()),
             _ => None,
         }
     }

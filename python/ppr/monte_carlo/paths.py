@@ -57,6 +57,8 @@ UNITS: dict[str, str] = {
     "target_tolerance": "mm",
     "pulse_level": "V",
     "ramp_slope": "V/sample",
+    "pulse_start": "V",
+    "pulse_growth": "V/sample",
 }
 
 

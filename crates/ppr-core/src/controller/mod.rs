@@ -3,13 +3,18 @@
 //! The same code runs in simulation and against a real axis: build an [`AnyController`] from
 //! a [`ControllerSpec`] and the sample period, and call [`Controller::step`] once per sample.
 
+mod impulsive;
 mod open_loop;
 mod pid;
 mod ppr;
+mod variable_ppr;
 
+pub use impulsive::{Impulsive, ImpulsiveParams};
 pub use open_loop::OpenLoop;
 pub use pid::{DerivativeOn, Pid, PidParams};
+pub use ppr::{FixedLevel, PulseLevel};
 pub use ppr::{Ppr, PprParams, RampReset, Region};
+pub use variable_ppr::{GrowingLevel, VariablePpr, VariablePprParams};
 
 use crate::error::{Result, positive};
 
@@ -34,6 +39,10 @@ pub enum ControllerSpec {
     Ppr(PprParams),
     /// A voltage sequence played one value per sample (V), the last value held.
     OpenLoop(Vec<f64>),
+    /// PPR with a pulse level that grows while the axis stays stuck.
+    VariablePpr(VariablePprParams),
+    /// Impulsive (pulse-width) control after Yang and Tomizuka (1988).
+    Impulsive(ImpulsiveParams),
 }
 
 impl ControllerSpec {
@@ -43,6 +52,8 @@ impl ControllerSpec {
             ControllerSpec::Pid(p) => p.validate(),
             ControllerSpec::Ppr(p) => p.validate(),
             ControllerSpec::OpenLoop(v) => open_loop::validate(v),
+            ControllerSpec::VariablePpr(p) => p.validate(),
+            ControllerSpec::Impulsive(p) => p.validate(),
         }
     }
 
@@ -54,6 +65,12 @@ impl ControllerSpec {
             ControllerSpec::Pid(p) => AnyController::Pid(Pid::new(*p, sample_period)),
             ControllerSpec::Ppr(p) => AnyController::Ppr(Ppr::new(*p, sample_period)),
             ControllerSpec::OpenLoop(v) => AnyController::OpenLoop(OpenLoop::new(v.clone())),
+            ControllerSpec::VariablePpr(p) => {
+                AnyController::VariablePpr(Ppr::variable(*p, sample_period))
+            }
+            ControllerSpec::Impulsive(p) => {
+                AnyController::Impulsive(Impulsive::new(*p, sample_period))
+            }
         })
     }
 }
@@ -68,6 +85,10 @@ pub enum AnyController {
     Ppr(Ppr),
     /// Open loop.
     OpenLoop(OpenLoop),
+    /// PPR with a growing pulse level.
+    VariablePpr(VariablePpr),
+    /// Impulsive control.
+    Impulsive(Impulsive),
 }
 
 impl Controller for AnyController {
@@ -77,6 +98,8 @@ impl Controller for AnyController {
             AnyController::Pid(c) => c.step(reference, measured),
             AnyController::Ppr(c) => c.step(reference, measured),
             AnyController::OpenLoop(c) => c.step(reference, measured),
+            AnyController::VariablePpr(c) => c.step(reference, measured),
+            AnyController::Impulsive(c) => c.step(reference, measured),
         }
     }
 
@@ -85,6 +108,8 @@ impl Controller for AnyController {
             AnyController::Pid(c) => c.region(),
             AnyController::Ppr(c) => c.region(),
             AnyController::OpenLoop(c) => c.region(),
+            AnyController::VariablePpr(c) => c.region(),
+            AnyController::Impulsive(c) => c.region(),
         }
     }
 
@@ -93,6 +118,8 @@ impl Controller for AnyController {
             AnyController::Pid(c) => c.reset(),
             AnyController::Ppr(c) => c.reset(),
             AnyController::OpenLoop(c) => c.reset(),
+            AnyController::VariablePpr(c) => c.reset(),
+            AnyController::Impulsive(c) => c.reset(),
         }
     }
 }

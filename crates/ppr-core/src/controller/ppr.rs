@@ -102,22 +102,57 @@ impl PprParams {
     }
 }
 
+/// The pulse level `u_PL` of region I (Eq. 15), as a law the PPR state machine is generic
+/// over: Table 2's constant level ([`FixedLevel`]) or a variable one
+/// ([`super::GrowingLevel`]).
+pub trait PulseLevel: Clone + std::fmt::Debug {
+    /// The level (V, >= 0) of this region-I sample; `params` are the machine's.
+    fn pulse(&mut self, params: &PprParams) -> f64;
+    /// A sample outside region I (the pulse, if any, has ended).
+    fn rest(&mut self);
+    /// Back to the state before the first sample.
+    fn reset(&mut self);
+}
+
+/// Table 2's law: `u_PL` = `PprParams::pulse_level` at every region-I sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FixedLevel;
+
+impl PulseLevel for FixedLevel {
+    #[inline(always)]
+    fn pulse(&mut self, params: &PprParams) -> f64 {
+        params.pulse_level
+    }
+    #[inline(always)]
+    fn rest(&mut self) {}
+    fn reset(&mut self) {}
+}
+
 /// The PPR state machine. Each call to [`Controller::step`] estimates the speed by Eq. (6),
 /// picks the region and applies its law; successive region-I samples form the variable-width
-/// pulse of Sec. 3.4.
+/// pulse of Sec. 3.4. The pulse level comes from the law `L` (Table 2's constant by default).
 #[derive(Debug, Clone)]
-pub struct Ppr {
+pub struct Ppr<L: PulseLevel = FixedLevel> {
     params: PprParams,
+    level: L,
     velocity: VelocityEstimator,
     ramp: f64,
     region: Region,
 }
 
-impl Ppr {
+impl Ppr<FixedLevel> {
     /// A controller at rest for sample period `sample_period` (s).
     pub fn new(params: PprParams, sample_period: f64) -> Self {
+        Ppr::with_level(params, FixedLevel, sample_period)
+    }
+}
+
+impl<L: PulseLevel> Ppr<L> {
+    /// A controller at rest with pulse-level law `level`, for sample period `sample_period` (s).
+    pub fn with_level(params: PprParams, level: L, sample_period: f64) -> Self {
         Ppr {
             params,
+            level,
             velocity: VelocityEstimator::new(sample_period),
             ramp: 0.0,
             region: Region::Target,
@@ -135,7 +170,7 @@ impl Ppr {
     }
 }
 
-impl Controller for Ppr {
+impl<L: PulseLevel> Controller for Ppr<L> {
     #[inline]
     fn step(&mut self, reference: f64, measured: f64) -> f64 {
         let p = &self.params;
@@ -144,6 +179,7 @@ impl Controller for Ppr {
         let abs_error = error.abs();
         let proportional = p.kp * error;
         if exceeds(speed.abs(), p.stick_velocity) {
+            self.level.rest();
             self.region = Region::Proportional;
             if p.ramp_reset == RampReset::Motion {
                 self.ramp = 0.0;
@@ -154,12 +190,14 @@ impl Controller for Ppr {
             if p.ramp_reset != RampReset::Never {
                 self.ramp = 0.0;
             }
-            proportional + p.pulse_level * sign(error)
+            proportional + self.level.pulse(p) * sign(error)
         } else if exceeds(abs_error, p.target_tolerance) {
+            self.level.rest();
             self.region = Region::Ramp;
             self.ramp += sign(error) * p.ramp_slope;
             proportional + self.ramp
         } else {
+            self.level.rest();
             self.region = Region::Target;
             proportional + self.ramp
         }
@@ -171,6 +209,7 @@ impl Controller for Ppr {
 
     fn reset(&mut self) {
         self.velocity.reset();
+        self.level.reset();
         self.ramp = 0.0;
         self.region = Region::Target;
     }

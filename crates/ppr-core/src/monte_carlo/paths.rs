@@ -67,6 +67,26 @@ const PPR: [&str; 6] = [
     "pulse_level",
     "ramp_slope",
 ];
+const VARIABLE_PPR: [&str; 8] = [
+    "kp",
+    "stick_velocity",
+    "pulse_error_limit",
+    "target_tolerance",
+    "pulse_level",
+    "ramp_slope",
+    "pulse_start",
+    "pulse_growth",
+];
+const IMPULSIVE: [&str; 8] = [
+    "kp",
+    "kd",
+    "switch_error",
+    "tolerance",
+    "pulse_height",
+    "model_gain",
+    "model_offset",
+    "stop_time",
+];
 
 /// The plant, controller and step size of one trial: what the paths address.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,6 +134,8 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
         ControllerSpec::Pid(_) => &PID,
         ControllerSpec::Ppr(_) => &PPR,
         ControllerSpec::OpenLoop(_) => &[],
+        ControllerSpec::VariablePpr(_) => &VARIABLE_PPR,
+        ControllerSpec::Impulsive(_) => &IMPULSIVE,
     };
     out.extend(fields.iter().map(|f| format!("controller.{f}")));
     out.push("reference".into());
@@ -241,6 +263,22 @@ fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
             (ControllerSpec::Ppr(p), "target_tolerance") => &mut p.target_tolerance,
             (ControllerSpec::Ppr(p), "pulse_level") => &mut p.pulse_level,
             (ControllerSpec::Ppr(p), "ramp_slope") => &mut p.ramp_slope,
+            (ControllerSpec::VariablePpr(p), "kp") => &mut p.base.kp,
+            (ControllerSpec::VariablePpr(p), "stick_velocity") => &mut p.base.stick_velocity,
+            (ControllerSpec::VariablePpr(p), "pulse_error_limit") => &mut p.base.pulse_error_limit,
+            (ControllerSpec::VariablePpr(p), "target_tolerance") => &mut p.base.target_tolerance,
+            (ControllerSpec::VariablePpr(p), "pulse_level") => &mut p.base.pulse_level,
+            (ControllerSpec::VariablePpr(p), "ramp_slope") => &mut p.base.ramp_slope,
+            (ControllerSpec::VariablePpr(p), "pulse_start") => &mut p.pulse_start,
+            (ControllerSpec::VariablePpr(p), "pulse_growth") => &mut p.pulse_growth,
+            (ControllerSpec::Impulsive(p), "kp") => &mut p.kp,
+            (ControllerSpec::Impulsive(p), "kd") => &mut p.kd,
+            (ControllerSpec::Impulsive(p), "switch_error") => &mut p.switch_error,
+            (ControllerSpec::Impulsive(p), "tolerance") => &mut p.tolerance,
+            (ControllerSpec::Impulsive(p), "pulse_height") => &mut p.pulse_height,
+            (ControllerSpec::Impulsive(p), "model_gain") => &mut p.model_gain,
+            (ControllerSpec::Impulsive(p), "model_offset") => &mut p.model_offset,
+            (ControllerSpec::Impulsive(p), "stop_time") => &mut p.stop_time,
             _ => return None,
         }));
     }
@@ -377,6 +415,14 @@ mod tests {
             target(
                 Friction::Gms(Gms::paper()),
                 ControllerSpec::Ppr(PprParams::paper()),
+            ),
+            target(
+                Friction::LuGre(LuGre::paper()),
+                ControllerSpec::VariablePpr(crate::controller::VariablePprParams::paper_tuned()),
+            ),
+            target(
+                Friction::LuGre(LuGre::paper()),
+                ControllerSpec::Impulsive(crate::controller::ImpulsiveParams::paper_tuned()),
             ),
         ]
     }

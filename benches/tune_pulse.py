@@ -13,10 +13,12 @@ choice and a per-step table against Table 2's ``ppr.PPR.paper()``.
 
 ``impulsive``: ``ppr.ImpulsiveControl``. For each pulse height of HEIGHT_GRID the
 pulse-displacement model is identified on the plant (``identify_pulse_model``, widths 1-5
-samples); then a grid over the PD gain, the switch error and the stop time (tolerance
-0.5 um, ``kd`` 0). Objective: the largest 1 um settling time over the paper's six steps
-(never settled = inf), then the largest over all 18, then overshoot. Prints the models, the
-best candidates, the choice and its per-step table against Table 2's PPR.
+samples); then a grid over the PD gains, the switch error and the stop time (tolerance
+0.5 um). Objective: among the candidates that overshoot at most 1.5 um (the paper's C2
+bound for PPR) on the paper's six steps, the smallest largest 1 um settling time over the
+six (never settled = inf), then the largest over all 18, then overshoot. Prints the models,
+the best candidates, the choice and its per-step table against Table 2's PPR and its own PD
+law alone.
 """
 
 from __future__ import annotations
@@ -87,10 +89,13 @@ def tune_variable() -> ppr.VariablePPR:
     return chosen
 
 
-HEIGHT_GRID = [0.05, 0.06, 0.07, 0.08, 0.1]
+HEIGHT_GRID = [0.05, 0.06, 0.07, 0.08]
 KP_GRID = [1.0, 2.0, 3.0]
-SWITCH_GRID = [0.01, 0.02, 0.04, 0.07]
-STOP_GRID = [0.008, 0.02, 0.04]
+KD_GRID = [0.01, 0.02, 0.04]
+SWITCH_GRID = [0.02, 0.04, 0.07]
+STOP_GRID = [0.008, 0.02]
+#: The overshoot bound of the objective, mm: the paper's claim for PPR (C2, 1.5 um).
+OVERSHOOT_BOUND = 1.5e-3
 
 
 def tune_impulsive() -> ppr.ImpulsiveControl:
@@ -104,36 +109,43 @@ def tune_impulsive() -> ppr.ImpulsiveControl:
         models[h] = m
         travel = ", ".join(f"{d * 1e3:.2f}" for d in m.displacements)
         print(f"h {h:.3f} V: travel (um) for widths {m.widths}: {travel}; "
-              f"a = {m.gain * 1e3:.3f} um/sample^2, b = {m.offset * 1e3:+.3f} um, "
+              f"a = {m.gain * 1e3:.4f} um/sample^2, b = {m.offset * 1e3:+.4f} um, "
               f"worst misfit {m.residual * 1e3:.2f} um")
-    print("grid: height x kp (V/mm) " + str(KP_GRID) + " x switch_error (mm) " + str(SWITCH_GRID)
-          + " x stop_time (s) " + str(STOP_GRID) + "; kd 0, tolerance 0.5 um")
-    print("objective: largest settling over the paper's six (s), then over all 18, then overshoot")
+    print(f"grid: height {HEIGHT_GRID} x kp (V/mm) {KP_GRID} x kd (V s/mm) {KD_GRID} x "
+          f"switch_error (mm) {SWITCH_GRID} x stop_time (s) {STOP_GRID}; tolerance 0.5 um")
+    print(f"objective: among candidates overshooting at most {OVERSHOOT_BOUND * 1e3} um on the "
+          "paper's six steps, the smallest largest settling time over the six (s); then over all 18")
     scored = []
     for h, m in models.items():
         for kp in KP_GRID:
-            for switch in SWITCH_GRID:
-                for stop in STOP_GRID:
-                    c = ppr.ImpulsiveControl.from_model(m, kp=kp, kd=0.0, switch_error=switch,
-                                                        tolerance=0.5e-3, stop_time=stop)
-                    try:
-                        metrics = step_metrics(c)
-                    except ppr.SimulationDiverged:
-                        continue
-                    paper_t, _ = worst(metrics[:6])
-                    all_t, over = worst(metrics)
-                    scored.append(((paper_t, all_t, over), c))
+            for kd in KD_GRID:
+                for switch in SWITCH_GRID:
+                    for stop in STOP_GRID:
+                        c = ppr.ImpulsiveControl.from_model(m, kp=kp, kd=kd, switch_error=switch,
+                                                            tolerance=0.5e-3, stop_time=stop)
+                        try:
+                            six = step_metrics(c, PAPER_STEPS)
+                        except ppr.SimulationDiverged:
+                            continue
+                        paper_t, paper_over = worst(six)
+                        if paper_over > OVERSHOOT_BOUND:
+                            continue
+                        all_t, over = worst(six + step_metrics(c, UNTESTED_STEPS))
+                        scored.append(((paper_t, all_t, over), c))
     scored.sort(key=lambda sc: sc[0])
-    print(f"{len(scored)} candidates; the best ten:")
-    print(f"{'height':>7} {'kp':>4} {'switch mm':>9} {'stop s':>7}  {'six s':>7} {'all s':>7} {'over um':>8}")
+    print(f"{len(scored)} candidates within the bound; the best ten:")
+    print(f"{'height':>7} {'kp':>4} {'kd':>6} {'switch mm':>9} {'stop s':>7}  {'six s':>7} "
+          f"{'all s':>7} {'over um':>8}")
     for (paper_t, all_t, over), c in scored[:10]:
-        print(f"{c.pulse_height:7.3f} {c.kp:4.1f} {c.switch_error:9.3f} {c.stop_time:7.3f}  "
-              f"{paper_t:7.3f} {all_t:7.3f} {over * 1e3:8.2f}")
+        print(f"{c.pulse_height:7.3f} {c.kp:4.1f} {c.kd:6.3f} {c.switch_error:9.3f} "
+              f"{c.stop_time:7.3f}  {paper_t:7.3f} {all_t:7.3f} {over * 1e3:8.2f}")
     (paper_t, all_t, over), chosen = scored[0]
-    print(f"chosen: {chosen}")
+    print(f"chosen: {chosen!r}")
     print(f"  largest settling: paper six {paper_t:.3f} s, all 18 {all_t:.3f} s; "
-          f"largest overshoot {over * 1e3:.2f} um")
-    table({"PPR Table 2": step_metrics(ppr.PPR.paper()), "Impulsive chosen": step_metrics(chosen)})
+          f"largest overshoot of all 18 {over * 1e3:.2f} um")
+    pd = ppr.PID(kp=chosen.kp, kd=chosen.kd)
+    table({"PPR Table 2": step_metrics(ppr.PPR.paper()), "Impulsive chosen": step_metrics(chosen),
+           "its PD alone": step_metrics(pd)})
     return chosen
 
 

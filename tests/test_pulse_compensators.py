@@ -99,3 +99,82 @@ def test_variable_ppr_sweeps_over_its_dotted_paths():
     assert toml.spec.controller == ppr.VariablePPR()
     again = toml.spec.run(progress=False).data
     assert again["overshoot_abs"].tobytes() == rows["overshoot_abs"].tobytes()
+
+
+# --- ImpulsiveControl ----------------------------------------------------------------------
+
+IMPULSIVE = dataclasses.asdict(ppr.ImpulsiveControl())
+
+
+@pytest.mark.parametrize("field, bad, text, allowed", [
+    ("switch_error", 0.0, "0.0", "> 0 mm"),
+    ("tolerance", 0.05, "0.05", "<= switch_error = 0.04 mm"),
+    ("pulse_height", -0.06, "-0.06", "> 0 V"),
+    ("model_gain", 0.0, "0.0", "> 0 mm/sample^2"),
+    ("model_offset", float("inf"), "inf", "finite (mm)"),
+    ("stop_time", -0.02, "-0.02", ">= 0 s"),
+    ("kd", float("nan"), "NaN", ">= 0 V s/mm"),
+])
+def test_impulsive_bad_input_names_the_field(field, bad, text, allowed):
+    check_invalid(lambda: ppr.ImpulsiveControl(**{**IMPULSIVE, field: bad}),
+                  f"controller.{field}", text, allowed)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: ppr.pulse_compensators.identify_pulse_model(PLANT, -0.06), "height"),
+    (lambda: ppr.pulse_compensators.identify_pulse_model(PLANT, 0.06, widths=(2, 2)), "widths"),
+    (lambda: ppr.pulse_compensators.identify_pulse_model(PLANT, 0.06, widths=(0, 1)), "widths"),
+    (lambda: ppr.pulse_compensators.identify_pulse_model(PLANT, 0.06, settle=0.0), "settle"),
+    # pulses below breakaway do not move the axis: no model to fit
+    (lambda: ppr.pulse_compensators.identify_pulse_model(PLANT, 0.01), "height"),
+])
+def test_pulse_model_identification_bad_input(call, name):
+    with pytest.raises(ppr.InvalidParameter) as info:
+        call()
+    assert info.value.name == name
+
+
+def test_the_default_model_is_the_one_identified_on_table_1():
+    c = ppr.ImpulsiveControl()
+    m = ppr.pulse_compensators.identify_pulse_model(PLANT, c.pulse_height)
+    assert (m.gain, m.offset) == (c.model_gain, c.model_offset)
+    assert ppr.ImpulsiveControl.from_model(m, kp=c.kp, kd=c.kd, switch_error=c.switch_error,
+                                           tolerance=c.tolerance, stop_time=c.stop_time) == c
+    # a longer pulse travels further, and the fit is within one sensor count
+    assert list(m.displacements) == sorted(m.displacements) and m.residual <= 1e-3
+    assert m.displacement(3) == pytest.approx(m.gain * 9 + m.offset)
+
+
+def test_impulsive_steps_like_simulate_bit_for_bit():
+    for reference in (0.1, -0.05, 0.02):
+        assert_same_as_simulate(PLANT, ppr.ImpulsiveControl(), reference)
+
+
+def test_pulses_remove_the_stall_of_their_pd_law():
+    """Its PD law alone stalls short of 1 um on every paper step (the P-control stall band);
+    with the pulses every step settles to 1 um within 2 s, by pulses, not overshooting more
+    than the tuning's 1.5 um bound."""
+    c = ppr.ImpulsiveControl()
+    pd = metrics(ppr.PID(kp=c.kp, kd=c.kd), PAPER_STEPS)
+    pulsed = metrics(c, PAPER_STEPS)
+    for step, alone, m in zip(PAPER_STEPS, pd, pulsed):
+        assert math.isnan(alone.settling_time) and abs(alone.final_error) > 1e-3, step
+        assert m.settling_time < 2.0 and abs(m.final_error) <= 1e-3, (step, m)
+        assert m.pulse_count >= 1 and m.overshoot_abs <= 1.5e-3, (step, m)
+
+
+def test_impulsive_sweeps_over_its_dotted_paths():
+    heights = [0.06, 0.08]
+    sweep = ppr.MonteCarlo(plant=PLANT, controller=ppr.ImpulsiveControl(), reference=0.05,
+                           vary={"controller.pulse_height": ppr.Grid(heights)}, duration=1.0)
+    rows = sweep.run(progress=False).data
+    assert list(rows["controller.pulse_height"]) == heights
+    for row, h in zip(rows, heights):
+        want = ppr.simulate(PLANT, ppr.ImpulsiveControl(pulse_height=h), reference=0.05,
+                            duration=1.0).step_metrics()
+        assert (row["settling_time"], row["pulse_count"]) == (want.settling_time,
+                                                              want.pulse_count)
+    toml = parse_config({"base": {"controller": "impulsive", "reference": 0.05, "duration": 1.0},
+                         "vary": {"controller.pulse_height": {"grid": heights}}})
+    assert toml.spec.controller == ppr.ImpulsiveControl()
+    assert toml.spec.run(progress=False).data.tobytes() == rows.tobytes()

@@ -99,10 +99,10 @@ def _parser() -> argparse.ArgumentParser:
         "sweep",
         help="Monte Carlo / parameter sweep from a TOML file; prints a summary",
         description="Run a Monte Carlo / grid sweep of step responses described by CONFIG.toml "
-        "(see examples/sweep.toml): [base] plant \"paper\", friction, controller (ppr|pid|p|variable_ppr) and "
-        "gains, reference (mm), duration (s), seed, tolerance (settling band, mm); [vary] dotted "
-        "paths with distributions in the unit of the field (reference mm, plant.inertia N m s^2, "
-        "friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "
+        "(see examples/sweep.toml): [base] plant \"paper\", friction, controller "
+        "(ppr|pid|p|variable_ppr|impulsive) and gains, reference (mm), duration (s), seed, "
+        "tolerance (settling band, mm); [vary] dotted paths with distributions in the unit of "
+        "the field (reference mm, plant.inertia N m s^2, friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "
         "overshoot_below (mm); optional stepper (fixed|exact). Prints a progress bar (on a "
         "terminal) and a summary table. Exit code 0 even when trials fail the criteria, 2 for a "
         "bad configuration, 1 when a chunk failed on the scheduler; Ctrl-C discards the run. "

@@ -207,6 +207,23 @@ class ImpulsiveControl(_Steppable):
     make are the discrete ``d(1), d(2), ...``; the model is not adapted on line (Yang and
     Tomizuka's adaptation is left out). ``region``: 0 PD, 1 pulse, 2 waiting, 3 on target.
 
+    Defaults (``ImpulsiveControl()`` = :meth:`paper_tuned`), from ``benches/tune_pulse.py``
+    on ``ppr.Plant.paper()`` (250 Hz, 2 s): the model is
+    ``identify_pulse_model(ppr.Plant.paper(), 0.06)`` (pulses of 1-5 samples travel 1, 3, 7,
+    11, 16 um as the 1 um sensor reads them; ``a`` = 0.626 um/sample^2, ``b`` = 0.718 um,
+    worst misfit 0.65 um), and ``kp`` 2 V/mm, ``kd`` 0.01 V s/mm, ``switch_error`` 40 um,
+    ``stop_time`` 20 ms, ``tolerance`` 0.5 um are the grid optimum (heights 0.05-0.08 V x
+    ``kp`` 1-3 x ``kd`` 0.01-0.04 x ``switch_error`` 20-70 um x ``stop_time`` 8-20 ms;
+    objective: among candidates overshooting at most 1.5 um on the paper's six steps, the
+    smallest largest 1 um settling time over the six). Result: the six settle within 0.312 s
+    (Table 2's PPR: 0.344 s) with at most 1.27 um overshoot; its PD law alone stalls on every
+    step (the P-control stall band). The resolution is the ZOH's: one more sample of width
+    adds 2-5 um of travel at this height, so errors between the discrete ``d(w)`` are
+    overshot: 3.0, 2.8 and 3.2 um on the untested +5, +10 and +20 um steps; and the PD law's
+    own overshoot on long moves is not bounded by the search (13.6, 9.9 and 43.6 um at
+    -0.3, +0.5, -0.5 mm). All 18 steps settle within 0.312 s. This is the paper's point
+    about these schemes: the designed displacement is hard to create precisely.
+
     Parameters
     ----------
     kp : float
@@ -227,19 +244,24 @@ class ImpulsiveControl(_Steppable):
         How long the measurement must stay unchanged before a pulse, s, >= 0.
     """
 
-    kp: float
-    kd: float
-    switch_error: float
-    tolerance: float
-    pulse_height: float
-    model_gain: float
-    model_offset: float
-    stop_time: float
+    kp: float = 2.0
+    kd: float = 0.01
+    switch_error: float = 0.04
+    tolerance: float = 0.5e-3
+    pulse_height: float = 0.06
+    model_gain: float = 0.0006256684491978609
+    model_offset: float = 0.0007176470588235299
+    stop_time: float = 0.02
 
     _kind: ClassVar[str] = "impulsive"
 
     def __post_init__(self) -> None:
         _validate_controller(self)
+
+    @classmethod
+    def paper_tuned(cls) -> "ImpulsiveControl":
+        """The defaults, tuned on Table 1 by ``benches/tune_pulse.py`` (class notes)."""
+        return cls()
 
     @classmethod
     def from_model(cls, model: PulseModel, **fields: float) -> "ImpulsiveControl":

@@ -4,6 +4,12 @@
 //!
 //! `cargo run --release -p ppr-core --example custom_controller`
 //!
+//! It prints, for the six paper steps, the 1 um settling time, overshoot and final error of
+//! the PD + feed-forward loop and of Table 2's PPR. With the simulated plant's exact Coulomb
+//! levels (0.019 V forward, 0.039 V backward) the bump settles every step within 0.1 s, but
+//! overshoots 3.8 um at -0.2 mm; on a rig the levels have to be identified, the difficulty
+//! the paper raises against model-based compensation (Sec. 1, ref. [13]).
+//!
 //! # How to add your own controller
 //!
 //! 1. Write a type holding the controller's state and implement
@@ -15,14 +21,14 @@
 //! 3. Call `simulate_with(&plant, controller, &reference, &config, &cancel)`: the same loop,
 //!    checks (finite output, runaway) and plant steppers as the built-in controllers, with
 //!    your type statically dispatched. `reference` is one value (a step) or one per sample.
-//! 4. Compute metrics with [`ppr_core::metrics::step_metrics`] from the trajectory.
+//! 4. Compute metrics with `Trajectory::step_metrics` (or [`ppr_core::metrics::step_metrics`]).
 //!
 //! The same type then runs against a real axis: call `step` from your sampling loop. To make
 //! a controller available from Python and in sweeps, it has to be added to the crate
 //! (`ControllerSpec`, `AnyController`, the bindings); see README's architecture section.
 
 use ppr_core::controller::{PprParams, VelocityEstimator};
-use ppr_core::metrics::{StepMetrics, StuckBand, step_metrics};
+use ppr_core::metrics::{StepMetrics, StuckBand};
 use ppr_core::simulation::simulate_with;
 use ppr_core::{Controller, ControllerSpec, Plant, Result, SimulationConfig, Trajectory, simulate};
 use std::sync::atomic::AtomicBool;
@@ -30,27 +36,31 @@ use std::sync::atomic::AtomicBool;
 /// PD with a friction feed-forward bump:
 /// `u = K_p e - K_d v + u_ff sign(e)` while `|e| > band`, `u = K_p e - K_d v` inside it,
 /// with `v` the first-difference speed (mm/s) and `u_ff` the voltage whose standstill
-/// torque `K_A K_T u / R` equals the Coulomb level `T_c`.
+/// torque `K_A K_T u / R` equals the Coulomb level `T_c` of the side `e` points to.
 struct FeedForwardPd {
     /// `K_p`, V/mm.
     kp: f64,
     /// `K_d`, V s/mm.
     kd: f64,
-    /// `u_ff`, V.
-    bump: f64,
+    /// `u_ff` forward and backward, V (both >= 0).
+    bump: (f64, f64),
     /// Error below which the bump is off, mm.
     band: f64,
     velocity: VelocityEstimator,
 }
 
 impl FeedForwardPd {
-    /// The bump from `plant`'s Coulomb level (forward side), for sample period `period` (s).
+    /// The bumps from `plant`'s Coulomb levels, for sample period `period` (s).
     fn new(plant: &Plant, period: f64) -> Self {
-        let coulomb = plant.friction.levels().map_or(0.0, |l| l.coulomb_forward);
+        let volts = plant.resistance / (plant.amplifier_gain * plant.torque_constant);
+        let (forward, backward) = plant
+            .friction
+            .levels()
+            .map_or((0.0, 0.0), |l| (l.coulomb_forward, l.coulomb_backward));
         FeedForwardPd {
             kp: 1.0,
             kd: 0.003,
-            bump: coulomb * plant.resistance / (plant.amplifier_gain * plant.torque_constant),
+            bump: (forward * volts, backward * volts),
             band: 0.5e-3,
             velocity: VelocityEstimator::new(period),
         }
@@ -61,8 +71,10 @@ impl Controller for FeedForwardPd {
     fn step(&mut self, reference: f64, measured: f64) -> f64 {
         let error = reference - measured;
         let speed = self.velocity.update(measured);
-        let bump = if error.abs() > self.band {
-            self.bump * error.signum()
+        let bump = if error > self.band {
+            self.bump.0
+        } else if error < -self.band {
+            -self.bump.1
         } else {
             0.0
         };
@@ -74,16 +86,9 @@ impl Controller for FeedForwardPd {
     }
 }
 
+/// The 1 um step metrics of `run`.
 fn metrics(run: &Trajectory) -> Result<StepMetrics> {
-    step_metrics(
-        &run.time,
-        &run.reference,
-        &run.position,
-        &run.measured,
-        &run.region,
-        1e-3,
-        StuckBand::paper(),
-    )
+    run.step_metrics(1e-3, StuckBand::paper())
 }
 
 fn main() -> Result<()> {
@@ -92,9 +97,11 @@ fn main() -> Result<()> {
     let period = 1.0 / config.sample_rate;
     let never = AtomicBool::new(false);
     let ppr = ControllerSpec::Ppr(PprParams::paper());
+    let bump = FeedForwardPd::new(&plant, period).bump;
     println!(
-        "feed-forward bump {:.4} V; 1 um settling time (s), overshoot (um), final error (um)",
-        FeedForwardPd::new(&plant, period).bump
+        "feed-forward bump {:.4} V forward, {:.4} V backward; 1 um settling time (s), \
+         overshoot (um), final error (um)",
+        bump.0, bump.1
     );
     println!("step mm   PD+feed-forward            PPR (Table 2)");
     for step in [0.05, 0.1, 0.2, -0.05, -0.1, -0.2] {

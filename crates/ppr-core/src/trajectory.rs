@@ -61,4 +61,22 @@ impl Trajectory {
     pub fn is_empty(&self) -> bool {
         self.time.is_empty()
     }
+
+    /// [`crate::metrics::step_metrics`] of this run: settled within `tolerance` (mm), stuck
+    /// periods within `stuck_band`.
+    pub fn step_metrics(
+        &self,
+        tolerance: f64,
+        stuck_band: crate::metrics::StuckBand,
+    ) -> crate::Result<crate::StepMetrics> {
+        crate::metrics::step_metrics(
+            &self.time,
+            &self.reference,
+            &self.position,
+            &self.measured,
+            &self.region,
+            tolerance,
+            stuck_band,
+        )
+    }
 }

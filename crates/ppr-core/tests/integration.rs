@@ -363,3 +363,84 @@ fn the_exact_stepper_refuses_gms_by_name() {
     .unwrap_err();
     assert_eq!(err.parameter(), "plant.friction.elements");
 }
+
+/// FNV-1a over the bits of `position` and `control` of Table 2 PPR on the six paper steps.
+fn table_2_digest(spec: &ControllerSpec) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for step in [0.05, -0.05, 0.1, -0.1, 0.2, -0.2] {
+        let run = simulate(
+            &Plant::paper(),
+            spec,
+            &[step],
+            &SimulationConfig::paper(2.0),
+        )
+        .unwrap();
+        for x in run.position.iter().chain(&run.control) {
+            for b in x.to_bits().to_le_bytes() {
+                h ^= u64::from(b);
+                h = h.wrapping_mul(0x0100_0000_01b3);
+            }
+        }
+    }
+    h
+}
+
+#[test]
+fn table_2_ppr_is_bit_identical_to_before_the_pulse_level_law() {
+    // Recorded with the PPR state machine of commit 93c3601, before it was made generic over
+    // the pulse-level law (`PulseLevel`): the same six runs, bit for bit.
+    let spec = ControllerSpec::Ppr(PprParams::paper());
+    assert_eq!(table_2_digest(&spec), 0xfcf2_6164_8a2b_7fae);
+    // and the variable law with a constant level is the same machine
+    let constant = ppr_core::controller::VariablePprParams {
+        base: PprParams::paper(),
+        pulse_start: 0.1,
+        pulse_growth: 0.0,
+    };
+    assert_eq!(
+        table_2_digest(&ControllerSpec::VariablePpr(constant)),
+        0xfcf2_6164_8a2b_7fae
+    );
+}
+
+#[test]
+fn variable_ppr_removes_the_overshoot_of_table_2_at_30_um() {
+    // +30 um is the largest overshoot of Table 2 over the steps 5 um - 0.5 mm
+    // (benches/tune_pulse.py); the growing level stays within the 1 um band there.
+    let config = SimulationConfig::paper(2.0);
+    let over = |spec: &ControllerSpec| {
+        let run = simulate(&Plant::paper(), spec, &[0.03], &config).unwrap();
+        let m = run.step_metrics(1e-3, StuckBand::paper()).unwrap();
+        (m.overshoot_abs, m.settling_time)
+    };
+    let (fixed, fixed_time) = over(&ControllerSpec::Ppr(PprParams::paper()));
+    let (grown, grown_time) = over(&ControllerSpec::VariablePpr(
+        ppr_core::controller::VariablePprParams::paper_tuned(),
+    ));
+    assert!(fixed > 5e-3, "{fixed}");
+    assert!(grown < 1e-3, "{grown}");
+    assert!(grown_time < fixed_time, "{grown_time} vs {fixed_time}");
+}
+
+#[test]
+fn impulsive_control_settles_where_its_pd_law_stalls() {
+    use ppr_core::controller::ImpulsiveParams;
+    let c = ImpulsiveParams::paper_tuned();
+    let pd = ControllerSpec::Pid(PidParams {
+        kp: c.kp,
+        kd: c.kd,
+        ..PidParams::proportional(c.kp)
+    });
+    let config = SimulationConfig::paper(2.0);
+    for step in STEPS {
+        let final_error = |spec: &ControllerSpec| {
+            let run = simulate(&Plant::paper(), spec, &[step], &config).unwrap();
+            (step - run.position.last().unwrap(), run.region)
+        };
+        let (stalled, _) = final_error(&pd);
+        assert!(stalled.abs() > 1e-3, "step {step}: PD alone {stalled}");
+        let (error, region) = final_error(&ControllerSpec::Impulsive(c));
+        assert!(error.abs() <= 1e-3, "step {step}: {error}");
+        assert!(region.contains(&1), "step {step}: no pulse");
+    }
+}

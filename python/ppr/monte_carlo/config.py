@@ -8,6 +8,7 @@
                                 # lugre | elastoplastic | coulomb | stiction_spring | gms | none
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
                                 # | variable_ppr (ppr.VariablePPR(), growing pulse level)
+                                # | impulsive (ppr.ImpulsiveControl(), pulse-width control)
     gains = { kp = 1.0 }        # optional: any field of the controller
     reference = 0.1             # mm
     duration = 2.0              # s
@@ -37,7 +38,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..controllers import PID, PPR
-from ..pulse_compensators import VariablePPR
+from ..pulse_compensators import ImpulsiveControl, VariablePPR
 from ..errors import InvalidParameter
 from .. import presets
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
@@ -48,6 +49,7 @@ __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 CONTROLLER["variable_ppr"] = VariablePPR.paper_tuned
+CONTROLLER["impulsive"] = ImpulsiveControl.paper_tuned
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
               "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper"}
 _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,

@@ -59,6 +59,12 @@ UNITS: dict[str, str] = {
     "ramp_slope": "V/sample",
     "pulse_start": "V",
     "pulse_growth": "V/sample",
+    "switch_error": "mm",
+    "tolerance": "mm",
+    "pulse_height": "V",
+    "model_gain": "mm/sample^2",
+    "model_offset": "mm",
+    "stop_time": "s",
 }
 
 

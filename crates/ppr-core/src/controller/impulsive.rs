@@ -47,16 +47,19 @@ pub struct ImpulsiveParams {
 }
 
 impl ImpulsiveParams {
-    /// TUNED_PLACEHOLDER
+    /// The defaults of `ppr.ImpulsiveControl()`, tuned on Table 1 by `benches/tune_pulse.py`:
+    /// the model identified at `h` = 0.06 V (`a` = 0.626 um/sample^2, `b` = 0.718 um), PD
+    /// 2 V/mm and 0.01 V s/mm, pulses below 40 um, 20 ms of stillness between them, 0.5 um
+    /// tolerance. The six paper steps settle to 1 um within 0.312 s, overshooting <= 1.27 um.
     pub fn paper_tuned() -> Self {
         ImpulsiveParams {
-            kp: 1.0,
-            kd: 0.0,
-            switch_error: 0.02,
+            kp: 2.0,
+            kd: 0.01,
+            switch_error: 0.04,
             tolerance: 0.5e-3,
             pulse_height: 0.06,
-            model_gain: 0.7e-3,
-            model_offset: 0.0,
+            model_gain: 0.0006256684491978609,
+            model_offset: 0.0007176470588235299,
             stop_time: 0.02,
         }
     }

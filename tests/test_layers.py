@@ -37,7 +37,8 @@ def test_the_parameter_layer_imports_nothing_above_it():
     assert loaded <= {"ppr._core", "ppr.errors", "ppr.friction", "ppr.plant", "ppr.presets"}, loaded
 
 
-@pytest.mark.parametrize("module", ["plant", "friction", "controllers", "errors", "presets"])
+@pytest.mark.parametrize("module", ["plant", "friction", "controllers", "errors", "presets",
+                                    "pulse_compensators"])
 def test_no_parameter_module_imports_the_package_root(module):
     """``from . import X``, ``from ppr import X`` or ``import ppr.x`` would run ``ppr/__init__``
     and pull every layer in; a parameter module imports its siblings by ``from .x import``."""

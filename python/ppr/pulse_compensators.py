@@ -45,13 +45,18 @@ class VariablePPR(_Steppable):
 
     Defaults (``VariablePPR()`` = :meth:`paper_tuned`): Table 2 with ``pulse_start`` 0.04 V
     and ``pulse_growth`` 0.02 V/sample, the grid optimum of ``benches/tune_pulse.py``
-    (``pulse_start`` 0.03-0.05 V x ``pulse_growth`` 0.005-0.04 V/sample on
+    (``pulse_start`` 0.02-0.06 V x ``pulse_growth`` 0.005-0.04 V/sample, 49 points, on
     ``ppr.Plant.paper()``, 250 Hz, 2 s; objective: the largest 1 um settling time over
     the paper's six steps and twelve untested ones, 5, 10, 20, 30, 300 and 500 um in both
     directions). Against Table 2 there: largest settling time 0.312 s (Table 2: 0.344 s),
     largest overshoot 2.76 um (Table 2: 7.38 um, at +30 um); the 2.76 um is at -0.5 mm where
     Table 2 overshoots 2.72 um; every other step overshoots at most 1.31 um (Table 2: 3.99,
-    4.30, 6.45, 7.38 um at -10, +300, +500, +30 um). The script prints the per-step table.
+    4.30, 6.45, 7.38 um at -10, +300, +500, +30 um). Single steps can be slower than with
+    Table 2 (-10 um: 0.276 s against 0.088 s; +20 um: 0.140 s against 0.052 s). The optimum is a narrow one: its eight grid
+    neighbours settle the slowest step in 0.42-0.58 s, and only one other grid point beats
+    Table 2's 0.344 s (0.328 s at 0.06 V, 0.03 V/sample, overshooting 3.99 um), so the speed
+    gain is specific to this plant; the overshoot reduction is not. Every grid point overshoots at
+    most 4.97 um. The script prints the grid and the per-step table.
 
     Parameters
     ----------

@@ -178,3 +178,24 @@ def test_impulsive_sweeps_over_its_dotted_paths():
                          "vary": {"controller.pulse_height": {"grid": heights}}})
     assert toml.spec.controller == ppr.ImpulsiveControl()
     assert toml.spec.run(progress=False).data.tobytes() == rows.tobytes()
+
+
+@pytest.mark.parametrize("controller", [ppr.VariablePPR(), ppr.ImpulsiveControl()],
+                         ids=["VariablePPR", "ImpulsiveControl"])
+def test_sweeps_are_bit_identical_for_any_thread_count_and_chunking(controller):
+    sweep = ppr.MonteCarlo(plant=PLANT, controller=controller,
+                           vary={"reference": ppr.SignedUniform(0.005, 0.5),
+                                 "controller.kp": ppr.Uniform(0.8, 1.2)},
+                           duration=0.5, seed=13)
+    one = sweep.run(trials=10, threads=1, progress=False).data
+    two = sweep.run(trials=10, threads=2, chunk_size=3, progress=False).data
+    assert one.tobytes() == two.tobytes()
+
+
+def test_the_stepper_reports_region_and_ramp():
+    c = ppr.VariablePPR().stepper()
+    c.step(0.1, 0.0)
+    assert (c.region, c.ramp) == (1, 0.0)
+    i = ppr.ImpulsiveControl().stepper()
+    i.step(0.1, 0.0)
+    assert (i.region, i.ramp) == (0, None)

@@ -39,7 +39,8 @@ class _Steppable:
         -------
         ControllerStepper
             With ``step(reference, measured) -> volts`` (positions in mm), ``region``
-            (0-3 for PPR, -1 otherwise), ``ramp`` (PPR's ``u_r`` in V) and ``reset()``.
+            (0-3 for PPR and the pulse compensators, -1 otherwise), ``ramp`` (PPR's ``u_r`` in
+            V) and ``reset()``.
         """
         return _ControllerStepper(self, sample_rate)
 

@@ -283,7 +283,7 @@ def simulate(
     plant : Plant
         The axis, its friction and its sensor.
     controller : PID, PPR, OpenLoop, object with ``step``, or callable
-        The controller. Besides ppr's own, one written in Python: an object with
+        The controller. Besides ppr's own (also :mod:`ppr.pulse_compensators`), one written in Python: an object with
         ``step(reference, measured) -> voltage`` and optionally ``reset()`` (called once
         before the run) and an integer ``region`` (read after each step into
         ``result.region``; see :class:`ppr.StepController`), or a plain function

@@ -14,7 +14,7 @@ pub struct Trajectory {
     /// `u(k)`, the controller's output, V (the plant sees it clipped to the voltage limit,
     /// one sample later with a computation delay).
     pub control: Vec<f64>,
-    /// The controller's region (0-3 for PPR, -1 otherwise).
+    /// The controller's region (0-3 for PPR and the pulse compensators, -1 otherwise).
     pub region: Vec<i8>,
     /// First difference of the measurement, Eq. (6), mm/s.
     pub velocity_estimate: Vec<f64>,

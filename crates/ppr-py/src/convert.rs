@@ -314,7 +314,7 @@ pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
             stop_time: number(obj, o, "stop_time")?,
         })),
         other => Err(PyTypeError::new_err(format!(
-            "controller must be ppr.PID, ppr.PPR or ppr.OpenLoop, got kind {other:?}"
+            "controller must be ppr.PID, ppr.PPR, ppr.OpenLoop, ppr.VariablePPR or ppr.ImpulsiveControl, got kind {other:?}"
         ))),
     }
 }

@@ -7,7 +7,8 @@ use ppr_core::error::Error;
 use ppr_core::simulation::check_sample_rate;
 use pyo3::prelude::*;
 
-/// The controller of a `ppr.PID`, `ppr.PPR` or `ppr.OpenLoop`, at a sample rate (Hz):
+/// The controller of a `ppr.PID`, `ppr.PPR`, `ppr.OpenLoop` or pulse compensator, at a
+/// sample rate (Hz):
 /// `step(reference_mm, measured_mm) -> volts`, the same Rust code as in simulation.
 #[pyclass(module = "ppr._core")]
 pub struct ControllerStepper {
@@ -48,7 +49,7 @@ impl ControllerStepper {
         self.controller.reset();
     }
 
-    /// Region of the last step: 0-3 for PPR, -1 otherwise.
+    /// Region of the last step: 0-3 for PPR and the pulse compensators, -1 otherwise.
     #[getter]
     fn region(&self) -> i8 {
         self.controller.region()

@@ -55,7 +55,7 @@ class MonteCarlo:
     plant : Plant
         The base plant.
     controller : PID, PPR, or a controller written in Python
-        The base controller; or an object with ``step`` or a function
+        The base controller (also one of :mod:`ppr.pulse_compensators`); or an object with ``step`` or a function
         ``f(time, reference, measured)``, as :func:`ppr.simulate` takes. A Python controller
         has no parameter paths (``vary`` takes ``plant.*`` and ``reference``), runs in
         worker processes and must then be picklable (see :func:`ppr.monte_carlo.run.run`).

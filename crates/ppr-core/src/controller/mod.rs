@@ -22,7 +22,8 @@ use crate::error::{Result, positive};
 pub trait Controller {
     /// The voltage `u(k)` (V) for reference `r(k)` and measured position `y(k)` (both mm).
     fn step(&mut self, reference: f64, measured: f64) -> f64;
-    /// The region of the last step (0-3 for PPR, -1 for controllers without regions).
+    /// The region of the last step (0-3 for PPR and the pulse compensators, -1 for
+    /// controllers without regions).
     fn region(&self) -> i8 {
         -1
     }

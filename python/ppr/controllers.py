@@ -39,7 +39,8 @@ class _Steppable:
         -------
         ControllerStepper
             With ``step(reference, measured) -> volts`` (positions in mm), ``region``
-            (0-3 for PPR, -1 otherwise), ``ramp`` (PPR's ``u_r`` in V) and ``reset()``.
+            (0-3 for PPR and the pulse compensators, -1 otherwise), ``ramp`` (PPR's ``u_r`` in
+            V) and ``reset()``.
         """
         return _ControllerStepper(self, sample_rate)
 
@@ -204,8 +205,9 @@ _ALLOWED = ("ppr.PID, ppr.PPR, ppr.OpenLoop, an object with step(reference, meas
 
 
 def is_builtin(controller: Any) -> bool:
-    """Whether ``controller`` is one of ppr's parameter objects (run by the Rust core alone)."""
-    return isinstance(controller, (PID, PPR, OpenLoop))
+    """Whether ``controller`` is one of ppr's parameter objects (run by the Rust core alone):
+    these, and the compensators of :mod:`ppr.pulse_compensators` (all have :meth:`stepper`)."""
+    return isinstance(controller, (PID, PPR, OpenLoop, _Steppable))
 
 
 def python_controller(controller: Any) -> tuple[Callable[..., Any], bool, Any]:

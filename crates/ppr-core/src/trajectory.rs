@@ -14,7 +14,7 @@ pub struct Trajectory {
     /// `u(k)`, the controller's output, V (the plant sees it clipped to the voltage limit,
     /// one sample later with a computation delay).
     pub control: Vec<f64>,
-    /// The controller's region (0-3 for PPR, -1 otherwise).
+    /// The controller's region (0-3 for PPR and the pulse compensators, -1 otherwise).
     pub region: Vec<i8>,
     /// First difference of the measurement, Eq. (6), mm/s.
     pub velocity_estimate: Vec<f64>,
@@ -60,5 +60,23 @@ impl Trajectory {
     /// Whether there are no samples.
     pub fn is_empty(&self) -> bool {
         self.time.is_empty()
+    }
+
+    /// [`crate::metrics::step_metrics`] of this run: settled within `tolerance` (mm), stuck
+    /// periods within `stuck_band`.
+    pub fn step_metrics(
+        &self,
+        tolerance: f64,
+        stuck_band: crate::metrics::StuckBand,
+    ) -> crate::Result<crate::StepMetrics> {
+        crate::metrics::step_metrics(
+            &self.time,
+            &self.reference,
+            &self.position,
+            &self.measured,
+            &self.region,
+            tolerance,
+            stuck_band,
+        )
     }
 }

@@ -57,6 +57,14 @@ UNITS: dict[str, str] = {
     "target_tolerance": "mm",
     "pulse_level": "V",
     "ramp_slope": "V/sample",
+    "pulse_start": "V",
+    "pulse_growth": "V/sample",
+    "switch_error": "mm",
+    "tolerance": "mm",
+    "pulse_height": "V",
+    "model_gain": "mm/sample^2",
+    "model_offset": "mm",
+    "stop_time": "s",
 }
 
 

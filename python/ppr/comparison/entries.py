@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Callable
 
 from ..controllers import PID, PPR, Controller
+from ..pulse_compensators import ImpulsiveControl, VariablePPR
 
 __all__ = ["CONTROLLERS", "FRICTION", "VARIED_FIELDS", "STEP_SIZES", "QUICK_TRIAL_BUDGET",
            "FULL_TRIALS_PER_STEP", "p_control", "quick_trials_per_step"]
@@ -29,6 +30,8 @@ CONTROLLERS: dict[str, Callable[[], Controller]] = {
     "PPR (Table 2)": PPR.paper,
     "PID (1, 10, 0.003)": PID.paper,
     "P (Eq. 10)": p_control,
+    "VariablePPR (tuned)": VariablePPR.paper_tuned,
+    "Impulsive (Yang-Tomizuka)": ImpulsiveControl.paper_tuned,
 }
 
 #: The friction models: name of :data:`ppr.presets.FRICTION_MODELS` -> the stepper of its

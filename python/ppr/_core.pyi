@@ -6,6 +6,8 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+#: The default local error per step of stepper="adaptive", mm.
+DEFAULT_STEP_TOLERANCE: float
 
 def paper_plant() -> dict[str, Any]:
     """Rust `Plant::paper()`: dotted `ppr.Plant` field names -> values (field units)."""
@@ -23,10 +25,11 @@ def simulate(
     substep: float,
     seed: int,
     computation_delay: bool,
-    stepper: str = "fixed",  # "fixed", "exact" or "split"; checked by the core
+    stepper: str = "fixed",  # "fixed", "exact", "split" or "adaptive"; checked by the core
+    step_tolerance: float | None = None,  # mm, stepper="adaptive" only (checked for all)
 ) -> dict[str, Any]:
     """The per-sample signals (read-only float64 arrays, region int8) by name, and the ints
-    "refinements" and "capped_samples"."""
+    "refinements", "capped_samples" and "steps"."""
     ...
 def simulate_python(
     plant: Any,
@@ -40,6 +43,7 @@ def simulate_python(
     seed: int,
     computation_delay: bool,
     stepper: str = "fixed",
+    step_tolerance: float | None = None,
 ) -> dict[str, Any]:
     """`simulate` with a controller written in Python (the GIL held throughout); its
     exceptions propagate with a note naming the sample and time."""
@@ -69,9 +73,9 @@ def sweep_paths(plant: Any, controller: Any) -> list[str]: ...
 
 #: A sweep as the core reads it: (plant, controller, reference mm, duration s, sample_rate Hz,
 #: substep s, seed, tolerance mm, stuck_band (low, high) mm, varied [(path, distribution tuple)],
-#: grid [(path, [values])], stepper "fixed" | "exact").
+#: grid [(path, [values])], (stepper "fixed" | "exact" | "split" | "adaptive", step_tolerance mm)).
 SweepArgs = tuple[Any, Any, float, float, float, float, int, float, tuple[float, float],
-                  list[tuple[str, Distribution]], list[tuple[str, list[float]]], str]
+                  list[tuple[str, Distribution]], list[tuple[str, list[float]]], tuple[str, float]]
 
 def sweep_validate(spec: SweepArgs) -> None: ...
 def sweep_run(spec: SweepArgs, start: int, stop: int, threads: int | None) -> dict[str, npt.NDArray[Any]]:
@@ -103,7 +107,8 @@ class Axis:
     """A simulated axis stepped sample by sample: `step(volts) -> measured_mm`."""
 
     def __init__(self, plant: Any, sample_rate: float, substep: float, seed: int,
-                 computation_delay: bool, stepper: str = "fixed") -> None: ...
+                 computation_delay: bool, stepper: str = "fixed",
+                 step_tolerance: float | None = None) -> None: ...
     def step(self, voltage: float) -> float: ...
     def reset(self) -> None: ...
     @property
@@ -124,5 +129,7 @@ class Axis:
     def refinements(self) -> int: ...
     @property
     def capped_samples(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
     @property
     def period(self) -> float: ...  # s

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import numpy as np
 
+from ._core import DEFAULT_STEP_TOLERANCE
 from ._core import Axis as _CoreAxis
 from .errors import InvalidParameter
 from .plant import Plant
@@ -75,8 +76,11 @@ class Axis:
         Seed of the sensor noise (ChaCha8), >= 0; the same stream as ``simulate``'s.
     computation_delay : bool
         Hold each step's voltage one sample late.
-    stepper : {"fixed", "exact", "split"}
+    stepper : {"fixed", "exact", "split", "adaptive"}
         The plant stepper, as in :func:`ppr.simulate`.
+    step_tolerance : float
+        The local error ``stepper="adaptive"`` allows per step, mm, as in
+        :func:`ppr.simulate`.
 
     Raises
     ------
@@ -108,7 +112,8 @@ class Axis:
     """
 
     def __init__(self, plant: Plant, *, sample_rate: float = 250.0, substep: float = 10e-6,
-                 seed: int = 0, computation_delay: bool = False, stepper: str = "fixed") -> None:
+                 seed: int = 0, computation_delay: bool = False, stepper: str = "fixed",
+                 step_tolerance: float = DEFAULT_STEP_TOLERANCE) -> None:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
             raise InvalidParameter(
                 f"invalid parameter seed = {seed!r}: must be an integer in [0, 2**64)",
@@ -120,13 +125,14 @@ class Axis:
                 "plant", repr(plant), "a ppr.Plant",
             )
         self._axis = _CoreAxis(plant, sample_rate, substep, int(seed), bool(computation_delay),
-                               str(stepper))
+                               str(stepper), step_tolerance)
         self.plant = plant
         self.sample_rate = float(sample_rate)
         self.substep = float(substep)
         self.seed = int(seed)
         self.computation_delay = bool(computation_delay)
         self.stepper = str(stepper)
+        self.step_tolerance = float(step_tolerance)
 
     def step(self, voltage: float) -> float:
         """Hold ``voltage`` (V) over one sample period; the measurement after it, mm."""
@@ -176,6 +182,11 @@ class Axis:
     def capped_samples(self) -> int:
         """Samples where ``stepper="exact"`` hit its cap of mode switches so far."""
         return self._axis.capped_samples
+
+    @property
+    def steps(self) -> int:
+        """Steps ``stepper="adaptive"`` accepted so far (0 for the other steppers)."""
+        return self._axis.steps
 
     def __repr__(self) -> str:
         return (f"Axis(t={self.time:g} s, position={self.position:.6g} mm, "

@@ -9,7 +9,7 @@ import sys
 from typing import TYPE_CHECKING, Sequence
 
 from . import presets
-from ._core import __version__
+from ._core import DEFAULT_STEP_TOLERANCE, __version__
 from .controllers import PID, PPR
 from .errors import InvalidParameter, SweepChunkFailed
 from .files import WriteError, atomic_write, check_writable, spare_path
@@ -78,12 +78,16 @@ def _parser() -> argparse.ArgumentParser:
                      help="controller sample rate, Hz (default: 250)")
     sim.add_argument("--substep", type=float, default=10e-6, metavar="S",
                      help="integrator sub-step, s, 1e-6 to 1e-3 (default: 1e-5)")
-    sim.add_argument("--stepper", choices=["fixed", "exact", "split"], default="fixed",
+    sim.add_argument("--stepper", choices=["fixed", "exact", "split", "adaptive"], default="fixed",
                      help="plant stepper: fixed sub-step (ROS2), exact (matrix exponentials and "
                      "located mode switches; stiction_spring or none friction only), or split "
                      "(cheaper explicit split step; lugre or none friction, a contact not stiff "
-                     "at the sub-step: substep * sqrt(K_s / J) <= 0.5, checked) "
-                     "(default: fixed)")
+                     "at the sub-step: substep * sqrt(K_s / J) <= 0.5, checked), or adaptive "
+                     "(ROS2 with error-controlled step lengths up to 1 ms; lugre, "
+                     "elastoplastic or none friction) (default: fixed)")
+    sim.add_argument("--step-tolerance", type=float, default=DEFAULT_STEP_TOLERANCE,
+                     metavar="MM", help="local error per step of --stepper adaptive, mm, 1e-12 "
+                     f"to 1e-3 (default: {DEFAULT_STEP_TOLERANCE:g})")
     sim.add_argument("--tolerance", type=float, default=1e-3, metavar="MM",
                      help="settling band, mm (default: 0.001, one sensor count)")
     sim.add_argument("--kp", type=float, metavar="V/MM", help="proportional gain, V/mm")
@@ -103,7 +107,7 @@ def _parser() -> argparse.ArgumentParser:
         "gains, reference (mm), duration (s), seed, tolerance (settling band, mm); [vary] dotted "
         "paths with distributions in the unit of the field (reference mm, plant.inertia N m s^2, "
         "friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "
-        "overshoot_below (mm); optional stepper (fixed|exact). Prints a progress bar (on a "
+        "overshoot_below (mm); optional stepper (fixed|exact|split|adaptive) and step_tolerance (mm). Prints a progress bar (on a "
         "terminal) and a summary table. Exit code 0 even when trials fail the criteria, 2 for a "
         "bad configuration, 1 when a chunk failed on the scheduler; Ctrl-C discards the run. "
         "A failed or interrupted sweep writes nothing.",
@@ -119,10 +123,11 @@ def _parser() -> argparse.ArgumentParser:
                      ".parquet (needs pyarrow); checked before the run; if FILE cannot be written "
                      "after it, the rows go to a new file in the system temp folder, named in the "
                      "error (exit code 1)")
-    swp.add_argument("--stepper", choices=["fixed", "exact", "split"],
+    swp.add_argument("--stepper", choices=["fixed", "exact", "split", "adaptive"],
                      help="plant stepper of every trial: fixed sub-step, exact (stiction_spring "
                      "or none friction only) or split (LuGre or none, within its stability "
-                     "bounds) (default: base.stepper, else fixed)")
+                     "bounds) or adaptive (error-controlled ROS2; LuGre, elasto-plastic or none) "
+                     "(default: base.stepper, else fixed)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
                      help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786; "
                      "a chunk whose worker is lost is rerun (the rows are the same bits), up to "
@@ -206,7 +211,8 @@ def _simulate(args: argparse.Namespace) -> int:
     friction = "none" if plant.friction is None else kinds[type(plant.friction)]
     controller = _controller(args)
     result = simulate(plant, controller, reference=args.step, duration=args.duration,
-                      sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper)
+                      sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper,
+                      step_tolerance=args.step_tolerance)
     m = result.step_metrics(tolerance=args.tolerance)
     rows = [
         ("controller", repr(controller)),

@@ -13,6 +13,7 @@ from ._core import (
     simulate as _simulate,
     simulate_python as _simulate_python,
     step_metrics as _step_metrics,
+    DEFAULT_STEP_TOLERANCE,
 )
 from .controllers import AnyController, is_builtin, python_controller
 from .errors import InvalidParameter
@@ -138,6 +139,9 @@ class SimulationResult:
         finished the sample in the mode reached, without locating further switches (only a
         degenerate contact, ``T_c = T_s``, chattering between stick and slip asks for that);
         0 means every switch was located. Always 0 with the fixed step.
+    steps : int
+        Steps ``stepper="adaptive"`` accepted over the run (its rejected, retried steps are
+        ``refinements``); 0 for the other steppers.
     plant, controller, sample_rate, substep, seed : the inputs of the run.
     """
 
@@ -153,6 +157,7 @@ class SimulationResult:
     friction_torque: np.ndarray
     refinements: int
     capped_samples: int
+    steps: int
     plant: Plant = field(repr=False)
     controller: AnyController = field(repr=False)
     sample_rate: float = 250.0
@@ -272,6 +277,7 @@ def simulate(
     seed: int = 0,
     computation_delay: bool = False,
     stepper: str = "fixed",
+    step_tolerance: float = DEFAULT_STEP_TOLERANCE,
 ) -> SimulationResult:
     """Simulate the sampled closed loop.
 
@@ -305,7 +311,7 @@ def simulate(
         Seed of the sensor noise (ChaCha8), >= 0.
     computation_delay : bool
         Apply ``u(k)`` one sample late.
-    stepper : {"fixed", "exact", "split"}
+    stepper : {"fixed", "exact", "split", "adaptive"}
         How the plant is advanced over a sample: ``"fixed"``, the fixed sub-step ``substep``
         (ROS2, every friction model); ``"exact"``, matrix exponentials with the mode
         switches located to round-off (``substep`` unused), only for
@@ -319,7 +325,18 @@ def simulate(
         ``c = bristle_damping + viscous + max(D) + K_T K_B / R`` (N m s/rad), and the
         contact's damping at least four times the scheme's own anti-damping; a run outside
         raises :class:`InvalidParameter` naming ``substep`` (or
-        ``plant.friction.bristle_damping``) and the bound, it does not fall back.
+        ``plant.friction.bristle_damping``) and the bound, it does not fall back;
+        ``"adaptive"``, ROS2 with error-controlled step lengths (1 ns to 1 ms, at most the
+        sample period; ``substep`` then only sets the work budget, that of the fixed step), for
+        :class:`~ppr.LuGre` and :class:`~ppr.ElastoPlastic` friction (with or without
+        ``variation`` and ``dwell``) or none; each sample instant is hit exactly and the step
+        sequence depends only on the inputs (bit-identical across ``simulate``, ``Axis`` and
+        sweeps). Other friction models are refused by name.
+    step_tolerance : float
+        The local error ``stepper="adaptive"`` allows per step, mm of table position, in
+        [1e-12, 1e-3] (default 1e-8 mm: within 0.2 nm of a tight reference, with identical
+        readings, on the six paper steps; see BENCHMARKS.md); the speed and current
+        scales follow from it. Checked for every stepper, used by that one only.
 
     Returns
     -------
@@ -350,19 +367,21 @@ def simulate(
     r = np.ascontiguousarray(_reference_array(reference, duration, sample_rate, substep), dtype=float)
     if is_builtin(controller):
         out = _simulate(plant, controller, r, duration, sample_rate, substep, int(seed),
-                        computation_delay, str(stepper))
+                        computation_delay, str(stepper), step_tolerance)
     else:
         call, takes_time, region_of = python_controller(controller)
         reset = getattr(controller, "reset", None) if not takes_time else None
         if callable(reset):
             reset()
         out = _simulate_python(plant, call, takes_time, region_of, r, duration, sample_rate,
-                               substep, int(seed), computation_delay, str(stepper))
+                               substep, int(seed), computation_delay, str(stepper),
+                               step_tolerance)
     # the core's arrays come read-only and the fields are checked: fill the frozen result
     # directly instead of through its __init__ (one object.__setattr__ per field)
     result = object.__new__(SimulationResult)
     out["refinements"] = int(out["refinements"])
     out["capped_samples"] = int(out["capped_samples"])
+    out["steps"] = int(out["steps"])
     result.__dict__.update(out, plant=plant, controller=controller, sample_rate=float(sample_rate),
                            substep=float(substep), seed=int(seed))
     return result

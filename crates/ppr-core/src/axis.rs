@@ -47,6 +47,7 @@ trait SampleStepper: Send + Sync {
     fn observe(&self, u: f64) -> Observation;
     fn refinements(&self) -> u64;
     fn capped_samples(&self) -> u64;
+    fn steps(&self) -> u64;
 }
 
 impl<S: PlantStepper + Send + Sync> SampleStepper for S {
@@ -67,6 +68,9 @@ impl<S: PlantStepper + Send + Sync> SampleStepper for S {
     }
     fn capped_samples(&self) -> u64 {
         PlantStepper::capped_samples(self)
+    }
+    fn steps(&self) -> u64 {
+        PlantStepper::steps(self)
     }
 }
 
@@ -274,6 +278,11 @@ impl Axis {
     /// Samples where the exact stepper hit its cap of mode switches so far.
     pub fn capped_samples(&self) -> u64 {
         self.stepper.capped_samples()
+    }
+
+    /// Steps the adaptive stepper accepted so far (0 for the other steppers).
+    pub fn steps(&self) -> u64 {
+        self.stepper.steps()
     }
 
     /// The plant.

@@ -17,6 +17,7 @@
 
 use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
 use crate::friction::{BristleEval, BristleFriction, Levels, LocalContact, Modulation, Uniform};
+use crate::simulation::{Cancel, HoldStop};
 
 mod ros2;
 pub use ros2::{Ros2Factor, solve_dense};
@@ -67,6 +68,38 @@ pub trait PlantStepper {
     /// (the exact stepper's [`crate::exact::MAX_SWITCHES`]; 0 for steppers without one).
     fn capped_samples(&self) -> u64 {
         0
+    }
+    /// Steps of its own length the stepper accepted so far (the adaptive stepper's; 0 for
+    /// steppers that do not count them).
+    fn steps(&self) -> u64 {
+        0
+    }
+    /// Holds voltage `u` (V) over one sample interval of `substeps` sub-steps: by default in
+    /// chunks of at most [`PlantStepper::CHUNK`]; after each it checks
+    /// [`PlantStepper::refinements`] against `budget` (a total for the run so far) and asks
+    /// `cancel`. A stepper that chooses its own steps ([`crate::adaptive_stepper`]) makes the
+    /// same checks on its own work.
+    #[inline(always)]
+    fn hold(
+        &mut self,
+        u: f64,
+        substeps: usize,
+        budget: u64,
+        cancel: &dyn Cancel,
+    ) -> std::result::Result<(), HoldStop> {
+        let mut done = 0;
+        while done < substeps {
+            let n = (substeps - done).min(Self::CHUNK);
+            self.advance(u, n);
+            done += n;
+            if self.refinements() > budget {
+                return Err(HoldStop::OutOfBudget { done });
+            }
+            if cancel.cancelled() {
+                return Err(HoldStop::Cancelled);
+            }
+        }
+        Ok(())
     }
 }
 

@@ -13,7 +13,8 @@
 //! * [`sensor`]: quantisation and noise of the position sensor.
 //! * [`dynamics`] and [`integrator`]: the stiff fixed-sub-step integrator (ROS2 Rosenbrock);
 //!   [`stiction_stepper`]: its stick/slip stepper for the stiction spring; [`split_stepper`]:
-//!   the cheaper explicit split step where the contact is not stiff at the sub-step.
+//!   the cheaper explicit split step where the contact is not stiff at the sub-step;
+//!   [`adaptive_stepper`]: ROS2 with error-controlled step lengths for the bristle models.
 //! * [`exact`]: the exact (matrix-exponential, event-locating) stepper of the piecewise-affine
 //!   plant: stiction spring or no friction.
 //! * [`controller`]: PID, PPR (Table 2) and open-loop sample-by-sample controllers.
@@ -22,6 +23,7 @@
 //! * [`metrics`]: step-response metrics; [`analysis`]: the paper's closed-form results.
 //! * [`monte_carlo`]: Monte Carlo runs and parameter sweeps of the step response.
 
+pub mod adaptive_stepper;
 pub mod analysis;
 pub mod axis;
 pub mod batch;

@@ -1,5 +1,6 @@
 //! The sampled closed loop: sensor, controller, zero-order hold, plant.
 
+use crate::adaptive_stepper::{self, AdaptiveStepper, DEFAULT_STEP_TOLERANCE};
 use crate::controller::{AnyController, Controller, ControllerSpec, VelocityEstimator};
 use crate::dynamics::Motor;
 use crate::error::{Error, Result, within};
@@ -54,19 +55,26 @@ pub enum Stepper {
     /// [`Friction::LuGre`] and [`Friction::None`], and only where its stability bounds hold
     /// ([`crate::split_stepper::check_stable`]).
     Split,
+    /// ROS2 with error-controlled step lengths ([`crate::adaptive_stepper`]):
+    /// `SimulationConfig::step_tolerance` sets the local error allowed per step; steps are
+    /// between [`crate::adaptive_stepper::MIN_STEP`] and [`MAX_SUBSTEP`] (at most the sample
+    /// period), the sub-step only sets the work budget (that of the fixed step). Only for the bristle models ([`Friction::LuGre`],
+    /// [`Friction::ElastoPlastic`], uniform or modulated) and [`Friction::None`].
+    Adaptive,
 }
 
 impl Stepper {
-    /// `"fixed"`, `"exact"` or `"split"`.
+    /// `"fixed"`, `"exact"`, `"split"` or `"adaptive"`.
     pub fn from_name(name: &str) -> Result<Self> {
         match name {
             "fixed" => Ok(Stepper::FixedStep),
             "exact" => Ok(Stepper::Exact),
             "split" => Ok(Stepper::Split),
+            "adaptive" => Ok(Stepper::Adaptive),
             other => Err(Error::invalid_text(
                 "stepper",
                 format!("{other:?}"),
-                "\"fixed\", \"exact\" or \"split\"",
+                "\"fixed\", \"exact\", \"split\" or \"adaptive\"",
             )),
         }
     }
@@ -77,6 +85,7 @@ impl Stepper {
             (Stepper::FixedStep, _)
             | (Stepper::Exact, Friction::None | Friction::StictionSpring(_)) => Ok(()),
             (Stepper::Split, f) => split_stepper::check_friction(f),
+            (Stepper::Adaptive, f) => adaptive_stepper::check_friction(f),
             (Stepper::Exact, Friction::Gms(_)) => Err(Error::invalid_text(
                 "stepper",
                 "\"exact\"",
@@ -120,6 +129,11 @@ pub struct SimulationConfig {
     pub computation_delay: bool,
     /// The plant stepper.
     pub stepper: Stepper,
+    /// Local error allowed per step of [`Stepper::Adaptive`], mm of table position (the
+    /// scales of the other states follow from it: [`crate::adaptive_stepper`]), in
+    /// [`adaptive_stepper::STEP_TOLERANCE_RANGE`]; checked for every stepper, used by that
+    /// one only.
+    pub step_tolerance: f64,
 }
 
 impl SimulationConfig {
@@ -132,12 +146,14 @@ impl SimulationConfig {
             seed: 0,
             computation_delay: false,
             stepper: Stepper::FixedStep,
+            step_tolerance: DEFAULT_STEP_TOLERANCE,
         }
     }
 
     /// Checks the fields.
     pub fn validate(&self) -> Result<()> {
         check_sample_rate(self.sample_rate)?;
+        adaptive_stepper::check_tolerance(self.step_tolerance)?;
         let period = 1.0 / self.sample_rate;
         within(
             "substep",
@@ -295,6 +311,53 @@ pub(crate) fn with_stepper<W: WithStepper>(
             1.0 / config.sample_rate,
             n,
         )?));
+    }
+    if config.stepper == Stepper::Adaptive {
+        // its own steps, up to the longest of the fixed step's range (or the sample period)
+        let (tol, longest) = (
+            config.step_tolerance,
+            MAX_SUBSTEP.min(1.0 / config.sample_rate),
+        );
+        let adaptive = |f| AdaptiveStepper::new(motor, f, tol, g, longest, h);
+        return Ok(match plant.friction {
+            Friction::LuGre(m) => match m.modulation(g) {
+                None => then.with(AdaptiveStepper::new(
+                    motor,
+                    m.prepared(),
+                    tol,
+                    g,
+                    longest,
+                    h,
+                )),
+                Some(md) => then.with(AdaptiveStepper::new(
+                    motor,
+                    m.prepared_with(md),
+                    tol,
+                    g,
+                    longest,
+                    h,
+                )),
+            },
+            Friction::ElastoPlastic(m) => match m.modulation(g) {
+                None => then.with(AdaptiveStepper::new(
+                    motor,
+                    m.prepared(),
+                    tol,
+                    g,
+                    longest,
+                    h,
+                )),
+                Some(md) => then.with(AdaptiveStepper::new(
+                    motor,
+                    m.prepared_with(md),
+                    tol,
+                    g,
+                    longest,
+                    h,
+                )),
+            },
+            _ => then.with(adaptive(NoFriction)),
+        });
     }
     if config.stepper == Stepper::Split {
         return Ok(match plant.friction {
@@ -465,12 +528,13 @@ pub fn run_loop<S: PlantStepper, C: Controller>(
     }
     let mut out = side.finish(stepper.refinements());
     out.capped_samples = stepper.capped_samples();
+    out.steps = stepper.steps();
     Ok(out)
 }
 
 /// Why [`hold_sample`] stopped before the end of the sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum HoldStop {
+pub enum HoldStop {
     /// `cancel` said so.
     Cancelled,
     /// The stepper's refinements passed the budget after `done` sub-steps of the sample.
@@ -480,10 +544,10 @@ pub(crate) enum HoldStop {
     },
 }
 
-/// Holds voltage `u` (V) over one sample interval of `substeps` sub-steps, in chunks of at
-/// most [`PlantStepper::CHUNK`]; after each it checks the stepper's refinements against
-/// `budget` (a total for the run so far) and asks `cancel`. [`run_loop`] and
-/// [`crate::axis::Axis`] both advance the plant with it.
+/// Holds voltage `u` (V) over one sample interval of `substeps` sub-steps
+/// ([`PlantStepper::hold`]: in chunks, checking the work against `budget`, a total for the
+/// run so far, and asking `cancel`). [`run_loop`] and [`crate::axis::Axis`] both advance the
+/// plant with it.
 #[inline(always)]
 pub(crate) fn hold_sample<S: PlantStepper>(
     stepper: &mut S,
@@ -492,19 +556,7 @@ pub(crate) fn hold_sample<S: PlantStepper>(
     budget: u64,
     cancel: &dyn Cancel,
 ) -> std::result::Result<(), HoldStop> {
-    let mut done = 0;
-    while done < substeps {
-        let n = (substeps - done).min(S::CHUNK);
-        stepper.advance(u, n);
-        done += n;
-        if stepper.refinements() > budget {
-            return Err(HoldStop::OutOfBudget { done });
-        }
-        if cancel.cancelled() {
-            return Err(HoldStop::Cancelled);
-        }
-    }
-    Ok(())
+    stepper.hold(u, substeps, budget, cancel)
 }
 
 /// What of `values` (name, value, whether bounded by [`ABSURD`] or only required finite) ran

@@ -31,6 +31,9 @@ pub struct Trajectory {
     /// ([`crate::exact::MAX_SWITCHES`]) and finished the sample without event detection
     /// ([`crate::exact::ExactStepper::capped_samples`]); always 0 for the fixed step.
     pub capped_samples: u64,
+    /// Steps the adaptive stepper accepted over the run ([`crate::adaptive_stepper`]; the
+    /// rejected ones are `refinements`); 0 for the other steppers.
+    pub steps: u64,
 }
 
 impl Trajectory {
@@ -49,6 +52,7 @@ impl Trajectory {
             friction_torque: Vec::with_capacity(samples),
             refinements: 0,
             capped_samples: 0,
+            steps: 0,
         }
     }
 

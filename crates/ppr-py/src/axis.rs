@@ -15,7 +15,7 @@ pub struct Axis {
 #[pymethods]
 impl Axis {
     #[new]
-    #[pyo3(signature = (plant, sample_rate, substep, seed, computation_delay, stepper = "fixed"))]
+    #[pyo3(signature = (plant, sample_rate, substep, seed, computation_delay, stepper = "fixed", step_tolerance = None))]
     fn new(
         plant: &Bound<'_, PyAny>,
         sample_rate: &Bound<'_, PyAny>,
@@ -23,8 +23,10 @@ impl Axis {
         seed: u64,
         computation_delay: bool,
         stepper: &str,
+        step_tolerance: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let sample_rate = convert::real(sample_rate, "sample_rate", "a real number (Hz)")?;
+        let step_tolerance = crate::step_tolerance(step_tolerance)?;
         let substep = convert::real(substep, "substep", "a real number (s)")?;
         let plant = convert::plant(plant)?;
         // the duration is not an axis's: `Axis::new` uses one sample's
@@ -33,6 +35,7 @@ impl Axis {
             seed,
             computation_delay,
             stepper,
+            step_tolerance,
         )?;
         let axis = no_panic(|| CoreAxis::new(&plant, &config).map_err(CoreError))?;
         Ok(Axis { axis })
@@ -106,6 +109,12 @@ impl Axis {
     #[getter]
     fn capped_samples(&self) -> u64 {
         self.axis.capped_samples()
+    }
+
+    /// Steps the adaptive stepper accepted so far (0 for the other steppers).
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.axis.steps()
     }
 
     /// The sample period, s.

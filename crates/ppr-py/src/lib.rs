@@ -94,7 +94,7 @@ fn validate_controller(controller: &Bound<'_, PyAny>) -> PyResult<()> {
 
 /// Simulates the closed loop; returns a dict of per-sample numpy arrays.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "fixed"))]
+#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "fixed", step_tolerance = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,
@@ -107,12 +107,14 @@ fn simulate<'py>(
     seed: u64,
     computation_delay: bool,
     stepper: &str,
+    step_tolerance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let length = run_length(duration, sample_rate, substep)?;
+    let step_tolerance = crate::step_tolerance(step_tolerance)?;
     let plant = convert::plant(plant)?;
     let spec = convert::controller(controller)?;
     let reference = reference.as_array().to_vec();
-    let config = run_config(length, seed, computation_delay, stepper)?;
+    let config = run_config(length, seed, computation_delay, stepper, step_tolerance)?;
     // on this thread without the GIL, taking it back every SIGNAL_POLL for signal handlers
     let (run, raised) = py.detach(|| {
         let poll = SignalPoll::new();
@@ -137,6 +139,7 @@ fn run_config(
     seed: u64,
     computation_delay: bool,
     stepper: &str,
+    step_tolerance: f64,
 ) -> PyResult<SimulationConfig> {
     let stepper = no_panic(|| Stepper::from_name(stepper).map_err(CoreError))?;
     Ok(SimulationConfig {
@@ -146,6 +149,7 @@ fn run_config(
         seed,
         computation_delay,
         stepper,
+        step_tolerance,
     })
 }
 
@@ -170,6 +174,7 @@ fn trajectory_dict(
     out.set_item("friction_torque", readonly(py, trajectory.friction_torque))?;
     out.set_item("refinements", trajectory.refinements)?;
     out.set_item("capped_samples", trajectory.capped_samples)?;
+    out.set_item("steps", trajectory.steps)?;
     Ok(out)
 }
 
@@ -184,6 +189,15 @@ fn readonly<T: numpy::Element>(py: Python<'_>, values: Vec<T>) -> Bound<'_, PyAr
         (*array.as_array_ptr()).fields.flags &= !numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
     }
     array
+}
+
+/// The step tolerance of `stepper="adaptive"`, mm: the argument as a number, or the core's
+/// default (its range is the core's).
+fn step_tolerance(value: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
+    value.map_or(
+        Ok(ppr_core::adaptive_stepper::DEFAULT_STEP_TOLERANCE),
+        |v| convert::real(v, "step_tolerance", "a real number (mm)"),
+    )
 }
 
 /// `(duration s, sample_rate Hz, substep s)` as numbers (their ranges are the core's).
@@ -215,6 +229,7 @@ fn sample_times<'py>(
         seed: 0,
         computation_delay: false,
         stepper: Stepper::FixedStep,
+        step_tolerance: ppr_core::adaptive_stepper::DEFAULT_STEP_TOLERANCE,
     };
     let times = no_panic(|| config.sample_times().map_err(CoreError))?;
     Ok(PyArray1::from_vec(py, times))
@@ -309,6 +324,10 @@ fn breakaway_voltage(plant: &Bound<'_, PyAny>) -> PyResult<(f64, f64)> {
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "DEFAULT_STEP_TOLERANCE",
+        ppr_core::adaptive_stepper::DEFAULT_STEP_TOLERANCE,
+    )?;
     m.add_function(wrap_pyfunction!(presets::paper_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_friction, m)?)?;

@@ -137,7 +137,7 @@ impl Cancel for Signals<'_> {
 /// (`takes_time`) or `call(reference, measured)`, the region read from `region_of.region`
 /// after each step if given. Returns the dict of `simulate`.
 #[pyfunction]
-#[pyo3(signature = (plant, call, takes_time, region_of, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "fixed"))]
+#[pyo3(signature = (plant, call, takes_time, region_of, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "fixed", step_tolerance = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_python<'py>(
     py: Python<'py>,
@@ -152,11 +152,13 @@ pub fn simulate_python<'py>(
     seed: u64,
     computation_delay: bool,
     stepper: &str,
+    step_tolerance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let length = crate::run_length(duration, sample_rate, substep)?;
+    let step_tolerance = crate::step_tolerance(step_tolerance)?;
     let plant = convert::plant(plant)?;
     let reference = reference.as_array().to_vec();
-    let config = crate::run_config(length, seed, computation_delay, stepper)?;
+    let config = crate::run_config(length, seed, computation_delay, stepper, step_tolerance)?;
     let failed = RefCell::new(None);
     let signals = Signals {
         py,

@@ -101,7 +101,7 @@ fn distribution(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Distribution> {
 
 /// The sweep described by `MonteCarlo._core_args()`: the tuple `(plant, controller,
 /// reference, duration, sample_rate, substep, seed, tolerance, stuck_band, varied, grid,
-/// stepper)`.
+/// (stepper, step_tolerance))`.
 fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
     type Args<'py> = (
         Bound<'py, PyAny>,
@@ -115,7 +115,7 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
         (f64, f64),
         Bound<'py, PyAny>,
         Bound<'py, PyAny>,
-        String,
+        (String, f64),
     );
     let (
         plant,
@@ -129,11 +129,11 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
         stuck_band,
         varied,
         grid,
-        stepper,
+        (stepper, step_tolerance),
     ): Args<'_> = args.extract().map_err(|_| {
         PyTypeError::new_err(
             "a sweep is the tuple (plant, controller, reference, duration, sample_rate, \
-                 substep, seed, tolerance, stuck_band, varied, grid, stepper)",
+                 substep, seed, tolerance, stuck_band, varied, grid, (stepper, step_tolerance))",
         )
     })?;
     let stepper = no_panic(|| ppr_core::Stepper::from_name(&stepper).map_err(CoreError))?;
@@ -157,6 +157,7 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
             seed: 0,
             computation_delay: false,
             stepper,
+            step_tolerance,
         },
         tolerance,
         stuck_band: ppr_core::metrics::StuckBand {

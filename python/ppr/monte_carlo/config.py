@@ -46,7 +46,8 @@ __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
-              "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper"}
+              "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper",
+              "step_tolerance"}
 _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,
          "lognormal": LogNormal}
 
@@ -157,7 +158,7 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
     if friction is not None:
         plant = dataclasses.replace(plant, friction=FRICTION[friction]())
     kwargs: dict[str, Any] = {}
-    for k in ("reference", "duration", "tolerance", "sample_rate", "substep"):
+    for k in ("reference", "duration", "tolerance", "sample_rate", "substep", "step_tolerance"):
         if k in base:
             kwargs[k] = _number(f"base.{k}", base[k])
     if "stuck_band" in base:

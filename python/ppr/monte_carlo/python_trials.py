@@ -61,7 +61,8 @@ def _row(spec: "MonteCarlo", trial: int) -> tuple[int, list[float], dict[str, fl
     try:
         result = simulate(plant, copy.deepcopy(controller), reference=reference,
                           duration=spec.duration, sample_rate=spec.sample_rate,
-                          substep=spec.substep, seed=spec.trial_seed(trial), stepper=spec.stepper)
+                          substep=spec.substep, seed=spec.trial_seed(trial), stepper=spec.stepper,
+                          step_tolerance=spec.step_tolerance)
     except (InvalidParameter, SimulationDiverged) as exc:
         if _from_controller(exc):
             raise

@@ -251,7 +251,7 @@ class SweepResult:
             controller = copy.deepcopy(controller)
         result = simulate(plant, controller, reference=reference, duration=spec.duration,
                           sample_rate=spec.sample_rate, substep=spec.substep, seed=seed,
-                          stepper=spec.stepper)
+                          stepper=spec.stepper, step_tolerance=spec.step_tolerance)
         if row is not None:
             m = result.step_metrics(spec.tolerance, spec.stuck_band)
             got = {**_metrics_row(m), "capped_samples": result.capped_samples}

@@ -12,6 +12,7 @@ from .._core import (
     sweep_trial_seed as _sweep_trial_seed,
     sweep_trial_values as _sweep_trial_values,
     sweep_validate as _sweep_validate,
+    DEFAULT_STEP_TOLERANCE,
 )
 from ..controllers import PID, PPR, AnyController, OpenLoop, is_builtin, python_controller
 from ..errors import InvalidParameter
@@ -79,7 +80,7 @@ class MonteCarlo:
     stuck_band : (float, float)
         ``(low, high)``, mm, ``0 <= low <= high``: the measured error band of the metric
         ``longest_stuck`` (default 1.5-4 um, the paper's long-lasting 2-3 um PID errors).
-    stepper : {"fixed", "exact", "split"}
+    stepper : {"fixed", "exact", "split", "adaptive"}
         How every trial's plant is advanced, as in :func:`ppr.simulate`: ``"fixed"`` (the
         default), the fixed sub-step ``substep``, every friction model; ``"exact"``, matrix
         exponentials with located mode switches, only for a base plant with
@@ -89,14 +90,19 @@ class MonteCarlo:
         with ``"fixed"`` (the batched lanes serve the fixed-step
         bristle models), and its row does not depend on threads, chunks or executor. Its
         rows' ``capped_samples`` count the samples that hit the exact stepper's cap of
-        mode switches (:data:`ppr.monte_carlo.DIAGNOSTICS`).
+        mode switches (:data:`ppr.monte_carlo.DIAGNOSTICS`). ``"adaptive"``, the
+        error-controlled ROS2 of :func:`ppr.simulate`, LuGre, elasto-plastic or none, each
+        trial alone (no lanes).
+    step_tolerance : float
+        The local error ``stepper="adaptive"`` allows per step, mm (as in
+        :func:`ppr.simulate`; not the settling ``tolerance``).
 
     Raises
     ------
     InvalidParameter
         Any bad part of the spec (unknown path, listing the valid ones; ``Uniform`` with
         ``low > high``; ``Normal`` with ``std < 0``; a ``stepper`` other than "fixed",
-        "exact" or "split", or one with a friction model it cannot run, naming ``stepper``; ...),
+        "exact", "split" or "adaptive", or one with a friction model it cannot run, naming ``stepper``; ...),
         before any trial runs.
     """
 
@@ -111,6 +117,7 @@ class MonteCarlo:
     tolerance: float = 1e-3
     stuck_band: tuple[float, float] = (1.5e-3, 4e-3)
     stepper: str = "fixed"
+    step_tolerance: float = DEFAULT_STEP_TOLERANCE
 
     def __post_init__(self) -> None:
         if not isinstance(self.vary, Mapping):
@@ -143,7 +150,8 @@ class MonteCarlo:
         object.__setattr__(self, "seed", int(s))
         object.__setattr__(self, "reference", _number("reference", self.reference, "a finite number (mm)", lambda v: True))
         for name, allowed in (("duration", "> 0 (s)"), ("sample_rate", "> 0 (Hz)"),
-                              ("substep", "> 0 (s)"), ("tolerance", "> 0 (mm)")):
+                              ("substep", "> 0 (s)"), ("tolerance", "> 0 (mm)"),
+                              ("step_tolerance", "> 0 (mm)")):
             object.__setattr__(self, name, _number(name, getattr(self, name), allowed, lambda v: v > 0))
         band = self.stuck_band
         if isinstance(band, (str, bytes)) or not hasattr(band, "__len__") or len(band) != 2:
@@ -153,14 +161,14 @@ class MonteCarlo:
             _number("stuck_band.low", band[0], "a finite number >= 0 (mm)", lambda v: v >= 0),
             _number("stuck_band.high", band[1], "a finite number >= stuck_band.low (mm)", lambda v: True)))
         if not isinstance(self.stepper, str):  # its value and friction model: the core's check
-            raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be \"fixed\", \"exact\" or \"split\"",
-                                   "stepper", repr(self.stepper), '"fixed", "exact" or "split"')
+            raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be \"fixed\", \"exact\", \"split\" or \"adaptive\"",
+                                   "stepper", repr(self.stepper), '"fixed", "exact", "split" or "adaptive"')
         _sweep_validate(self._core_args())
 
     def __hash__(self) -> int:
         return hash((self.plant, self.controller, tuple(self.vary.items()), self.reference,
                      self.duration, self.sample_rate, self.substep, self.seed, self.tolerance,
-                     self.stuck_band, self.stepper))
+                     self.stuck_band, self.stepper, self.step_tolerance))
 
     # -- what the core takes -------------------------------------------------------------
 
@@ -190,7 +198,7 @@ class MonteCarlo:
         controller = self.controller if is_builtin(self.controller) else _STAND_IN
         return (self.plant, controller, self.reference, self.duration, self.sample_rate,
                 self.substep, self.seed, self.tolerance, self.stuck_band, self.varied, self.grid,
-                self.stepper)
+                (self.stepper, self.step_tolerance))
 
     @property
     def python_controller(self) -> bool:

@@ -1,0 +1,310 @@
+//! The adaptive stepper (`stepper = "adaptive"`): ROS2 with error-controlled step lengths, for
+//! the bristle models (LuGre, elasto-plastic, no friction; uniform or modulated by a position
+//! variation or dwell stiction).
+//!
+//! Each step is the ROS2 step of [`crate::integrator::ros2_step`]; its embedded estimate
+//! `h (k1 + k2) / 2` (the difference to the first-order solution, `O(h^2)`) is measured in the
+//! max norm `err = max_j |e_j| / s_j` with the scales (`tol` the step tolerance, mm, `G_r` the
+//! screw ratio, mm/rad):
+//! * angle `theta` and bristle deflection `z`: `tol / G_r` rad (absolute: a position error is
+//!   what the sensor sees, at any position);
+//! * speed `omega`: `tol / G_r / SPEED_TIME` rad/s, plus `tol * RELATIVE_PER_MM |omega|`;
+//! * current `i`: `tol / G_r / CURRENT_TIME` A, plus `tol * RELATIVE_PER_MM |i|`.
+//!
+//! A step with `err <= 1` is accepted, and the next is `h * clamp(SAFETY err^(-1/2), 1/5, 5)`,
+//! at most the longest step `h_max` (the configuration's sub-step); a rejected step is retried
+//! `h * clamp(SAFETY err^(-1/2), 1/5, 1)` long, down to [`MIN_STEP`], where it is accepted
+//! whatever its error (a non-finite step is accepted too and ends the sample: the sample's
+//! check stops the run). Steps get short by this control alone where the dynamics is fast:
+//! breakaways, reversals, zero crossings of `z`, the current's response to a voltage jump.
+//!
+//! Sample instants are hit exactly: a step that would pass the end of the sample is
+//! shortened to land on it (or, if it would leave less than one proposed step, the rest is
+//! taken in two equal steps), and the proposal carried into the next sample is then not
+//! shorter than the one before the shortening. The carried proposal is part of the state: the
+//! step sequence depends only on the inputs, so runs are bit-identical in `simulate`, `Axis`
+//! and sweeps at any thread count.
+//!
+//! Never-hang: every attempt (accepted or rejected) counts against the run's work budget
+//! (the refinement budget of the fixed step at the same `substep`:
+//! `simulation::refinement_budget`, at least 32 times the fixed step's own steps); the
+//! cancel flag is asked after every [`SUBSTEP_CHUNK`] attempts.
+
+use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
+use crate::error::{Error, Result};
+use crate::friction::{BristleFriction, Friction};
+use crate::integrator::{Observation, PlantStepper, SUBSTEP_CHUNK, finite, ros2_step};
+use crate::simulation::{Cancel, HoldStop};
+
+/// The default step tolerance, mm (see the module documentation): meets issue 12's accuracy
+/// bar (0.2 nm, identical readings) on the six paper steps.
+pub const DEFAULT_STEP_TOLERANCE: f64 = 1e-8;
+
+/// Smallest and largest step tolerance accepted, mm.
+pub const STEP_TOLERANCE_RANGE: (f64, f64) = (1e-12, 1e-3);
+
+/// Shortest step, s: a step this short is accepted whatever its error.
+pub const MIN_STEP: f64 = 1e-9;
+
+/// Safety factor of the step-size controller.
+const SAFETY: f64 = 0.9;
+/// Most growth and shrinkage of the step per step.
+const GROWTH: f64 = 5.0;
+const SHRINK: f64 = 0.2;
+
+/// The time (s) over which a speed error counts as a position error.
+pub const SPEED_TIME: f64 = 1e-3;
+/// The time (s) over which a current error counts as a position error, through the torque
+/// (`K_T / J` is about 1e2 rad/(s^2 A) on the paper's table).
+pub const CURRENT_TIME: f64 = 1e-3;
+/// The relative part of the speed and current scales, per mm of tolerance.
+pub const RELATIVE_PER_MM: f64 = 1e2;
+
+/// Checks a step tolerance (mm) against [`STEP_TOLERANCE_RANGE`].
+pub fn check_tolerance(tolerance: f64) -> Result<()> {
+    crate::error::within(
+        "step_tolerance",
+        tolerance,
+        STEP_TOLERANCE_RANGE.0,
+        STEP_TOLERANCE_RANGE.1,
+        "mm (the local error allowed per step of stepper=\"adaptive\")",
+    )
+}
+
+/// Whether `friction` is one the adaptive stepper runs (a bristle model or none); otherwise
+/// the error names what it does not run.
+pub fn check_friction(friction: &Friction) -> Result<()> {
+    let refuse = |why: &str| {
+        Err(Error::invalid_text(
+            "stepper",
+            "\"adaptive\"",
+            format!(
+                "\"fixed\" for {why}: the adaptive stepper runs only the bristle models, \
+                 LuGre and elasto-plastic friction (with or without variation and dwell), or \
+                 none (friction=None)"
+            ),
+        ))
+    };
+    match friction {
+        Friction::None | Friction::LuGre(_) | Friction::ElastoPlastic(_) => Ok(()),
+        Friction::Coulomb(_) => refuse("Coulomb friction (stick/slip switching)"),
+        Friction::StictionSpring(_) => refuse("stiction-spring friction (or \"exact\")"),
+        Friction::Gms(_) => refuse("GMS friction"),
+    }
+}
+
+/// The error scales of one step (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Scales {
+    /// `1 / s_j` of the absolute parts, `[i, theta, omega, z]`.
+    inverse_absolute: [f64; 4],
+    /// The relative part of the speed and current scales.
+    relative: f64,
+}
+
+impl Scales {
+    fn new(tolerance: f64, screw_ratio: f64) -> Self {
+        let angle = tolerance / screw_ratio;
+        Scales {
+            inverse_absolute: [
+                CURRENT_TIME / angle,
+                1.0 / angle,
+                SPEED_TIME / angle,
+                1.0 / angle,
+            ],
+            relative: tolerance * RELATIVE_PER_MM,
+        }
+    }
+
+    /// `max_j |e_j| / s_j` of the estimate `e` of the step from `x` to `next`.
+    #[inline(always)]
+    fn error(&self, x: &State, next: &State, e: &State) -> f64 {
+        let w = &self.inverse_absolute;
+        let scaled = |j: usize| {
+            let s = 1.0 + self.relative * w[j] * x[j].abs().max(next[j].abs());
+            e[j].abs() * w[j] / s
+        };
+        scaled(CURRENT)
+            .max(e[ANGLE].abs() * w[ANGLE])
+            .max(scaled(SPEED))
+            .max(e[BRISTLE].abs() * w[BRISTLE])
+    }
+}
+
+/// The adaptive stepper for a bristle friction model `F` (see the module documentation).
+#[derive(Debug, Clone)]
+pub struct AdaptiveStepper<F: BristleFriction> {
+    motor: Motor,
+    friction: F,
+    x: State,
+    scales: Scales,
+    /// The longest step, s.
+    longest: f64,
+    /// The step proposed for the next attempt, s (carried across samples).
+    proposal: f64,
+    /// Seconds of one sub-step of the loop's count (`advance(u, n)` advances `n` of them).
+    substep: f64,
+    steps: u64,
+    rejected: u64,
+}
+
+impl<F: BristleFriction> AdaptiveStepper<F> {
+    /// A stepper at rest with step tolerance `tolerance` (mm, checked by [`check_tolerance`]),
+    /// screw ratio `screw_ratio` (mm/rad), longest step `longest` (s), for a loop that counts
+    /// time in sub-steps of `substep` s (the longest step is usually one).
+    pub fn new(
+        motor: Motor,
+        friction: F,
+        tolerance: f64,
+        screw_ratio: f64,
+        longest: f64,
+        substep: f64,
+    ) -> Self {
+        AdaptiveStepper {
+            motor,
+            friction,
+            x: State::zeros(),
+            scales: Scales::new(tolerance, screw_ratio),
+            longest,
+            // the first step starts short: the voltage steps at t = 0
+            proposal: (longest * 1e-2).max(MIN_STEP),
+            substep,
+            steps: 0,
+            rejected: 0,
+        }
+    }
+
+    /// The state vector `[i, theta, omega, z]`.
+    pub fn state(&self) -> &State {
+        &self.x
+    }
+
+    /// Steps accepted so far.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// Steps rejected (and retried shorter) so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected
+    }
+
+    /// The step the next attempt will try, s.
+    pub fn proposal(&self) -> f64 {
+        self.proposal
+    }
+
+    /// Advances `span` s under voltage `u`, ending exactly at `span`; after every
+    /// [`SUBSTEP_CHUNK`] attempts it checks the attempts so far against `budget` and asks
+    /// `cancel`. On a stop, `done` counts the whole sub-steps of `self.substep` advanced.
+    #[inline]
+    fn integrate(
+        &mut self,
+        u: f64,
+        span: f64,
+        budget: u64,
+        cancel: Option<&dyn Cancel>,
+    ) -> std::result::Result<(), HoldStop> {
+        let mut x = self.x;
+        let mut h = self.proposal;
+        let mut t = 0.0;
+        let mut attempts = 0usize;
+        let (mut steps, mut rejected) = (0u64, 0u64);
+        let stop = loop {
+            let remaining = span - t;
+            // land on the sample: the rest in one step, or in two equal ones
+            let (step, last) = if h >= remaining {
+                (remaining, true)
+            } else if 2.0 * h > remaining {
+                (0.5 * remaining, false)
+            } else {
+                (h, false)
+            };
+            let (next, estimate) = ros2_step(&self.motor, &self.friction, &x, u, step);
+            let err = self.scales.error(&x, &next, &estimate);
+            attempts += 1;
+            if err <= 1.0 || step <= MIN_STEP || !finite(&next) {
+                x = next;
+                self.friction.after_substep(x[SPEED], step);
+                steps += 1;
+                // err^(-1/2) with err = 0 the largest growth; NaN (a non-finite step) too
+                let factor = if err > 0.0 {
+                    (SAFETY / err.sqrt()).clamp(SHRINK, GROWTH)
+                } else {
+                    GROWTH
+                };
+                let grown = (step * factor).min(self.longest);
+                h = if step < h { grown.max(h) } else { grown };
+                if last || !finite(&x) {
+                    break None;
+                }
+                t += step;
+            } else {
+                rejected += 1;
+                h = (step * (SAFETY / err.sqrt()).clamp(SHRINK, 1.0)).max(MIN_STEP);
+            }
+            if attempts.is_multiple_of(SUBSTEP_CHUNK) {
+                let work = self.steps + self.rejected + steps + rejected;
+                if work > budget {
+                    break Some(HoldStop::OutOfBudget {
+                        done: (t / self.substep) as usize,
+                    });
+                }
+                if cancel.is_some_and(|c| c.cancelled()) {
+                    break Some(HoldStop::Cancelled);
+                }
+            }
+        };
+        self.x = x;
+        self.proposal = h;
+        self.steps += steps;
+        self.rejected += rejected;
+        stop.map_or(Ok(()), Err)
+    }
+}
+
+impl<F: BristleFriction> PlantStepper for AdaptiveStepper<F> {
+    /// `advance(u, n)` advances `n` sub-steps' time; the loop calls [`PlantStepper::hold`].
+    const CHUNK: usize = usize::MAX;
+
+    fn advance(&mut self, u: f64, substeps: usize) {
+        let _ = self.integrate(u, substeps as f64 * self.substep, u64::MAX, None);
+    }
+
+    /// One sample of `substeps` sub-steps' time, with the budget on every attempt (accepted
+    /// or rejected) and the cancel flag asked every [`SUBSTEP_CHUNK`] attempts.
+    fn hold(
+        &mut self,
+        u: f64,
+        substeps: usize,
+        budget: u64,
+        cancel: &dyn Cancel,
+    ) -> std::result::Result<(), HoldStop> {
+        self.integrate(u, substeps as f64 * self.substep, budget, Some(cancel))
+    }
+
+    fn observe(&self, u: f64) -> Observation {
+        let fe = self
+            .friction
+            .evaluate(self.x[ANGLE], self.x[SPEED], self.x[BRISTLE]);
+        Observation {
+            angle: self.x[ANGLE],
+            speed: self.x[SPEED],
+            current: self.motor.current(&self.x, u),
+            friction_torque: fe.torque,
+            bristle: self.x[BRISTLE],
+        }
+    }
+
+    /// Rejected steps (each retried shorter).
+    fn refinements(&self) -> u64 {
+        self.rejected
+    }
+
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+}
+
+#[cfg(test)]
+mod tests;

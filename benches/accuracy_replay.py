@@ -1,11 +1,13 @@
 """Issue 12's accuracy bar: ppr's closed-loop voltage, replayed open loop into a tight reference.
 
-    python benches/accuracy_replay.py [--stepper NAME] [--substep S] [--rtol R] [--peers]
+    python benches/accuracy_replay.py [--stepper NAME] [--substep S] [--step-tolerance MM]
+                                      [--rtol R] [--peers]
                                       [--peer-substep S] [--json OUT]
 
 For each of the six paper steps (``ppr.experiments.common.STEPS``: +-0.05, +-0.1, +-0.2 mm,
 2 s, Table 1 + ``LuGre.paper()`` with the 1.1 mH armature, PPR of Table 2) this runs
-``ppr.simulate`` (with ``--stepper`` / ``--substep`` when given, otherwise ppr's defaults),
+``ppr.simulate`` (with ``--stepper`` / ``--substep`` / ``--step-tolerance`` when given,
+otherwise ppr's defaults; the run's step count is printed for ``--stepper adaptive``),
 replays its voltage sequence open loop into ``scipy.integrate.solve_ivp`` (LSODA, restarted
 at every sample, ``peers/scipy_loop.py``) at ``--rtol`` (absolute tolerances scaled with it)
 and at half of both tolerances, and prints:
@@ -65,6 +67,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--stepper", help="passed to ppr.simulate (default: ppr's default)")
     parser.add_argument("--substep", type=float, help="passed to ppr.simulate (s)")
+    parser.add_argument("--step-tolerance", type=float,
+                        help="passed to ppr.simulate (mm; stepper=\"adaptive\")")
     parser.add_argument("--rtol", type=float, default=1e-11,
                         help="reference LSODA rtol (default 1e-11); atol scaled with it")
     parser.add_argument("--method", default="LSODA", help="solve_ivp method of the reference")
@@ -91,6 +95,8 @@ def main() -> None:
         options["stepper"] = args.stepper
     if args.substep is not None:
         options["substep"] = args.substep
+    if args.step_tolerance is not None:
+        options["step_tolerance"] = args.step_tolerance
     atol_scale = args.rtol / scipy_loop.RTOL
     report: dict[str, Any] = {"machine": machine(), "options": {
         k: (str(v) if isinstance(v, Path) else v) for k, v in vars(args).items()},
@@ -101,7 +107,7 @@ def main() -> None:
     print(f"ppr.simulate options: {options or 'defaults'}; reference: {args.method} rtol "
           f"{args.rtol:g} (atol x {atol_scale:g}), checked at half of both; bar {BAR_NM} nm")
     print(f"{'step mm':>8s} {'ppr nm':>8s} {'at s':>6s} {'ref self nm':>11s} "
-          f"{'readings':>10s} {'margin nm':>9s} {'ppr s':>7s} {'ref s':>6s}"
+          f"{'readings':>10s} {'margin nm':>9s} {'ppr s':>7s} {'ref s':>6s} {'steps':>7s}"
           + "".join(f" {name + ' nm':>20s}" for name in peers))
     worst, all_identical = 0.0, True
     for step in STEPS:
@@ -117,7 +123,7 @@ def main() -> None:
         y_half = scipy_loop.closed_loop(p, intervals, period, replay=run.control,
                                         rtol=0.5 * args.rtol, atol_scale=0.5 * atol_scale,
                                         method=args.method)[0]
-        row: dict[str, Any] = {"step_mm": step, "ppr_time_s": ppr_time,
+        row: dict[str, Any] = {"step_mm": step, "ppr_time_s": ppr_time, "ppr_steps": run.steps,
                                "reference_time_s": ref_time,
                                "reference_self_error_nm": float(
                                    np.abs(y_ref - y_half).max() * NM_PER_MM),
@@ -135,7 +141,8 @@ def main() -> None:
         readings = "identical" if r["readings_identical"] else f"{r['readings_differing']} differ"
         print(f"{step:+8.2f} {r['max_error_nm']:8.4f} {r['at_sample'] * period:6.3f} "
               f"{row['reference_self_error_nm']:11.1e} {readings:>10s} "
-              f"{row['reference_min_count_margin_nm']:9.3f} {ppr_time:7.4f} {ref_time:6.2f}"
+              f"{row['reference_min_count_margin_nm']:9.3f} {ppr_time:7.4f} {ref_time:6.2f} "
+              f"{run.steps:7d}"
               + "".join(f" {row[name]['max_error_nm']:11.4f} "
                         f"{'same' if row[name]['readings_identical'] else 'DIFFER':>8s}"
                         for name in peers), flush=True)

@@ -27,6 +27,7 @@ integration, not of closed-loop divergence). W2 through scipy runs a subset of t
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -79,7 +80,9 @@ REFERENCE_RTOL = 1e-11
 W1_TARGET, W2_TARGET = 3.0, 6.0
 PPR_W1 = "ppr.simulate (default path)"
 PPR_SPLIT_W1 = "ppr.simulate, stepper=\"split\""
+PPR_ADAPTIVE_W1 = "ppr.simulate, stepper=\"adaptive\""
 PPR_W2 = "ppr MonteCarlo.run (default path)"
+PPR_ADAPTIVE_W2 = "ppr MonteCarlo.run, stepper=\"adaptive\""
 SPLIT_W1 = "numba split-step peer"
 
 
@@ -139,10 +142,16 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
     times, split_run = timed(lambda: ppr.simulate(plant, controller, reference=0.1, duration=2.0,
                                                   stepper="split"), args.repeats)
     legs[PPR_SPLIT_W1] = {"times_s": times, "metrics": ppr_row(split_run.step_metrics())}
+    times, adaptive_run = timed(lambda: ppr.simulate(plant, controller, reference=0.1,
+                                                     duration=2.0, stepper="adaptive"),
+                                args.repeats)
+    legs[PPR_ADAPTIVE_W1] = {"times_s": times, "metrics": ppr_row(adaptive_run.step_metrics()),
+                             "steps": adaptive_run.steps, "rejected": adaptive_run.refinements}
     rust = rust_workloads(["--repeats", str(max(args.repeats, 10))]) if not args.no_rust else None
     if rust:
         legs["ppr (Rust binary)"] = {"times_s": rust["w1"][0]["times_s"]}
-    rows = {"ppr": legs[PPR_W1]["metrics"], "ppr-split": legs[PPR_SPLIT_W1]["metrics"]}
+    rows = {"ppr": legs[PPR_W1]["metrics"], "ppr-split": legs[PPR_SPLIT_W1]["metrics"],
+            "ppr-adaptive": legs[PPR_ADAPTIVE_W1]["metrics"]}
     if numba_loop is not None:
         compile_times, _ = timed(
             lambda: split_step.w1_metrics(p, *SIZE[:2], H, PERIOD, model.TOLERANCE), 1, 0)
@@ -186,6 +195,11 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
         split_speed = best(legs[SPLIT_W1]["times_s"]) / best(legs[PPR_SPLIT_W1]["times_s"])
         report["w1_ppr_split_speed_vs_split_step"] = split_speed
         print(f"  ppr with stepper=\"split\" is {split_speed:.2f}x as fast as the split-step peer")
+        adaptive_speed = best(legs[SPLIT_W1]["times_s"]) / best(legs[PPR_ADAPTIVE_W1]["times_s"])
+        report["w1_ppr_adaptive_speed_vs_split_step"] = adaptive_speed
+        print(f"  ppr with stepper=\"adaptive\" is {adaptive_speed:.2f}x as fast as the split-step "
+              f"peer ({adaptive_run.steps} steps, {adaptive_run.refinements} rejected; "
+              f"{base / best(legs[PPR_ADAPTIVE_W1]['times_s']):.2f}x the fixed default)")
     print("  step metrics (settling time s, overshoot um, final error um, pulses, ramps):")
     for name, row in rows.items():
         print(f"    {name:7s} {row[0]:.3f}  {row[2] * 1e3:7.3f}  {row[3] * 1e3:7.3f}  "
@@ -198,14 +212,17 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
             report.setdefault("w1_agreement", {})[name] = {"agree": bool(ok[0]),
                                                            "identical": bool(same[0])}
     if scipy_loop is not None:
-        accuracy(run, p, report)
+        accuracy(run, p, report, adaptive_run)
     report["w1"] = {k: {kk: (vv.tolist() if isinstance(vv, np.ndarray) else vv)
                         for kk, vv in v.items()} for k, v in legs.items()}
 
 
-def accuracy(run: ppr.SimulationResult, p: np.ndarray, report: dict[str, Any]) -> None:
+def accuracy(run: ppr.SimulationResult, p: np.ndarray, report: dict[str, Any],
+             adaptive: ppr.SimulationResult | None = None) -> None:
     """Max |y - y_ref| at the samples, every leg under ppr's voltage sequence, against a tight
-    LSODA reference (``REFERENCE_RTOL``, atol scaled alike) checked at half its tolerances."""
+    LSODA reference (``REFERENCE_RTOL``, atol scaled alike) checked at half its tolerances;
+    ``adaptive`` (ppr's ``stepper="adaptive"`` run) against the same reference when its
+    voltages are the default's (else it is replayed alone)."""
     scale = REFERENCE_RTOL / scipy_loop.RTOL
     y_ref, m_ref, _, _ = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control,
                                                 rtol=REFERENCE_RTOL, atol_scale=scale)
@@ -218,6 +235,14 @@ def accuracy(run: ppr.SimulationResult, p: np.ndarray, report: dict[str, Any]) -
         "ppr_nm": float(np.abs(run.position - y_ref).max() * nm),
         "ppr_readings_equal_reference": bool(np.all(run.measured == m_ref)),
         "lsoda_rtol_1e-8_nm": float(np.abs(y_loose - y_ref).max() * nm)}
+    if adaptive is not None:
+        same = bool(np.array_equal(adaptive.control, run.control))
+        y_a, m_a = (y_ref, m_ref) if same else scipy_loop.closed_loop(
+            p, INTERVALS, PERIOD, replay=adaptive.control, rtol=REFERENCE_RTOL,
+            atol_scale=scale)[:2]
+        acc["ppr_adaptive_same_voltages_as_default"] = same
+        acc["ppr_adaptive_nm"] = float(np.abs(adaptive.position - y_a).max() * nm)
+        acc["ppr_adaptive_readings_equal_reference"] = bool(np.all(adaptive.measured == m_a))
     if numba_loop is not None:
         control = np.ascontiguousarray(run.control)
         for key, closed_loop in (
@@ -246,6 +271,9 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
     legs: dict[str, dict[str, Any]] = {}
     times, out = timed(lambda: sweep.run(trials=n), args.repeats, 0)
     legs[PPR_W2] = {"times_s": times, "trials": n}
+    adaptive_sweep = dataclasses.replace(sweep, stepper="adaptive")
+    times, adaptive_out = timed(lambda: adaptive_sweep.run(trials=n), args.repeats, 0)
+    legs[PPR_ADAPTIVE_W2] = {"times_s": times, "trials": n}
     for threads in args.ppr_threads:
         times, _ = timed(lambda t=threads: sweep.run(trials=n, threads=t), args.repeats, 0)
         legs[f"ppr MonteCarlo, {threads} thread(s)"] = {"times_s": times, "trials": n}
@@ -259,7 +287,8 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
     data = out.data
     params = model.w2_parameters(data)
     cols = list(model.METRICS)
-    rows = {"ppr": np.column_stack([data[c].astype(float) for c in cols])}
+    rows = {"ppr": np.column_stack([data[c].astype(float) for c in cols]),
+            "ppr-adaptive": np.column_stack([adaptive_out.data[c].astype(float) for c in cols])}
     split_name = None
     if numba_loop is not None:
         peers = [("split", split_step.monte_carlo, "numba split-step prange")]
@@ -303,8 +332,13 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
         report["w2_ppr_throughput_vs_split_step"] = speed
         print(f"  ppr's default path runs {speed:.2f}x the trials/s of the {split_name} "
               f"(issue 12 target: >= {W2_TARGET:g}x)")
+        adaptive_speed = best(legs[split_name]["times_s"]) / best(legs[PPR_ADAPTIVE_W2]["times_s"])
+        report["w2_ppr_adaptive_throughput_vs_split_step"] = adaptive_speed
+        print(f"  ppr with stepper=\"adaptive\" (scalar trials, rayon) runs {adaptive_speed:.2f}x "
+              f"the trials/s of the {split_name}, "
+              f"{base / best(legs[PPR_ADAPTIVE_W2]['times_s']):.2f}x the fixed-step lanes")
     agreements: dict[str, Any] = {}
-    for name in ("split", "ros2", "scipy"):
+    for name in ("ppr-adaptive", "split", "ros2", "scipy"):
         if name not in rows:
             continue
         k = len(rows[name])
@@ -313,7 +347,8 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
         agreements[name] = {"trials": k, "agree": int(ok.sum()), "identical": int(same.sum()),
                             "disagreeing_trials": bad.tolist(), "not_identical": odd.tolist(),
                             "investigation": [investigate(out, params, name, int(i))
-                                              for i in [*bad[:5], *odd[:3]]]}
+                                              for i in [*bad[:5], *odd[:3]]]
+                            if name != "ppr-adaptive" else []}
         print(f"  metrics ppr vs {name}: {ok.sum()} of {k} trials agree to one count "
               f"({same.sum()} also in peak time and every pulse/ramp/region count)")
         for info in agreements[name]["investigation"]:

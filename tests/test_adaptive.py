@@ -153,3 +153,60 @@ def test_cli_runs_the_adaptive_stepper(capsys):
     assert f"{expected.settling_time:.4g}" in out
     assert ppr.cli.main(["simulate", "--stepper", "adaptive", "--step-tolerance", "0"]) != 0
     assert ppr.cli.main(["simulate", "--stepper", "adaptive", "--friction", "coulomb"]) != 0
+
+
+# -- never-hang (issue 14) on the adaptive stepper ----------------------------------------
+
+
+@pytest.mark.parametrize("run", [
+    "ppr.simulate(plant, ppr.PID(kp=1.0, ki=1e12, kd=0.003), reference=0.1, duration=0.2, "
+    "stepper='adaptive')",
+    "ppr.simulate(plant, ppr.PID(kp=1.0, ki=1e300, kd=0.003), reference=0.1, sample_rate=1.0, "
+    "substep=1e-6, duration=0.2, stepper='adaptive')",
+])
+def test_runaway_adaptive_runs_end_within_5_s_as_diverged(run):
+    import subprocess
+    import sys
+    import time
+
+    code = ("import ppr\nplant = ppr.Plant.paper()\ntry:\n    " + run + "\n"
+            "except ppr.SimulationDiverged as e:\n    assert 'voltage_limit' in str(e)\n"
+            "    print('diverged')\n")
+    start = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "diverged", out.stdout
+    assert time.perf_counter() - start < 5.0
+
+
+def _tiny_steps(duration):
+    # a tolerance no step of a stiff contact can meet: steps shrink towards the 1 ns floor
+    plant = ppr.Plant.paper()
+    friction = dataclasses.replace(plant.friction, stiffness_forward=1e5, stiffness_backward=1e5)
+    return ppr.simulate(dataclasses.replace(plant, friction=friction), ppr.PID(kp=3.0),
+                        reference=lambda t: 0.05 * np.sign(np.sin(2 * np.pi * 20 * t)),
+                        sample_rate=100.0, substep=1e-3, duration=duration,
+                        stepper="adaptive", step_tolerance=1e-12)
+
+
+def test_the_work_budget_stops_an_adaptive_run_by_name():
+    with pytest.raises(ppr.SimulationDiverged, match="budget") as info:
+        _tiny_steps(20.0)
+    assert 0 <= info.value.time < 20.0
+
+
+def test_sigint_stops_an_adaptive_run_within_0_2_s():
+    import os
+    import signal
+    import threading
+    import time
+
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.perf_counter()
+    with pytest.raises((KeyboardInterrupt, ppr.SimulationDiverged)) as info:
+        _tiny_steps(3000.0)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    assert info.type is KeyboardInterrupt, info.value
+    assert elapsed < 0.3 + 0.2, elapsed

@@ -183,8 +183,8 @@ def test_exact_sweep_rows_replay_with_their_capped_samples():
 @pytest.mark.parametrize("plant, stepper, words", [
     (ppr.Plant.table1(), "exact", "StictionSpring"),  # LuGre is not piecewise affine
     (dataclasses.replace(ppr.Plant.table1(), friction=ppr.GMS.paper()), "exact", "GMS"),
-    (SPRING, "rk4", '"fixed", "exact" or "split"'),
-    (SPRING, 1, '"fixed", "exact" or "split"'),
+    (SPRING, "rk4", '"fixed", "exact", "split" or "adaptive"'),
+    (SPRING, 1, '"fixed", "exact", "split" or "adaptive"'),
 ])
 def test_a_sweeps_stepper_is_checked_at_construction(plant, stepper, words):
     with pytest.raises(ppr.InvalidParameter) as info:

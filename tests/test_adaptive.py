@@ -210,3 +210,15 @@ def test_sigint_stops_an_adaptive_run_within_0_2_s():
     timer.join()
     assert info.type is KeyboardInterrupt, info.value
     assert elapsed < 0.3 + 0.2, elapsed
+
+
+def test_a_toml_sweep_takes_the_adaptive_stepper_and_its_tolerance():
+    from ppr.monte_carlo.config import parse_config
+
+    doc = {"base": {"duration": 0.5, "seed": 7, "stepper": "adaptive", "step_tolerance": 3e-8},
+           "vary": {"reference": {"uniform": [0.05, 0.1]}}}
+    spec = parse_config(doc).spec
+    assert (spec.stepper, spec.step_tolerance) == ("adaptive", 3e-8)
+    doc["base"]["step_tolerance"] = 1.0
+    with pytest.raises(Exception, match="step_tolerance"):
+        parse_config(doc)

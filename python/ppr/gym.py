@@ -73,7 +73,7 @@ class PointingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         Reward added per sample settled within 1 um.
     substep : float
         Integrator sub-step, s.
-    stepper : {"fixed", "exact", "split"}
+    stepper : {"fixed", "exact", "split", "adaptive"}
         The plant stepper.
     """
 

@@ -179,6 +179,11 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
         &self.x
     }
 
+    /// The friction model with its discrete state.
+    pub fn friction(&self) -> &F {
+        &self.friction
+    }
+
     /// Steps accepted so far.
     pub fn steps(&self) -> u64 {
         self.steps

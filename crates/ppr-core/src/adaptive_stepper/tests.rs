@@ -127,6 +127,35 @@ fn sample_instants_are_hit_exactly_and_the_proposal_is_carried() {
     assert!(probe.steps() >= 4, "{} steps over 4 ms", probe.steps());
 }
 
+/// No friction, and a clock: the sum of the lengths of the steps taken.
+#[derive(Debug, Clone, Copy, Default)]
+struct Clock {
+    elapsed: f64,
+}
+
+impl BristleFriction for Clock {
+    fn evaluate(&self, _angle: f64, _omega: f64, _z: f64) -> crate::friction::BristleEval {
+        crate::friction::BristleEval::default()
+    }
+    fn after_substep(&mut self, _omega: f64, h: f64) {
+        self.elapsed += h;
+    }
+}
+
+#[test]
+fn the_steps_of_a_sample_add_up_to_the_sample_period() {
+    let mut s = adaptive(Clock::default(), DEFAULT_STEP_TOLERANCE);
+    for k in 1..=100 {
+        let before = s.friction().elapsed;
+        let u = if (k / 10) % 2 == 0 { 0.2 } else { -0.2 };
+        s.advance(u, 400);
+        let span = s.friction().elapsed - before;
+        // to round-off of the sum (a few ulps of the elapsed time)
+        assert!((span - PERIOD).abs() < 1e-15, "sample {k}: {span:e} s");
+    }
+    assert!(s.steps() > 100);
+}
+
 #[test]
 fn runs_are_deterministic_and_differ_from_the_fixed_step() {
     let plant = Plant::paper();
@@ -296,12 +325,10 @@ fn the_minimum_step_bounds_the_work_of_a_sample() {
 
 #[test]
 fn cancel_is_asked_within_a_sample() {
-    let plant = Plant::paper();
     let mut s = adaptive(LuGre::paper().prepared(), 1e-12);
     let stop = s.hold(5.0, 400, u64::MAX, &AtomicBool::new(true));
     assert_eq!(stop, Err(HoldStop::Cancelled));
     assert!(s.steps() + s.rejected() <= SUBSTEP_CHUNK as u64);
-    let _ = plant;
 }
 
 #[test]
@@ -318,29 +345,5 @@ fn a_non_finite_step_ends_the_sample_and_the_run_diverges() {
     match simulate(&Plant::paper(), &spec, &[0.1], &c) {
         Err(Error::Diverged { time, .. }) => assert!(time > 0.0 && time <= 0.2, "{time}"),
         other => panic!("expected Diverged, got {other:?}"),
-    }
-}
-
-#[test]
-#[ignore]
-fn explore() {
-    // cargo test --release -p ppr-core --lib explore -- --ignored --nocapture
-    let tol: f64 = std::env::var("TOL")
-        .map(|v| v.parse().unwrap())
-        .unwrap_or(DEFAULT_STEP_TOLERANCE);
-    let plant = Plant::paper();
-    for step in [0.05, 0.1, 0.2, -0.05, -0.1, -0.2] {
-        let fixed = paper_run(&plant, step, &config(Stepper::FixedStep, 1e-6, tol));
-        let t0 = std::time::Instant::now();
-        let a = paper_run(&plant, step, &config(Stepper::Adaptive, 10e-6, tol));
-        let dt = t0.elapsed();
-        let error = worst(&a.position, &fixed.position);
-        println!(
-            "step {step:+}: {:.4} nm, same {}, steps {} rejected {} time {dt:?}",
-            error * 1e6,
-            a.measured == fixed.measured,
-            a.steps,
-            a.refinements
-        );
     }
 }

@@ -34,7 +34,7 @@ use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
 use crate::error::{Error, Result};
 use crate::friction::{BristleFriction, Friction};
 use crate::integrator::{Observation, PlantStepper, SUBSTEP_CHUNK, finite, ros2_step};
-use crate::simulation::{Cancel, HoldStop};
+use crate::simulation::{Cancel, HoldStop, MAX_SUBSTEP, SimulationConfig};
 
 /// The default step tolerance, mm (see the module documentation): meets issue 12's accuracy
 /// bar (0.2 nm, identical readings) on the six paper steps.
@@ -172,6 +172,21 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             steps: 0,
             rejected: 0,
         }
+    }
+
+    /// The stepper of a run of `config` (checked): its `step_tolerance`, steps up to
+    /// [`MAX_SUBSTEP`] (at most the sample period), time counted in the run's sub-steps.
+    pub fn for_run(motor: Motor, friction: F, config: &SimulationConfig, screw_ratio: f64) -> Self {
+        let longest = MAX_SUBSTEP.min(1.0 / config.sample_rate);
+        let (_, substep) = config.substeps();
+        Self::new(
+            motor,
+            friction,
+            config.step_tolerance,
+            screw_ratio,
+            longest,
+            substep,
+        )
     }
 
     /// The state vector `[i, theta, omega, z]`.

@@ -58,8 +58,9 @@ pub enum Stepper {
     /// ROS2 with error-controlled step lengths ([`crate::adaptive_stepper`]):
     /// `SimulationConfig::step_tolerance` sets the local error allowed per step; steps are
     /// between [`crate::adaptive_stepper::MIN_STEP`] and [`MAX_SUBSTEP`] (at most the sample
-    /// period), the sub-step only sets the work budget (that of the fixed step). Only for the bristle models ([`Friction::LuGre`],
-    /// [`Friction::ElastoPlastic`], uniform or modulated) and [`Friction::None`].
+    /// period), the sub-step only sets the work budget (that of the fixed step). Only for
+    /// the bristle models ([`Friction::LuGre`], [`Friction::ElastoPlastic`], uniform or
+    /// modulated) and [`Friction::None`].
     Adaptive,
 }
 
@@ -313,50 +314,27 @@ pub(crate) fn with_stepper<W: WithStepper>(
         )?));
     }
     if config.stepper == Stepper::Adaptive {
-        // its own steps, up to the longest of the fixed step's range (or the sample period)
-        let (tol, longest) = (
-            config.step_tolerance,
-            MAX_SUBSTEP.min(1.0 / config.sample_rate),
-        );
-        let adaptive = |f| AdaptiveStepper::new(motor, f, tol, g, longest, h);
+        let run = |f| AdaptiveStepper::for_run(motor, f, config, g);
         return Ok(match plant.friction {
             Friction::LuGre(m) => match m.modulation(g) {
-                None => then.with(AdaptiveStepper::new(
-                    motor,
-                    m.prepared(),
-                    tol,
-                    g,
-                    longest,
-                    h,
-                )),
-                Some(md) => then.with(AdaptiveStepper::new(
+                None => then.with(AdaptiveStepper::for_run(motor, m.prepared(), config, g)),
+                Some(md) => then.with(AdaptiveStepper::for_run(
                     motor,
                     m.prepared_with(md),
-                    tol,
+                    config,
                     g,
-                    longest,
-                    h,
                 )),
             },
             Friction::ElastoPlastic(m) => match m.modulation(g) {
-                None => then.with(AdaptiveStepper::new(
-                    motor,
-                    m.prepared(),
-                    tol,
-                    g,
-                    longest,
-                    h,
-                )),
-                Some(md) => then.with(AdaptiveStepper::new(
+                None => then.with(AdaptiveStepper::for_run(motor, m.prepared(), config, g)),
+                Some(md) => then.with(AdaptiveStepper::for_run(
                     motor,
                     m.prepared_with(md),
-                    tol,
+                    config,
                     g,
-                    longest,
-                    h,
                 )),
             },
-            _ => then.with(adaptive(NoFriction)),
+            _ => then.with(run(NoFriction)),
         });
     }
     if config.stepper == Stepper::Split {

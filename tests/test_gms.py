@@ -149,3 +149,38 @@ def test_toml_config_and_cli_know_gms():
 
     assert "gms" in ppr.monte_carlo.config.FRICTION
     assert ppr.cli.main(["simulate", "--friction", "gms", "--duration", "0.5"]) == 0
+
+
+EQUAL_FORCE = dataclasses.replace(ppr.GMS.paper(), element_law="equal_force")
+
+
+@pytest.mark.parametrize("bad", ["harmonic", "", 3, None])
+def test_a_bad_element_law_is_named_with_the_allowed_names(bad):
+    with pytest.raises(ppr.InvalidParameter) as info:
+        dataclasses.replace(ppr.GMS.paper(), element_law=bad)
+    assert info.value.name == "plant.friction.element_law"
+    assert '"equal_stiffness" or "equal_force"' in str(info.value), str(info.value)
+
+
+def test_the_equal_force_law_is_its_own_model_and_sweeps_bit_identically_on_any_threads():
+    plant = dataclasses.replace(GMS_PLANT, friction=EQUAL_FORCE)
+    equal_force = ppr.simulate(plant, ppr.PPR.paper(), reference=0.05, duration=1.0)
+    equal_stiffness = ppr.simulate(GMS_PLANT, ppr.PPR.paper(), reference=0.05, duration=1.0)
+    assert not np.array_equal(equal_force.position, equal_stiffness.position)
+    sweep = ppr.MonteCarlo(plant=plant, controller=ppr.PPR.paper(),
+                           vary={"plant.friction.static_forward": ppr.Uniform(0.40, 0.48),
+                                 "plant.friction.elements": ppr.Choice([2, 4, 7]),
+                                 "reference": ppr.SignedUniform(0.02, 0.1)},
+                           duration=0.5, seed=5)
+    one, two = sweep.run(trials=12, threads=1), sweep.run(trials=12, threads=2)
+    for name in one.data.dtype.names:
+        assert np.array_equal(one.data[name], two.data[name], equal_nan=True), name
+    row = one.data[3]
+    model = dataclasses.replace(EQUAL_FORCE,
+                                static_forward=float(row["plant.friction.static_forward"]),
+                                elements=int(row["plant.friction.elements"]))
+    single = ppr.simulate(dataclasses.replace(plant, friction=model), ppr.PPR.paper(),
+                          reference=float(row["reference"]), duration=0.5)
+    assert single.step_metrics(one.spec.tolerance).settling_time == row["settling_time"] or (
+        math.isnan(row["settling_time"])
+        and math.isnan(single.step_metrics(one.spec.tolerance).settling_time))

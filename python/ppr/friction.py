@@ -369,11 +369,19 @@ class GMS:
     """Generalized Maxwell-Slip friction (Lampaert, Al-Bender and Swevers 2003, "A
     generalized Maxwell-slip friction model appropriate for control purposes").
 
-    ``N = elements`` parallel elements of equal stiffness ``k_i = K_s / N``; element ``i``
-    (1-based) breaks away at the deflection ``delta_i`` proportional to ``(i/N)**p`` with
-    ``alpha_i = k_i delta_i / T_s`` summing to 1, so a virgin loading follows the
-    piecewise-linear concave presliding curve ``F(x) = sum_i k_i min(x, delta_i)``, reaching
-    ``T_s`` at ``delta_N`` (``p = 0``: the stiction spring).
+    ``N = elements`` parallel elements; element ``i`` (1-based) has stiffness ``k_i`` and
+    breaks away at the deflection ``delta_i``, with force shares ``alpha_i = k_i delta_i /
+    T_s`` summing to 1, so a virgin loading follows the piecewise-linear concave presliding
+    curve ``F(x) = sum_i k_i min(x, delta_i)``, reaching ``T_s`` at ``delta_N``. The
+    ``element_law`` says how ``K_s`` and ``T_s`` are shared:
+
+    * ``"equal_stiffness"`` (default): ``k_i = K_s / N``, ``delta_i`` proportional to
+      ``(i/N)**p``; the initial stiffness is ``K_s`` (``p = 0``: the stiction spring);
+    * ``"equal_force"``: ``alpha_i = 1/N``, ``k_i = K_s / i``, ``delta_i = (i/N) T_s / K_s``:
+      the last element breaks exactly at the presliding range ``T_s / K_s`` of Eq. 24, the
+      initial stiffness is ``H_N K_s`` (``H_N`` the harmonic number) and the virgin curve is
+      more concave, ``F(x) = m T_s / N + K_s x (H_N - H_m)`` between the ``m``-th and
+      ``(m+1)``-th break-away; ``spread`` is not used.
 
     A stuck element follows the motor, ``F_i = k_i (theta - anchor_i)`` (``k_i`` from the side
     of its deflection), and breaks away along the motion when ``|F_i|`` reaches
@@ -381,7 +389,7 @@ class GMS:
     s(v))``, relaxing to ``alpha_i s(v)`` at the rate ``C / |s(v)|`` (friction lag), and
     sticks again, force unchanged, when the speed reaches 0 or reverses. The Stribeck curve
     is ``|s(v)| = T_c + (T_s - T_c) exp(-|v / v_s|**delta)`` with the levels of the side of
-    ``v``. ``T_f = sum_i F_i + sum_stuck (k_i / K_s) sigma1 omega + sigma2 omega``.
+    ``v``. ``T_f = sum_i F_i + sum_stuck (k_i / sum_j k_j) sigma1 omega + sigma2 omega``.
 
     Asperities: ``m_i`` is redrawn uniformly in ``[1 - a, 1 + a]`` every time element ``i``
     sticks (and at ``t = 0``), from a counter-based stream of ``(seed, i, count)``
@@ -407,7 +415,7 @@ class GMS:
     elements : int
         ``N``, in [1, 16].
     spread : float
-        ``p``, exponent of the break-away deflections, in [0, 20].
+        ``p``, exponent of the break-away deflections, in [0, 20] (equal-stiffness law).
     attraction : float
         ``C``, N m/s, > 0: the slip rate is ``C / s(v)``.
     bristle_damping : float
@@ -418,6 +426,8 @@ class GMS:
         ``a``, in [0, 1).
     seed : int
         Seed of the asperity stream, in [0, 2**64).
+    element_law : str
+        ``"equal_stiffness"`` or ``"equal_force"`` (above).
 
     Notes
     -----
@@ -442,6 +452,7 @@ class GMS:
     viscous: float = 0.0
     asperity_spread: float = 0.0
     seed: int = 0
+    element_law: str = "equal_stiffness"
 
     _kind: ClassVar[str] = "gms"
 
@@ -451,7 +462,7 @@ class GMS:
     @classmethod
     def paper(cls) -> "GMS":
         """A starting point, not calibrated: Table 1's levels and ``K_s``, ``N = 4``,
-        ``p = 1``, ``C = 20`` N m/s, ``v_s = 5e-3`` rad/s, ``delta = 2``, the LuGre preset's
+        equal stiffness with ``p = 1``, ``C = 20`` N m/s, ``v_s = 5e-3`` rad/s, ``delta = 2``, the LuGre preset's
         critical ``sigma1``."""
         return cls(
             stiffness_forward=_PAPER_STIFFNESS[0],
@@ -466,6 +477,7 @@ class GMS:
             viscous=0.0,
             asperity_spread=0.0,
             seed=0,
+            element_law="equal_stiffness",
         )
 
 

@@ -32,7 +32,9 @@
 
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::stribeck::{EXP_NEG_SHORT, exp_neg};
-use crate::friction::{BristleEval, BristleFriction, Gms, MAX_ELEMENTS, asperity_multiplier};
+use crate::friction::{
+    BristleEval, BristleFriction, ElementLaw, Gms, MAX_ELEMENTS, asperity_multiplier,
+};
 use crate::integrator::{Observation, PlantStepper, ros2_step};
 
 /// One sub-step's frozen contact: the stuck elements as springs in `z = theta -
@@ -40,10 +42,11 @@ use crate::integrator::{Observation, PlantStepper, ros2_step};
 #[derive(Debug, Clone, Copy)]
 struct Frozen {
     deflection: [f64; MAX_ELEMENTS],
+    /// The stuck elements' stiffness per side, packed like `deflection`.
+    k_forward: [f64; MAX_ELEMENTS],
+    k_backward: [f64; MAX_ELEMENTS],
     stuck: usize,
-    k_forward: f64,
-    k_backward: f64,
-    /// `sigma1 (stuck / N) + sigma2`.
+    /// `sigma1 (stuck share) + sigma2`.
     damping: f64,
     /// The slipping elements' mean force over the sub-step.
     offset: f64,
@@ -54,12 +57,12 @@ impl BristleFriction for Frozen {
     fn evaluate(&self, _angle: f64, omega: f64, z: f64) -> BristleEval {
         let mut torque = self.offset;
         let mut stiffness = 0.0;
-        for d0 in &self.deflection[..self.stuck] {
-            let d = d0 + z;
+        for j in 0..self.stuck {
+            let d = self.deflection[j] + z;
             let k = if d >= 0.0 {
-                self.k_forward
+                self.k_forward[j]
             } else {
-                self.k_backward
+                self.k_backward[j]
             };
             torque += k * d;
             stiffness += k;
@@ -87,6 +90,13 @@ fn relaxation(r: f64) -> (f64, f64) {
     (decay, mean)
 }
 
+/// `k_i / sum_j k_j` per element (forward side; both sides' shares are equal under either law).
+fn stiffness_shares(model: &Gms) -> [f64; MAX_ELEMENTS] {
+    let k = model.element_stiffness(1.0);
+    let total: f64 = k.iter().sum();
+    k.map(|ki| ki / total)
+}
+
 /// Fixed-sub-step stepper of the GMS model with sub-step `h`; starts at rest, every element
 /// stuck and unloaded.
 #[derive(Debug, Clone)]
@@ -95,9 +105,11 @@ pub struct GmsStepper {
     model: Gms,
     n: usize,
     alpha: [f64; MAX_ELEMENTS],
-    /// `k_i = K_s / N` per side.
-    k_forward: f64,
-    k_backward: f64,
+    /// `k_i` per side ([`Gms::element_stiffness`]).
+    k_forward: [f64; MAX_ELEMENTS],
+    k_backward: [f64; MAX_ELEMENTS],
+    /// `k_i / sum_j k_j` (equal-force law; the equal-stiffness share is `stuck / N`).
+    share: [f64; MAX_ELEMENTS],
     h: f64,
     /// `[i, theta, omega, z]`, `z` = 0 between sub-steps.
     x: State,
@@ -120,8 +132,9 @@ impl GmsStepper {
             model,
             n,
             alpha: model.alphas(),
-            k_forward: model.stiffness_forward / n as f64,
-            k_backward: model.stiffness_backward / n as f64,
+            k_forward: model.element_stiffness(1.0),
+            k_backward: model.element_stiffness(-1.0),
+            share: stiffness_shares(&model),
             h,
             x: State::zeros(),
             force: [0.0; MAX_ELEMENTS],
@@ -147,12 +160,26 @@ impl GmsStepper {
         self.slip[..self.n].iter().filter(|s| **s == 0.0).count()
     }
 
+    /// Element `i`'s stiffness on the side of its deflection `d`.
     #[inline(always)]
-    fn stiffness(&self, d: f64) -> f64 {
+    fn stiffness(&self, i: usize, d: f64) -> f64 {
         if d >= 0.0 {
-            self.k_forward
+            self.k_forward[i]
         } else {
-            self.k_backward
+            self.k_backward[i]
+        }
+    }
+
+    /// The stuck elements' share of `sigma1`: `stuck / N` (equal stiffness), `sum_stuck k_i
+    /// / sum_j k_j` (equal force).
+    #[inline(always)]
+    fn damping_share(&self) -> f64 {
+        match self.model.element_law {
+            ElementLaw::EqualStiffness => self.stuck() as f64 / self.n as f64,
+            ElementLaw::EqualForce => (0..self.n)
+                .filter(|i| self.slip[*i] == 0.0)
+                .map(|i| self.share[i])
+                .sum(),
         }
     }
 
@@ -163,9 +190,9 @@ impl GmsStepper {
         let (n, m) = (self.n, self.model);
         let mut frozen = Frozen {
             deflection: [0.0; MAX_ELEMENTS],
+            k_forward: [0.0; MAX_ELEMENTS],
+            k_backward: [0.0; MAX_ELEMENTS],
             stuck: 0,
-            k_forward: self.k_forward,
-            k_backward: self.k_backward,
             damping: 0.0,
             offset: 0.0,
         };
@@ -173,13 +200,15 @@ impl GmsStepper {
         for i in 0..n {
             if self.slip[i] == 0.0 {
                 frozen.deflection[frozen.stuck] = self.deflection[i];
+                frozen.k_forward[frozen.stuck] = self.k_forward[i];
+                frozen.k_backward[frozen.stuck] = self.k_backward[i];
                 frozen.stuck += 1;
             } else {
                 frozen.offset += self.force[i];
                 slipping = true;
             }
         }
-        frozen.damping = m.bristle_damping * (frozen.stuck as f64 / n as f64) + m.viscous;
+        frozen.damping = m.bristle_damping * self.damping_share() + m.viscous;
         let mut end = self.force;
         if slipping {
             let omega = self.x[SPEED];
@@ -205,7 +234,7 @@ impl GmsStepper {
         for i in 0..n {
             if self.slip[i] == 0.0 {
                 let d = self.deflection[i] + dtheta;
-                end[i] = self.stiffness(d) * d;
+                end[i] = self.stiffness(i, d) * d;
             }
         }
         (next, end)
@@ -269,7 +298,7 @@ impl GmsStepper {
                 if self.slip[i] * omega <= 0.0 {
                     // the motion stopped or reversed: stick, the force unchanged
                     self.slip[i] = 0.0;
-                    self.deflection[i] = f / self.stiffness(f);
+                    self.deflection[i] = f / self.stiffness(i, f);
                     self.sticks[i] += 1;
                     self.multiplier[i] =
                         asperity_multiplier(m.seed, i, self.sticks[i], m.asperity_spread);
@@ -299,10 +328,10 @@ impl GmsStepper {
         }
     }
 
-    /// `T_f = sum F_i + (sigma1 stuck / N + sigma2) omega`, N m.
+    /// `T_f = sum F_i + (sigma1 (stuck share) + sigma2) omega`, N m.
     pub fn friction_torque(&self) -> f64 {
         let sum: f64 = self.force[..self.n].iter().sum();
-        let share = self.stuck() as f64 / self.n as f64;
+        let share = self.damping_share();
         sum + (self.model.bristle_damping * share + self.model.viscous) * self.x[SPEED]
     }
 }

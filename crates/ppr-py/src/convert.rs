@@ -4,7 +4,8 @@
 use crate::errors::CoreError;
 use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
 use ppr_core::friction::{
-    Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, Levels, LuGre, StictionSpring,
+    Coulomb, DwellStiction, ElastoPlastic, ElementLaw, FrictionVariation, Gms, Levels, LuGre,
+    StictionSpring,
 };
 use ppr_core::{ControllerSpec, Error, Friction, Plant, Sensor};
 use pyo3::exceptions::PyTypeError;
@@ -189,6 +190,7 @@ pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
             stribeck_velocity: number(obj, o, "stribeck_velocity")?,
             stribeck_shape: number(obj, o, "stribeck_shape")?,
             elements: ranged_integer(obj, "elements", 0, "an integer in [1, 16]")?,
+            element_law: element_law(obj)?,
             spread: number(obj, o, "spread")?,
             attraction: number(obj, o, "attraction")?,
             bristle_damping: number(obj, o, "bristle_damping")?,
@@ -200,6 +202,19 @@ pub fn friction(obj: &Bound<'_, PyAny>) -> PyResult<Friction> {
             "plant.friction must be ppr.LuGre, ppr.ElastoPlastic, ppr.Coulomb, ppr.StictionSpring, ppr.GMS or None, got kind {other:?}"
         ))),
     }
+}
+
+/// `plant.friction.element_law`: a name [`ElementLaw::from_name`] reads.
+fn element_law(obj: &Bound<'_, PyAny>) -> PyResult<ElementLaw> {
+    let value = obj.getattr("element_law")?;
+    let name = value.extract::<String>().map_err(|_| {
+        CoreError(Error::invalid_text(
+            "plant.friction.element_law",
+            value.repr().map(|r| r.to_string()).unwrap_or_default(),
+            "\"equal_stiffness\" or \"equal_force\"",
+        ))
+    })?;
+    Ok(ElementLaw::from_name(&name).map_err(CoreError)?)
 }
 
 fn expect_kind(obj: &Bound<'_, PyAny>, expected: &str, what: &str) -> PyResult<()> {

@@ -3,6 +3,7 @@
 //! an optional stochastic asperity state. Stepped by [`crate::gms_stepper::GmsStepper`].
 
 use super::Levels;
+pub use super::gms_elements::ElementLaw;
 use super::lugre::validate_stiffness;
 use super::stribeck::{LN2_HI, LN2_LO, exp_neg};
 use crate::error::{Error, Result, non_negative, positive, within};
@@ -14,9 +15,11 @@ pub const MAX_SPREAD: f64 = 20.0;
 /// Largest Stribeck shape exponent `delta`.
 pub const MAX_SHAPE: f64 = 10.0;
 
-/// Generalized Maxwell-slip friction: `N` parallel elements of equal stiffness
-/// `k_i = K_s / N`, element `i` (1-based) breaking away at the deflection
-/// `delta_i ∝ (i/N)^p` with `alpha_i = k_i delta_i / T_s`, `sum_i alpha_i = 1`.
+/// Generalized Maxwell-slip friction: `N` parallel elements of stiffness `k_i`, element
+/// `i` (1-based) breaking away at the deflection `delta_i` with the force share
+/// `alpha_i = k_i delta_i / T_s`, `sum_i alpha_i = 1`, by the [`ElementLaw`]: equal
+/// stiffness `k_i = K_s / N` and `delta_i ∝ (i/N)^p` (the default), or equal force shares
+/// `alpha_i = 1/N` with `k_i = K_s / i`, `delta_i = (i/N) T_s / K_s`.
 ///
 /// * **Stuck** element: `F_i = k_i (theta - anchor_i)`, `k_i` from the side of its deflection.
 ///   It breaks away, in the direction `s = sign(F_i)` of the motion (`s omega > 0`), when
@@ -25,10 +28,11 @@ pub const MAX_SHAPE: f64 = 10.0;
 ///   the signed Stribeck curve `s(v) = sign(v) (T_c + (T_s - T_c) exp(-|v/v_s|^delta))`:
 ///   `F_i` relaxes to `alpha_i s(v)` at the rate `C / |s(v)|` (the friction lag). It sticks
 ///   again when `omega` reaches 0 or changes sign, with `F_i` continuous.
-/// * `T_f = sum_i F_i + sum_stuck (k_i / K_s) sigma1 omega + sigma2 omega`.
+/// * `T_f = sum_i F_i + sum_stuck (k_i / sum_j k_j) sigma1 omega + sigma2 omega`.
 ///
 /// Virgin presliding: `F(x) = sum_i k_i min(x, delta_i)`, piecewise linear and concave,
-/// reaching `T_s` at `x = delta_N`; `p = 0` (all elements alike) is the stiction spring.
+/// reaching `T_s` at `x = delta_N`; equal stiffness with `p = 0` (all elements alike) is
+/// the stiction spring.
 ///
 /// Asperities: every time an element sticks (and at `t = 0`) `m_i` is redrawn uniformly in
 /// `[1 - a, 1 + a]` from a counter-based stream ([`asperity_multiplier`]: splitmix64 of
@@ -47,7 +51,9 @@ pub struct Gms {
     pub stribeck_shape: f64,
     /// `N`, 1..=16.
     pub elements: usize,
-    /// `p`: break-away deflections `delta_i ∝ (i/N)^p`.
+    /// How `K_s` and `T_s` are shared among the elements.
+    pub element_law: ElementLaw,
+    /// `p`: break-away deflections `delta_i ∝ (i/N)^p` (equal-stiffness law only).
     pub spread: f64,
     /// `C`, the attraction parameter, N m/s.
     pub attraction: f64,
@@ -62,7 +68,8 @@ pub struct Gms {
 }
 
 impl Gms {
-    /// A starting point (not calibrated): Table 1's levels and `K_s`, `N = 4`, `p = 1`,
+    /// A starting point (not calibrated): Table 1's levels and `K_s`, `N = 4`, equal
+    /// stiffness with `p = 1`,
     /// `C = 20` N m/s, `v_s = 5e-3` rad/s, `delta = 2`, the LuGre preset's critical `sigma1`,
     /// `sigma2 = 0`, no asperity spread.
     pub fn paper() -> Self {
@@ -74,6 +81,7 @@ impl Gms {
             stribeck_velocity: 5e-3,
             stribeck_shape: 2.0,
             elements: 4,
+            element_law: ElementLaw::EqualStiffness,
             spread: 1.0,
             attraction: 20.0,
             bristle_damping: lugre.bristle_damping,
@@ -141,49 +149,6 @@ impl Gms {
             ));
         }
         Ok(())
-    }
-
-    /// `alpha_i = (i/N)^p / sum_j (j/N)^p`, `i = 1..=N` (the rest 0): portable (bit-identical
-    /// on every machine, [`portable_pow`]).
-    pub fn alphas(&self) -> [f64; MAX_ELEMENTS] {
-        let n = self.elements.clamp(1, MAX_ELEMENTS);
-        let mut w = [0.0; MAX_ELEMENTS];
-        let mut sum = 0.0;
-        for (i, wi) in w.iter_mut().enumerate().take(n) {
-            *wi = portable_pow((i + 1) as f64 / n as f64, self.spread);
-            sum += *wi;
-        }
-        for wi in w.iter_mut().take(n) {
-            *wi /= sum;
-        }
-        w
-    }
-
-    /// The virgin break-away deflections `delta_i = alpha_i T_s N / K_s` on side `s` (+-1),
-    /// rad (magnitudes).
-    pub fn breakaway_deflections(&self, s: f64) -> [f64; MAX_ELEMENTS] {
-        let (k, t_s) = if s >= 0.0 {
-            (self.stiffness_forward, self.levels.static_forward)
-        } else {
-            (self.stiffness_backward, self.levels.static_backward)
-        };
-        let n = self.elements as f64;
-        self.alphas().map(|a| a * t_s * n / k)
-    }
-
-    /// The virgin presliding curve `F(x) = sum_i k_i min(|x|, delta_i)` (signed), N m.
-    pub fn virgin_curve(&self, x: f64) -> f64 {
-        let s = if x >= 0.0 { 1.0 } else { -1.0 };
-        let k = if s > 0.0 {
-            self.stiffness_forward
-        } else {
-            self.stiffness_backward
-        } / self.elements as f64;
-        let deltas = self.breakaway_deflections(s);
-        s * deltas[..self.elements]
-            .iter()
-            .map(|d| k * x.abs().min(*d))
-            .sum::<f64>()
     }
 
     /// `|s(v)|`: `T_c + (T_s - T_c) exp(-|v/v_s|^delta)` with the levels of side `side`

@@ -21,6 +21,7 @@
 mod coulomb;
 mod elastoplastic;
 pub mod gms;
+mod gms_elements;
 mod lugre;
 mod stiction_spring;
 pub mod stribeck;
@@ -28,7 +29,7 @@ pub mod variation;
 
 pub use coulomb::Coulomb;
 pub use elastoplastic::ElastoPlastic;
-pub use gms::{Gms, MAX_ELEMENTS, asperity_multiplier};
+pub use gms::{ElementLaw, Gms, MAX_ELEMENTS, asperity_multiplier};
 pub use lugre::{LuGre, PreparedLuGre};
 pub use stiction_spring::StictionSpring;
 pub use variation::{

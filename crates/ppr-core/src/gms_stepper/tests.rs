@@ -182,3 +182,53 @@ fn a_load_unload_cycle_below_breakaway_leaves_a_residual_displacement_when_p_is_
     println!("p = 0: residual {} rad", s.x[ANGLE]);
     assert!(s.x[ANGLE].abs() < 1e-9, "{}", s.x[ANGLE]);
 }
+
+/// The equal-force element law ([`ElementLaw::EqualForce`]) under the stepper: a slow virgin
+/// loading follows its closed-form curve `m T_s / N + K_s x (H_N - H_m)`, the elements break
+/// away one by one at `i/N` of the presliding range `T_s / K_s`, and the last one at `T_s`.
+#[test]
+fn equal_force_law_loads_along_its_closed_form_and_breaks_away_at_t_s() {
+    let model = Gms {
+        element_law: ElementLaw::EqualForce,
+        ..presliding_model()
+    };
+    let (k, t_s, n) = (72.0, 0.44, 4usize);
+    let harmonic = |m: usize| (1..=m).map(|j| 1.0 / j as f64).sum::<f64>();
+    let closed = |x: f64| {
+        let broken = ((x / (t_s / k) * n as f64).floor() as usize).min(n);
+        broken as f64 * t_s / n as f64 + k * x * (harmonic(n) - harmonic(broken))
+    };
+    let plant = Plant::paper();
+    let u_m = t_s / plant.torque_per_volt();
+    let mut s = stepper(model, &plant);
+    let (mut worst, mut peak) = (0.0f64, 0.0f64);
+    let mut broke_at = Vec::new();
+    for step in 0..=400_000 {
+        let stuck = s.stuck();
+        peak = peak.max(s.forces().iter().sum::<f64>());
+        s.advance(1.2 * u_m * step as f64 / 400_000.0, 1);
+        if s.stuck() < stuck {
+            broke_at.push(s.x[ANGLE]);
+        }
+        if s.stuck() == 0 {
+            break;
+        }
+        let f: f64 = s.forces().iter().sum();
+        if s.stuck() == n {
+            worst = worst.max((f - closed(s.x[ANGLE])).abs());
+        }
+    }
+    println!("equal force: worst {worst:e} N m, peak {peak} N m, breakaways at {broke_at:?}");
+    // before the first break-away the elements are one spring H_N K_s
+    assert!(worst < 1e-6, "{worst}");
+    assert_eq!(broke_at.len(), n, "{broke_at:?}");
+    for (i, theta) in broke_at.iter().enumerate() {
+        let expect = (i + 1) as f64 / n as f64 * t_s / k;
+        assert!(
+            (theta - expect).abs() < 1e-4 * expect,
+            "element {i}: {theta} vs {expect}"
+        );
+    }
+    // the friction peak before the last element slips is T_s (to the ramp's crawl)
+    assert!((peak - t_s).abs() < 1e-4 * t_s, "{peak}");
+}

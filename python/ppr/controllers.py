@@ -205,7 +205,7 @@ _ALLOWED = ("ppr.PID, ppr.PPR, ppr.OpenLoop, an object with step(reference, meas
 
 def is_builtin(controller: Any) -> bool:
     """Whether ``controller`` is one of ppr's parameter objects (run by the Rust core alone)."""
-    return isinstance(controller, (PID, PPR, OpenLoop))
+    return isinstance(controller, _Steppable)
 
 
 def python_controller(controller: Any) -> tuple[Callable[..., Any], bool, Any]:

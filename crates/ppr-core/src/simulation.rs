@@ -385,6 +385,7 @@ impl LoopController for AnyController {
             AnyController::Pid(c) => Single(c).run(stepper, run),
             AnyController::Ppr(c) => Single(c).run(stepper, run),
             AnyController::OpenLoop(c) => Single(c).run(stepper, run),
+            AnyController::AntiHuntPid(c) => Single(c).run(stepper, run),
         }
     }
 }

@@ -2,6 +2,7 @@
 //! only: every range check lives in `ppr-core`.
 
 use crate::errors::CoreError;
+use ppr_core::controller::{AntiHuntPidParams, IntegratorReset};
 use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
 use ppr_core::friction::{
     Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, Levels, LuGre, StictionSpring,
@@ -260,16 +261,7 @@ pub fn plant(obj: &Bound<'_, PyAny>) -> PyResult<Plant> {
 pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
     let o = "controller";
     match kind(obj)?.as_str() {
-        "pid" => {
-            let name = obj.getattr("derivative")?.extract::<String>()?;
-            let derivative = DerivativeOn::from_name(&name).map_err(CoreError)?;
-            Ok(ControllerSpec::Pid(PidParams {
-                kp: number(obj, o, "kp")?,
-                ki: number(obj, o, "ki")?,
-                kd: number(obj, o, "kd")?,
-                derivative,
-            }))
-        }
+        "pid" => Ok(ControllerSpec::Pid(pid_gains(obj)?)),
         "ppr" => {
             let name = obj.getattr("ramp_reset")?.extract::<String>()?;
             let ramp_reset = RampReset::from_name(&name).map_err(CoreError)?;
@@ -292,8 +284,33 @@ pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
                     )
                 })?,
         )),
+        "anti_hunt_pid" => Ok(ControllerSpec::AntiHuntPid(anti_hunt_pid(obj)?)),
         other => Err(PyTypeError::new_err(format!(
             "controller must be ppr.PID, ppr.PPR or ppr.OpenLoop, got kind {other:?}"
         ))),
     }
+}
+
+/// `ppr.AntiHuntPID`.
+fn anti_hunt_pid(obj: &Bound<'_, PyAny>) -> PyResult<AntiHuntPidParams> {
+    let o = "controller";
+    let name = obj.getattr("reset")?.extract::<String>()?;
+    Ok(AntiHuntPidParams {
+        pid: pid_gains(obj)?,
+        integration_band: number(obj, o, "integration_band")?,
+        integral_limit: number(obj, o, "integral_limit")?,
+        reset: IntegratorReset::from_name(&name).map_err(CoreError)?,
+    })
+}
+
+/// The PID gains of `ppr.PID` or of a compensator built on it.
+fn pid_gains(obj: &Bound<'_, PyAny>) -> PyResult<PidParams> {
+    let o = "controller";
+    let name = obj.getattr("derivative")?.extract::<String>()?;
+    Ok(PidParams {
+        kp: number(obj, o, "kp")?,
+        ki: number(obj, o, "ki")?,
+        kd: number(obj, o, "kd")?,
+        derivative: DerivativeOn::from_name(&name).map_err(CoreError)?,
+    })
 }

@@ -7,6 +7,7 @@
     friction = "lugre"          # optional, replaces the preset's friction by its paper() model:
                                 # lugre | elastoplastic | coulomb | stiction_spring | gms | none
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
+                                # | anti_hunt_pid (ppr.AntiHuntPID.paper_tuned())
     gains = { kp = 1.0 }        # optional: any field of the controller
     reference = 0.1             # mm
     duration = 2.0              # s
@@ -37,6 +38,7 @@ from typing import Any
 
 from ..controllers import PID, PPR
 from ..errors import InvalidParameter
+from ..pid_compensators import AntiHuntPID
 from .. import presets
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
@@ -45,6 +47,7 @@ __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 
 FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
+CONTROLLER["anti_hunt_pid"] = AntiHuntPID.paper_tuned
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
               "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper"}
 _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,

@@ -57,6 +57,8 @@ UNITS: dict[str, str] = {
     "target_tolerance": "mm",
     "pulse_level": "V",
     "ramp_slope": "V/sample",
+    "integration_band": "mm",
+    "integral_limit": "V",
 }
 
 

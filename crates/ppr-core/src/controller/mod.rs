@@ -3,10 +3,12 @@
 //! The same code runs in simulation and against a real axis: build an [`AnyController`] from
 //! a [`ControllerSpec`] and the sample period, and call [`Controller::step`] once per sample.
 
+mod anti_hunt_pid;
 mod open_loop;
 mod pid;
 mod ppr;
 
+pub use anti_hunt_pid::{AntiHuntPid, AntiHuntPidParams, IntegratorReset};
 pub use open_loop::OpenLoop;
 pub use pid::{DerivativeOn, Pid, PidParams};
 pub use ppr::{Ppr, PprParams, RampReset, Region};
@@ -34,6 +36,8 @@ pub enum ControllerSpec {
     Ppr(PprParams),
     /// A voltage sequence played one value per sample (V), the last value held.
     OpenLoop(Vec<f64>),
+    /// PID with conditional integration, clamping and integrator reset against hunting.
+    AntiHuntPid(AntiHuntPidParams),
 }
 
 impl ControllerSpec {
@@ -43,6 +47,7 @@ impl ControllerSpec {
             ControllerSpec::Pid(p) => p.validate(),
             ControllerSpec::Ppr(p) => p.validate(),
             ControllerSpec::OpenLoop(v) => open_loop::validate(v),
+            ControllerSpec::AntiHuntPid(p) => p.validate(),
         }
     }
 
@@ -54,6 +59,9 @@ impl ControllerSpec {
             ControllerSpec::Pid(p) => AnyController::Pid(Pid::new(*p, sample_period)),
             ControllerSpec::Ppr(p) => AnyController::Ppr(Ppr::new(*p, sample_period)),
             ControllerSpec::OpenLoop(v) => AnyController::OpenLoop(OpenLoop::new(v.clone())),
+            ControllerSpec::AntiHuntPid(p) => {
+                AnyController::AntiHuntPid(AntiHuntPid::new(*p, sample_period))
+            }
         })
     }
 }
@@ -68,6 +76,8 @@ pub enum AnyController {
     Ppr(Ppr),
     /// Open loop.
     OpenLoop(OpenLoop),
+    /// PID against hunting.
+    AntiHuntPid(AntiHuntPid),
 }
 
 impl Controller for AnyController {
@@ -77,6 +87,7 @@ impl Controller for AnyController {
             AnyController::Pid(c) => c.step(reference, measured),
             AnyController::Ppr(c) => c.step(reference, measured),
             AnyController::OpenLoop(c) => c.step(reference, measured),
+            AnyController::AntiHuntPid(c) => c.step(reference, measured),
         }
     }
 
@@ -85,6 +96,7 @@ impl Controller for AnyController {
             AnyController::Pid(c) => c.region(),
             AnyController::Ppr(c) => c.region(),
             AnyController::OpenLoop(c) => c.region(),
+            AnyController::AntiHuntPid(c) => c.region(),
         }
     }
 
@@ -93,6 +105,7 @@ impl Controller for AnyController {
             AnyController::Pid(c) => c.reset(),
             AnyController::Ppr(c) => c.reset(),
             AnyController::OpenLoop(c) => c.reset(),
+            AnyController::AntiHuntPid(c) => c.reset(),
         }
     }
 }

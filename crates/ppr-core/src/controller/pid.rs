@@ -98,19 +98,45 @@ impl Pid {
     pub fn integral(&self) -> f64 {
         self.integral
     }
-}
 
-impl Controller for Pid {
-    #[inline]
-    fn step(&mut self, reference: f64, measured: f64) -> f64 {
+    /// The gains.
+    pub fn params(&self) -> &PidParams {
+        &self.params
+    }
+
+    /// Sample period `T`, s.
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
+    /// One step with `I(k) = integrate(e(k), I(k-1))` in place of the backward-Euler sum
+    /// `I(k-1) + T e(k)`: the hook of the compensators built on this PID (conditional
+    /// integration, integrator reset, clamping). Everything else is [`Controller::step`].
+    #[inline(always)]
+    pub fn step_integrating(
+        &mut self,
+        reference: f64,
+        measured: f64,
+        integrate: impl FnOnce(f64, f64) -> f64,
+    ) -> f64 {
         let p = &self.params;
         let error = reference - measured;
-        self.integral += self.period * error;
+        self.integral = integrate(error, self.integral);
         let derivative = match p.derivative {
             DerivativeOn::Measurement => -self.slope.update(measured),
             DerivativeOn::Error => self.slope.update(error),
         };
         p.kp * error + p.ki * self.integral + p.kd * derivative
+    }
+}
+
+impl Controller for Pid {
+    #[inline]
+    fn step(&mut self, reference: f64, measured: f64) -> f64 {
+        let period = self.period;
+        self.step_integrating(reference, measured, |error, integral| {
+            integral + period * error
+        })
     }
 
     fn reset(&mut self) {

@@ -67,6 +67,7 @@ const PPR: [&str; 6] = [
     "pulse_level",
     "ramp_slope",
 ];
+const ANTI_HUNT_PID: [&str; 5] = ["kp", "ki", "kd", "integration_band", "integral_limit"];
 
 /// The plant, controller and step size of one trial: what the paths address.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,6 +115,7 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
         ControllerSpec::Pid(_) => &PID,
         ControllerSpec::Ppr(_) => &PPR,
         ControllerSpec::OpenLoop(_) => &[],
+        ControllerSpec::AntiHuntPid(_) => &ANTI_HUNT_PID,
     };
     out.extend(fields.iter().map(|f| format!("controller.{f}")));
     out.push("reference".into());
@@ -241,6 +243,11 @@ fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
             (ControllerSpec::Ppr(p), "target_tolerance") => &mut p.target_tolerance,
             (ControllerSpec::Ppr(p), "pulse_level") => &mut p.pulse_level,
             (ControllerSpec::Ppr(p), "ramp_slope") => &mut p.ramp_slope,
+            (ControllerSpec::AntiHuntPid(p), "kp") => &mut p.pid.kp,
+            (ControllerSpec::AntiHuntPid(p), "ki") => &mut p.pid.ki,
+            (ControllerSpec::AntiHuntPid(p), "kd") => &mut p.pid.kd,
+            (ControllerSpec::AntiHuntPid(p), "integration_band") => &mut p.integration_band,
+            (ControllerSpec::AntiHuntPid(p), "integral_limit") => &mut p.integral_limit,
             _ => return None,
         }));
     }
@@ -377,6 +384,15 @@ mod tests {
             target(
                 Friction::Gms(Gms::paper()),
                 ControllerSpec::Ppr(PprParams::paper()),
+            ),
+            target(
+                Friction::LuGre(LuGre::paper()),
+                ControllerSpec::AntiHuntPid(crate::controller::AntiHuntPidParams {
+                    pid: PidParams::paper(),
+                    integration_band: 0.0,
+                    integral_limit: f64::INFINITY,
+                    reset: crate::controller::IntegratorReset::VelocityReversal,
+                }),
             ),
         ]
     }

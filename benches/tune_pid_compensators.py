@@ -1,0 +1,136 @@
+"""Tunes the defaults of ``ppr.pid_compensators`` on Table 1 and prints the search.
+
+    PYTHONPATH=python python benches/tune_pid_compensators.py [anti_hunt] [observer] [dither]
+
+Every candidate runs the paper's six steps (+-0.05, 0.1, 0.2 mm from rest) on
+``ppr.Plant.paper()`` for 2 s at 250 Hz and is ranked by the criterion of the paper's PID search
+(``ppr.experiments.pid_search.CRITERION``): the worst settling time to 1 um over the six steps
+(a candidate that leaves a step unsettled ranks below every one that settles them all, by how
+many it settles), then the mean settling time, then the worst overshoot. Hunting is measured on
+4 s runs of the same steps after t = 1 s: the peak-to-peak true position (um) and the number of
+reversals of the measured position.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import sys
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import numpy as np
+
+import ppr
+from ppr.experiments.common import COUNT, STEPS, parallel_map
+from ppr.experiments.pid_search import KD, KI, KP, Candidate
+
+DURATION = 2.0
+HUNT_DURATION = 4.0
+HUNT_FROM = 1.0
+
+
+@dataclass(frozen=True)
+class Score:
+    """One candidate on the six steps, with the scores of the paper's PID search."""
+
+    controller: Any
+    scores: Candidate
+
+    @property
+    def worst(self) -> float:
+        return self.scores.worst_settling
+
+    @property
+    def mean(self) -> float:
+        return self.scores.mean_settling
+
+
+def score(plant: ppr.Plant, candidates: Sequence[Any], steps: Sequence[float] = STEPS) -> list[Score]:
+    """Every candidate on every step, ranked best first."""
+    jobs = [(c, s) for c in candidates for s in steps]
+
+    def run(job):
+        c, s = job
+        m = ppr.simulate(plant, c, reference=s, duration=DURATION).step_metrics(COUNT)
+        return m.settling_time, m.overshoot
+
+    out = parallel_map(run, jobs)
+    n = len(steps)
+    scores = []
+    for i, c in enumerate(candidates):
+        chunk = out[i * n:(i + 1) * n]
+        scores.append(Score(c, Candidate(c.kp, c.ki, c.kd, settling_times=tuple(t for t, _ in chunk),
+                                         overshoots=tuple(o for _, o in chunk))))
+    return sorted(scores, key=lambda s: s.scores.key())
+
+
+def hunting(plant: ppr.Plant, controller: Any, step: float) -> tuple[float, int]:
+    """``(peak-to-peak true position after 1 s in um, reversals of the measured position)``
+    of a 4 s run of ``step``."""
+    r = ppr.simulate(plant, controller, reference=step, duration=HUNT_DURATION)
+    late = np.asarray(r.time) >= HUNT_FROM
+    y = np.asarray(r.position)[late]
+    moves = np.diff(np.asarray(r.measured)[late])
+    signs = np.sign(moves[moves != 0])
+    return 1e3 * float(y.max() - y.min()), int(np.sum(signs[1:] != signs[:-1]))
+
+
+def describe(s: Score) -> str:
+    return (f"settled {s.scores.settled}/6, worst {s.worst:.3f} s, mean {s.mean:.3f} s, "
+            f"worst overshoot {s.scores.worst_overshoot:.1f} %")
+
+
+def hunting_table(plant: ppr.Plant, rows: Sequence[tuple[str, Any]]) -> None:
+    print(f"  hunting after {HUNT_FROM:g} s of {HUNT_DURATION:g} s runs: p2p um / reversals, per step "
+          + " ".join(f"{s:+g}" for s in STEPS))
+    for name, c in rows:
+        cells = [hunting(plant, c, s) for s in STEPS]
+        print(f"  {name:<44} " + "  ".join(f"{a:.2f}/{n}" for a, n in cells)
+              + f"   total reversals {sum(n for _, n in cells)}")
+
+
+def anti_hunt(plant: ppr.Plant) -> None:
+    print("== AntiHuntPID: the paper's 80 PID gains x reset x integral clamp ==")
+    resets = ("never", "velocity_reversal", "error_crossing")
+    limits = (math.inf, 0.1, 0.05)
+    print(f"grid: kp {KP} x ki {KI} x kd {KD} x reset {resets} x integral_limit {limits} V; "
+          "integration_band 0 (any band below one 1 um count acts only at e = 0, one of a count "
+          "or more leaves a 1 um error)")
+    candidates = [ppr.AntiHuntPID(kp=p, ki=i, kd=d, reset=r, integral_limit=lim)
+                  for p, i, d in itertools.product(KP, KI, KD) for r in resets for lim in limits]
+    ranked = score(plant, candidates)
+    for n, s in enumerate(ranked[:10]):
+        c = s.controller
+        print(f"  {n + 1:>2}. kp {c.kp:g} ki {c.ki:g} kd {c.kd:g} reset {c.reset} "
+              f"limit {c.integral_limit:g}: {describe(s)}")
+    best = ranked[0].controller
+    plain = [s for s in ranked if s.controller.reset == "never" and math.isinf(s.controller.integral_limit)]
+    paper = next(s for s in ranked if (s.controller.kp, s.controller.ki, s.controller.kd) == (1.0, 10.0, 0.003)
+                 and s.controller.reset == "never" and math.isinf(s.controller.integral_limit))
+    same_gains = next(s for s in plain if (s.controller.kp, s.controller.ki, s.controller.kd)
+                      == (best.kp, best.ki, best.kd))
+    print(f"chosen: {best}")
+    print(f"  chosen:                       {describe(ranked[0])}")
+    print(f"  plain PID, same gains:        {describe(same_gains)}")
+    print(f"  best plain PID {plain[0].controller.kp:g}/{plain[0].controller.ki:g}/{plain[0].controller.kd:g}: "
+          f"{describe(plain[0])}")
+    print(f"  paper's PID (1, 10, 0.003):   {describe(paper)}")
+    rows = [("paper's PID (1, 10, 0.003)", ppr.PID.paper())]
+    for r in resets[1:]:
+        rows.append((f"paper's gains, reset {r}", ppr.AntiHuntPID(kp=1.0, ki=10.0, kd=0.003, reset=r)))
+    rows.append((f"plain PID {best.kp:g}/{best.ki:g}/{best.kd:g}", ppr.PID(kp=best.kp, ki=best.ki, kd=best.kd)))
+    rows.append(("chosen", best))
+    hunting_table(plant, rows)
+
+
+def main(argv: Sequence[str]) -> None:
+    plant = ppr.Plant.paper()
+    which = list(argv) or ["anti_hunt"]
+    table = {"anti_hunt": anti_hunt}
+    for name in which:
+        table[name](plant)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,131 @@
+"""`ppr.pid_compensators`: the compensators on the PID, in the core, through every layer."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+import ppr
+from ppr.experiments.common import COUNT, STEPS
+from test_axis import assert_same_as_simulate
+
+PLANT = ppr.Plant.paper()
+
+
+def hunting(controller, step: float, duration: float = 4.0) -> tuple[float, int]:
+    """Peak-to-peak true position after 1 s (mm) and reversals of the measured position."""
+    r = ppr.simulate(PLANT, controller, reference=step, duration=duration)
+    late = r.time >= 1.0
+    moves = np.diff(r.measured[late])
+    signs = np.sign(moves[moves != 0])
+    return float(np.ptp(r.position[late])), int(np.sum(signs[1:] != signs[:-1]))
+
+
+def worst_settling(controller) -> float:
+    times = [ppr.simulate(PLANT, controller, reference=s, duration=2.0).step_metrics(COUNT).settling_time
+             for s in STEPS]
+    return max(times) if all(math.isfinite(t) for t in times) else math.nan
+
+
+# -- AntiHuntPID ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("field, value", [("kp", -1.0), ("ki", math.nan), ("kd", -0.1),
+                                          ("integration_band", -1e-3), ("integral_limit", 0.0),
+                                          ("integral_limit", math.nan), ("reset", "sometimes"),
+                                          ("derivative", "both")])
+def test_anti_hunt_bad_input_names_the_field(field, value):
+    with pytest.raises(ppr.InvalidParameter, match=f"controller.{field}") as info:
+        dataclasses.replace(ppr.AntiHuntPID.paper_tuned(), **{field: value})
+    assert info.value.name == f"controller.{field}"
+
+
+def test_anti_hunt_without_a_remedy_is_the_pid_bit_for_bit():
+    pid = ppr.PID.paper()
+    same = ppr.AntiHuntPID(kp=pid.kp, ki=pid.ki, kd=pid.kd)
+    for step in (0.05, -0.1):
+        a = ppr.simulate(PLANT, pid, reference=step, duration=1.0)
+        b = ppr.simulate(PLANT, same, reference=step, duration=1.0)
+        assert np.array_equal(a.control, b.control) and np.array_equal(a.position, b.position)
+
+
+@pytest.mark.parametrize("reset", ["velocity_reversal", "error_crossing"])
+@pytest.mark.parametrize("reference", [0.05, -0.1])
+def test_anti_hunt_stepper_loop_is_simulate_bit_for_bit(reset, reference):
+    c = dataclasses.replace(ppr.AntiHuntPID.paper_tuned(), reset=reset, integral_limit=0.1)
+    assert_same_as_simulate(PLANT, c, reference)
+
+
+def test_the_reset_removes_the_hunting_of_the_papers_pid():
+    """The paper's PID (1, 10, 0.003) hunts after the 0.05 mm step (the measured position
+    reverses again and again, a limit cycle of about a count); the same gains with the reset
+    at velocity reversal do not, and settle all six steps sooner."""
+    pid = ppr.PID.paper()
+    remedy = ppr.AntiHuntPID(kp=pid.kp, ki=pid.ki, kd=pid.kd, reset="velocity_reversal")
+    p2p, reversals = hunting(pid, 0.05)
+    assert reversals >= 4 and p2p >= 0.5 * COUNT
+    for step in STEPS:
+        assert hunting(remedy, step)[1] == 0, step
+    assert worst_settling(remedy) < worst_settling(pid)
+
+
+def test_paper_tuned_is_the_searched_optimum_and_beats_the_plain_pid():
+    """The tuned default settles all six steps faster than the plain PID with its gains and
+    than the best plain PID of the paper's grid (the report's PID search), and it reverses
+    after 1 s less than that plain PID, which hunts."""
+    tuned = ppr.AntiHuntPID.paper_tuned()
+    plain = ppr.PID(kp=tuned.kp, ki=tuned.ki, kd=tuned.kd)
+    worst = worst_settling(tuned)
+    assert worst < worst_settling(plain)
+    assert worst < worst_settling(ppr.PID(kp=3.0, ki=20.0, kd=0.005))  # the grid's best PID
+    assert sum(hunting(tuned, s)[1] for s in STEPS) < sum(hunting(plain, s)[1] for s in STEPS)
+
+
+def test_anti_hunt_sweeps_over_its_dotted_paths():
+    """The core sets the fields its rows name: each row's metrics are those of a direct run of
+    the controller with that row's values."""
+    base = ppr.AntiHuntPID.paper_tuned()
+    sweep = ppr.MonteCarlo(plant=PLANT, controller=base, duration=0.6, reference=0.05,
+                           vary={"controller.integral_limit": ppr.Grid([0.01, 0.2]),
+                                 "controller.ki": ppr.Uniform(5.0, 20.0)})
+    assert {"controller.integration_band", "controller.integral_limit"} <= set(sweep.paths())
+    rows = sweep.run(trials=4).data
+    finals = set()
+    for row in rows:
+        c = dataclasses.replace(base, integral_limit=float(row["controller.integral_limit"]),
+                                ki=float(row["controller.ki"]))
+        r = ppr.simulate(PLANT, c, reference=0.05, duration=0.6)
+        assert row["final_error"] == r.step_metrics().final_error
+        finals.add(float(row["final_error"]))
+    assert len(finals) > 1  # the values reached the controller
+
+
+def toml_sweep(controller: str, vary: str, gains: str = "") -> "ppr.monte_carlo.config.SweepConfig":
+    import tomllib
+
+    from ppr.monte_carlo.config import parse_config
+
+    text = f"""
+    [base]
+    controller = "{controller}"
+    {gains}
+    reference = 0.05
+    duration = 0.4
+    [vary]
+    {vary}
+    """
+    return parse_config(tomllib.loads(text.replace("\n    ", "\n")))
+
+
+def test_anti_hunt_in_a_toml_sweep():
+    config = toml_sweep("anti_hunt_pid", '"controller.integral_limit" = { grid = [0.01, 0.1] }',
+                        gains='gains = { reset = "velocity_reversal" }')
+    assert config.spec.controller == dataclasses.replace(ppr.AntiHuntPID.paper_tuned(),
+                                                         reset="velocity_reversal")
+    rows = config.spec.run().data
+    assert list(rows["controller.integral_limit"]) == [0.01, 0.1]
+    for row in rows:
+        c = dataclasses.replace(config.spec.controller, integral_limit=float(row["controller.integral_limit"]))
+        assert row["final_error"] == ppr.simulate(PLANT, c, reference=0.05, duration=0.4).step_metrics().final_error

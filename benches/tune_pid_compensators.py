@@ -13,6 +13,7 @@ reversals of the measured position.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import sys
@@ -60,7 +61,8 @@ def score(plant: ppr.Plant, candidates: Sequence[Any], steps: Sequence[float] = 
     scores = []
     for i, c in enumerate(candidates):
         chunk = out[i * n:(i + 1) * n]
-        scores.append(Score(c, Candidate(c.kp, c.ki, c.kd, settling_times=tuple(t for t, _ in chunk),
+        gains = (c.kp, getattr(c, "ki", 0.0), getattr(c, "kd", 0.0))  # PPR has kp only
+        scores.append(Score(c, Candidate(*gains, settling_times=tuple(t for t, _ in chunk),
                                          overshoots=tuple(o for _, o in chunk))))
     return sorted(scores, key=lambda s: s.scores.key())
 
@@ -79,6 +81,14 @@ def hunting(plant: ppr.Plant, controller: Any, step: float) -> tuple[float, int]
 def describe(s: Score) -> str:
     return (f"settled {s.scores.settled}/6, worst {s.worst:.3f} s, mean {s.mean:.3f} s, "
             f"worst overshoot {s.scores.worst_overshoot:.1f} %")
+
+
+def show(ranked: Sequence[Score], fields: Sequence[str], top: int = 10) -> None:
+    """The best ``top`` candidates, their ``fields`` and scores."""
+    for n, s in enumerate(ranked[:top]):
+        values = " ".join(f"{f} {getattr(s.controller, f):g}" if isinstance(getattr(s.controller, f), float)
+                          else f"{f} {getattr(s.controller, f)}" for f in fields)
+        print(f"  {n + 1:>2}. {values}: {describe(s)}")
 
 
 def hunting_table(plant: ppr.Plant, rows: Sequence[tuple[str, Any]]) -> None:
@@ -100,10 +110,7 @@ def anti_hunt(plant: ppr.Plant) -> None:
     candidates = [ppr.AntiHuntPID(kp=p, ki=i, kd=d, reset=r, integral_limit=lim)
                   for p, i, d in itertools.product(KP, KI, KD) for r in resets for lim in limits]
     ranked = score(plant, candidates)
-    for n, s in enumerate(ranked[:10]):
-        c = s.controller
-        print(f"  {n + 1:>2}. kp {c.kp:g} ki {c.ki:g} kd {c.kd:g} reset {c.reset} "
-              f"limit {c.integral_limit:g}: {describe(s)}")
+    show(ranked, ("kp", "ki", "kd", "reset", "integral_limit"))
     best = ranked[0].controller
     plain = [s for s in ranked if s.controller.reset == "never" and math.isinf(s.controller.integral_limit)]
     paper = next(s for s in ranked if (s.controller.kp, s.controller.ki, s.controller.kd) == (1.0, 10.0, 0.003)
@@ -124,10 +131,58 @@ def anti_hunt(plant: ppr.Plant) -> None:
     hunting_table(plant, rows)
 
 
+def final_errors(plant: ppr.Plant, controller: Any) -> list[float]:
+    """``|e|`` at the end of the 2 s run of each step, um."""
+    return [1e3 * abs(ppr.simulate(plant, controller, reference=s, duration=DURATION).step_metrics(COUNT).final_error)
+            for s in STEPS]
+
+
+def observer(plant: ppr.Plant) -> None:
+    print("== LuGreObserverPID: PD/PID gains x observer gain x velocity filter ==")
+    kps, kis, kds = (0.5, 1.0, 2.0, 3.0), (0.0, 5.0, 10.0), (0.0, 0.003, 0.01)
+    gains, taus = (0.0, 0.3, 1.0, 3.0, 10.0, 30.0), (0.0, 0.02)
+    print(f"grid: kp {kps} x ki {kis} x kd {kds} x observer_gain {gains} 1/s x "
+          f"velocity_time_constant {taus} s; nominal model LuGre.paper(), Table 1 constants")
+    candidates = [ppr.LuGreObserverPID(kp=p, ki=i, kd=d, observer_gain=k, velocity_time_constant=t)
+                  for p, i, d, k, t in itertools.product(kps, kis, kds, gains, taus)]
+    ranked = score(plant, candidates)
+    show(ranked, ("kp", "ki", "kd", "observer_gain", "velocity_time_constant"))
+    best = ranked[0].controller
+    print(f"chosen: {best}")
+    print(f"  chosen: {describe(ranked[0])}")
+    pd = [s for s in ranked if s.controller.ki == 0.0]
+    print(f"  best PD + observer (ki = 0): kp {pd[0].controller.kp:g} kd {pd[0].controller.kd:g} "
+          f"k {pd[0].controller.observer_gain:g} tau {pd[0].controller.velocity_time_constant:g}: {describe(pd[0])}")
+    e_n, e_p = ppr.analysis.steady_state_error_band(plant, kp=1.0)
+    print(f"P-control stall band (Eq. 11, kp 1): e_n {1e3 * e_n:.1f} um, e_p {1e3 * e_p:.1f} um")
+    fine = dataclasses.replace(plant, sensor=ppr.Sensor(resolution=1e-6, noise_std=0.0))
+    rows = [("P, kp 1", ppr.PID(kp=1.0)),
+            ("P + feed-forward, k 0", ppr.LuGreObserverPID(kp=1.0)),
+            ("P + observer k 1", ppr.LuGreObserverPID(kp=1.0, observer_gain=1.0)),
+            ("P + observer k 3", ppr.LuGreObserverPID(kp=1.0, observer_gain=3.0)),
+            ("chosen", best)]
+    print("final |e| after 2 s, um, per step " + " ".join(f"{s:+g}" for s in STEPS)
+          + "; with the 1 um sensor, then with a 1 nm sensor (the quantised velocity's share)")
+    for name, c in rows:
+        coarse, smooth = final_errors(plant, c), final_errors(fine, c)
+        print(f"  {name:<26} 1 um: " + " ".join(f"{e:5.2f}" for e in coarse)
+              + "   1 nm: " + " ".join(f"{e:5.2f}" for e in smooth))
+    s_fine = score(fine, [best])[0]
+    print(f"  chosen with a 1 nm sensor: {describe(s_fine)}")
+    print("the chosen one against a table whose friction levels (T_c, T_s) differ from its nominal model:")
+    for scale in (0.8, 0.9, 1.1, 1.2):
+        f = plant.friction
+        levels = {n: scale * getattr(f, n) for n in ("coulomb_forward", "coulomb_backward",
+                                                     "static_forward", "static_backward")}
+        other = dataclasses.replace(plant, friction=dataclasses.replace(f, **levels))
+        print(f"  table levels x {scale:g}: {describe(score(other, [best])[0])}; "
+              f"PPR.paper(): {describe(score(other, [ppr.PPR.paper()])[0])}")
+
+
 def main(argv: Sequence[str]) -> None:
     plant = ppr.Plant.paper()
     which = list(argv) or ["anti_hunt"]
-    table = {"anti_hunt": anti_hunt}
+    table = {"anti_hunt": anti_hunt, "observer": observer}
     for name in which:
         table[name](plant)
 

@@ -30,6 +30,13 @@ def worst_settling(controller) -> float:
     return max(times) if all(math.isfinite(t) for t in times) else math.nan
 
 
+def assert_rejected(controller, field: str, value) -> None:
+    """``controller`` with ``field = value`` raises InvalidParameter naming the field."""
+    with pytest.raises(ppr.InvalidParameter, match=f"controller.{field}") as info:
+        dataclasses.replace(controller, **{field: value})
+    assert info.value.name == f"controller.{field}"
+
+
 # -- AntiHuntPID ---------------------------------------------------------------------------
 
 @pytest.mark.parametrize("field, value", [("kp", -1.0), ("ki", math.nan), ("kd", -0.1),
@@ -37,9 +44,7 @@ def worst_settling(controller) -> float:
                                           ("integral_limit", math.nan), ("reset", "sometimes"),
                                           ("derivative", "both")])
 def test_anti_hunt_bad_input_names_the_field(field, value):
-    with pytest.raises(ppr.InvalidParameter, match=f"controller.{field}") as info:
-        dataclasses.replace(ppr.AntiHuntPID.paper_tuned(), **{field: value})
-    assert info.value.name == f"controller.{field}"
+    assert_rejected(ppr.AntiHuntPID.paper_tuned(), field, value)
 
 
 def test_anti_hunt_without_a_remedy_is_the_pid_bit_for_bit():
@@ -128,4 +133,68 @@ def test_anti_hunt_in_a_toml_sweep():
     assert list(rows["controller.integral_limit"]) == [0.01, 0.1]
     for row in rows:
         c = dataclasses.replace(config.spec.controller, integral_limit=float(row["controller.integral_limit"]))
+        assert row["final_error"] == ppr.simulate(PLANT, c, reference=0.05, duration=0.4).step_metrics().final_error
+
+
+# -- LuGreObserverPID ----------------------------------------------------------------------
+
+@pytest.mark.parametrize("field, value", [("kp", -1.0), ("observer_gain", -1.0),
+                                          ("velocity_time_constant", math.inf),
+                                          ("screw_ratio", 0.0), ("amplifier_gain", -2.0),
+                                          ("torque_constant", math.nan), ("resistance", 0.0),
+                                          ("derivative", "both")])
+def test_observer_bad_input_names_the_field(field, value):
+    assert_rejected(ppr.LuGreObserverPID.paper_tuned(), field, value)
+
+
+def test_observer_needs_a_uniform_lugre_model():
+    tuned = ppr.LuGreObserverPID.paper_tuned()
+    with pytest.raises(TypeError, match="controller.friction"):
+        dataclasses.replace(tuned, friction=ppr.Coulomb.paper())
+    varied = dataclasses.replace(ppr.LuGre.paper(), variation=ppr.FrictionVariation(static_amplitude=0.1))
+    with pytest.raises(ppr.InvalidParameter, match="controller.friction"):
+        dataclasses.replace(tuned, friction=varied)
+
+
+@pytest.mark.parametrize("reference", [0.05, -0.1])
+def test_observer_stepper_loop_is_simulate_bit_for_bit(reference):
+    assert_same_as_simulate(PLANT, ppr.LuGreObserverPID.paper_tuned(), reference)
+    assert_same_as_simulate(PLANT, ppr.LuGreObserverPID(kp=1.0, observer_gain=1.0), reference)
+
+
+def test_the_observer_removes_the_p_control_stall_band():
+    """P control alone stalls inside the band of Eq. (11) on every step; the same P with the
+    observer's feed-forward (ki = 0: no integrator in the loop) ends every step within one
+    count of the target."""
+    e_n, e_p = ppr.analysis.steady_state_error_band(PLANT, kp=1.0)
+    observer = dataclasses.replace(ppr.LuGreObserverPID.paper_tuned(), kp=1.0, ki=0.0)
+    for step in STEPS:
+        p = ppr.simulate(PLANT, ppr.PID(kp=1.0), reference=step, duration=2.0).step_metrics(COUNT)
+        assert e_n <= p.final_error <= e_p and abs(p.final_error) > 10 * COUNT, step
+        m = ppr.simulate(PLANT, observer, reference=step, duration=2.0).step_metrics(COUNT)
+        assert abs(m.final_error) < COUNT, step
+
+
+def test_observer_sweeps_over_its_dotted_paths():
+    base = ppr.LuGreObserverPID.paper_tuned()
+    sweep = ppr.MonteCarlo(plant=PLANT, controller=base, duration=0.6, reference=0.05,
+                           vary={"controller.observer_gain": ppr.Grid([0.0, 3.0]),
+                                 "controller.friction.static_forward": ppr.Uniform(0.3, 0.6)})
+    assert "controller.friction.coulomb_backward" in sweep.paths()
+    rows = sweep.run(trials=4).data
+    for row in rows:
+        friction = dataclasses.replace(base.friction, static_forward=float(row["controller.friction.static_forward"]))
+        c = dataclasses.replace(base, observer_gain=float(row["controller.observer_gain"]), friction=friction)
+        assert row["final_error"] == ppr.simulate(PLANT, c, reference=0.05, duration=0.6).step_metrics().final_error
+    assert len(set(rows["final_error"])) > 1
+
+
+def test_observer_in_a_toml_sweep():
+    config = toml_sweep("lugre_observer_pid",
+                        '"controller.friction.coulomb_forward" = { grid = [0.15, 0.25] }')
+    rows = config.spec.run().data
+    base = ppr.LuGreObserverPID.paper_tuned()
+    for row in rows:
+        friction = dataclasses.replace(base.friction, coulomb_forward=float(row["controller.friction.coulomb_forward"]))
+        c = dataclasses.replace(base, friction=friction)
         assert row["final_error"] == ppr.simulate(PLANT, c, reference=0.05, duration=0.4).step_metrics().final_error

@@ -27,7 +27,7 @@ from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel
 from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, SignedUniform,
                           Summary, SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
-from .pid_compensators import AntiHuntPID
+from .pid_compensators import AntiHuntPID, LuGreObserverPID
 from .simulation import SIGNALS, SimulationResult, StepMetrics, simulate
 
 __all__ = [
@@ -75,4 +75,5 @@ __all__ = [
     "Choice",
     "Grid",
     "AntiHuntPID",
+    "LuGreObserverPID",
 ]

@@ -14,13 +14,14 @@ Every default is tuned on Table 1 (``ppr.Plant.paper()``, the six steps +-0.05/0
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import ClassVar, Literal
 
 from ._core import validate_controller as _validate_controller
 from .controllers import _Steppable
+from .friction import LuGre
 
-__all__ = ["AntiHuntPID"]
+__all__ = ["AntiHuntPID", "LuGreObserverPID"]
 
 
 @dataclass(frozen=True)
@@ -92,3 +93,104 @@ class AntiHuntPID(_Steppable):
         ``reset="velocity_reversal"`` remove as well).
         """
         return cls(kp=1.0, ki=20.0, kd=0.005, integral_limit=0.1, reset="error_crossing")
+
+
+@dataclass(frozen=True)
+class LuGreObserverPID(_Steppable):
+    """Model-based friction compensation: a LuGre observer's friction estimate fed forward on
+    a PD (``ki = 0``) or PID loop, from the position measurement only.
+
+    After Canudas de Wit, Olsson, Astrom and Lischinsky, "A new model for control of systems
+    with friction", IEEE TAC 40(3), 1995 (the paper's ref [11]), Sec. V: the observer
+    ``dz_hat/dt = v - sigma0 |v| z_hat / g(v) - k e`` with ``e`` the position error, the
+    estimate ``F_hat = sigma0 z_hat + sigma1 dz_hat/dt + sigma2 v`` added to the control. The
+    paper (Sec. 1) on the approach: "The model-based methods try to estimate the friction
+    load and counteract it by the opposite control [1,3-5]. [...] But it has been pointed
+    out that identifying this mode in the low-velocity regime is a difficult task [13]. To
+    accomplish the identification requires a very stiff low-velocity-control loop [1,2].
+    Although the task is not easy, the model-based approach argues its value by removing the
+    need for high-gain PI or PID controllers."
+
+    Per sample, with ``e = r - y`` (measured, mm) and ``T`` the sample period:
+
+    * velocity: the first difference of Eq. (6), ``(y(k) - y(k-1)) / T`` (mm/s), low-pass
+      filtered ``v_f += T / (tau + T) (v - v_f)`` (``tau = velocity_time_constant``; 0: raw),
+      at the motor ``omega = v_f / G_r`` (rad/s);
+    * observer: ``dz_hat/dt = omega - sigma0 |omega| z_hat / g(omega) + k e / G_r`` (rad/s;
+      ``+`` because ``e`` here is ``r - y``), integrated exactly over the sample with
+      ``omega`` and ``e`` held, ``z_hat`` kept within ``[-T_sb / sigma0_b, T_sf / sigma0_f]``
+      (the LuGre model's invariant interval); ``g`` the Stribeck curve of ``friction``;
+    * estimate ``T_hat = sigma0 z_hat + sigma1 dz_hat/dt + sigma2 omega`` (N m, the rate the
+      sample's mean), in volts ``u_ff = R T_hat / (K_A K_T)``: the voltage whose steady
+      current ``i = K_A u / R`` makes the torque ``K_T i = T_hat`` (inductance and back-EMF
+      left out);
+    * ``u = kp e + ki I + kd D + u_ff``, the PID part that of :class:`ppr.PID`.
+
+    What the 1 um sensor does to it: at 250 Hz the first difference is 0 or at least
+    0.25 mm/s (0.39 rad/s at the motor, 80 times the Stribeck velocity of
+    :meth:`ppr.LuGre.paper`), so the observer never sees the Stribeck region: while the
+    measurement stands still ``omega = 0`` and ``z_hat`` moves by the correction term alone
+    (stuck, the feed-forward is an integral of the error with gain
+    ``R sigma0 k / (K_A K_T G_r)``, about 11 V/(mm s) per 1/s of ``k``, bounded by the
+    static level); at each count it jumps toward ``g / sigma0``, the Coulomb level.
+    ``benches/tune_pid_compensators.py observer`` shows the numbers.
+
+    Parameters
+    ----------
+    kp, ki, kd, derivative
+        The loop, as in :class:`AntiHuntPID` (V/mm, V/(mm s), V s/mm; ``ki = 0``: a PD).
+    observer_gain : float
+        ``k``, gain of the correction term, 1/s, >= 0.
+    velocity_time_constant : float
+        ``tau`` of the velocity low-pass, s, >= 0 (0: the raw first difference).
+    friction : LuGre
+        The observer's nominal model (SI at the motor shaft: ``sigma0`` N m/rad, levels N m,
+        ``v_s`` rad/s, ``sigma1``, ``sigma2`` N m s/rad), without variation or dwell;
+        default :meth:`ppr.LuGre.paper` (Table 1's ``K_s``, ``T_c``, ``T_s``).
+    screw_ratio : float
+        ``G_r``, mm/rad (Table 1: 4 / (2 pi)).
+    amplifier_gain : float
+        ``K_A``, - (Table 1: 19.88).
+    torque_constant : float
+        ``K_T``, N m/A (Table 1: 0.278).
+    resistance : float
+        ``R``, ohm (Table 1: 0.53).
+    """
+
+    kp: float
+    ki: float = 0.0
+    kd: float = 0.0
+    derivative: Literal["measurement", "error"] = "measurement"
+    observer_gain: float = 0.0
+    velocity_time_constant: float = 0.0
+    friction: LuGre = field(default_factory=LuGre.paper)
+    screw_ratio: float = 4.0 / (2.0 * math.pi)
+    amplifier_gain: float = 19.88
+    torque_constant: float = 0.278
+    resistance: float = 0.53
+
+    _kind: ClassVar[str] = "lugre_observer_pid"
+
+    def __post_init__(self) -> None:
+        _validate_controller(self)
+
+    @classmethod
+    def paper_tuned(cls) -> "LuGreObserverPID":
+        """The best of ``benches/tune_pid_compensators.py observer`` on Table 1: a PD,
+        kp 1 V/mm, kd 0.01 V s/mm, ki 0, observer gain 30 1/s, velocity filter 0.02 s; the
+        nominal model :meth:`ppr.LuGre.paper` and Table 1's constants.
+
+        The search: kp (0.5, 1, 2, 3) x ki (0, 5, 10) x kd (0, 0.003, 0.01) x observer gain
+        (0, 0.3, 1, 3, 10, 30) x filter (0, 0.02 s), 432 candidates on the six steps
+        +-0.05/0.1/0.2 mm for 2 s, ranked as the paper's PID search (worst settling to 1 um,
+        then mean, then worst overshoot). Result (2026-12-17): worst settling 0.116 s, mean
+        0.077 s, worst overshoot 1.3 %; the observer gain is at the edge of the grid. This is
+        the observer with the table's own friction model, which a real rig never has: with
+        the table's ``T_c`` and ``T_s`` scaled by 0.8 / 0.9 / 1.1 / 1.2 and the nominal model
+        kept it settles in 0.176 / 0.188 / 0.132 / 0.148 s (PPR with Table 2: 0.328 / 0.372 /
+        0.364 / 0.396 s). P control (kp 1) alone stalls 16-38 um from the target, inside the
+        band of Eq. (11) (-64 / +42 um); the feed-forward without correction (``k = 0``)
+        leaves 0.7-9.6 um with the 1 um sensor and at most 0.05 um with a 1 nm one: the
+        quantised velocity (0 or >= 0.25 mm/s) is what the correction term has to make up.
+        """
+        return cls(kp=1.0, kd=0.01, observer_gain=30.0, velocity_time_constant=0.02)

@@ -386,6 +386,7 @@ impl LoopController for AnyController {
             AnyController::Ppr(c) => Single(c).run(stepper, run),
             AnyController::OpenLoop(c) => Single(c).run(stepper, run),
             AnyController::AntiHuntPid(c) => Single(c).run(stepper, run),
+            AnyController::LuGreObserverPid(c) => Single(c).run(stepper, run),
         }
     }
 }

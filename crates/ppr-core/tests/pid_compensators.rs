@@ -3,8 +3,10 @@
 //! Table 1 what it is documented to do.
 
 use ppr_core::axis::Axis;
-use ppr_core::controller::{AntiHuntPidParams, Controller, IntegratorReset, PidParams};
-use ppr_core::{ControllerSpec, Plant, SimulationConfig, simulate};
+use ppr_core::controller::{
+    AntiHuntPidParams, Controller, IntegratorReset, LuGreObserverPidParams, PidParams,
+};
+use ppr_core::{ControllerSpec, Plant, SimulationConfig, analysis, simulate};
 
 const STEPS: [f64; 6] = [0.05, 0.1, 0.2, -0.05, -0.1, -0.2];
 
@@ -82,4 +84,39 @@ fn the_reset_at_velocity_reversal_removes_the_papers_pid_hunting() {
     let remedied: usize = STEPS.iter().map(|&r| reversals(&remedy, r)).sum();
     assert!(hunting >= 4, "{hunting}");
     assert_eq!(remedied, 0);
+}
+
+/// P control with the LuGre observer's feed-forward, Table 1 constants.
+fn observer(observer_gain: f64) -> ControllerSpec {
+    let pid = PidParams::proportional(1.0);
+    ControllerSpec::LuGreObserverPid(LuGreObserverPidParams::paper(pid, observer_gain, 0.02))
+}
+
+#[test]
+fn lugre_observer_pid_loop_is_simulate_bit_for_bit() {
+    check_loop_is_simulate(&observer(3.0));
+}
+
+#[test]
+fn the_observer_removes_the_p_control_stall_band() {
+    let plant = Plant::paper();
+    let (e_n, e_p) = analysis::steady_state_error_band(&plant, 1.0).unwrap();
+    let config = SimulationConfig::paper(2.0);
+    for r in STEPS {
+        let p = simulate(
+            &plant,
+            &ControllerSpec::Pid(PidParams::proportional(1.0)),
+            &[r],
+            &config,
+        )
+        .unwrap();
+        let stall = r - p.position.last().unwrap();
+        assert!(
+            e_n <= stall && stall <= e_p && stall.abs() > 0.01,
+            "{r}: {stall}"
+        );
+        let o = simulate(&plant, &observer(3.0), &[r], &config).unwrap();
+        let error = r - o.position.last().unwrap();
+        assert!(error.abs() < 1e-3, "{r}: {error}");
+    }
 }

@@ -2,7 +2,7 @@
 //! only: every range check lives in `ppr-core`.
 
 use crate::errors::CoreError;
-use ppr_core::controller::{AntiHuntPidParams, IntegratorReset};
+use ppr_core::controller::{AntiHuntPidParams, IntegratorReset, LuGreObserverPidParams};
 use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
 use ppr_core::friction::{
     Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, Levels, LuGre, StictionSpring,
@@ -285,6 +285,7 @@ pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
                 })?,
         )),
         "anti_hunt_pid" => Ok(ControllerSpec::AntiHuntPid(anti_hunt_pid(obj)?)),
+        "lugre_observer_pid" => Ok(ControllerSpec::LuGreObserverPid(lugre_observer_pid(obj)?)),
         other => Err(PyTypeError::new_err(format!(
             "controller must be ppr.PID, ppr.PPR or ppr.OpenLoop, got kind {other:?}"
         ))),
@@ -312,5 +313,25 @@ fn pid_gains(obj: &Bound<'_, PyAny>) -> PyResult<PidParams> {
         ki: number(obj, o, "ki")?,
         kd: number(obj, o, "kd")?,
         derivative: DerivativeOn::from_name(&name).map_err(CoreError)?,
+    })
+}
+
+/// `ppr.LuGreObserverPID`.
+fn lugre_observer_pid(obj: &Bound<'_, PyAny>) -> PyResult<LuGreObserverPidParams> {
+    let o = "controller";
+    let Friction::LuGre(nominal) = friction(&obj.getattr("friction")?)? else {
+        return Err(PyTypeError::new_err(
+            "controller.friction must be a ppr.LuGre (the observer's nominal model)",
+        ));
+    };
+    Ok(LuGreObserverPidParams {
+        pid: pid_gains(obj)?,
+        friction: nominal,
+        screw_ratio: number(obj, o, "screw_ratio")?,
+        amplifier_gain: number(obj, o, "amplifier_gain")?,
+        torque_constant: number(obj, o, "torque_constant")?,
+        resistance: number(obj, o, "resistance")?,
+        observer_gain: number(obj, o, "observer_gain")?,
+        velocity_time_constant: number(obj, o, "velocity_time_constant")?,
     })
 }

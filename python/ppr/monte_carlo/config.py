@@ -8,6 +8,7 @@
                                 # lugre | elastoplastic | coulomb | stiction_spring | gms | none
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
                                 # | anti_hunt_pid (ppr.AntiHuntPID.paper_tuned())
+                                # | lugre_observer_pid (ppr.LuGreObserverPID.paper_tuned())
     gains = { kp = 1.0 }        # optional: any field of the controller
     reference = 0.1             # mm
     duration = 2.0              # s
@@ -38,7 +39,7 @@ from typing import Any
 
 from ..controllers import PID, PPR
 from ..errors import InvalidParameter
-from ..pid_compensators import AntiHuntPID
+from ..pid_compensators import AntiHuntPID, LuGreObserverPID
 from .. import presets
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
@@ -48,6 +49,7 @@ __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 CONTROLLER["anti_hunt_pid"] = AntiHuntPID.paper_tuned
+CONTROLLER["lugre_observer_pid"] = LuGreObserverPID.paper_tuned
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
               "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper"}
 _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,

@@ -59,6 +59,8 @@ UNITS: dict[str, str] = {
     "ramp_slope": "V/sample",
     "integration_band": "mm",
     "integral_limit": "V",
+    "observer_gain": "1/s",
+    "velocity_time_constant": "s",
 }
 
 

@@ -4,11 +4,13 @@
 //! a [`ControllerSpec`] and the sample period, and call [`Controller::step`] once per sample.
 
 mod anti_hunt_pid;
+mod lugre_observer_pid;
 mod open_loop;
 mod pid;
 mod ppr;
 
 pub use anti_hunt_pid::{AntiHuntPid, AntiHuntPidParams, IntegratorReset};
+pub use lugre_observer_pid::{LuGreObserverPid, LuGreObserverPidParams};
 pub use open_loop::OpenLoop;
 pub use pid::{DerivativeOn, Pid, PidParams};
 pub use ppr::{Ppr, PprParams, RampReset, Region};
@@ -38,6 +40,8 @@ pub enum ControllerSpec {
     OpenLoop(Vec<f64>),
     /// PID with conditional integration, clamping and integrator reset against hunting.
     AntiHuntPid(AntiHuntPidParams),
+    /// A LuGre observer's friction estimate fed forward on a PD or PID.
+    LuGreObserverPid(LuGreObserverPidParams),
 }
 
 impl ControllerSpec {
@@ -48,6 +52,7 @@ impl ControllerSpec {
             ControllerSpec::Ppr(p) => p.validate(),
             ControllerSpec::OpenLoop(v) => open_loop::validate(v),
             ControllerSpec::AntiHuntPid(p) => p.validate(),
+            ControllerSpec::LuGreObserverPid(p) => p.validate(),
         }
     }
 
@@ -61,6 +66,9 @@ impl ControllerSpec {
             ControllerSpec::OpenLoop(v) => AnyController::OpenLoop(OpenLoop::new(v.clone())),
             ControllerSpec::AntiHuntPid(p) => {
                 AnyController::AntiHuntPid(AntiHuntPid::new(*p, sample_period))
+            }
+            ControllerSpec::LuGreObserverPid(p) => {
+                AnyController::LuGreObserverPid(LuGreObserverPid::new(*p, sample_period))
             }
         })
     }
@@ -78,6 +86,8 @@ pub enum AnyController {
     OpenLoop(OpenLoop),
     /// PID against hunting.
     AntiHuntPid(AntiHuntPid),
+    /// PID with LuGre friction feed-forward.
+    LuGreObserverPid(LuGreObserverPid),
 }
 
 impl Controller for AnyController {
@@ -88,6 +98,7 @@ impl Controller for AnyController {
             AnyController::Ppr(c) => c.step(reference, measured),
             AnyController::OpenLoop(c) => c.step(reference, measured),
             AnyController::AntiHuntPid(c) => c.step(reference, measured),
+            AnyController::LuGreObserverPid(c) => c.step(reference, measured),
         }
     }
 
@@ -97,6 +108,7 @@ impl Controller for AnyController {
             AnyController::Ppr(c) => c.region(),
             AnyController::OpenLoop(c) => c.region(),
             AnyController::AntiHuntPid(c) => c.region(),
+            AnyController::LuGreObserverPid(c) => c.region(),
         }
     }
 
@@ -106,6 +118,7 @@ impl Controller for AnyController {
             AnyController::Ppr(c) => c.reset(),
             AnyController::OpenLoop(c) => c.reset(),
             AnyController::AntiHuntPid(c) => c.reset(),
+            AnyController::LuGreObserverPid(c) => c.reset(),
         }
     }
 }

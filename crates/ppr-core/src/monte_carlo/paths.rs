@@ -68,6 +68,17 @@ const PPR: [&str; 6] = [
     "ramp_slope",
 ];
 const ANTI_HUNT_PID: [&str; 5] = ["kp", "ki", "kd", "integration_band", "integral_limit"];
+const LUGRE_OBSERVER_PID: [&str; 9] = [
+    "kp",
+    "ki",
+    "kd",
+    "observer_gain",
+    "velocity_time_constant",
+    "screw_ratio",
+    "amplifier_gain",
+    "torque_constant",
+    "resistance",
+];
 
 /// The plant, controller and step size of one trial: what the paths address.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,8 +127,13 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
         ControllerSpec::Ppr(_) => &PPR,
         ControllerSpec::OpenLoop(_) => &[],
         ControllerSpec::AntiHuntPid(_) => &ANTI_HUNT_PID,
+        ControllerSpec::LuGreObserverPid(_) => &LUGRE_OBSERVER_PID,
     };
     out.extend(fields.iter().map(|f| format!("controller.{f}")));
+    if let ControllerSpec::LuGreObserverPid(_) = controller {
+        let nominal = CONTACT.iter().chain(&LEVELS);
+        out.extend(nominal.map(|f| format!("controller.friction.{f}")));
+    }
     out.push("reference".into());
     out
 }
@@ -233,6 +249,12 @@ fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
         return Some(Slot::Real(&mut target.reference));
     }
     if let Some(field) = path.strip_prefix("controller.") {
+        if let Some(rest) = field.strip_prefix("friction.") {
+            return match &mut target.controller {
+                ControllerSpec::LuGreObserverPid(p) => contact_slot(&mut p.friction, rest),
+                _ => None,
+            };
+        }
         return Some(Slot::Real(match (&mut target.controller, field) {
             (ControllerSpec::Pid(p), "kp") => &mut p.kp,
             (ControllerSpec::Pid(p), "ki") => &mut p.ki,
@@ -248,6 +270,17 @@ fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
             (ControllerSpec::AntiHuntPid(p), "kd") => &mut p.pid.kd,
             (ControllerSpec::AntiHuntPid(p), "integration_band") => &mut p.integration_band,
             (ControllerSpec::AntiHuntPid(p), "integral_limit") => &mut p.integral_limit,
+            (ControllerSpec::LuGreObserverPid(p), "kp") => &mut p.pid.kp,
+            (ControllerSpec::LuGreObserverPid(p), "ki") => &mut p.pid.ki,
+            (ControllerSpec::LuGreObserverPid(p), "kd") => &mut p.pid.kd,
+            (ControllerSpec::LuGreObserverPid(p), "observer_gain") => &mut p.observer_gain,
+            (ControllerSpec::LuGreObserverPid(p), "velocity_time_constant") => {
+                &mut p.velocity_time_constant
+            }
+            (ControllerSpec::LuGreObserverPid(p), "screw_ratio") => &mut p.screw_ratio,
+            (ControllerSpec::LuGreObserverPid(p), "amplifier_gain") => &mut p.amplifier_gain,
+            (ControllerSpec::LuGreObserverPid(p), "torque_constant") => &mut p.torque_constant,
+            (ControllerSpec::LuGreObserverPid(p), "resistance") => &mut p.resistance,
             _ => return None,
         }));
     }
@@ -392,6 +425,19 @@ mod tests {
                     integration_band: 0.0,
                     integral_limit: f64::INFINITY,
                     reset: crate::controller::IntegratorReset::VelocityReversal,
+                }),
+            ),
+            target(
+                Friction::None,
+                ControllerSpec::LuGreObserverPid(crate::controller::LuGreObserverPidParams {
+                    pid: PidParams::paper(),
+                    friction: LuGre::paper(),
+                    screw_ratio: 0.6,
+                    amplifier_gain: 20.0,
+                    torque_constant: 0.3,
+                    resistance: 0.5,
+                    observer_gain: 1.0,
+                    velocity_time_constant: 0.0,
                 }),
             ),
         ]

@@ -179,10 +179,55 @@ def observer(plant: ppr.Plant) -> None:
               f"PPR.paper(): {describe(score(other, [ppr.PPR.paper()])[0])}")
 
 
+def shaking(plant: ppr.Plant, controller: Any, step: float) -> tuple[float, float, float, float]:
+    """Over the last 0.5 s of a 2 s run of ``step`` (0: at rest on target): peak-to-peak true
+    position (um), peak-to-peak reading (um), RMS voltage (V), RMS current (A)."""
+    r = ppr.simulate(plant, controller, reference=step, duration=DURATION)
+    late = r.time >= DURATION - 0.5
+    rms = lambda x: float(np.sqrt(np.mean(np.square(x[late]))))  # noqa: E731
+    return (1e3 * float(np.ptp(r.position[late])), 1e3 * float(np.ptp(r.measured[late])),
+            rms(r.control), rms(r.current))
+
+
+def dither(plant: ppr.Plant) -> None:
+    print("== DitherPID: dither amplitude x frequency x wave on two PIDs ==")
+    pids = ((1.0, 10.0, 0.003), (3.0, 20.0, 0.005))
+    amplitudes, frequencies, waves = (0.0, 0.01, 0.02, 0.05, 0.1, 0.2), (10.0, 25.0, 62.5, 125.0), ("square", "sine")
+    print(f"grid: PID (kp, ki, kd) {pids} (the paper's and the best of the paper's grid on the "
+          f"simulated table) x amplitude {amplitudes} V x frequency {frequencies} Hz x wave {waves} "
+          "(the sine at 125 Hz = sample_rate / 2 reads 0 at every sample)")
+    candidates = [ppr.DitherPID(kp=p, ki=i, kd=d, dither_amplitude=a, dither_frequency=f, dither_wave=w)
+                  for (p, i, d), a, f, w in itertools.product(pids, amplitudes, frequencies, waves)]
+    ranked = score(plant, candidates)
+    show(ranked, ("kp", "ki", "kd", "dither_amplitude", "dither_frequency", "dither_wave"))
+    dithered = [s for s in ranked if s.controller.dither_amplitude > 0.0
+                and not (s.controller.dither_wave == "sine" and s.controller.dither_frequency == 125.0)]
+    best = dithered[0].controller
+    plain = next(s for s in ranked if s.controller.dither_amplitude == 0.0
+                 and (s.controller.kp, s.controller.ki, s.controller.kd) == (best.kp, best.ki, best.kd))
+    print(f"chosen (the best with a dither that reaches the plant): {best}")
+    print(f"  chosen:                 {describe(dithered[0])}")
+    print(f"  same PID, no dither:    {describe(plain)}")
+    paper = [s for s in dithered if (s.controller.kp, s.controller.ki, s.controller.kd) == pids[0]]
+    print(f"  best dither on the paper's PID: A {paper[0].controller.dither_amplitude:g} V, "
+          f"f {paper[0].controller.dither_frequency:g} Hz, {paper[0].controller.dither_wave}: {describe(paper[0])}")
+    print("why not: over the last 0.5 s of 2 s runs, at rest on target (reference 0) and after the "
+          "+0.1 mm step: p2p position um / p2p reading um / RMS voltage V / RMS current A; "
+          f"then the winding's Joule heat at rest, R i_rms^2 (R = {plant.resistance} ohm)")
+    base = dataclasses.replace(best, dither_amplitude=0.0)
+    for a in amplitudes:
+        c = dataclasses.replace(base, dither_amplitude=a)
+        rest, step = shaking(plant, c, 0.0), shaking(plant, c, 0.1)
+        w = describe(score(plant, [c])[0])
+        print(f"  A {a:<5g} V: rest {rest[0]:6.2f} / {rest[1]:4.0f} / {rest[2]:.4f} / {rest[3]:.4f}   "
+              f"step {step[0]:6.2f} / {step[1]:4.0f} / {step[2]:.4f} / {step[3]:.4f}   "
+              f"heat {plant.resistance * rest[3] ** 2:5.2f} W   {w}")
+
+
 def main(argv: Sequence[str]) -> None:
     plant = ppr.Plant.paper()
     which = list(argv) or ["anti_hunt"]
-    table = {"anti_hunt": anti_hunt, "observer": observer}
+    table = {"anti_hunt": anti_hunt, "observer": observer, "dither": dither}
     for name in which:
         table[name](plant)
 

@@ -198,3 +198,67 @@ def test_observer_in_a_toml_sweep():
         friction = dataclasses.replace(base.friction, coulomb_forward=float(row["controller.friction.coulomb_forward"]))
         c = dataclasses.replace(base, friction=friction)
         assert row["final_error"] == ppr.simulate(PLANT, c, reference=0.05, duration=0.4).step_metrics().final_error
+
+
+# -- DitherPID -----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("field, value", [("kp", -1.0), ("dither_amplitude", -0.1),
+                                          ("dither_amplitude", math.inf), ("dither_frequency", 0.0),
+                                          ("dither_wave", "triangle"), ("derivative", "both")])
+def test_dither_bad_input_names_the_field(field, value):
+    assert_rejected(ppr.DitherPID.paper_tuned(), field, value)
+
+
+def test_dither_frequency_is_at_most_half_the_sample_rate():
+    c = dataclasses.replace(ppr.DitherPID.paper_tuned(), dither_frequency=126.0)
+    for run in (lambda: ppr.simulate(PLANT, c, reference=0.1, duration=0.1),
+                lambda: c.stepper(sample_rate=250.0)):
+        with pytest.raises(ppr.InvalidParameter, match="sample_rate / 2 = 125") as info:
+            run()
+        assert info.value.name == "controller.dither_frequency"
+    c.stepper(sample_rate=500.0)  # fine at a faster rate
+    ppr.simulate(PLANT, c, reference=0.1, duration=0.1, sample_rate=500.0)
+
+
+@pytest.mark.parametrize("wave, frequency", [("square", 125.0), ("sine", 30.0)])
+def test_dither_stepper_loop_is_simulate_bit_for_bit(wave, frequency):
+    c = dataclasses.replace(ppr.DitherPID.paper_tuned(), dither_wave=wave, dither_frequency=frequency)
+    for reference in (0.05, -0.1):
+        assert_same_as_simulate(PLANT, c, reference)
+
+
+def rest(controller) -> tuple[float, float, float]:
+    """At rest on target (reference 0) over the last 0.5 s of 2 s: peak-to-peak position and
+    reading (mm), RMS current (A)."""
+    r = ppr.simulate(PLANT, controller, reference=0.0, duration=2.0)
+    late = r.time >= 1.5
+    return float(np.ptp(r.position[late])), float(np.ptp(r.measured[late])), \
+        float(np.sqrt(np.mean(r.current[late] ** 2)))
+
+
+def test_the_dither_shakes_and_heats_the_table_at_rest_for_no_better_settling():
+    """Why the paper advises against dither on an electromechanical axis: on target the plain
+    PID is still and draws no current; the tuned dither moves the table by more than half a
+    count (which the 1 um sensor does not see), keeps at least half the current its voltage
+    drives through the winding (K_A A / R) flowing, and still settles the six steps slower
+    than the integrator reset of AntiHuntPID."""
+    tuned = ppr.DitherPID.paper_tuned()
+    plain = dataclasses.replace(tuned, dither_amplitude=0.0)
+    assert rest(plain) == (0.0, 0.0, 0.0)
+    moved, read, current = rest(tuned)
+    assert moved > 0.5 * COUNT and read == 0.0
+    assert current > 0.5 * PLANT.amplifier_gain * tuned.dither_amplitude / PLANT.resistance
+    assert worst_settling(tuned) > worst_settling(ppr.AntiHuntPID.paper_tuned())
+
+
+def test_dither_sweeps_over_its_dotted_paths():
+    base = ppr.DitherPID.paper_tuned()
+    config = toml_sweep("dither_pid", '"controller.dither_amplitude" = { grid = [0.0, 0.05, 0.2] }\n'
+                        '"controller.dither_frequency" = { grid = [25.0, 125.0] }')
+    rows = config.spec.run().data
+    assert len(rows) == 6
+    for row in rows:
+        c = dataclasses.replace(base, dither_amplitude=float(row["controller.dither_amplitude"]),
+                                dither_frequency=float(row["controller.dither_frequency"]))
+        assert row["final_error"] == ppr.simulate(PLANT, c, reference=0.05, duration=0.4).step_metrics().final_error
+    assert len(set(rows["final_error"])) > 1

@@ -27,7 +27,7 @@ from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel
 from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, SignedUniform,
                           Summary, SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
-from .pid_compensators import AntiHuntPID, LuGreObserverPID
+from .pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .simulation import SIGNALS, SimulationResult, StepMetrics, simulate
 
 __all__ = [
@@ -76,4 +76,5 @@ __all__ = [
     "Grid",
     "AntiHuntPID",
     "LuGreObserverPID",
+    "DitherPID",
 ]

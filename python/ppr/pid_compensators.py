@@ -21,11 +21,25 @@ from ._core import validate_controller as _validate_controller
 from .controllers import _Steppable
 from .friction import LuGre
 
-__all__ = ["AntiHuntPID", "LuGreObserverPID"]
+__all__ = ["AntiHuntPID", "LuGreObserverPID", "DitherPID"]
 
 
 @dataclass(frozen=True)
-class AntiHuntPID(_Steppable):
+class _PidLoop(_Steppable):
+    """The PID part of the compensators: the fields of :class:`ppr.PID`, checked by the core
+    with the compensator's own."""
+
+    kp: float
+    ki: float = 0.0
+    kd: float = 0.0
+    derivative: Literal["measurement", "error"] = "measurement"
+
+    def __post_init__(self) -> None:
+        _validate_controller(self)
+
+
+@dataclass(frozen=True)
+class AntiHuntPID(_PidLoop):
     """PID with the usual remedies for hunting: conditional integration, integrator clamping
     and an integrator reset at reversal.
 
@@ -62,18 +76,11 @@ class AntiHuntPID(_Steppable):
         when the measured error changes sign (its last non-zero sign).
     """
 
-    kp: float
-    ki: float = 0.0
-    kd: float = 0.0
-    derivative: Literal["measurement", "error"] = "measurement"
     integration_band: float = 0.0
     integral_limit: float = math.inf
     reset: Literal["never", "velocity_reversal", "error_crossing"] = "never"
 
     _kind: ClassVar[str] = "anti_hunt_pid"
-
-    def __post_init__(self) -> None:
-        _validate_controller(self)
 
     @classmethod
     def paper_tuned(cls) -> "AntiHuntPID":
@@ -96,7 +103,7 @@ class AntiHuntPID(_Steppable):
 
 
 @dataclass(frozen=True)
-class LuGreObserverPID(_Steppable):
+class LuGreObserverPID(_PidLoop):
     """Model-based friction compensation: a LuGre observer's friction estimate fed forward on
     a PD (``ki = 0``) or PID loop, from the position measurement only.
 
@@ -157,10 +164,6 @@ class LuGreObserverPID(_Steppable):
         ``R``, ohm (Table 1: 0.53).
     """
 
-    kp: float
-    ki: float = 0.0
-    kd: float = 0.0
-    derivative: Literal["measurement", "error"] = "measurement"
     observer_gain: float = 0.0
     velocity_time_constant: float = 0.0
     friction: LuGre = field(default_factory=LuGre.paper)
@@ -170,9 +173,6 @@ class LuGreObserverPID(_Steppable):
     resistance: float = 0.53
 
     _kind: ClassVar[str] = "lugre_observer_pid"
-
-    def __post_init__(self) -> None:
-        _validate_controller(self)
 
     @classmethod
     def paper_tuned(cls) -> "LuGreObserverPID":
@@ -194,3 +194,67 @@ class LuGreObserverPID(_Steppable):
         quantised velocity (0 or >= 0.25 mm/s) is what the correction term has to make up.
         """
         return cls(kp=1.0, kd=0.01, observer_gain=30.0, velocity_time_constant=0.02)
+
+
+@dataclass(frozen=True)
+class DitherPID(_PidLoop):
+    """Dither on top of PID: a periodic voltage added to the PID output.
+
+    Dither keeps the contact moving so that the loop never meets static friction
+    (Armstrong-Helouvry, Dupont and Canudas de Wit, Automatica 30(7), 1994, Sec. 5.4). The
+    paper (Sec. 1): "Using dither signals is a very popular, almost standard, technique for
+    hydraulic servo actuators to reduce the impact of friction, but it is not recommended for
+    electromechanical systems." It gives no reason. On the simulated table
+    (``benches/tune_pid_compensators.py dither``) a dither strong enough to matter is a
+    torque on the motor that shakes the table at the target: the reading jitters by counts,
+    the winding carries the dither current, and the settling to 1 um is no faster than
+    without it; see :meth:`paper_tuned` for the numbers.
+
+    ``u(k) = u_PID(k) + d(k)`` at ``t_k = k T`` (``k`` counts the samples since the reset):
+    square ``d = +A`` while ``frac(f t_k) < 1/2``, else ``-A``; sine ``d = A sin(2 pi f t_k)``.
+    Sampled at the controller rate, so ``f <= sample_rate / 2`` (checked when the controller
+    is built for a sample rate: by :func:`ppr.simulate`, :meth:`stepper`, a sweep trial); at
+    ``f = sample_rate / 2`` the square wave alternates ``+A, -A`` and the sine reads 0.
+
+    Parameters
+    ----------
+    kp, ki, kd, derivative
+        The PID, as in :class:`AntiHuntPID` (V/mm, V/(mm s), V s/mm).
+    dither_amplitude : float
+        ``A``, V, >= 0.
+    dither_frequency : float
+        ``f``, Hz, > 0 and <= sample_rate / 2.
+    dither_wave : {"square", "sine"}
+        The wave.
+    """
+
+    dither_amplitude: float = 0.0
+    dither_frequency: float = 50.0
+    dither_wave: Literal["square", "sine"] = "square"
+
+    _kind: ClassVar[str] = "dither_pid"
+
+    @classmethod
+    def paper_tuned(cls) -> "DitherPID":
+        """The best dither of ``benches/tune_pid_compensators.py dither`` on Table 1: the PID
+        (3, 20, 0.005) with a 0.2 V square wave at 125 Hz (= sample_rate / 2).
+
+        The search: the paper's PID (1, 10, 0.003) and the best PID of the paper's grid on
+        the simulated table (3, 20, 0.005) x amplitude (0, 0.01, 0.02, 0.05, 0.1, 0.2 V) x
+        frequency (10, 25, 62.5, 125 Hz) x square / sine, 96 candidates on the six steps
+        +-0.05/0.1/0.2 mm for 2 s, ranked as the paper's PID search; this is the best with a
+        dither that reaches the plant (amplitude and frequency both at the edge of the grid).
+        Result (2026-12-17): worst settling 0.472 s, mean 0.335 s, worst overshoot 43.6 %,
+        against 0.708 s / 0.474 s / 41.9 % for the same PID without dither; on the paper's PID
+        the best dither gives 1.024 s (without: 1.460 s); small dithers (0.01-0.02 V) make
+        the settling slower (1.47 / 1.10 s). So dither does shorten the settling of a PID
+        here, but not below the integrator reset of :meth:`AntiHuntPID.paper_tuned`
+        (0.432 s), which costs nothing at rest, and at a price the paper's warning is about:
+        on target, at rest, this dither keeps 5.59 A RMS in the winding (16.6 W of Joule heat
+        in R = 0.53 ohm, continuously; the plain PID at rest: 0 A) and shakes the table by
+        0.70 um peak to peak at 125 Hz, motion the 1 um sensor does not even see (its reading
+        stays on one count) and that wears the screw and the contact. At 0.1 V: 2.79 A RMS,
+        4.1 W, 0.46 um.
+        """
+        return cls(kp=3.0, ki=20.0, kd=0.005, dither_amplitude=0.2, dither_frequency=125.0,
+                   dither_wave="square")

@@ -387,6 +387,7 @@ impl LoopController for AnyController {
             AnyController::OpenLoop(c) => Single(c).run(stepper, run),
             AnyController::AntiHuntPid(c) => Single(c).run(stepper, run),
             AnyController::LuGreObserverPid(c) => Single(c).run(stepper, run),
+            AnyController::DitherPid(c) => Single(c).run(stepper, run),
         }
     }
 }

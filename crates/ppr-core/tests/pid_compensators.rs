@@ -4,7 +4,8 @@
 
 use ppr_core::axis::Axis;
 use ppr_core::controller::{
-    AntiHuntPidParams, Controller, IntegratorReset, LuGreObserverPidParams, PidParams,
+    AntiHuntPidParams, Controller, DitherPidParams, DitherWave, IntegratorReset,
+    LuGreObserverPidParams, PidParams,
 };
 use ppr_core::{ControllerSpec, Plant, SimulationConfig, analysis, simulate};
 
@@ -119,4 +120,41 @@ fn the_observer_removes_the_p_control_stall_band() {
         let error = r - o.position.last().unwrap();
         assert!(error.abs() < 1e-3, "{r}: {error}");
     }
+}
+
+fn dithered(amplitude: f64, dither_wave: DitherWave) -> ControllerSpec {
+    ControllerSpec::DitherPid(DitherPidParams {
+        pid: PidParams::paper(),
+        dither_amplitude: amplitude,
+        dither_frequency: 125.0,
+        dither_wave,
+    })
+}
+
+#[test]
+fn dither_pid_loop_is_simulate_bit_for_bit() {
+    check_loop_is_simulate(&dithered(0.2, DitherWave::Square));
+    check_loop_is_simulate(&ControllerSpec::DitherPid(DitherPidParams {
+        pid: PidParams::paper(),
+        dither_amplitude: 0.1,
+        dither_frequency: 30.0,
+        dither_wave: DitherWave::Sine,
+    }));
+}
+
+#[test]
+fn the_dither_moves_the_table_at_rest_and_the_plain_pid_does_not() {
+    let config = SimulationConfig::paper(1.0);
+    let travel = |spec: &ControllerSpec| {
+        let run = simulate(&Plant::paper(), spec, &[0.0], &config).unwrap();
+        let late = &run.position[run.position.len() / 2..];
+        let (low, high) = late
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(l, h), &y| (l.min(y), h.max(y)));
+        high - low
+    };
+    assert_eq!(travel(&dithered(0.0, DitherWave::Square)), 0.0);
+    assert!(travel(&dithered(0.2, DitherWave::Square)) > 0.5e-3);
+    // at the Nyquist rate the sampled sine is zero: no motion
+    assert_eq!(travel(&dithered(0.2, DitherWave::Sine)), 0.0);
 }

@@ -4,6 +4,7 @@
 use crate::errors::CoreError;
 use ppr_core::controller::{AntiHuntPidParams, IntegratorReset, LuGreObserverPidParams};
 use ppr_core::controller::{DerivativeOn, PidParams, PprParams, RampReset};
+use ppr_core::controller::{DitherPidParams, DitherWave};
 use ppr_core::friction::{
     Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, Levels, LuGre, StictionSpring,
 };
@@ -286,6 +287,7 @@ pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
         )),
         "anti_hunt_pid" => Ok(ControllerSpec::AntiHuntPid(anti_hunt_pid(obj)?)),
         "lugre_observer_pid" => Ok(ControllerSpec::LuGreObserverPid(lugre_observer_pid(obj)?)),
+        "dither_pid" => Ok(ControllerSpec::DitherPid(dither_pid(obj)?)),
         other => Err(PyTypeError::new_err(format!(
             "controller must be ppr.PID, ppr.PPR or ppr.OpenLoop, got kind {other:?}"
         ))),
@@ -333,5 +335,17 @@ fn lugre_observer_pid(obj: &Bound<'_, PyAny>) -> PyResult<LuGreObserverPidParams
         resistance: number(obj, o, "resistance")?,
         observer_gain: number(obj, o, "observer_gain")?,
         velocity_time_constant: number(obj, o, "velocity_time_constant")?,
+    })
+}
+
+/// `ppr.DitherPID`.
+fn dither_pid(obj: &Bound<'_, PyAny>) -> PyResult<DitherPidParams> {
+    let o = "controller";
+    let name = obj.getattr("dither_wave")?.extract::<String>()?;
+    Ok(DitherPidParams {
+        pid: pid_gains(obj)?,
+        dither_amplitude: number(obj, o, "dither_amplitude")?,
+        dither_frequency: number(obj, o, "dither_frequency")?,
+        dither_wave: DitherWave::from_name(&name).map_err(CoreError)?,
     })
 }

@@ -9,6 +9,7 @@
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
                                 # | anti_hunt_pid (ppr.AntiHuntPID.paper_tuned())
                                 # | lugre_observer_pid (ppr.LuGreObserverPID.paper_tuned())
+                                # | dither_pid (ppr.DitherPID.paper_tuned())
     gains = { kp = 1.0 }        # optional: any field of the controller
     reference = 0.1             # mm
     duration = 2.0              # s
@@ -39,7 +40,7 @@ from typing import Any
 
 from ..controllers import PID, PPR
 from ..errors import InvalidParameter
-from ..pid_compensators import AntiHuntPID, LuGreObserverPID
+from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .. import presets
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
@@ -50,6 +51,7 @@ FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 CONTROLLER["anti_hunt_pid"] = AntiHuntPID.paper_tuned
 CONTROLLER["lugre_observer_pid"] = LuGreObserverPID.paper_tuned
+CONTROLLER["dither_pid"] = DitherPID.paper_tuned
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
               "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper"}
 _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,

@@ -61,6 +61,8 @@ UNITS: dict[str, str] = {
     "integral_limit": "V",
     "observer_gain": "1/s",
     "velocity_time_constant": "s",
+    "dither_amplitude": "V",
+    "dither_frequency": "Hz",
 }
 
 

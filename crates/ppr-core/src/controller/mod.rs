@@ -4,12 +4,14 @@
 //! a [`ControllerSpec`] and the sample period, and call [`Controller::step`] once per sample.
 
 mod anti_hunt_pid;
+mod dither_pid;
 mod lugre_observer_pid;
 mod open_loop;
 mod pid;
 mod ppr;
 
 pub use anti_hunt_pid::{AntiHuntPid, AntiHuntPidParams, IntegratorReset};
+pub use dither_pid::{DitherPid, DitherPidParams, DitherWave};
 pub use lugre_observer_pid::{LuGreObserverPid, LuGreObserverPidParams};
 pub use open_loop::OpenLoop;
 pub use pid::{DerivativeOn, Pid, PidParams};
@@ -42,6 +44,8 @@ pub enum ControllerSpec {
     AntiHuntPid(AntiHuntPidParams),
     /// A LuGre observer's friction estimate fed forward on a PD or PID.
     LuGreObserverPid(LuGreObserverPidParams),
+    /// PID plus a dither voltage.
+    DitherPid(DitherPidParams),
 }
 
 impl ControllerSpec {
@@ -53,6 +57,7 @@ impl ControllerSpec {
             ControllerSpec::OpenLoop(v) => open_loop::validate(v),
             ControllerSpec::AntiHuntPid(p) => p.validate(),
             ControllerSpec::LuGreObserverPid(p) => p.validate(),
+            ControllerSpec::DitherPid(p) => p.validate(),
         }
     }
 
@@ -69,6 +74,9 @@ impl ControllerSpec {
             }
             ControllerSpec::LuGreObserverPid(p) => {
                 AnyController::LuGreObserverPid(LuGreObserverPid::new(*p, sample_period))
+            }
+            ControllerSpec::DitherPid(p) => {
+                AnyController::DitherPid(DitherPid::new(*p, sample_period)?)
             }
         })
     }
@@ -88,6 +96,8 @@ pub enum AnyController {
     AntiHuntPid(AntiHuntPid),
     /// PID with LuGre friction feed-forward.
     LuGreObserverPid(LuGreObserverPid),
+    /// PID plus dither.
+    DitherPid(DitherPid),
 }
 
 impl Controller for AnyController {
@@ -99,6 +109,7 @@ impl Controller for AnyController {
             AnyController::OpenLoop(c) => c.step(reference, measured),
             AnyController::AntiHuntPid(c) => c.step(reference, measured),
             AnyController::LuGreObserverPid(c) => c.step(reference, measured),
+            AnyController::DitherPid(c) => c.step(reference, measured),
         }
     }
 
@@ -109,6 +120,7 @@ impl Controller for AnyController {
             AnyController::OpenLoop(c) => c.region(),
             AnyController::AntiHuntPid(c) => c.region(),
             AnyController::LuGreObserverPid(c) => c.region(),
+            AnyController::DitherPid(c) => c.region(),
         }
     }
 
@@ -119,6 +131,7 @@ impl Controller for AnyController {
             AnyController::OpenLoop(c) => c.reset(),
             AnyController::AntiHuntPid(c) => c.reset(),
             AnyController::LuGreObserverPid(c) => c.reset(),
+            AnyController::DitherPid(c) => c.reset(),
         }
     }
 }

@@ -79,6 +79,7 @@ const LUGRE_OBSERVER_PID: [&str; 9] = [
     "torque_constant",
     "resistance",
 ];
+const DITHER_PID: [&str; 5] = ["kp", "ki", "kd", "dither_amplitude", "dither_frequency"];
 
 /// The plant, controller and step size of one trial: what the paths address.
 #[derive(Debug, Clone, PartialEq)]
@@ -128,6 +129,7 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
         ControllerSpec::OpenLoop(_) => &[],
         ControllerSpec::AntiHuntPid(_) => &ANTI_HUNT_PID,
         ControllerSpec::LuGreObserverPid(_) => &LUGRE_OBSERVER_PID,
+        ControllerSpec::DitherPid(_) => &DITHER_PID,
     };
     out.extend(fields.iter().map(|f| format!("controller.{f}")));
     if let ControllerSpec::LuGreObserverPid(_) = controller {
@@ -281,6 +283,11 @@ fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
             (ControllerSpec::LuGreObserverPid(p), "amplifier_gain") => &mut p.amplifier_gain,
             (ControllerSpec::LuGreObserverPid(p), "torque_constant") => &mut p.torque_constant,
             (ControllerSpec::LuGreObserverPid(p), "resistance") => &mut p.resistance,
+            (ControllerSpec::DitherPid(p), "kp") => &mut p.pid.kp,
+            (ControllerSpec::DitherPid(p), "ki") => &mut p.pid.ki,
+            (ControllerSpec::DitherPid(p), "kd") => &mut p.pid.kd,
+            (ControllerSpec::DitherPid(p), "dither_amplitude") => &mut p.dither_amplitude,
+            (ControllerSpec::DitherPid(p), "dither_frequency") => &mut p.dither_frequency,
             _ => return None,
         }));
     }
@@ -438,6 +445,15 @@ mod tests {
                     resistance: 0.5,
                     observer_gain: 1.0,
                     velocity_time_constant: 0.0,
+                }),
+            ),
+            target(
+                Friction::LuGre(LuGre::paper()),
+                ControllerSpec::DitherPid(crate::controller::DitherPidParams {
+                    pid: PidParams::paper(),
+                    dither_amplitude: 0.1,
+                    dither_frequency: 50.0,
+                    dither_wave: crate::controller::DitherWave::Square,
                 }),
             ),
         ]

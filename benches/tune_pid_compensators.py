@@ -123,6 +123,9 @@ def anti_hunt(plant: ppr.Plant) -> None:
     print(f"  best plain PID {plain[0].controller.kp:g}/{plain[0].controller.ki:g}/{plain[0].controller.kd:g}: "
           f"{describe(plain[0])}")
     print(f"  paper's PID (1, 10, 0.003):   {describe(paper)}")
+    for band in (0.5e-3, 1e-3):
+        banded = dataclasses.replace(best, integration_band=band)
+        print(f"  chosen with integration_band {1e3 * band:g} um: {describe(score(plant, [banded])[0])}")
     rows = [("paper's PID (1, 10, 0.003)", ppr.PID.paper())]
     for r in resets[1:]:
         rows.append((f"paper's gains, reset {r}", ppr.AntiHuntPID(kp=1.0, ki=10.0, kd=0.003, reset=r)))

@@ -99,7 +99,8 @@ def _parser() -> argparse.ArgumentParser:
         "sweep",
         help="Monte Carlo / parameter sweep from a TOML file; prints a summary",
         description="Run a Monte Carlo / grid sweep of step responses described by CONFIG.toml "
-        "(see examples/sweep.toml): [base] plant \"paper\", friction, controller (ppr|pid|p) and "
+        "(see examples/sweep.toml): [base] plant \"paper\", friction, controller (ppr|pid|p|"
+        "anti_hunt_pid|lugre_observer_pid|dither_pid) and "
         "gains, reference (mm), duration (s), seed, tolerance (settling band, mm); [vary] dotted "
         "paths with distributions in the unit of the field (reference mm, plant.inertia N m s^2, "
         "friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "

@@ -67,7 +67,9 @@ class AntiHuntPID(_PidLoop):
         Conditional integration: ``I`` integrates only while ``|e| > integration_band``, mm,
         >= 0. The measured error moves in counts of the 1 um sensor, so any band below one
         count holds the integral only at ``e = 0``, and a band of a count or more leaves an
-        error of a count that the 1 um settling band does not accept.
+        error of a count that the 1 um settling band does not accept (:meth:`paper_tuned`
+        with a 0.5 um band settles as without; with a 1 um band it settles 3 of the six
+        steps).
     integral_limit : float
         Clamp of the integral action, ``|ki I| <= integral_limit``, V, > 0; ``inf``: none.
     reset : {"never", "velocity_reversal", "error_crossing"}

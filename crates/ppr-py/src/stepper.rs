@@ -7,7 +7,8 @@ use ppr_core::error::Error;
 use ppr_core::simulation::check_sample_rate;
 use pyo3::prelude::*;
 
-/// The controller of a `ppr.PID`, `ppr.PPR` or `ppr.OpenLoop`, at a sample rate (Hz):
+/// The controller of a `ppr.PID`, `ppr.PPR`, `ppr.OpenLoop` or a compensator of
+/// `ppr.pid_compensators`, at a sample rate (Hz):
 /// `step(reference_mm, measured_mm) -> volts`, the same Rust code as in simulation.
 #[pyclass(module = "ppr._core")]
 pub struct ControllerStepper {

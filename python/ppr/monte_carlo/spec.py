@@ -54,7 +54,7 @@ class MonteCarlo:
     ----------
     plant : Plant
         The base plant.
-    controller : PID, PPR, or a controller written in Python
+    controller : PID, PPR, a compensator of ppr.pid_compensators, or a controller written in Python
         The base controller; or an object with ``step`` or a function
         ``f(time, reference, measured)``, as :func:`ppr.simulate` takes. A Python controller
         has no parameter paths (``vary`` takes ``plant.*`` and ``reference``), runs in

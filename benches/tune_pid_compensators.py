@@ -172,14 +172,28 @@ def observer(plant: ppr.Plant) -> None:
               + "   1 nm: " + " ".join(f"{e:5.2f}" for e in smooth))
     s_fine = score(fine, [best])[0]
     print(f"  chosen with a 1 nm sensor: {describe(s_fine)}")
-    print("the chosen one against a table whose friction levels (T_c, T_s) differ from its nominal model:")
+    observer_mismatch(plant, best)
+
+
+def observer_mismatch(plant: ppr.Plant, best: Any) -> None:
+    """``best`` (nominal model LuGre.paper()) on tables whose friction is not its model."""
+    print("the chosen one against a table whose friction differs from its nominal model "
+          "(PPR.paper() on the same table for comparison):")
+    f = plant.friction
+    tables = []
     for scale in (0.8, 0.9, 1.1, 1.2):
-        f = plant.friction
         levels = {n: scale * getattr(f, n) for n in ("coulomb_forward", "coulomb_backward",
                                                      "static_forward", "static_backward")}
-        other = dataclasses.replace(plant, friction=dataclasses.replace(f, **levels))
-        print(f"  table levels x {scale:g}: {describe(score(other, [best])[0])}; "
-              f"PPR.paper(): {describe(score(other, [ppr.PPR.paper()])[0])}")
+        tables.append((f"levels T_c, T_s x {scale:g}", dataclasses.replace(f, **levels)))
+    tables.append(("stiffness K_s x 2", dataclasses.replace(f, stiffness_forward=2 * f.stiffness_forward,
+                                                            stiffness_backward=2 * f.stiffness_backward)))
+    tables += [("elasto-plastic friction", ppr.ElastoPlastic.paper()), ("GMS friction", ppr.GMS.paper())]
+    others = [(name, dataclasses.replace(plant, friction=friction)) for name, friction in tables]
+    noisy = ppr.Sensor(resolution=plant.sensor.resolution, noise_std=1e-3)
+    others.append(("sensor noise 1 um std (seed 0)", dataclasses.replace(plant, sensor=noisy)))
+    for name, other in others:
+        print(f"  {name}: {describe(score(other, [best])[0])}; "
+              f"PPR: {describe(score(other, [ppr.PPR.paper()])[0])}")
 
 
 def shaking(plant: ppr.Plant, controller: Any, step: float) -> tuple[float, float, float, float]:

@@ -218,6 +218,10 @@ def test_dither_frequency_is_at_most_half_the_sample_rate():
         assert info.value.name == "controller.dither_frequency"
     c.stepper(sample_rate=500.0)  # fine at a faster rate
     ppr.simulate(PLANT, c, reference=0.1, duration=0.1, sample_rate=500.0)
+    # in a sweep, a trial above the limit is a row with status "invalid parameters"
+    sweep = ppr.MonteCarlo(plant=PLANT, controller=c, duration=0.1,
+                           vary={"controller.dither_frequency": ppr.Grid([100.0, 200.0])})
+    assert list(sweep.run().data["status"]) == [0, 1]
 
 
 @pytest.mark.parametrize("wave, frequency", [("square", 125.0), ("sine", 30.0)])

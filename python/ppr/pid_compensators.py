@@ -190,7 +190,13 @@ class LuGreObserverPID(_PidLoop):
         the observer with the table's own friction model, which a real rig never has: with
         the table's ``T_c`` and ``T_s`` scaled by 0.8 / 0.9 / 1.1 / 1.2 and the nominal model
         kept it settles in 0.176 / 0.188 / 0.132 / 0.148 s (PPR with Table 2: 0.328 / 0.372 /
-        0.364 / 0.396 s). P control (kp 1) alone stalls 16-38 um from the target, inside the
+        0.364 / 0.396 s); with twice the contact stiffness, elasto-plastic or GMS friction on
+        the table, 0.116 s each (PPR: 0.452 s; 4 of 6 steps settled for the other two), with
+        1 um RMS sensor noise 0.184 s (PPR 1.836 s). Why it is so forgiving here: stuck,
+        the correction term makes the feed-forward an integral of the error with gain
+        ``R sigma0 k / (K_A K_T G_r)``, about 340 V/(mm s) at ``k = 30``, bounded by the
+        static level, so the tuned observer is at rest a fast, bounded integrator, not an
+        exact friction cancellation. P control (kp 1) alone stalls 16-38 um from the target, inside the
         band of Eq. (11) (-64 / +42 um); the feed-forward without correction (``k = 0``)
         leaves 0.7-9.6 um with the 1 um sensor and at most 0.05 um with a 1 nm one: the
         quantised velocity (0 or >= 0.25 mm/s) is what the correction term has to make up.

@@ -266,3 +266,14 @@ def test_dither_sweeps_over_its_dotted_paths():
                                 dither_frequency=float(row["controller.dither_frequency"]))
         assert row["final_error"] == ppr.simulate(PLANT, c, reference=0.05, duration=0.4).step_metrics().final_error
     assert len(set(rows["final_error"])) > 1
+
+
+@pytest.mark.parametrize("controller", [ppr.AntiHuntPID.paper_tuned(), ppr.LuGreObserverPID.paper_tuned(),
+                                        ppr.DitherPID.paper_tuned()], ids=lambda c: type(c).__name__)
+def test_sweeps_are_bit_identical_for_any_threads_and_chunks(controller):
+    sweep = ppr.MonteCarlo(plant=PLANT, controller=controller, duration=0.3, seed=5,
+                           vary={"reference": ppr.SignedUniform(0.02, 0.2),
+                                 "plant.friction.static_forward": ppr.Uniform(0.35, 0.55)})
+    one = sweep.run(trials=11, threads=1).data
+    for other in (sweep.run(trials=11, threads=2).data, sweep.run(trials=11, threads=2, chunk_size=3).data):
+        assert one.tobytes() == other.tobytes()

@@ -28,6 +28,7 @@ from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel
 from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, SignedUniform,
                           Summary, SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
+from .pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .simulation import SIGNALS, SimulationResult, StepMetrics, simulate
 from .pulse_compensators import ImpulsiveControl, VariablePPR
 
@@ -80,4 +81,7 @@ __all__ = [
     "Grid",
     "VariablePPR",
     "ImpulsiveControl",
+    "AntiHuntPID",
+    "LuGreObserverPID",
+    "DitherPID",
 ]

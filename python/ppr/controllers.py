@@ -206,8 +206,9 @@ _ALLOWED = ("ppr.PID, ppr.PPR, ppr.OpenLoop, an object with step(reference, meas
 
 def is_builtin(controller: Any) -> bool:
     """Whether ``controller`` is one of ppr's parameter objects (run by the Rust core alone):
-    these, and the compensators of :mod:`ppr.pulse_compensators` (all have :meth:`stepper`)."""
-    return isinstance(controller, (PID, PPR, OpenLoop, _Steppable))
+    these, and the compensators of :mod:`ppr.pulse_compensators` and
+    :mod:`ppr.pid_compensators` (all have :meth:`stepper`)."""
+    return isinstance(controller, _Steppable)
 
 
 def python_controller(controller: Any) -> tuple[Callable[..., Any], bool, Any]:

@@ -2,9 +2,11 @@
 //! only: every range check lives in `ppr-core`.
 
 use crate::errors::CoreError;
+use ppr_core::controller::{AntiHuntPidParams, IntegratorReset, LuGreObserverPidParams};
 use ppr_core::controller::{
     DerivativeOn, ImpulsiveParams, PidParams, PprParams, RampReset, VariablePprParams,
 };
+use ppr_core::controller::{DitherPidParams, DitherWave};
 use ppr_core::friction::{
     Coulomb, DwellStiction, ElastoPlastic, ElementLaw, FrictionVariation, Gms, Levels, LuGre,
     StictionSpring,
@@ -293,16 +295,7 @@ fn ppr_params(obj: &Bound<'_, PyAny>) -> PyResult<PprParams> {
 pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
     let o = "controller";
     match kind(obj)?.as_str() {
-        "pid" => {
-            let name = obj.getattr("derivative")?.extract::<String>()?;
-            let derivative = DerivativeOn::from_name(&name).map_err(CoreError)?;
-            Ok(ControllerSpec::Pid(PidParams {
-                kp: number(obj, o, "kp")?,
-                ki: number(obj, o, "ki")?,
-                kd: number(obj, o, "kd")?,
-                derivative,
-            }))
-        }
+        "pid" => Ok(ControllerSpec::Pid(pid_gains(obj)?)),
         "ppr" => Ok(ControllerSpec::Ppr(ppr_params(obj)?)),
         "open_loop" => Ok(ControllerSpec::OpenLoop(
             obj.getattr("voltages")?
@@ -328,8 +321,67 @@ pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
             model_offset: number(obj, o, "model_offset")?,
             stop_time: number(obj, o, "stop_time")?,
         })),
+        "anti_hunt_pid" => Ok(ControllerSpec::AntiHuntPid(anti_hunt_pid(obj)?)),
+        "lugre_observer_pid" => Ok(ControllerSpec::LuGreObserverPid(lugre_observer_pid(obj)?)),
+        "dither_pid" => Ok(ControllerSpec::DitherPid(dither_pid(obj)?)),
         other => Err(PyTypeError::new_err(format!(
             "controller must be ppr.PID, ppr.PPR, ppr.OpenLoop, ppr.VariablePPR or ppr.ImpulsiveControl, got kind {other:?}"
         ))),
     }
+}
+
+/// `ppr.AntiHuntPID`.
+fn anti_hunt_pid(obj: &Bound<'_, PyAny>) -> PyResult<AntiHuntPidParams> {
+    let o = "controller";
+    let name = obj.getattr("reset")?.extract::<String>()?;
+    Ok(AntiHuntPidParams {
+        pid: pid_gains(obj)?,
+        integration_band: number(obj, o, "integration_band")?,
+        integral_limit: number(obj, o, "integral_limit")?,
+        reset: IntegratorReset::from_name(&name).map_err(CoreError)?,
+    })
+}
+
+/// The PID gains of `ppr.PID` or of a compensator built on it.
+fn pid_gains(obj: &Bound<'_, PyAny>) -> PyResult<PidParams> {
+    let o = "controller";
+    let name = obj.getattr("derivative")?.extract::<String>()?;
+    Ok(PidParams {
+        kp: number(obj, o, "kp")?,
+        ki: number(obj, o, "ki")?,
+        kd: number(obj, o, "kd")?,
+        derivative: DerivativeOn::from_name(&name).map_err(CoreError)?,
+    })
+}
+
+/// `ppr.LuGreObserverPID`.
+fn lugre_observer_pid(obj: &Bound<'_, PyAny>) -> PyResult<LuGreObserverPidParams> {
+    let o = "controller";
+    let Friction::LuGre(nominal) = friction(&obj.getattr("friction")?)? else {
+        return Err(PyTypeError::new_err(
+            "controller.friction must be a ppr.LuGre (the observer's nominal model)",
+        ));
+    };
+    Ok(LuGreObserverPidParams {
+        pid: pid_gains(obj)?,
+        friction: nominal,
+        screw_ratio: number(obj, o, "screw_ratio")?,
+        amplifier_gain: number(obj, o, "amplifier_gain")?,
+        torque_constant: number(obj, o, "torque_constant")?,
+        resistance: number(obj, o, "resistance")?,
+        observer_gain: number(obj, o, "observer_gain")?,
+        velocity_time_constant: number(obj, o, "velocity_time_constant")?,
+    })
+}
+
+/// `ppr.DitherPID`.
+fn dither_pid(obj: &Bound<'_, PyAny>) -> PyResult<DitherPidParams> {
+    let o = "controller";
+    let name = obj.getattr("dither_wave")?.extract::<String>()?;
+    Ok(DitherPidParams {
+        pid: pid_gains(obj)?,
+        dither_amplitude: number(obj, o, "dither_amplitude")?,
+        dither_frequency: number(obj, o, "dither_frequency")?,
+        dither_wave: DitherWave::from_name(&name).map_err(CoreError)?,
+    })
 }

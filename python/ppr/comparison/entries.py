@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Callable
 
 from ..controllers import PID, PPR, Controller
+from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from ..pulse_compensators import ImpulsiveControl, VariablePPR
 
 __all__ = ["CONTROLLERS", "FRICTION", "VARIED_FIELDS", "STEP_SIZES", "QUICK_TRIAL_BUDGET",
@@ -32,6 +33,9 @@ CONTROLLERS: dict[str, Callable[[], Controller]] = {
     "P (Eq. 10)": p_control,
     "VariablePPR (tuned)": VariablePPR.paper_tuned,
     "Impulsive (Yang-Tomizuka)": ImpulsiveControl.paper_tuned,
+    "AntiHuntPID (tuned)": AntiHuntPID.paper_tuned,
+    "LuGre observer + PD (tuned)": LuGreObserverPID.paper_tuned,
+    "DitherPID (tuned)": DitherPID.paper_tuned,
 }
 
 #: The friction models: name of :data:`ppr.presets.FRICTION_MODELS` -> the stepper of its

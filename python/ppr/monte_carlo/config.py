@@ -9,6 +9,9 @@
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
                                 # | variable_ppr (ppr.VariablePPR(), growing pulse level)
                                 # | impulsive (ppr.ImpulsiveControl(), pulse-width control)
+                                # | anti_hunt_pid (ppr.AntiHuntPID.paper_tuned())
+                                # | lugre_observer_pid (ppr.LuGreObserverPID.paper_tuned())
+                                # | dither_pid (ppr.DitherPID.paper_tuned())
     gains = { kp = 1.0 }        # optional: any field of the controller
     reference = 0.1             # mm
     duration = 2.0              # s
@@ -40,6 +43,7 @@ from typing import Any
 from ..controllers import PID, PPR
 from ..pulse_compensators import ImpulsiveControl, VariablePPR
 from ..errors import InvalidParameter
+from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .. import presets
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
@@ -50,6 +54,9 @@ FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 CONTROLLER["variable_ppr"] = VariablePPR.paper_tuned
 CONTROLLER["impulsive"] = ImpulsiveControl.paper_tuned
+CONTROLLER["anti_hunt_pid"] = AntiHuntPID.paper_tuned
+CONTROLLER["lugre_observer_pid"] = LuGreObserverPID.paper_tuned
+CONTROLLER["dither_pid"] = DitherPID.paper_tuned
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
               "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper",
               "step_tolerance"}

@@ -65,6 +65,12 @@ UNITS: dict[str, str] = {
     "model_gain": "mm/sample^2",
     "model_offset": "mm",
     "stop_time": "s",
+    "integration_band": "mm",
+    "integral_limit": "V",
+    "observer_gain": "1/s",
+    "velocity_time_constant": "s",
+    "dither_amplitude": "V",
+    "dither_frequency": "Hz",
 }
 
 

@@ -3,13 +3,19 @@
 //! The same code runs in simulation and against a real axis: build an [`AnyController`] from
 //! a [`ControllerSpec`] and the sample period, and call [`Controller::step`] once per sample.
 
+mod anti_hunt_pid;
+mod dither_pid;
 mod impulsive;
+mod lugre_observer_pid;
 mod open_loop;
 mod pid;
 mod ppr;
 mod variable_ppr;
 
+pub use anti_hunt_pid::{AntiHuntPid, AntiHuntPidParams, IntegratorReset};
+pub use dither_pid::{DitherPid, DitherPidParams, DitherWave};
 pub use impulsive::{Impulsive, ImpulsiveParams};
+pub use lugre_observer_pid::{LuGreObserverPid, LuGreObserverPidParams};
 pub use open_loop::OpenLoop;
 pub use pid::{DerivativeOn, Pid, PidParams};
 pub use ppr::{FixedLevel, PulseLevel};
@@ -44,6 +50,12 @@ pub enum ControllerSpec {
     VariablePpr(VariablePprParams),
     /// Impulsive (pulse-width) control after Yang and Tomizuka (1988).
     Impulsive(ImpulsiveParams),
+    /// PID with conditional integration, clamping and integrator reset against hunting.
+    AntiHuntPid(AntiHuntPidParams),
+    /// A LuGre observer's friction estimate fed forward on a PD or PID.
+    LuGreObserverPid(LuGreObserverPidParams),
+    /// PID plus a dither voltage.
+    DitherPid(DitherPidParams),
 }
 
 impl ControllerSpec {
@@ -55,6 +67,9 @@ impl ControllerSpec {
             ControllerSpec::OpenLoop(v) => open_loop::validate(v),
             ControllerSpec::VariablePpr(p) => p.validate(),
             ControllerSpec::Impulsive(p) => p.validate(),
+            ControllerSpec::AntiHuntPid(p) => p.validate(),
+            ControllerSpec::LuGreObserverPid(p) => p.validate(),
+            ControllerSpec::DitherPid(p) => p.validate(),
         }
     }
 
@@ -71,6 +86,15 @@ impl ControllerSpec {
             }
             ControllerSpec::Impulsive(p) => {
                 AnyController::Impulsive(Impulsive::new(*p, sample_period))
+            }
+            ControllerSpec::AntiHuntPid(p) => {
+                AnyController::AntiHuntPid(AntiHuntPid::new(*p, sample_period))
+            }
+            ControllerSpec::LuGreObserverPid(p) => {
+                AnyController::LuGreObserverPid(LuGreObserverPid::new(*p, sample_period))
+            }
+            ControllerSpec::DitherPid(p) => {
+                AnyController::DitherPid(DitherPid::new(*p, sample_period)?)
             }
         })
     }
@@ -90,6 +114,12 @@ pub enum AnyController {
     VariablePpr(VariablePpr),
     /// Impulsive control.
     Impulsive(Impulsive),
+    /// PID against hunting.
+    AntiHuntPid(AntiHuntPid),
+    /// PID with LuGre friction feed-forward.
+    LuGreObserverPid(LuGreObserverPid),
+    /// PID plus dither.
+    DitherPid(DitherPid),
 }
 
 impl Controller for AnyController {
@@ -101,6 +131,9 @@ impl Controller for AnyController {
             AnyController::OpenLoop(c) => c.step(reference, measured),
             AnyController::VariablePpr(c) => c.step(reference, measured),
             AnyController::Impulsive(c) => c.step(reference, measured),
+            AnyController::AntiHuntPid(c) => c.step(reference, measured),
+            AnyController::LuGreObserverPid(c) => c.step(reference, measured),
+            AnyController::DitherPid(c) => c.step(reference, measured),
         }
     }
 
@@ -111,6 +144,9 @@ impl Controller for AnyController {
             AnyController::OpenLoop(c) => c.region(),
             AnyController::VariablePpr(c) => c.region(),
             AnyController::Impulsive(c) => c.region(),
+            AnyController::AntiHuntPid(c) => c.region(),
+            AnyController::LuGreObserverPid(c) => c.region(),
+            AnyController::DitherPid(c) => c.region(),
         }
     }
 
@@ -121,6 +157,9 @@ impl Controller for AnyController {
             AnyController::OpenLoop(c) => c.reset(),
             AnyController::VariablePpr(c) => c.reset(),
             AnyController::Impulsive(c) => c.reset(),
+            AnyController::AntiHuntPid(c) => c.reset(),
+            AnyController::LuGreObserverPid(c) => c.reset(),
+            AnyController::DitherPid(c) => c.reset(),
         }
     }
 }

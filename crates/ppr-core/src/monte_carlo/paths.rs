@@ -87,6 +87,19 @@ const IMPULSIVE: [&str; 8] = [
     "model_offset",
     "stop_time",
 ];
+const ANTI_HUNT_PID: [&str; 5] = ["kp", "ki", "kd", "integration_band", "integral_limit"];
+const LUGRE_OBSERVER_PID: [&str; 9] = [
+    "kp",
+    "ki",
+    "kd",
+    "observer_gain",
+    "velocity_time_constant",
+    "screw_ratio",
+    "amplifier_gain",
+    "torque_constant",
+    "resistance",
+];
+const DITHER_PID: [&str; 5] = ["kp", "ki", "kd", "dither_amplitude", "dither_frequency"];
 
 /// The plant, controller and step size of one trial: what the paths address.
 #[derive(Debug, Clone, PartialEq)]
@@ -136,8 +149,15 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
         ControllerSpec::OpenLoop(_) => &[],
         ControllerSpec::VariablePpr(_) => &VARIABLE_PPR,
         ControllerSpec::Impulsive(_) => &IMPULSIVE,
+        ControllerSpec::AntiHuntPid(_) => &ANTI_HUNT_PID,
+        ControllerSpec::LuGreObserverPid(_) => &LUGRE_OBSERVER_PID,
+        ControllerSpec::DitherPid(_) => &DITHER_PID,
     };
     out.extend(fields.iter().map(|f| format!("controller.{f}")));
+    if let ControllerSpec::LuGreObserverPid(_) = controller {
+        let nominal = CONTACT.iter().chain(&LEVELS);
+        out.extend(nominal.map(|f| format!("controller.friction.{f}")));
+    }
     out.push("reference".into());
     out
 }
@@ -253,6 +273,12 @@ fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
         return Some(Slot::Real(&mut target.reference));
     }
     if let Some(field) = path.strip_prefix("controller.") {
+        if let Some(rest) = field.strip_prefix("friction.") {
+            return match &mut target.controller {
+                ControllerSpec::LuGreObserverPid(p) => contact_slot(&mut p.friction, rest),
+                _ => None,
+            };
+        }
         return Some(Slot::Real(match (&mut target.controller, field) {
             (ControllerSpec::Pid(p), "kp") => &mut p.kp,
             (ControllerSpec::Pid(p), "ki") => &mut p.ki,
@@ -279,6 +305,27 @@ fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
             (ControllerSpec::Impulsive(p), "model_gain") => &mut p.model_gain,
             (ControllerSpec::Impulsive(p), "model_offset") => &mut p.model_offset,
             (ControllerSpec::Impulsive(p), "stop_time") => &mut p.stop_time,
+            (ControllerSpec::AntiHuntPid(p), "kp") => &mut p.pid.kp,
+            (ControllerSpec::AntiHuntPid(p), "ki") => &mut p.pid.ki,
+            (ControllerSpec::AntiHuntPid(p), "kd") => &mut p.pid.kd,
+            (ControllerSpec::AntiHuntPid(p), "integration_band") => &mut p.integration_band,
+            (ControllerSpec::AntiHuntPid(p), "integral_limit") => &mut p.integral_limit,
+            (ControllerSpec::LuGreObserverPid(p), "kp") => &mut p.pid.kp,
+            (ControllerSpec::LuGreObserverPid(p), "ki") => &mut p.pid.ki,
+            (ControllerSpec::LuGreObserverPid(p), "kd") => &mut p.pid.kd,
+            (ControllerSpec::LuGreObserverPid(p), "observer_gain") => &mut p.observer_gain,
+            (ControllerSpec::LuGreObserverPid(p), "velocity_time_constant") => {
+                &mut p.velocity_time_constant
+            }
+            (ControllerSpec::LuGreObserverPid(p), "screw_ratio") => &mut p.screw_ratio,
+            (ControllerSpec::LuGreObserverPid(p), "amplifier_gain") => &mut p.amplifier_gain,
+            (ControllerSpec::LuGreObserverPid(p), "torque_constant") => &mut p.torque_constant,
+            (ControllerSpec::LuGreObserverPid(p), "resistance") => &mut p.resistance,
+            (ControllerSpec::DitherPid(p), "kp") => &mut p.pid.kp,
+            (ControllerSpec::DitherPid(p), "ki") => &mut p.pid.ki,
+            (ControllerSpec::DitherPid(p), "kd") => &mut p.pid.kd,
+            (ControllerSpec::DitherPid(p), "dither_amplitude") => &mut p.dither_amplitude,
+            (ControllerSpec::DitherPid(p), "dither_frequency") => &mut p.dither_frequency,
             _ => return None,
         }));
     }
@@ -423,6 +470,37 @@ mod tests {
             target(
                 Friction::LuGre(LuGre::paper()),
                 ControllerSpec::Impulsive(crate::controller::ImpulsiveParams::paper_tuned()),
+            ),
+            target(
+                Friction::LuGre(LuGre::paper()),
+                ControllerSpec::AntiHuntPid(crate::controller::AntiHuntPidParams {
+                    pid: PidParams::paper(),
+                    integration_band: 0.0,
+                    integral_limit: f64::INFINITY,
+                    reset: crate::controller::IntegratorReset::VelocityReversal,
+                }),
+            ),
+            target(
+                Friction::None,
+                ControllerSpec::LuGreObserverPid(crate::controller::LuGreObserverPidParams {
+                    pid: PidParams::paper(),
+                    friction: LuGre::paper(),
+                    screw_ratio: 0.6,
+                    amplifier_gain: 20.0,
+                    torque_constant: 0.3,
+                    resistance: 0.5,
+                    observer_gain: 1.0,
+                    velocity_time_constant: 0.0,
+                }),
+            ),
+            target(
+                Friction::LuGre(LuGre::paper()),
+                ControllerSpec::DitherPid(crate::controller::DitherPidParams {
+                    pid: PidParams::paper(),
+                    dither_amplitude: 0.1,
+                    dither_frequency: 50.0,
+                    dither_wave: crate::controller::DitherWave::Square,
+                }),
             ),
         ]
     }

@@ -5,7 +5,9 @@
                               [--skip-ros2-w2]
 
 Legs: (a) ppr's default path (``ppr.simulate(plant, controller, reference=..., duration=...)``
-/ ``ppr.MonteCarlo(...).run(trials=...)``; with ``--threads`` also ``run(threads=N)``), and
+/ ``ppr.MonteCarlo(...).run(trials=...)``, ``stepper="auto"``: error-controlled ROS2 on LuGre;
+with ``--threads`` also ``run(threads=N)``), the same with ``stepper="fixed"`` (the 10 us
+ROS2 step, the SIMD lanes in W2) and ``stepper="split"``, and
 W1 from Rust (``target/release/workloads``, built on demand); (b) ``scipy.integrate.
 solve_ivp`` LSODA, rtol 1e-8, restarted at every sample (``peers/scipy_loop.py``); (c) the
 yardstick of issue 12, a numba ``@njit`` split-step loop at 10 us (exact current and bristle
@@ -80,9 +82,9 @@ REFERENCE_RTOL = 1e-11
 W1_TARGET, W2_TARGET = 3.0, 6.0
 PPR_W1 = "ppr.simulate (default path)"
 PPR_SPLIT_W1 = "ppr.simulate, stepper=\"split\""
-PPR_ADAPTIVE_W1 = "ppr.simulate, stepper=\"adaptive\""
+PPR_FIXED_W1 = "ppr.simulate, stepper=\"fixed\""
 PPR_W2 = "ppr MonteCarlo.run (default path)"
-PPR_ADAPTIVE_W2 = "ppr MonteCarlo.run, stepper=\"adaptive\""
+PPR_FIXED_W2 = "ppr MonteCarlo.run, stepper=\"fixed\""
 SPLIT_W1 = "numba split-step peer"
 
 
@@ -138,20 +140,21 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
     legs: dict[str, dict[str, Any]] = {}
     times, run = timed(lambda: ppr.simulate(plant, controller, reference=0.1, duration=2.0),
                        args.repeats)
-    legs[PPR_W1] = {"times_s": times, "metrics": ppr_row(run.step_metrics())}
+    # the default is stepper="auto": error-controlled ROS2 (stepper="adaptive") on LuGre
+    legs[PPR_W1] = {"times_s": times, "metrics": ppr_row(run.step_metrics()),
+                    "steps": run.steps, "rejected": run.refinements}
     times, split_run = timed(lambda: ppr.simulate(plant, controller, reference=0.1, duration=2.0,
                                                   stepper="split"), args.repeats)
     legs[PPR_SPLIT_W1] = {"times_s": times, "metrics": ppr_row(split_run.step_metrics())}
-    times, adaptive_run = timed(lambda: ppr.simulate(plant, controller, reference=0.1,
-                                                     duration=2.0, stepper="adaptive"),
-                                args.repeats)
-    legs[PPR_ADAPTIVE_W1] = {"times_s": times, "metrics": ppr_row(adaptive_run.step_metrics()),
-                             "steps": adaptive_run.steps, "rejected": adaptive_run.refinements}
+    times, fixed_run = timed(lambda: ppr.simulate(plant, controller, reference=0.1,
+                                                  duration=2.0, stepper="fixed"),
+                             args.repeats)
+    legs[PPR_FIXED_W1] = {"times_s": times, "metrics": ppr_row(fixed_run.step_metrics())}
     rust = rust_workloads(["--repeats", str(max(args.repeats, 10))]) if not args.no_rust else None
     if rust:
         legs["ppr (Rust binary)"] = {"times_s": rust["w1"][0]["times_s"]}
     rows = {"ppr": legs[PPR_W1]["metrics"], "ppr-split": legs[PPR_SPLIT_W1]["metrics"],
-            "ppr-adaptive": legs[PPR_ADAPTIVE_W1]["metrics"]}
+            "ppr-fixed": legs[PPR_FIXED_W1]["metrics"]}
     if numba_loop is not None:
         compile_times, _ = timed(
             lambda: split_step.w1_metrics(p, *SIZE[:2], H, PERIOD, model.TOLERANCE), 1, 0)
@@ -191,15 +194,14 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
         speed = best(legs[SPLIT_W1]["times_s"]) / base
         report["w1_ppr_speed_vs_split_step"] = speed
         print(f"  ppr's default path is {speed:.2f}x as fast as the split-step peer "
-              f"(issue 12 target: >= {W1_TARGET:g}x)")
+              f"(issue 12 target: >= {W1_TARGET:g}x; {run.steps} steps, {run.refinements} "
+              f"rejected; {best(legs[PPR_FIXED_W1]['times_s']) / base:.2f}x the fixed 10 us step)")
         split_speed = best(legs[SPLIT_W1]["times_s"]) / best(legs[PPR_SPLIT_W1]["times_s"])
         report["w1_ppr_split_speed_vs_split_step"] = split_speed
         print(f"  ppr with stepper=\"split\" is {split_speed:.2f}x as fast as the split-step peer")
-        adaptive_speed = best(legs[SPLIT_W1]["times_s"]) / best(legs[PPR_ADAPTIVE_W1]["times_s"])
-        report["w1_ppr_adaptive_speed_vs_split_step"] = adaptive_speed
-        print(f"  ppr with stepper=\"adaptive\" is {adaptive_speed:.2f}x as fast as the split-step "
-              f"peer ({adaptive_run.steps} steps, {adaptive_run.refinements} rejected; "
-              f"{base / best(legs[PPR_ADAPTIVE_W1]['times_s']):.2f}x the fixed default)")
+        fixed_speed = best(legs[SPLIT_W1]["times_s"]) / best(legs[PPR_FIXED_W1]["times_s"])
+        report["w1_ppr_fixed_speed_vs_split_step"] = fixed_speed
+        print(f"  ppr with stepper=\"fixed\" is {fixed_speed:.2f}x as fast as the split-step peer")
     print("  step metrics (settling time s, overshoot um, final error um, pulses, ramps):")
     for name, row in rows.items():
         print(f"    {name:7s} {row[0]:.3f}  {row[2] * 1e3:7.3f}  {row[3] * 1e3:7.3f}  "
@@ -212,17 +214,17 @@ def w1(args: argparse.Namespace, report: dict[str, Any]) -> None:
             report.setdefault("w1_agreement", {})[name] = {"agree": bool(ok[0]),
                                                            "identical": bool(same[0])}
     if scipy_loop is not None:
-        accuracy(run, p, report, adaptive_run)
+        accuracy(run, p, report, fixed_run)
     report["w1"] = {k: {kk: (vv.tolist() if isinstance(vv, np.ndarray) else vv)
                         for kk, vv in v.items()} for k, v in legs.items()}
 
 
 def accuracy(run: ppr.SimulationResult, p: np.ndarray, report: dict[str, Any],
-             adaptive: ppr.SimulationResult | None = None) -> None:
+             fixed: ppr.SimulationResult | None = None) -> None:
     """Max |y - y_ref| at the samples, every leg under ppr's voltage sequence, against a tight
     LSODA reference (``REFERENCE_RTOL``, atol scaled alike) checked at half its tolerances;
-    ``adaptive`` (ppr's ``stepper="adaptive"`` run) against the same reference when its
-    voltages are the default's (else it is replayed alone)."""
+    ``fixed`` (ppr's ``stepper="fixed"`` run) against the same reference when its voltages
+    are the default's (else it is replayed alone)."""
     scale = REFERENCE_RTOL / scipy_loop.RTOL
     y_ref, m_ref, _, _ = scipy_loop.closed_loop(p, INTERVALS, PERIOD, replay=run.control,
                                                 rtol=REFERENCE_RTOL, atol_scale=scale)
@@ -235,14 +237,14 @@ def accuracy(run: ppr.SimulationResult, p: np.ndarray, report: dict[str, Any],
         "ppr_nm": float(np.abs(run.position - y_ref).max() * nm),
         "ppr_readings_equal_reference": bool(np.all(run.measured == m_ref)),
         "lsoda_rtol_1e-8_nm": float(np.abs(y_loose - y_ref).max() * nm)}
-    if adaptive is not None:
-        same = bool(np.array_equal(adaptive.control, run.control))
+    if fixed is not None:
+        same = bool(np.array_equal(fixed.control, run.control))
         y_a, m_a = (y_ref, m_ref) if same else scipy_loop.closed_loop(
-            p, INTERVALS, PERIOD, replay=adaptive.control, rtol=REFERENCE_RTOL,
+            p, INTERVALS, PERIOD, replay=fixed.control, rtol=REFERENCE_RTOL,
             atol_scale=scale)[:2]
-        acc["ppr_adaptive_same_voltages_as_default"] = same
-        acc["ppr_adaptive_nm"] = float(np.abs(adaptive.position - y_a).max() * nm)
-        acc["ppr_adaptive_readings_equal_reference"] = bool(np.all(adaptive.measured == m_a))
+        acc["ppr_fixed_same_voltages_as_default"] = same
+        acc["ppr_fixed_nm"] = float(np.abs(fixed.position - y_a).max() * nm)
+        acc["ppr_fixed_readings_equal_reference"] = bool(np.all(fixed.measured == m_a))
     if numba_loop is not None:
         control = np.ascontiguousarray(run.control)
         for key, closed_loop in (
@@ -271,9 +273,9 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
     legs: dict[str, dict[str, Any]] = {}
     times, out = timed(lambda: sweep.run(trials=n), args.repeats, 0)
     legs[PPR_W2] = {"times_s": times, "trials": n}
-    adaptive_sweep = dataclasses.replace(sweep, stepper="adaptive")
-    times, adaptive_out = timed(lambda: adaptive_sweep.run(trials=n), args.repeats, 0)
-    legs[PPR_ADAPTIVE_W2] = {"times_s": times, "trials": n}
+    fixed_sweep = dataclasses.replace(sweep, stepper="fixed")
+    times, fixed_out = timed(lambda: fixed_sweep.run(trials=n), args.repeats, 0)
+    legs[PPR_FIXED_W2] = {"times_s": times, "trials": n}
     for threads in args.ppr_threads:
         times, _ = timed(lambda t=threads: sweep.run(trials=n, threads=t), args.repeats, 0)
         legs[f"ppr MonteCarlo, {threads} thread(s)"] = {"times_s": times, "trials": n}
@@ -288,7 +290,7 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
     params = model.w2_parameters(data)
     cols = list(model.METRICS)
     rows = {"ppr": np.column_stack([data[c].astype(float) for c in cols]),
-            "ppr-adaptive": np.column_stack([adaptive_out.data[c].astype(float) for c in cols])}
+            "ppr-fixed": np.column_stack([fixed_out.data[c].astype(float) for c in cols])}
     split_name = None
     if numba_loop is not None:
         peers = [("split", split_step.monte_carlo, "numba split-step prange")]
@@ -332,13 +334,13 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
         report["w2_ppr_throughput_vs_split_step"] = speed
         print(f"  ppr's default path runs {speed:.2f}x the trials/s of the {split_name} "
               f"(issue 12 target: >= {W2_TARGET:g}x)")
-        adaptive_speed = best(legs[split_name]["times_s"]) / best(legs[PPR_ADAPTIVE_W2]["times_s"])
-        report["w2_ppr_adaptive_throughput_vs_split_step"] = adaptive_speed
-        print(f"  ppr with stepper=\"adaptive\" (scalar trials, rayon) runs {adaptive_speed:.2f}x "
-              f"the trials/s of the {split_name}, "
-              f"{base / best(legs[PPR_ADAPTIVE_W2]['times_s']):.2f}x the fixed-step lanes")
+        fixed_speed = best(legs[split_name]["times_s"]) / best(legs[PPR_FIXED_W2]["times_s"])
+        report["w2_ppr_fixed_throughput_vs_split_step"] = fixed_speed
+        print(f"  ppr with stepper=\"fixed\" (the SIMD lanes) runs {fixed_speed:.2f}x the "
+              f"trials/s of the {split_name}; the default (adaptive trials, one per task) "
+              f"{best(legs[PPR_FIXED_W2]['times_s']) / base:.2f}x the fixed-step lanes")
     agreements: dict[str, Any] = {}
-    for name in ("ppr-adaptive", "split", "ros2", "scipy"):
+    for name in ("ppr-fixed", "split", "ros2", "scipy"):
         if name not in rows:
             continue
         k = len(rows[name])
@@ -348,7 +350,7 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
                             "disagreeing_trials": bad.tolist(), "not_identical": odd.tolist(),
                             "investigation": [investigate(out, params, name, int(i))
                                               for i in [*bad[:5], *odd[:3]]]
-                            if name != "ppr-adaptive" else []}
+                            if name != "ppr-fixed" else []}
         print(f"  metrics ppr vs {name}: {ok.sum()} of {k} trials agree to one count "
               f"({same.sum()} also in peak time and every pulse/ramp/region count)")
         for info in agreements[name]["investigation"]:

@@ -3,19 +3,20 @@
     python benches/gms_cost.py [--quick] [--repeats N] [--trials N] [--json OUT]
                                [--max-load 1.5]
 
-Issue 12: "GMS must cost at most 2x LuGre per trial". Both plants keep Table 1's levels:
+Issue 12: "GMS must cost at most 2x LuGre per trial". All plants keep Table 1's levels:
 ``ppr.Plant.paper()`` (LuGre, ``LuGre.paper()``) and the same plant with ``GMS.paper()``
 (four elements, Table 1's levels, presliding range matched), the ``gms_table1`` preset
-(Table 1's levels, its free parameters calibrated) and the calibrated ``gms`` preset. Legs, all on the default path at the
-default 10 us sub-step:
+(Table 1's levels, its free parameters calibrated) and the calibrated ``gms`` preset. Legs, on the default path (and LuGre
+also on the fixed 10 us step, the one GMS runs on):
 
 * **W1**: one 2 s PPR step of +0.1 mm (``ppr.simulate``), best of ``--repeats``;
 * **W2**: ``--trials`` trials of W1 with the friction levels and ``K_s`` drawn within
   +-10 % and the step from +-(0.05..0.2) mm (``ppr.MonteCarlo(...).run``, all cores). LuGre
   sweeps run the SIMD lane kernel; GMS sweeps run one trial per task (the scalar stepper).
 
-Prints each leg's time per trial and its ratio to LuGre's in the same run, against the 2x
-bound. The machine record and the load are printed first; ``--max-load`` waits for a quiet
+Prints each leg's time per trial and its ratios to LuGre's in the same run, on the default
+path (``stepper="auto"``: error-controlled ROS2 for LuGre; GMS runs on the fixed step either
+way) and on the fixed 10 us step, against the 2x bound. The machine record and the load are printed first; ``--max-load`` waits for a quiet
 machine.
 """
 from __future__ import annotations
@@ -42,18 +43,21 @@ DURATION = 2.0
 SEED = 2005
 
 
-def plants() -> dict[str, ppr.Plant]:
-    """The plants compared: LuGre first (the baseline)."""
+def plants() -> dict[str, tuple[ppr.Plant, str]]:
+    """The legs: (plant, stepper); LuGre on the default path first (the baseline), then LuGre
+    on the fixed step GMS runs on."""
     table1 = ppr.Plant.paper()
     return {
-        "LuGre (Plant.paper())": table1,
-        "GMS (GMS.paper(), Table 1 levels)": dataclasses.replace(table1, friction=ppr.GMS.paper()),
-        "GMS (preset 'gms_table1')": presets.get("gms_table1"),
-        "GMS (preset 'gms', calibrated)": presets.get("gms"),
+        "LuGre (Plant.paper()), default": (table1, "auto"),
+        "LuGre (Plant.paper()), fixed": (table1, "fixed"),
+        "GMS (GMS.paper(), Table 1 levels)": (
+            dataclasses.replace(table1, friction=ppr.GMS.paper()), "auto"),
+        "GMS (preset 'gms_table1')": (presets.get("gms_table1"), "auto"),
+        "GMS (preset 'gms', calibrated)": (presets.get("gms"), "auto"),
     }
 
 
-def sweep(plant: ppr.Plant) -> ppr.MonteCarlo:
+def sweep(plant: ppr.Plant, stepper: str) -> ppr.MonteCarlo:
     """W2 on ``plant``: levels and stiffness +-10 % of the plant's own, steps +-(0.05..0.2) mm."""
     vary: dict[str, Any] = {}
     for field in VARIED:
@@ -61,7 +65,7 @@ def sweep(plant: ppr.Plant) -> ppr.MonteCarlo:
         vary[f"plant.friction.{field}"] = ppr.Uniform(0.9 * nominal, 1.1 * nominal)
     vary["reference"] = ppr.SignedUniform(0.05, 0.2)
     return ppr.MonteCarlo(plant=plant, controller=ppr.PPR.paper(), vary=vary,
-                          duration=DURATION, seed=SEED)
+                          duration=DURATION, seed=SEED, stepper=stepper)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -81,30 +85,41 @@ def main(argv: list[str] | None = None) -> int:
         wait_for_quiet(args.max_load)
     report: dict[str, Any] = {"machine": record, "bound": BOUND, "legs": {}}
     controller = ppr.PPR.paper()
-    base_w1 = base_w2 = None
-    print(f"\nper trial, best of {args.repeats} (median); W2 {args.trials} trials, all cores")
-    for name, plant in plants().items():
-        w1_times, result = timed(lambda p=plant: ppr.simulate(p, controller, reference=0.1,
-                                                              duration=DURATION),
-                                 args.repeats)
-        mc = sweep(plant)
+    base_w1 = base_w2 = fixed_w1 = fixed_w2 = None
+    print(f"\nper trial, best of {args.repeats} (median); W2 {args.trials} trials, all cores; "
+          "ratios to LuGre on the default path (auto: adaptive) and on the fixed step")
+    for name, (plant, stepper) in plants().items():
+        w1_times, result = timed(lambda p=plant, s=stepper: ppr.simulate(
+            p, controller, reference=0.1, duration=DURATION, stepper=s), args.repeats)
+        mc = sweep(plant, stepper)
         w2_times, _ = timed(lambda m=mc: m.run(trials=args.trials), args.repeats)
         w1, w2 = min(w1_times), min(w2_times) / args.trials
         base_w1 = w1 if base_w1 is None else base_w1
         base_w2 = w2 if base_w2 is None else base_w2
-        leg = {"w1_s": w1, "w1_median_s": median(w1_times), "w2_per_trial_s": w2,
-               "w2_median_per_trial_s": median(w2_times) / args.trials,
+        if stepper == "fixed" and fixed_w1 is None:
+            fixed_w1, fixed_w2 = w1, w2
+        leg = {"stepper": stepper, "w1_s": w1, "w1_median_s": median(w1_times),
+               "w2_per_trial_s": w2, "w2_median_per_trial_s": median(w2_times) / args.trials,
                "w1_ratio_to_lugre": w1 / base_w1, "w2_ratio_to_lugre": w2 / base_w2,
                "w1_settling_time_s": result.step_metrics().settling_time}
+        if fixed_w1 is not None:
+            leg["w1_ratio_to_lugre_fixed"] = w1 / fixed_w1
+            leg["w2_ratio_to_lugre_fixed"] = w2 / fixed_w2
         report["legs"][name] = leg
+        against_fixed = (f"  | {leg['w1_ratio_to_lugre_fixed']:5.2f}x "
+                         f"{leg['w2_ratio_to_lugre_fixed']:5.2f}x" if fixed_w1 is not None else "")
         print(f"  {name:36s} W1 {fmt_time(w1)} ({fmt_time(leg['w1_median_s']).strip()}) "
               f"{w1 / base_w1:5.2f}x   W2 {fmt_time(w2)}/trial "
-              f"({fmt_time(leg['w2_median_per_trial_s']).strip()}) {w2 / base_w2:5.2f}x")
-    worst = max(max(leg["w1_ratio_to_lugre"], leg["w2_ratio_to_lugre"])
-                for leg in report["legs"].values())
-    report["worst_ratio"] = worst
-    verdict = "met" if worst <= BOUND else "NOT met"
-    print(f"\nworst GMS / LuGre cost per trial: {worst:.2f}x (bound {BOUND:g}x: {verdict})")
+              f"({fmt_time(leg['w2_median_per_trial_s']).strip()}) {w2 / base_w2:5.2f}x"
+              f"{against_fixed}")
+    gms = [leg for name, leg in report["legs"].items() if name.startswith("GMS")]
+    for key, what in (("", "LuGre on the default path"), ("_fixed", "LuGre on the fixed step")):
+        worst = max(max(leg[f"w1_ratio_to_lugre{key}"], leg[f"w2_ratio_to_lugre{key}"])
+                    for leg in gms)
+        report[f"worst_ratio{key}"] = worst
+        verdict = "met" if worst <= BOUND else "NOT met"
+        print(f"worst GMS cost per trial against {what}: {worst:.2f}x (bound {BOUND:g}x: "
+              f"{verdict})")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2))
     return 0

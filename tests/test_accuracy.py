@@ -207,6 +207,7 @@ def _run_open_loop(voltages, substep):
         duration=DURATION,
         sample_rate=SAMPLE_RATE,
         substep=substep,
+        stepper="fixed",  # the fixed step's order is measured
     )
     return r
 

@@ -51,7 +51,8 @@ def test_bad_fields_are_named(field, bad):
 
 def test_exact_without_friction_matches_the_fixed_step_at_1us():
     exact = ppr.simulate(NO_FRICTION, open_loop(), reference=0.0, duration=0.6, stepper="exact")
-    fine = ppr.simulate(NO_FRICTION, open_loop(), reference=0.0, duration=0.6, substep=1e-6)
+    fine = ppr.simulate(NO_FRICTION, open_loop(), reference=0.0, duration=0.6, substep=1e-6,
+                        stepper="fixed")
     assert np.abs(exact.position).max() > 0.01
     # 1e-9 rad at the motor is 6.4e-10 mm at the table
     assert np.abs(exact.position - fine.position).max() < 1e-9 * 4 / (2 * math.pi)
@@ -195,4 +196,4 @@ def test_a_sweeps_stepper_is_checked_at_construction(plant, stepper, words):
 def test_stepper_is_part_of_the_sweeps_identity():
     fixed = exact_sweep(SPRING, stepper="fixed")
     assert fixed != exact_sweep(SPRING) and hash(fixed) != hash(exact_sweep(SPRING))
-    assert ppr.MonteCarlo(plant=SPRING, controller=ppr.PPR.paper()).stepper == "fixed"
+    assert ppr.MonteCarlo(plant=SPRING, controller=ppr.PPR.paper()).stepper == "auto"

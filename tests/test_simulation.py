@@ -28,7 +28,12 @@ def test_ppr_points_within_one_micrometre_in_half_a_second_without_overshoot(pla
     assert m.settling_time <= 0.5
     assert m.overshoot_abs <= 1.5 * COUNT
     assert abs(m.final_error) <= COUNT
-    assert run.refinements == 0
+    # the default (stepper="auto": error-controlled ROS2 here) reads what the fixed 10 us step
+    # reads, sample for sample, and that one needs no refinement on the paper's steps
+    fixed = ppr.simulate(plant, ppr.PPR.paper(), reference=step, duration=2.0, stepper="fixed")
+    assert fixed.refinements == 0
+    assert np.array_equal(fixed.measured, run.measured)
+    assert np.array_equal(fixed.control, run.control)
     # every region of Table 2 is used on the way
     assert m.pulse_count >= 1 and m.ramp_count >= 1 and m.region_samples[3] > 0
 
@@ -190,7 +195,10 @@ def test_ctrl_c_stops_a_long_run_promptly():
         "signal.signal(signal.SIGINT, signal.default_int_handler)  # even if the parent ignores it\n"
         "print('started', flush=True)\n"
         "try:\n"
-        "    ppr.simulate(ppr.Plant.table1(), ppr.PPR.paper(), reference=0.1, duration=3000.0)\n"
+        # the fixed step: the default (adaptive) rests in long steps and is done in a second
+        # (its Ctrl-C test: tests/test_adaptive.py)
+        "    ppr.simulate(ppr.Plant.table1(), ppr.PPR.paper(), reference=0.1, duration=3000.0,\n"
+        "                 stepper='fixed')\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted', flush=True)\n"
         "    sys.exit(7)\n"

@@ -209,7 +209,7 @@ def test_the_stepper_reaches_the_spec_and_the_rows(tmp_path, capsys):
     from ppr.monte_carlo.config import load_config
 
     spring = SMALL.replace('friction = "lugre"', 'friction = "stiction_spring"')
-    assert load_config(write(tmp_path, SMALL)).spec.stepper == "fixed"
+    assert load_config(write(tmp_path, SMALL)).spec.stepper == "auto"
     exact = write(tmp_path, spring.replace("seed = 7", 'seed = 7\nstepper = "exact"'))
     spec = load_config(exact).spec
     assert spec.stepper == "exact" and isinstance(spec.plant.friction, ppr.StictionSpring)

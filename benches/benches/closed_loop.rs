@@ -8,19 +8,29 @@ use ppr_core::dynamics::{Motor, State};
 use ppr_core::friction::{ElastoPlastic, Gms, Levels, LuGre, NoFriction};
 use ppr_core::gms_stepper::GmsStepper;
 use ppr_core::integrator::{BristleStepper, CoulombStepper, PlantStepper, ros2_step_dense};
-use ppr_core::{ControllerSpec, Friction, Plant, simulate};
+use ppr_core::{ControllerSpec, Friction, Plant, SimulationConfig, Stepper, simulate};
 use std::hint::black_box;
 
-/// W1: one 2 s closed-loop PPR step (200 000 sub-steps).
+/// W1: one 2 s closed-loop PPR step, on the default stepper and on the fixed 10 us step
+/// (200 000 sub-steps; the throughput counts those for every leg).
 fn w1_ppr_step(c: &mut Criterion) {
     let (plant, spec, reference, config) = ppr_benches::w1();
     let mut group = c.benchmark_group("closed_loop");
     group.sample_size(20);
     group.throughput(Throughput::Elements(200_000));
-    group.bench_function("w1_ppr_step_2s_lugre_10us", |b| {
+    // the default path (Stepper::Auto: error-controlled ROS2 on LuGre)
+    group.bench_function("w1_ppr_step_2s_lugre_default", |b| {
         b.iter(|| simulate(black_box(&plant), &spec, &reference, &config).unwrap())
     });
-    // issue 12: GMS must cost at most 2x LuGre per trial (Table 1's levels kept)
+    let fixed = SimulationConfig {
+        stepper: Stepper::FixedStep,
+        ..config
+    };
+    group.bench_function("w1_ppr_step_2s_lugre_fixed_10us", |b| {
+        b.iter(|| simulate(black_box(&plant), &spec, &reference, &fixed).unwrap())
+    });
+    // issue 12: GMS must cost at most 2x LuGre per trial (Table 1's levels kept; the default
+    // runs GMS on the fixed 10 us step)
     let gms = Plant {
         friction: Friction::Gms(Gms::paper()),
         ..plant

@@ -5,8 +5,9 @@ use ppr_core::controller::PprParams;
 use ppr_core::monte_carlo::{Distribution, SweepSpec};
 use ppr_core::{ControllerSpec, Plant, SimulationConfig};
 
-/// W1: the 2 s closed-loop PPR step of +0.1 mm, paper presets (LuGre, with inductance),
-/// 10 us sub-step (200 000 sub-steps).
+/// W1: the 2 s closed-loop PPR step of +0.1 mm, paper presets (LuGre, with inductance), the
+/// default stepper (`Stepper::Auto`: error-controlled ROS2 here; the fixed step takes
+/// 200 000 sub-steps of 10 us).
 pub fn w1() -> (Plant, ControllerSpec, Vec<f64>, SimulationConfig) {
     (
         Plant::paper(),

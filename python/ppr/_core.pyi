@@ -25,7 +25,7 @@ def simulate(
     substep: float,
     seed: int,
     computation_delay: bool,
-    stepper: str = "fixed",  # "fixed", "exact", "split" or "adaptive"; checked by the core
+    stepper: str = "auto",  # "auto", "fixed", "exact", "split" or "adaptive"; checked by the core
     step_tolerance: float | None = None,  # mm, stepper="adaptive" only (checked for all)
 ) -> dict[str, Any]:
     """The per-sample signals (read-only float64 arrays, region int8) by name, and the ints
@@ -42,7 +42,7 @@ def simulate_python(
     substep: float,
     seed: int,
     computation_delay: bool,
-    stepper: str = "fixed",
+    stepper: str = "auto",
     step_tolerance: float | None = None,
 ) -> dict[str, Any]:
     """`simulate` with a controller written in Python (the GIL held throughout); its
@@ -73,7 +73,7 @@ def sweep_paths(plant: Any, controller: Any) -> list[str]: ...
 
 #: A sweep as the core reads it: (plant, controller, reference mm, duration s, sample_rate Hz,
 #: substep s, seed, tolerance mm, stuck_band (low, high) mm, varied [(path, distribution tuple)],
-#: grid [(path, [values])], (stepper "fixed" | "exact" | "split" | "adaptive", step_tolerance mm)).
+#: grid [(path, [values])], (stepper "auto" | "fixed" | "exact" | "split" | "adaptive", step_tolerance mm)).
 SweepArgs = tuple[Any, Any, float, float, float, float, int, float, tuple[float, float],
                   list[tuple[str, Distribution]], list[tuple[str, list[float]]], tuple[str, float]]
 
@@ -107,7 +107,7 @@ class Axis:
     """A simulated axis stepped sample by sample: `step(volts) -> measured_mm`."""
 
     def __init__(self, plant: Any, sample_rate: float, substep: float, seed: int,
-                 computation_delay: bool, stepper: str = "fixed",
+                 computation_delay: bool, stepper: str = "auto",
                  step_tolerance: float | None = None) -> None: ...
     def step(self, voltage: float) -> float: ...
     def reset(self) -> None: ...

@@ -76,7 +76,7 @@ class Axis:
         Seed of the sensor noise (ChaCha8), >= 0; the same stream as ``simulate``'s.
     computation_delay : bool
         Hold each step's voltage one sample late.
-    stepper : {"fixed", "exact", "split", "adaptive"}
+    stepper : {"auto", "fixed", "exact", "split", "adaptive"}
         The plant stepper, as in :func:`ppr.simulate`.
     step_tolerance : float
         The local error ``stepper="adaptive"`` allows per step, mm, as in
@@ -112,7 +112,7 @@ class Axis:
     """
 
     def __init__(self, plant: Plant, *, sample_rate: float = 250.0, substep: float = 10e-6,
-                 seed: int = 0, computation_delay: bool = False, stepper: str = "fixed",
+                 seed: int = 0, computation_delay: bool = False, stepper: str = "auto",
                  step_tolerance: float = DEFAULT_STEP_TOLERANCE) -> None:
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
             raise InvalidParameter(

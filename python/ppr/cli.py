@@ -79,13 +79,15 @@ def _parser() -> argparse.ArgumentParser:
                      help="controller sample rate, Hz (default: 250)")
     sim.add_argument("--substep", type=float, default=10e-6, metavar="S",
                      help="integrator sub-step, s, 1e-6 to 1e-3 (default: 1e-5)")
-    sim.add_argument("--stepper", choices=["fixed", "exact", "split", "adaptive"], default="fixed",
-                     help="plant stepper: fixed sub-step (ROS2), exact (matrix exponentials and "
+    sim.add_argument("--stepper", choices=["auto", "fixed", "exact", "split", "adaptive"],
+                     default="auto",
+                     help="plant stepper: auto (adaptive for lugre, elastoplastic or none "
+                     "friction, fixed for the others), fixed sub-step (ROS2), exact (matrix exponentials and "
                      "located mode switches; stiction_spring or none friction only), or split "
                      "(cheaper explicit split step; lugre or none friction, a contact not stiff "
                      "at the sub-step: substep * sqrt(K_s / J) <= 0.5, checked), or adaptive "
                      "(ROS2 with error-controlled step lengths up to 1 ms; lugre, "
-                     "elastoplastic or none friction) (default: fixed)")
+                     "elastoplastic or none friction) (default: auto)")
     sim.add_argument("--step-tolerance", type=float, default=DEFAULT_STEP_TOLERANCE,
                      metavar="MM", help="local error per step of --stepper adaptive, mm, 1e-12 "
                      f"to 1e-3 (default: {DEFAULT_STEP_TOLERANCE:g})")
@@ -124,11 +126,12 @@ def _parser() -> argparse.ArgumentParser:
                      ".parquet (needs pyarrow); checked before the run; if FILE cannot be written "
                      "after it, the rows go to a new file in the system temp folder, named in the "
                      "error (exit code 1)")
-    swp.add_argument("--stepper", choices=["fixed", "exact", "split", "adaptive"],
-                     help="plant stepper of every trial: fixed sub-step, exact (stiction_spring "
+    swp.add_argument("--stepper", choices=["auto", "fixed", "exact", "split", "adaptive"],
+                     help="plant stepper of every trial: auto (adaptive where it runs the "
+                     "friction model, else fixed), fixed sub-step, exact (stiction_spring "
                      "or none friction only) or split (LuGre or none, within its stability "
                      "bounds) or adaptive (error-controlled ROS2; LuGre, elasto-plastic or none) "
-                     "(default: base.stepper, else fixed)")
+                     "(default: base.stepper, else auto)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
                      help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786; "
                      "a chunk whose worker is lost is rerun (the rows are the same bits), up to "

@@ -73,7 +73,7 @@ class PointingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
         Reward added per sample settled within 1 um.
     substep : float
         Integrator sub-step, s.
-    stepper : {"fixed", "exact", "split", "adaptive"}
+    stepper : {"auto", "fixed", "exact", "split", "adaptive"}
         The plant stepper.
     """
 
@@ -82,7 +82,7 @@ class PointingEnv(gymnasium.Env[np.ndarray, np.ndarray]):
     def __init__(self, plant: Plant | None = None, *, sample_rate: float = 250.0,
                  duration: float = 2.0, voltage_bound: float = 10.0,
                  step_range: tuple[float, float] = (5e-3, 0.5), friction_spread: float = 0.1,
-                 settle_bonus: float = 1.0, substep: float = 10e-6, stepper: str = "fixed") -> None:
+                 settle_bonus: float = 1.0, substep: float = 10e-6, stepper: str = "auto") -> None:
         self.plant = Plant.paper() if plant is None else plant
         checks = [
             ("voltage_bound", voltage_bound, 0.0 < voltage_bound < math.inf, "finite and > 0 (V)"),

@@ -276,7 +276,7 @@ def simulate(
     substep: float = 10e-6,
     seed: int = 0,
     computation_delay: bool = False,
-    stepper: str = "fixed",
+    stepper: str = "auto",
     step_tolerance: float = DEFAULT_STEP_TOLERANCE,
 ) -> SimulationResult:
     """Simulate the sampled closed loop.
@@ -311,9 +311,12 @@ def simulate(
         Seed of the sensor noise (ChaCha8), >= 0.
     computation_delay : bool
         Apply ``u(k)`` one sample late.
-    stepper : {"fixed", "exact", "split", "adaptive"}
-        How the plant is advanced over a sample: ``"fixed"``, the fixed sub-step ``substep``
-        (ROS2, every friction model); ``"exact"``, matrix exponentials with the mode
+    stepper : {"auto", "fixed", "exact", "split", "adaptive"}
+        How the plant is advanced over a sample: ``"auto"`` (the default): chosen per run from the friction model, ``"adaptive"`` for
+        :class:`~ppr.LuGre`, :class:`~ppr.ElastoPlastic` and no friction, ``"fixed"`` for the
+        others (Coulomb, stiction spring, GMS); both keep the paper's six steps within 0.2 nm
+        of a tight reference with identical readings (BENCHMARKS.md); ``"fixed"``, the fixed sub-step
+        ``substep`` (ROS2, every friction model; the reference of the tests); ``"exact"``, matrix exponentials with the mode
         switches located to round-off (``substep`` unused), only for
         :class:`~ppr.StictionSpring` friction or none; ``"split"``, a cheaper explicit split
         step at the fixed ``substep`` (predicted speed, exact current and bristle

@@ -42,9 +42,15 @@ pub fn check_sample_rate(sample_rate: f64) -> Result<()> {
 /// Which plant stepper advances the plant over a sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Stepper {
-    /// The fixed sub-step of `SimulationConfig::substep` (ROS2; stick/slip steppers for the
-    /// Coulomb and stiction-spring models). Every friction model.
+    /// The default: chosen per run from the friction model ([`Stepper::resolve`]):
+    /// [`Stepper::Adaptive`] for the bristle models (LuGre, elasto-plastic, uniform or
+    /// modulated) and no friction, [`Stepper::FixedStep`] for the others (Coulomb, stiction
+    /// spring, GMS). Both keep the readings of the paper's six steps identical to a fixed
+    /// 1 us step's (tests).
     #[default]
+    Auto,
+    /// The fixed sub-step of `SimulationConfig::substep` (ROS2; stick/slip steppers for the
+    /// Coulomb and stiction-spring models). Every friction model; the reference of the tests.
     FixedStep,
     /// The exact stepper ([`ExactStepper`]): matrix exponentials and located mode switches,
     /// exact to round-off; the sub-step is not used. Only for
@@ -65,9 +71,10 @@ pub enum Stepper {
 }
 
 impl Stepper {
-    /// `"fixed"`, `"exact"`, `"split"` or `"adaptive"`.
+    /// `"auto"`, `"fixed"`, `"exact"`, `"split"` or `"adaptive"`.
     pub fn from_name(name: &str) -> Result<Self> {
         match name {
+            "auto" => Ok(Stepper::Auto),
             "fixed" => Ok(Stepper::FixedStep),
             "exact" => Ok(Stepper::Exact),
             "split" => Ok(Stepper::Split),
@@ -75,15 +82,39 @@ impl Stepper {
             other => Err(Error::invalid_text(
                 "stepper",
                 format!("{other:?}"),
-                "\"fixed\", \"exact\", \"split\" or \"adaptive\"",
+                "\"auto\", \"fixed\", \"exact\", \"split\" or \"adaptive\"",
             )),
         }
     }
 
-    /// Checks that the stepper can run `friction`.
+    /// The name [`Stepper::from_name`] reads.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Stepper::Auto => "auto",
+            Stepper::FixedStep => "fixed",
+            Stepper::Exact => "exact",
+            Stepper::Split => "split",
+            Stepper::Adaptive => "adaptive",
+        }
+    }
+
+    /// The stepper a run on `friction` uses: [`Stepper::Auto`] becomes
+    /// [`Stepper::Adaptive`] where that runs the model, else [`Stepper::FixedStep`]; any
+    /// other stepper is itself.
+    pub fn resolve(&self, friction: &Friction) -> Stepper {
+        match self {
+            Stepper::Auto if adaptive_stepper::check_friction(friction).is_ok() => {
+                Stepper::Adaptive
+            }
+            Stepper::Auto => Stepper::FixedStep,
+            other => *other,
+        }
+    }
+
+    /// Checks that the stepper can run `friction` ([`Stepper::Auto`] runs every model).
     pub fn check(&self, friction: &Friction) -> Result<()> {
-        match (self, friction) {
-            (Stepper::FixedStep, _)
+        match (self.resolve(friction), friction) {
+            (Stepper::Auto | Stepper::FixedStep, _)
             | (Stepper::Exact, Friction::None | Friction::StictionSpring(_)) => Ok(()),
             (Stepper::Split, f) => split_stepper::check_friction(f),
             (Stepper::Adaptive, f) => adaptive_stepper::check_friction(f),
@@ -107,7 +138,7 @@ impl Stepper {
     /// sub-step `h` used (s).
     pub fn check_plant(&self, plant: &Plant, h: f64) -> Result<()> {
         self.check(&plant.friction)?;
-        if *self == Stepper::Split {
+        if self.resolve(&plant.friction) == Stepper::Split {
             split_stepper::check_stable(plant, h)?;
         }
         Ok(())
@@ -138,7 +169,8 @@ pub struct SimulationConfig {
 }
 
 impl SimulationConfig {
-    /// A 2 s run at 250 Hz with 10 us sub-steps.
+    /// A run of `duration` s at 250 Hz on the default stepper ([`Stepper::Auto`]), 10 us
+    /// sub-steps where the fixed step runs.
     pub fn paper(duration: f64) -> Self {
         SimulationConfig {
             duration,
@@ -146,7 +178,7 @@ impl SimulationConfig {
             substep: 10e-6,
             seed: 0,
             computation_delay: false,
-            stepper: Stepper::FixedStep,
+            stepper: Stepper::Auto,
             step_tolerance: DEFAULT_STEP_TOLERANCE,
         }
     }
@@ -301,7 +333,8 @@ pub(crate) fn with_stepper<W: WithStepper>(
     // One dispatch per run: uniform models (no variation, no dwell) run the plain
     // monomorphised loop, modulated ones their own.
     let g = plant.screw_ratio;
-    if config.stepper == Stepper::Exact {
+    let stepper = config.stepper.resolve(&plant.friction);
+    if stepper == Stepper::Exact {
         let contact = match plant.friction {
             Friction::StictionSpring(m) => Some(m),
             _ => None,
@@ -313,7 +346,7 @@ pub(crate) fn with_stepper<W: WithStepper>(
             n,
         )?));
     }
-    if config.stepper == Stepper::Adaptive {
+    if stepper == Stepper::Adaptive {
         let run = |f| AdaptiveStepper::for_run(motor, f, config, g);
         return Ok(match plant.friction {
             Friction::LuGre(m) => match m.modulation(g) {
@@ -337,7 +370,7 @@ pub(crate) fn with_stepper<W: WithStepper>(
             _ => then.with(run(NoFriction)),
         });
     }
-    if config.stepper == Stepper::Split {
+    if stepper == Stepper::Split {
         return Ok(match plant.friction {
             Friction::LuGre(m) => then.with(SplitStepper::new(motor, m.prepared(), h)),
             _ => then.with(SplitStepper::new(motor, NoFriction, h)),

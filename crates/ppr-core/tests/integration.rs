@@ -372,7 +372,10 @@ fn table_2_digest(spec: &ControllerSpec) -> u64 {
             &Plant::paper(),
             spec,
             &[step],
-            &SimulationConfig::paper(2.0),
+            &SimulationConfig {
+                stepper: ppr_core::Stepper::FixedStep,
+                ..SimulationConfig::paper(2.0)
+            },
         )
         .unwrap();
         for x in run.position.iter().chain(&run.control) {

@@ -15,7 +15,7 @@ pub struct Axis {
 #[pymethods]
 impl Axis {
     #[new]
-    #[pyo3(signature = (plant, sample_rate, substep, seed, computation_delay, stepper = "fixed", step_tolerance = None))]
+    #[pyo3(signature = (plant, sample_rate, substep, seed, computation_delay, stepper = "auto", step_tolerance = None))]
     fn new(
         plant: &Bound<'_, PyAny>,
         sample_rate: &Bound<'_, PyAny>,

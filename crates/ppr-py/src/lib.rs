@@ -94,7 +94,7 @@ fn validate_controller(controller: &Bound<'_, PyAny>) -> PyResult<()> {
 
 /// Simulates the closed loop; returns a dict of per-sample numpy arrays.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "fixed", step_tolerance = None))]
+#[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "auto", step_tolerance = None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate<'py>(
     py: Python<'py>,

@@ -137,7 +137,7 @@ impl Cancel for Signals<'_> {
 /// (`takes_time`) or `call(reference, measured)`, the region read from `region_of.region`
 /// after each step if given. Returns the dict of `simulate`.
 #[pyfunction]
-#[pyo3(signature = (plant, call, takes_time, region_of, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "fixed", step_tolerance = None))]
+#[pyo3(signature = (plant, call, takes_time, region_of, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "auto", step_tolerance = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_python<'py>(
     py: Python<'py>,

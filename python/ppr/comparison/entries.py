@@ -40,12 +40,13 @@ CONTROLLERS: dict[str, Callable[[], Controller]] = {
 
 #: The friction models: name of :data:`ppr.presets.FRICTION_MODELS` -> the stepper of its
 #: trials (``"exact"`` for the piecewise-affine stiction spring: exact to round-off and
-#: 20-26x faster than the fixed step; ``"fixed"``, the 10 us fixed sub-step, for the others).
+#: 20-26x faster than the fixed step; the default ``"auto"`` for the others: error-controlled
+#: ROS2 for LuGre and elasto-plastic, the 10 us fixed sub-step for GMS).
 FRICTION: dict[str, str] = {
-    "lugre": "fixed",
-    "elastoplastic": "fixed",
+    "lugre": "auto",
+    "elastoplastic": "auto",
     "stiction_spring": "exact",
-    "gms": "fixed",
+    "gms": "auto",
 }
 
 #: The friction fields varied per trial, each drawn uniformly within +-``variation`` of the

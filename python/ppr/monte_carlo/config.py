@@ -19,8 +19,9 @@
     tolerance = 1e-3            # mm, settling band
     stuck_band = [1.5e-3, 4e-3] # optional: mm, error band of longest_stuck
     trials = 1000               # optional (default: the grid size)
-    stepper = "fixed"           # optional: fixed (the default) | exact (stiction_spring or none
-                                # friction only; see ppr.MonteCarlo)
+    stepper = "auto"            # optional: auto (the default: adaptive for lugre, elastoplastic,
+                                # none; fixed for the others) | fixed | exact (stiction_spring or
+                                # none friction only) | split | adaptive; see ppr.MonteCarlo
 
     [vary]
     "plant.inertia" = { normal = [2.02e-3, 4.04e-5] }

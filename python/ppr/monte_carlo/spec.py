@@ -81,9 +81,10 @@ class MonteCarlo:
     stuck_band : (float, float)
         ``(low, high)``, mm, ``0 <= low <= high``: the measured error band of the metric
         ``longest_stuck`` (default 1.5-4 um, the paper's long-lasting 2-3 um PID errors).
-    stepper : {"fixed", "exact", "split", "adaptive"}
-        How every trial's plant is advanced, as in :func:`ppr.simulate`: ``"fixed"`` (the
-        default), the fixed sub-step ``substep``, every friction model; ``"exact"``, matrix
+    stepper : {"auto", "fixed", "exact", "split", "adaptive"}
+        How every trial's plant is advanced, as in :func:`ppr.simulate`: ``"auto"`` (the
+        default), ``"adaptive"`` for LuGre, elasto-plastic or no friction and ``"fixed"``
+        for the others; ``"fixed"``, the fixed sub-step ``substep``, every friction model; ``"exact"``, matrix
         exponentials with located mode switches, only for a base plant with
         :class:`~ppr.StictionSpring` friction or none (the sweep paths change numbers, never
         the model); ``"split"``, the split step of :func:`ppr.simulate`, LuGre or none, its
@@ -102,7 +103,7 @@ class MonteCarlo:
     ------
     InvalidParameter
         Any bad part of the spec (unknown path, listing the valid ones; ``Uniform`` with
-        ``low > high``; ``Normal`` with ``std < 0``; a ``stepper`` other than "fixed",
+        ``low > high``; ``Normal`` with ``std < 0``; a ``stepper`` other than "auto", "fixed",
         "exact", "split" or "adaptive", or one with a friction model it cannot run, naming ``stepper``; ...),
         before any trial runs.
     """
@@ -117,7 +118,7 @@ class MonteCarlo:
     seed: int = 0
     tolerance: float = 1e-3
     stuck_band: tuple[float, float] = (1.5e-3, 4e-3)
-    stepper: str = "fixed"
+    stepper: str = "auto"
     step_tolerance: float = DEFAULT_STEP_TOLERANCE
 
     def __post_init__(self) -> None:
@@ -162,8 +163,8 @@ class MonteCarlo:
             _number("stuck_band.low", band[0], "a finite number >= 0 (mm)", lambda v: v >= 0),
             _number("stuck_band.high", band[1], "a finite number >= stuck_band.low (mm)", lambda v: True)))
         if not isinstance(self.stepper, str):  # its value and friction model: the core's check
-            raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be \"fixed\", \"exact\", \"split\" or \"adaptive\"",
-                                   "stepper", repr(self.stepper), '"fixed", "exact", "split" or "adaptive"')
+            raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be \"auto\", \"fixed\", \"exact\", \"split\" or \"adaptive\"",
+                                   "stepper", repr(self.stepper), '"auto", "fixed", "exact", "split" or "adaptive"')
         _sweep_validate(self._core_args())
 
     def __hash__(self) -> int:

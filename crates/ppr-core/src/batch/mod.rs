@@ -62,7 +62,7 @@ pub fn simulate_batch(
         let same_timing = c.duration == first.duration
             && c.sample_rate == first.sample_rate
             && c.substep == first.substep
-            && c.stepper == Stepper::FixedStep;
+            && c.stepper.resolve(&lane.plant.friction) == Stepper::FixedStep;
         if !same_timing {
             return None;
         }
@@ -187,6 +187,14 @@ fn run<S: LaneStepper<LANES>>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`SimulationConfig::paper`] on the fixed step, the stepper the lanes serve.
+    fn fixed_step(duration: f64) -> SimulationConfig {
+        SimulationConfig {
+            stepper: Stepper::FixedStep,
+            ..SimulationConfig::paper(duration)
+        }
+    }
     use crate::controller::{PidParams, PprParams};
     use crate::friction::{Coulomb, ElastoPlastic, Gms, LuGre};
     use crate::simulation::simulate;
@@ -208,7 +216,7 @@ mod tests {
         let configs: Vec<SimulationConfig> = (0..LANES)
             .map(|l| SimulationConfig {
                 seed: l as u64,
-                ..SimulationConfig::paper(0.6)
+                ..fixed_step(0.6)
             })
             .collect();
         let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
@@ -260,7 +268,7 @@ mod tests {
         let ppr = ControllerSpec::Ppr(PprParams::paper());
         let config = SimulationConfig {
             substep: 1e-3,
-            ..SimulationConfig::paper(0.3)
+            ..fixed_step(0.3)
         };
         let reference = [0.1];
         let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
@@ -282,7 +290,7 @@ mod tests {
     #[test]
     fn mixed_or_unsupported_batches_fall_back() {
         let ppr = ControllerSpec::Ppr(PprParams::paper());
-        let config = SimulationConfig::paper(0.1);
+        let config = fixed_step(0.1);
         let reference = [0.1];
         let check = |plants: &[Plant]| {
             let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
@@ -313,7 +321,7 @@ mod tests {
     fn a_set_cancel_flag_stops_the_batch() {
         let plants = plants(|_| Friction::LuGre(LuGre::paper()));
         let ppr = ControllerSpec::Ppr(PprParams::paper());
-        let config = SimulationConfig::paper(0.5);
+        let config = fixed_step(0.5);
         let lanes: [Lane<'_>; LANES] = std::array::from_fn(|l| Lane {
             plant: &plants[l],
             controller: &ppr,

@@ -40,11 +40,13 @@ use crate::integrator::{Observation, PlantStepper, ros2_step};
 /// One sub-step's frozen contact: the stuck elements as springs in `z = theta -
 /// theta_start` (deflections at the start, packed), the slipping ones as their mean force.
 #[derive(Debug, Clone, Copy)]
-struct Frozen {
+struct Frozen<'a> {
     deflection: [f64; MAX_ELEMENTS],
-    /// The stuck elements' stiffness per side, packed like `deflection`.
-    k_forward: [f64; MAX_ELEMENTS],
-    k_backward: [f64; MAX_ELEMENTS],
+    /// The stuck elements' indices, packed like `deflection`.
+    index: [u8; MAX_ELEMENTS],
+    /// Every element's stiffness per side (the stepper's).
+    k_forward: &'a [f64; MAX_ELEMENTS],
+    k_backward: &'a [f64; MAX_ELEMENTS],
     stuck: usize,
     /// `sigma1 (stuck share) + sigma2`.
     damping: f64,
@@ -52,17 +54,18 @@ struct Frozen {
     offset: f64,
 }
 
-impl BristleFriction for Frozen {
+impl BristleFriction for Frozen<'_> {
     #[inline(always)]
     fn evaluate(&self, _angle: f64, omega: f64, z: f64) -> BristleEval {
         let mut torque = self.offset;
         let mut stiffness = 0.0;
         for j in 0..self.stuck {
             let d = self.deflection[j] + z;
+            let i = self.index[j] as usize;
             let k = if d >= 0.0 {
-                self.k_forward[j]
+                self.k_forward[i]
             } else {
-                self.k_backward[j]
+                self.k_backward[i]
             };
             torque += k * d;
             stiffness += k;
@@ -190,25 +193,31 @@ impl GmsStepper {
         let (n, m) = (self.n, self.model);
         let mut frozen = Frozen {
             deflection: [0.0; MAX_ELEMENTS],
-            k_forward: [0.0; MAX_ELEMENTS],
-            k_backward: [0.0; MAX_ELEMENTS],
+            index: [0; MAX_ELEMENTS],
+            k_forward: &self.k_forward,
+            k_backward: &self.k_backward,
             stuck: 0,
             damping: 0.0,
             offset: 0.0,
         };
         let mut slipping = false;
+        let mut share = 0.0;
         for i in 0..n {
             if self.slip[i] == 0.0 {
                 frozen.deflection[frozen.stuck] = self.deflection[i];
-                frozen.k_forward[frozen.stuck] = self.k_forward[i];
-                frozen.k_backward[frozen.stuck] = self.k_backward[i];
+                frozen.index[frozen.stuck] = i as u8;
                 frozen.stuck += 1;
+                share += self.share[i];
             } else {
                 frozen.offset += self.force[i];
                 slipping = true;
             }
         }
-        frozen.damping = m.bristle_damping * self.damping_share() + m.viscous;
+        // the stuck elements' share of sigma1 (Self::damping_share, without a second pass)
+        if m.element_law == ElementLaw::EqualStiffness {
+            share = frozen.stuck as f64 / n as f64;
+        }
+        frozen.damping = m.bristle_damping * share + m.viscous;
         let mut end = self.force;
         if slipping {
             let omega = self.x[SPEED];

@@ -50,9 +50,9 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
                      help=_PRESET_HELP)
     rep.add_argument("--quick", action="store_true",
-                     help="reduced run for tests, about 13 s on 2 cores (the full run: about 30 s)")
+                     help="reduced run for tests, about 4 s on 2 cores (the full run: about 5 s)")
     rep.add_argument("--rescore", action="store_true",
-                     help="score every preset's fidelity in this run (about 7 minutes on 2 cores) "
+                     help="score every preset's fidelity in this run (about 6 minutes on 2 cores) "
                      "instead of reading the recorded scores")
     rep.add_argument("--fidelity-points", type=int, metavar="N",
                      help="neighbours per preset when rescoring (default: 64, --quick 3); implies "

@@ -33,7 +33,9 @@
 use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
 use crate::error::{Error, Result};
 use crate::friction::{BristleFriction, Friction};
-use crate::integrator::{Observation, PlantStepper, SUBSTEP_CHUNK, finite, ros2_step};
+use crate::integrator::{
+    Observation, PlantStepper, SUBSTEP_CHUNK, bristle_observation, finite, ros2_step,
+};
 use crate::simulation::{Cancel, HoldStop, MAX_SUBSTEP, SimulationConfig};
 
 /// The default step tolerance, mm (see the module documentation): meets issue 12's accuracy
@@ -304,16 +306,7 @@ impl<F: BristleFriction> PlantStepper for AdaptiveStepper<F> {
     }
 
     fn observe(&self, u: f64) -> Observation {
-        let fe = self
-            .friction
-            .evaluate(self.x[ANGLE], self.x[SPEED], self.x[BRISTLE]);
-        Observation {
-            angle: self.x[ANGLE],
-            speed: self.x[SPEED],
-            current: self.motor.current(&self.x, u),
-            friction_torque: fe.torque,
-            bristle: self.x[BRISTLE],
-        }
+        bristle_observation(&self.motor, &self.friction, &self.x, u)
     }
 
     /// Rejected steps (each retried shorter).

@@ -103,6 +103,25 @@ pub trait PlantStepper {
     }
 }
 
+/// The [`Observation`] of a bristle model's state `x` under voltage `u` (V): the steppers of
+/// the bristle models ([`BristleStepper`], [`crate::adaptive_stepper::AdaptiveStepper`]).
+#[inline]
+pub(crate) fn bristle_observation<F: BristleFriction>(
+    motor: &Motor,
+    friction: &F,
+    x: &State,
+    u: f64,
+) -> Observation {
+    let fe = friction.evaluate(x[ANGLE], x[SPEED], x[BRISTLE]);
+    Observation {
+        angle: x[ANGLE],
+        speed: x[SPEED],
+        current: motor.current(x, u),
+        friction_torque: fe.torque,
+        bristle: x[BRISTLE],
+    }
+}
+
 /// One ROS2 step of length `h` from `x` under voltage `u`, with the bristle state projected
 /// onto the model's invariant interval. Also returns the embedded error estimate
 /// `h (k1 + k2) / 2` (the difference to the first-order solution `x + h k1`).
@@ -308,16 +327,7 @@ impl<F: BristleFriction> PlantStepper for BristleStepper<F> {
     }
 
     fn observe(&self, u: f64) -> Observation {
-        let fe = self
-            .friction
-            .evaluate(self.x[ANGLE], self.x[SPEED], self.x[BRISTLE]);
-        Observation {
-            angle: self.x[ANGLE],
-            speed: self.x[SPEED],
-            current: self.motor.current(&self.x, u),
-            friction_torque: fe.torque,
-            bristle: self.x[BRISTLE],
-        }
+        bristle_observation(&self.motor, &self.friction, &self.x, u)
     }
 
     fn refinements(&self) -> u64 {

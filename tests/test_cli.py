@@ -62,7 +62,7 @@ def expected_rows(controller, friction, step=0.1) -> dict[str, str]:
         "final error [um]": formatted(m.final_error, 1e3, 2),
         "rise time 10-90 % [s]": formatted(m.rise_time),
     }
-    if isinstance(controller, ppr.PPR):
+    if isinstance(controller, (ppr.PPR, ppr.VariablePPR)):
         rows["samples in regions 0/I/II/III"] = "/".join(map(str, m.region_samples))
         rows["pulses"] = str(m.pulse_count)
         rows["ramps"] = str(m.ramp_count)
@@ -132,6 +132,32 @@ def test_simulate_p_is_eq_10_and_takes_kp(capsys):
     code, out, err = run(capsys, "simulate", "--controller", "p", "--kp", "3")
     assert code == 0, err
     assert table(out)["controller"] == repr(ppr.PID(kp=3.0))
+
+
+@pytest.mark.parametrize("flag, make", [
+    ("variable_ppr", ppr.VariablePPR.paper_tuned),
+    ("impulsive", ppr.ImpulsiveControl.paper_tuned),
+    ("anti_hunt_pid", ppr.AntiHuntPID.paper_tuned),
+    ("lugre_observer_pid", ppr.LuGreObserverPID.paper_tuned),
+    ("dither_pid", ppr.DitherPID.paper_tuned),
+])
+def test_simulate_runs_each_compensator_with_its_tuned_defaults(capsys, flag, make):
+    code, out, err = run(capsys, "simulate", "--controller", flag)
+    assert code == 0, err
+    rows = table(out)
+    assert rows["controller"] == repr(make())
+    for key, value in expected_rows(make(), ppr.LuGre.paper()).items():
+        assert rows[key] == value, key
+    assert ("pulses" in rows) == (flag == "variable_ppr")
+    code, out, err = run(capsys, "simulate", "--controller", flag, "--kp", "2")
+    assert code == 0, err
+    assert table(out)["controller"] == repr(dataclasses.replace(make(), kp=2.0))
+
+
+def test_simulate_refuses_a_gain_the_compensator_has_not(capsys):
+    code, out, err = run(capsys, "simulate", "--controller", "impulsive", "--ki", "5")
+    assert code == 2 and out == ""
+    assert "controller.ki" in err and "impulsive" in err, err
 
 
 def test_simulate_pid_gains_and_ppr_options(capsys):

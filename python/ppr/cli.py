@@ -6,12 +6,14 @@ import argparse
 import dataclasses
 import math
 import sys
-from typing import TYPE_CHECKING, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 from . import presets
 from ._core import DEFAULT_STEP_TOLERANCE, __version__
 from .comparison import command as compare_command
 from .controllers import PID, PPR
+from .pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
+from .pulse_compensators import ImpulsiveControl, VariablePPR
 from .errors import InvalidParameter, SweepChunkFailed
 from .files import WriteError, atomic_write, check_writable, spare_path
 from .simulation import SIGNALS, SimulationResult, simulate
@@ -22,6 +24,15 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["main"]
 
 _FRICTION = presets.FRICTION_MODELS
+
+#: The compensators ``ppr simulate --controller`` offers beside ppr, pid and p (tuned defaults).
+_COMPENSATORS = {
+    "variable_ppr": VariablePPR.paper_tuned,
+    "impulsive": ImpulsiveControl.paper_tuned,
+    "anti_hunt_pid": AntiHuntPID.paper_tuned,
+    "lugre_observer_pid": LuGreObserverPID.paper_tuned,
+    "dither_pid": DitherPID.paper_tuned,
+}
 
 
 _PRESET_HELP = ("the simulated table, a name of ppr.presets: paper (Table 1 as printed, LuGre "
@@ -63,9 +74,12 @@ def _parser() -> argparse.ArgumentParser:
         description="Simulate one step of the paper's table (a preset of ppr.presets; default: "
         "Table 1 as printed with LuGre friction) and print its step metrics.",
     )
-    sim.add_argument("--controller", choices=["ppr", "pid", "p"], default="ppr",
+    sim.add_argument("--controller", choices=["ppr", "pid", "p", *_COMPENSATORS], default="ppr",
                      help="ppr: Table 2; pid: the paper's best PID (1, 10, 0.003) unless "
-                     "--kp/--ki/--kd are given; p: P control, Eq. 10 (default: ppr)")
+                     "--kp/--ki/--kd are given; p: P control, Eq. 10; or a compensator with its "
+                     "tuned defaults (ppr.VariablePPR, ppr.ImpulsiveControl, ppr.AntiHuntPID, "
+                     "ppr.LuGreObserverPID, ppr.DitherPID), --kp/--ki/--kd replacing the gains "
+                     "it has (default: ppr)")
     sim.add_argument("--step", type=float, default=0.1, metavar="MM",
                      help="reference step from rest at 0, mm (default: 0.1)")
     sim.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
@@ -173,7 +187,18 @@ def _families() -> list[str]:
     return sorted(FAMILIES)
 
 
-def _controller(args: argparse.Namespace) -> PID | PPR:
+def _controller(args: argparse.Namespace) -> Any:
+    if args.controller in _COMPENSATORS:
+        c = _COMPENSATORS[args.controller]()
+        fields = {f.name for f in dataclasses.fields(c)}
+        gains = {g: getattr(args, g) for g in ("kp", "ki", "kd") if getattr(args, g) is not None}
+        for g in gains:
+            if g not in fields:
+                raise InvalidParameter(f"invalid parameter controller.{g} = {gains[g]!r}: "
+                                       f"--controller {args.controller} has no {g}",
+                                       f"controller.{g}", repr(gains[g]),
+                                       f"not given for --controller {args.controller}")
+        return dataclasses.replace(c, **gains)
     if args.controller == "ppr":
         c = PPR.paper()
         changes = {}
@@ -230,7 +255,7 @@ def _simulate(args: argparse.Namespace) -> int:
         ("final error [um]", _format(m.final_error, 1e3, 2)),
         ("rise time 10-90 % [s]", _format(m.rise_time)),
     ]
-    if args.controller == "ppr":
+    if args.controller in ("ppr", "variable_ppr"):
         rows += [
             ("samples in regions 0/I/II/III", "/".join(str(n) for n in m.region_samples)),
             ("pulses", str(m.pulse_count)),

@@ -45,8 +45,9 @@ pub enum Stepper {
     /// The default: chosen per run from the friction model ([`Stepper::resolve`]):
     /// [`Stepper::Adaptive`] for the bristle models (LuGre, elasto-plastic, uniform or
     /// modulated) and no friction, [`Stepper::FixedStep`] for the others (Coulomb, stiction
-    /// spring, GMS). Both keep the readings of the paper's six steps identical to a fixed
-    /// 1 us step's (tests).
+    /// spring, GMS). On the paper preset (LuGre) that is the adaptive step, whose readings on
+    /// the paper's six steps equal the fixed 1 us and 10 us steps' (`tests/test_adaptive.py`,
+    /// `tests/test_simulation.py`).
     #[default]
     Auto,
     /// The fixed sub-step of `SimulationConfig::substep` (ROS2; stick/slip steppers for the

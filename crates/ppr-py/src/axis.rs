@@ -26,7 +26,6 @@ impl Axis {
         step_tolerance: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let sample_rate = convert::real(sample_rate, "sample_rate", "a real number (Hz)")?;
-        let step_tolerance = crate::step_tolerance(step_tolerance)?;
         let substep = convert::real(substep, "substep", "a real number (s)")?;
         let plant = convert::plant(plant)?;
         // the duration is not an axis's: `Axis::new` uses one sample's

@@ -110,7 +110,6 @@ fn simulate<'py>(
     step_tolerance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let length = run_length(duration, sample_rate, substep)?;
-    let step_tolerance = crate::step_tolerance(step_tolerance)?;
     let plant = convert::plant(plant)?;
     let spec = convert::controller(controller)?;
     let reference = reference.as_array().to_vec();
@@ -139,9 +138,10 @@ fn run_config(
     seed: u64,
     computation_delay: bool,
     stepper: &str,
-    step_tolerance: f64,
+    step_tolerance: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<SimulationConfig> {
     let stepper = no_panic(|| Stepper::from_name(stepper).map_err(CoreError))?;
+    let step_tolerance = self::step_tolerance(step_tolerance)?;
     Ok(SimulationConfig {
         duration,
         sample_rate,

@@ -155,7 +155,6 @@ pub fn simulate_python<'py>(
     step_tolerance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let length = crate::run_length(duration, sample_rate, substep)?;
-    let step_tolerance = crate::step_tolerance(step_tolerance)?;
     let plant = convert::plant(plant)?;
     let reference = reference.as_array().to_vec();
     let config = crate::run_config(length, seed, computation_delay, stepper, step_tolerance)?;

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 import ppr
+from ppr.comparison.cells import wilson_interval
 from ppr import comparison
 from ppr.cli import main
 from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, command, compare, write
@@ -80,6 +81,12 @@ def test_every_cell_is_recomputed_from_its_trials(tiny):
         median = np.sort(never)[3]  # inverted_cdf: the 4th of 8
         assert (math.isnan(cell.settling_median) and math.isinf(median)) or cell.settling_median == median
         assert cell.share_low <= cell.share <= cell.share_high
+
+
+def test_the_wilson_interval_is_the_textbook_one():
+    # Newcombe (1998), Table I: 8 of 8 gives 0.6756-1; 0 of 10 gives 0-0.2775
+    assert wilson_interval(8, 8) == pytest.approx((0.6756, 1.0), abs=5e-5)
+    assert wilson_interval(0, 10) == pytest.approx((0.0, 0.2775), abs=5e-5)
 
 
 def test_the_p_controller_never_settles_and_reads_never(tiny):

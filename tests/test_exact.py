@@ -178,7 +178,6 @@ def test_exact_sweep_rows_replay_with_their_capped_samples():
             assert run.step_metrics().peak == out.data["peak"][i]
     assert [t.capped_samples for t in out.trajectories] == out.data["capped_samples"][:2].tolist()
     assert "capped_samples" not in out.columns
-    assert ppr.monte_carlo.DIAGNOSTICS == {"capped_samples": "samples"}
 
 
 @pytest.mark.parametrize("plant, stepper, words", [

@@ -142,7 +142,9 @@ def test_the_default_model_is_the_one_identified_on_table_1():
                                            tolerance=c.tolerance, stop_time=c.stop_time) == c
     # a longer pulse travels further, and the fit is within one sensor count
     assert list(m.displacements) == sorted(m.displacements) and m.residual <= 1e-3
-    assert m.displacement(3) == pytest.approx(m.gain * 9 + m.offset)
+    # fitted without the 3-sample pulse, the model predicts its measured travel to a count
+    held_out = ppr.pulse_compensators.identify_pulse_model(PLANT, c.pulse_height, widths=(1, 2, 4, 5))
+    assert abs(held_out.displacement(3) - m.displacements[m.widths.index(3)]) <= 1e-3
 
 
 def test_impulsive_steps_like_simulate_bit_for_bit():

@@ -12,9 +12,8 @@ from . import presets
 from ._core import DEFAULT_STEP_TOLERANCE, __version__
 from .comparison import command as compare_command
 from .controllers import PID, PPR
-from .pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
-from .pulse_compensators import ImpulsiveControl, VariablePPR
 from .errors import InvalidParameter, SweepChunkFailed
+from .monte_carlo.config import CONTROLLER
 from .files import WriteError, atomic_write, check_writable, spare_path
 from .simulation import SIGNALS, SimulationResult, simulate
 
@@ -25,14 +24,9 @@ __all__ = ["main"]
 
 _FRICTION = presets.FRICTION_MODELS
 
-#: The compensators ``ppr simulate --controller`` offers beside ppr, pid and p (tuned defaults).
-_COMPENSATORS = {
-    "variable_ppr": VariablePPR.paper_tuned,
-    "impulsive": ImpulsiveControl.paper_tuned,
-    "anti_hunt_pid": AntiHuntPID.paper_tuned,
-    "lugre_observer_pid": LuGreObserverPID.paper_tuned,
-    "dither_pid": DitherPID.paper_tuned,
-}
+#: The compensators ``ppr simulate --controller`` offers beside ppr, pid and p (tuned
+#: defaults): those of the TOML config.
+_COMPENSATORS = {name: make for name, make in CONTROLLER.items() if name not in ("ppr", "pid", "p")}
 
 
 _PRESET_HELP = ("the simulated table, a name of ppr.presets: paper (Table 1 as printed, LuGre "

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from statistics import NormalDist
 from typing import Any
 
 import numpy as np
@@ -11,7 +12,7 @@ import numpy as np
 __all__ = ["Cell", "summarize_cell", "wilson_interval"]
 
 #: The normal quantile of the 95 % interval of the settled share.
-_Z95 = 1.959963984540054
+_Z95 = NormalDist().inv_cdf(0.975)
 
 
 def wilson_interval(successes: int, trials: int, z: float = _Z95) -> tuple[float, float]:

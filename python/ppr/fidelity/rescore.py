@@ -52,7 +52,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     _write(record, args.out)
     for name in names:
         s = record["presets"][name]
-        print(f"{name}: {s['claims_holding']} of 7 hold; pass rates "
+        print(f"{name}: {s['claims_holding']} of {len(s['claims'])} hold; pass rates "
               + ", ".join(f"{c['id']} {100 * c['pass_rate']:.0f} %" for c in s["claims"]), file=sys.stderr)
     print(f"wrote {args.out}; most claims holding: {most_claims(record)}")
     return 0

@@ -67,7 +67,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
     substeps = record["substeps_s"]
     best = recording.most_claims(record)
     rows = [(c.id, c.statement, *(_cell(scored[n], c.id) for n in names)) for c in CLAIMS]
-    rows.append(("", "claims holding (pass rate >= 90 %)", *(f"{scored[n]['claims_holding']} of 7" for n in names)))
+    rows.append(("", "claims holding (pass rate >= 90 %)", *(f"{scored[n]['claims_holding']} of {len(CLAIMS)}" for n in names)))
     table = markdown_table(["claim", "statement", *names], rows)
     misses = [c for c in scored[best]["claims"] if not c["holds"]]
     miss_text = "\n".join(
@@ -90,7 +90,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         "claims table at the top gives the same claims (same definitions, protocols and "
         "thresholds, `ppr.fidelity.claims`) decided once on the nominal plant of this run; for "
         "the same preset the number in brackets is that nominal value.\n\n"
-        f"The model with the most claims holding is **{best}** ({scored[best]['claims_holding']} of 7). "
+        f"The model with the most claims holding is **{best}** ({scored[best]['claims_holding']} of {len(CLAIMS)}). "
         "What it still misses, and why:\n\n" + miss_text + "\n"
     )
     data = {

@@ -52,7 +52,7 @@ struct FeedForwardPd {
 impl FeedForwardPd {
     /// The bumps from `plant`'s Coulomb levels, for sample period `period` (s).
     fn new(plant: &Plant, period: f64) -> Self {
-        let volts = plant.resistance / (plant.amplifier_gain * plant.torque_constant);
+        let volts = 1.0 / plant.torque_per_volt();
         let (forward, backward) = plant
             .friction
             .levels()

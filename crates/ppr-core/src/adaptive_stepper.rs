@@ -73,8 +73,16 @@ pub fn check_tolerance(tolerance: f64) -> Result<()> {
     )
 }
 
-/// Whether `friction` is one the adaptive stepper runs (a bristle model or none); otherwise
-/// the error names what it does not run.
+/// Whether the adaptive stepper runs `friction`: the bristle models (uniform or modulated)
+/// and none.
+pub fn runs(friction: &Friction) -> bool {
+    matches!(
+        friction,
+        Friction::None | Friction::LuGre(_) | Friction::ElastoPlastic(_)
+    )
+}
+
+/// [`runs`], or an error naming what the adaptive stepper does not run.
 pub fn check_friction(friction: &Friction) -> Result<()> {
     let refuse = |why: &str| {
         Err(Error::invalid_text(
@@ -88,10 +96,11 @@ pub fn check_friction(friction: &Friction) -> Result<()> {
         ))
     };
     match friction {
-        Friction::None | Friction::LuGre(_) | Friction::ElastoPlastic(_) => Ok(()),
+        f if runs(f) => Ok(()),
         Friction::Coulomb(_) => refuse("Coulomb friction (stick/slip switching)"),
         Friction::StictionSpring(_) => refuse("stiction-spring friction (or \"exact\")"),
         Friction::Gms(_) => refuse("GMS friction"),
+        _ => refuse("this friction model"),
     }
 }
 
@@ -230,7 +239,6 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
         let mut x = self.x;
         let mut h = self.proposal;
         let mut t = 0.0;
-        let mut attempts = 0usize;
         let (mut steps, mut rejected) = (0u64, 0u64);
         let stop = loop {
             let remaining = span - t;
@@ -244,7 +252,6 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             };
             let (next, estimate) = ros2_step(&self.motor, &self.friction, &x, u, step);
             let err = self.scales.error(&x, &next, &estimate);
-            attempts += 1;
             if err <= 1.0 || step <= MIN_STEP || !finite(&next) {
                 x = next;
                 self.friction.after_substep(x[SPEED], step);
@@ -265,7 +272,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
                 rejected += 1;
                 h = (step * (SAFETY / err.sqrt()).clamp(SHRINK, 1.0)).max(MIN_STEP);
             }
-            if attempts.is_multiple_of(SUBSTEP_CHUNK) {
+            if (steps + rejected).is_multiple_of(SUBSTEP_CHUNK as u64) {
                 let work = self.steps + self.rejected + steps + rejected;
                 if work > budget {
                     break Some(HoldStop::OutOfBudget {
@@ -286,9 +293,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
 }
 
 impl<F: BristleFriction> PlantStepper for AdaptiveStepper<F> {
-    /// `advance(u, n)` advances `n` sub-steps' time; the loop calls [`PlantStepper::hold`].
-    const CHUNK: usize = usize::MAX;
-
+    /// Advances `n` sub-steps' time; the loop calls [`PlantStepper::hold`].
     fn advance(&mut self, u: f64, substeps: usize) {
         let _ = self.integrate(u, substeps as f64 * self.substep, u64::MAX, None);
     }

@@ -104,9 +104,7 @@ impl Stepper {
     /// other stepper is itself.
     pub fn resolve(&self, friction: &Friction) -> Stepper {
         match self {
-            Stepper::Auto if adaptive_stepper::check_friction(friction).is_ok() => {
-                Stepper::Adaptive
-            }
+            Stepper::Auto if adaptive_stepper::runs(friction) => Stepper::Adaptive,
             Stepper::Auto => Stepper::FixedStep,
             other => *other,
         }

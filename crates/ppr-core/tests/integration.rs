@@ -397,7 +397,7 @@ fn table_2_ppr_is_bit_identical_to_before_the_pulse_level_law() {
     // and the variable law with a constant level is the same machine
     let constant = ppr_core::controller::VariablePprParams {
         base: PprParams::paper(),
-        pulse_start: 0.1,
+        pulse_start: PprParams::paper().pulse_level,
         pulse_growth: 0.0,
     };
     assert_eq!(

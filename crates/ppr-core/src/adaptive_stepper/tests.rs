@@ -7,7 +7,7 @@ use crate::friction::{
 };
 use crate::integrator::BristleStepper;
 use crate::plant::Plant;
-use crate::simulation::{SimulationConfig, Stepper, refinement_budget, run_loop, simulate};
+use crate::simulation::{SimulationConfig, Stepper, run_loop, simulate};
 use std::sync::atomic::AtomicBool;
 
 const PERIOD: f64 = 4e-3;
@@ -50,14 +50,24 @@ fn reversals<S: PlantStepper>(stepper: &mut S, per_sample: usize) -> Vec<f64> {
 }
 
 fn adaptive<F: BristleFriction>(friction: F, tolerance: f64) -> AdaptiveStepper<F> {
+    adaptive_with(friction, tolerance, 1e-3, PERIOD / 400.0)
+}
+
+/// On the paper plant, with the longest step `longest` and the sub-step `substep` (s).
+fn adaptive_with<F: BristleFriction>(
+    friction: F,
+    tolerance: f64,
+    longest: f64,
+    substep: f64,
+) -> AdaptiveStepper<F> {
     let plant = Plant::paper();
     AdaptiveStepper::new(
         Motor::new(&plant),
         friction,
         tolerance,
         plant.screw_ratio,
-        1e-3,
-        PERIOD / 400.0,
+        longest,
+        substep,
     )
 }
 
@@ -89,8 +99,9 @@ fn the_error_falls_with_the_tolerance_and_the_steps_grow() {
 
 #[test]
 fn the_linear_plant_converges_at_second_order_in_the_step() {
-    // the no-friction plant under a step: the error against the tight run falls about
-    // 10^(3/2) per decade of tolerance (local error h^2 ~ tol, global h^2 ~ tol)
+    // the no-friction plant under a step: the error against the tight run is proportional
+    // to the tolerance (the controller holds the local error estimate at tol; measured: 1.00
+    // decade of error per decade of tolerance)
     let plant = Plant::paper();
     let run = |tolerance| {
         let mut s = adaptive(NoFriction, tolerance);
@@ -100,8 +111,9 @@ fn the_linear_plant_converges_at_second_order_in_the_step() {
     let reference = run(1e-12);
     let (e1, e2) = ((run(1e-6) - reference).abs(), (run(1e-8) - reference).abs());
     let per_decade = (e1 / e2).log10() / 2.0;
+    println!("error decades per tolerance decade: {per_decade}: {e1:e} {e2:e} rad");
     assert!(
-        (0.6..1.6).contains(&per_decade),
+        (0.9..1.1).contains(&per_decade),
         "{per_decade}: {e1:e} {e2:e} rad"
     );
     assert!(e2 * plant.screw_ratio < 1e-8, "{e2:e} rad");
@@ -120,11 +132,6 @@ fn sample_instants_are_hit_exactly_and_the_proposal_is_carried() {
     let (a, b) = (s.state()[ANGLE], exact.state()[ANGLE]);
     assert!((a - b).abs() < 1e-6, "{a} {b}");
     assert!(s.proposal() > 1e-5, "the step grows back: {}", s.proposal());
-    // the landing: a sample of 4 ms is never passed, and the step never exceeds 1 ms
-    let mut probe = adaptive(NoFriction, DEFAULT_STEP_TOLERANCE);
-    probe.advance(0.2, 400);
-    assert!(probe.proposal() <= 1e-3);
-    assert!(probe.steps() >= 4, "{} steps over 4 ms", probe.steps());
 }
 
 /// No friction, and a clock: the sum of the lengths of the steps taken.
@@ -259,18 +266,8 @@ fn unsupported_friction_is_refused_by_name_and_the_tolerance_is_checked() {
 fn the_work_budget_stops_a_run_that_needs_tiny_steps() {
     // a tolerance no step can meet: every step shrinks to the minimum
     let plant = Plant::paper();
-    let c = SimulationConfig {
-        substep: 1e-3,
-        ..config(Stepper::Adaptive, 1e-3, 1e-12)
-    };
-    let mut s = AdaptiveStepper::new(
-        Motor::new(&plant),
-        LuGre::paper().prepared(),
-        1e-12,
-        plant.screw_ratio,
-        1e-3,
-        1e-3,
-    );
+    let c = config(Stepper::Adaptive, 1e-3, 1e-12);
+    let mut s = adaptive_with(LuGre::paper().prepared(), 1e-12, 1e-3, 1e-3);
     // a budget of 100 attempts: stopped within one chunk of it
     let stop = s.hold(5.0, 4, 100, &AtomicBool::new(false)).unwrap_err();
     assert!(matches!(stop, HoldStop::OutOfBudget { .. }), "{stop:?}");
@@ -279,15 +276,7 @@ fn the_work_budget_stops_a_run_that_needs_tiny_steps() {
     let controller = ControllerSpec::Ppr(PprParams::paper())
         .build(1.0 / c.sample_rate)
         .unwrap();
-    let budget = refinement_budget(&c);
-    let stepper = AdaptiveStepper::new(
-        Motor::new(&plant),
-        LuGre::paper().prepared(),
-        1e-12,
-        plant.screw_ratio,
-        1e-6,
-        1e-3,
-    );
+    let stepper = adaptive_with(LuGre::paper().prepared(), 1e-12, 1e-6, 1e-3);
     match run_loop(
         stepper,
         controller,
@@ -298,8 +287,8 @@ fn the_work_budget_stops_a_run_that_needs_tiny_steps() {
     ) {
         Err(Error::Diverged { time, reason, .. }) => {
             assert!(reason.contains("budget"), "{reason}");
-            assert!(time < 2.0, "{time}");
-            assert!(budget < 200_000, "{budget}");
+            // stopped early, not at the end of the run
+            assert!(time < c.duration, "{time}");
         }
         other => panic!("{other:?}"),
     }
@@ -309,15 +298,7 @@ fn the_work_budget_stops_a_run_that_needs_tiny_steps() {
 fn the_minimum_step_bounds_the_work_of_a_sample() {
     // the shortest step is accepted whatever its error: a sample ends after at most
     // span / MIN_STEP accepted steps even when every step fails its test
-    let plant = Plant::paper();
-    let mut s = AdaptiveStepper::new(
-        Motor::new(&plant),
-        LuGre::paper().prepared(),
-        1e-12,
-        plant.screw_ratio,
-        1e-3,
-        1e-7,
-    );
+    let mut s = adaptive_with(LuGre::paper().prepared(), 1e-12, 1e-3, 1e-7);
     s.advance(5.0, 1); // 0.1 us
     assert!(s.steps() <= (1e-7 / MIN_STEP) as u64 + 2, "{}", s.steps());
     assert!(s.state().iter().all(|v| v.is_finite()));

@@ -1,7 +1,7 @@
 //! Parameter paths: the dotted names (`plant.inertia`, `plant.friction.static_forward`,
 //! `controller.kp`, `reference`) of the numeric fields a sweep can set.
 
-use crate::controller::ControllerSpec;
+use crate::controller::{ControllerSpec, PidParams, PprParams};
 use crate::error::{Error, Result};
 use crate::friction::{DwellStiction, Friction, FrictionVariation, Levels, LuGre};
 use crate::plant::Plant;
@@ -67,16 +67,6 @@ const PPR: [&str; 6] = [
     "pulse_level",
     "ramp_slope",
 ];
-const VARIABLE_PPR: [&str; 8] = [
-    "kp",
-    "stick_velocity",
-    "pulse_error_limit",
-    "target_tolerance",
-    "pulse_level",
-    "ramp_slope",
-    "pulse_start",
-    "pulse_growth",
-];
 const IMPULSIVE: [&str; 8] = [
     "kp",
     "kd",
@@ -87,11 +77,10 @@ const IMPULSIVE: [&str; 8] = [
     "model_offset",
     "stop_time",
 ];
-const ANTI_HUNT_PID: [&str; 5] = ["kp", "ki", "kd", "integration_band", "integral_limit"];
-const LUGRE_OBSERVER_PID: [&str; 9] = [
-    "kp",
-    "ki",
-    "kd",
+/// The fields the compensators add to [`PID`] or [`PPR`].
+const VARIABLE_PPR: [&str; 2] = ["pulse_start", "pulse_growth"];
+const ANTI_HUNT_PID: [&str; 2] = ["integration_band", "integral_limit"];
+const LUGRE_OBSERVER_PID: [&str; 6] = [
     "observer_gain",
     "velocity_time_constant",
     "screw_ratio",
@@ -99,7 +88,7 @@ const LUGRE_OBSERVER_PID: [&str; 9] = [
     "torque_constant",
     "resistance",
 ];
-const DITHER_PID: [&str; 5] = ["kp", "ki", "kd", "dither_amplitude", "dither_frequency"];
+const DITHER_PID: [&str; 2] = ["dither_amplitude", "dither_frequency"];
 
 /// The plant, controller and step size of one trial: what the paths address.
 #[derive(Debug, Clone, PartialEq)]
@@ -143,17 +132,18 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
     }
     out.push("plant.sensor.resolution".into());
     out.push("plant.sensor.noise_std".into());
-    let fields: &[&str] = match controller {
-        ControllerSpec::Pid(_) => &PID,
-        ControllerSpec::Ppr(_) => &PPR,
-        ControllerSpec::OpenLoop(_) => &[],
-        ControllerSpec::VariablePpr(_) => &VARIABLE_PPR,
-        ControllerSpec::Impulsive(_) => &IMPULSIVE,
-        ControllerSpec::AntiHuntPid(_) => &ANTI_HUNT_PID,
-        ControllerSpec::LuGreObserverPid(_) => &LUGRE_OBSERVER_PID,
-        ControllerSpec::DitherPid(_) => &DITHER_PID,
+    // (the base controller's fields, the compensator's own)
+    let (base, extra): (&[&str], &[&str]) = match controller {
+        ControllerSpec::Pid(_) => (&PID, &[]),
+        ControllerSpec::Ppr(_) => (&PPR, &[]),
+        ControllerSpec::OpenLoop(_) => (&[], &[]),
+        ControllerSpec::VariablePpr(_) => (&PPR, &VARIABLE_PPR),
+        ControllerSpec::Impulsive(_) => (&IMPULSIVE, &[]),
+        ControllerSpec::AntiHuntPid(_) => (&PID, &ANTI_HUNT_PID),
+        ControllerSpec::LuGreObserverPid(_) => (&PID, &LUGRE_OBSERVER_PID),
+        ControllerSpec::DitherPid(_) => (&PID, &DITHER_PID),
     };
-    out.extend(fields.iter().map(|f| format!("controller.{f}")));
+    out.extend(base.iter().chain(extra).map(|f| format!("controller.{f}")));
     if let ControllerSpec::LuGreObserverPid(_) = controller {
         let nominal = CONTACT.iter().chain(&LEVELS);
         out.extend(nominal.map(|f| format!("controller.friction.{f}")));
@@ -268,6 +258,63 @@ fn friction_slot<'a>(friction: &'a mut Friction, field: &str) -> Option<Slot<'a>
     }
 }
 
+fn pid_slot<'a>(p: &'a mut PidParams, field: &str) -> Option<&'a mut f64> {
+    Some(match field {
+        "kp" => &mut p.kp,
+        "ki" => &mut p.ki,
+        "kd" => &mut p.kd,
+        _ => return None,
+    })
+}
+
+fn ppr_slot<'a>(p: &'a mut PprParams, field: &str) -> Option<&'a mut f64> {
+    Some(match field {
+        "kp" => &mut p.kp,
+        "stick_velocity" => &mut p.stick_velocity,
+        "pulse_error_limit" => &mut p.pulse_error_limit,
+        "target_tolerance" => &mut p.target_tolerance,
+        "pulse_level" => &mut p.pulse_level,
+        "ramp_slope" => &mut p.ramp_slope,
+        _ => return None,
+    })
+}
+
+/// `controller.<field>`: the compensators' own fields, then those of their PID or PPR.
+fn controller_slot<'a>(controller: &'a mut ControllerSpec, field: &str) -> Option<&'a mut f64> {
+    Some(match (controller, field) {
+        (ControllerSpec::Pid(p), f) => return pid_slot(p, f),
+        (ControllerSpec::Ppr(p), f) => return ppr_slot(p, f),
+        (ControllerSpec::OpenLoop(_), _) => return None,
+        (ControllerSpec::VariablePpr(p), "pulse_start") => &mut p.pulse_start,
+        (ControllerSpec::VariablePpr(p), "pulse_growth") => &mut p.pulse_growth,
+        (ControllerSpec::VariablePpr(p), f) => return ppr_slot(&mut p.base, f),
+        (ControllerSpec::Impulsive(p), "kp") => &mut p.kp,
+        (ControllerSpec::Impulsive(p), "kd") => &mut p.kd,
+        (ControllerSpec::Impulsive(p), "switch_error") => &mut p.switch_error,
+        (ControllerSpec::Impulsive(p), "tolerance") => &mut p.tolerance,
+        (ControllerSpec::Impulsive(p), "pulse_height") => &mut p.pulse_height,
+        (ControllerSpec::Impulsive(p), "model_gain") => &mut p.model_gain,
+        (ControllerSpec::Impulsive(p), "model_offset") => &mut p.model_offset,
+        (ControllerSpec::Impulsive(p), "stop_time") => &mut p.stop_time,
+        (ControllerSpec::Impulsive(_), _) => return None,
+        (ControllerSpec::AntiHuntPid(p), "integration_band") => &mut p.integration_band,
+        (ControllerSpec::AntiHuntPid(p), "integral_limit") => &mut p.integral_limit,
+        (ControllerSpec::AntiHuntPid(p), f) => return pid_slot(&mut p.pid, f),
+        (ControllerSpec::LuGreObserverPid(p), "observer_gain") => &mut p.observer_gain,
+        (ControllerSpec::LuGreObserverPid(p), "velocity_time_constant") => {
+            &mut p.velocity_time_constant
+        }
+        (ControllerSpec::LuGreObserverPid(p), "screw_ratio") => &mut p.screw_ratio,
+        (ControllerSpec::LuGreObserverPid(p), "amplifier_gain") => &mut p.amplifier_gain,
+        (ControllerSpec::LuGreObserverPid(p), "torque_constant") => &mut p.torque_constant,
+        (ControllerSpec::LuGreObserverPid(p), "resistance") => &mut p.resistance,
+        (ControllerSpec::LuGreObserverPid(p), f) => return pid_slot(&mut p.pid, f),
+        (ControllerSpec::DitherPid(p), "dither_amplitude") => &mut p.dither_amplitude,
+        (ControllerSpec::DitherPid(p), "dither_frequency") => &mut p.dither_frequency,
+        (ControllerSpec::DitherPid(p), f) => return pid_slot(&mut p.pid, f),
+    })
+}
+
 fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
     if path == "reference" {
         return Some(Slot::Real(&mut target.reference));
@@ -279,55 +326,7 @@ fn slot<'a>(target: &'a mut Target, path: &str) -> Option<Slot<'a>> {
                 _ => None,
             };
         }
-        return Some(Slot::Real(match (&mut target.controller, field) {
-            (ControllerSpec::Pid(p), "kp") => &mut p.kp,
-            (ControllerSpec::Pid(p), "ki") => &mut p.ki,
-            (ControllerSpec::Pid(p), "kd") => &mut p.kd,
-            (ControllerSpec::Ppr(p), "kp") => &mut p.kp,
-            (ControllerSpec::Ppr(p), "stick_velocity") => &mut p.stick_velocity,
-            (ControllerSpec::Ppr(p), "pulse_error_limit") => &mut p.pulse_error_limit,
-            (ControllerSpec::Ppr(p), "target_tolerance") => &mut p.target_tolerance,
-            (ControllerSpec::Ppr(p), "pulse_level") => &mut p.pulse_level,
-            (ControllerSpec::Ppr(p), "ramp_slope") => &mut p.ramp_slope,
-            (ControllerSpec::VariablePpr(p), "kp") => &mut p.base.kp,
-            (ControllerSpec::VariablePpr(p), "stick_velocity") => &mut p.base.stick_velocity,
-            (ControllerSpec::VariablePpr(p), "pulse_error_limit") => &mut p.base.pulse_error_limit,
-            (ControllerSpec::VariablePpr(p), "target_tolerance") => &mut p.base.target_tolerance,
-            (ControllerSpec::VariablePpr(p), "pulse_level") => &mut p.base.pulse_level,
-            (ControllerSpec::VariablePpr(p), "ramp_slope") => &mut p.base.ramp_slope,
-            (ControllerSpec::VariablePpr(p), "pulse_start") => &mut p.pulse_start,
-            (ControllerSpec::VariablePpr(p), "pulse_growth") => &mut p.pulse_growth,
-            (ControllerSpec::Impulsive(p), "kp") => &mut p.kp,
-            (ControllerSpec::Impulsive(p), "kd") => &mut p.kd,
-            (ControllerSpec::Impulsive(p), "switch_error") => &mut p.switch_error,
-            (ControllerSpec::Impulsive(p), "tolerance") => &mut p.tolerance,
-            (ControllerSpec::Impulsive(p), "pulse_height") => &mut p.pulse_height,
-            (ControllerSpec::Impulsive(p), "model_gain") => &mut p.model_gain,
-            (ControllerSpec::Impulsive(p), "model_offset") => &mut p.model_offset,
-            (ControllerSpec::Impulsive(p), "stop_time") => &mut p.stop_time,
-            (ControllerSpec::AntiHuntPid(p), "kp") => &mut p.pid.kp,
-            (ControllerSpec::AntiHuntPid(p), "ki") => &mut p.pid.ki,
-            (ControllerSpec::AntiHuntPid(p), "kd") => &mut p.pid.kd,
-            (ControllerSpec::AntiHuntPid(p), "integration_band") => &mut p.integration_band,
-            (ControllerSpec::AntiHuntPid(p), "integral_limit") => &mut p.integral_limit,
-            (ControllerSpec::LuGreObserverPid(p), "kp") => &mut p.pid.kp,
-            (ControllerSpec::LuGreObserverPid(p), "ki") => &mut p.pid.ki,
-            (ControllerSpec::LuGreObserverPid(p), "kd") => &mut p.pid.kd,
-            (ControllerSpec::LuGreObserverPid(p), "observer_gain") => &mut p.observer_gain,
-            (ControllerSpec::LuGreObserverPid(p), "velocity_time_constant") => {
-                &mut p.velocity_time_constant
-            }
-            (ControllerSpec::LuGreObserverPid(p), "screw_ratio") => &mut p.screw_ratio,
-            (ControllerSpec::LuGreObserverPid(p), "amplifier_gain") => &mut p.amplifier_gain,
-            (ControllerSpec::LuGreObserverPid(p), "torque_constant") => &mut p.torque_constant,
-            (ControllerSpec::LuGreObserverPid(p), "resistance") => &mut p.resistance,
-            (ControllerSpec::DitherPid(p), "kp") => &mut p.pid.kp,
-            (ControllerSpec::DitherPid(p), "ki") => &mut p.pid.ki,
-            (ControllerSpec::DitherPid(p), "kd") => &mut p.pid.kd,
-            (ControllerSpec::DitherPid(p), "dither_amplitude") => &mut p.dither_amplitude,
-            (ControllerSpec::DitherPid(p), "dither_frequency") => &mut p.dither_frequency,
-            _ => return None,
-        }));
+        return controller_slot(&mut target.controller, field).map(Slot::Real);
     }
     let field = path.strip_prefix("plant.")?;
     if let Some(rest) = field.strip_prefix("friction.") {

@@ -3,7 +3,7 @@
 use super::{SweepSpec, Target, check_target, paths, trial_sensor_seed};
 use crate::batch::{LANES, Lane, simulate_batch};
 use crate::error::{Error, Result};
-use crate::metrics::{StepMetrics, step_metrics};
+use crate::metrics::StepMetrics;
 use crate::simulation::{SimulationConfig, simulate_cancellable};
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
@@ -269,15 +269,7 @@ fn finish_trial(spec: &SweepSpec, trial: Prepared, run: Result<Trajectory>) -> R
             });
         }
     };
-    let metrics = step_metrics(
-        &trajectory.time,
-        &trajectory.reference,
-        &trajectory.position,
-        &trajectory.measured,
-        &trajectory.region,
-        spec.tolerance,
-        spec.stuck_band,
-    )?;
+    let metrics = trajectory.step_metrics(spec.tolerance, spec.stuck_band)?;
     Ok(Row {
         status: STATUS_OK,
         values: trial.numbers,

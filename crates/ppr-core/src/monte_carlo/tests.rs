@@ -299,16 +299,7 @@ fn exact_stepper_tables_are_bit_identical_and_count_capped_samples() {
         let k = trial as usize;
         assert!(alone.capped_samples > 0);
         assert_eq!(u64::from(one.capped_samples[k]), alone.capped_samples);
-        let m = crate::metrics::step_metrics(
-            &alone.time,
-            &alone.reference,
-            &alone.position,
-            &alone.measured,
-            &alone.region,
-            s.tolerance,
-            s.stuck_band,
-        )
-        .unwrap();
+        let m = alone.step_metrics(s.tolerance, s.stuck_band).unwrap();
         assert_eq!(one.final_error[k].to_bits(), m.final_error.to_bits());
         assert_eq!(one.peak[k].to_bits(), m.peak.to_bits());
     }

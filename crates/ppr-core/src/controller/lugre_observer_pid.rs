@@ -66,18 +66,7 @@ impl LuGreObserverPidParams {
                 "a uniform LuGre model (variation and dwell None)",
             ));
         }
-        self.friction.validate().map_err(|e| match e {
-            Error::InvalidParameter {
-                name,
-                value,
-                allowed,
-            } => Error::InvalidParameter {
-                name: name.replace("plant.friction.", "controller.friction."),
-                value,
-                allowed,
-            },
-            other => other,
-        })?;
+        self.friction.validate_as("controller.friction")?;
         positive("controller.screw_ratio", self.screw_ratio, "mm/rad")?;
         positive("controller.amplifier_gain", self.amplifier_gain, "(-)")?;
         positive("controller.torque_constant", self.torque_constant, "N m/A")?;

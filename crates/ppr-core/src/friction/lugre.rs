@@ -13,9 +13,14 @@ pub const MAX_STIFFNESS: f64 = 1e5;
 /// Checks a contact stiffness pair `K_s` (forward, backward), N m/rad, against
 /// `(0, MAX_STIFFNESS]`; the error names `plant.friction.stiffness_<side>`.
 pub(crate) fn validate_stiffness(forward: f64, backward: f64) -> Result<()> {
+    validate_stiffness_as("plant.friction", forward, backward)
+}
+
+/// [`validate_stiffness`] with the fields named `<owner>.stiffness_<side>`.
+fn validate_stiffness_as(owner: &str, forward: f64, backward: f64) -> Result<()> {
     for (side, k) in [("forward", forward), ("backward", backward)] {
         within(
-            &format!("plant.friction.stiffness_{side}"),
+            &format!("{owner}.stiffness_{side}"),
             k,
             f64::MIN_POSITIVE,
             MAX_STIFFNESS,
@@ -74,28 +79,34 @@ impl LuGre {
         }
     }
 
-    /// Checks every field.
+    /// Checks every field (named `plant.friction.<field>`).
     pub fn validate(&self) -> Result<()> {
-        validate_stiffness(self.stiffness_forward, self.stiffness_backward)?;
-        self.levels.validate("plant.friction")?;
+        self.validate_as("plant.friction")
+    }
+
+    /// [`LuGre::validate`] with the fields named `<owner>.<field>` (a controller's nominal
+    /// model: `controller.friction`).
+    pub fn validate_as(&self, owner: &str) -> Result<()> {
+        validate_stiffness_as(owner, self.stiffness_forward, self.stiffness_backward)?;
+        self.levels.validate(owner)?;
         positive(
-            "plant.friction.stribeck_velocity",
+            &format!("{owner}.stribeck_velocity"),
             self.stribeck_velocity,
             "rad/s",
         )?;
         non_negative(
-            "plant.friction.bristle_damping",
+            &format!("{owner}.bristle_damping"),
             self.bristle_damping,
             "N m s/rad",
         )?;
-        non_negative("plant.friction.viscous", self.viscous, "N m s/rad")?;
+        non_negative(&format!("{owner}.viscous"), self.viscous, "N m s/rad")?;
         if let Some(v) = &self.variation {
-            v.validate("plant.friction.variation")?;
+            v.validate(&format!("{owner}.variation"))?;
             let bound = 1.0 + v.stiffness_amplitude * (2.0 * v.modes as f64).sqrt();
             let stiffest = self.stiffness_forward.max(self.stiffness_backward) * bound;
             if stiffest > MAX_STIFFNESS {
                 return Err(crate::Error::invalid(
-                    "plant.friction.variation.stiffness_amplitude",
+                    format!("{owner}.variation.stiffness_amplitude"),
                     v.stiffness_amplitude,
                     format!(
                         "small enough that the stiffest contact the variation can produce, \
@@ -105,22 +116,16 @@ impl LuGre {
             }
         }
         if let Some(d) = &self.dwell {
-            d.validate("plant.friction.dwell")?;
+            d.validate(&format!("{owner}.dwell"))?;
         }
         if self.levels.coulomb_forward <= 0.0 || self.levels.coulomb_backward <= 0.0 {
-            let (name, value) = if self.levels.coulomb_forward <= 0.0 {
-                (
-                    "plant.friction.coulomb_forward",
-                    self.levels.coulomb_forward,
-                )
+            let (side, value) = if self.levels.coulomb_forward <= 0.0 {
+                ("forward", self.levels.coulomb_forward)
             } else {
-                (
-                    "plant.friction.coulomb_backward",
-                    self.levels.coulomb_backward,
-                )
+                ("backward", self.levels.coulomb_backward)
             };
             return Err(crate::Error::invalid(
-                name,
+                format!("{owner}.coulomb_{side}"),
                 value,
                 "> 0 N m for LuGre (g(v) divides dz/dt; use friction=None for no friction)",
             ));

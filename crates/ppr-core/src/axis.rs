@@ -4,7 +4,7 @@
 //! [`Axis`] is the plant side of [`crate::simulation::run_loop`] without the controller: the
 //! same stepper dispatch (`simulation::with_stepper`), the same zero-order hold
 //! (voltage limit, computation delay), the same hold of a sample
-//! (`simulation::hold_sample`, its refinement budget and cancel checks) and the same
+//! (`PlantStepper::hold`, its refinement budget and cancel checks) and the same
 //! seeded sensor. A loop
 //!
 //! ```
@@ -31,7 +31,7 @@ use crate::plant::Plant;
 use crate::sensor::SensorReader;
 use crate::simulation::{
     ABSURD, Cancel, HoldStop, SimulationConfig, WithStepper, ZeroOrderHold, budget_for, diverged,
-    hold_sample, out_of_budget, runaway, with_stepper,
+    out_of_budget, runaway, with_stepper,
 };
 use std::sync::atomic::AtomicBool;
 
@@ -58,7 +58,7 @@ impl<S: PlantStepper + Send + Sync> SampleStepper for S {
         budget: u64,
         cancel: &dyn Cancel,
     ) -> std::result::Result<(), HoldStop> {
-        hold_sample(self, u, substeps, budget, cancel)
+        PlantStepper::hold(self, u, substeps, budget, cancel)
     }
     fn observe(&self, u: f64) -> Observation {
         PlantStepper::observe(self, u)

@@ -510,7 +510,7 @@ pub(crate) fn budget_for(substeps: u64) -> u64 {
 /// advanced in chunks of at most [`PlantStepper::CHUNK`] sub-steps; after each the loop
 /// asks `cancel` and checks the refinement budget ([`refinement_budget`]), and every sample
 /// checks that the state and voltage are finite and not absurd ([`ABSURD`]). That hold is
-/// `hold_sample`, shared with [`crate::axis::Axis`], which steps the same plant sample by
+/// [`PlantStepper::hold`], shared with [`crate::axis::Axis`], which steps the same plant sample by
 /// sample from the caller's loop.
 pub fn run_loop<S: PlantStepper, C: Controller>(
     mut stepper: S,
@@ -530,7 +530,7 @@ pub fn run_loop<S: PlantStepper, C: Controller>(
         }
         let u = side.sample(k, stepper.observe(side.applied))?;
         if k < intervals
-            && let Err(stop) = hold_sample(&mut stepper, u, substeps, budget, cancel)
+            && let Err(stop) = stepper.hold(u, substeps, budget, cancel)
         {
             return Err(match stop {
                 HoldStop::Cancelled => Error::Cancelled,
@@ -547,7 +547,7 @@ pub fn run_loop<S: PlantStepper, C: Controller>(
     Ok(out)
 }
 
-/// Why [`hold_sample`] stopped before the end of the sample.
+/// Why [`PlantStepper::hold`] stopped before the end of the sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum HoldStop {
     /// `cancel` said so.
@@ -557,21 +557,6 @@ pub enum HoldStop {
         /// Sub-steps of the sample done, of `substeps`.
         done: usize,
     },
-}
-
-/// Holds voltage `u` (V) over one sample interval of `substeps` sub-steps
-/// ([`PlantStepper::hold`]: in chunks, checking the work against `budget`, a total for the
-/// run so far, and asking `cancel`). [`run_loop`] and [`crate::axis::Axis`] both advance the
-/// plant with it.
-#[inline(always)]
-pub(crate) fn hold_sample<S: PlantStepper>(
-    stepper: &mut S,
-    u: f64,
-    substeps: usize,
-    budget: u64,
-    cancel: &dyn Cancel,
-) -> std::result::Result<(), HoldStop> {
-    stepper.hold(u, substeps, budget, cancel)
 }
 
 /// What of `values` (name, value, whether bounded by [`ABSURD`] or only required finite) ran

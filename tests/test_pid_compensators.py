@@ -277,3 +277,12 @@ def test_sweeps_are_bit_identical_for_any_threads_and_chunks(controller):
     one = sweep.run(trials=11, threads=1).data
     for other in (sweep.run(trials=11, threads=2).data, sweep.run(trials=11, threads=2, chunk_size=3).data):
         assert one.tobytes() == other.tobytes()
+
+
+def test_the_observers_nominal_plant_is_table_1():
+    # its defaults are typed in (the controllers layer cannot import the plant's): they must
+    # stay the paper preset's
+    c, plant = ppr.LuGreObserverPID(kp=1.0), ppr.Plant.paper()
+    for name in ("screw_ratio", "amplifier_gain", "torque_constant", "resistance"):
+        assert getattr(c, name) == getattr(plant, name), name
+    assert c.friction == plant.friction

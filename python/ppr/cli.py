@@ -15,7 +15,7 @@ from .controllers import PID, PPR
 from .errors import InvalidParameter, SweepChunkFailed
 from .monte_carlo.config import CONTROLLER
 from .files import WriteError, atomic_write, check_writable, spare_path
-from .simulation import SIGNALS, SimulationResult, simulate
+from .simulation import SIGNALS, STEPPERS, SimulationResult, simulate
 
 if TYPE_CHECKING:  # pragma: no cover
     from .monte_carlo import SweepResult
@@ -87,7 +87,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="controller sample rate, Hz (default: 250)")
     sim.add_argument("--substep", type=float, default=10e-6, metavar="S",
                      help="integrator sub-step, s, 1e-6 to 1e-3 (default: 1e-5)")
-    sim.add_argument("--stepper", choices=["auto", "fixed", "exact", "split", "adaptive"],
+    sim.add_argument("--stepper", choices=STEPPERS,
                      default="auto",
                      help="plant stepper: auto (adaptive for lugre, elastoplastic or none "
                      "friction, fixed for the others), fixed sub-step (ROS2), exact (matrix exponentials and "
@@ -134,7 +134,7 @@ def _parser() -> argparse.ArgumentParser:
                      ".parquet (needs pyarrow); checked before the run; if FILE cannot be written "
                      "after it, the rows go to a new file in the system temp folder, named in the "
                      "error (exit code 1)")
-    swp.add_argument("--stepper", choices=["auto", "fixed", "exact", "split", "adaptive"],
+    swp.add_argument("--stepper", choices=STEPPERS,
                      help="plant stepper of every trial: auto (adaptive where it runs the "
                      "friction model, else fixed), fixed sub-step, exact (stiction_spring "
                      "or none friction only) or split (LuGre or none, within its stability "

@@ -22,7 +22,10 @@ from .plant import Plant
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-__all__ = ["simulate", "SimulationResult", "StepMetrics", "SIGNALS"]
+__all__ = ["simulate", "SimulationResult", "StepMetrics", "SIGNALS", "STEPPERS"]
+
+#: The names of the plant steppers (``stepper=``), the default first; the core checks them.
+STEPPERS: tuple[str, ...] = ("auto", "fixed", "exact", "split", "adaptive")
 
 #: Per-sample signals of a :class:`SimulationResult`, with units.
 SIGNALS: dict[str, str] = {

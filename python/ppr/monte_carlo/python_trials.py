@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import InvalidParameter, SimulationDiverged
 from ..simulation import simulate
 from . import paths as _paths
-from .result import DIAGNOSTICS, METRICS, _metrics_row
+from .result import _INT_COLUMNS, DIAGNOSTICS, METRICS, _metrics_row
 
 if TYPE_CHECKING:  # pragma: no cover
     from .spec import MonteCarlo
@@ -32,7 +32,6 @@ __all__ = ["run_python_chunk", "raised_by_trial", "workers", "pool", "check_pick
 #: The note a failing trial adds to the exception it raises (followed by the trial index).
 TRIAL_NOTE = "raised in sweep trial "
 _CONTROLLER_NOTE = "raised by the controller at sample "
-_COUNTS = ("pulse_count", "ramp_count", "region_0", "region_1", "region_2", "region_3")
 
 
 def _from_controller(exc: BaseException) -> bool:
@@ -67,8 +66,7 @@ def _row(spec: "MonteCarlo", trial: int) -> tuple[int, list[float], dict[str, fl
         if _from_controller(exc):
             raise
         return (3 if isinstance(exc, SimulationDiverged) else 1), numbers, None
-    m = result.step_metrics(spec.tolerance, spec.stuck_band)
-    return 0, numbers, {**_metrics_row(m), "capped_samples": result.capped_samples}
+    return 0, numbers, _metrics_row(result, spec)
 
 
 def run_python_chunk(spec: "MonteCarlo", start: int, stop: int) -> dict[str, np.ndarray]:
@@ -87,7 +85,7 @@ def run_python_chunk(spec: "MonteCarlo", start: int, stop: int) -> dict[str, np.
     for path in spec.columns:
         out[path] = np.empty(n)
     for name in METRICS:
-        out[name] = np.zeros(n, dtype=np.uint32) if name in _COUNTS else np.full(n, np.nan)
+        out[name] = np.zeros(n, dtype=np.uint32) if name in _INT_COLUMNS else np.full(n, np.nan)
     for name in DIAGNOSTICS:
         out[name] = np.zeros(n, dtype=np.uint32)
     for j, trial in enumerate(range(start, stop)):

@@ -249,8 +249,7 @@ class SweepResult:
                           sample_rate=spec.sample_rate, substep=spec.substep, seed=seed,
                           stepper=spec.stepper, step_tolerance=spec.step_tolerance)
         if row is not None:
-            m = result.step_metrics(spec.tolerance, spec.stuck_band)
-            got = {**_metrics_row(m), "capped_samples": result.capped_samples}
+            got = _metrics_row(result, spec)
             names = [k for k in (*METRICS, *DIAGNOSTICS) if k in row.dtype.names]
             same = all(_same(got[k], row[k]) for k in names)
             if not same:
@@ -288,10 +287,13 @@ def csv_text(data: np.ndarray) -> str:
     return buffer.getvalue()
 
 
-def _metrics_row(m: Any) -> dict[str, float]:
+def _metrics_row(result: Any, spec: Any) -> dict[str, float]:
+    """A sweep row's metrics and diagnostics of ``result`` (a run of ``spec``'s trial)."""
+    m = result.step_metrics(spec.tolerance, spec.stuck_band)
     out = {k: getattr(m, k) for k in METRICS if not k.startswith("region_")}
     for j in range(4):
         out[f"region_{j}"] = m.region_samples[j]
+    out.update({k: getattr(result, k) for k in DIAGNOSTICS})
     return out
 
 

@@ -17,6 +17,7 @@ from .._core import (
 from ..controllers import PID, PPR, AnyController, OpenLoop, is_builtin, python_controller
 from ..errors import InvalidParameter
 from ..plant import Plant
+from ..simulation import STEPPERS
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -163,8 +164,9 @@ class MonteCarlo:
             _number("stuck_band.low", band[0], "a finite number >= 0 (mm)", lambda v: v >= 0),
             _number("stuck_band.high", band[1], "a finite number >= stuck_band.low (mm)", lambda v: True)))
         if not isinstance(self.stepper, str):  # its value and friction model: the core's check
-            raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be \"auto\", \"fixed\", \"exact\", \"split\" or \"adaptive\"",
-                                   "stepper", repr(self.stepper), '"auto", "fixed", "exact", "split" or "adaptive"')
+            allowed = ", ".join(f'"{s}"' for s in STEPPERS[:-1]) + f' or "{STEPPERS[-1]}"'
+            raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be {allowed}",
+                                   "stepper", repr(self.stepper), allowed)
         _sweep_validate(self._core_args())
 
     def __hash__(self) -> int:

@@ -54,9 +54,11 @@ def test_every_claim_holds_on_evidence_made_to_meet_it_with_zero_margin():
     ("C2", dict(ppr=rows([0.3] * 6, [0.5] * 6, overshoot_abs=[1e-3] * 5 + [1.6e-3]))),
     ("C3", dict(pid=rows([1.5] * 6, [12, 20, 30, 0, 9, 70], [0.4, 0.4, 0, 0, 0, 0]))),   # 3 of 6 in band
     ("C3", dict(pid=rows([1.5] * 6, [12, 20, 30, 15, 4, 40], [0.4, 0.4, 0, 0, 0, 0]))),  # -0.1 mm below 5 %
-    ("C4", dict(pid=rows([1.5, 1.6, 0.5, 0.4, 0.9, 1.7], [12, 20, 30, 0, 15, 40], [0.4, 0.4, 0, 0, 0, 0]))),
-    ("C4", dict(pid=rows([1.5, 1.6, 1.8, 1.2, 2.0, 2.6], [12, 20, 30, 0, 15, 40], [0.4, 0.4, 0, 0, 0, 0]))),
-    ("C4", dict(pid=rows([1.5, 1.6, 1.8, 1.2, 2.0, math.nan], [12, 20, 30, 0, 15, 40], [0.4, 0.4, 0, 0, 0, 0]))),
+    # C4: the median PID settling time below 1.0 s, above 2.5 s, "never" (3 of 6 never settle)
+    ("C4", dict(pid=rows([0.5, 0.6, 0.5, 0.4, 0.9, 1.7], [12, 20, 30, 0, 15, 40], [0.4, 0.4, 0, 0, 0, 0]))),
+    ("C4", dict(pid=rows([2.6, 2.7, 1.8, 1.2, 2.8, 2.9], [12, 20, 30, 0, 15, 40], [0.4, 0.4, 0, 0, 0, 0]))),
+    ("C4", dict(pid=rows([1.5, math.nan, 1.8, math.nan, 2.0, math.nan], [12, 20, 30, 0, 15, 40],
+                         [0.4, 0.4, 0, 0, 0, 0]))),
     ("C5", dict(pid=rows([1.5, 1.6, 1.8, 1.2, 2.0, 1.7], [12, 20, 30, 0, 15, 40], [0.4, 0.29, 0, 0, 0, 0]))),
     ("C6", dict(loading=(Loading(1, 4.6e-3, 0.43, 0.44), Loading(-1, 5e-3, 0.66, 0.67)))),
     ("C6", dict(loading=(Loading(1, 4e-3, 0.43, 0.44), Loading(-1, 4.4e-3, 0.66, 0.67)))),
@@ -223,12 +225,14 @@ def test_neighbourhood_is_reproducible_and_within_the_spread():
 
 def test_robust_claims_are_pass_rates_independent_of_threads():
     plant = spring_plant()
-    kw = dict(points=3, substeps=(50e-6, 25e-6), claims=[by_id("C6")])
+    kw = dict(points=3, tables=2, substeps=(50e-6, 25e-6), claims=[by_id("C6")])
     one = robust_claims(plant, threads=1, **kw)
     two = robust_claims(plant, threads=2, **kw)
     s1, s2 = one.score("C6"), two.score("C6")
     assert np.array_equal(s1.numbers, s2.numbers) and s1.pass_rate == s2.pass_rate
-    assert len(s1.numbers) == 6
+    # one per draw: 3 points x 2 sub-steps x 2 tables, identical tables (no random friction)
+    assert len(s1.numbers) == 12 and not one.stochastic
+    assert np.array_equal(s1.numbers[0::2], s1.numbers[1::2])
     # the stiction spring's presliding is the elastic range: inside C6's bands everywhere
     assert s1.pass_rate == 1.0 and s1.holds and one.holding == 1
     assert one.to_json()["claims"][0]["pass_rate"] == 1.0

@@ -14,6 +14,7 @@ import pytest
 from ppr import presets
 from ppr.fidelity import recording
 from ppr.fidelity.claims import CLAIMS, ClaimValue
+from ppr.fidelity.robust import stochastic
 from ppr.fidelity.rescore import main as rescore_main
 from ppr.report.fidelity_section import fidelity_section
 
@@ -28,6 +29,7 @@ def test_the_recording_is_package_data_and_scores_every_preset(record):
     assert json.loads(path.read_text()) == record
     assert set(record["presets"]) == set(presets.names())
     assert record["points"] == recording.POINTS and record["substeps_s"] == list(recording.SUBSTEPS)
+    assert record["tables"] == recording.TABLES
     scored = datetime.datetime.fromisoformat(record["scored_utc"])
     assert scored.utcoffset() == datetime.timedelta(0)
     assert record["ppr_version"]
@@ -39,7 +41,12 @@ def test_the_recording_is_package_data_and_scores_every_preset(record):
             assert c["holds"] == (c["pass_rate"] >= record["hold_rate"]), (name, c)
         assert entry["claims_holding"] == sum(c["holds"] for c in claims)
         assert entry["mean_pass_rate"] == pytest.approx(np.mean([c["pass_rate"] for c in claims]))
-        assert entry["points"] == record["points"]
+        assert entry["points"] == record["points"] and entry["tables"] == record["tables"]
+        assert entry["stochastic"] == stochastic(presets.get(name)), name
+        for c, spec in zip(claims, CLAIMS):  # per-table rates over the draws, population over points
+            draws = record["points"] * len(record["substeps_s"])
+            assert c["unit_of_rate"] == spec.unit_of_rate, (name, c["id"])
+            assert c["rate_over"] == draws * (record["tables"] if spec.pooled is None else 1), (name, c["id"])
 
 
 def test_the_packaged_recording_describes_this_code(record):
@@ -83,9 +90,17 @@ def test_the_claims_fingerprint_follows_a_threshold_and_a_statement(monkeypatch)
     threshold = recording.claims_fingerprint()
     monkeypatch.setattr(recording, "CLAIMS", (dataclasses.replace(c1, statement="other"), *CLAIMS[1:]))
     statement = recording.claims_fingerprint()
+
+    def median_within_3_s(tables):  # C4's population decision with 3.0 s instead of 2.5 s
+        m = float(np.median([r.settling_time for ev in tables for r in ev.pid]))
+        return ClaimValue(m, 1.0 <= m <= 3.0, 0.0, "")
+
+    c4 = dataclasses.replace(CLAIMS[3], pooled=median_within_3_s)
+    monkeypatch.setattr(recording, "CLAIMS", (*CLAIMS[:3], c4, *CLAIMS[4:]))
+    pooled = recording.claims_fingerprint()
     monkeypatch.setattr(recording, "CLAIMS", CLAIMS)
     assert recording.claims_fingerprint() == before
-    assert len({before, threshold, statement}) == 3
+    assert len({before, threshold, statement, pooled}) == 4
 
 
 def test_the_report_reads_the_recording_and_says_from_which_version_and_date(record):
@@ -117,7 +132,9 @@ def test_rescore_computes_the_scores_in_this_run(record, monkeypatch):
     # the nominal evaluation (first sub-step, calibrated parameters) is the recorded one
     recorded = record["presets"]["paper"]["claims"]
     assert [(c["number"], c["detail"]) for c in fresh] == [(c["number"], c["detail"]) for c in recorded]
-    assert all(c["pass_rate"] in (0.0, 0.5, 1.0) for c in fresh)  # 1 point x 2 sub-steps
+    # 1 point x 1 sub-step x 8 tables, all alike: `paper` has no random friction
+    assert section.data["tables"] == recording.TABLES and not section.data["presets"]["paper"]["stochastic"]
+    assert all(c["pass_rate"] in (0.0, 1.0) for c in fresh)
 
 
 def test_the_rescore_command_writes_a_recording_and_keeps_the_other_presets(tmp_path, capsys):
@@ -136,3 +153,5 @@ def test_the_rescore_command_writes_a_recording_and_keeps_the_other_presets(tmp_
     assert "wrote" in capsys.readouterr().out
     with pytest.raises(SystemExit):  # other points than the kept scores
         rescore_main(["--points", "2", "--only", "paper", "--out", str(out)])
+    with pytest.raises(SystemExit):  # other tables than the kept scores
+        rescore_main(["--points", "1", "--tables", "2", "--only", "paper", "--out", str(out)])

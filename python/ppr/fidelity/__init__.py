@@ -4,17 +4,19 @@
 * :mod:`.experiments` - the simulated evidence they are decided on;
 * :mod:`.targets` - calibration targets (presliding, breakaway, pulse, step metric, claim);
 * :func:`calibrate` - fit parameters to targets by differential evolution;
-* :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and two sub-steps.
+* :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and stochastic tables;
+* :data:`COMPARED_PRESET` - the preset the report's fidelity section sets beside ``paper``.
 """
 
 from .calibration import CalibrationResult, TargetResidual, calibrate, evaluate_targets, with_values
 from .claims import CLAIMS, ClaimSpec, ClaimValue
 from .experiments import Evidence, gather
+from .recording import COMPARED_PRESET
 from .robust import HOLD_RATE, ClaimScore, RobustClaims, neighbourhood, robust_claims
 from .targets import (CLAIM_TARGETS, Breakaway, ClaimMargin, Presliding, PulseDisplacement,
                       StepMetric, Target)
 
-__all__ = ["calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets", "with_values",
+__all__ = ["COMPARED_PRESET", "calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets", "with_values",
            "CLAIMS", "ClaimSpec", "ClaimValue", "Evidence", "gather", "HOLD_RATE", "ClaimScore",
            "RobustClaims", "neighbourhood", "robust_claims", "CLAIM_TARGETS", "Breakaway",
            "ClaimMargin", "Presliding", "PulseDisplacement", "StepMetric", "Target"]

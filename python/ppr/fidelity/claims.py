@@ -12,16 +12,27 @@ Thresholds (issue 6; the paper's figures in brackets):
 * C2 PPR overshoot <= 1.5 um on all six.
 * C3 the best PID (1, 10, 0.003) overshoots 10-60 % on at least 4 of 6, and at least 5 % on
   the four larger steps (+-0.1, +-0.2 mm) (Figs. 14-15).
-* C4 that PID settles (1 um) in 1.0-2.5 s on at least 4 of 6, all within 2.5 s, and its median
-  settling time is at least twice PPR's worst (the paper: 1.5-2 s against PPR's 0.5 s).
+* C4 that PID's median settling time (1 um, of the six steps) is in 1.0-2.5 s and at least
+  twice PPR's worst (the paper: "about 1.5-2 s" against PPR's 0.5 s).
 * C5 that PID shows long-lasting 2-3 um errors: stuck periods (no count change, measured
   ``|e|`` in 1.5-4 um) of at least 0.3 s on at least 2 of 6 (Sec. 4).
 * C6 presliding at the friction peak under Fig. 12's loading (about 0.065 N m/s) of 3.5-4.5 um
   forward and 4.5-6 um backward, the peak reaching at least 0.9 ``T_s`` on each side.
 * C7 a single 0.1 V, 4 ms pulse from rest moves the table 1-6 um in each direction, and
-  identical pulses at different positions give visibly different displacements: every
-  measured pulse in 1-6 um, and the largest and smallest differ by at least 1 um (one count of
-  the sensor) in each direction (Figs. 9-11).
+  identical pulses at different positions give visibly different displacements: in each
+  direction the 5th-95th percentile range of the measured pulses (empirical percentiles: on
+  one table's 8 pulses the smallest and the largest) lies in 1-6 um and is at least 1 um wide
+  (one count of the sensor) (Figs. 9-11).
+
+C4 and C7 are *population claims*: the paper's PID runs and pulses come from one real table
+whose friction is random along the travel, so they are decided on a population of tables
+(:attr:`ClaimSpec.pooled`, over a sequence of evidence, one per table); deciding them on one
+evidence (:attr:`ClaimSpec.decide`) is the same definition with a population of one table.
+Over several tables, C4's number is the median over the tables of each table's median PID
+settling time, compared with twice the median over the tables of PPR's worst; C7 pools the
+pulses of every table and position, per direction. The other claims are decided per table.
+A step that never settles counts as later than any time (in the decisions and margins as twice
+its run's length; numbers and details say "never").
 """
 
 from __future__ import annotations
@@ -38,7 +49,7 @@ from ..formatting import fmt
 from .experiments import (MEASURED_PULSES, PID_DURATION, PPR_DURATION, PULSE_DWELL, PULSE_LEVEL,
                           PULSE_POSITIONS, PULSE_REST, PULSE_WIDTH, Evidence)
 
-__all__ = ["ClaimSpec", "ClaimValue", "CLAIMS", "evaluate", "STEPS_PROTOCOL", "LOADING_PROTOCOL",
+__all__ = ["ClaimSpec", "ClaimValue", "CLAIMS", "evaluate", "evaluate_tables", "STEPS_PROTOCOL", "LOADING_PROTOCOL",
            "PULSE_PROTOCOL"]
 
 UM = 1e3  # um per mm
@@ -79,7 +90,12 @@ class ClaimSpec:
     experiments it needs and how it is decided, the paper's own words and numbers
     (``paper``, the reference), how the evidence is made (``protocol``), and why it fails
     when it does (``failure``). The report's claims table and the fidelity section both
-    use this one definition."""
+    use this one definition.
+
+    ``decide`` decides the claim on the evidence of one table. A population claim (C4, C7)
+    also has ``pooled``, its decision over a population of tables (one evidence each), and
+    ``decide(ev)`` is ``pooled((ev,))``: one definition, with a population of one table.
+    """
 
     id: str
     statement: str
@@ -90,6 +106,22 @@ class ClaimSpec:
     paper: str = ""
     protocol: str = ""
     failure: str = ""
+    pooled: Callable[[Sequence[Evidence]], ClaimValue] | None = None
+
+    @property
+    def unit_of_rate(self) -> str:
+        """What a pass rate of the claim counts: ``"points"`` (populations of tables, one per
+        neighbourhood point) for a population claim, ``"tables"`` for the others."""
+        return "tables" if self.pooled is None else "points"
+
+    def decide_tables(self, tables: Sequence[Evidence]) -> ClaimValue:
+        """The claim over a population of tables: :attr:`pooled` for a population claim;
+        a per-table claim is decided on one table only."""
+        if self.pooled is not None:
+            return self.pooled(tables)
+        if len(tables) != 1:
+            raise ValueError(f"{self.id} is decided per table, not on {len(tables)} tables")
+        return self.decide(tables[0])
 
 
 def _outside(x: float, low: float, high: float) -> float:
@@ -145,23 +177,48 @@ def _c3(ev: Evidence) -> ClaimValue:
                       + ", ".join(f"{x:.1f}" for x in o) + " %")
 
 
+def _median(values: Sequence[float]) -> float:
+    return float(np.median(np.asarray(values, dtype=float)))
+
+
+def _nan_never(t: float) -> float:
+    """``t`` for a number: NaN ("never") for an infinite time."""
+    return t if math.isfinite(t) else math.nan
+
+
+def _c4_tables(tables: Sequence[Evidence]) -> ClaimValue:
+    """C4 over a population of tables: the median over the tables of each table's median
+    PID settling time (s) in 1.0-2.5 s and at least twice the median over the tables of
+    PPR's worst settling time."""
+    def later(times: Sequence[float], never: float) -> list[float]:
+        return [t if math.isfinite(t) else never for t in times]
+
+    def med(times: Sequence[float], never: float) -> float:
+        return _median(later(times, never))
+
+    # decided with "never" as twice the run (finite margins), shown with it later than any time
+    pid = [med([r.settling_time for r in ev.pid], 2.0 * PID_DURATION) for ev in tables]
+    ppr = [max(_settle(r.settling_time, PPR_DURATION) for r in ev.ppr) for ev in tables]
+    median, ppr_worst = _median(pid), _median(ppr)
+    margin = _outside(median, 1.0, 2.5) + max(2.0 * ppr_worst - median, 0.0)
+    shown = [med([r.settling_time for r in ev.pid], math.inf) for ev in tables]
+    number = _nan_never(_median(shown))
+    ppr_number = _nan_never(_median([max(later([r.settling_time for r in ev.ppr], math.inf))
+                                     for ev in tables]))
+    if len(tables) == 1:
+        times = [r.settling_time for r in tables[0].pid]
+        detail = (f"median {fmt(number, 2)}, worst {fmt(_worst(times), 2)} vs 2 x PPR worst "
+                  f"{fmt(2 * ppr_number, 2)} (s); settling " + _times(times, 2))
+    else:
+        low, high = (fmt(_nan_never(x), 2) for x in (min(shown), max(shown)))
+        detail = (f"median over {len(tables)} tables of their median PID settling {fmt(number, 2)} s "
+                  f"(tables {low}-{high} s) vs 2 x PPR worst (median over the tables) "
+                  f"{fmt(2 * ppr_number, 2)} s")
+    return ClaimValue(number, margin == 0.0, margin, detail)
+
+
 def _c4(ev: Evidence) -> ClaimValue:
-    times = [r.settling_time for r in ev.pid]
-    s = [_settle(t, PID_DURATION) for t in times]
-    ppr_worst = max(_settle(r.settling_time, PPR_DURATION) for r in ev.ppr)
-    in_band = sum(1.0 <= x <= 2.5 for x in s)
-    median = float(np.median(s))
-    holds = in_band >= 4 and max(s) <= 2.5 and median >= 2.0 * ppr_worst
-    margin = (_kth_smallest([_outside(x, 1.0, 2.5) for x in s], 4) + max(max(s) - 2.5, 0.0)
-              + max(2.0 * ppr_worst - median, 0.0))
-    # a "never" is later than any time: the median is "never" when half or more never settle
-    never = sum(not math.isfinite(t) for t in times)
-    median_text = fmt(float(np.median(times)) if never == 0 else
-                      (median if never < len(times) / 2 else math.nan), 2)
-    ppr_text = fmt(2 * _worst([r.settling_time for r in ev.ppr]), 2)
-    return ClaimValue(float(in_band), holds, margin,
-                      f"{in_band} of 6 in 1.0-2.5 s, worst {fmt(_worst(times), 2)}, median "
-                      f"{median_text} vs 2 x PPR worst {ppr_text} (s); settling " + _times(times, 2))
+    return _c4_tables((ev,))
 
 
 def _c5(ev: Evidence) -> ClaimValue:
@@ -182,18 +239,30 @@ def _c6(ev: Evidence) -> ClaimValue:
                       f"presliding {d[0]:.2f} / {d[1]:.2f} um at peaks {ratio[0]:.2f} / {ratio[1]:.2f} T_s")
 
 
-def _c7(ev: Evidence) -> ClaimValue:
+def _c7_tables(tables: Sequence[Evidence]) -> ClaimValue:
+    """C7 over a population of tables: every measured pulse of every table and position,
+    per direction; its 5th-95th percentile range (um) in 1-6 um and at least 1 um wide.
+
+    The percentiles are those of the empirical distribution (``method="inverted_cdf"``: the
+    smallest pulse with at least 5 % / 95 % of the pulses at or below it), so copies of one
+    table decide as that table, and on fewer than 20 pulses (one table: 4 positions x 2) they are the
+    smallest and the largest pulse."""
     margin, holds, parts, lows = 0.0, True, [], []
     for d, name in ((1, "forward"), (-1, "backward")):
-        x = ev.pulses[d] * UM
-        lo, hi = float(x.min()), float(x.max())
-        worst = max(_outside(v, 1.0, 6.0) for v in x)
-        spread = hi - lo
-        holds = holds and worst == 0.0 and spread >= 1.0
-        margin += worst + max(1.0 - spread, 0.0)
+        x = np.concatenate([ev.pulses[d] for ev in tables]) * UM
+        lo, hi = (float(v) for v in np.percentile(x, [5.0, 95.0], method="inverted_cdf"))
+        miss = _outside(lo, 1.0, 6.0) + _outside(hi, 1.0, 6.0) + max(1.0 - (hi - lo), 0.0)
+        holds = holds and miss == 0.0
+        margin += miss
         lows.append(lo)
-        parts.append(f"{name} {lo:.2f}-{hi:.2f} um")
-    return ClaimValue(min(lows), holds, margin, "pulses " + ", ".join(parts))
+        every = "" if len(tables) == 1 else f" (all {float(x.min()):.2f}-{float(x.max()):.2f})"
+        parts.append(f"{name} {lo:.2f}-{hi:.2f} um{every}")
+    where = "" if len(tables) == 1 else f" over {len(tables)} tables, 5th-95th percentile:"
+    return ClaimValue(min(lows), holds, margin, f"pulses{where} " + ", ".join(parts))
+
+
+def _c7(ev: Evidence) -> ClaimValue:
+    return _c7_tables((ev,))
 
 
 CLAIMS: tuple[ClaimSpec, ...] = (
@@ -215,13 +284,15 @@ CLAIMS: tuple[ClaimSpec, ...] = (
               protocol=STEPS_PROTOCOL,
               failure="the best PID's overshoot is outside 10-60 % on more than two steps, or "
                       "below 5 % on one of the four larger steps"),
-    ClaimSpec("C4", "best PID settles in 1.0-2.5 s on >= 4 of 6, all within 2.5 s, median >= 2x PPR's worst",
-              "PID steps settling in 1.0-2.5 s", "of 6", ("pid_steps", "ppr_steps"), _c4,
+    ClaimSpec("C4", "best PID's median settling time in 1.0-2.5 s and >= 2x PPR's worst",
+              "median PID settling time", "s", ("pid_steps", "ppr_steps"), _c4,
               paper="\"did not finish the tasks until about 1.5-2 s\" (Sec. 4), \"at least 2 "
                     "times longer than the PPR controller\" (Sec. 5); C4 widens 1.5-2 s to 1.0-2.5 s",
-              protocol=STEPS_PROTOCOL,
-              failure="the best PID settles outside 1.0-2.5 s on more than two steps, later than "
-                      "2.5 s (or never) on one, or not twice as late as PPR's worst"),
+              protocol=STEPS_PROTOCOL + "; the median of the six steps; over several tables, the "
+                       "median of the tables' medians against the median of their PPR worsts",
+              failure="the best PID's median settling time is outside 1.0-2.5 s (or never), or "
+                      "not twice PPR's worst",
+              pooled=_c4_tables),
     ClaimSpec("C5", "best PID stuck at 2-3 um errors for >= 0.3 s on >= 2 of 6",
               "PID steps stuck >= 0.3 s", "of 6", ("pid_steps",), _c5,
               paper="\"long-lasting errors of two or three micrometers\" (Sec. 4)",
@@ -234,13 +305,16 @@ CLAIMS: tuple[ClaimSpec, ...] = (
               failure="the presliding at the friction peak under Fig. 12's loading is outside "
                       "3.5-4.5 um forward or 4.5-6 um backward, or the contact breaks away before "
                       "the friction reaches 0.9 T_s"),
-    ClaimSpec("C7", "a 0.1 V, 4 ms pulse moves the table 1-6 um each way; identical pulses differ by >= 1 um",
-              "smallest pulse displacement", "um", ("pulses",), _c7,
+    ClaimSpec("C7", "a 0.1 V, 4 ms pulse moves the table 1-6 um each way (5th-95th percentile), "
+                    "identical pulses differ by >= 1 um",
+              "5th percentile of the pulse displacements, smaller direction", "um", ("pulses",), _c7,
               paper="identical pulses at four positions: \"the deviation in pulse responses is "
                     "large\" (Figs. 9-11, Sec. 3.4); 1-6 um read from Figs. 9-11",
-              protocol=PULSE_PROTOCOL,
-              failure="a single pulse moves the table less than 1 um or more than 6 um, or "
-                      "identical pulses differ by less than one sensor count"),
+              protocol=PULSE_PROTOCOL + "; per direction, the pulses of every position (over "
+                       "several tables, of every table) pooled",
+              failure="the 5th-95th percentile range of the pulse displacements leaves 1-6 um, "
+                      "or is narrower than one sensor count (1 um)",
+              pooled=_c7_tables),
 )
 
 
@@ -255,3 +329,10 @@ def by_id(claim_id: str) -> ClaimSpec:
 def evaluate(evidence: Evidence, claims: Sequence[ClaimSpec] = CLAIMS) -> dict[str, ClaimValue]:
     """Decide ``claims`` on ``evidence`` (which must hold what they need)."""
     return {c.id: c.decide(evidence) for c in claims}
+
+
+def evaluate_tables(tables: Sequence[Evidence],
+                    claims: Sequence[ClaimSpec] = CLAIMS) -> dict[str, ClaimValue]:
+    """Decide the population claims among ``claims`` (those with ``pooled``) on a population
+    of tables, one evidence each; with one table the same as :func:`evaluate`."""
+    return {c.id: c.pooled(tables) for c in claims if c.pooled is not None}

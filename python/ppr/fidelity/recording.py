@@ -1,7 +1,7 @@
 """The recorded robust scores of every preset: make, read and check the recording.
 
-Scoring every preset robustly (:func:`~ppr.fidelity.robust_claims`, 64 neighbours x two
-sub-steps) takes minutes, so ppr ships the scores in ``ppr/data/fidelity_scores.json``
+Scoring every preset robustly (:func:`~ppr.fidelity.robust_claims`, 16 neighbours x 8
+tables, one sub-step) takes minutes, so ppr ships the scores in ``ppr/data/fidelity_scores.json``
 (written by ``python -m ppr.fidelity.rescore``) and the report reads them. The recording
 holds, per preset name, everything the report prints (each claim's pass rate, number and
 detail at the calibrated parameters, the claims holding, the mean pass rate), and, to tell
@@ -27,13 +27,16 @@ from ..progress import announce
 from ..experiments import identification
 from . import experiments
 from .claims import CLAIMS
-from .robust import HOLD_RATE, RobustClaims, robust_claims
+from .robust import HOLD_RATE, RobustClaims, evaluations, robust_claims
 
-__all__ = ["POINTS", "SPREAD", "SUBSTEPS", "SEED", "claims_fingerprint", "plant_fingerprint",
-           "score", "load", "stale", "most_claims"]
+__all__ = ["POINTS", "TABLES", "SPREAD", "SUBSTEPS", "SEED", "COMPARED_PRESET", "claims_fingerprint",
+           "plant_fingerprint", "score", "load", "stale", "most_claims"]
 
-#: The recorded neighbourhood: points, relative spread, sub-steps (s), seed.
-POINTS, SPREAD, SUBSTEPS, SEED = 64, 0.05, (10e-6, 5e-6), 2004
+#: The recorded draws: neighbourhood points, tables per point, relative spread, sub-steps (s),
+#: seed. One sub-step: the adaptive stepper of the LuGre presets runs 10 and 5 us alike.
+POINTS, TABLES, SPREAD, SUBSTEPS, SEED = 16, 8, 0.05, (10e-6,), 2004
+#: The preset the fidelity section sets beside ``paper`` (Table 1 + LuGre), claim by claim.
+COMPARED_PRESET = "gms_table1"
 #: The evidence's protocol: the constants of :mod:`ppr.fidelity.experiments` the claims rest on.
 _PROTOCOL = ("PPR_DURATION", "PID_DURATION", "LOADING_SPEED", "LOADING_KP", "ARMED", "DROP",
              "PULSE_LEVEL", "PULSE_WIDTH", "PULSE_DWELL", "PULSE_REST", "PULSE_POSITIONS",
@@ -64,10 +67,13 @@ def _numbers(code: Any) -> list[float]:
 
 
 def claims_fingerprint() -> str:
-    """A short hash of the claim definitions: each claim's id, statement, number and unit, the
-    thresholds in its decision (float constants), the evidence's protocol and the hold rate."""
-    claims = [(c.id, c.statement, c.number_name, c.unit, list(c.needs),
-               sorted(set(_numbers(c.decide.__code__)))) for c in CLAIMS]
+    """A short hash of the claim definitions: each claim's id, statement, number and unit,
+    what its pass rate counts, the thresholds in its decisions (float constants of ``decide``
+    and ``pooled``), the evidence's protocol and the hold rate."""
+    claims = [(c.id, c.statement, c.number_name, c.unit, list(c.needs), c.unit_of_rate,
+               sorted(set(_numbers(c.decide.__code__)
+                          + (_numbers(c.pooled.__code__) if c.pooled is not None else []))))
+              for c in CLAIMS]
     protocol = {name: getattr(experiments, name, None) for name in _PROTOCOL}
     protocol.update({name: getattr(identification, name) for name, v in protocol.items() if v is None})
     return _digest({"claims": claims, "protocol": protocol, "hold_rate": HOLD_RATE})
@@ -78,19 +84,20 @@ def _entry(scores: RobustClaims, plant: Plant) -> dict[str, Any]:
             "fingerprint": plant_fingerprint(plant)}
 
 
-def score(points: int = POINTS, names: Sequence[str] | None = None) -> dict[str, Any]:
-    """Score every preset (or ``names``) over ``points`` neighbours x :data:`SUBSTEPS`; the
-    recording, stamped with this ppr's version and the UTC time (a section's progress bar, if
-    one is active, counts the evaluations)."""
+def score(points: int = POINTS, names: Sequence[str] | None = None, tables: int = TABLES) -> dict[str, Any]:
+    """Score every preset (or ``names``) over ``points`` neighbours x ``tables`` tables x
+    :data:`SUBSTEPS`; the recording, stamped with this ppr's version and the UTC time (a
+    section's progress bar, if one is active, counts the simulated draws)."""
     names = list(presets.names()) if names is None else list(names)
     plants = {n: presets.get(n) for n in names}
-    announce(len(names) * points * len(SUBSTEPS))
-    entries = {n: _entry(robust_claims(p, points=points, spread=SPREAD, substeps=SUBSTEPS, seed=SEED), p)
+    announce(sum(evaluations(p, points, tables, SUBSTEPS) for p in plants.values()))
+    entries = {n: _entry(robust_claims(p, points=points, tables=tables, spread=SPREAD, substeps=SUBSTEPS,
+                                       seed=SEED), p)
                for n, p in plants.items()}
     return {"ppr_version": __version__,
             "scored_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-            "points": points, "spread": SPREAD, "substeps_s": list(SUBSTEPS), "seed": SEED,
-            "hold_rate": HOLD_RATE, "claims_fingerprint": claims_fingerprint(),
+            "points": points, "tables": tables, "spread": SPREAD, "substeps_s": list(SUBSTEPS),
+            "seed": SEED, "hold_rate": HOLD_RATE, "claims_fingerprint": claims_fingerprint(),
             "presets": dict(sorted(entries.items()))}
 
 

@@ -2,9 +2,10 @@
 
 ``python -m ppr.fidelity.rescore --out python/ppr/data/fidelity_scores.json``
 
-About 8-9 minutes on 2 cores with the default 64 neighbours. ``--only NAME ...`` rescores
-some presets and keeps the others' recorded scores (the scoring is deterministic; the kept
-ones must have been scored with the same neighbourhood and claim definitions).
+A few minutes on 2 cores with the default 16 neighbours x 8 tables (a deterministic preset
+runs each neighbour once). ``--only NAME ...`` rescores some presets and keeps the others'
+recorded scores (the scoring is deterministic; the kept ones must have been scored with the
+same neighbourhood, tables and claim definitions).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from typing import Any, Sequence
 from .. import presets
 from ..files import atomic_write
 from ..progress import Sections
-from .recording import POINTS, claims_fingerprint, most_claims, score
+from .recording import POINTS, TABLES, claims_fingerprint, most_claims, score
 
 __all__ = ["main"]
 
@@ -32,22 +33,28 @@ def main(argv: Sequence[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--points", type=int, default=POINTS,
                         help=f"neighbours per preset (default {POINTS})")
+    parser.add_argument("--tables", type=int, default=TABLES,
+                        help=f"tables (seeds of the friction's random parts) per neighbour (default {TABLES})")
     parser.add_argument("--out", required=True, type=Path, help="the recording to write")
     parser.add_argument("--only", nargs="+", metavar="NAME", choices=presets.names(),
                         help="score only these presets; keep the others recorded in --out")
     args = parser.parse_args(argv)
     if args.points < 1:
         parser.error(f"--points {args.points}: must be >= 1")
+    if args.tables < 1:
+        parser.error(f"--tables {args.tables}: must be >= 1")
     kept: dict[str, Any] = {}
     if args.only and args.out.exists():
         old = json.loads(args.out.read_text())
-        if old["points"] != args.points or old["claims_fingerprint"] != claims_fingerprint():
-            parser.error(f"--only: {args.out} was scored with {old['points']} points or other claim "
-                         "definitions; rescore every preset")
+        if (old["points"], old.get("tables", 1)) != (args.points, args.tables) \
+                or old["claims_fingerprint"] != claims_fingerprint():
+            parser.error(f"--only: {args.out} was scored with {old['points']} points x "
+                         f"{old.get('tables', 1)} tables or other claim definitions; rescore every preset")
         kept = {n: s for n, s in old["presets"].items() if n not in args.only}
     names = args.only or presets.names()
-    with Sections(1).section(f"scoring {len(names)} presets over {args.points} neighbours"):
-        record = score(args.points, names)
+    with Sections(1).section(f"scoring {len(names)} presets over {args.points} neighbours x "
+                             f"{args.tables} tables"):
+        record = score(args.points, names, args.tables)
     record["presets"] = dict(sorted({**kept, **record["presets"]}.items()))
     _write(record, args.out)
     for name in names:

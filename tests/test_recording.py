@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import json
+import re
 from importlib import resources
 
 import numpy as np
@@ -109,8 +110,27 @@ def test_the_report_reads_the_recording_and_says_from_which_version_and_date(rec
     assert "**recorded scores**" in section.body
     assert f"scored by ppr {record['ppr_version']} on {record['scored_utc']}" in section.body
     assert "--rescore" in section.body and "stale" not in section.body
-    assert f"{record['points']} such neighbours" in section.body
+    assert f"{record['points']} such neighbours, each with {record['tables']} tables" in section.body
     assert section.data["most_claims"] == recording.most_claims(record)
+
+
+def test_the_report_sets_the_compared_preset_beside_paper_claim_by_claim(record):
+    from ppr.fidelity import COMPARED_PRESET
+
+    section = fidelity_section()
+    assert section.data["compared"] == ["paper", COMPARED_PRESET] and COMPARED_PRESET in record["presets"]
+    header = f"| claim | statement | pass rate over | `paper` | `{COMPARED_PRESET}` |"
+    assert header in section.body
+    lines = section.body.split(header, 1)[1].splitlines()[2:]
+    for spec, line in zip(CLAIMS, lines):
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip("|"))]
+        assert cells[:3] == [spec.id, spec.statement.replace("|", "\\|"), spec.unit_of_rate], line
+        for cell, name in zip(cells[3:], ("paper", COMPARED_PRESET)):
+            c = next(x for x in record["presets"][name]["claims"] if x["id"] == spec.id)
+            assert cell.strip("*").startswith(f"{100 * c['pass_rate']:.0f} %"), (name, cell)
+            assert cell.startswith("**") == c["holds"], (name, cell)
+            number = "n/a" if c["number"] is None else f"{c['number']:.3g}"
+            assert cell.endswith(f"({number})"), (name, cell)
 
 
 def test_a_stale_recording_is_flagged_in_the_report(record, monkeypatch):

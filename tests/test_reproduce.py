@@ -132,3 +132,27 @@ def test_plain_progress_lines_per_section_when_not_a_terminal(run):
         done = re.fullmatch(rf"\[{k + 1}/{count}\] (.+): done in (\d+\.\d) s", lines[2 * k + 1])
         assert done and done[1] == title, lines[2 * k + 1]
         assert float(done[2]) == pytest.approx(timed[title], abs=0.06)
+
+
+def test_the_fidelity_section_sets_the_compared_preset_beside_paper_with_the_claims_tables_numbers(report):
+    """One definition per claim: the claims table's values (this run, the `paper` plant) are
+    the nominal numbers the fidelity section gives for `paper`."""
+    from ppr.fidelity import COMPARED_PRESET, recording
+
+    md = (report / "report.md").read_text()
+    assert f"| claim | statement | pass rate over | `paper` | `{COMPARED_PRESET}` |" in md
+    recorded = {c["id"]: c for c in recording.load()["presets"]["paper"]["claims"]}
+    results = json.loads((report / "results.json").read_text())
+    seen = []
+    for claim in results["claims"]:
+        cid = claim["name"].split(":")[0]
+        if cid not in recorded:
+            continue
+        seen.append(cid)
+        r = recorded[cid]
+        assert claim["holds"] == r["nominal_holds"], cid
+        if isinstance(claim["simulated"], str):
+            assert claim["simulated"] == f"{r['number']:.0f} {r['unit']}", cid
+        else:
+            assert claim["simulated"] == r["number"], cid
+    assert sorted(seen) == [f"C{k}" for k in range(1, 8)]

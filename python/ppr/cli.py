@@ -60,7 +60,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="score every preset's fidelity in this run (about 6 minutes on 2 cores) "
                      "instead of reading the recorded scores")
     rep.add_argument("--fidelity-points", type=int, metavar="N",
-                     help="neighbours per preset when rescoring (default: 64, --quick 3); implies "
+                     help="neighbours per preset when rescoring (default: 16, --quick 3; each with 8 "
+                     "tables, --quick 2); implies "
                      "--rescore")
     sim = sub.add_parser(
         "simulate",

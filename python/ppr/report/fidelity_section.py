@@ -8,21 +8,56 @@ from .. import presets
 from .._core import __version__
 from ..fidelity import recording
 from ..fidelity.claims import CLAIMS, by_id
+from ..fidelity.recording import COMPARED_PRESET
 from ..formatting import markdown_table
 from .section import Section
 
-#: Neighbourhood points of ``--rescore`` (full, quick); each is evaluated with both sub-steps.
+#: Neighbourhood points and tables per point of ``--rescore`` (full, quick).
 POINTS = {False: recording.POINTS, True: 3}
+TABLES = {False: recording.TABLES, True: 2}
 #: The command that re-records the packaged scores.
 RECORD_COMMAND = "python -m ppr.fidelity.rescore --out python/ppr/data/fidelity_scores.json"
 
-def _cell(entry: dict[str, Any], claim_id: str) -> str:
-    c = next((x for x in entry["claims"] if x["id"] == claim_id), None)
-    if c is None:  # a stale recording, made before the claim existed
+
+def _cell(entry: dict[str, Any] | None, claim_id: str) -> str:
+    c = None if entry is None else next((x for x in entry["claims"] if x["id"] == claim_id), None)
+    if c is None:  # a stale recording, made before the claim (or the preset) existed
         return "not scored"
     mark = "**" if c["holds"] else ""
     number = "n/a" if c["number"] is None else f"{c['number']:.3g}"
     return f"{mark}{100 * c['pass_rate']:.0f} %{mark} ({number})"
+
+
+def _side_by_side(scored: dict[str, Any], names: tuple[str, str]) -> str:
+    """One row per claim: what its pass rate counts, and each preset's pass rate (nominal
+    number)."""
+    rows = [(c.id, c.statement, c.unit_of_rate, *(_cell(scored.get(n), c.id) for n in names))
+            for c in CLAIMS]
+    rows.append(("", "claims holding (pass rate >= 90 %)", "",
+                 *(f"{scored[n]['claims_holding']} of {len(CLAIMS)}" if n in scored else "not scored"
+                   for n in names)))
+    return markdown_table(["claim", "statement", "pass rate over", *(f"`{n}`" for n in names)], rows)
+
+
+def _tables_text(record: dict[str, Any], names: tuple[str, ...]) -> str:
+    """Which presets have a random friction (their tables differ) and which do not."""
+    scored = record["presets"]
+    random = [n for n in names if scored.get(n, {}).get("stochastic")]
+    same = [n for n in names if n in scored and not scored[n].get("stochastic")]
+
+    def names_of(group: list[str]) -> str:
+        return ", ".join(f"`{n}`" for n in group) + (" has" if len(group) == 1 else " have")
+
+    parts = []
+    if random:
+        parts.append(names_of(random) + " a random friction: "
+                     + ("its" if len(random) == 1 else "their") + " tables differ")
+    if same:
+        parts.append(names_of(same) + " a deterministic friction (no friction variation, no "
+                     "asperity spread): " + ("its" if len(same) == 1 else "their")
+                     + " tables are identical, simulated once per neighbour")
+    text = "; ".join(parts)
+    return text + "."
 
 
 def _provenance(record: dict[str, Any], computed: bool, stale: list[str]) -> str:
@@ -40,23 +75,25 @@ def _provenance(record: dict[str, Any], computed: bool, stale: list[str]) -> str
 
 
 def fidelity_section(quick: bool = False, *, rescore: bool = False,
-                     points: int | None = None) -> Section:
+                     points: int | None = None, tables: int | None = None) -> Section:
     """Every preset's robust scores on the claims C1-C7.
 
     Parameters
     ----------
     quick : bool
-        With ``rescore``: 3 neighbours per preset instead of 64.
+        With ``rescore``: 3 neighbours x 2 tables per preset instead of 16 x 8.
     rescore : bool
         Compute the scores in this run (:func:`ppr.fidelity.recording.score`) instead of
         reading the recorded ones (:func:`ppr.fidelity.recording.load`), which the section
         checks for staleness (:func:`ppr.fidelity.recording.stale`).
-    points : int, optional
-        Neighbours per preset when rescoring (default 64, quick 3).
+    points, tables : int, optional
+        Neighbours per preset and tables per neighbour when rescoring (default 16 and 8,
+        quick 3 and 2); giving either implies ``rescore``.
     """
-    computed = rescore or points is not None
+    computed = rescore or points is not None or tables is not None
     if computed:
-        record = recording.score(POINTS[quick] if points is None else points)
+        record = recording.score(POINTS[quick] if points is None else points, None,
+                                 TABLES[quick] if tables is None else tables)
         stale: list[str] = []
     else:
         record = recording.load()
@@ -64,7 +101,9 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
     scored = record["presets"]
     names = list(scored)
     points = record["points"]
+    tables = record.get("tables", 1)
     substeps = record["substeps_s"]
+    compared = (presets.PAPER, COMPARED_PRESET)
     best = recording.most_claims(record)
     rows = [(c.id, c.statement, *(_cell(scored[n], c.id) for n in names)) for c in CLAIMS]
     rows.append(("", "claims holding (pass rate >= 90 %)", *(f"{scored[n]['claims_holding']} of {len(CLAIMS)}" for n in names)))
@@ -74,22 +113,36 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         f"- **{c['id']} not reproduced** (pass rate {100 * c['pass_rate']:.0f} %): {by_id(c['id']).failure}. "
         f"Closest at the calibrated parameters: {c['detail']}." for c in misses) or "- none"
     runs = presets.records()
+    per_point = points * len(substeps)
     body = (
         "Each friction family was calibrated to the seven claims C1-C7 (`ppr calibrate FAMILY`, "
         "differential evolution on the claims' margins at a 10 us sub-step, recorded in "
         "`ppr/data/calibrated.json`; `paper` is `ppr.Plant.paper()`, Table 1 with LuGre, not "
-        "calibrated) and is scored robustly: every friction parameter scaled by an independent "
-        f"factor in 1 +- {100 * record['spread']:g} %, {points} such neighbours, each simulated with "
-        f"sub-steps of {', '.join(f'{h * 1e6:g} us' for h in substeps)}; a claim holds when it holds "
-        f"in at least {100 * record['hold_rate']:.0f} % of the {points * len(substeps)} evaluations. "
-        + _provenance(record, computed, stale) + " Cells: pass rate (the claim's number at the "
-        "calibrated parameters, 10 us; C1 s, C2 um, C3-C5 steps of 6, C6 um forward, C7 smallest "
-        "pulse um); bold where the claim holds.\n\n"
-        + table + "\n\n"
-        "Whose verdict: each column is that preset's robust verdict over its neighbourhood. The "
+        "calibrated) and is scored robustly on a stochastic table: every friction parameter "
+        f"scaled by an independent factor in 1 +- {100 * record['spread']:g} %, {points} such "
+        f"neighbours, each with {tables} tables (a table: its own seeds for the friction's random "
+        "parts, the GMS asperities and the friction field over position, `FrictionVariation`), "
+        f"simulated with the sub-step{'s' if len(substeps) > 1 else ''} "
+        f"{', '.join(f'{h * 1e6:g} us' for h in substeps)}. A per-table claim (C1, C2, C3, C5, "
+        f"C6) is decided on each of the {per_point * tables} draws; a population claim (C4, C7) "
+        f"on each of the {per_point} neighbours over its {tables} tables (C4: the median over the "
+        "tables of each table's median PID settling time, against twice the median of PPR's "
+        "worst; C7: the pulses of every table and position pooled, per direction). A claim holds "
+        f"when its pass rate is at least {100 * record['hold_rate']:.0f} %. "
+        + _tables_text(record, tuple(names)) + " "
+        + _provenance(record, computed, stale) + "\n\n"
+        f"Today's LuGre preset (`{presets.PAPER}`) and `{COMPARED_PRESET}` side by side "
+        "(cells: pass rate, and in brackets the claim's number on the preset's own table at its "
+        "nominal parameters, 10 us, as the claims table at the top decides it; C1 and C4 s, C2 "
+        "um, C3 and C5 steps of 6, C6 um forward, C7 um, the 5th percentile of the pulses in the "
+        "smaller direction; bold where the claim holds):\n\n"
+        + _side_by_side(scored, compared) + "\n\n"
+        "Every preset:\n\n" + table + "\n\n"
+        "Whose verdict: each column is that preset's robust verdict over its draws. The "
         "claims table at the top gives the same claims (same definitions, protocols and "
-        "thresholds, `ppr.fidelity.claims`) decided once on the nominal plant of this run; for "
-        "the same preset the number in brackets is that nominal value.\n\n"
+        "thresholds, `ppr.fidelity.claims`; C4 and C7 decided on one table) decided once on the "
+        "nominal plant of this run; for the same preset the number in brackets is that nominal "
+        "value.\n\n"
         f"The model with the most claims holding is **{best}** ({scored[best]['claims_holding']} of {len(CLAIMS)}). "
         "What it still misses, and why:\n\n" + miss_text + "\n"
     )
@@ -97,6 +150,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         "scores": "computed in this run" if computed else "recorded",
         "stale": stale,
         "most_claims": best,
+        "compared": list(compared),
         **{k: v for k, v in record.items() if k != "presets"},
         "presets": {n: {**scored[n], "parameters": runs.get(n, {}).get("parameters")} for n in names},
         "calibration_settings": {n: runs[n].get("settings", {}) for n in names if n in runs},

@@ -67,8 +67,8 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
         Score every preset in the fidelity section in this run (minutes) instead of reading
         the recorded scores (:mod:`ppr.fidelity.recording`).
     fidelity_points : int, optional
-        Neighbours per preset when rescoring (default 64, quick 3; each is simulated with two
-        sub-steps); giving it implies ``rescore``.
+        Neighbours per preset when rescoring (default 16, quick 3; each with 8 tables, quick
+        2); giving it implies ``rescore``.
     progress : None, bool or callable
         None: a progress bar per section on a terminal, else one line on stderr when a section
         starts and one when it ends, with its seconds; False: nothing; True: bars; a callable

@@ -26,13 +26,14 @@
 //! for bit.
 
 use crate::error::{Error, Result};
-use crate::integrator::{Observation, PlantStepper};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
 use crate::simulation::{
-    ABSURD, Cancel, HoldStop, SimulationConfig, WithStepper, ZeroOrderHold, budget_for, diverged,
-    out_of_budget, runaway, with_stepper,
+    ABSURD, Cancel, HoldStop, SimulationConfig, ZeroOrderHold, budget_for, diverged, out_of_budget,
+    runaway,
 };
+use crate::stepping::{Observation, PlantStepper};
+use crate::stepping::{WithStepper, with_stepper};
 use std::sync::atomic::AtomicBool;
 
 /// A plant stepper behind one dynamic call per sample (static dispatch inside the sample).

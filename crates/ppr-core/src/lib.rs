@@ -9,39 +9,30 @@
 //!
 //! * [`plant`]: the DC motor, amplifier and ball screw of Fig. 2(b) and Table 1.
 //! * [`friction`]: LuGre, elasto-plastic, Coulomb (Fig. 1), stiction-spring and GMS
-//!   (generalized Maxwell-slip) friction, direction-dependent; [`gms_stepper`] steps GMS.
+//!   (generalized Maxwell-slip) friction, direction-dependent.
 //! * [`sensor`]: quantisation and noise of the position sensor.
-//! * [`dynamics`] and [`integrator`]: the stiff fixed-sub-step integrator (ROS2 Rosenbrock);
-//!   [`stiction_stepper`]: its stick/slip stepper for the stiction spring; [`split_stepper`]:
-//!   the cheaper explicit split step where the contact is not stiff at the sub-step;
-//!   [`adaptive_stepper`]: ROS2 with error-controlled step lengths for the bristle models.
-//! * [`exact`]: the exact (matrix-exponential, event-locating) stepper of the piecewise-affine
-//!   plant: stiction spring or no friction.
+//! * [`dynamics`]: the plant's equations; [`stepping`]: every plant stepper (fixed-sub-step
+//!   ROS2, error-controlled ROS2, the split step, the stick/slip steppers, GMS, the exact
+//!   propagator, the SIMD lanes of sweeps) and the one choice among them.
 //! * [`controller`]: PID, PPR (Table 2) and open-loop sample-by-sample controllers.
 //! * [`simulation`]: the sampled closed loop; [`trajectory`] holds its output; [`axis`]: the
 //!   plant stepped sample by sample from the caller's own loop.
 //! * [`metrics`]: step-response metrics; [`analysis`]: the paper's closed-form results.
 //! * [`monte_carlo`]: Monte Carlo runs and parameter sweeps of the step response.
 
-pub mod adaptive_stepper;
 pub mod analysis;
 pub mod axis;
-pub mod batch;
 pub mod controller;
 pub mod dynamics;
 pub mod error;
-pub mod exact;
 pub mod friction;
-pub mod gms_stepper;
-pub mod integrator;
 pub mod metrics;
 pub mod monte_carlo;
 pub mod plant;
 pub mod random;
 pub mod sensor;
 pub mod simulation;
-pub mod split_stepper;
-pub mod stiction_stepper;
+pub mod stepping;
 pub mod trajectory;
 
 pub use controller::{AnyController, Controller, ControllerSpec};
@@ -50,5 +41,6 @@ pub use friction::Friction;
 pub use metrics::StepMetrics;
 pub use plant::Plant;
 pub use sensor::Sensor;
-pub use simulation::{SimulationConfig, Stepper, simulate};
+pub use simulation::{SimulationConfig, simulate};
+pub use stepping::Stepper;
 pub use trajectory::Trajectory;

@@ -1,18 +1,12 @@
 //! The sampled closed loop: sensor, controller, zero-order hold, plant.
 
-use crate::adaptive_stepper::{self, AdaptiveStepper, DEFAULT_STEP_TOLERANCE};
 use crate::controller::{AnyController, Controller, ControllerSpec, VelocityEstimator};
-use crate::dynamics::Motor;
 use crate::error::{Error, Result, within};
-use crate::exact::ExactStepper;
-use crate::friction::{Friction, NoFriction};
-use crate::gms_stepper::GmsStepper;
-use crate::integrator::{BristleStepper, CoulombStepper, Observation, PlantStepper};
-pub use crate::integrator::{REFINEMENT_BUDGET, REFINEMENT_FLOOR, SUBSTEP_CHUNK};
 use crate::plant::Plant;
 use crate::sensor::SensorReader;
-use crate::split_stepper::{self, SplitStepper};
-use crate::stiction_stepper::StictionSpringStepper;
+use crate::stepping::adaptive::{self, DEFAULT_STEP_TOLERANCE};
+use crate::stepping::{Observation, PlantStepper, Stepper, WithStepper, with_stepper};
+pub use crate::stepping::{REFINEMENT_BUDGET, REFINEMENT_FLOOR, SUBSTEP_CHUNK};
 use crate::trajectory::Trajectory;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -39,111 +33,6 @@ pub fn check_sample_rate(sample_rate: f64) -> Result<()> {
     )
 }
 
-/// Which plant stepper advances the plant over a sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Stepper {
-    /// The default: chosen per run from the friction model ([`Stepper::resolve`]):
-    /// [`Stepper::Adaptive`] for the bristle models (LuGre, elasto-plastic, uniform or
-    /// modulated) and no friction, [`Stepper::FixedStep`] for the others (Coulomb, stiction
-    /// spring, GMS). On the paper preset (LuGre) that is the adaptive step, whose readings on
-    /// the paper's six steps equal the fixed 1 us and 10 us steps' (`tests/test_adaptive.py`,
-    /// `tests/test_simulation.py`).
-    #[default]
-    Auto,
-    /// The fixed sub-step of `SimulationConfig::substep` (ROS2; stick/slip steppers for the
-    /// Coulomb and stiction-spring models). Every friction model; the reference of the tests.
-    FixedStep,
-    /// The exact stepper ([`ExactStepper`]): matrix exponentials and located mode switches,
-    /// exact to round-off; the sub-step is not used. Only for
-    /// [`Friction::StictionSpring`] and [`Friction::None`].
-    Exact,
-    /// The split step ([`crate::split_stepper`]): explicit mechanics, exact current and
-    /// bristle relaxations for a predicted speed, at the fixed sub-step. Only for uniform
-    /// [`Friction::LuGre`] and [`Friction::None`], and only where its stability bounds hold
-    /// ([`crate::split_stepper::check_stable`]).
-    Split,
-    /// ROS2 with error-controlled step lengths ([`crate::adaptive_stepper`]):
-    /// `SimulationConfig::step_tolerance` sets the local error allowed per step; steps are
-    /// between [`crate::adaptive_stepper::MIN_STEP`] and [`MAX_SUBSTEP`] (at most the sample
-    /// period), the sub-step only sets the work budget (that of the fixed step). Only for
-    /// the bristle models ([`Friction::LuGre`], [`Friction::ElastoPlastic`], uniform or
-    /// modulated) and [`Friction::None`].
-    Adaptive,
-}
-
-impl Stepper {
-    /// `"auto"`, `"fixed"`, `"exact"`, `"split"` or `"adaptive"`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "auto" => Ok(Stepper::Auto),
-            "fixed" => Ok(Stepper::FixedStep),
-            "exact" => Ok(Stepper::Exact),
-            "split" => Ok(Stepper::Split),
-            "adaptive" => Ok(Stepper::Adaptive),
-            other => Err(Error::invalid_text(
-                "stepper",
-                format!("{other:?}"),
-                "\"auto\", \"fixed\", \"exact\", \"split\" or \"adaptive\"",
-            )),
-        }
-    }
-
-    /// The name [`Stepper::from_name`] reads.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Stepper::Auto => "auto",
-            Stepper::FixedStep => "fixed",
-            Stepper::Exact => "exact",
-            Stepper::Split => "split",
-            Stepper::Adaptive => "adaptive",
-        }
-    }
-
-    /// The stepper a run on `friction` uses: [`Stepper::Auto`] becomes
-    /// [`Stepper::Adaptive`] where that runs the model, else [`Stepper::FixedStep`]; any
-    /// other stepper is itself.
-    pub fn resolve(&self, friction: &Friction) -> Stepper {
-        match self {
-            Stepper::Auto if adaptive_stepper::runs(friction) => Stepper::Adaptive,
-            Stepper::Auto => Stepper::FixedStep,
-            other => *other,
-        }
-    }
-
-    /// Checks that the stepper can run `friction` ([`Stepper::Auto`] runs every model).
-    pub fn check(&self, friction: &Friction) -> Result<()> {
-        match (self.resolve(friction), friction) {
-            (Stepper::Auto | Stepper::FixedStep, _)
-            | (Stepper::Exact, Friction::None | Friction::StictionSpring(_)) => Ok(()),
-            (Stepper::Split, f) => split_stepper::check_friction(f),
-            (Stepper::Adaptive, f) => adaptive_stepper::check_friction(f),
-            (Stepper::Exact, Friction::Gms(_)) => Err(Error::invalid_text(
-                "stepper",
-                "\"exact\"",
-                "\"fixed\" for GMS friction: its slipping elements relax nonlinearly (friction \
-                 lag), the plant is not piecewise affine; the exact stepper runs only \
-                 StictionSpring friction or none (friction=None)",
-            )),
-            (Stepper::Exact, _) => Err(Error::invalid_text(
-                "stepper",
-                "\"exact\"",
-                "\"fixed\" for this friction model: the exact stepper runs only \
-                 StictionSpring friction or none (friction=None)",
-            )),
-        }
-    }
-
-    /// [`Stepper::check`], and the split step's stability bounds for `plant` at the
-    /// sub-step `h` used (s).
-    pub fn check_plant(&self, plant: &Plant, h: f64) -> Result<()> {
-        self.check(&plant.friction)?;
-        if self.resolve(&plant.friction) == Stepper::Split {
-            split_stepper::check_stable(plant, h)?;
-        }
-        Ok(())
-    }
-}
-
 /// How to run the loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimulationConfig {
@@ -161,8 +50,8 @@ pub struct SimulationConfig {
     /// The plant stepper.
     pub stepper: Stepper,
     /// Local error allowed per step of [`Stepper::Adaptive`], mm of table position (the
-    /// scales of the other states follow from it: [`crate::adaptive_stepper`]), in
-    /// [`adaptive_stepper::STEP_TOLERANCE_RANGE`]; checked for every stepper, used by that
+    /// scales of the other states follow from it: [`crate::stepping::adaptive`]), in
+    /// [`adaptive::STEP_TOLERANCE_RANGE`]; checked for every stepper, used by that
     /// one only.
     pub step_tolerance: f64,
 }
@@ -185,7 +74,7 @@ impl SimulationConfig {
     /// Checks the fields.
     pub fn validate(&self) -> Result<()> {
         check_sample_rate(self.sample_rate)?;
-        adaptive_stepper::check_tolerance(self.step_tolerance)?;
+        adaptive::check_tolerance(self.step_tolerance)?;
         let period = 1.0 / self.sample_rate;
         within(
             "substep",
@@ -309,89 +198,6 @@ fn run_plant<K: LoopController>(
         cancel,
     };
     with_stepper(plant, config, RunWith(run, built))?
-}
-
-/// What to do with the plant stepper [`with_stepper`] builds: [`simulate`] runs its loop on
-/// it, [`crate::axis::Axis`] keeps it.
-pub(crate) trait WithStepper {
-    /// What comes back.
-    type Output;
-    /// Takes the stepper, monomorphised.
-    fn with<S: PlantStepper + Send + Sync + 'static>(self, stepper: S) -> Self::Output;
-}
-
-/// The one stepper dispatch: builds the plant stepper of `config.stepper` for `plant` (both
-/// checked) and hands it to `then`.
-pub(crate) fn with_stepper<W: WithStepper>(
-    plant: &Plant,
-    config: &SimulationConfig,
-    then: W,
-) -> Result<W::Output> {
-    let motor = Motor::new(plant);
-    let (n, h) = config.substeps();
-    // One dispatch per run: uniform models (no variation, no dwell) run the plain
-    // monomorphised loop, modulated ones their own.
-    let g = plant.screw_ratio;
-    let stepper = config.stepper.resolve(&plant.friction);
-    if stepper == Stepper::Exact {
-        let contact = match plant.friction {
-            Friction::StictionSpring(m) => Some(m),
-            _ => None,
-        };
-        return Ok(then.with(ExactStepper::new(
-            plant,
-            contact,
-            1.0 / config.sample_rate,
-            n,
-        )?));
-    }
-    if stepper == Stepper::Adaptive {
-        let run = |f| AdaptiveStepper::for_run(motor, f, config, g);
-        return Ok(match plant.friction {
-            Friction::LuGre(m) => match m.modulation(g) {
-                None => then.with(AdaptiveStepper::for_run(motor, m.prepared(), config, g)),
-                Some(md) => then.with(AdaptiveStepper::for_run(
-                    motor,
-                    m.prepared_with(md),
-                    config,
-                    g,
-                )),
-            },
-            Friction::ElastoPlastic(m) => match m.modulation(g) {
-                None => then.with(AdaptiveStepper::for_run(motor, m.prepared(), config, g)),
-                Some(md) => then.with(AdaptiveStepper::for_run(
-                    motor,
-                    m.prepared_with(md),
-                    config,
-                    g,
-                )),
-            },
-            _ => then.with(run(NoFriction)),
-        });
-    }
-    if stepper == Stepper::Split {
-        return Ok(match plant.friction {
-            Friction::LuGre(m) => then.with(SplitStepper::new(motor, m.prepared(), h)),
-            _ => then.with(SplitStepper::new(motor, NoFriction, h)),
-        });
-    }
-    Ok(match plant.friction {
-        Friction::None => then.with(BristleStepper::new(motor, NoFriction, h)),
-        Friction::LuGre(m) => match m.modulation(g) {
-            None => then.with(BristleStepper::new(motor, m.prepared(), h)),
-            Some(md) => then.with(BristleStepper::new(motor, m.prepared_with(md), h)),
-        },
-        Friction::ElastoPlastic(m) => match m.modulation(g) {
-            None => then.with(BristleStepper::new(motor, m.prepared(), h)),
-            Some(md) => then.with(BristleStepper::new(motor, m.prepared_with(md), h)),
-        },
-        Friction::Coulomb(m) => match m.modulation(g) {
-            None => then.with(CoulombStepper::new(motor, m.levels, h)),
-            Some(md) => then.with(CoulombStepper::with_modulation(motor, m.levels, md, h)),
-        },
-        Friction::StictionSpring(m) => then.with(StictionSpringStepper::new(motor, m, h)),
-        Friction::Gms(m) => then.with(GmsStepper::new(motor, m, h)),
-    })
 }
 
 /// Checks the inputs of one run and builds its controller.
@@ -605,7 +411,7 @@ pub(crate) fn out_of_budget(budget: u64) -> String {
 }
 
 /// The sampled side of one closed loop: sensor, controller, velocity estimate, zero-order
-/// hold and the record. [`run_loop`] and the batched loop ([`crate::batch`]) share it, so a
+/// hold and the record. [`run_loop`] and the batched loop ([`crate::stepping::batch`]) share it, so a
 /// trial gives the same bits whichever runs it.
 pub(crate) struct SampledSide<'a, C: Controller> {
     controller: C,
@@ -760,6 +566,7 @@ impl<'a, C: Controller> SampledSide<'a, C> {
 mod tests {
     use super::*;
     use crate::controller::{PidParams, PprParams};
+    use crate::friction::Friction;
 
     #[test]
     fn substep_divides_the_sample_period() {

@@ -25,13 +25,13 @@ pub struct Trajectory {
     /// Friction torque `T_f`, N m.
     pub friction_torque: Vec<f64>,
     /// Sub-steps the integrator had to split because the fixed step could not follow the
-    /// dynamics ([`crate::integrator::refined_step`]); 0 means plain fixed-step ROS2 throughout.
+    /// dynamics ([`crate::stepping::refined_step`]); 0 means plain fixed-step ROS2 throughout.
     pub refinements: u64,
     /// Samples where the exact stepper hit its cap of mode switches
-    /// ([`crate::exact::MAX_SWITCHES`]) and finished the sample without event detection
-    /// ([`crate::exact::ExactStepper::capped_samples`]); always 0 for the fixed step.
+    /// ([`crate::stepping::exact::MAX_SWITCHES`]) and finished the sample without event detection
+    /// ([`crate::stepping::exact::ExactStepper::capped_samples`]); always 0 for the fixed step.
     pub capped_samples: u64,
-    /// Steps the adaptive stepper accepted over the run ([`crate::adaptive_stepper`]; the
+    /// Steps the adaptive stepper accepted over the run ([`crate::stepping::adaptive`]; the
     /// rejected ones are `refinements`); 0 for the other steppers.
     pub steps: u64,
 }

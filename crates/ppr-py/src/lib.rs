@@ -195,7 +195,7 @@ fn readonly<T: numpy::Element>(py: Python<'_>, values: Vec<T>) -> Bound<'_, PyAr
 /// default (its range is the core's).
 fn step_tolerance(value: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
     value.map_or(
-        Ok(ppr_core::adaptive_stepper::DEFAULT_STEP_TOLERANCE),
+        Ok(ppr_core::stepping::adaptive::DEFAULT_STEP_TOLERANCE),
         |v| convert::real(v, "step_tolerance", "a real number (mm)"),
     )
 }
@@ -229,7 +229,7 @@ fn sample_times<'py>(
         seed: 0,
         computation_delay: false,
         stepper: Stepper::FixedStep,
-        step_tolerance: ppr_core::adaptive_stepper::DEFAULT_STEP_TOLERANCE,
+        step_tolerance: ppr_core::stepping::adaptive::DEFAULT_STEP_TOLERANCE,
     };
     let times = no_panic(|| config.sample_times().map_err(CoreError))?;
     Ok(PyArray1::from_vec(py, times))
@@ -326,7 +326,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "DEFAULT_STEP_TOLERANCE",
-        ppr_core::adaptive_stepper::DEFAULT_STEP_TOLERANCE,
+        ppr_core::stepping::adaptive::DEFAULT_STEP_TOLERANCE,
     )?;
     m.add_function(wrap_pyfunction!(presets::paper_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_plant, m)?)?;

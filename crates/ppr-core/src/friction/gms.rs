@@ -1,6 +1,6 @@
 //! The Generalized Maxwell-Slip model (Lampaert, Al-Bender and Swevers 2003, "A generalized
 //! Maxwell-slip friction model appropriate for control purposes"), direction-dependent, with
-//! an optional stochastic asperity state. Stepped by [`crate::gms_stepper::GmsStepper`].
+//! an optional stochastic asperity state. Stepped by [`crate::stepping::gms::GmsStepper`].
 
 use super::Levels;
 pub use super::gms_elements::ElementLaw;

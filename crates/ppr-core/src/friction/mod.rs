@@ -6,13 +6,13 @@
 //!   one internal state, the bristle deflection `z` (rad), and implement [`BristleFriction`]:
 //!   the integrator treats their dynamics implicitly.
 //! * [`Coulomb`] is the discontinuous static + Coulomb model of Fig. 1, with its own
-//!   stick/slip stepper ([`crate::integrator::CoulombStepper`]).
+//!   stick/slip stepper ([`crate::stepping::CoulombStepper`]).
 //! * [`StictionSpring`] is a linear presliding spring up to breakaway and Coulomb friction in
-//!   slip: piecewise affine, advanced exactly by [`crate::exact::ExactStepper`] or by the
-//!   fixed sub-step of [`crate::stiction_stepper::StictionSpringStepper`].
+//!   slip: piecewise affine, advanced exactly by [`crate::stepping::exact::ExactStepper`] or by the
+//!   fixed sub-step of [`crate::stepping::stiction_spring::StictionSpringStepper`].
 //! * [`Gms`] is the Generalized Maxwell-Slip model (Lampaert et al. 2003): `N` elastoplastic
 //!   elements with friction lag and an optional stochastic asperity state, stepped by
-//!   [`crate::gms_stepper::GmsStepper`].
+//!   [`crate::stepping::gms::GmsStepper`].
 //!
 //! Each model optionally varies its levels and stiffness with the table position
 //! ([`FrictionVariation`]) and raises its static level with the dwell time

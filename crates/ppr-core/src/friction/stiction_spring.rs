@@ -5,8 +5,8 @@ use super::{Levels, LocalContact};
 use crate::error::{Result, non_negative};
 
 /// Stiction spring friction, direction-dependent: with the voltage held it makes the plant
-/// piecewise affine, so it can be advanced exactly ([`crate::exact::ExactStepper`]) as well
-/// as by the fixed sub-step ([`crate::stiction_stepper::StictionSpringStepper`]).
+/// piecewise affine, so it can be advanced exactly ([`crate::stepping::exact::ExactStepper`]) as well
+/// as by the fixed sub-step ([`crate::stepping::stiction_spring::StictionSpringStepper`]).
 ///
 /// * **Stuck**: `T_f = K_s delta + sigma1 omega` with `delta = theta - theta_anchor` (rad)
 ///   and `K_s` from the side of `delta` (`stiffness_forward` for `delta >= 0`). The contact

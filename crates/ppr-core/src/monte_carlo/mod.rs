@@ -89,7 +89,7 @@ impl SweepSpec {
 
     /// Checks everything that is the same for all trials: the base plant, controller and
     /// step (valid on their own), the configuration, the stepper against the base's friction
-    /// model ([`crate::simulation::Stepper::check`]), the tolerance, every path (known, not
+    /// model ([`crate::stepping::Stepper::check`]), the tolerance, every path (known, not
     /// swept twice), every distribution and every grid list (non-empty, finite values).
     pub fn validate(&self) -> Result<()> {
         let base = self.base();

@@ -263,7 +263,7 @@ fn exact_spec() -> SweepSpec {
     contact.levels.coulomb_backward = contact.levels.static_backward;
     let mut s = spec();
     s.plant.friction = Friction::StictionSpring(contact);
-    s.config.stepper = crate::simulation::Stepper::Exact;
+    s.config.stepper = crate::stepping::Stepper::Exact;
     s
 }
 

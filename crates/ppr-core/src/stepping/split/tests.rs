@@ -1,8 +1,9 @@
 use super::*;
 use crate::controller::{ControllerSpec, PidParams, PprParams};
 use crate::friction::{Coulomb, DwellStiction, FrictionVariation, LuGre};
-use crate::integrator::BristleStepper;
-use crate::simulation::{SimulationConfig, Stepper, simulate};
+use crate::simulation::{SimulationConfig, simulate};
+use crate::stepping::BristleStepper;
+use crate::stepping::Stepper;
 
 /// Drives the axis open loop with `+-0.2 V` reversals every 40 ms (10 segments, 4 ms
 /// samples) at sub-step `h`; returns the motor angle, rad, at every 4 ms.

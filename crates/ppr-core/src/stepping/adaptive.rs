@@ -2,7 +2,7 @@
 //! the bristle models (LuGre, elasto-plastic, no friction; uniform or modulated by a position
 //! variation or dwell stiction).
 //!
-//! Each step is the ROS2 step of [`crate::integrator::ros2_step`]; its embedded estimate
+//! Each step is the ROS2 step of [`crate::stepping::ros2_step`]; its embedded estimate
 //! `h (k1 + k2) / 2` (the difference to the first-order solution, `O(h^2)`) is measured in the
 //! max norm `err = max_j |e_j| / s_j` with the scales (`tol` the step tolerance, mm, `G_r` the
 //! screw ratio, mm/rad):
@@ -31,12 +31,12 @@
 //! cancel flag is asked after every [`SUBSTEP_CHUNK`] attempts.
 
 use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
-use crate::error::{Error, Result};
-use crate::friction::{BristleFriction, Friction};
-use crate::integrator::{
+use crate::error::Result;
+use crate::friction::BristleFriction;
+use crate::simulation::{Cancel, HoldStop, MAX_SUBSTEP, SimulationConfig};
+use crate::stepping::{
     Observation, PlantStepper, SUBSTEP_CHUNK, bristle_observation, finite, ros2_step,
 };
-use crate::simulation::{Cancel, HoldStop, MAX_SUBSTEP, SimulationConfig};
 
 /// The default step tolerance, mm (see the module documentation): meets issue 12's accuracy
 /// bar (0.2 nm, identical readings) on the six paper steps.
@@ -71,37 +71,6 @@ pub fn check_tolerance(tolerance: f64) -> Result<()> {
         STEP_TOLERANCE_RANGE.1,
         "mm (the local error allowed per step of stepper=\"adaptive\")",
     )
-}
-
-/// Whether the adaptive stepper runs `friction`: the bristle models (uniform or modulated)
-/// and none.
-pub fn runs(friction: &Friction) -> bool {
-    matches!(
-        friction,
-        Friction::None | Friction::LuGre(_) | Friction::ElastoPlastic(_)
-    )
-}
-
-/// [`runs`], or an error naming what the adaptive stepper does not run.
-pub fn check_friction(friction: &Friction) -> Result<()> {
-    let refuse = |why: &str| {
-        Err(Error::invalid_text(
-            "stepper",
-            "\"adaptive\"",
-            format!(
-                "\"fixed\" for {why}: the adaptive stepper runs only the bristle models, \
-                 LuGre and elasto-plastic friction (with or without variation and dwell), or \
-                 none (friction=None)"
-            ),
-        ))
-    };
-    match friction {
-        f if runs(f) => Ok(()),
-        Friction::Coulomb(_) => refuse("Coulomb friction (stick/slip switching)"),
-        Friction::StictionSpring(_) => refuse("stiction-spring friction (or \"exact\")"),
-        Friction::Gms(_) => refuse("GMS friction"),
-        _ => refuse("this friction model"),
-    }
 }
 
 /// The error scales of one step (see the module documentation).

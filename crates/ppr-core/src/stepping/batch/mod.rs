@@ -21,12 +21,13 @@ use crate::controller::{AnyController, ControllerSpec};
 use crate::dynamics::Motor;
 use crate::error::{Error, Result};
 use crate::friction::{BristleFriction, Friction, NoFriction};
-use crate::integrator::BristleStepper;
 use crate::plant::Plant;
 use crate::simulation::{
-    Cancel, SUBSTEP_CHUNK, SampledSide, SimulationConfig, Stepper, check_run, out_of_budget,
+    Cancel, SUBSTEP_CHUNK, SampledSide, SimulationConfig, check_run, out_of_budget,
     refinement_budget,
 };
+use crate::stepping::BristleStepper;
+use crate::stepping::Stepper;
 use crate::trajectory::Trajectory;
 use std::sync::atomic::AtomicBool;
 

@@ -1,10 +1,10 @@
 //! The fixed-sub-step stepper of the stiction spring ([`StictionSpring`]): ROS2 in each mode,
 //! a switch inside a sub-step placed by linear interpolation. The exact stepper
-//! ([`crate::exact::ExactStepper`]) is its accuracy oracle.
+//! ([`crate::stepping::exact::ExactStepper`]) is its accuracy oracle.
 
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::{BristleEval, BristleFriction, StictionSpring, bristle_output};
-use crate::integrator::{Observation, PlantStepper, ros2_step};
+use crate::stepping::{Observation, PlantStepper, ros2_step};
 
 /// The stuck contact as a bristle model: `z = delta`, `dz/dt = omega`,
 /// `T_f = K_s(z) z + sigma1 omega`.

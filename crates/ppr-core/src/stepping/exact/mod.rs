@@ -27,8 +27,8 @@ mod tests;
 
 use crate::error::{Error, Result};
 use crate::friction::StictionSpring;
-use crate::integrator::{Observation, PlantStepper};
 use crate::plant::Plant;
+use crate::stepping::{Observation, PlantStepper};
 use locate::{Sign, classify, locate, ticks};
 use modes::MODES;
 use modes::{Kind, ModeTable, P, SLIP_BACKWARD, SLIP_FORWARD, W, stuck, stuck_sides};

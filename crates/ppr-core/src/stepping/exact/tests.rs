@@ -5,7 +5,7 @@ use super::modes::{Event, Kind, SLIP_BACKWARD, SLIP_FORWARD};
 use super::*;
 use crate::dynamics::{Motor, State};
 use crate::friction::{BristleEval, NoFriction};
-use crate::integrator::BristleStepper;
+use crate::stepping::BristleStepper;
 use nalgebra::{Matrix3, SMatrix};
 
 const T: f64 = 4e-3;

@@ -35,7 +35,7 @@ use crate::friction::stribeck::{EXP_NEG_SHORT, exp_neg};
 use crate::friction::{
     BristleEval, BristleFriction, ElementLaw, Gms, MAX_ELEMENTS, asperity_multiplier,
 };
-use crate::integrator::{Observation, PlantStepper, ros2_step};
+use crate::stepping::{Observation, PlantStepper, ros2_step};
 
 /// One sub-step's frozen contact: the stuck elements as springs in `z = theta -
 /// theta_start` (deflections at the start, packed), the slipping ones as their mean force.

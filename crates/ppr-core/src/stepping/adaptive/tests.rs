@@ -2,12 +2,13 @@ use super::*;
 use crate::controller::{ControllerSpec, PprParams};
 use crate::error::Error;
 use crate::friction::{
-    Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, LuGre, NoFriction,
+    Coulomb, DwellStiction, ElastoPlastic, Friction, FrictionVariation, Gms, LuGre, NoFriction,
     StictionSpring,
 };
-use crate::integrator::BristleStepper;
 use crate::plant::Plant;
-use crate::simulation::{SimulationConfig, Stepper, run_loop, simulate};
+use crate::simulation::{SimulationConfig, run_loop, simulate};
+use crate::stepping::BristleStepper;
+use crate::stepping::Stepper;
 use std::sync::atomic::AtomicBool;
 
 const PERIOD: f64 = 4e-3;

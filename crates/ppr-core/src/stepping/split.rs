@@ -42,8 +42,8 @@ use crate::error::{Error, Result};
 use crate::friction::gms::portable_ln;
 use crate::friction::stribeck::{exp_neg, stribeck};
 use crate::friction::{BristleFriction, Friction, NoFriction, PreparedLuGre};
-use crate::integrator::{Observation, PlantStepper};
 use crate::plant::Plant;
+use crate::stepping::{Observation, PlantStepper};
 
 /// Largest `h sqrt(K_s,max / J)` accepted (the step is unstable beyond about 1.7).
 pub const MAX_CONTACT_PHASE: f64 = 0.5;
@@ -221,37 +221,8 @@ impl<C: SplitContact> PlantStepper for SplitStepper<C> {
     }
 }
 
-/// Whether `friction` is one the split step runs: none, or LuGre without `variation` and
-/// `dwell`; otherwise the error names what it does not run.
-pub fn check_friction(friction: &Friction) -> Result<()> {
-    let refuse = |why: &str| {
-        Err(Error::invalid_text(
-            "stepper",
-            "\"split\"",
-            format!(
-                "\"fixed\" for {why}: the split stepper runs only uniform LuGre friction \
-                 (no variation, no dwell) or none (friction=None)"
-            ),
-        ))
-    };
-    match friction {
-        Friction::None => Ok(()),
-        Friction::LuGre(m) if m.variation.is_some() => {
-            refuse("LuGre friction with a position variation (plant.friction.variation)")
-        }
-        Friction::LuGre(m) if m.dwell.is_some() => {
-            refuse("LuGre friction with dwell stiction (plant.friction.dwell)")
-        }
-        Friction::LuGre(_) => Ok(()),
-        Friction::ElastoPlastic(_) => refuse("elasto-plastic friction"),
-        Friction::Coulomb(_) => refuse("Coulomb friction (stick/slip switching)"),
-        Friction::StictionSpring(_) => refuse("stiction-spring friction (use \"exact\")"),
-        Friction::Gms(_) => refuse("GMS friction"),
-    }
-}
-
 /// Checks the stability bounds of the module docs for `plant` (validated, friction accepted
-/// by [`check_friction`]) at sub-step `h` (s, the one used). The error names `substep` (for
+/// by the capability table of [`super::Stepper::check`]) at sub-step `h` (s, the one used). The error names `substep` (for
 /// the stiffness and damping bounds) or `plant.friction.bristle_damping` (too little damping
 /// for the scheme's anti-damping), with the bound.
 pub fn check_stable(plant: &Plant, h: f64) -> Result<()> {

@@ -1,5 +1,5 @@
 //! [`LuGreLanes`]: `N` inductive plants with uniform LuGre friction advanced together, the
-//! ROS2 sub-step of [`crate::integrator::ros2_step`] written on [`Lanes`] (structure of
+//! ROS2 sub-step of [`crate::stepping::ros2_step`] written on [`Lanes`] (structure of
 //! arrays: one SIMD instruction does the same operation for every trial).
 //!
 //! Every expression below is the scalar one of `PreparedLuGre::evaluate`, `Motor::rate`,
@@ -14,7 +14,7 @@
 use super::lanes::{Lanes, Mask, exp_neg};
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::{BristleFriction, PreparedLuGre};
-use crate::integrator::{
+use crate::stepping::{
     GAMMA, Observation, PlantStepper, REFINE_ATOL, REFINE_RTOL, finite, refined_step, split_step,
 };
 
@@ -334,7 +334,7 @@ fn advance_avx<const N: usize>(lanes: &mut LuGreLanes<N>, u: &[f64; N], substeps
 
 /// Scalar steppers side by side: the batch of the models without a lane kernel.
 impl<F: BristleFriction, const N: usize> LaneStepper<N>
-    for [crate::integrator::BristleStepper<F>; N]
+    for [crate::stepping::BristleStepper<F>; N]
 {
     fn advance(&mut self, u: &[f64; N], substeps: usize) {
         for _ in 0..substeps {
@@ -357,8 +357,8 @@ impl<F: BristleFriction, const N: usize> LaneStepper<N>
 mod tests {
     use super::*;
     use crate::friction::LuGre;
-    use crate::integrator::BristleStepper;
     use crate::plant::Plant;
+    use crate::stepping::BristleStepper;
 
     #[test]
     fn the_kernel_with_and_without_avx_equals_scalar_steppers() {

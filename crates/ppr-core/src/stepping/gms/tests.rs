@@ -3,7 +3,7 @@
 use super::*;
 use crate::friction::StictionSpring;
 use crate::plant::Plant;
-use crate::stiction_stepper::StictionSpringStepper;
+use crate::stepping::stiction_spring::StictionSpringStepper;
 
 fn stepper(model: Gms, plant: &Plant) -> GmsStepper {
     model.validate().unwrap();

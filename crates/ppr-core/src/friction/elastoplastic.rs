@@ -111,6 +111,10 @@ impl<M: Modulation> PreparedElastoPlastic<M> {
 }
 
 impl<M: Modulation> BristleFriction for PreparedElastoPlastic<M> {
+    fn jacobian_is_exact(&self) -> bool {
+        !self.contact.modulation.varies_with_position()
+    }
+
     #[inline(always)]
     fn deflection_bounds(&self) -> (f64, f64) {
         self.contact.deflection_bounds()

@@ -230,6 +230,10 @@ impl<M: Modulation> PreparedLuGre<M> {
 }
 
 impl<M: Modulation> BristleFriction for PreparedLuGre<M> {
+    fn jacobian_is_exact(&self) -> bool {
+        !self.modulation.varies_with_position()
+    }
+
     #[inline(always)]
     fn deflection_bounds(&self) -> (f64, f64) {
         self.bounds

@@ -227,6 +227,14 @@ pub trait BristleFriction: Copy {
     /// at speed `omega` (rad/s). Outside the ODE: constant within a sub-step.
     #[inline(always)]
     fn after_substep(&mut self, _omega: f64, _h: f64) {}
+
+    /// Whether the partial derivatives of [`BristleFriction::evaluate`] are the whole
+    /// Jacobian of the model's ODE: false when the contact varies with position (`dT_f /
+    /// dtheta` and `d(dz/dt) / dtheta` are left out of the sparse Jacobian). Methods that need
+    /// the exact Jacobian for their order (the adaptive stepper's RODAS3) ask it.
+    fn jacobian_is_exact(&self) -> bool {
+        true
+    }
 }
 
 /// No friction at all (`z` stays 0).

@@ -1,22 +1,37 @@
-//! The adaptive stepper (`stepper = "adaptive"`): ROS2 with error-controlled step lengths, for
-//! the bristle models (LuGre, elasto-plastic, no friction; uniform or modulated by a position
-//! variation or dwell stiction).
+//! The adaptive stepper (`stepper = "adaptive"`): RODAS3 with error-controlled step lengths,
+//! for the bristle models (LuGre, elasto-plastic, no friction; uniform or modulated by a
+//! position variation or dwell stiction).
 //!
-//! Each step is the ROS2 step of [`crate::stepping::ros2_step`]; its embedded estimate
-//! `h (k1 + k2) / 2` (the difference to the first-order solution, `O(h^2)`) is measured in the
-//! max norm `err = max_j |e_j| / s_j` with the scales (`tol` the step tolerance, mm, `G_r` the
-//! screw ratio, mm/rad):
+//! Each step is the third-order L-stable Rosenbrock step of [`crate::stepping::rodas3`]
+//! (on the block-elimination solve of ROS2), whose embedded estimate is the difference to
+//! the second-order solution (`O(h^3)`). RODAS3 needs the exact Jacobian for its order, and
+//! the sparse Jacobian leaves out the derivatives in `theta` of a contact that varies with
+//! position: there ([`BristleFriction::jacobian_is_exact`] false) the step is ROS2's, a
+//! W-method (second order with any Jacobian), whose estimate is the difference to the
+//! first-order solution (`O(h^2)`; measured on the six paper steps with a 20 % variation:
+//! RODAS3 1.7 nm from the fixed 1 us step at the default tolerance, ROS2 below 1 nm). The
+//! estimate is measured in the max norm `err = max_j |e_j| / s_j`
+//! with the scales (`tol` the step tolerance, mm, `G_r` the screw ratio, mm/rad):
 //! * angle `theta` and bristle deflection `z`: `tol / G_r` rad (absolute: a position error is
 //!   what the sensor sees, at any position);
 //! * speed `omega`: `tol / G_r / SPEED_TIME` rad/s, plus `tol * RELATIVE_PER_MM |omega|`;
 //! * current `i`: `tol / G_r / CURRENT_TIME` A, plus `tol * RELATIVE_PER_MM |i|`.
 //!
-//! A step with `err <= 1` is accepted, and the next is `h * clamp(SAFETY err^(-1/2), 1/5, 5)`,
-//! at most the longest step `h_max` (the configuration's sub-step); a rejected step is retried
-//! `h * clamp(SAFETY err^(-1/2), 1/5, 1)` long, down to [`MIN_STEP`], where it is accepted
-//! whatever its error (a non-finite step is accepted too and ends the sample: the sample's
-//! check stops the run). Steps get short by this control alone where the dynamics is fast:
-//! breakaways, reversals, zero crossings of `z`, the current's response to a voltage jump.
+//! A step with `err <= 1` is accepted, and the next is `h * clamp(SAFETY err^(-1/p), 1/5, 5)` (`p` = 3, 2 for ROS2),
+//! at most the longest step `h_max` ([`MAX_SUBSTEP`], at most the sample period); a rejected
+//! step is retried `h * clamp(SAFETY err^(-1/p), 1/5, 1)` long, down to [`MIN_STEP`], where it
+//! is accepted whatever its error (a non-finite step is accepted too and ends the sample: the
+//! sample's check stops the run). Steps get short by this control alone where the dynamics is
+//! fast: breakaways, reversals, zero crossings of `z`, the current's response to a voltage
+//! jump.
+//!
+//! Why RODAS3 and not ROS2 (the fixed step's method, this stepper's first version): on the
+//! six paper steps ROS2 needed 18 000-31 000 steps at the tolerance meeting the accuracy bar
+//! (1e-8 mm, worst 0.075 nm), RODAS3 3 400-4 300 at [`DEFAULT_STEP_TOLERANCE`] (worst 0.017
+//! nm), each step costing about 1.5 ROS2 steps (three evaluations and four solves against
+//! two and two): W1 went from 1.73 to 0.62 ms (`benches/compare.py`, BENCHMARKS.md). The
+//! A-stable ROS3P (Lang and Verwer 2001) was tried too: it is not L-stable, and the stuck
+//! contact's stiff damped mode rang at long steps (a 3 nm error whatever the tolerance).
 //!
 //! Sample instants are hit exactly: a step that would pass the end of the sample is
 //! shortened to land on it (or, if it would leave less than one proposed step, the rest is
@@ -34,13 +49,13 @@ use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
 use crate::error::Result;
 use crate::friction::BristleFriction;
 use crate::simulation::{Cancel, HoldStop, MAX_SUBSTEP, SimulationConfig};
-use crate::stepping::{
-    Observation, PlantStepper, SUBSTEP_CHUNK, bristle_observation, finite, ros2_step,
-};
+use crate::stepping::rodas3::rodas3_step;
+use crate::stepping::ros2_step;
+use crate::stepping::{Observation, PlantStepper, SUBSTEP_CHUNK, bristle_observation, finite};
 
 /// The default step tolerance, mm (see the module documentation): meets issue 12's accuracy
 /// bar (0.2 nm, identical readings) on the six paper steps.
-pub const DEFAULT_STEP_TOLERANCE: f64 = 1e-8;
+pub const DEFAULT_STEP_TOLERANCE: f64 = 2e-9;
 
 /// Smallest and largest step tolerance accepted, mm.
 pub const STEP_TOLERANCE_RANGE: (f64, f64) = (1e-12, 1e-3);
@@ -126,6 +141,9 @@ pub struct AdaptiveStepper<F: BristleFriction> {
     substep: f64,
     steps: u64,
     rejected: u64,
+    /// RODAS3 (the friction's Jacobian is exact), else ROS2 (a W-method: second order with
+    /// the sparse Jacobian of a contact that varies with position).
+    third_order: bool,
 }
 
 impl<F: BristleFriction> AdaptiveStepper<F> {
@@ -142,6 +160,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
     ) -> Self {
         AdaptiveStepper {
             motor,
+            third_order: friction.jacobian_is_exact(),
             friction,
             x: State::zeros(),
             scales: Scales::new(tolerance, screw_ratio),
@@ -194,6 +213,16 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
         self.proposal
     }
 
+    /// `err^(1/p)`, `p` the order of the estimate (3 for RODAS3, 2 for ROS2).
+    #[inline(always)]
+    fn root(&self, err: f64) -> f64 {
+        if self.third_order {
+            err.cbrt()
+        } else {
+            err.sqrt()
+        }
+    }
+
     /// Advances `span` s under voltage `u`, ending exactly at `span`; after every
     /// [`SUBSTEP_CHUNK`] attempts it checks the attempts so far against `budget` and asks
     /// `cancel`. On a stop, `done` counts the whole sub-steps of `self.substep` advanced.
@@ -219,15 +248,19 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             } else {
                 (h, false)
             };
-            let (next, estimate) = ros2_step(&self.motor, &self.friction, &x, u, step);
+            let (next, estimate) = if self.third_order {
+                rodas3_step(&self.motor, &self.friction, &x, u, step)
+            } else {
+                ros2_step(&self.motor, &self.friction, &x, u, step)
+            };
             let err = self.scales.error(&x, &next, &estimate);
             if err <= 1.0 || step <= MIN_STEP || !finite(&next) {
                 x = next;
                 self.friction.after_substep(x[SPEED], step);
                 steps += 1;
-                // err^(-1/2) with err = 0 the largest growth; NaN (a non-finite step) too
+                // err^(-1/order) with err = 0 the largest growth; NaN (a non-finite step) too
                 let factor = if err > 0.0 {
-                    (SAFETY / err.sqrt()).clamp(SHRINK, GROWTH)
+                    (SAFETY / self.root(err)).clamp(SHRINK, GROWTH)
                 } else {
                     GROWTH
                 };
@@ -239,7 +272,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
                 t += step;
             } else {
                 rejected += 1;
-                h = (step * (SAFETY / err.sqrt()).clamp(SHRINK, 1.0)).max(MIN_STEP);
+                h = (step * (SAFETY / self.root(err)).clamp(SHRINK, 1.0)).max(MIN_STEP);
             }
             if (steps + rejected).is_multiple_of(SUBSTEP_CHUNK as u64) {
                 let work = self.steps + self.rejected + steps + rejected;

@@ -12,7 +12,8 @@
 //! * [`gms`]: the Generalized Maxwell-Slip elements;
 //! * [`exact`]: the exact propagator of the piecewise-affine plants (`"exact"`);
 //! * [`batch`]: trials stepped together in SIMD lanes (sweeps);
-//! * [`ros2`] and its block-elimination solve: the Rosenbrock step they share.
+//! * [`ros2`] and its block-elimination solve: the Rosenbrock step they share; [`rodas3`]: the
+//!   third-order step of the adaptive stepper, on the same solve.
 //!
 //! [`choice`] holds the [`Stepper`] names, the capability table (which stepper runs which
 //! friction model) and [`with_stepper`], the one dispatch that builds the stepper of a run.
@@ -30,6 +31,7 @@ pub mod coulomb;
 pub mod exact;
 pub mod fixed;
 pub mod gms;
+pub mod rodas3;
 pub mod ros2;
 mod ros2_factor;
 pub mod split;

@@ -54,7 +54,7 @@ pub fn ros2_step_dense<F: BristleFriction>(
 
 /// `f(x)` and the Jacobian at `x`.
 #[inline(always)]
-fn linearise<F: BristleFriction>(
+pub(crate) fn linearise<F: BristleFriction>(
     motor: &Motor,
     friction: &F,
     x: &State,

@@ -131,6 +131,12 @@ impl Modulation for Modulated {
         c
     }
 
+    fn varies_with_position(&self) -> bool {
+        self.variation
+            .as_ref()
+            .is_some_and(|v| v.amplitude.iter().any(|a| *a > 0.0))
+    }
+
     #[inline(always)]
     fn stuck_at(&self, omega: f64) -> bool {
         match &self.dwell {

@@ -57,6 +57,12 @@ pub trait Modulation: Copy {
     fn is_uniform(&self) -> bool {
         false
     }
+
+    /// Whether the contact varies with position (a dwell alone does not: it is a discrete
+    /// state, constant within a step).
+    fn varies_with_position(&self) -> bool {
+        false
+    }
 }
 
 /// The nominal contact everywhere, always: no variation, no dwell.

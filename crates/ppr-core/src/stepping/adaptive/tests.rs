@@ -167,8 +167,16 @@ fn the_steps_of_a_sample_add_up_to_the_sample_period() {
 #[test]
 fn runs_are_deterministic_and_differ_from_the_fixed_step() {
     let plant = Plant::paper();
-    let a = paper_run(&plant, 0.1, &config(Stepper::Adaptive, 10e-6, 1e-8));
-    let b = paper_run(&plant, 0.1, &config(Stepper::Adaptive, 10e-6, 1e-8));
+    let a = paper_run(
+        &plant,
+        0.1,
+        &config(Stepper::Adaptive, 10e-6, DEFAULT_STEP_TOLERANCE),
+    );
+    let b = paper_run(
+        &plant,
+        0.1,
+        &config(Stepper::Adaptive, 10e-6, DEFAULT_STEP_TOLERANCE),
+    );
     assert_eq!(a, b);
     assert!(a.steps > 0 && a.steps < 100_000, "{} steps", a.steps);
     let fixed = paper_run(&plant, 0.1, &config(Stepper::FixedStep, 10e-6, 1e-8));
@@ -186,7 +194,11 @@ fn closed_loop_readings_equal_those_of_the_fixed_step_at_one_microsecond() {
     let plant = Plant::paper();
     for step in [0.1, -0.2] {
         let fixed = paper_run(&plant, step, &config(Stepper::FixedStep, 1e-6, 1e-8));
-        let a = paper_run(&plant, step, &config(Stepper::Adaptive, 10e-6, 1e-8));
+        let a = paper_run(
+            &plant,
+            step,
+            &config(Stepper::Adaptive, 10e-6, DEFAULT_STEP_TOLERANCE),
+        );
         assert_eq!(a.measured, fixed.measured, "step {step} mm");
         // the axis at rest or moving smoothly most of the 2 s: far fewer steps than the
         // fixed 10 us step's 200 000
@@ -228,7 +240,11 @@ fn modulated_and_elastoplastic_contacts_run_and_match_the_fixed_step() {
     };
     for plant in [varied, elastic, none] {
         let fixed = paper_run(&plant, 0.1, &config(Stepper::FixedStep, 1e-6, 1e-8));
-        let a = paper_run(&plant, 0.1, &config(Stepper::Adaptive, 10e-6, 1e-8));
+        let a = paper_run(
+            &plant,
+            0.1,
+            &config(Stepper::Adaptive, 10e-6, DEFAULT_STEP_TOLERANCE),
+        );
         let error = worst(&a.position, &fixed.position);
         // mm: 1 nm (the dwell and variation states are updated per step)
         assert!(error < 1e-6, "{:?}: {error:e} mm", plant.friction);
@@ -328,4 +344,49 @@ fn a_non_finite_step_ends_the_sample_and_the_run_diverges() {
         Err(Error::Diverged { time, .. }) => assert!(time > 0.0 && time <= 0.2, "{time}"),
         other => panic!("expected Diverged, got {other:?}"),
     }
+}
+
+#[test]
+fn rodas3_runs_where_the_jacobian_is_exact_and_ros2_where_the_contact_varies_with_position() {
+    let g = Plant::paper().screw_ratio;
+    let with = |variation: Option<FrictionVariation>, dwell: Option<DwellStiction>| {
+        let m = LuGre {
+            variation,
+            dwell,
+            ..LuGre::paper()
+        };
+        let exact = match m.modulation(g) {
+            Some(md) => m.prepared_with(md).jacobian_is_exact(),
+            None => m.prepared().jacobian_is_exact(),
+        };
+        let elastic = ElastoPlastic {
+            contact: m,
+            ..ElastoPlastic::paper()
+        };
+        let elastic_exact = match elastic.modulation(g) {
+            Some(md) => elastic.prepared_with(md).jacobian_is_exact(),
+            None => elastic.prepared().jacobian_is_exact(),
+        };
+        assert_eq!(exact, elastic_exact);
+        exact
+    };
+    let varied = FrictionVariation {
+        stiffness_amplitude: 0.1,
+        ..FrictionVariation::none()
+    };
+    let dwell = DwellStiction {
+        gain: 0.3,
+        time_constant: 0.5,
+        stuck_speed: 1e-3,
+        initial_dwell: 0.0,
+    };
+    assert!(with(None, None));
+    assert!(
+        with(Some(FrictionVariation::none()), None),
+        "zero amplitudes"
+    );
+    assert!(with(None, Some(dwell)), "a dwell is constant within a step");
+    assert!(!with(Some(varied), None));
+    assert!(!with(Some(varied), Some(dwell)));
+    assert!(NoFriction.jacobian_is_exact());
 }

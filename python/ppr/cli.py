@@ -94,7 +94,7 @@ def _parser() -> argparse.ArgumentParser:
                      "located mode switches; stiction_spring or none friction only), or split "
                      "(cheaper explicit split step; lugre or none friction, a contact not stiff "
                      "at the sub-step: substep * sqrt(K_s / J) <= 0.5, checked), or adaptive "
-                     "(ROS2 with error-controlled step lengths up to 1 ms; lugre, "
+                     "(RODAS3, ROS2 on a position-varying contact, with error-controlled step lengths up to 1 ms; lugre, "
                      "elastoplastic or none friction) (default: auto)")
     sim.add_argument("--step-tolerance", type=float, default=DEFAULT_STEP_TOLERANCE,
                      metavar="MM", help="local error per step of --stepper adaptive, mm, 1e-12 "
@@ -138,7 +138,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="plant stepper of every trial: auto (adaptive where it runs the "
                      "friction model, else fixed), fixed sub-step, exact (stiction_spring "
                      "or none friction only) or split (LuGre or none, within its stability "
-                     "bounds) or adaptive (error-controlled ROS2; LuGre, elasto-plastic or none) "
+                     "bounds) or adaptive (error-controlled RODAS3; LuGre, elasto-plastic or none) "
                      "(default: base.stepper, else auto)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
                      help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786; "

@@ -332,7 +332,9 @@ def simulate(
         contact's damping at least four times the scheme's own anti-damping; a run outside
         raises :class:`InvalidParameter` naming ``substep`` (or
         ``plant.friction.bristle_damping``) and the bound, it does not fall back;
-        ``"adaptive"``, ROS2 with error-controlled step lengths (1 ns to 1 ms, at most the
+        ``"adaptive"``, the third-order L-stable Rosenbrock method RODAS3 (ROS2, a W-method,
+        where the contact varies with position: the sparse Jacobian leaves out its
+        derivative in the angle) with error-controlled step lengths (1 ns to 1 ms, at most the
         sample period; ``substep`` then only sets the work budget, that of the fixed step), for
         :class:`~ppr.LuGre` and :class:`~ppr.ElastoPlastic` friction (with or without
         ``variation`` and ``dwell``) or none; each sample instant is hit exactly and the step
@@ -340,7 +342,7 @@ def simulate(
         sweeps). Other friction models are refused by name.
     step_tolerance : float
         The local error ``stepper="adaptive"`` allows per step, mm of table position, in
-        [1e-12, 1e-3] (default 1e-8 mm: within 0.2 nm of a tight reference, with identical
+        [1e-12, 1e-3] (default 2e-9 mm: within 0.02 nm of a tight reference, with identical
         readings, on the six paper steps; see BENCHMARKS.md); the speed and current
         scales follow from it. Checked for every stepper, used by that one only.
 

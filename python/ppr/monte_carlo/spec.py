@@ -94,7 +94,7 @@ class MonteCarlo:
         bristle models), and its row does not depend on threads, chunks or executor. Its
         rows' ``capped_samples`` count the samples that hit the exact stepper's cap of
         mode switches (:data:`ppr.monte_carlo.DIAGNOSTICS`). ``"adaptive"``, the
-        error-controlled ROS2 of :func:`ppr.simulate`, LuGre, elasto-plastic or none, each
+        error-controlled RODAS3 of :func:`ppr.simulate`, LuGre, elasto-plastic or none, each
         trial alone (no lanes).
     step_tolerance : float
         The local error ``stepper="adaptive"`` allows per step, mm (as in

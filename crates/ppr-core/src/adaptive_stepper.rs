@@ -28,15 +28,16 @@
 //! Never-hang: every attempt (accepted or rejected) counts against the run's work budget
 //! (the refinement budget of the fixed step at the same `substep`:
 //! `simulation::refinement_budget`, at least 32 times the fixed step's own steps); the
-//! cancel flag is asked after every [`SUBSTEP_CHUNK`] attempts.
+//! cancel flag is asked after every [`SUBSTEP_CHUNK`](crate::integrator::SUBSTEP_CHUNK) attempts.
 
-use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
+use crate::dynamics::{Motor, SPEED, State};
 use crate::error::{Error, Result};
 use crate::friction::{BristleFriction, Friction};
-use crate::integrator::{
-    Observation, PlantStepper, SUBSTEP_CHUNK, bristle_observation, finite, ros2_step,
-};
-use crate::simulation::{Cancel, HoldStop, MAX_SUBSTEP, SimulationConfig};
+use crate::integrator::{Observation, PlantStepper, bristle_observation, finite, ros2_step};
+use crate::simulation::{Cancel, HoldStop, SimulationConfig};
+
+mod control;
+pub(crate) use control::{Control, adaptive_plant_stepper_methods, after_rejected, landing};
 
 /// The default step tolerance, mm (see the module documentation): meets issue 12's accuracy
 /// bar (0.2 nm, identical readings) on the six paper steps.
@@ -73,13 +74,19 @@ pub fn check_tolerance(tolerance: f64) -> Result<()> {
     )
 }
 
-/// Whether the adaptive stepper runs `friction`: the bristle models (uniform or modulated)
-/// and none.
+/// Whether the adaptive stepper runs `friction`: the bristle models (uniform or modulated),
+/// GMS ([`crate::gms_stepper::adaptive`]) and none.
 pub fn runs(friction: &Friction) -> bool {
     matches!(
         friction,
-        Friction::None | Friction::LuGre(_) | Friction::ElastoPlastic(_)
+        Friction::None | Friction::LuGre(_) | Friction::ElastoPlastic(_) | Friction::Gms(_)
     )
+}
+
+/// Whether `stepper = "auto"` runs `friction` on the adaptive stepper: every model it
+/// [`runs`] but GMS (whose adaptive stepper is chosen by name only).
+pub fn picked_by_auto(friction: &Friction) -> bool {
+    runs(friction) && !matches!(friction, Friction::Gms(_))
 }
 
 /// [`runs`], or an error naming what the adaptive stepper does not run.
@@ -90,8 +97,8 @@ pub fn check_friction(friction: &Friction) -> Result<()> {
             "\"adaptive\"",
             format!(
                 "\"fixed\" for {why}: the adaptive stepper runs only the bristle models, \
-                 LuGre and elasto-plastic friction (with or without variation and dwell), or \
-                 none (friction=None)"
+                 LuGre and elasto-plastic friction (with or without variation and dwell), GMS \
+                 friction, or none (friction=None)"
             ),
         ))
     };
@@ -99,46 +106,7 @@ pub fn check_friction(friction: &Friction) -> Result<()> {
         f if runs(f) => Ok(()),
         Friction::Coulomb(_) => refuse("Coulomb friction (stick/slip switching)"),
         Friction::StictionSpring(_) => refuse("stiction-spring friction (or \"exact\")"),
-        Friction::Gms(_) => refuse("GMS friction"),
         _ => refuse("this friction model"),
-    }
-}
-
-/// The error scales of one step (see the module documentation).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Scales {
-    /// `1 / s_j` of the absolute parts, `[i, theta, omega, z]`.
-    inverse_absolute: [f64; 4],
-    /// The relative part of the speed and current scales.
-    relative: f64,
-}
-
-impl Scales {
-    fn new(tolerance: f64, screw_ratio: f64) -> Self {
-        let angle = tolerance / screw_ratio;
-        Scales {
-            inverse_absolute: [
-                CURRENT_TIME / angle,
-                1.0 / angle,
-                SPEED_TIME / angle,
-                1.0 / angle,
-            ],
-            relative: tolerance * RELATIVE_PER_MM,
-        }
-    }
-
-    /// `max_j |e_j| / s_j` of the estimate `e` of the step from `x` to `next`.
-    #[inline(always)]
-    fn error(&self, x: &State, next: &State, e: &State) -> f64 {
-        let w = &self.inverse_absolute;
-        let scaled = |j: usize| {
-            let s = 1.0 + self.relative * w[j] * x[j].abs().max(next[j].abs());
-            e[j].abs() * w[j] / s
-        };
-        scaled(CURRENT)
-            .max(e[ANGLE].abs() * w[ANGLE])
-            .max(scaled(SPEED))
-            .max(e[BRISTLE].abs() * w[BRISTLE])
     }
 }
 
@@ -148,15 +116,7 @@ pub struct AdaptiveStepper<F: BristleFriction> {
     motor: Motor,
     friction: F,
     x: State,
-    scales: Scales,
-    /// The longest step, s.
-    longest: f64,
-    /// The step proposed for the next attempt, s (carried across samples).
-    proposal: f64,
-    /// Seconds of one sub-step of the loop's count (`advance(u, n)` advances `n` of them).
-    substep: f64,
-    steps: u64,
-    rejected: u64,
+    control: Control,
 }
 
 impl<F: BristleFriction> AdaptiveStepper<F> {
@@ -175,29 +135,19 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             motor,
             friction,
             x: State::zeros(),
-            scales: Scales::new(tolerance, screw_ratio),
-            longest,
-            // the first step starts short: the voltage steps at t = 0
-            proposal: (longest * 1e-2).max(MIN_STEP),
-            substep,
-            steps: 0,
-            rejected: 0,
+            control: Control::new(tolerance, screw_ratio, longest, substep),
         }
     }
 
     /// The stepper of a run of `config` (checked): its `step_tolerance`, steps up to
-    /// [`MAX_SUBSTEP`] (at most the sample period), time counted in the run's sub-steps.
+    /// [`MAX_SUBSTEP`](crate::simulation::MAX_SUBSTEP) (at most the sample period), time counted in the run's sub-steps.
     pub fn for_run(motor: Motor, friction: F, config: &SimulationConfig, screw_ratio: f64) -> Self {
-        let longest = MAX_SUBSTEP.min(1.0 / config.sample_rate);
-        let (_, substep) = config.substeps();
-        Self::new(
+        AdaptiveStepper {
             motor,
             friction,
-            config.step_tolerance,
-            screw_ratio,
-            longest,
-            substep,
-        )
+            x: State::zeros(),
+            control: Control::for_run(config, screw_ratio),
+        }
     }
 
     /// The state vector `[i, theta, omega, z]`.
@@ -212,21 +162,21 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
 
     /// Steps accepted so far.
     pub fn steps(&self) -> u64 {
-        self.steps
+        self.control.steps
     }
 
     /// Steps rejected (and retried shorter) so far.
     pub fn rejected(&self) -> u64 {
-        self.rejected
+        self.control.rejected
     }
 
     /// The step the next attempt will try, s.
     pub fn proposal(&self) -> f64 {
-        self.proposal
+        self.control.proposal
     }
 
     /// Advances `span` s under voltage `u`, ending exactly at `span`; after every
-    /// [`SUBSTEP_CHUNK`] attempts it checks the attempts so far against `budget` and asks
+    /// [`SUBSTEP_CHUNK`](crate::integrator::SUBSTEP_CHUNK) attempts it checks the attempts so far against `budget` and asks
     /// `cancel`. On a stop, `done` counts the whole sub-steps of `self.substep` advanced.
     #[inline]
     fn integrate(
@@ -237,92 +187,43 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
         cancel: Option<&dyn Cancel>,
     ) -> std::result::Result<(), HoldStop> {
         let mut x = self.x;
-        let mut h = self.proposal;
+        let mut h = self.control.proposal;
         let mut t = 0.0;
         let (mut steps, mut rejected) = (0u64, 0u64);
         let stop = loop {
-            let remaining = span - t;
-            // land on the sample: the rest in one step, or in two equal ones
-            let (step, last) = if h >= remaining {
-                (remaining, true)
-            } else if 2.0 * h > remaining {
-                (0.5 * remaining, false)
-            } else {
-                (h, false)
-            };
+            let (step, last) = landing(h, span - t);
             let (next, estimate) = ros2_step(&self.motor, &self.friction, &x, u, step);
-            let err = self.scales.error(&x, &next, &estimate);
+            let err = self.control.scales.error(&x, &next, &estimate);
             if err <= 1.0 || step <= MIN_STEP || !finite(&next) {
                 x = next;
                 self.friction.after_substep(x[SPEED], step);
                 steps += 1;
-                // err^(-1/2) with err = 0 the largest growth; NaN (a non-finite step) too
-                let factor = if err > 0.0 {
-                    (SAFETY / err.sqrt()).clamp(SHRINK, GROWTH)
-                } else {
-                    GROWTH
-                };
-                let grown = (step * factor).min(self.longest);
-                h = if step < h { grown.max(h) } else { grown };
+                h = self.control.after_accepted(err, step, h);
                 if last || !finite(&x) {
                     break None;
                 }
                 t += step;
             } else {
                 rejected += 1;
-                h = (step * (SAFETY / err.sqrt()).clamp(SHRINK, 1.0)).max(MIN_STEP);
+                h = after_rejected(err, step);
             }
-            if (steps + rejected).is_multiple_of(SUBSTEP_CHUNK as u64) {
-                let work = self.steps + self.rejected + steps + rejected;
-                if work > budget {
-                    break Some(HoldStop::OutOfBudget {
-                        done: (t / self.substep) as usize,
-                    });
-                }
-                if cancel.is_some_and(|c| c.cancelled()) {
-                    break Some(HoldStop::Cancelled);
-                }
+            if let Some(stop) = self.control.checkpoint(steps + rejected, t, budget, cancel) {
+                break Some(stop);
             }
         };
         self.x = x;
-        self.proposal = h;
-        self.steps += steps;
-        self.rejected += rejected;
+        self.control.record(h, steps, rejected);
         stop.map_or(Ok(()), Err)
     }
 }
 
 impl<F: BristleFriction> PlantStepper for AdaptiveStepper<F> {
-    /// Advances `n` sub-steps' time; the loop calls [`PlantStepper::hold`].
-    fn advance(&mut self, u: f64, substeps: usize) {
-        let _ = self.integrate(u, substeps as f64 * self.substep, u64::MAX, None);
-    }
-
-    /// One sample of `substeps` sub-steps' time, with the budget on every attempt (accepted
-    /// or rejected) and the cancel flag asked every [`SUBSTEP_CHUNK`] attempts.
-    fn hold(
-        &mut self,
-        u: f64,
-        substeps: usize,
-        budget: u64,
-        cancel: &dyn Cancel,
-    ) -> std::result::Result<(), HoldStop> {
-        self.integrate(u, substeps as f64 * self.substep, budget, Some(cancel))
-    }
+    adaptive_plant_stepper_methods!();
 
     fn observe(&self, u: f64) -> Observation {
         bristle_observation(&self.motor, &self.friction, &self.x, u)
     }
-
-    /// Rejected steps (each retried shorter).
-    fn refinements(&self) -> u64 {
-        self.rejected
-    }
-
-    fn steps(&self) -> u64 {
-        self.steps
-    }
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;

@@ -31,6 +31,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
+use crate::friction::gms::StribeckPair;
 use crate::friction::stribeck::{EXP_NEG_SHORT, exp_neg};
 use crate::friction::{
     BristleEval, BristleFriction, ElementLaw, Gms, MAX_ELEMENTS, asperity_multiplier,
@@ -91,6 +92,69 @@ fn relaxation(r: f64) -> (f64, f64) {
         (1.0 - decay) / r
     };
     (decay, mean)
+}
+
+/// The slipping elements' relaxation over a frozen step of length `h` at the Stribeck level
+/// `|s(v)|` of a speed `v`: `F_i -> alpha_i s(v)` at the rate `C / |s(v)|`. The exponentials
+/// of the side last asked for are kept (every slipping element slips the same way).
+#[derive(Debug, Clone, Copy)]
+struct Relaxation {
+    levels: StribeckPair,
+    attraction: f64,
+    h: f64,
+    /// The side the fields below are of (0: none yet).
+    side: f64,
+    level: f64,
+    /// `e^-r` and `(1 - e^-r) / r`, `r = C h / |s(v)|`.
+    decay: f64,
+    mean: f64,
+}
+
+impl Relaxation {
+    #[inline(always)]
+    fn new(levels: StribeckPair, attraction: f64, h: f64) -> Self {
+        Relaxation {
+            levels,
+            attraction,
+            h,
+            side: 0.0,
+            level: 0.0,
+            decay: 0.0,
+            mean: 0.0,
+        }
+    }
+
+    /// Element force `f` slipping in direction `s` with share `alpha`, relaxing to its target
+    /// `s alpha |s(v)|`: its value at the step's end and its mean over the step.
+    #[inline(always)]
+    fn advance(&mut self, s: f64, alpha: f64, f: f64) -> (f64, f64) {
+        if s != self.side {
+            self.side = s;
+            self.level = self.levels.side(s);
+            (self.decay, self.mean) = relaxation(self.attraction / self.level * self.h);
+        }
+        let target = s * alpha * self.level;
+        (
+            target + (f - target) * self.decay,
+            target + (f - target) * self.mean,
+        )
+    }
+}
+
+/// One frozen-mode step ([`GmsStepper::frozen_step_with`]).
+#[derive(Debug, Clone, Copy)]
+struct FrozenStep {
+    /// `[i, theta, omega, z]` at the end, `z` the angle increment.
+    next: State,
+    /// The element forces at the end, N m.
+    forces: [f64; MAX_ELEMENTS],
+    /// The difference to a first-order solution, `[i, theta, omega, z]`: ROS2's embedded
+    /// estimate plus the motor's response to the slipping elements' first-order mean force
+    /// (their relaxation at the start speed instead of the mid-step one).
+    estimate: State,
+    /// `|sum_slipping (F_i - F_i^(1))|` at the end, the same first-order difference of the
+    /// slipping elements' forces, N m.
+    force_error: f64,
 }
 
 /// `k_i / sum_j k_j` per element (forward side; both sides' shares are equal under either law).
@@ -190,6 +254,15 @@ impl GmsStepper {
     /// (`z` = the angle increment) and the element forces there.
     #[inline(always)]
     fn frozen_step(&self, u: f64, h: f64) -> (State, [f64; MAX_ELEMENTS]) {
+        let step = self.frozen_step_with::<false>(u, h);
+        (step.next, step.forces)
+    }
+
+    /// [`Self::frozen_step`] with, if `ESTIMATE`, its error estimate
+    /// ([`FrozenStep::estimate`], [`FrozenStep::force_error`]); the state and forces are the
+    /// same bits either way.
+    #[inline(always)]
+    fn frozen_step_with<const ESTIMATE: bool>(&self, u: f64, h: f64) -> FrozenStep {
         let (n, m) = (self.n, self.model);
         let mut frozen = Frozen {
             deflection: [0.0; MAX_ELEMENTS],
@@ -219,26 +292,36 @@ impl GmsStepper {
         }
         frozen.damping = m.bristle_damping * share + m.viscous;
         let mut end = self.force;
+        // the first-order (start-speed) relaxation's differences: of the mean, of the end
+        let (mut mean_delta, mut end_delta) = (0.0, 0.0);
         if slipping {
             let omega = self.x[SPEED];
             let fe = frozen.evaluate(self.x[ANGLE], omega, 0.0);
             let v_mid = omega + 0.5 * h * self.motor.rate(&self.x, u, &fe)[SPEED];
             let mut mean = 0.0;
-            let levels = m.stribeck_pair(v_mid);
+            let mut mid = Relaxation::new(m.stribeck_pair(v_mid), m.attraction, h);
+            let mut start = if ESTIMATE {
+                Relaxation::new(m.stribeck_pair(omega), m.attraction, h)
+            } else {
+                mid
+            };
             for i in 0..n {
                 let s = self.slip[i];
                 if s == 0.0 {
                     continue;
                 }
-                let level = levels.side(s);
-                let target = s * self.alpha[i] * level;
-                let (decay, average) = relaxation(m.attraction / level * h);
-                end[i] = target + (self.force[i] - target) * decay;
-                mean += target + (self.force[i] - target) * average;
+                let (f_end, f_mean) = mid.advance(s, self.alpha[i], self.force[i]);
+                end[i] = f_end;
+                mean += f_mean;
+                if ESTIMATE {
+                    let (first_end, first_mean) = start.advance(s, self.alpha[i], self.force[i]);
+                    end_delta += f_end - first_end;
+                    mean_delta += f_mean - first_mean;
+                }
             }
             frozen.offset = mean;
         }
-        let next = ros2_step(&self.motor, &frozen, &self.x, u, h).0;
+        let (next, mut estimate) = ros2_step(&self.motor, &frozen, &self.x, u, h);
         let dtheta = next[BRISTLE];
         for i in 0..n {
             if self.slip[i] == 0.0 {
@@ -246,7 +329,19 @@ impl GmsStepper {
                 end[i] = self.stiffness(i, d) * d;
             }
         }
-        (next, end)
+        if ESTIMATE && slipping {
+            // the first-order solution's motor sees the start-speed mean force
+            let speed = -h * mean_delta * self.motor.inverse_inertia;
+            estimate[SPEED] += speed;
+            estimate[ANGLE] += 0.5 * h * speed;
+            estimate[BRISTLE] += 0.5 * h * speed;
+        }
+        FrozenStep {
+            next,
+            forces: end,
+            estimate,
+            force_error: end_delta.abs(),
+        }
     }
 
     /// Takes the result of [`Self::frozen_step`] as the new state.
@@ -283,20 +378,21 @@ impl GmsStepper {
                 let (mid, mid_forces) = self.frozen_step(u, fraction * h);
                 self.commit(mid, mid_forces);
                 self.x[SPEED] = 0.0;
-                self.transitions(&previous);
+                self.transitions(&previous, h);
                 let (end, end_forces) = self.frozen_step(u, (1.0 - fraction) * h);
                 self.commit(end, end_forces);
-                self.transitions(&previous);
+                self.transitions(&previous, h);
                 return;
             }
         }
         self.commit(next, forces);
-        self.transitions(&previous);
+        self.transitions(&previous, h);
     }
 
-    /// Stick/slip switches at the end of a sub-step; `previous` the forces at its start.
+    /// Stick/slip switches at the end of a sub-step of length `h`; `previous` the forces at
+    /// its start.
     #[inline(always)]
-    fn transitions(&mut self, previous: &[f64; MAX_ELEMENTS]) {
+    fn transitions(&mut self, previous: &[f64; MAX_ELEMENTS], h: f64) {
         let omega = self.x[SPEED];
         let m = self.model;
         // |s(omega)| of both sides, computed at the first element that needs it
@@ -331,7 +427,7 @@ impl GmsStepper {
                 0.0
             };
             let target = s * self.alpha[i] * level;
-            let r = m.attraction / level * (1.0 - crossed) * self.h;
+            let r = m.attraction / level * (1.0 - crossed) * h;
             self.force[i] = target + (s * threshold - target) * exp_neg(r);
             self.slip[i] = s;
         }
@@ -370,6 +466,8 @@ impl PlantStepper for GmsStepper {
         }
     }
 }
+
+pub mod adaptive;
 
 #[cfg(test)]
 mod tests;

@@ -7,6 +7,7 @@ use crate::error::{Error, Result, within};
 use crate::exact::ExactStepper;
 use crate::friction::{Friction, NoFriction};
 use crate::gms_stepper::GmsStepper;
+use crate::gms_stepper::adaptive::AdaptiveGmsStepper;
 use crate::integrator::{BristleStepper, CoulombStepper, Observation, PlantStepper};
 pub use crate::integrator::{REFINEMENT_BUDGET, REFINEMENT_FLOOR, SUBSTEP_CHUNK};
 use crate::plant::Plant;
@@ -104,7 +105,7 @@ impl Stepper {
     /// other stepper is itself.
     pub fn resolve(&self, friction: &Friction) -> Stepper {
         match self {
-            Stepper::Auto if adaptive_stepper::runs(friction) => Stepper::Adaptive,
+            Stepper::Auto if adaptive_stepper::picked_by_auto(friction) => Stepper::Adaptive,
             Stepper::Auto => Stepper::FixedStep,
             other => *other,
         }
@@ -366,6 +367,7 @@ pub(crate) fn with_stepper<W: WithStepper>(
                     g,
                 )),
             },
+            Friction::Gms(m) => then.with(AdaptiveGmsStepper::for_run(motor, m, config, g)),
             _ => then.with(run(NoFriction)),
         });
     }

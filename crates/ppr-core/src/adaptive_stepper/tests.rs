@@ -1,18 +1,21 @@
 use super::*;
 use crate::controller::{ControllerSpec, PprParams};
+use crate::dynamics::ANGLE;
 use crate::error::Error;
 use crate::friction::{
     Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, LuGre, NoFriction,
     StictionSpring,
 };
-use crate::integrator::BristleStepper;
+use crate::integrator::{BristleStepper, SUBSTEP_CHUNK};
 use crate::plant::Plant;
 use crate::simulation::{SimulationConfig, Stepper, run_loop, simulate};
 use std::sync::atomic::AtomicBool;
 
 const PERIOD: f64 = 4e-3;
 
-fn config(stepper: Stepper, substep: f64, tolerance: f64) -> SimulationConfig {
+/// A 2 s run at 250 Hz on `stepper` with sub-step `substep` (s) and step tolerance
+/// `tolerance` (mm).
+pub(crate) fn config(stepper: Stepper, substep: f64, tolerance: f64) -> SimulationConfig {
     SimulationConfig {
         substep,
         stepper,
@@ -239,7 +242,6 @@ fn unsupported_friction_is_refused_by_name_and_the_tolerance_is_checked() {
     for friction in [
         Friction::Coulomb(Coulomb::paper()),
         Friction::StictionSpring(StictionSpring::paper()),
-        Friction::Gms(Gms::paper()),
     ] {
         let err = Stepper::Adaptive.check(&friction).unwrap_err();
         assert_eq!(err.parameter(), "stepper");
@@ -249,6 +251,7 @@ fn unsupported_friction_is_refused_by_name_and_the_tolerance_is_checked() {
         Friction::None,
         Friction::LuGre(LuGre::paper()),
         Friction::ElastoPlastic(ElastoPlastic::paper()),
+        Friction::Gms(Gms::paper()),
     ] {
         Stepper::Adaptive.check(&ok).unwrap();
     }

@@ -100,6 +100,35 @@ fn noise_delay_limit_and_other_steppers_follow_simulate() {
 }
 
 #[test]
+fn the_adaptive_gms_axis_follows_simulate() {
+    use crate::friction::{ElementLaw, Gms};
+    for model in [
+        Gms::paper(),
+        Gms {
+            element_law: ElementLaw::EqualForce,
+            asperity_spread: 0.2,
+            seed: 5,
+            ..Gms::paper()
+        },
+    ] {
+        let plant = Plant {
+            friction: Friction::Gms(model),
+            ..Plant::paper()
+        };
+        let config = SimulationConfig {
+            stepper: Stepper::Adaptive,
+            ..SimulationConfig::paper(0.4)
+        };
+        check_same(
+            &plant,
+            &ControllerSpec::Ppr(PprParams::paper()),
+            0.1,
+            &config,
+        );
+    }
+}
+
+#[test]
 fn a_bad_voltage_names_it_and_leaves_the_axis_alone() {
     let mut axis = Axis::new(&Plant::paper(), &SimulationConfig::paper(1.0)).unwrap();
     axis.step(1.0).unwrap();

@@ -267,6 +267,25 @@ fn exact_spec() -> SweepSpec {
     s
 }
 
+/// Trial `trial` of `s` run alone by [`crate::simulation::simulate`].
+fn alone(s: &SweepSpec, trial: u64) -> crate::Trajectory {
+    let mut target = s.base();
+    for (path, value) in trial_values(s, trial).unwrap() {
+        paths::set(&mut target, &path, value).unwrap();
+    }
+    let config = SimulationConfig {
+        seed: trial_sensor_seed(s.seed, trial),
+        ..s.config
+    };
+    crate::simulation::simulate(
+        &target.plant,
+        &target.controller,
+        &[target.reference],
+        &config,
+    )
+    .unwrap()
+}
+
 #[test]
 fn exact_stepper_tables_are_bit_identical_and_count_capped_samples() {
     let s = exact_spec();
@@ -281,21 +300,7 @@ fn exact_stepper_tables_are_bit_identical_and_count_capped_samples() {
     );
     // each row is its trial run alone, capped samples included
     for trial in [0u64, 7] {
-        let mut target = s.base();
-        for (path, value) in trial_values(&s, trial).unwrap() {
-            paths::set(&mut target, &path, value).unwrap();
-        }
-        let config = SimulationConfig {
-            seed: trial_sensor_seed(s.seed, trial),
-            ..s.config
-        };
-        let alone = crate::simulation::simulate(
-            &target.plant,
-            &target.controller,
-            &[target.reference],
-            &config,
-        )
-        .unwrap();
+        let alone = alone(&s, trial);
         let k = trial as usize;
         assert!(alone.capped_samples > 0);
         assert_eq!(u64::from(one.capped_samples[k]), alone.capped_samples);
@@ -319,4 +324,30 @@ fn the_exact_stepper_refuses_other_friction_models_before_any_trial() {
     let err = run_range(&s, 0, 1, Some(1), &AtomicBool::new(false)).unwrap_err();
     assert_eq!(err.parameter(), "stepper");
     assert!(err.to_string().contains("StictionSpring"), "{err}");
+}
+
+#[test]
+fn adaptive_gms_tables_are_bit_identical_across_threads_and_equal_single_runs() {
+    use crate::friction::{Friction, Gms};
+    let mut s = spec();
+    s.plant.friction = Friction::Gms(Gms::paper());
+    s.config.stepper = crate::simulation::Stepper::Adaptive;
+    let one = run(&s, 0, 6, Some(1));
+    assert_identical(&one, &run(&s, 0, 6, Some(2)));
+    let mut parts = run(&s, 0, 2, Some(2));
+    parts.append(run(&s, 2, 6, None));
+    assert_identical(&one, &parts);
+    assert!(
+        one.status.iter().all(|s| *s == STATUS_OK),
+        "{:?}",
+        one.status
+    );
+    for trial in [0u64, 5] {
+        let alone = alone(&s, trial);
+        let k = trial as usize;
+        assert!(alone.steps > 0);
+        let m = alone.step_metrics(s.tolerance, s.stuck_band).unwrap();
+        assert_eq!(one.final_error[k].to_bits(), m.final_error.to_bits());
+        assert_eq!(one.peak[k].to_bits(), m.peak.to_bits());
+    }
 }

@@ -1,0 +1,199 @@
+//! The step-size control the adaptive steppers share ([`super::AdaptiveStepper`] and
+//! [`crate::gms_stepper::adaptive::AdaptiveGmsStepper`]): the error scales and norm, the
+//! proposal after an accepted or a rejected step, the landing on the sample instant, and the
+//! never-hang checkpoint (see the module documentation of [`super`]).
+
+use super::{CURRENT_TIME, GROWTH, MIN_STEP, RELATIVE_PER_MM, SAFETY, SHRINK, SPEED_TIME};
+use crate::dynamics::{ANGLE, BRISTLE, CURRENT, SPEED, State};
+use crate::integrator::SUBSTEP_CHUNK;
+use crate::simulation::{Cancel, HoldStop, MAX_SUBSTEP, SimulationConfig};
+
+/// The error scales of one step (see the module documentation of [`super`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Scales {
+    /// `1 / s_j` of the absolute parts, `[i, theta, omega, z]`.
+    inverse_absolute: [f64; 4],
+    /// The relative part of the speed and current scales.
+    relative: f64,
+}
+
+impl Scales {
+    /// The scales of tolerance `tolerance` (mm) on a screw of ratio `screw_ratio` (`G_r`,
+    /// mm/rad).
+    pub(crate) fn new(tolerance: f64, screw_ratio: f64) -> Self {
+        let angle = tolerance / screw_ratio;
+        Scales {
+            inverse_absolute: [
+                CURRENT_TIME / angle,
+                1.0 / angle,
+                SPEED_TIME / angle,
+                1.0 / angle,
+            ],
+            relative: tolerance * RELATIVE_PER_MM,
+        }
+    }
+
+    /// `max_j |e_j| / s_j` of the estimate `e` of the step from `x` to `next`.
+    #[inline(always)]
+    pub(crate) fn error(&self, x: &State, next: &State, e: &State) -> f64 {
+        let w = &self.inverse_absolute;
+        let scaled = |j: usize| {
+            let s = 1.0 + self.relative * w[j] * x[j].abs().max(next[j].abs());
+            e[j].abs() * w[j] / s
+        };
+        scaled(CURRENT)
+            .max(e[ANGLE].abs() * w[ANGLE])
+            .max(scaled(SPEED))
+            .max(e[BRISTLE].abs() * w[BRISTLE])
+    }
+
+    /// `1 / s_T` of a friction torque error, 1/(N m), for inertia `1 / inverse_inertia`
+    /// (`J`): a torque error `dT` counts as the speed error `dT SPEED_TIME / J` it makes
+    /// over [`SPEED_TIME`] (absolute part of the speed scale).
+    pub(crate) fn inverse_torque(&self, inverse_inertia: f64) -> f64 {
+        self.inverse_absolute[SPEED] * SPEED_TIME * inverse_inertia
+    }
+}
+
+/// The step-size controller's state, carried across samples: the scales, the longest step,
+/// the proposal, and the counts of accepted and rejected steps.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Control {
+    pub(crate) scales: Scales,
+    /// The longest step, s.
+    pub(crate) longest: f64,
+    /// The step proposed for the next attempt, s.
+    pub(crate) proposal: f64,
+    /// Seconds of one sub-step of the loop's count (`advance(u, n)` advances `n` of them).
+    pub(crate) substep: f64,
+    pub(crate) steps: u64,
+    pub(crate) rejected: u64,
+}
+
+impl Control {
+    /// At rest, for step tolerance `tolerance` (mm), screw ratio `screw_ratio` (mm/rad), the
+    /// longest step `longest` (s) and the loop's sub-step `substep` (s).
+    pub(crate) fn new(tolerance: f64, screw_ratio: f64, longest: f64, substep: f64) -> Self {
+        Control {
+            scales: Scales::new(tolerance, screw_ratio),
+            longest,
+            // the first step starts short: the voltage steps at t = 0
+            proposal: (longest * 1e-2).max(MIN_STEP),
+            substep,
+            steps: 0,
+            rejected: 0,
+        }
+    }
+
+    /// The control of a run of `config` (checked): its `step_tolerance`, steps up to
+    /// [`MAX_SUBSTEP`] (at most the sample period), time counted in the run's sub-steps.
+    pub(crate) fn for_run(config: &SimulationConfig, screw_ratio: f64) -> Self {
+        let longest = MAX_SUBSTEP.min(1.0 / config.sample_rate);
+        let (_, substep) = config.substeps();
+        Self::new(config.step_tolerance, screw_ratio, longest, substep)
+    }
+
+    /// The proposal after a step of `step` s accepted with error `err`, `h` the proposal it
+    /// was taken under (longer when the step was shortened to land on the sample: then the
+    /// proposal is not shortened).
+    #[inline(always)]
+    pub(crate) fn after_accepted(&self, err: f64, step: f64, h: f64) -> f64 {
+        // err^(-1/2) with err = 0 the largest growth; NaN (a non-finite step) too
+        let factor = if err > 0.0 {
+            (SAFETY / err.sqrt()).clamp(SHRINK, GROWTH)
+        } else {
+            GROWTH
+        };
+        let grown = (step * factor).min(self.longest);
+        if step < h { grown.max(h) } else { grown }
+    }
+
+    /// Records a sample's (or a stopped part's) work: `steps` accepted, `rejected`, and the
+    /// proposal `h` carried into the next.
+    #[inline(always)]
+    pub(crate) fn record(&mut self, h: f64, steps: u64, rejected: u64) {
+        self.proposal = h;
+        self.steps += steps;
+        self.rejected += rejected;
+    }
+
+    /// After every [`SUBSTEP_CHUNK`] attempts of this sample (`attempts`) at time `t` into
+    /// it: the work so far against `budget`, and `cancel`.
+    #[inline(always)]
+    pub(crate) fn checkpoint(
+        &self,
+        attempts: u64,
+        t: f64,
+        budget: u64,
+        cancel: Option<&dyn Cancel>,
+    ) -> Option<HoldStop> {
+        if !attempts.is_multiple_of(SUBSTEP_CHUNK as u64) {
+            return None;
+        }
+        if self.steps + self.rejected + attempts > budget {
+            return Some(HoldStop::OutOfBudget {
+                done: (t / self.substep) as usize,
+            });
+        }
+        if cancel.is_some_and(|c| c.cancelled()) {
+            return Some(HoldStop::Cancelled);
+        }
+        None
+    }
+}
+
+/// The proposal after a step of `step` s rejected with error `err`.
+#[inline(always)]
+pub(crate) fn after_rejected(err: f64, step: f64) -> f64 {
+    (step * (SAFETY / err.sqrt()).clamp(SHRINK, 1.0)).max(MIN_STEP)
+}
+
+/// The next step under proposal `h` with `remaining` s left to the sample instant, and
+/// whether it lands there: the rest in one step, or in two equal ones.
+#[inline(always)]
+pub(crate) fn landing(h: f64, remaining: f64) -> (f64, bool) {
+    if h >= remaining {
+        (remaining, true)
+    } else if 2.0 * h > remaining {
+        (0.5 * remaining, false)
+    } else {
+        (h, false)
+    }
+}
+
+/// The [`crate::integrator::PlantStepper`] methods of an adaptive stepper with a `control:
+/// Control` field and an `integrate(u, span, budget, cancel)` method: `advance`, `hold`
+/// (the budget on every attempt, accepted or rejected, the cancel flag asked every
+/// [`SUBSTEP_CHUNK`] attempts), `refinements` (the rejected attempts) and `steps`.
+macro_rules! adaptive_plant_stepper_methods {
+    () => {
+        /// Advances `n` sub-steps' time; the loop calls [`PlantStepper::hold`].
+        fn advance(&mut self, u: f64, substeps: usize) {
+            let span = substeps as f64 * self.control.substep;
+            let _ = self.integrate(u, span, u64::MAX, None);
+        }
+
+        /// One sample of `substeps` sub-steps' time, with the budget on every attempt
+        /// (accepted or rejected) and the cancel flag asked every `SUBSTEP_CHUNK` attempts.
+        fn hold(
+            &mut self,
+            u: f64,
+            substeps: usize,
+            budget: u64,
+            cancel: &dyn $crate::simulation::Cancel,
+        ) -> std::result::Result<(), $crate::simulation::HoldStop> {
+            let span = substeps as f64 * self.control.substep;
+            self.integrate(u, span, budget, Some(cancel))
+        }
+
+        /// Rejected attempts (each retried shorter).
+        fn refinements(&self) -> u64 {
+            self.control.rejected
+        }
+
+        fn steps(&self) -> u64 {
+            self.control.steps
+        }
+    };
+}
+pub(crate) use adaptive_plant_stepper_methods;

@@ -1,0 +1,235 @@
+//! The adaptive stepper of the GMS model (`stepper = "adaptive"` on [`Gms`] friction): the
+//! frozen-mode step of [`GmsStepper`] with error-controlled lengths and located element
+//! transitions.
+//!
+//! * **Error**: each attempt is one frozen step ([`GmsStepper::frozen_step_with`]). Its
+//!   estimate is ROS2's embedded one of `[i, theta, omega, z]` plus the motor's response to
+//!   the slipping elements' first-order mean force (their relaxation `F_i -> alpha_i s(v)` at
+//!   the start speed instead of the predicted mid-step speed, the difference between the
+//!   second- and a first-order solution, as ROS2's estimate is); the slipping forces' own
+//!   difference at the end counts as a torque error (`Scales::inverse_torque`: the speed
+//!   error it makes over `SPEED_TIME`). Norm, scales, controller, landing on the sample
+//!   instants, carried proposal and step range are those of [`crate::adaptive_stepper`]
+//!   (its module documentation). The relaxation itself is exact for the frozen level at any
+//!   step (`r = C h / |s(v)| <= 0.1` at the longest step of 1 ms on the paper's levels).
+//! * **Transitions**: an attempt whose end would switch an element's mode (a slipping
+//!   element's direction lost: `s omega <= 0`; a stuck one loaded along the motion to its
+//!   threshold `alpha_i m_i |s(omega)|`) locates the switch by linear interpolation of its
+//!   event function over the attempt (the speed; `s F_i - alpha_i m_i |s(omega)|` and the
+//!   speed): the fraction `f` of the step before it. The part of the step after the switch,
+//!   taken in the old mode, is the tail, whose state increment is about `(1 - f)` times the
+//!   step's: if that is within the scales (`max_j (1 - f) |x'_j - x_j| / s_j <= 1`) the step
+//!   is accepted and the switch taken at its end ([`GmsStepper::transitions`]: a breakaway's
+//!   force clamped to its threshold at the interpolated crossing and relaxed over the tail).
+//!   Otherwise the attempt is rejected and retried ending half the allowed tail past the
+//!   predicted crossing (a secant step on the event; a retry that ends before the crossing is
+//!   accepted as an ordinary step). The transitions are so placed to the step tolerance.
+//!   After one, the proposal in use before the location resumes.
+//!
+//! Never-hang and determinism as [`crate::adaptive_stepper`]: every attempt (accepted,
+//! rejected on its error or to locate a transition) counts against the run's work budget,
+//! the cancel flag is asked every `SUBSTEP_CHUNK` attempts, steps are at least `MIN_STEP`
+//! (accepted whatever their error or tail), and the step sequence depends only on the
+//! inputs. No allocation; the element state is [`GmsStepper`]'s fixed-size arrays.
+
+// the element state is parallel fixed-size arrays, indexed together
+#![allow(clippy::needless_range_loop)]
+
+use super::{FrozenStep, GmsStepper};
+use crate::adaptive_stepper::{
+    Control, MIN_STEP, adaptive_plant_stepper_methods, after_rejected, landing,
+};
+use crate::dynamics::{Motor, SPEED};
+use crate::friction::Gms;
+use crate::integrator::{Observation, PlantStepper, finite};
+use crate::simulation::{Cancel, HoldStop, SimulationConfig};
+
+/// The adaptive GMS stepper (see the module documentation); starts at rest, every element
+/// stuck and unloaded.
+#[derive(Debug, Clone)]
+pub struct AdaptiveGmsStepper {
+    contact: GmsStepper,
+    control: Control,
+    /// `1 / s_T`, 1/(N m) (`Scales::inverse_torque` of `crate::adaptive_stepper`).
+    inverse_torque: f64,
+}
+
+impl AdaptiveGmsStepper {
+    /// A stepper at rest with step tolerance `tolerance` (mm), screw ratio `screw_ratio`
+    /// (mm/rad), longest step `longest` (s), for a loop counting sub-steps of `substep` s;
+    /// `model` assumed validated.
+    pub fn new(
+        motor: Motor,
+        model: Gms,
+        tolerance: f64,
+        screw_ratio: f64,
+        longest: f64,
+        substep: f64,
+    ) -> Self {
+        Self::with_control(
+            motor,
+            model,
+            Control::new(tolerance, screw_ratio, longest, substep),
+        )
+    }
+
+    /// The stepper of a run of `config` (checked), as
+    /// [`crate::adaptive_stepper::AdaptiveStepper::for_run`].
+    pub fn for_run(motor: Motor, model: Gms, config: &SimulationConfig, screw_ratio: f64) -> Self {
+        Self::with_control(motor, model, Control::for_run(config, screw_ratio))
+    }
+
+    fn with_control(motor: Motor, model: Gms, control: Control) -> Self {
+        AdaptiveGmsStepper {
+            contact: GmsStepper::new(motor, model, control.longest),
+            inverse_torque: control.scales.inverse_torque(motor.inverse_inertia),
+            control,
+        }
+    }
+
+    /// The contact: state, element forces and modes ([`GmsStepper::state`],
+    /// [`GmsStepper::forces`], [`GmsStepper::stuck`]).
+    pub fn contact(&self) -> &GmsStepper {
+        &self.contact
+    }
+
+    /// The step the next attempt will try, s (the steps accepted and the attempts rejected,
+    /// on their error or to locate a transition, are [`PlantStepper::steps`] and
+    /// [`PlantStepper::refinements`]).
+    pub fn proposal(&self) -> f64 {
+        self.control.proposal
+    }
+
+    /// The fraction of `step`'s length before the earliest element transition its end
+    /// would make, by linear interpolation of the event functions; `None` if its end makes
+    /// none. Mirrors the conditions of [`GmsStepper::transitions`].
+    #[inline(always)]
+    fn crossing(&self, step: &FrozenStep) -> Option<f64> {
+        let c = &self.contact;
+        let m = c.model;
+        let (omega0, omega1) = (c.x[SPEED], step.next[SPEED]);
+        // where the speed passes 0 (linear), for a motion that ends in direction -s
+        let speed_zero = || {
+            if omega0 != omega1 {
+                (omega0 / (omega0 - omega1)).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        let mut earliest: Option<f64> = None;
+        let (mut start, mut end) = (None, None);
+        for i in 0..c.n {
+            let fraction = if c.slip[i] != 0.0 {
+                if c.slip[i] * omega1 > 0.0 {
+                    continue;
+                }
+                speed_zero()
+            } else {
+                let f = step.forces[i];
+                let s = if f >= 0.0 { 1.0 } else { -1.0 };
+                if s * omega1 <= 0.0 {
+                    continue;
+                }
+                let scale = c.alpha[i] * c.multiplier[i];
+                // below the threshold at the Coulomb level, below it at every speed
+                if s * f < scale * m.levels.side(s).0 {
+                    continue;
+                }
+                let level = end.get_or_insert_with(|| m.stribeck_pair(omega1)).side(s);
+                let g1 = s * f - scale * level;
+                if g1 < 0.0 {
+                    continue;
+                }
+                // the force reaches the threshold, and the motion runs along s
+                let level = start.get_or_insert_with(|| m.stribeck_pair(omega0)).side(s);
+                let g0 = s * c.force[i] - scale * level;
+                let loaded = if g0 < 0.0 { g0 / (g0 - g1) } else { 0.0 };
+                let moving = if s * omega0 > 0.0 { 0.0 } else { speed_zero() };
+                loaded.max(moving)
+            };
+            earliest = Some(earliest.map_or(fraction, |e: f64| e.min(fraction)));
+        }
+        earliest
+    }
+
+    /// Advances `span` s under voltage `u`, ending exactly at `span`, with the budget and
+    /// cancel checks of [`Control::checkpoint`].
+    #[inline]
+    fn integrate(
+        &mut self,
+        u: f64,
+        span: f64,
+        budget: u64,
+        cancel: Option<&dyn Cancel>,
+    ) -> std::result::Result<(), HoldStop> {
+        let mut h = self.control.proposal;
+        // the proposal before a transition's location began
+        let mut resume = None;
+        let mut t = 0.0;
+        let (mut steps, mut rejected) = (0u64, 0u64);
+        let stop = loop {
+            let (step, last) = if resume.is_some() {
+                let remaining = span - t;
+                (h.min(remaining), h >= remaining)
+            } else {
+                landing(h, span - t)
+            };
+            let attempt = self.contact.frozen_step_with::<true>(u, step);
+            let x = self.contact.x;
+            let next = attempt.next;
+            let err = self
+                .control
+                .scales
+                .error(&x, &next, &attempt.estimate)
+                .max(attempt.force_error * self.inverse_torque);
+            let fits = err <= 1.0 || step <= MIN_STEP || !finite(&next);
+            let crossing = if fits { self.crossing(&attempt) } else { None };
+            // the tail after the transition, in the error norm
+            let tail = crossing.map(|f| {
+                let increment = (next - x) * (1.0 - f);
+                (f, self.control.scales.error(&x, &next, &increment))
+            });
+            match tail {
+                _ if !fits => {
+                    rejected += 1;
+                    h = after_rejected(err, step);
+                }
+                Some((f, e)) if e > 1.0 && step > MIN_STEP && finite(&next) => {
+                    rejected += 1;
+                    resume = resume.or(Some(h));
+                    h = (f * step + 0.5 * (1.0 - f) * step / e).max(MIN_STEP);
+                }
+                _ => {
+                    let previous = self.contact.force;
+                    self.contact.commit(next, attempt.forces);
+                    steps += 1;
+                    h = self.control.after_accepted(err, step, h);
+                    if crossing.is_some() {
+                        self.contact.transitions(&previous, step);
+                        h = resume.take().map_or(h, |r| r.max(h));
+                    }
+                    if last || !finite(&self.contact.x) {
+                        break None;
+                    }
+                    t += step;
+                }
+            }
+            if let Some(stop) = self.control.checkpoint(steps + rejected, t, budget, cancel) {
+                break Some(stop);
+            }
+        };
+        self.control.record(h, steps, rejected);
+        stop.map_or(Ok(()), Err)
+    }
+}
+
+impl PlantStepper for AdaptiveGmsStepper {
+    adaptive_plant_stepper_methods!();
+
+    fn observe(&self, u: f64) -> Observation {
+        self.contact.observe(u)
+    }
+}
+
+#[cfg(test)]
+mod tests;

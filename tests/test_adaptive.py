@@ -122,8 +122,7 @@ def test_a_string_tolerance_is_not_read():
                      stepper="adaptive", step_tolerance="1e-8")
 
 
-@pytest.mark.parametrize("friction", [ppr.Coulomb.paper(), ppr.StictionSpring.paper(),
-                                      ppr.GMS.paper()])
+@pytest.mark.parametrize("friction", [ppr.Coulomb.paper(), ppr.StictionSpring.paper()])
 def test_adaptive_refuses_friction_it_does_not_run_by_name(friction):
     plant = dataclasses.replace(ppr.Plant.paper(), friction=friction)
     with pytest.raises(ppr.InvalidParameter, match="adaptive") as info:

@@ -184,3 +184,49 @@ def test_the_equal_force_law_is_its_own_model_and_sweeps_bit_identically_on_any_
     assert single.step_metrics(one.spec.tolerance).settling_time == row["settling_time"] or (
         math.isnan(row["settling_time"])
         and math.isnan(single.step_metrics(one.spec.tolerance).settling_time))
+
+
+def test_auto_runs_gms_on_the_adaptive_stepper_and_fixed_is_kept():
+    auto = ppr.simulate(GMS_PLANT, ppr.PPR.paper(), reference=0.1, duration=0.5)
+    adaptive = ppr.simulate(GMS_PLANT, ppr.PPR.paper(), reference=0.1, duration=0.5,
+                            stepper="adaptive")
+    fixed = ppr.simulate(GMS_PLANT, ppr.PPR.paper(), reference=0.1, duration=0.5,
+                         stepper="fixed")
+    assert np.array_equal(auto.position, adaptive.position)
+    assert auto.steps == adaptive.steps > 0
+    assert fixed.steps == 0 and not np.array_equal(fixed.position, adaptive.position)
+    with pytest.raises(ppr.InvalidParameter) as info:
+        ppr.simulate(GMS_PLANT, ppr.PPR.paper(), reference=0.1, duration=0.1,
+                     stepper="adaptive", step_tolerance=0.0)
+    assert info.value.name == "step_tolerance"
+
+
+@pytest.mark.parametrize("step", [0.1, -0.1])
+def test_adaptive_gms_is_closer_to_the_fixed_microsecond_step_than_the_fixed_10_us_step(step):
+    def run(stepper: str, substep: float) -> np.ndarray:
+        return ppr.simulate(GMS_PLANT, ppr.PPR.paper(), reference=step, duration=2.0,
+                            stepper=stepper, substep=substep).position
+
+    fine, coarse, adaptive = run("fixed", 1e-6), run("fixed", 10e-6), run("adaptive", 10e-6)
+
+    def errors(y: np.ndarray) -> tuple[float, float]:
+        peak = lambda v: np.max(np.sign(step) * v)  # noqa: E731
+        return abs(y[-1] - fine[-1]), abs(peak(y) - peak(fine))
+
+    got, bar = errors(adaptive), errors(coarse)
+    assert got[0] <= bar[0] and got[1] <= bar[1], (got, bar)
+
+
+def test_adaptive_gms_sweeps_are_bit_identical_across_threads():
+    rough = dataclasses.replace(ppr.GMS.paper(), element_law="equal_force", asperity_spread=0.2)
+    sweep = ppr.MonteCarlo(plant=dataclasses.replace(GMS_PLANT, friction=rough),
+                           controller=ppr.PPR.paper(),
+                           vary={"plant.friction.seed": ppr.Fixed(5),
+                                 "plant.friction.static_forward": ppr.Uniform(0.40, 0.48)},
+                           duration=0.4, seed=3, stepper="adaptive")
+    one, two = sweep.run(trials=6, threads=1), sweep.run(trials=6, threads=2)
+    for name in ("settling_time", "overshoot", "final_error", "peak", "pulse_count"):
+        assert np.array_equal(one.data[name], two.data[name], equal_nan=True), name
+    assert np.all(one.data["status"] == 0)
+    r = one.replay(4)
+    assert r.steps > 0 and r.step_metrics(one.spec.tolerance).peak == one.data["peak"][4]

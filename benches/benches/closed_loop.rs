@@ -29,14 +29,17 @@ fn w1_ppr_step(c: &mut Criterion) {
     group.bench_function("w1_ppr_step_2s_lugre_fixed_10us", |b| {
         b.iter(|| simulate(black_box(&plant), &spec, &reference, &fixed).unwrap())
     });
-    // issue 12: GMS must cost at most 2x LuGre per trial (Table 1's levels kept; the default
-    // runs GMS on the fixed 10 us step)
+    // issue 12: GMS must cost at most 2x LuGre per trial (Table 1's levels kept): the default
+    // (Stepper::Auto: the adaptive GMS stepper) and the fixed 10 us step
     let gms = Plant {
         friction: Friction::Gms(Gms::paper()),
         ..plant
     };
-    group.bench_function("w1_ppr_step_2s_gms_10us", |b| {
+    group.bench_function("w1_ppr_step_2s_gms_default", |b| {
         b.iter(|| simulate(black_box(&gms), &spec, &reference, &config).unwrap())
+    });
+    group.bench_function("w1_ppr_step_2s_gms_fixed_10us", |b| {
+        b.iter(|| simulate(black_box(&gms), &spec, &reference, &fixed).unwrap())
     });
     group.finish();
 }

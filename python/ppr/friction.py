@@ -395,8 +395,13 @@ class GMS:
     sticks (and at ``t = 0``), from a counter-based stream of ``(seed, i, count)``
     (splitmix64): bit-identical on every machine; ``a = 0`` is the deterministic model.
 
-    Only the fixed sub-step stepper runs it (``stepper="fixed"``). No ``variation`` or
-    ``dwell``.
+    Two steppers run it: ``stepper="adaptive"`` (what the default ``"auto"`` picks),
+    error-controlled step lengths with each element transition (breakaway, stick) located
+    inside its step to the ``step_tolerance``; and ``stepper="fixed"``, the fixed sub-step
+    (transitions at sub-step ends, first order at the breakaways). On the paper's six steps
+    under PPR the adaptive stepper's final and peak positions are closer to the fixed step at
+    0.25 us than the fixed 10 us step's (BENCHMARKS.md). ``"exact"`` and ``"split"`` refuse
+    it. No ``variation`` or ``dwell``.
 
     Parameters
     ----------

@@ -316,8 +316,8 @@ def simulate(
         Apply ``u(k)`` one sample late.
     stepper : {"auto", "fixed", "exact", "split", "adaptive"}
         How the plant is advanced over a sample: ``"auto"`` (the default): chosen per run from the friction model, ``"adaptive"`` for
-        :class:`~ppr.LuGre`, :class:`~ppr.ElastoPlastic` and no friction, ``"fixed"`` for the
-        others (Coulomb, stiction spring, GMS); both keep the paper's six steps within 0.2 nm
+        :class:`~ppr.LuGre`, :class:`~ppr.ElastoPlastic`, :class:`~ppr.GMS` and no friction,
+        ``"fixed"`` for the others (Coulomb, stiction spring); both keep the paper's six steps within 0.2 nm
         of a tight reference with identical readings (BENCHMARKS.md); ``"fixed"``, the fixed sub-step
         ``substep`` (ROS2, every friction model; the reference of the tests); ``"exact"``, matrix exponentials with the mode
         switches located to round-off (``substep`` unused), only for
@@ -335,7 +335,9 @@ def simulate(
         ``"adaptive"``, ROS2 with error-controlled step lengths (1 ns to 1 ms, at most the
         sample period; ``substep`` then only sets the work budget, that of the fixed step), for
         :class:`~ppr.LuGre` and :class:`~ppr.ElastoPlastic` friction (with or without
-        ``variation`` and ``dwell``) or none; each sample instant is hit exactly and the step
+        ``variation`` and ``dwell``), :class:`~ppr.GMS` friction (its own adaptive stepper on
+        the same error control, element transitions located inside the steps) or none; each
+        sample instant is hit exactly and the step
         sequence depends only on the inputs (bit-identical across ``simulate``, ``Axis`` and
         sweeps). Other friction models are refused by name.
     step_tolerance : float

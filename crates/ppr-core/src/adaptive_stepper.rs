@@ -1,6 +1,7 @@
 //! The adaptive stepper (`stepper = "adaptive"`): ROS2 with error-controlled step lengths, for
 //! the bristle models (LuGre, elasto-plastic, no friction; uniform or modulated by a position
-//! variation or dwell stiction).
+//! variation or dwell stiction). GMS friction has its own adaptive stepper on the same
+//! control ([`crate::gms_stepper::adaptive`]; the shared part is `control.rs`).
 //!
 //! Each step is the ROS2 step of [`crate::integrator::ros2_step`]; its embedded estimate
 //! `h (k1 + k2) / 2` (the difference to the first-order solution, `O(h^2)`) is measured in the
@@ -81,12 +82,6 @@ pub fn runs(friction: &Friction) -> bool {
         friction,
         Friction::None | Friction::LuGre(_) | Friction::ElastoPlastic(_) | Friction::Gms(_)
     )
-}
-
-/// Whether `stepper = "auto"` runs `friction` on the adaptive stepper: every model it
-/// [`runs`] but GMS (whose adaptive stepper is chosen by name only).
-pub fn picked_by_auto(friction: &Friction) -> bool {
-    runs(friction) && !matches!(friction, Friction::Gms(_))
 }
 
 /// [`runs`], or an error naming what the adaptive stepper does not run.

@@ -26,6 +26,10 @@
 //! breakaways being placed at sub-step ends (their force is clamped and relaxed from the
 //! interpolated crossing, but the motor step is not split there).
 //! No allocation: fixed-size arrays of [`MAX_ELEMENTS`].
+//!
+//! The frozen step, the commit and the transitions are also the steps of the adaptive GMS
+//! stepper ([`adaptive`], `stepper = "adaptive"` and the default), which chooses their lengths
+//! and places the transitions inside them; this fixed sub-step is `stepper = "fixed"`.
 
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]

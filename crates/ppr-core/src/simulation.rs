@@ -45,10 +45,11 @@ pub fn check_sample_rate(sample_rate: f64) -> Result<()> {
 pub enum Stepper {
     /// The default: chosen per run from the friction model ([`Stepper::resolve`]):
     /// [`Stepper::Adaptive`] for the bristle models (LuGre, elasto-plastic, uniform or
-    /// modulated) and no friction, [`Stepper::FixedStep`] for the others (Coulomb, stiction
-    /// spring, GMS). On the paper preset (LuGre) that is the adaptive step, whose readings on
-    /// the paper's six steps equal the fixed 1 us and 10 us steps' (`tests/test_adaptive.py`,
-    /// `tests/test_simulation.py`).
+    /// modulated), GMS and no friction, [`Stepper::FixedStep`] for the others (Coulomb,
+    /// stiction spring). On the paper preset (LuGre) that is the adaptive step, whose readings
+    /// on the paper's six steps equal the fixed 1 us and 10 us steps' (`tests/test_adaptive.py`,
+    /// `tests/test_simulation.py`); on GMS its final and peak errors on those steps are below
+    /// the fixed 10 us step's (`gms_stepper/adaptive/tests.rs`).
     #[default]
     Auto,
     /// The fixed sub-step of `SimulationConfig::substep` (ROS2; stick/slip steppers for the
@@ -68,7 +69,8 @@ pub enum Stepper {
     /// between [`crate::adaptive_stepper::MIN_STEP`] and [`MAX_SUBSTEP`] (at most the sample
     /// period), the sub-step only sets the work budget (that of the fixed step). Only for
     /// the bristle models ([`Friction::LuGre`], [`Friction::ElastoPlastic`], uniform or
-    /// modulated) and [`Friction::None`].
+    /// modulated), [`Friction::Gms`] ([`crate::gms_stepper::adaptive`]: its element
+    /// transitions located inside the steps) and [`Friction::None`].
     Adaptive,
 }
 
@@ -105,7 +107,7 @@ impl Stepper {
     /// other stepper is itself.
     pub fn resolve(&self, friction: &Friction) -> Stepper {
         match self {
-            Stepper::Auto if adaptive_stepper::picked_by_auto(friction) => Stepper::Adaptive,
+            Stepper::Auto if adaptive_stepper::runs(friction) => Stepper::Adaptive,
             Stepper::Auto => Stepper::FixedStep,
             other => *other,
         }

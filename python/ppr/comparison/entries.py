@@ -41,7 +41,7 @@ CONTROLLERS: dict[str, Callable[[], Controller]] = {
 #: The friction models: name of :data:`ppr.presets.FRICTION_MODELS` -> the stepper of its
 #: trials (``"exact"`` for the piecewise-affine stiction spring: exact to round-off and
 #: 20-26x faster than the fixed step; the default ``"auto"`` for the others: error-controlled
-#: ROS2 for LuGre and elasto-plastic, the 10 us fixed sub-step for GMS).
+#: ROS2 for LuGre, elasto-plastic and GMS).
 FRICTION: dict[str, str] = {
     "lugre": "auto",
     "elastoplastic": "auto",

@@ -1,6 +1,7 @@
 //! The Generalized Maxwell-Slip model (Lampaert, Al-Bender and Swevers 2003, "A generalized
 //! Maxwell-slip friction model appropriate for control purposes"), direction-dependent, with
-//! an optional stochastic asperity state. Stepped by [`crate::gms_stepper::GmsStepper`].
+//! an optional stochastic asperity state. Stepped by [`crate::gms_stepper::GmsStepper`] (fixed
+//! sub-step) and [`crate::gms_stepper::adaptive::AdaptiveGmsStepper`] (the default).
 
 use super::Levels;
 pub use super::gms_elements::ElementLaw;

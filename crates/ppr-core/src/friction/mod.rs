@@ -12,7 +12,8 @@
 //!   fixed sub-step of [`crate::stiction_stepper::StictionSpringStepper`].
 //! * [`Gms`] is the Generalized Maxwell-Slip model (Lampaert et al. 2003): `N` elastoplastic
 //!   elements with friction lag and an optional stochastic asperity state, stepped by
-//!   [`crate::gms_stepper::GmsStepper`].
+//!   [`crate::gms_stepper::GmsStepper`] (fixed sub-step) or
+//!   [`crate::gms_stepper::adaptive::AdaptiveGmsStepper`] (error-controlled, the default).
 //!
 //! Each model optionally varies its levels and stiffness with the table position
 //! ([`FrictionVariation`]) and raises its static level with the dwell time

@@ -2,7 +2,7 @@
 //! frozen-mode step of [`GmsStepper`] with error-controlled lengths and located element
 //! transitions.
 //!
-//! * **Error**: each attempt is one frozen step ([`GmsStepper::frozen_step_with`]). Its
+//! * **Error**: each attempt is one frozen step (`GmsStepper::frozen_step_with`). Its
 //!   estimate is ROS2's embedded one of `[i, theta, omega, z]` plus the motor's response to
 //!   the slipping elements' first-order mean force (their relaxation `F_i -> alpha_i s(v)` at
 //!   the start speed instead of the predicted mid-step speed, the difference between the
@@ -19,7 +19,7 @@
 //!   speed): the fraction `f` of the step before it. The part of the step after the switch,
 //!   taken in the old mode, is the tail, whose state increment is about `(1 - f)` times the
 //!   step's: if that is within the scales (`max_j (1 - f) |x'_j - x_j| / s_j <= 1`) the step
-//!   is accepted and the switch taken at its end ([`GmsStepper::transitions`]: a breakaway's
+//!   is accepted and the switch taken at its end (`GmsStepper::transitions`: a breakaway's
 //!   force clamped to its threshold at the interpolated crossing and relaxed over the tail).
 //!   Otherwise the attempt is rejected and retried ending half the allowed tail past the
 //!   predicted crossing (a secant step on the event; a retry that ends before the crossing is

@@ -4,6 +4,7 @@
 use super::adaptive::AdaptiveStepper;
 use super::exact::ExactStepper;
 use super::gms::GmsStepper;
+use super::gms::adaptive::AdaptiveGmsStepper;
 use super::split::{self, SplitStepper};
 use super::stiction_spring::StictionSpringStepper;
 use super::{BristleStepper, CoulombStepper, PlantStepper};
@@ -18,10 +19,11 @@ use crate::simulation::SimulationConfig;
 pub enum Stepper {
     /// The default: chosen per run from the friction model ([`Stepper::resolve`]):
     /// [`Stepper::Adaptive`] for the bristle models (LuGre, elasto-plastic, uniform or
-    /// modulated) and no friction, [`Stepper::FixedStep`] for the others (Coulomb, stiction
-    /// spring, GMS). On the paper preset (LuGre) that is the adaptive step, whose readings on
-    /// the paper's six steps equal the fixed 1 us and 10 us steps' (`tests/test_adaptive.py`,
-    /// `tests/test_simulation.py`).
+    /// modulated), GMS and no friction, [`Stepper::FixedStep`] for the others (Coulomb,
+    /// stiction spring). On the paper preset (LuGre) that is the adaptive step, whose readings
+    /// on the paper's six steps equal the fixed 1 us and 10 us steps' (`tests/test_adaptive.py`,
+    /// `tests/test_simulation.py`); on GMS its final and peak errors on those steps are below
+    /// the fixed 10 us step's (`stepping/gms/adaptive/tests.rs`).
     #[default]
     Auto,
     /// The fixed sub-step of `SimulationConfig::substep` (ROS2; stick/slip steppers for the
@@ -36,12 +38,14 @@ pub enum Stepper {
     /// [`Friction::LuGre`] and [`Friction::None`], and only where its stability bounds hold
     /// ([`crate::split::check_stable`]).
     Split,
-    /// ROS2 with error-controlled step lengths ([`crate::stepping::adaptive`]):
+    /// Error-controlled step lengths ([`crate::stepping::adaptive`]: RODAS3, or ROS2 where the
+    /// contact varies with position):
     /// `SimulationConfig::step_tolerance` sets the local error allowed per step; steps are
     /// between [`crate::stepping::adaptive::MIN_STEP`] and [`crate::simulation::MAX_SUBSTEP`] (at most the sample
     /// period), the sub-step only sets the work budget (that of the fixed step). Only for
     /// the bristle models ([`Friction::LuGre`], [`Friction::ElastoPlastic`], uniform or
-    /// modulated) and [`Friction::None`].
+    /// modulated), [`Friction::Gms`] ([`crate::stepping::gms::adaptive`]: its element
+    /// transitions located inside the steps) and [`Friction::None`].
     Adaptive,
 }
 
@@ -127,7 +131,7 @@ fn refusal(stepper: Stepper, friction: &Friction) -> Option<&'static str> {
         (Stepper::Exact | Stepper::Split | Stepper::Adaptive, F::None) => None,
         (Stepper::Exact, F::StictionSpring(_)) => None,
         (Stepper::Split, F::LuGre(m)) => uniform_lugre(m),
-        (Stepper::Adaptive, F::LuGre(_) | F::ElastoPlastic(_)) => None,
+        (Stepper::Adaptive, F::LuGre(_) | F::ElastoPlastic(_) | F::Gms(_)) => None,
         (Stepper::Exact, F::Gms(_)) => Some(
             "GMS friction: its slipping elements relax nonlinearly (friction lag), the plant \
              is not piecewise affine",
@@ -153,7 +157,8 @@ fn runs_only(stepper: Stepper) -> &'static str {
         }
         Stepper::Adaptive => {
             "the adaptive stepper runs only the bristle models, LuGre and elasto-plastic \
-             friction (with or without variation and dwell), or none (friction=None)"
+             friction (with or without variation and dwell), GMS friction, or none \
+             (friction=None)"
         }
         Stepper::Auto | Stepper::FixedStep => "it runs every model",
     }
@@ -214,6 +219,7 @@ pub fn with_stepper<W: WithStepper>(
                     g,
                 )),
             },
+            Friction::Gms(m) => then.with(AdaptiveGmsStepper::for_run(motor, m, config, g)),
             _ => then.with(run(NoFriction)),
         });
     }
@@ -287,7 +293,10 @@ mod tests {
             Stepper::Exact => matches!(model, "none" | "stiction_spring"),
             Stepper::Split => matches!(model, "none" | "lugre"),
             Stepper::Adaptive => {
-                matches!(model, "none" | "lugre" | "lugre_varied" | "elastoplastic")
+                matches!(
+                    model,
+                    "none" | "lugre" | "lugre_varied" | "elastoplastic" | "gms"
+                )
             }
         }
     }

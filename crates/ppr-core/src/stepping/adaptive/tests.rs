@@ -1,5 +1,6 @@
 use super::*;
 use crate::controller::{ControllerSpec, PprParams};
+use crate::dynamics::ANGLE;
 use crate::error::Error;
 use crate::friction::{
     Coulomb, DwellStiction, ElastoPlastic, Friction, FrictionVariation, Gms, LuGre, NoFriction,
@@ -7,13 +8,15 @@ use crate::friction::{
 };
 use crate::plant::Plant;
 use crate::simulation::{SimulationConfig, run_loop, simulate};
-use crate::stepping::BristleStepper;
 use crate::stepping::Stepper;
+use crate::stepping::{BristleStepper, SUBSTEP_CHUNK};
 use std::sync::atomic::AtomicBool;
 
 const PERIOD: f64 = 4e-3;
 
-fn config(stepper: Stepper, substep: f64, tolerance: f64) -> SimulationConfig {
+/// A 2 s run at 250 Hz on `stepper` with sub-step `substep` (s) and step tolerance
+/// `tolerance` (mm).
+pub(crate) fn config(stepper: Stepper, substep: f64, tolerance: f64) -> SimulationConfig {
     SimulationConfig {
         substep,
         stepper,
@@ -256,7 +259,6 @@ fn unsupported_friction_is_refused_by_name_and_the_tolerance_is_checked() {
     for friction in [
         Friction::Coulomb(Coulomb::paper()),
         Friction::StictionSpring(StictionSpring::paper()),
-        Friction::Gms(Gms::paper()),
     ] {
         let err = Stepper::Adaptive.check(&friction).unwrap_err();
         assert_eq!(err.parameter(), "stepper");
@@ -266,6 +268,7 @@ fn unsupported_friction_is_refused_by_name_and_the_tolerance_is_checked() {
         Friction::None,
         Friction::LuGre(LuGre::paper()),
         Friction::ElastoPlastic(ElastoPlastic::paper()),
+        Friction::Gms(Gms::paper()),
     ] {
         Stepper::Adaptive.check(&ok).unwrap();
     }

@@ -316,8 +316,8 @@ def simulate(
         Apply ``u(k)`` one sample late.
     stepper : {"auto", "fixed", "exact", "split", "adaptive"}
         How the plant is advanced over a sample: ``"auto"`` (the default): chosen per run from the friction model, ``"adaptive"`` for
-        :class:`~ppr.LuGre`, :class:`~ppr.ElastoPlastic` and no friction, ``"fixed"`` for the
-        others (Coulomb, stiction spring, GMS); both keep the paper's six steps within 0.2 nm
+        :class:`~ppr.LuGre`, :class:`~ppr.ElastoPlastic`, :class:`~ppr.GMS` and no friction,
+        ``"fixed"`` for the others (Coulomb, stiction spring); both keep the paper's six steps within 0.2 nm
         of a tight reference with identical readings (BENCHMARKS.md); ``"fixed"``, the fixed sub-step
         ``substep`` (ROS2, every friction model; the reference of the tests); ``"exact"``, matrix exponentials with the mode
         switches located to round-off (``substep`` unused), only for
@@ -332,15 +332,19 @@ def simulate(
         contact's damping at least four times the scheme's own anti-damping; a run outside
         raises :class:`InvalidParameter` naming ``substep`` (or
         ``plant.friction.bristle_damping``) and the bound, it does not fall back;
-        ``"adaptive"``, ROS2 with error-controlled step lengths (1 ns to 1 ms, at most the
+        ``"adaptive"``, the third-order L-stable Rosenbrock method RODAS3 (ROS2, a W-method,
+        where the contact varies with position: the sparse Jacobian leaves out its
+        derivative in the angle) with error-controlled step lengths (1 ns to 1 ms, at most the
         sample period; ``substep`` then only sets the work budget, that of the fixed step), for
         :class:`~ppr.LuGre` and :class:`~ppr.ElastoPlastic` friction (with or without
-        ``variation`` and ``dwell``) or none; each sample instant is hit exactly and the step
+        ``variation`` and ``dwell``), :class:`~ppr.GMS` friction (its own adaptive stepper on
+        the same error control, element transitions located inside the steps) or none; each
+        sample instant is hit exactly and the step
         sequence depends only on the inputs (bit-identical across ``simulate``, ``Axis`` and
         sweeps). Other friction models are refused by name.
     step_tolerance : float
         The local error ``stepper="adaptive"`` allows per step, mm of table position, in
-        [1e-12, 1e-3] (default 1e-8 mm: within 0.2 nm of a tight reference, with identical
+        [1e-12, 1e-3] (default 2e-9 mm: within 0.02 nm of a tight reference, with identical
         readings, on the six paper steps; see BENCHMARKS.md); the speed and current
         scales follow from it. Checked for every stepper, used by that one only.
 

@@ -2,7 +2,8 @@ use super::*;
 use crate::controller::{Controller, ControllerSpec, PidParams, PprParams};
 use crate::friction::{Friction, StictionSpring};
 use crate::sensor::Sensor;
-use crate::simulation::{Stepper, simulate};
+use crate::simulation::simulate;
+use crate::stepping::Stepper;
 use crate::trajectory::Trajectory;
 
 /// `simulate`'s record, rebuilt from a loop over an [`Axis`] driven by the same controller.
@@ -97,6 +98,35 @@ fn noise_delay_limit_and_other_steppers_follow_simulate() {
         0.1,
         &split,
     );
+}
+
+#[test]
+fn the_adaptive_gms_axis_follows_simulate() {
+    use crate::friction::{ElementLaw, Gms};
+    for model in [
+        Gms::paper(),
+        Gms {
+            element_law: ElementLaw::EqualForce,
+            asperity_spread: 0.2,
+            seed: 5,
+            ..Gms::paper()
+        },
+    ] {
+        let plant = Plant {
+            friction: Friction::Gms(model),
+            ..Plant::paper()
+        };
+        let config = SimulationConfig {
+            stepper: Stepper::Adaptive,
+            ..SimulationConfig::paper(0.4)
+        };
+        check_same(
+            &plant,
+            &ControllerSpec::Ppr(PprParams::paper()),
+            0.1,
+            &config,
+        );
+    }
 }
 
 #[test]

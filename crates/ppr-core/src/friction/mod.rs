@@ -6,13 +6,14 @@
 //!   one internal state, the bristle deflection `z` (rad), and implement [`BristleFriction`]:
 //!   the integrator treats their dynamics implicitly.
 //! * [`Coulomb`] is the discontinuous static + Coulomb model of Fig. 1, with its own
-//!   stick/slip stepper ([`crate::integrator::CoulombStepper`]).
+//!   stick/slip stepper ([`crate::stepping::CoulombStepper`]).
 //! * [`StictionSpring`] is a linear presliding spring up to breakaway and Coulomb friction in
-//!   slip: piecewise affine, advanced exactly by [`crate::exact::ExactStepper`] or by the
-//!   fixed sub-step of [`crate::stiction_stepper::StictionSpringStepper`].
+//!   slip: piecewise affine, advanced exactly by [`crate::stepping::exact::ExactStepper`] or by the
+//!   fixed sub-step of [`crate::stepping::stiction_spring::StictionSpringStepper`].
 //! * [`Gms`] is the Generalized Maxwell-Slip model (Lampaert et al. 2003): `N` elastoplastic
 //!   elements with friction lag and an optional stochastic asperity state, stepped by
-//!   [`crate::gms_stepper::GmsStepper`].
+//!   [`crate::stepping::gms::GmsStepper`] (fixed sub-step) or
+//!   [`crate::stepping::gms::adaptive::AdaptiveGmsStepper`] (error-controlled, the default).
 //!
 //! Each model optionally varies its levels and stiffness with the table position
 //! ([`FrictionVariation`]) and raises its static level with the dwell time
@@ -227,6 +228,14 @@ pub trait BristleFriction: Copy {
     /// at speed `omega` (rad/s). Outside the ODE: constant within a sub-step.
     #[inline(always)]
     fn after_substep(&mut self, _omega: f64, _h: f64) {}
+
+    /// Whether the partial derivatives of [`BristleFriction::evaluate`] are the whole
+    /// Jacobian of the model's ODE: false when the contact varies with position (`dT_f /
+    /// dtheta` and `d(dz/dt) / dtheta` are left out of the sparse Jacobian). Methods that need
+    /// the exact Jacobian for their order (the adaptive stepper's RODAS3) ask it.
+    fn jacobian_is_exact(&self) -> bool {
+        true
+    }
 }
 
 /// No friction at all (`z` stays 0).

@@ -1,18 +1,22 @@
 use super::*;
 use crate::controller::{ControllerSpec, PprParams};
+use crate::dynamics::ANGLE;
 use crate::error::Error;
 use crate::friction::{
-    Coulomb, DwellStiction, ElastoPlastic, FrictionVariation, Gms, LuGre, NoFriction,
+    Coulomb, DwellStiction, ElastoPlastic, Friction, FrictionVariation, Gms, LuGre, NoFriction,
     StictionSpring,
 };
-use crate::integrator::BristleStepper;
 use crate::plant::Plant;
-use crate::simulation::{SimulationConfig, Stepper, run_loop, simulate};
+use crate::simulation::{SimulationConfig, run_loop, simulate};
+use crate::stepping::Stepper;
+use crate::stepping::{BristleStepper, SUBSTEP_CHUNK};
 use std::sync::atomic::AtomicBool;
 
 const PERIOD: f64 = 4e-3;
 
-fn config(stepper: Stepper, substep: f64, tolerance: f64) -> SimulationConfig {
+/// A 2 s run at 250 Hz on `stepper` with sub-step `substep` (s) and step tolerance
+/// `tolerance` (mm).
+pub(crate) fn config(stepper: Stepper, substep: f64, tolerance: f64) -> SimulationConfig {
     SimulationConfig {
         substep,
         stepper,
@@ -166,8 +170,16 @@ fn the_steps_of_a_sample_add_up_to_the_sample_period() {
 #[test]
 fn runs_are_deterministic_and_differ_from_the_fixed_step() {
     let plant = Plant::paper();
-    let a = paper_run(&plant, 0.1, &config(Stepper::Adaptive, 10e-6, 1e-8));
-    let b = paper_run(&plant, 0.1, &config(Stepper::Adaptive, 10e-6, 1e-8));
+    let a = paper_run(
+        &plant,
+        0.1,
+        &config(Stepper::Adaptive, 10e-6, DEFAULT_STEP_TOLERANCE),
+    );
+    let b = paper_run(
+        &plant,
+        0.1,
+        &config(Stepper::Adaptive, 10e-6, DEFAULT_STEP_TOLERANCE),
+    );
     assert_eq!(a, b);
     assert!(a.steps > 0 && a.steps < 100_000, "{} steps", a.steps);
     let fixed = paper_run(&plant, 0.1, &config(Stepper::FixedStep, 10e-6, 1e-8));
@@ -185,7 +197,11 @@ fn closed_loop_readings_equal_those_of_the_fixed_step_at_one_microsecond() {
     let plant = Plant::paper();
     for step in [0.1, -0.2] {
         let fixed = paper_run(&plant, step, &config(Stepper::FixedStep, 1e-6, 1e-8));
-        let a = paper_run(&plant, step, &config(Stepper::Adaptive, 10e-6, 1e-8));
+        let a = paper_run(
+            &plant,
+            step,
+            &config(Stepper::Adaptive, 10e-6, DEFAULT_STEP_TOLERANCE),
+        );
         assert_eq!(a.measured, fixed.measured, "step {step} mm");
         // the axis at rest or moving smoothly most of the 2 s: far fewer steps than the
         // fixed 10 us step's 200 000
@@ -227,7 +243,11 @@ fn modulated_and_elastoplastic_contacts_run_and_match_the_fixed_step() {
     };
     for plant in [varied, elastic, none] {
         let fixed = paper_run(&plant, 0.1, &config(Stepper::FixedStep, 1e-6, 1e-8));
-        let a = paper_run(&plant, 0.1, &config(Stepper::Adaptive, 10e-6, 1e-8));
+        let a = paper_run(
+            &plant,
+            0.1,
+            &config(Stepper::Adaptive, 10e-6, DEFAULT_STEP_TOLERANCE),
+        );
         let error = worst(&a.position, &fixed.position);
         // mm: 1 nm (the dwell and variation states are updated per step)
         assert!(error < 1e-6, "{:?}: {error:e} mm", plant.friction);
@@ -239,7 +259,6 @@ fn unsupported_friction_is_refused_by_name_and_the_tolerance_is_checked() {
     for friction in [
         Friction::Coulomb(Coulomb::paper()),
         Friction::StictionSpring(StictionSpring::paper()),
-        Friction::Gms(Gms::paper()),
     ] {
         let err = Stepper::Adaptive.check(&friction).unwrap_err();
         assert_eq!(err.parameter(), "stepper");
@@ -249,6 +268,7 @@ fn unsupported_friction_is_refused_by_name_and_the_tolerance_is_checked() {
         Friction::None,
         Friction::LuGre(LuGre::paper()),
         Friction::ElastoPlastic(ElastoPlastic::paper()),
+        Friction::Gms(Gms::paper()),
     ] {
         Stepper::Adaptive.check(&ok).unwrap();
     }
@@ -327,4 +347,49 @@ fn a_non_finite_step_ends_the_sample_and_the_run_diverges() {
         Err(Error::Diverged { time, .. }) => assert!(time > 0.0 && time <= 0.2, "{time}"),
         other => panic!("expected Diverged, got {other:?}"),
     }
+}
+
+#[test]
+fn rodas3_runs_where_the_jacobian_is_exact_and_ros2_where_the_contact_varies_with_position() {
+    let g = Plant::paper().screw_ratio;
+    let with = |variation: Option<FrictionVariation>, dwell: Option<DwellStiction>| {
+        let m = LuGre {
+            variation,
+            dwell,
+            ..LuGre::paper()
+        };
+        let exact = match m.modulation(g) {
+            Some(md) => m.prepared_with(md).jacobian_is_exact(),
+            None => m.prepared().jacobian_is_exact(),
+        };
+        let elastic = ElastoPlastic {
+            contact: m,
+            ..ElastoPlastic::paper()
+        };
+        let elastic_exact = match elastic.modulation(g) {
+            Some(md) => elastic.prepared_with(md).jacobian_is_exact(),
+            None => elastic.prepared().jacobian_is_exact(),
+        };
+        assert_eq!(exact, elastic_exact);
+        exact
+    };
+    let varied = FrictionVariation {
+        stiffness_amplitude: 0.1,
+        ..FrictionVariation::none()
+    };
+    let dwell = DwellStiction {
+        gain: 0.3,
+        time_constant: 0.5,
+        stuck_speed: 1e-3,
+        initial_dwell: 0.0,
+    };
+    assert!(with(None, None));
+    assert!(
+        with(Some(FrictionVariation::none()), None),
+        "zero amplitudes"
+    );
+    assert!(with(None, Some(dwell)), "a dwell is constant within a step");
+    assert!(!with(Some(varied), None));
+    assert!(!with(Some(varied), Some(dwell)));
+    assert!(NoFriction.jacobian_is_exact());
 }

@@ -10,9 +10,10 @@
 //! position: there ([`BristleFriction::jacobian_is_exact`] false) the step is ROS2's, a
 //! W-method (second order with any Jacobian), whose estimate is the difference to the
 //! first-order solution (`O(h^2)`; measured on the six paper steps with a 20 % variation:
-//! RODAS3 1.7 nm from the fixed 1 us step at the default tolerance, ROS2 below 1 nm). The
-//! estimate is measured in the max norm `err = max_j |e_j| / s_j`
-//! with the scales (`tol` the step tolerance, mm, `G_r` the screw ratio, mm/rad):
+//! RODAS3 1.7 nm from the fixed 1 us step at the default tolerance, ROS2 below 1 nm), at
+//! [`ROS2_TOLERANCE_FACTOR`] times the tolerance. The estimate is measured in the max norm
+//! `err = max_j |e_j| / s_j` with the scales (`tol` the step tolerance, mm, `G_r` the screw
+//! ratio, mm/rad):
 //! * angle `theta` and bristle deflection `z`: `tol / G_r` rad (absolute: a position error is
 //!   what the sensor sees, at any position);
 //! * speed `omega`: `tol / G_r / SPEED_TIME` rad/s, plus `tol * RELATIVE_PER_MM |omega|`;

@@ -4,13 +4,16 @@
 * :mod:`.experiments` - the simulated evidence they are decided on;
 * :mod:`.targets` - calibration targets (presliding, breakaway, pulse, step metric, claim);
 * :func:`calibrate` - fit parameters to targets by differential evolution;
-* :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and two sub-steps.
+* :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and two sub-steps;
+* :func:`search` - the Table 1 GMS friction holding the most claims (module ``.search``).
 """
 
 from .calibration import CalibrationResult, TargetResidual, calibrate, evaluate_targets, with_values
 from .claims import CLAIMS, ClaimSpec, ClaimValue
 from .experiments import Evidence, gather
 from .robust import HOLD_RATE, ClaimScore, RobustClaims, neighbourhood, robust_claims
+from .search import (Candidate, Choice, Evaluation, Integer, Real, SearchResult, conflicts,
+                     keeps_table1, search, table1_gms, table1_space)
 from .targets import (CLAIM_TARGETS, Breakaway, ClaimMargin, Presliding, PulseDisplacement,
                       StepMetric, Target)
 

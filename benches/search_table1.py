@@ -1,0 +1,118 @@
+"""Issue 15: the search for a Table 1 GMS friction holding the most claims C1-C7, recorded.
+
+    python benches/search_table1.py [--budget 3600] [--screen 1500] [--workers 2] [--dask]
+                                    [--checkpoint FILE] [--out python/ppr/data/search_table1.json]
+                                    [--robust 3] [--points 32]
+
+Runs :func:`ppr.fidelity.search.search` over :func:`~ppr.fidelity.search.table1_space`
+(both element laws, both meanings of "K_s kept", 2-8 elements, ...), started from GMS-A and
+the independent study's equal-force GMS, on a process pool of ``--workers`` (or a local Dask
+cluster of as many single-threaded workers with ``--dask``), checkpointing every evaluation
+to ``--checkpoint`` (a search started again resumes from it). Writes ``--out``: the budget,
+wall time, evaluations per second, the best candidates with their nominal claims, the
+conflict tables and the whole history; then scores the ``--robust`` best candidates with
+:func:`ppr.fidelity.robust_claims` (``--points`` neighbours x 2 sub-steps) and adds their pass
+rates to ``--out``.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import dataclasses
+import json
+import os
+import platform
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import ppr
+from ppr.files import atomic_write
+from ppr.fidelity import claims as _claims
+from ppr.fidelity import gather, robust_claims
+
+S = importlib.import_module("ppr.fidelity.search")  # the module; ppr.fidelity.search is the function
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _write(path: Path, data: dict) -> None:
+    atomic_write(path, (json.dumps(data, indent=1) + "\n").encode())
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--budget", type=int, default=3600)
+    ap.add_argument("--screen", type=int, default=1500)
+    ap.add_argument("--keep", type=int, default=8)
+    ap.add_argument("--children", type=int, default=8)
+    ap.add_argument("--tables", type=int, default=3)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--dask", action="store_true")
+    ap.add_argument("--checkpoint", default=str(ROOT / "search_table1.checkpoint.json"))
+    ap.add_argument("--out", default=str(ROOT / "python/ppr/data/search_table1.json"))
+    ap.add_argument("--robust", type=int, default=3)
+    ap.add_argument("--points", type=int, default=32)
+    ap.add_argument("--robust-only", action="store_true", help="score the recorded best only")
+    args = ap.parse_args()
+    out = Path(args.out)
+
+    if not args.robust_only:
+        def progress(line: str) -> None:
+            print(time.strftime("%H:%M:%S"), line, flush=True)
+
+        cluster = client = None
+        if args.dask:
+            from dask.distributed import Client, LocalCluster
+
+            cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True)
+            client = Client(cluster)
+            executor = client.get_executor()
+        else:
+            executor = ProcessPoolExecutor(args.workers)
+        try:
+            result = S.search(budget=args.budget, screen=args.screen, seed=args.seed, keep=args.keep,
+                              children=args.children, tables=args.tables,
+                              starts=[S.GMS_A, S.EQUAL_FORCE_STUDY], executor=executor,
+                              checkpoint=args.checkpoint, progress=progress)
+        finally:
+            executor.shutdown(wait=True)
+            if client is not None:
+                client.close()
+                cluster.close()
+        data = result.to_json(best=10)
+        data["executor"] = (f"dask LocalCluster {args.workers} workers x 1 thread" if args.dask
+                            else f"ProcessPoolExecutor({args.workers})")
+        data["machine"] = {"cpus": os.cpu_count(), "python": platform.python_version(),
+                           "ppr": ppr.__version__, "load_average_at_end": list(os.getloadavg())}
+        data["started_utc"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(time.time() - result.seconds))
+        # the best candidates' nominal claims with their details (table 0, 10 us)
+        for entry, c in zip(data["best"], result.best(len(data["best"]))):
+            plant = dataclasses.replace(ppr.Plant.paper(), friction=c.friction())
+            ev = _claims.evaluate(gather(plant))
+            entry["nominal"] = {i: {"holds": bool(v.holds), "number": S._num(v.number), "detail": v.detail}
+                                for i, v in ev.items()}
+            entry["friction"] = repr(c.friction())
+        _write(out, data)
+        print(f"wrote {out}: {result.evaluations} evaluations, {result.seconds:.0f} s, "
+              f"{result.rate:.3g} /s", flush=True)
+
+    data = json.loads(out.read_text())
+    scored = []
+    for entry in data["best"][:args.robust]:
+        g = S.table1_gms(**entry["parameters"])
+        plant = dataclasses.replace(ppr.Plant.paper(), friction=g)
+        t = time.perf_counter()
+        rc = robust_claims(plant, points=args.points, threads=args.workers)
+        scored.append({"index": entry["index"], "parameters": entry["parameters"], **rc.to_json(),
+                       "seconds": time.perf_counter() - t})
+        print(f"candidate #{entry['index']}: {rc.holding} claims robust; "
+              + ", ".join(f"{s.claim.id} {s.pass_rate:.0%}" for s in rc.scores), flush=True)
+        data["robust"] = scored
+        _write(out, data)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

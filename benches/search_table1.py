@@ -52,13 +52,15 @@ def main() -> int:
     ap.add_argument("--dask", action="store_true")
     ap.add_argument("--checkpoint", default=str(ROOT / "search_table1.checkpoint.json"))
     ap.add_argument("--out", default=str(ROOT / "python/ppr/data/search_table1.json"))
+    ap.add_argument("--history", default=str(ROOT / "python/ppr/data/search_table1_history.json"))
     ap.add_argument("--robust", type=int, default=3)
     ap.add_argument("--points", type=int, default=32)
     ap.add_argument("--robust-only", action="store_true", help="score the recorded best only")
+    ap.add_argument("--preset-only", action="store_true", help="choose the preset from the recorded scores")
     args = ap.parse_args()
     out = Path(args.out)
 
-    if not args.robust_only:
+    if not (args.robust_only or args.preset_only):
         def progress(line: str) -> None:
             print(time.strftime("%H:%M:%S"), line, flush=True)
 
@@ -81,7 +83,11 @@ def main() -> int:
             if client is not None:
                 client.close()
                 cluster.close()
-        data = result.to_json(best=10)
+        data = result.to_json(best=10, history=False)
+        history = result.to_json(best=0)["history"]
+        atomic_write(args.history, (json.dumps({"claims": data["claims"], "settings": data["settings"],
+                                                "candidates": history}) + "\n").encode())
+        data["history_file"] = Path(args.history).name
         data["executor"] = (f"dask LocalCluster {args.workers} workers x 1 thread" if args.dask
                             else f"ProcessPoolExecutor({args.workers})")
         data["machine"] = {"cpus": os.cpu_count(), "python": platform.python_version(),
@@ -99,8 +105,8 @@ def main() -> int:
               f"{result.rate:.3g} /s", flush=True)
 
     data = json.loads(out.read_text())
-    scored = []
-    for entry in data["best"][:args.robust]:
+    scored = [] if not args.preset_only else data["robust"]
+    for entry in data["best"][:args.robust] if not args.preset_only else []:
         g = S.table1_gms(**entry["parameters"])
         plant = dataclasses.replace(ppr.Plant.paper(), friction=g)
         t = time.perf_counter()
@@ -111,6 +117,26 @@ def main() -> int:
               + ", ".join(f"{s.claim.id} {s.pass_rate:.0%}" for s in rc.scores), flush=True)
         data["robust"] = scored
         _write(out, data)
+    # the preset: the scored candidate holding the most claims robustly, then the highest mean
+    # pass rate, then the search's order
+    rank = {e["index"]: k for k, e in enumerate(data["best"])}
+
+    def merit(r: dict) -> tuple:
+        rates = [c["pass_rate"] for c in r["claims"]]
+        return (-r["claims_holding"], -sum(rates) / len(rates), rank[r["index"]])
+
+    chosen = min(data["robust"], key=merit)
+    data["preset"] = {"name": ppr.presets.TABLE1_GMS, "candidate": chosen["index"],
+                      "parameters": chosen["parameters"],
+                      "friction": repr(S.table1_gms(**chosen["parameters"])),
+                      "rule": "of the robustly scored best candidates, the one holding the most "
+                              "claims at a pass rate >= 90 %, then the highest mean pass rate, then "
+                              "the search's order",
+                      "claims_holding": chosen["claims_holding"],
+                      "pass_rates": {c["id"]: c["pass_rate"] for c in chosen["claims"]}}
+    _write(out, data)
+    print(f"preset {ppr.presets.TABLE1_GMS}: candidate #{chosen['index']}, {chosen['claims_holding']} "
+          f"claims robust", flush=True)
     return 0
 
 

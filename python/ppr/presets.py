@@ -8,6 +8,12 @@ friction at the calibrated parameters, which move the friction levels and stiffn
 Table 1 (up to 2x). They are recorded, with the settings of the run that produced them, in
 the packaged ``ppr/data/calibrated.json``.
 
+``table1_gms`` keeps every Table 1 value: a GMS friction with Table 1's levels and ``K_s``
+(:func:`table1_gms`; which stiffness of the multi-element contact is Table 1's ``K_s`` is
+part of its parameters, ``stiffness_kept``) and only what the paper did not measure found by
+``ppr.fidelity.search`` (``benches/search_table1.py``); its parameters are read from the
+search's record, ``ppr/data/search_table1.json`` (``"preset"``).
+
 The CLI (``ppr simulate --preset NAME``, ``ppr reproduce --preset NAME``), TOML sweeps
 (``[base] plant = "NAME"``) and the report use these names.
 
@@ -25,6 +31,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import json
+import math
 from importlib import resources
 from typing import Any, Callable
 
@@ -32,7 +39,9 @@ from .errors import InvalidParameter
 from .friction import GMS, Coulomb, ElastoPlastic, FrictionModel, LuGre, StictionSpring
 from .plant import Plant
 
-__all__ = ["FRICTION_MODELS", "PAPER", "calibrated", "get", "names", "paper", "record", "records"]
+__all__ = ["FRICTION_MODELS", "PAPER", "TABLE1_GMS", "calibrated", "get", "names", "paper", "record",
+           "records", "table1_gms", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
+           "searched"]
 
 #: The name of the paper's preset, :meth:`ppr.Plant.paper`.
 PAPER = "paper"
@@ -60,6 +69,110 @@ FRICTION_MODELS: dict[str, Callable[[], FrictionModel | None]] = {
 
 _FRICTION_PREFIX = "plant.friction."
 
+#: The preset found by the Table 1 search (every Table 1 value kept).
+TABLE1_GMS = "table1_gms"
+#: Searched preset -> the packaged record of its search.
+_SEARCHED: dict[str, str] = {}
+
+#: Table 1's friction levels (N m) and stiffness (N m/rad) fields.
+LEVELS = ("coulomb_forward", "coulomb_backward", "static_forward", "static_backward")
+STIFFNESS = ("stiffness_forward", "stiffness_backward")
+#: What the paper did not measure: the GMS parameters a Table 1 GMS may set.
+FREE = ("stribeck_velocity", "stribeck_shape", "attraction", "bristle_damping", "elements",
+        "spread", "asperity_spread", "element_law", "stiffness_kept")
+#: What "K_s kept" may mean for a multi-element contact (:func:`table1_gms`).
+KEPT = ("breakaway", "initial")
+
+
+def _harmonic(n: int) -> float:
+    return float(sum(1.0 / i for i in range(1, n + 1)))
+
+
+def _secant_share(g: GMS) -> float:
+    """Break-away stiffness / initial stiffness of the virgin presliding curve."""
+    if g.element_law == "equal_force":
+        return 1.0 / _harmonic(g.elements)
+    n = g.elements
+    return float(sum((i / n) ** g.spread for i in range(1, n + 1)) / n)
+
+
+def initial_stiffness(g: GMS) -> tuple[float, float]:
+    """The initial stiffness (all elements stuck) of ``g`` forward / backward, N m/rad."""
+    scale = _harmonic(g.elements) if g.element_law == "equal_force" else 1.0
+    return g.stiffness_forward * scale, g.stiffness_backward * scale
+
+
+def breakaway_stiffness(g: GMS) -> tuple[float, float]:
+    """``T_s / delta_N``, the secant stiffness of ``g``'s virgin curve up to its last element's
+    break-away, forward / backward, N m/rad (the ``K_s`` of Eq. 24's presliding range)."""
+    k0 = initial_stiffness(g)
+    return k0[0] * _secant_share(g), k0[1] * _secant_share(g)
+
+
+def keeps_table1(friction: FrictionModel) -> bool:
+    """True when ``friction`` has Table 1's levels exactly and its ``K_s`` (for a GMS: its
+    initial or its break-away stiffness) is Table 1's on both sides (relative 1e-12)."""
+    t1 = Plant.paper().friction
+    if any(getattr(friction, k, None) != getattr(t1, k) for k in LEVELS):
+        return False
+    ks = tuple(getattr(t1, k) for k in STIFFNESS)
+    if not isinstance(friction, GMS):
+        return tuple(getattr(friction, k) for k in STIFFNESS) == ks
+    return any(all(math.isclose(a, b, rel_tol=1e-12) for a, b in zip(f(friction), ks))
+               for f in (initial_stiffness, breakaway_stiffness))
+
+
+def table1_gms(**free: Any) -> GMS:
+    """A GMS friction with Table 1's levels and ``K_s``, and the free parameters ``free``
+    (names of :data:`FREE`; the rest from :meth:`ppr.GMS.paper`).
+
+    A GMS contact has a concave virgin presliding curve: an initial stiffness (all elements
+    stuck) and a smaller secant stiffness ``T_s / delta_N`` up to its last element's
+    break-away. Table 1's ``K_s`` can be one of them, not both; ``stiffness_kept`` says which:
+
+    * ``"breakaway"`` (default): the curve reaches ``T_s`` at Eq. 24's ``T_s / K_s`` = 3.9 /
+      5.4 um at the table (equal-force law: the field ``stiffness_* = K_s``; equal-stiffness
+      law: ``K_s N / sum_i (i/N)**p``); the initial stiffness is higher;
+    * ``"initial"``: the initial stiffness is ``K_s`` (equal-stiffness law: the field is
+      ``K_s``; equal-force law: ``K_s / H_N``); the break-away comes later than 3.9 / 5.4 um.
+    """
+    bad = sorted(set(free) - set(FREE))
+    if bad:
+        raise InvalidParameter(f"invalid parameter {bad[0]}: Table 1's values are fixed; free are "
+                               f"{', '.join(FREE)}", bad[0], repr(free[bad[0]]), ", ".join(FREE))
+    kept = free.pop("stiffness_kept", "breakaway")
+    if kept not in KEPT:
+        raise InvalidParameter(f"invalid parameter stiffness_kept = {kept!r}: must be one of {list(KEPT)}",
+                               "stiffness_kept", repr(kept), ", ".join(KEPT))
+    t1 = Plant.paper().friction
+    if "elements" in free:
+        free["elements"] = int(free["elements"])
+    g = dataclasses.replace(GMS.paper(), **{k: getattr(t1, k) for k in LEVELS + STIFFNESS}, **free)
+    # the field that makes the chosen stiffness Table 1's K_s
+    to_field = (1.0 / _secant_share(g) if kept == "breakaway" else 1.0) / (
+        _harmonic(g.elements) if g.element_law == "equal_force" else 1.0)
+    g = dataclasses.replace(g, stiffness_forward=t1.stiffness_forward * to_field,
+                            stiffness_backward=t1.stiffness_backward * to_field)
+    if not keeps_table1(g):  # pragma: no cover - a bug in the lines above
+        raise AssertionError(f"table1_gms lost a Table 1 value: {g}")
+    return g
+
+
+@functools.lru_cache(maxsize=None)
+def _searched_record(name: str) -> dict[str, Any]:
+    text = resources.files("ppr").joinpath("data", _SEARCHED[name]).read_text()
+    data: dict[str, Any] = json.loads(text)
+    return data["preset"]
+
+
+def searched(name: str = TABLE1_GMS) -> Plant:
+    """Table 1's plant with the friction of the searched preset ``name``: every Table 1 value
+    kept, the free GMS parameters recorded by its search."""
+    if name not in _SEARCHED:
+        raise _unknown(name)
+    parameters = dict(_searched_record(name)["parameters"])
+    return dataclasses.replace(Plant.paper(), friction=table1_gms(**parameters))
+
 
 @functools.lru_cache(maxsize=1)
 def _records() -> dict[str, dict[str, Any]]:
@@ -75,8 +188,9 @@ def records() -> dict[str, dict[str, Any]]:
 
 
 def names() -> tuple[str, ...]:
-    """Every preset name: ``"paper"`` first, then the calibrated families, sorted."""
-    return (PAPER, *sorted(f for f in _records() if f in _MODELS))
+    """Every preset name: ``"paper"`` first, then the calibrated families and the searched
+    presets, sorted."""
+    return (PAPER, *sorted([*(f for f in _records() if f in _MODELS), *_SEARCHED]))
 
 
 def paper() -> Plant:
@@ -117,7 +231,10 @@ def calibrated(name: str) -> Plant:
 
 
 def get(name: str) -> Plant:
-    """The plant of preset ``name``: :func:`paper` for ``"paper"``, else :func:`calibrated`."""
+    """The plant of preset ``name``: :func:`paper` for ``"paper"``, :func:`searched` for a
+    searched preset, else :func:`calibrated`."""
     if name == PAPER:
         return paper()
+    if name in _SEARCHED:
+        return searched(name)
     return calibrated(name)

@@ -21,8 +21,8 @@ can be Table 1's ``K_s``, not both. The search treats this as a free choice, the
   at the table (equal-force law: the field ``stiffness_* = K_s``; equal-stiffness law: the
   field is ``K_s N / sum_i (i/N)**p``, GMS-A's construction); the initial stiffness is higher.
 
-Every candidate is checked (:func:`keeps_table1`): levels exactly Table 1's, and its initial
-or its break-away stiffness Table 1's ``K_s`` on both sides.
+(:func:`ppr.presets.table1_gms`). Every candidate is checked (:func:`keeps_table1`): levels
+exactly Table 1's, and its initial or its break-away stiffness Table 1's ``K_s`` on both sides.
 
 Objective and tables
 --------------------
@@ -79,6 +79,8 @@ from ..errors import InvalidParameter, SimulationDiverged
 from ..files import atomic_write
 from ..friction import GMS
 from ..plant import Plant
+from ..presets import (FREE, KEPT, LEVELS, breakaway_stiffness, initial_stiffness, keeps_table1,
+                       table1_gms)
 from .claims import CLAIMS, evaluate
 from .experiments import EXPERIMENTS, gather
 
@@ -86,13 +88,7 @@ __all__ = ["search", "SearchResult", "Candidate", "Evaluation", "Real", "Integer
            "table1_space", "table1_gms", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
            "conflicts", "evaluate_table", "GMS_A", "EQUAL_FORCE_STUDY", "FREE", "LEVELS"]
 
-#: Table 1's friction levels (N m), the fields the search never moves.
-LEVELS = ("coulomb_forward", "coulomb_backward", "static_forward", "static_backward")
-_STIFFNESS = ("stiffness_forward", "stiffness_backward")
-#: What the paper did not measure: the names a search space may hold.
-FREE = ("stribeck_velocity", "stribeck_shape", "attraction", "bristle_damping", "elements",
-        "spread", "asperity_spread", "element_law", "stiffness_kept")
-_KEPT = ("breakaway", "initial")
+_KEPT = KEPT
 _IDS = tuple(c.id for c in CLAIMS)
 
 
@@ -218,74 +214,6 @@ EQUAL_FORCE_STUDY = {"element_law": "equal_force", "stiffness_kept": "breakaway"
 
 
 # --------------------------------------------------------------------------- Table 1 kept
-
-def _table1() -> Any:
-    return Plant.paper().friction
-
-
-def _harmonic(n: int) -> float:
-    return float(sum(1.0 / i for i in range(1, n + 1)))
-
-
-def _secant_share(g: GMS) -> float:
-    """Break-away stiffness / initial stiffness of the virgin curve."""
-    if g.element_law == "equal_force":
-        return 1.0 / _harmonic(g.elements)
-    n = g.elements
-    return float(sum((i / n) ** g.spread for i in range(1, n + 1)) / n)
-
-
-def initial_stiffness(g: GMS) -> tuple[float, float]:
-    """The initial stiffness (all elements stuck) forward / backward, N m/rad."""
-    scale = _harmonic(g.elements) if g.element_law == "equal_force" else 1.0
-    return g.stiffness_forward * scale, g.stiffness_backward * scale
-
-
-def breakaway_stiffness(g: GMS) -> tuple[float, float]:
-    """``T_s / delta_N``, the secant stiffness of the virgin curve up to the last element's
-    break-away, forward / backward, N m/rad (Eq. 24's ``K_s`` of the presliding range)."""
-    k0 = initial_stiffness(g)
-    return k0[0] * _secant_share(g), k0[1] * _secant_share(g)
-
-
-def keeps_table1(friction: Any) -> bool:
-    """True when ``friction`` has Table 1's levels exactly and its initial or its break-away
-    stiffness is Table 1's ``K_s`` on both sides (relative 1e-12)."""
-    t1 = _table1()
-    if any(getattr(friction, k) != getattr(t1, k) for k in LEVELS):
-        return False
-    ks = tuple(getattr(t1, k) for k in _STIFFNESS)
-    if not isinstance(friction, GMS):
-        return tuple(getattr(friction, k) for k in _STIFFNESS) == ks
-    return any(all(math.isclose(a, b, rel_tol=1e-12) for a, b in zip(f(friction), ks))
-               for f in (initial_stiffness, breakaway_stiffness))
-
-
-def table1_gms(**free: Any) -> GMS:
-    """A GMS with Table 1's levels and ``K_s`` (in the sense ``stiffness_kept``, default
-    ``"breakaway"``) and the free parameters ``free`` (names of :data:`FREE`); the rest from
-    :meth:`ppr.GMS.paper`."""
-    bad = sorted(set(free) - set(FREE))
-    if bad:
-        raise InvalidParameter(f"invalid parameter {bad[0]}: Table 1's values are fixed; free are "
-                               f"{', '.join(FREE)}", bad[0], repr(free[bad[0]]), ", ".join(FREE))
-    kept = free.pop("stiffness_kept", "breakaway")
-    if kept not in _KEPT:
-        raise InvalidParameter(f"invalid parameter stiffness_kept = {kept!r}: must be one of {list(_KEPT)}",
-                               "stiffness_kept", repr(kept), ", ".join(_KEPT))
-    t1 = _table1()
-    fields = {k: getattr(t1, k) for k in LEVELS + _STIFFNESS}
-    if "elements" in free:
-        free["elements"] = int(free["elements"])
-    g = dataclasses.replace(GMS.paper(), **fields, **free)
-    # the field that makes the chosen stiffness Table 1's K_s
-    to_field = (1.0 / _secant_share(g) if kept == "breakaway" else 1.0) / (
-        _harmonic(g.elements) if g.element_law == "equal_force" else 1.0)
-    g = dataclasses.replace(g, stiffness_forward=t1.stiffness_forward * to_field,
-                            stiffness_backward=t1.stiffness_backward * to_field)
-    assert keeps_table1(g), g
-    return g
-
 
 # --------------------------------------------------------------------------- one table
 

@@ -56,6 +56,8 @@ def main() -> int:
     ap.add_argument("--robust", type=int, default=3)
     ap.add_argument("--points", type=int, default=32)
     ap.add_argument("--robust-only", action="store_true", help="score the recorded best only")
+    ap.add_argument("--also", type=int, nargs="*", default=[],
+                    help="candidate indices (of the history) scored besides the best")
     ap.add_argument("--preset-only", action="store_true", help="choose the preset from the recorded scores")
     args = ap.parse_args()
     out = Path(args.out)
@@ -105,8 +107,16 @@ def main() -> int:
               f"{result.rate:.3g} /s", flush=True)
 
     data = json.loads(out.read_text())
-    scored = [] if not args.preset_only else data["robust"]
-    for entry in data["best"][:args.robust] if not args.preset_only else []:
+    if "history" in data:  # a record written with the history inside: move it to --history
+        atomic_write(args.history, (json.dumps({"claims": data["claims"], "settings": data["settings"],
+                                                "candidates": data.pop("history")}) + "\n").encode())
+        data["history_file"] = Path(args.history).name
+        _write(out, data)
+    scored = list(data.get("robust", []))
+    done = {r["index"] for r in scored}
+    history = {c["index"]: c for c in json.loads(Path(args.history).read_text())["candidates"]}
+    todo = [] if args.preset_only else [*data["best"][:args.robust], *(history[i] for i in args.also)]
+    for entry in (e for e in todo if e["index"] not in done):
         g = S.table1_gms(**entry["parameters"])
         plant = dataclasses.replace(ppr.Plant.paper(), friction=g)
         t = time.perf_counter()
@@ -119,7 +129,10 @@ def main() -> int:
         _write(out, data)
     # the preset: the scored candidate holding the most claims robustly, then the highest mean
     # pass rate, then the search's order
-    rank = {e["index"]: k for k, e in enumerate(data["best"])}
+    candidates = [S.Candidate(c["index"], c["round"], c["parameters"],
+                              tuple(S.Evaluation.from_json(e) for e in c["evaluations"]))
+                  for c in history.values()]
+    rank = {c.index: k for k, c in enumerate(sorted(candidates, key=S.Candidate.key))}
 
     def merit(r: dict) -> tuple:
         rates = [c["pass_rate"] for c in r["claims"]]

@@ -80,14 +80,17 @@ def test_lugre_is_the_only_table1_model_that_keeps_the_headline():
                      "Coulomb": False, "GMS": False}
 
 
-def test_names_paper_first_then_every_calibrated_family():
+def test_names_paper_first_then_every_calibrated_family_and_searched_preset():
     names = presets.names()
     assert names[0] == "paper" and len(set(names)) == len(names)
-    assert set(names[1:]) == set(presets.records())
+    assert set(names[1:]) == set(presets.records()) | {presets.TABLE1_GMS}
     assert {"stiction_spring", "lugre", "elastoplastic", "gms", "gms_table1"} <= set(names)
 
 
-@pytest.mark.parametrize("name", [n for n in presets.names() if n != "paper"])
+CALIBRATED = [n for n in presets.names() if n in presets.records()]
+
+
+@pytest.mark.parametrize("name", CALIBRATED)
 def test_a_calibrated_preset_is_table1_but_its_friction(name):
     plant = presets.calibrated(name)
     assert plant == presets.get(name)
@@ -103,7 +106,7 @@ def test_calibrated_preset_is_what_the_calibration_recorded():
     from ppr.fidelity.calibration import with_values
     from ppr.fidelity.families import base_plant
 
-    for name in presets.names()[1:]:
+    for name in CALIBRATED:
         assert presets.get(name) == with_values(base_plant(name), presets.record(name)["parameters"])
 
 

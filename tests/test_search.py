@@ -208,3 +208,25 @@ def test_table1_gms_refuses_fixed_values():
     with pytest.raises(ppr.InvalidParameter) as info:
         S.table1_gms(stiffness_kept="secant")
     assert info.value.name == "stiffness_kept"
+
+
+def test_table1_gms_preset_keeps_every_table1_value():
+    """The searched preset: Table 1's plant, and its friction Table 1's levels and K_s (in the
+    recorded sense), the same as Plant.paper()'s and GMS.paper()'s."""
+    from ppr import presets
+
+    assert presets.TABLE1_GMS in presets.names()
+    plant = presets.get(presets.TABLE1_GMS)
+    paper = ppr.Plant.paper()
+    assert dataclasses.replace(plant, friction=paper.friction) == paper
+    g = plant.friction
+    assert isinstance(g, ppr.GMS) and S.keeps_table1(g)
+    for k in S.LEVELS:
+        assert getattr(g, k) == getattr(paper.friction, k) == getattr(ppr.GMS.paper(), k), k
+    record = presets._searched_record(presets.TABLE1_GMS)
+    kept = S.initial_stiffness(g) if record["parameters"]["stiffness_kept"] == "initial" else S.breakaway_stiffness(g)
+    ks = (paper.friction.stiffness_forward, paper.friction.stiffness_backward)
+    assert ks == (ppr.GMS.paper().stiffness_forward, ppr.GMS.paper().stiffness_backward)
+    assert kept == pytest.approx(ks, rel=1e-12)
+    assert set(record["parameters"]) <= set(S.FREE)
+    assert g == S.table1_gms(**record["parameters"])

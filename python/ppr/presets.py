@@ -72,7 +72,7 @@ _FRICTION_PREFIX = "plant.friction."
 #: The preset found by the Table 1 search (every Table 1 value kept).
 TABLE1_GMS = "table1_gms"
 #: Searched preset -> the packaged record of its search.
-_SEARCHED: dict[str, str] = {}
+_SEARCHED = {TABLE1_GMS: "search_table1.json"}
 
 #: Table 1's friction levels (N m) and stiffness (N m/rad) fields.
 LEVELS = ("coulomb_forward", "coulomb_backward", "static_forward", "static_backward")

@@ -6,6 +6,7 @@
 * :func:`calibrate` - fit parameters to targets by differential evolution;
 * :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and stochastic tables;
 * :data:`COMPARED_PRESET` - the preset the report's fidelity section sets beside ``paper``.
+* :func:`search` - the Table 1 GMS friction holding the most claims (module ``.search``).
 """
 
 from .calibration import CalibrationResult, TargetResidual, calibrate, evaluate_targets, with_values
@@ -13,10 +14,14 @@ from .claims import CLAIMS, ClaimSpec, ClaimValue
 from .experiments import Evidence, gather
 from .recording import COMPARED_PRESET
 from .robust import HOLD_RATE, ClaimScore, RobustClaims, neighbourhood, robust_claims
+from .search import (Candidate, Choice, Evaluation, Integer, Real, SearchResult, conflicts,
+                     keeps_table1, search, table1_gms, table1_space)
 from .targets import (CLAIM_TARGETS, Breakaway, ClaimMargin, Presliding, PulseDisplacement,
                       StepMetric, Target)
 
 __all__ = ["COMPARED_PRESET", "calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets", "with_values",
            "CLAIMS", "ClaimSpec", "ClaimValue", "Evidence", "gather", "HOLD_RATE", "ClaimScore",
            "RobustClaims", "neighbourhood", "robust_claims", "CLAIM_TARGETS", "Breakaway",
-           "ClaimMargin", "Presliding", "PulseDisplacement", "StepMetric", "Target"]
+           "ClaimMargin", "Presliding", "PulseDisplacement", "StepMetric", "Target", "search",
+           "Candidate", "Choice", "Evaluation", "Integer", "Real", "SearchResult", "conflicts",
+           "keeps_table1", "table1_gms", "table1_space"]

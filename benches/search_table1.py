@@ -47,12 +47,19 @@ def main() -> int:
     ap.add_argument("--keep", type=int, default=8)
     ap.add_argument("--children", type=int, default=8)
     ap.add_argument("--tables", type=int, default=3)
+    ap.add_argument("--draws", type=int, default=0,
+                    help="robust objective: each candidate as this many neighbourhood draws (0: nominal tables)")
+    ap.add_argument("--share", type=float, default=1.0,
+                    help="a claim is held when it holds on this share of a candidate's evaluations")
+    ap.add_argument("--starts-from", type=Path,
+                    help="a record of an earlier search: its best candidates start this one too")
+    ap.add_argument("--starts", type=int, default=8, help="best candidates taken from --starts-from")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dask", action="store_true")
     ap.add_argument("--checkpoint", default=str(ROOT / "search_table1.checkpoint.json"))
     ap.add_argument("--out", default=str(ROOT / "python/ppr/data/search_table1.json"))
-    ap.add_argument("--history", default=str(ROOT / "python/ppr/data/search_table1_history.json"))
+    ap.add_argument("--history", default=str(ROOT / "benches/search_table1_history.json"))
     ap.add_argument("--robust", type=int, default=3)
     ap.add_argument("--points", type=int, default=32)
     ap.add_argument("--robust-only", action="store_true", help="score the recorded best only")
@@ -75,10 +82,14 @@ def main() -> int:
             executor = client.get_executor()
         else:
             executor = ProcessPoolExecutor(args.workers)
+        starts = [S.GMS_A, S.EQUAL_FORCE_STUDY]
+        if args.starts_from is not None:
+            earlier = json.loads(args.starts_from.read_text())
+            starts += [e["parameters"] for e in earlier["best"][:args.starts]]
         try:
             result = S.search(budget=args.budget, screen=args.screen, seed=args.seed, keep=args.keep,
-                              children=args.children, tables=args.tables,
-                              starts=[S.GMS_A, S.EQUAL_FORCE_STUDY], executor=executor,
+                              children=args.children, tables=args.tables, draws=args.draws,
+                              share=args.share, starts=starts, executor=executor,
                               checkpoint=args.checkpoint, progress=progress)
         finally:
             executor.shutdown(wait=True)
@@ -129,8 +140,9 @@ def main() -> int:
         _write(out, data)
     # the preset: the scored candidate holding the most claims robustly, then the highest mean
     # pass rate, then the search's order
+    share = data["settings"].get("share", 1.0)
     candidates = [S.Candidate(c["index"], c["round"], c["parameters"],
-                              tuple(S.Evaluation.from_json(e) for e in c["evaluations"]))
+                              tuple(S.Evaluation.from_json(e) for e in c["evaluations"]), share)
                   for c in history.values()]
     rank = {c.index: k for k, c in enumerate(sorted(candidates, key=S.Candidate.key))}
 

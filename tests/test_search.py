@@ -188,6 +188,11 @@ def test_checkpoint_resumes_after_ctrl_c(tmp_path, one_worker):
     ({"starts": [{"elements": 3}]}, "starts[0]"),
     ({"fixed": {"static_backward": 0.7}}, "static_backward"),
     ({"fixed": {"elements": 3}}, "elements"),
+    ({"draws": -1}, "draws"),
+    ({"draws": 1.5}, "draws"),
+    ({"share": 0.0}, "share"),
+    ({"share": 1.5}, "share"),
+    ({"spread": 1.0}, "spread"),
 ])
 def test_bad_inputs_name_the_parameter(kwargs, name):
     args = {"space": SPACE, **QUICK, **kwargs}
@@ -230,3 +235,34 @@ def test_table1_gms_preset_keeps_every_table1_value():
     assert kept == pytest.approx(ks, rel=1e-12)
     assert set(record["parameters"]) <= set(S.FREE)
     assert g == S.table1_gms(**record["parameters"])
+
+
+ROBUST = dict(budget=6, screen=3, keep=1, children=1, substep=50e-6, starts=[START], draws=3)
+
+
+def test_robust_draws_are_the_robust_scorings_and_held_means_the_share():
+    """With ``draws`` each candidate is evaluated on the robust scoring's neighbourhood points
+    (each on its first table), the same on any worker count; ``share`` sets how many of them
+    a held claim needs."""
+    one = S.search(SPACE, workers=1, share=2 / 3, **ROBUST)
+    two = S.search(SPACE, workers=2, share=2 / 3, **ROBUST)
+    assert _history(one) == _history(two)
+    assert all(len(c.evaluations) == ROBUST["draws"] for c in one.candidates)
+    # draw k of the start is robust_claims' neighbourhood point k on its first table
+    start = one.candidates[0]
+    plant = dataclasses.replace(ppr.Plant.paper(), friction=S.table1_gms(**start.parameters))
+    robust = importlib.import_module("ppr.fidelity.robust")
+    for k, (_, neighbour) in enumerate(robust.neighbourhood(plant, ROBUST["draws"])):
+        table = robust.with_table(neighbour, robust.table_seeds(k, 1)[0])
+        expected = S.evaluate_table(table, ROBUST["substep"])
+        assert list(start.evaluations[k].holds) == expected["holds"]
+        assert start.evaluations[k].margins == pytest.approx(expected["margins"], rel=0, abs=0)
+    # held: on at least 2 of 3 draws; the same evaluations with share 1 hold no more
+    for c in one.candidates:
+        rates = c.pass_rates
+        assert c.held == tuple(r >= 2 / 3 - 1e-12 for r in rates)
+        strict = dataclasses.replace(c, share=1.0)
+        assert strict.held == tuple(r == 1.0 for r in rates)
+        assert strict.count <= c.count
+    # the neighbours differ from the nominal candidate: not every draw decides alike
+    assert any(len({e.margins for e in c.evaluations}) > 1 for c in one.candidates)

@@ -48,6 +48,8 @@ from .experiments import Evidence, gather
 __all__ = ["robust_claims", "RobustClaims", "ClaimScore", "neighbourhood", "HOLD_RATE", "stochastic",
            "table_seeds", "with_table", "evaluations"]
 
+#: The seed of the neighbourhood and tables drawn by default.
+SEED = 2004
 #: A claim holds when it holds in at least this fraction of the neighbourhood.
 HOLD_RATE = 0.9
 #: Friction fields that are not scaled (integers, seeds, places).
@@ -63,7 +65,7 @@ def friction_paths(plant: Plant) -> list[str]:
 
 
 def neighbourhood(plant: Plant, points: int, spread: float = 0.05,
-                  seed: int = 2004) -> list[tuple[dict[str, float], Plant | None]]:
+                  seed: int = SEED) -> list[tuple[dict[str, float], Plant | None]]:
     """``points`` parameter sets around ``plant`` (values, and the plant, or None when the
     parameter objects reject the combination, e.g. ``T_c`` drawn above ``T_s``)."""
     if not (0.0 <= spread < 1.0):
@@ -99,7 +101,7 @@ def stochastic(plant: Plant) -> bool:
                                               variation.stiffness_amplitude) > 0.0))
 
 
-def table_seeds(point: int, tables: int, seed: int = 2004) -> list[tuple[int, int]]:
+def table_seeds(point: int, tables: int, seed: int = SEED) -> list[tuple[int, int]]:
     """The seeds ``(asperity, variation)`` of the ``tables`` tables of neighbourhood point
     ``point``: table ``j`` takes trial ``2 j`` and ``2 j + 1`` of the counter-based stream
     keyed by the point's own seed (:meth:`ppr.MonteCarlo.trial_seed` of the neighbourhood's
@@ -201,7 +203,7 @@ def evaluations(plant: Plant, points: int, tables: int, substeps: Sequence[float
 
 
 def robust_claims(plant: Plant, *, points: int = 16, tables: int = 8, spread: float = 0.05,
-                  substeps: Sequence[float] = (10e-6,), seed: int = 2004,
+                  substeps: Sequence[float] = (10e-6,), seed: int = SEED,
                   threads: int | None = None, claims: Sequence[ClaimSpec] = CLAIMS) -> RobustClaims:
     """Score ``claims`` on ``plant`` over ``points`` neighbours x ``substeps`` (s) x
     ``tables`` tables (the module's description).

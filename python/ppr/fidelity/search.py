@@ -83,6 +83,8 @@ from ..presets import (FREE, KEPT, LEVELS, breakaway_stiffness, initial_stiffnes
                        table1_gms)
 from .claims import CLAIMS, evaluate
 from .experiments import EXPERIMENTS, gather
+from .robust import SEED as ROBUST_SEED
+from .robust import neighbourhood, table_seeds, with_table
 
 __all__ = ["search", "SearchResult", "Candidate", "Evaluation", "Real", "Integer", "Choice",
            "table1_space", "table1_gms", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
@@ -272,10 +274,12 @@ class Candidate:
     round: int
     parameters: dict[str, Any]
     evaluations: tuple[Evaluation, ...] = field(repr=False)
+    #: The share of its evaluations on which a claim must hold to count as held (1: all).
+    share: float = 1.0
 
     @property
     def held(self) -> tuple[bool, ...]:
-        return tuple(all(e.holds[k] for e in self.evaluations) for k in range(len(_IDS)))
+        return tuple(rate >= self.share - 1e-12 for rate in self.pass_rates)
 
     @property
     def count(self) -> int:
@@ -457,6 +461,7 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
            switch: float = 0.15, tables: int = 3, substep: float = 10e-6, base: Plant | None = None,
            fixed: Mapping[str, Any] | None = None, executor: Executor | None = None, workers: int = 2,
            checkpoint: str | os.PathLike[str] | None = None, checkpoint_every: float = 60.0,
+           draws: int = 0, spread: float = 0.05, share: float = 1.0,
            progress: Callable[[str], None] | None = None) -> SearchResult:
     """Search ``space`` for the Table 1 GMS friction holding the most claims C1-C7.
 
@@ -486,6 +491,17 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
         Runs the tables (:func:`evaluate_table`); default a thread pool of ``workers``.
     checkpoint : path, optional
         JSON file of the evaluations done, resumed from when it exists.
+    draws, spread : int, float
+        With ``draws`` > 0 a candidate is evaluated as ``draws`` draws of the robust
+        scoring (:func:`ppr.fidelity.robust_claims`): draw ``k`` is its ``k``-th
+        neighbourhood point (every friction parameter scaled by a factor in ``1 +- spread``,
+        :func:`ppr.fidelity.neighbourhood`, seed 2004) on that point's first table
+        (:func:`ppr.fidelity.robust.table_seeds`), whatever its asperity spread; the
+        objective then targets pass rates over the neighbourhood, not one lucky run
+        (``tables`` is unused). 0 (default): the nominal candidate on its ``tables``.
+    share : float
+        In (0, 1]: a claim counts as held by a candidate when it holds on at least this share
+        of its evaluations (1, the default: on all of them).
     progress : callable, optional
         ``f(line)`` after each round.
 
@@ -501,10 +517,12 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
     keep = _positive_int("keep", keep)
     children = _positive_int("children", children)
     workers = _positive_int("workers", workers)
+    draws = _positive_int("draws", draws, low=0)
     screen = budget // 2 if screen is None else _positive_int("screen", screen)
     for name, v, lo, hi in (("step", step, 0.0, 1.0), ("shrink", shrink, 0.0, 1.0),
                             ("min_step", min_step, 0.0, 1.0), ("switch", switch, 0.0, 1.0),
-                            ("substep", substep, 0.0, 1e-3)):
+                            ("substep", substep, 0.0, 1e-3), ("spread", spread, 0.0, 0.99),
+                            ("share", share, 0.0, 1.0)):
         if not (isinstance(v, (int, float)) and lo < v <= hi) and not (name == "switch" and v == 0.0):
             raise InvalidParameter(f"invalid parameter {name} = {v!r}: must be in ({lo:g}, {hi:g}]",
                                    name, repr(v), f"({lo:g}, {hi:g}]")
@@ -530,7 +548,10 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
                 "children": children, "step": step, "shrink": shrink, "min_step": min_step,
                 "switch": switch, "tables": tables, "substep_s": substep, "fixed": fixed,
                 "base_plant": repr(dataclasses.replace(base, friction=None)),
-                "table_rule": "a claim is held by a candidate when it holds on every one of its tables",
+                "draws": draws, "spread": spread, "share": share,
+                "table_rule": ("a claim is held by a candidate when it holds on every one of its tables"
+                               if share == 1.0 else
+                               f"a claim is held by a candidate when it holds on {share:g} of its evaluations"),
                 "objective": "claims held (more first), then the sum of mean margins (less first)"}
     fingerprint = hashlib.sha256(json.dumps(settings, sort_keys=True, default=str).encode()).hexdigest()
     store = _Checkpoint(checkpoint, fingerprint)
@@ -547,8 +568,19 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
         return {d.name: d.value(float(x)) for d, x in zip(space, u)}
 
     def tables_of(p: Mapping[str, Any]) -> int:
+        if draws:
+            return draws
         a = p.get("asperity_spread", fixed.get("asperity_spread", 0.0))
         return tables if a > 0 else 1
+
+    def plants_of(p: Mapping[str, Any], n: int) -> list[Plant | None]:
+        plant = dataclasses.replace(base, friction=table1_gms(**fixed, **p))
+        if not draws:
+            return [dataclasses.replace(plant, friction=dataclasses.replace(plant.friction, seed=t))
+                    for t in range(n)]
+        hood = neighbourhood(plant, n, spread, ROBUST_SEED)
+        return [None if q is None else with_table(q, table_seeds(k, 1, ROBUST_SEED)[0])
+                for k, (_, q) in enumerate(hood)]
 
     def run_round(points: list[tuple[np.ndarray, dict[str, Any]]], r: int) -> None:
         nonlocal planned
@@ -562,11 +594,15 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
         jobs: dict[Future[dict[str, Any]], tuple[int, int]] = {}
         try:
             for index, p, n in batch:
-                for t in range(n):
+                for t, plant in enumerate(plants_of(p, n)):
                     if (index, t) in store.done:
                         continue
-                    g = dataclasses.replace(table1_gms(**fixed, **p), seed=t)
-                    jobs[pool.submit(evaluate_table, dataclasses.replace(base, friction=g), substep)] = (index, t)
+                    if plant is None:  # a neighbour the parameter types reject fails every claim
+                        k = len(_IDS)
+                        store.done[(index, t)] = Evaluation(index, t, (False,) * k, (math.inf,) * k,
+                                                            (math.nan,) * k, True)
+                        continue
+                    jobs[pool.submit(evaluate_table, plant, substep)] = (index, t)
             pending = set(jobs)
             while pending:
                 finished, pending = wait(pending, timeout=checkpoint_every, return_when=FIRST_COMPLETED)
@@ -584,7 +620,8 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
             raise
         store.write(settings)
         for index, p, n in batch:
-            candidates.append(Candidate(index, r, p, tuple(store.done[(index, t)] for t in range(n))))
+            candidates.append(Candidate(index, r, p, tuple(store.done[(index, t)] for t in range(n)),
+                                        share))
         if progress is not None and batch:
             b = min(candidates, key=Candidate.key)
             progress(f"round {r}: {len(batch)} candidates, {planned} of {budget} evaluations, "

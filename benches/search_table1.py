@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import dataclasses
+import gzip
 import json
 import os
 import platform
@@ -34,6 +35,22 @@ from ppr.fidelity import gather, robust_claims
 
 S = importlib.import_module("ppr.fidelity.search")  # the module; ppr.fidelity.search is the function
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def _history_bytes(data: dict) -> bytes:
+    """The history file's bytes: JSON, gzip-compressed when ``--history`` ends in ``.gz``
+    (deterministic: no timestamp in the header)."""
+    return (json.dumps(data) + "\n").encode()
+
+
+def _write_history(path: str, data: dict) -> None:
+    raw = _history_bytes(data)
+    atomic_write(path, gzip.compress(raw, mtime=0) if str(path).endswith(".gz") else raw)
+
+
+def _read_history(path: str) -> dict:
+    raw = Path(path).read_bytes()
+    return json.loads(gzip.decompress(raw) if str(path).endswith(".gz") else raw)
 
 
 def _write(path: Path, data: dict) -> None:
@@ -59,7 +76,8 @@ def main() -> int:
     ap.add_argument("--dask", action="store_true")
     ap.add_argument("--checkpoint", default=str(ROOT / "search_table1.checkpoint.json"))
     ap.add_argument("--out", default=str(ROOT / "python/ppr/data/search_table1.json"))
-    ap.add_argument("--history", default=str(ROOT / "benches/search_table1_history.json"))
+    ap.add_argument("--history", default=str(ROOT / "benches/search_table1_history.json.gz"),
+                    help="every evaluation (gzip-compressed JSON when it ends in .gz)")
     ap.add_argument("--robust", type=int, default=3)
     ap.add_argument("--points", type=int, default=32)
     ap.add_argument("--robust-only", action="store_true", help="score the recorded best only")
@@ -98,8 +116,8 @@ def main() -> int:
                 cluster.close()
         data = result.to_json(best=10, history=False)
         history = result.to_json(best=0)["history"]
-        atomic_write(args.history, (json.dumps({"claims": data["claims"], "settings": data["settings"],
-                                                "candidates": history}) + "\n").encode())
+        _write_history(args.history, {"claims": data["claims"], "settings": data["settings"],
+                                      "candidates": history})
         data["history_file"] = Path(args.history).name
         data["executor"] = (f"dask LocalCluster {args.workers} workers x 1 thread" if args.dask
                             else f"ProcessPoolExecutor({args.workers})")
@@ -119,13 +137,13 @@ def main() -> int:
 
     data = json.loads(out.read_text())
     if "history" in data:  # a record written with the history inside: move it to --history
-        atomic_write(args.history, (json.dumps({"claims": data["claims"], "settings": data["settings"],
-                                                "candidates": data.pop("history")}) + "\n").encode())
+        _write_history(args.history, {"claims": data["claims"], "settings": data["settings"],
+                                      "candidates": data.pop("history")})
         data["history_file"] = Path(args.history).name
         _write(out, data)
     scored = list(data.get("robust", []))
     done = {r["index"] for r in scored}
-    history = {c["index"]: c for c in json.loads(Path(args.history).read_text())["candidates"]}
+    history = {c["index"]: c for c in _read_history(args.history)["candidates"]}
     todo = [] if args.preset_only else [*data["best"][:args.robust], *(history[i] for i in args.also)]
     for entry in (e for e in todo if e["index"] not in done):
         g = S.table1_gms(**entry["parameters"])

@@ -156,3 +156,26 @@ def test_the_fidelity_section_sets_the_compared_preset_beside_paper_with_the_cla
         else:
             assert claim["simulated"] == r["number"], cid
     assert sorted(seen) == [f"C{k}" for k in range(1, 8)]
+
+
+def test_the_fidelity_section_reports_the_table1_search_from_its_record(report):
+    """The Table 1 preset's evidence: the search's budget, wall time and conflicts, the chosen
+    candidate and the Plant.paper() decision, all as recorded (issue 15)."""
+    from ppr import presets
+
+    md = (report / "report.md").read_text()
+    r = presets.search_record()
+    assert f"{r['evaluations']} simulated tables (budget {r['budget']})" in md
+    assert f"in {r['seconds'] / 60:.0f} min on a {r['executor']}" in md
+    chosen = r["preset"]
+    assert f"candidate #{chosen['candidate']}, {chosen['claims_holding']} of 7 claims" in md
+    met = r["conflicts_per_simulation"]["met"]
+    assert "Simulations meeting each claim: " + ", ".join(f"{k} {v}" for k, v in met.items()) in md
+    headline = chosen["pass_rates"]["C1"] >= 0.9 and chosen["pass_rates"]["C2"] >= 0.9
+    assert ("could take its friction" if headline else "keeps `LuGre.paper()`") in md
+    # the preset reported is the one the recorded fidelity scores hold
+    from ppr.fidelity import recording
+
+    scored = recording.load()["presets"][presets.TABLE1_GMS]
+    assert presets.get(presets.TABLE1_GMS).friction == presets.table1_gms(**chosen["parameters"])
+    assert scored["claims_holding"] == chosen["claims_holding"]

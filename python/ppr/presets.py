@@ -39,7 +39,7 @@ from .errors import InvalidParameter
 from .friction import GMS, Coulomb, ElastoPlastic, FrictionModel, LuGre, StictionSpring
 from .plant import Plant
 
-__all__ = ["FRICTION_MODELS", "PAPER", "TABLE1_GMS", "calibrated", "get", "names", "paper", "record",
+__all__ = ["FRICTION_MODELS", "PAPER", "TABLE1_GMS", "calibrated", "get", "names", "paper", "record", "search_record",
            "records", "table1_gms", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
            "searched"]
 
@@ -159,10 +159,24 @@ def table1_gms(**free: Any) -> GMS:
 
 
 @functools.lru_cache(maxsize=None)
-def _searched_record(name: str) -> dict[str, Any]:
+def _search(name: str) -> dict[str, Any]:
     text = resources.files("ppr").joinpath("data", _SEARCHED[name]).read_text()
     data: dict[str, Any] = json.loads(text)
-    return data["preset"]
+    return data
+
+
+def _searched_record(name: str) -> dict[str, Any]:
+    preset: dict[str, Any] = _search(name)["preset"]
+    return preset
+
+
+def search_record(name: str = TABLE1_GMS) -> dict[str, Any]:
+    """The record of the search behind the searched preset ``name`` (a copy): its budget,
+    evaluations, wall time (``seconds``), executor, conflict tables, the robust scores of
+    its best candidates and the ``preset`` chosen (``benches/search_table1.py``)."""
+    if name not in _SEARCHED:
+        raise _unknown(name)
+    return json.loads(json.dumps(_search(name)))
 
 
 def searched(name: str = TABLE1_GMS) -> Plant:

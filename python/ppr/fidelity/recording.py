@@ -27,16 +27,16 @@ from ..progress import announce
 from ..experiments import identification
 from . import experiments
 from .claims import CLAIMS
-from .robust import HOLD_RATE, RobustClaims, evaluations, robust_claims
+from .robust import HOLD_RATE, SEED, RobustClaims, evaluations, robust_claims
 
 __all__ = ["POINTS", "TABLES", "SPREAD", "SUBSTEPS", "SEED", "COMPARED_PRESET", "claims_fingerprint",
            "plant_fingerprint", "score", "load", "stale", "most_claims"]
 
 #: The recorded draws: neighbourhood points, tables per point, relative spread, sub-steps (s),
-#: seed. One sub-step: the adaptive stepper of the LuGre presets runs 10 and 5 us alike.
-POINTS, TABLES, SPREAD, SUBSTEPS, SEED = 16, 8, 0.05, (10e-6,), 2004
+#: and the seed (:data:`ppr.fidelity.robust.SEED`). One sub-step: the adaptive stepper of the LuGre presets runs 10 and 5 us alike.
+POINTS, TABLES, SPREAD, SUBSTEPS = 16, 8, 0.05, (10e-6,)
 #: The preset the fidelity section sets beside ``paper`` (Table 1 + LuGre), claim by claim.
-COMPARED_PRESET = "gms_table1"
+COMPARED_PRESET = "table1_gms"
 #: The evidence's protocol: the constants of :mod:`ppr.fidelity.experiments` the claims rest on.
 _PROTOCOL = ("PPR_DURATION", "PID_DURATION", "LOADING_SPEED", "LOADING_KP", "ARMED", "DROP",
              "PULSE_LEVEL", "PULSE_WIDTH", "PULSE_DWELL", "PULSE_REST", "PULSE_POSITIONS",

@@ -9,6 +9,7 @@ from .._core import __version__
 from ..fidelity import recording
 from ..fidelity.claims import CLAIMS, by_id
 from ..fidelity.recording import COMPARED_PRESET
+from ..fidelity.robust import HOLD_RATE
 from ..formatting import markdown_table
 from .section import Section
 
@@ -137,6 +138,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         "um, C3 and C5 steps of 6, C6 um forward, C7 um, the 5th percentile of the pulses in the "
         "smaller direction; bold where the claim holds):\n\n"
         + _side_by_side(scored, compared) + "\n\n"
+        + _search_text() + "\n\n"
         "Every preset:\n\n" + table + "\n\n"
         "Whose verdict: each column is that preset's robust verdict over its draws. The "
         "claims table at the top gives the same claims (same definitions, protocols and "
@@ -156,3 +158,33 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         "calibration_settings": {n: runs[n].get("settings", {}) for n in names if n in runs},
     }
     return Section("fidelity", "Fidelity: friction models calibrated to the claims", body, data=data)
+
+
+def _search_text() -> str:
+    """The search behind the Table 1 preset (issue 15), from its record: budget, wall time,
+    executor, the claims met and never met together, and the preset's robust verdict."""
+    r = presets.search_record(presets.TABLE1_GMS)
+    met = r["conflicts_per_simulation"]["met"]
+    never = r["conflicts_per_simulation"]["pairs_never_met_together"]
+    chosen = r["preset"]
+    settings = r["settings"]
+    objective = (f"each candidate on {settings['draws']} draws of the robust scoring (neighbours "
+                 f"within +-{100 * settings['spread']:g} %), a claim held on at least "
+                 f"{100 * settings['share']:.1f} % of them" if settings.get("draws")
+                 else "each candidate on its nominal tables, a claim held on all of them")
+    rates = ", ".join(f"{k} {100 * v:.0f} %" for k, v in chosen["pass_rates"].items())
+    headline = all(chosen["pass_rates"][k] >= HOLD_RATE for k in ("C1", "C2"))
+    return (
+        f"`{presets.TABLE1_GMS}` keeps every Table 1 value (levels, and `K_s` as the presliding "
+        "range at break-away, Eq. 24) and takes only what the paper did not measure from the "
+        f"search `ppr.fidelity.search` (`benches/search_table1.py`): {r['evaluations']} "
+        f"simulated tables (budget {r['budget']}) of {r['candidates']} GMS candidates in "
+        f"{r['seconds'] / 60:.0f} min on a {r['executor']}; objective: claims held first, then "
+        f"margins, {objective}. Simulations meeting each claim: "
+        + ", ".join(f"{k} {v}" for k, v in met.items()) + "; never met together in one "
+        "simulation: " + (", ".join("+".join(p) for p in never) or "none") + ". The preset is "
+        f"candidate #{chosen['candidate']}, {chosen['claims_holding']} of {len(CLAIMS)} claims "
+        f"robustly (its search-time scoring: {rates}). It "
+        + ("holds" if headline else "does not hold")
+        + " the paper's headline (C1 and C2 at >= 90 %), so `ppr.Plant.paper()` "
+        + ("could take its friction" if headline else "keeps `LuGre.paper()`") + ".")

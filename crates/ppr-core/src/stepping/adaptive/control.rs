@@ -109,7 +109,7 @@ impl Control {
     #[inline(always)]
     fn root(&self, err: f64) -> f64 {
         if self.third_order {
-            err.cbrt()
+            portable_cbrt(err)
         } else {
             err.sqrt()
         }
@@ -233,3 +233,60 @@ macro_rules! adaptive_plant_stepper_methods {
     };
 }
 pub(crate) use adaptive_plant_stepper_methods;
+
+/// `x^(1/3)` for `x >= 0` by IEEE-754 operations only: the exponent split off exactly, then
+/// six Newton steps `y = (2 y + a / y^2) / 3` from the chord of `[1, 8]`, so the step sequence
+/// of RODAS3 is the same on every machine (libm's `cbrt` is not correctly rounded and may
+/// differ between platforms; `sqrt` is). Within 1 ulp of `cbrt` (tested); 0, `inf` and NaN
+/// are returned as they are.
+#[inline]
+pub(crate) fn portable_cbrt(x: f64) -> f64 {
+    if !(x > 0.0 && x < f64::INFINITY) {
+        return x;
+    }
+    // subnormals scaled into the normal range: 2^54, whose cube root is 2^18
+    let (x, scale) = if x < f64::MIN_POSITIVE {
+        (x * 18_014_398_509_481_984.0, 1.0 / 262_144.0)
+    } else {
+        (x, 1.0)
+    };
+    let bits = x.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i64 - 1023;
+    let mantissa = f64::from_bits((bits & ((1u64 << 52) - 1)) | (1023u64 << 52));
+    let (k, r) = (exponent.div_euclid(3), exponent.rem_euclid(3));
+    let a = mantissa * [1.0, 2.0, 4.0][r as usize];
+    let mut y = 1.0 + (a - 1.0) / 7.0;
+    for _ in 0..6 {
+        y = (2.0 * y + a / (y * y)) / 3.0;
+    }
+    y * f64::from_bits(((k + 1023) as u64) << 52) * scale
+}
+
+#[cfg(test)]
+mod tests {
+    use super::portable_cbrt;
+
+    fn ulps(a: f64, b: f64) -> u64 {
+        a.to_bits().abs_diff(b.to_bits())
+    }
+
+    #[test]
+    fn portable_cbrt_is_within_one_ulp_of_libm_and_keeps_the_special_values() {
+        let mut worst = 0;
+        let mut x = 1e-320_f64;
+        while x < 1e300 {
+            for m in [1.0, 1.37, 2.0, 2.9, 4.0, 6.1, 7.99] {
+                let v = x * m;
+                worst = worst.max(ulps(portable_cbrt(v), v.cbrt()));
+            }
+            x *= 3.7;
+        }
+        assert!(worst <= 1, "worst {worst} ulp");
+        for (v, root) in [(8.0, 2.0), (27.0, 3.0), (1.0, 1.0), (0.125, 0.5)] {
+            assert!(ulps(portable_cbrt(v), root) <= 1, "{v}");
+        }
+        assert_eq!(portable_cbrt(0.0), 0.0);
+        assert_eq!(portable_cbrt(f64::INFINITY), f64::INFINITY);
+        assert!(portable_cbrt(f64::NAN).is_nan());
+    }
+}

@@ -1,0 +1,135 @@
+"""The search space of :func:`ppr.fidelity.search`: its dimensions (:class:`Real`,
+:class:`Integer`, :class:`Choice`, each mapped from the unit interval), the recorded search's
+space (:func:`table1_space`) and its starting points (:data:`GMS_A`, :data:`EQUAL_FORCE_STUDY`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from ..errors import InvalidParameter
+from ..presets import KEPT
+
+__all__ = ["Real", "Integer", "Choice", "Dimension", "table1_space", "GMS_A", "EQUAL_FORCE_STUDY"]
+
+_KEPT = KEPT
+
+
+@dataclass(frozen=True)
+class Real:
+    """A continuous parameter in ``[low, high]`` (``log``: uniform in its logarithm). With
+    ``zero`` > 0 that fraction of the unit interval maps to exactly 0 (an "off" value, e.g.
+    no asperities) and the rest to ``[low, high]``."""
+
+    name: str
+    low: float
+    high: float
+    log: bool = False
+    zero: float = 0.0
+
+    def value(self, u: float) -> float:
+        if u < self.zero:
+            return 0.0
+        s = (u - self.zero) / (1.0 - self.zero)
+        if self.log:
+            return float(math.exp(math.log(self.low) + s * (math.log(self.high) - math.log(self.low))))
+        return float(self.low + s * (self.high - self.low))
+
+    def unit(self, value: Any) -> float:
+        v = float(value)
+        if self.zero > 0 and v == 0.0:
+            return self.zero / 2
+        if not (self.low <= v <= self.high):
+            raise InvalidParameter(f"invalid parameter {self.name} = {v!r}: must be in "
+                                   f"[{self.low:g}, {self.high:g}]" + (" or 0" if self.zero else ""),
+                                   self.name, repr(v), f"[{self.low:g}, {self.high:g}]")
+        s = ((math.log(v) - math.log(self.low)) / (math.log(self.high) - math.log(self.low)) if self.log
+             else (v - self.low) / (self.high - self.low))
+        return self.zero + min(s, 1.0 - 1e-12) * (1.0 - self.zero)
+
+    def check(self) -> None:
+        ok = (math.isfinite(self.low) and math.isfinite(self.high) and self.low < self.high
+              and (not self.log or self.low > 0) and 0.0 <= self.zero < 1.0)
+        if not ok:
+            raise InvalidParameter(f"invalid parameter {self.name} = ({self.low!r}, {self.high!r}): must be "
+                                   "finite with low < high (low > 0 on a log scale), zero in [0, 1)",
+                                   self.name, f"({self.low!r}, {self.high!r})", "finite low < high")
+
+
+@dataclass(frozen=True)
+class Integer:
+    """An integer parameter in ``[low, high]`` (each value an equal share of the unit interval)."""
+
+    name: str
+    low: int
+    high: int
+
+    def value(self, u: float) -> int:
+        return int(min(self.low + math.floor(u * (self.high - self.low + 1)), self.high))
+
+    def unit(self, value: Any) -> float:
+        if value != int(value) or not (self.low <= int(value) <= self.high):
+            raise InvalidParameter(f"invalid parameter {self.name} = {value!r}: must be an integer in "
+                                   f"[{self.low}, {self.high}]", self.name, repr(value),
+                                   f"integers {self.low}..{self.high}")
+        return (int(value) - self.low + 0.5) / (self.high - self.low + 1)
+
+    def check(self) -> None:
+        if not (isinstance(self.low, int) and isinstance(self.high, int) and self.low <= self.high):
+            raise InvalidParameter(f"invalid parameter {self.name} = ({self.low!r}, {self.high!r}): must be "
+                                   "integers with low <= high", self.name, f"({self.low!r}, {self.high!r})",
+                                   "integers low <= high")
+
+
+@dataclass(frozen=True)
+class Choice:
+    """A categorical parameter, one of ``options``."""
+
+    name: str
+    options: tuple[Any, ...]
+
+    def value(self, u: float) -> Any:
+        return self.options[min(int(u * len(self.options)), len(self.options) - 1)]
+
+    def unit(self, value: Any) -> float:
+        if value not in self.options:
+            raise InvalidParameter(f"invalid parameter {self.name} = {value!r}: must be one of "
+                                   f"{list(self.options)}", self.name, repr(value),
+                                   ", ".join(map(str, self.options)))
+        return (self.options.index(value) + 0.5) / len(self.options)
+
+    def check(self) -> None:
+        if len(self.options) < 1 or len(set(self.options)) != len(self.options):
+            raise InvalidParameter(f"invalid parameter {self.name} = {self.options!r}: must be distinct "
+                                   "options, at least one", self.name, repr(self.options), "distinct options")
+
+
+Dimension = Real | Integer | Choice
+
+
+def table1_space() -> tuple[Dimension, ...]:
+    """The space of the recorded search (``ppr/data/search_table1.json``): both element laws
+    and both meanings of "K_s kept", 2-8 elements, ``v_s`` 3e-3-0.5 rad/s, shape 0.5-4,
+    ``C`` 5-3000 N m/s, ``sigma1`` 0.01-3 N m s/rad, ``p`` 0-3, and no asperities (a quarter
+    of the axis) or ``a`` 0.02-0.6."""
+    return (Choice("element_law", ("equal_stiffness", "equal_force")),
+            Choice("stiffness_kept", _KEPT),
+            Integer("elements", 2, 8),
+            Real("stribeck_velocity", 3e-3, 0.5, log=True),
+            Real("stribeck_shape", 0.5, 4.0),
+            Real("attraction", 5.0, 3000.0, log=True),
+            Real("bristle_damping", 0.01, 3.0, log=True),
+            Real("spread", 0.0, 3.0),
+            Real("asperity_spread", 0.02, 0.6, zero=0.25))
+
+
+#: The issue's best random configuration ("GMS-A"; Table 1's presliding range at break-away).
+GMS_A = {"element_law": "equal_stiffness", "stiffness_kept": "breakaway", "elements": 4,
+         "spread": 1.0, "stribeck_velocity": 0.2, "stribeck_shape": 2.0, "attraction": 300.0,
+         "bristle_damping": 0.156, "asperity_spread": 0.0}
+#: The independent study's equal-force GMS (its slip-relaxation rate 300 1/s read as
+#: ``C / T_s`` at the forward static level: ``C`` = 300 * 0.44 N m/s).
+EQUAL_FORCE_STUDY = {"element_law": "equal_force", "stiffness_kept": "breakaway", "elements": 4,
+                     "spread": 1.0, "stribeck_velocity": 0.1, "stribeck_shape": 2.0, "attraction": 132.0,
+                     "bristle_damping": 0.156, "asperity_spread": 0.0}

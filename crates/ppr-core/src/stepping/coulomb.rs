@@ -2,6 +2,7 @@
 
 use super::{Observation, PlantStepper, ros2_step};
 use crate::dynamics::{ANGLE, CURRENT, Motor, SPEED, State};
+use crate::friction::stribeck::exp_neg;
 use crate::friction::{BristleEval, BristleFriction, Levels, LocalContact, Modulation, Uniform};
 
 /// The friction torque during slip, `direction T_c(theta)`, for ROS2: the Coulomb level on
@@ -46,7 +47,8 @@ pub struct CoulombStepper<M: Modulation = Uniform> {
     nominal: LocalContact,
     modulation: M,
     h: f64,
-    /// `exp(-R h / L)`: exact decay of the current over one sub-step at standstill.
+    /// `exp(-R h / L)`: exact decay of the current over one sub-step at standstill (the
+    /// portable `exp_neg`, the same bits on every machine).
     current_decay: f64,
     x: State,
     stuck: bool,
@@ -74,7 +76,7 @@ impl<M: Modulation> CoulombStepper<M> {
             },
             modulation,
             h,
-            current_decay: (-motor.electrical_rate() * h).exp(),
+            current_decay: exp_neg(motor.electrical_rate() * h),
             x: State::zeros(),
             stuck: true,
             direction: 1.0,

@@ -105,6 +105,25 @@ impl Control {
         }
     }
 
+    /// `SAFETY err^(-1/p)` clamped to `[SHRINK, largest]`. The root is skipped where the
+    /// clamp certainly decides (beyond 1 % of the error at either edge), so the bits are those
+    /// of the clamped root, at no root's cost on the steps the growth limit sets (an axis at
+    /// rest: nearly all of them).
+    #[inline(always)]
+    fn factor(&self, err: f64, largest: f64) -> f64 {
+        let edge = |f: f64| {
+            let e = SAFETY / f;
+            if self.third_order { e * e * e } else { e * e }
+        };
+        if err > 1.01 * edge(SHRINK) {
+            SHRINK
+        } else if err < 0.99 * edge(largest) {
+            largest
+        } else {
+            (SAFETY / self.root(err)).clamp(SHRINK, largest)
+        }
+    }
+
     /// `err^(1/p)`, `p` the order of the estimate.
     #[inline(always)]
     fn root(&self, err: f64) -> f64 {
@@ -136,7 +155,7 @@ impl Control {
     pub(crate) fn after_accepted(&self, err: f64, step: f64, h: f64) -> f64 {
         // err^(-1/p) with err = 0 the largest growth; NaN (a non-finite step) too
         let factor = if err > 0.0 {
-            (SAFETY / self.root(err)).clamp(SHRINK, GROWTH)
+            self.factor(err, GROWTH)
         } else {
             GROWTH
         };
@@ -147,7 +166,7 @@ impl Control {
     /// The proposal after a step of `step` s rejected with error `err`.
     #[inline(always)]
     pub(crate) fn after_rejected(&self, err: f64, step: f64) -> f64 {
-        (step * (SAFETY / self.root(err)).clamp(SHRINK, 1.0)).max(MIN_STEP)
+        (step * self.factor(err, 1.0)).max(MIN_STEP)
     }
 
     /// Records a sample's (or a stopped part's) work: `steps` accepted, `rejected`, and the

@@ -175,8 +175,10 @@ def _search_text() -> str:
     rates = ", ".join(f"{k} {100 * v:.0f} %" for k, v in chosen["pass_rates"].items())
     headline = all(chosen["pass_rates"][k] >= HOLD_RATE for k in ("C1", "C2"))
     return (
-        f"`{presets.TABLE1_GMS}` keeps every Table 1 value (levels, and `K_s` as the presliding "
-        "range at break-away, Eq. 24) and takes only what the paper did not measure from the "
+        f"`{presets.TABLE1_GMS}` keeps every Table 1 value (levels, and `K_s` as "
+        + ("the presliding range at break-away, Eq. 24" if chosen["parameters"].get("stiffness_kept", "breakaway") == "breakaway"
+           else "the initial stiffness of the contact")
+        + ") and takes only what the paper did not measure from the "
         f"search `ppr.fidelity.search` (`benches/search_table1.py`): {r['evaluations']} "
         f"simulated tables (budget {r['budget']}) of {r['candidates']} GMS candidates in "
         f"{r['seconds'] / 60:.0f} min on a {r['executor']}; objective: claims held first, then "

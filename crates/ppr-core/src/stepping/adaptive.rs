@@ -106,10 +106,10 @@ pub struct AdaptiveStepper<F: BristleFriction> {
     motor: Motor,
     friction: F,
     x: State,
+    /// The step control; its `third_order`: RODAS3 (the friction's Jacobian is exact), else
+    /// ROS2 (a W-method: second order with the sparse Jacobian of a contact that varies with
+    /// position).
     control: Control,
-    /// RODAS3 (the friction's Jacobian is exact), else ROS2 (a W-method: second order with
-    /// the sparse Jacobian of a contact that varies with position).
-    third_order: bool,
 }
 
 impl<F: BristleFriction> AdaptiveStepper<F> {
@@ -130,7 +130,6 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             friction,
             x: State::zeros(),
             control: Control::new(tolerance, screw_ratio, longest, substep, third_order),
-            third_order,
         }
     }
 
@@ -143,7 +142,6 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             friction,
             x: State::zeros(),
             control: Control::for_run(config, screw_ratio, third_order),
-            third_order,
         }
     }
 
@@ -189,7 +187,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
         let (mut steps, mut rejected) = (0u64, 0u64);
         let stop = loop {
             let (step, last) = landing(h, span - t);
-            let (next, estimate) = if self.third_order {
+            let (next, estimate) = if self.control.third_order {
                 rodas3_step(&self.motor, &self.friction, &x, u, step)
             } else {
                 ros2_step(&self.motor, &self.friction, &x, u, step)

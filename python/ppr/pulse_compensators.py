@@ -13,6 +13,7 @@ Their defaults are tuned on Table 1 (``ppr.Plant.paper()``) by ``benches/tune_pu
 from __future__ import annotations
 
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import ClassVar, Literal, Sequence
 
 import numpy as np
@@ -177,8 +178,8 @@ def identify_pulse_model(plant: Plant, height: float, widths: Sequence[int] = (1
         out = _simulate(plant, pulse, np.zeros(1), width / sample_rate + settle, sample_rate,
                         10e-6, 0, False)
         travel.append(float(out["measured"][-1] - out["measured"][0]))
+    gain, offset = _exact_line_fit([float(width * width) for width in w], travel)
     design = np.column_stack([np.square(w), np.ones(len(w))]).astype(float)
-    (gain, offset), *_ = np.linalg.lstsq(design, np.array(travel), rcond=None)
     if not gain > 0:
         raise InvalidParameter(f"invalid parameter height = {height!r}: the pulses of widths {w} "
                                f"travel {travel} mm, no growth with the width (fit a = {gain})",
@@ -186,6 +187,17 @@ def identify_pulse_model(plant: Plant, height: float, widths: Sequence[int] = (1
     residual = float(np.max(np.abs(design @ np.array([gain, offset]) - travel)))
     return PulseModel(float(height), float(gain), float(offset), tuple(w), tuple(travel),
                       residual)
+
+
+def _exact_line_fit(x: list[float], y: list[float]) -> tuple[float, float]:
+    """The least-squares line ``y = gain x + offset`` through the points, computed exactly in
+    rationals and rounded once: the same bits on every machine (LAPACK's ``lstsq`` differs
+    in the last bits between builds)."""
+    xs, ys = [Fraction(v) for v in x], [Fraction(v) for v in y]
+    x_mean, y_mean = sum(xs) / len(xs), sum(ys) / len(ys)
+    gain = (sum((a - x_mean) * (b - y_mean) for a, b in zip(xs, ys))
+            / sum((a - x_mean) ** 2 for a in xs))
+    return float(gain), float(y_mean - gain * x_mean)
 
 
 @dataclass(frozen=True)
@@ -254,8 +266,8 @@ class ImpulsiveControl(_Steppable):
     switch_error: float = 0.04
     tolerance: float = 0.5e-3
     pulse_height: float = 0.06
-    model_gain: float = 0.0006256684491978609
-    model_offset: float = 0.0007176470588235299
+    model_gain: float = 0.000625668449197861
+    model_offset: float = 0.0007176470588235293
     stop_time: float = 0.02
 
     _kind: ClassVar[str] = "impulsive"

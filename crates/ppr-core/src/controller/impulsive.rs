@@ -58,8 +58,8 @@ impl ImpulsiveParams {
             switch_error: 0.04,
             tolerance: 0.5e-3,
             pulse_height: 0.06,
-            model_gain: 0.0006256684491978609,
-            model_offset: 0.0007176470588235299,
+            model_gain: 0.000625668449197861,
+            model_offset: 0.0007176470588235293,
             stop_time: 0.02,
         }
     }

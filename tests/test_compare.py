@@ -20,6 +20,7 @@ from ppr import comparison
 from ppr.cli import main
 from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, command, compare, write
 from ppr.comparison.writer import FILES
+from ppr.files import MANIFEST, WriteError
 from ppr.presets import FRICTION_MODELS
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -198,12 +199,15 @@ def test_write_leaves_nothing_on_an_error(tiny, tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_write_replaces_an_existing_folder_whole(tiny, tmp_path):
+def test_write_replaces_its_own_folder_and_refuses_one_with_a_user_file(tiny, tmp_path):
     out = tmp_path / "out"
-    out.mkdir()
-    (out / "old.txt").write_text("old")
     write(tiny, out)
-    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    write(tiny, out)  # its own folder: replaced
+    assert sorted(p.name for p in out.iterdir()) == sorted((*FILES, MANIFEST))
+    (out / "precious.txt").write_text("mine")
+    with pytest.raises(WriteError, match="precious.txt"):
+        write(tiny, out)
+    assert (out / "precious.txt").read_text() == "mine"
 
 
 # -- the command line -------------------------------------------------------------------------
@@ -226,7 +230,7 @@ def _table_rows(text: str) -> list[list[str]]:
 
 def test_quick_writes_every_file(quick):
     out, _ = quick
-    assert sorted(p.name for p in out.iterdir()) == sorted(FILES)
+    assert sorted(p.name for p in out.iterdir()) == sorted((*FILES, MANIFEST))
     for name in FILES:
         if name.endswith(".png"):
             assert (out / name).read_bytes().startswith(PNG)

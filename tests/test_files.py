@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import stat
 from pathlib import Path
@@ -63,52 +64,135 @@ def test_files_and_folders_get_the_umask(tmp_path, umask):
         spare.unlink()
 
 
-def test_staged_folder_replaces_the_target_at_the_end(tmp_path):
+def _listing(folder: Path) -> list[str]:
+    return sorted(os.listdir(folder))
+
+
+def test_staged_folder_replaces_its_own_folder_at_the_end(tmp_path):
     target = tmp_path / "deep" / "report"
-    with staged_folder(target) as staging:
+    with staged_folder(target, command="test") as staging:
         (staging / "a.txt").write_text("first")
+        (staging / "figs").mkdir()
+        (staging / "figs" / "f.png").write_text("png")
         assert not target.exists() and staging.parent == target.parent
     assert (target / "a.txt").read_text() == "first"
+    record = json.loads((target / files.MANIFEST).read_text())
+    assert record["files"] == ["a.txt", "figs/f.png"] and record["written_by"] == "test"
     with staged_folder(target) as staging:
         (staging / "b.txt").write_text("second")
-        assert (target / "a.txt").exists()  # the old folder stays until the new one is done
-    assert sorted(os.listdir(target)) == ["b.txt"]
+        assert (target / "a.txt").exists()  # the old files stay until the new ones are done
+    assert _listing(target) == ["b.txt", files.MANIFEST]  # a.txt and figs/ were ppr's
     assert os.listdir(target.parent) == ["report"]
 
 
-@pytest.mark.parametrize("error", [KeyboardInterrupt, RuntimeError])
-def test_staged_folder_removed_on_any_exception(tmp_path, error):
-    target = tmp_path / "report"
+@pytest.mark.parametrize("layout", ["no manifest", "manifest plus a user file", "an empty user folder",
+                                    "a user file beside a broken manifest"])
+def test_staged_folder_refuses_a_folder_with_user_files_and_touches_nothing(tmp_path, layout):
+    target = tmp_path / "mydir"
     target.mkdir()
-    (target / "old.txt").write_text("old")
-    with pytest.raises(error):
+    if layout == "no manifest":
+        (target / "precious.txt").write_text("mine")
+    elif layout == "manifest plus a user file":
         with staged_folder(target) as staging:
-            (staging / "half.txt").write_text("half")
-            raise error()
-    assert os.listdir(tmp_path) == ["report"]
-    assert os.listdir(target) == ["old.txt"]
-
-
-def test_staged_folder_keeps_the_result_when_it_cannot_be_moved(tmp_path, monkeypatch):
-    target = tmp_path / "report"
-
-    def refuse(staging, final):
-        raise PermissionError(13, "Permission denied")
-
-    monkeypatch.setattr(files, "_move_into_place", refuse)
+            (staging / "report.md").write_text("ppr")
+        (target / "precious.txt").write_text("mine")
+    elif layout == "an empty user folder":
+        (target / "precious").mkdir()
+    else:
+        (target / files.MANIFEST).write_text("not json")
+        (target / "precious.txt").write_text("mine")
+    before = {p: p.read_bytes() for p in target.rglob("*") if p.is_file()}
+    dirs = sorted(str(p) for p in target.rglob("*") if p.is_dir())
+    ran = []
     with pytest.raises(WriteError) as info:
-        with staged_folder(target) as staging:
-            (staging / "report.md").write_text("done")
+        with staged_folder(target):
+            ran.append(True)
     message = str(info.value)
-    assert "\n" not in message and str(target) in message and "Permission denied" in message
-    assert f"kept at {staging}" in message and (staging / "report.md").read_text() == "done"
+    assert not ran  # refused before the work
+    assert "\n" not in message and str(target) in message and "precious" in message
+    assert "did not write" in message
+    assert {p: p.read_bytes() for p in target.rglob("*") if p.is_file()} == before
+    assert sorted(str(p) for p in target.rglob("*") if p.is_dir()) == dirs
+    assert _listing(tmp_path) == ["mydir"]  # no staging left anywhere
 
 
-def test_staged_folder_over_a_file_is_a_write_error(tmp_path):
-    (tmp_path / "report").write_text("a file")
-    with pytest.raises(WriteError, match="not a folder"):
-        with staged_folder(tmp_path / "report"):
+def test_staged_folder_refuses_the_current_folder_with_files(tmp_path, monkeypatch):
+    (tmp_path / "thesis.tex").write_text("mine")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(WriteError, match=r"thesis\.tex"):
+        with staged_folder("."):
             pass
+    assert _listing(tmp_path) == ["thesis.tex"]
+
+
+def test_staged_folder_writes_into_an_existing_empty_folder_without_renaming_it(tmp_path, monkeypatch):
+    """An existing folder (a mount point, say) is written into: renaming it would fail with
+    'Device or resource busy', so any rename of the folder itself fails here."""
+    target = tmp_path / "mnt"
+    target.mkdir()
+    real_rename, real_replace = os.rename, os.replace
+
+    def busy_if_target(src, dst, *a, **k):
+        if Path(src) == target or Path(dst) == target:
+            raise OSError(16, "Device or resource busy")
+        return real_rename(src, dst, *a, **k)
+
+    def replace_busy_if_target(src, dst, *a, **k):
+        if Path(src) == target or Path(dst) == target:
+            raise OSError(16, "Device or resource busy")
+        return real_replace(src, dst, *a, **k)
+
+    monkeypatch.setattr(os, "rename", busy_if_target)
+    monkeypatch.setattr(os, "replace", replace_busy_if_target)
+    for text in ("one", "two"):
+        with staged_folder(target) as staging:
+            assert staging.parent == target  # staged inside, hidden
+            (staging / "report.md").write_text(text)
+        assert (target / "report.md").read_text() == text
+        assert _listing(target) == [files.MANIFEST, "report.md"]
+
+
+def test_staged_folder_ignores_a_killed_runs_staging_folder(tmp_path):
+    target = tmp_path / "report"
+    with staged_folder(target) as staging:
+        (staging / "a.txt").write_text("1")
+    leftover = target / ".ppr-staging.dead.tmp"
+    leftover.mkdir()
+    (leftover / "a.txt").write_text("half")
+    with staged_folder(target) as staging:
+        (staging / "a.txt").write_text("2")
+    assert (target / "a.txt").read_text() == "2"
+
+
+def test_staged_folder_never_removes_a_user_file_added_during_the_run(tmp_path):
+    target = tmp_path / "report"
+    with staged_folder(target) as staging:
+        (staging / "a.txt").write_text("1")
+    with staged_folder(target) as staging:
+        (target / "notes.txt").write_text("written while ppr ran")
+        (staging / "b.txt").write_text("2")
+    assert (target / "notes.txt").read_text() == "written while ppr ran"
+    assert _listing(target) == ["b.txt", "notes.txt", files.MANIFEST]
+    with pytest.raises(WriteError, match="notes.txt"):  # and the next run refuses the folder
+        with staged_folder(target):
+            pass
+
+
+def test_staged_folder_refuses_an_unwritable_folder_before_the_work(tmp_path, monkeypatch):
+    def denied(path):
+        raise OSError(30, "Read-only file system", str(path))
+
+    for target in (tmp_path / "existing", tmp_path / "new" / "report"):
+        if target.name == "existing":
+            target.mkdir()
+        monkeypatch.setattr(files, "_new_file", denied)  # as a read-only mount does (also for root)
+        ran = []
+        with pytest.raises(WriteError, match="Read-only file system"):
+            with staged_folder(target):
+                ran.append(True)
+        monkeypatch.undo()
+        assert not ran
+        assert not [p for p in tmp_path.rglob("*") if p.name.endswith(".tmp")]
 
 
 def test_check_writable(tmp_path):
@@ -122,6 +206,7 @@ def test_check_writable(tmp_path):
         (lambda: check_writable(tmp_path), "is a folder"),
         (lambda: check_writable(tmp_path / "file", folder=True), "not a folder"),
         (lambda: check_writable(tmp_path / "file" / "sub" / "r", folder=True), "is not a folder"),
+        (lambda: check_writable(tmp_path, folder=True), r"did not write \(file\)"),
     ]
     for call, reason in cases:
         with pytest.raises(WriteError, match=reason) as info:

@@ -51,7 +51,7 @@ def _parser() -> argparse.ArgumentParser:
         "claims table under 'claims') into --out. Positions mm, time s, voltage V.",
     )
     rep.add_argument("--out", default="ppr-report", metavar="DIR",
-                     help="output folder, replaced if it exists (default: ppr-report)")
+                     help="output folder (default: ppr-report): new, empty, or written by ppr before; a folder holding other files is refused before the run and left untouched")
     rep.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
                      help=_PRESET_HELP)
     rep.add_argument("--quick", action="store_true",

@@ -3,7 +3,8 @@
 The bottom layer of ``ppr`` (standard library only, nothing from ``ppr``):
 
 - :func:`atomic_write` writes a file through a temporary sibling and a rename;
-- :func:`staged_folder` builds a folder in a temporary sibling and renames it into place;
+- :func:`staged_folder` builds an output folder in a staging folder and moves it into place,
+  writing only into a folder ppr made itself (recognised by its :data:`MANIFEST`);
 - :func:`check_writable` tells, before any work starts, whether an output can be written;
 - :func:`spare_path` is a fresh file in the system temp folder, for output that must not be
   lost when its own path fails.
@@ -16,6 +17,7 @@ Every failure is a :class:`WriteError` naming the path.
 from __future__ import annotations
 
 import contextlib
+import json
 import os
 import secrets
 import shutil
@@ -23,7 +25,7 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable, Iterator, TypeVar, Union
 
-__all__ = ["WriteError", "atomic_write", "staged_folder", "check_writable", "spare_path"]
+__all__ = ["MANIFEST", "WriteError", "atomic_write", "check_writable", "spare_path", "staged_folder"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 #: What :func:`atomic_write` writes: the bytes, or a function writing to a binary file.
@@ -112,91 +114,213 @@ def atomic_write(path: PathLike, content: Content) -> None:
         raise
 
 
-@contextlib.contextmanager
-def staged_folder(target: PathLike) -> Iterator[Path]:
-    """Build the folder ``target`` in a temporary sibling; it replaces ``target`` at the end.
+#: The file by which ppr recognises an output folder it wrote itself: JSON with the command
+#: that wrote it, the ppr version and the list of files (relative paths) it wrote.
+MANIFEST = "ppr-manifest.json"
+_STAGING_PREFIX = ".ppr-staging."
 
-    ``with staged_folder("report") as staging:`` yields the temporary folder (created beside
-    ``target``, missing parents created). When the block ends normally, ``staging`` is renamed
-    to ``target`` (an existing ``target`` folder is replaced); when it raises (any exception,
-    Ctrl-C included), ``staging`` is removed and ``target`` is untouched.
 
-    Raises
-    ------
-    WriteError
-        The staging folder cannot be created, or it cannot be moved into place (then it is
-        kept, and the message says where it is).
-    """
-    final = Path(os.path.abspath(target))
+def _manifest_files(folder: Path) -> set[str] | None:
+    """The files the manifest of ``folder`` lists, or None where it has no readable one."""
     try:
-        final.parent.mkdir(parents=True, exist_ok=True)
-        staging, _ = _fresh(final.parent, f".{final.name}.", ".tmp", lambda p: p.mkdir(0o777))
-    except OSError as exc:
-        raise WriteError(target, _reason(exc)) from exc
-    try:
-        yield staging
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    try:
-        _move_into_place(staging, final)
-    except OSError as exc:
-        kept = f"; the finished folder is kept at {staging}" if staging.is_dir() else ""
-        raise WriteError(target, _reason(exc) + kept) from exc
+        record = json.loads((folder / MANIFEST).read_text(encoding="utf-8"))
+        listed = record["files"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    if not isinstance(listed, list) or not all(isinstance(f, str) for f in listed):
+        return None
+    return set(listed)
 
 
-def _move_into_place(staging: Path, final: Path) -> None:
-    """Rename ``staging`` to ``final``; an existing ``final`` folder is set aside first and
-    removed only once ``staging`` is in place (put back if that fails)."""
-    if not final.exists() and not final.is_symlink():
-        os.rename(staging, final)
-        return
-    if not final.is_dir() or final.is_symlink():
-        raise NotADirectoryError(20, "exists and is not a folder")
-    old = final.parent / f".{final.name}.old.{secrets.token_hex(8)}"
-    os.rename(final, old)
-    try:
-        os.rename(staging, final)
-    except BaseException:
-        os.rename(old, final)
-        raise
-    shutil.rmtree(old, ignore_errors=True)
+def _contents(folder: Path) -> set[str]:
+    """Every file, link and (empty) folder below ``folder``, as relative POSIX paths; a
+    folder that holds anything is named through what it holds."""
+    found: set[str] = set()
+    for root, dirs, names in os.walk(folder):
+        base = Path(root).relative_to(folder)
+        for name in names:
+            found.add((base / name).as_posix())
+        for name in list(dirs):
+            sub = Path(root) / name
+            if sub.is_symlink() or not any(sub.iterdir()):
+                found.add((base / name).as_posix())
+                dirs.remove(name)
+    return found
 
 
-def check_writable(path: PathLike, *, folder: bool = False) -> None:
-    """Check, before any work, that ``path`` can be written; nothing is left behind.
+def _foreign(folder: Path) -> list[str]:
+    """What in the existing folder ``folder`` ppr did not write (sorted): everything, where
+    it has no manifest; nothing, where it is empty."""
+    contents = _contents(folder)
+    owned = _manifest_files(folder)
+    allowed = set() if owned is None else owned | {MANIFEST}
+    # a staging folder of a run of ppr's that was killed (or is running) is not the user's
+    return sorted(c for c in contents
+                  if c not in allowed and not c.split("/")[0].startswith(_STAGING_PREFIX))
 
-    A file needs an existing folder in which a file can be created, and must not be a
-    folder. A folder (``folder=True``; created with its parents if missing, replaced if it
-    exists) must not be an existing file, and its nearest existing ancestor must be a folder
-    in which a file can be created.
 
-    Raises
-    ------
-    WriteError
-        With the reason, e.g. ``"folder /x does not exist"`` or ``"Permission denied"``.
-    """
-    target = Path(os.path.abspath(path))
-    if folder:
-        if target.exists() and not target.is_dir():
+def _check_output_folder(path: PathLike, target: Path) -> None:
+    """Refuse an output folder that exists and holds anything ppr did not write there, or
+    that cannot be written (the folder itself where it exists, else its nearest existing
+    ancestor). Nothing is created or removed."""
+    if target.exists() or target.is_symlink():
+        if not target.is_dir():
             raise WriteError(path, "exists and is not a folder")
+        foreign = _foreign(target)
+        if foreign:
+            shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more" if len(foreign) > 3 else "")
+            raise WriteError(
+                path, f"the folder holds files ppr did not write ({shown}); nothing was "
+                "changed: choose a new or empty folder, or move those files away")
+        base = target
+    else:
         base = target.parent
         while not base.exists() and base != base.parent:
             base = base.parent
-    else:
-        if target.is_dir():
-            raise WriteError(path, "is a folder")
-        base = target.parent
-        if not base.exists():
-            raise WriteError(path, f"folder {base} does not exist")
-    if not base.is_dir():
-        raise WriteError(path, f"{base} is not a folder")
+        if not base.is_dir():
+            raise WriteError(path, f"{base} is not a folder")
+    _probe(path, base)
+
+
+def _probe(path: PathLike, base: Path) -> None:
+    """Create and remove a file in ``base``: the one sure test that it can be written."""
     try:
         probe, fd = _fresh(base, ".ppr-probe.", ".tmp", _new_file)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
         raise WriteError(path, _reason(exc)) from exc
+
+
+@contextlib.contextmanager
+def staged_folder(target: PathLike, *, command: str = "ppr") -> Iterator[Path]:
+    """Build the output folder ``target`` in a staging folder; it goes into place at the end.
+
+    ppr writes only into a folder it made itself: ``target`` must be new, empty, or a folder
+    whose :data:`MANIFEST` (written by ppr) lists everything in it. Anything else, ``.``
+    with the user's files included, is refused before the block runs, and nothing is
+    touched. The staging folder is a sibling of a new ``target`` (missing parents created),
+    and a hidden folder inside an existing one, so a mount point or a folder whose parent
+    is read-only works too.
+
+    When the block ends normally, the files of the staging folder are moved into
+    ``target`` (each by a rename), the files of the previous manifest that this run did not
+    write are removed, and the new manifest, listing what was written, is written last. No
+    other file is ever removed. When the block raises (any exception, Ctrl-C included),
+    the staging folder is removed and ``target`` is untouched.
+
+    Parameters
+    ----------
+    target : str or path-like
+        The output folder.
+    command : str
+        What writes it (e.g. ``"ppr reproduce"``), recorded in the manifest.
+
+    Raises
+    ------
+    WriteError
+        ``target`` is refused (not ppr's, not a folder, not writable), or the result cannot
+        be moved into place (then the staging folder is kept, and the message says where).
+    """
+    final = Path(os.path.abspath(target))
+    _check_output_folder(target, final)
+    existing = final.is_dir()
+    try:
+        if existing:
+            staging, _ = _fresh(final, _STAGING_PREFIX, ".tmp", lambda p: p.mkdir(0o777))
+        else:
+            final.parent.mkdir(parents=True, exist_ok=True)
+            staging, _ = _fresh(final.parent, f".{final.name}.", ".tmp", lambda p: p.mkdir(0o777))
+    except OSError as exc:
+        raise WriteError(target, _reason(exc)) from exc
+    try:
+        yield staging
+        written = sorted(_contents(staging))
+        if MANIFEST in written:
+            raise WriteError(target, f"{MANIFEST} is ppr's own record and cannot be an output")
+        manifest = {"written_by": command, "ppr_version": _version(), "files": written}
+        try:
+            atomic_write(staging / MANIFEST, (json.dumps(manifest, indent=1) + "\n").encode())
+        except WriteError as exc:  # the staging folder went away or became read-only
+            raise WriteError(target, exc.reason) from exc
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    try:
+        if existing:
+            _move_files_into(staging, final, written)
+        else:
+            os.rename(staging, final)
+    except OSError as exc:
+        kept = f"; the finished folder is kept at {staging}" if staging.is_dir() else ""
+        raise WriteError(target, _reason(exc) + kept) from exc
+
+
+def _version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("ppr")
+    except Exception:  # pragma: no cover - not installed (source tree)
+        return "unknown"
+
+
+def _move_files_into(staging: Path, final: Path, written: list[str]) -> None:
+    """Move the staged files into the existing folder ``final``; remove the files of its old
+    manifest that were not written again, then the emptied staging folder."""
+    before = _manifest_files(final) or set()
+    for name in written:
+        destination = final / name
+        destination.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(staging / name, destination)
+    for name in sorted(before - set(written)):
+        old = final / name
+        with contextlib.suppress(FileNotFoundError):
+            if old.is_dir() and not old.is_symlink():
+                old.rmdir()  # only an empty folder: never a user's files
+            else:
+                old.unlink()
+        _remove_empty_parents(old.parent, final)
+    os.replace(staging / MANIFEST, final / MANIFEST)
+    shutil.rmtree(staging)  # what is left is empty folders only
+
+
+def _remove_empty_parents(folder: Path, top: Path) -> None:
+    while folder != top and top in folder.parents:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+        folder = folder.parent
+
+
+def check_writable(path: PathLike, *, folder: bool = False) -> None:
+    """Check, before any work, that ``path`` can be written; nothing is left behind.
+
+    A file needs an existing folder in which a file can be created, and must not be a
+    folder. An output folder (``folder=True``) is checked as :func:`staged_folder` will
+    check it: new (created with its parents; its nearest existing ancestor must be a
+    folder in which a file can be created), or an existing folder that can be written and
+    holds nothing but what ppr wrote there (its :data:`MANIFEST`), or nothing at all.
+
+    Raises
+    ------
+    WriteError
+        With the reason, e.g. ``"folder /x does not exist"``, ``"Permission denied"`` or
+        ``"the folder holds files ppr did not write (notes.txt); ..."``.
+    """
+    target = Path(os.path.abspath(path))
+    if folder:
+        _check_output_folder(path, target)
+        return
+    if target.is_dir():
+        raise WriteError(path, "is a folder")
+    base = target.parent
+    if not base.exists():
+        raise WriteError(path, f"folder {base} does not exist")
+    if not base.is_dir():
+        raise WriteError(path, f"{base} is not a folder")
+    _probe(path, base)
 
 
 def spare_path(name: str) -> Path:

@@ -44,8 +44,9 @@ def add_parser(subcommands: Any) -> argparse.ArgumentParser:
         description=DESCRIPTION,
     )
     cmp.add_argument("--out", default="ppr-compare", metavar="DIR",
-                     help="output folder, replaced if it exists; checked before the run "
-                     "(default: ppr-compare)")
+                     help="output folder (default: ppr-compare): new, empty, or written by ppr "
+                     "before; a folder holding other files is refused before the run and left "
+                     "untouched")
     cmp.add_argument("--quick", action="store_true",
                      help=f"the quick run: {QUICK_TRIAL_BUDGET} trials shared among "
                      f"the controllers and models ({QUICK} per signed step with the "

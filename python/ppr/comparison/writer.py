@@ -86,17 +86,18 @@ def markdown(c: Comparison) -> str:
 
 
 def write(c: Comparison, out: str | os.PathLike) -> Path:
-    """Write :data:`FILES` into the folder ``out``: assembled in a temporary folder beside it
-    and moved into place at the end (an existing ``out`` replaced), so an error or Ctrl-C
-    leaves nothing partial. Returns the folder.
+    """Write :data:`FILES` into the folder ``out``: assembled in a staging folder and moved
+    into place at the end, so an error or Ctrl-C leaves nothing partial. ``out`` must be
+    new, empty, or a folder ppr wrote (only the files its ``ppr-manifest.json`` lists are
+    replaced or removed). Returns the folder.
 
     Raises
     ------
     ppr.files.WriteError
-        ``out`` cannot be written.
+        ``out`` cannot be written, or holds files ppr did not write (nothing is touched).
     """
     target = Path(out)
-    with staged_folder(target) as staging:
+    with staged_folder(target, command="ppr compare") as staging:
         for name, draw, _ in _FIGURES:
             fig = draw(c)
             atomic_write(staging / name, lambda f, fig=fig: fig.savefig(f, format="png", dpi=110))

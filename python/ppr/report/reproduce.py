@@ -56,9 +56,12 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
     Parameters
     ----------
     out : path
-        Output folder; created if missing. The report is assembled in a temporary folder
-        beside it and moved into place at the end, so an error or Ctrl-C leaves no
-        half-written report.
+        Output folder: new, empty, or one that ppr wrote before (its ``ppr-manifest.json``
+        lists everything in it); any other folder, ``.`` with files of yours included, is
+        refused with :class:`ppr.files.WriteError` before any work, and nothing is touched.
+        The report is assembled in a staging folder and moved into place at the end (only
+        the files of the old manifest are replaced or removed), so an error or Ctrl-C
+        leaves no half-written report.
     quick : bool
         A reduced run (fewer PID candidates' steps, shorter logs) for tests, well under a minute.
     plant : Plant, optional
@@ -77,7 +80,7 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
     plant = Plant.paper() if plant is None else plant
     target = Path(out)
     start = time.perf_counter()
-    with staged_folder(target) as staging:
+    with staged_folder(target, command="ppr reproduce") as staging:
         comparison = None
         identification = None
 

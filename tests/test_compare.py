@@ -9,6 +9,7 @@ import io
 import json
 import math
 import re
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -173,10 +174,14 @@ def test_bad_input_names_the_parameter(kwargs, name):
     assert name.split("[")[0] in str(info.value)
 
 
-def test_an_unpicklable_python_controller_is_refused_before_any_trial():
-    with pytest.raises(ppr.InvalidParameter, match="picklable") as info:
-        compare({"lambda": lambda t, r, y: r - y}, **{**TINY, "builtin": []}, threads=2)
-    assert info.value.name == "controller"
+def test_a_controller_that_cannot_go_to_the_workers_is_refused_before_any_trial():
+    lock = threading.Lock()  # a lambda goes to worker processes by value; a lock cannot
+    progress: list[int] = []
+    with pytest.raises(ppr.InvalidParameter, match="cloudpickle") as info:
+        compare({"locked": lambda t, r, y: lock.locked() or r - y},
+                **{**TINY, "builtin": [], "progress": lambda done, total: progress.append(done)},
+                threads=2)
+    assert info.value.name == "controller" and progress == []
 
 
 def test_the_registries_cover_the_issue():

@@ -18,7 +18,7 @@ SIGNALS = ("time", *ppr.SIGNALS)
 
 
 def p_controller(t: float, r: float, y: float) -> float:
-    """The P controller of Eq. (10) with K_p = 1 V/mm, in Python (module-level: picklable)."""
+    """The P controller of Eq. (10) with K_p = 1 V/mm, in Python."""
     return 1.0 * (r - y)
 
 
@@ -248,12 +248,6 @@ def test_a_replayed_python_trial_reproduces_its_row() -> None:
     assert np.array_equal([getattr(m, n) for n in names], [rows.data[n][i] for n in names],
                           equal_nan=True)
     assert run.region.tolist() == rows.trajectories[i].region.tolist()
-
-
-def test_a_lambda_cannot_go_to_worker_processes() -> None:
-    with pytest.raises(ppr.InvalidParameter, match="picklable") as e:
-        _sweep(lambda t, r, y: r - y).run(trials=4, threads=2, progress=False)
-    assert e.value.name == "controller"
 
 
 def test_a_python_controller_has_no_sweep_paths() -> None:

@@ -10,7 +10,7 @@ from .. import presets
 from ..controllers import AnyController, is_builtin, python_controller
 from ..errors import InvalidParameter
 from ..monte_carlo import Grid, MonteCarlo, Uniform
-from ..monte_carlo import python_trials
+from ..monte_carlo import workers
 from ..monte_carlo.run import _count
 from ..monte_carlo.spec import _number
 from ..plant import Plant
@@ -122,8 +122,9 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         Controllers of yours, by name, run beside the built-in ones: a ``ppr.PID`` /
         ``ppr.PPR``, an object with ``step(reference, measured) -> voltage`` or a function
         ``f(time, reference, measured) -> voltage``, as :func:`ppr.simulate` takes. One
-        written in Python runs in worker processes (``threads`` of them) and must then be
-        picklable (a module-level function or an instance of a module-level class).
+        written in Python runs in worker processes (``threads`` of them), which get it by
+        value, as :meth:`ppr.MonteCarlo.run` says: no ``if __name__ == "__main__":`` guard
+        is needed; one that cannot be pickled at all is refused naming ``controller``.
     builtin : sequence of str, optional
         Which built-in controllers (names of :data:`~ppr.comparison.entries.CONTROLLERS`);
         default all, ``()`` none.
@@ -192,23 +193,18 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
     total = trials * len(specs)
     bar = make_progress(progress, total)
     start = time.perf_counter()
-    pool = None
-    if any(not is_builtin(c) for c in mine.values()) and python_trials.workers(threads) > 1:
-        for spec in specs.values():  # before the pool starts: every one can go to a process
+    if any(not is_builtin(c) for c in mine.values()) and workers.count(threads) > 1:
+        for spec in specs.values():  # before any trial: every one can go to the workers
             if spec.python_controller:
-                python_trials.check_picklable(spec)
-        pool = python_trials.pool(python_trials.workers(threads))
+                workers.ship(spec)
     results = {}
     try:
         for k, (key, spec) in enumerate(specs.items()):
             def step(done: int, _: int, offset: int = k * trials) -> None:
                 if bar is not None:
                     bar(offset + done, total)
-            executor = pool if spec.python_controller else None
-            results[key] = spec.run(trials, threads=threads, executor=executor, progress=step)
-    finally:  # finished, failed or interrupted: the bar ends and the workers stop
+            results[key] = spec.run(trials, threads=threads, progress=step)
+    finally:  # finished, failed or interrupted: the bar ends
         if bar is not None and hasattr(bar, "close"):
             bar.close()
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
     return Comparison.from_sweeps(settings, results, seconds=time.perf_counter() - start)

@@ -28,7 +28,7 @@ import numpy as np
 from ..controllers import PID
 from ..errors import InvalidParameter, SimulationDiverged
 from ..monte_carlo import paths as _paths
-from ..monte_carlo.spec import MonteCarlo
+from ..monte_carlo.sweep import MonteCarlo
 from ..plant import Plant
 from . import targets as _targets
 from .experiments import gather

@@ -30,7 +30,7 @@ from ..experiments.identification import (PRESLIDING_KP, PRESLIDING_RATE, PRESLI
                                           first_peak)
 from ..experiments.pulses import SAMPLE_RATE, at_position
 from ..monte_carlo.distributions import Grid
-from ..monte_carlo.spec import MonteCarlo
+from ..monte_carlo.sweep import MonteCarlo
 from ..plant import Plant
 from ..simulation import simulate
 

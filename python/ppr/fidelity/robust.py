@@ -38,7 +38,7 @@ import numpy as np
 from ..controllers import PPR
 from ..errors import InvalidParameter, SimulationDiverged
 from ..monte_carlo.distributions import Uniform
-from ..monte_carlo.spec import MonteCarlo
+from ..monte_carlo.sweep import MonteCarlo
 from ..plant import Plant
 from ..progress import track
 from .calibration import value_at, with_values

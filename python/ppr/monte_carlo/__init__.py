@@ -15,7 +15,7 @@ from .distributions import (Choice, Distribution, Fixed, Grid, LogNormal, Normal
                             Truncated, Uniform)
 from .result import DIAGNOSTICS, METRICS, STATUS, ReplayMismatch, SweepResult
 from .run import run_chunk
-from .spec import MonteCarlo
+from .sweep import MonteCarlo
 from .summary import Summary
 
 __all__ = ["MonteCarlo", "SweepResult", "Summary", "Fixed", "Uniform", "SignedUniform", "Normal", "LogNormal",

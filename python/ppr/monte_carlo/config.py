@@ -47,7 +47,7 @@ from ..errors import InvalidParameter
 from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .. import presets
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
-from .spec import MonteCarlo
+from .sweep import MonteCarlo
 
 __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 

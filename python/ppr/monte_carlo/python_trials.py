@@ -1,21 +1,17 @@
 """The trials of a sweep whose controller is written in Python.
 
-The GIL serialises Python threads, so such a sweep runs its chunks in worker processes (or
-on the given executor), each trial through :func:`ppr.simulate` with the values and sensor
-seed the core gives it (``_core.sweep_trial_values``, ``sweep_trial_seed``) and a fresh copy
-of the controller: a row depends only on the spec and its trial, never on workers or chunks,
-and has the layout and status of the Rust sweep's.
+Each trial runs through :func:`ppr.simulate` with the values and sensor seed the core gives
+it (``_core.sweep_trial_values``, ``sweep_trial_seed``) and a fresh copy of the controller: a
+row depends only on the spec and its trial, never on workers or chunks, and has the layout
+and status of the Rust sweep's. The chunks run in this process or in worker processes
+(:mod:`~ppr.monte_carlo.workers`).
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import copy
 import math
-import multiprocessing
-import os
-import pickle
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,9 +21,9 @@ from . import paths as _paths
 from .result import _INT_COLUMNS, DIAGNOSTICS, METRICS, _metrics_row
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .spec import MonteCarlo
+    from .spec import SweepSpec
 
-__all__ = ["run_python_chunk", "raised_by_trial", "workers", "pool", "check_picklable", "is_process_pool"]
+__all__ = ["run_python_chunk", "raised_by_trial", "TRIAL_NOTE"]
 
 #: The note a failing trial adds to the exception it raises (followed by the trial index).
 TRIAL_NOTE = "raised in sweep trial "
@@ -47,7 +43,7 @@ def raised_by_trial(exc: BaseException) -> bool:
     return any(str(n).startswith(TRIAL_NOTE) for n in getattr(exc, "__notes__", ()))
 
 
-def _row(spec: "MonteCarlo", trial: int) -> tuple[int, list[float], dict[str, float] | None]:
+def _row(spec: "SweepSpec", trial: int) -> tuple[int, list[float], dict[str, float] | None]:
     """``(status, values, metrics or None)`` of one trial, statuses as the Rust sweep's."""
     values = spec.trial_values(trial)
     numbers = [float(v) for _, v in values]
@@ -69,7 +65,7 @@ def _row(spec: "MonteCarlo", trial: int) -> tuple[int, list[float], dict[str, fl
     return 0, numbers, _metrics_row(result, spec)
 
 
-def run_python_chunk(spec: "MonteCarlo", start: int, stop: int) -> dict[str, np.ndarray]:
+def run_python_chunk(spec: "SweepSpec", start: int, stop: int) -> dict[str, np.ndarray]:
     """Trials ``start .. stop - 1`` of ``spec`` (a Python controller), columns as
     :func:`ppr.monte_carlo.run_chunk` returns them. Module-level, for process pools.
 
@@ -100,31 +96,3 @@ def run_python_chunk(spec: "MonteCarlo", start: int, stop: int) -> dict[str, np.
         for name, v in (metrics or {}).items():
             out[name][j] = v
     return out
-
-
-def workers(threads: int | None) -> int:
-    """Worker processes of a sweep: ``threads``, or one per core."""
-    return threads if threads is not None else (os.cpu_count() or 1)
-
-
-def check_picklable(spec: "MonteCarlo") -> None:
-    """Raise :class:`InvalidParameter` naming ``controller`` if it cannot go to a process."""
-    try:
-        pickle.dumps(spec.controller)
-    except Exception as exc:
-        allowed = ("picklable to run in worker processes: a module-level function or an instance "
-                   "of a module-level class (not a lambda or a local function); or threads=1 to "
-                   "run the sweep in this process")
-        raise InvalidParameter(f"invalid parameter controller = {spec.controller!r}: must be {allowed} "
-                               f"({type(exc).__name__}: {exc})", "controller",
-                               repr(spec.controller), allowed) from exc
-
-
-def pool(n: int) -> cf.ProcessPoolExecutor:
-    """``n`` worker processes, started fresh ("spawn": no state forked from this process)."""
-    return cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"))
-
-
-def is_process_pool(executor: Any) -> bool:
-    """Whether ``executor`` pickles its jobs with :mod:`pickle` (a process pool)."""
-    return isinstance(executor, cf.ProcessPoolExecutor)

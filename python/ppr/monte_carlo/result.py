@@ -20,7 +20,7 @@ from . import paths as _paths
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-    from .spec import MonteCarlo
+    from .spec import SweepSpec
     from .summary import Summary
 
 __all__ = ["SweepResult", "METRICS", "DIAGNOSTICS", "STATUS", "ReplayMismatch", "column_header", "column_unit",
@@ -88,7 +88,7 @@ class SweepResult:
         (``keep_trajectories``); empty by default.
     """
 
-    def __init__(self, data: np.ndarray, spec: "MonteCarlo | None" = None) -> None:
+    def __init__(self, data: np.ndarray, spec: "SweepSpec | None" = None) -> None:
         self.data = data
         self.spec = spec
         self.trajectories: tuple[SimulationResult | None, ...] = ()
@@ -171,7 +171,7 @@ class SweepResult:
         return csv_text(self.data)
 
     @classmethod
-    def load(cls, path: str | os.PathLike, spec: "MonteCarlo | None" = None) -> "SweepResult":
+    def load(cls, path: str | os.PathLike, spec: "SweepSpec | None" = None) -> "SweepResult":
         """Read a file written by :meth:`save` (``spec`` reattaches the sweep for replay)."""
         path = os.fspath(path)
         ext = os.path.splitext(path)[1].lower()

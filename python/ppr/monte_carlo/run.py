@@ -1,4 +1,4 @@
-"""Running a :class:`~ppr.MonteCarlo` sweep in chunks, locally or on an executor."""
+"""Running a sweep (:class:`~ppr.MonteCarlo`) in chunks, locally or on an executor."""
 
 from __future__ import annotations
 
@@ -13,10 +13,11 @@ from ..controllers import is_builtin
 from ..errors import InvalidParameter, PprError, SweepChunkFailed
 from ..progress import make_progress
 from . import python_trials as _py
+from . import workers as _workers
 from .result import DIAGNOSTICS, METRICS, SweepResult
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .spec import MonteCarlo
+    from .spec import SweepSpec
 
 __all__ = ["run", "run_chunk", "DEFAULT_CHUNK"]
 
@@ -24,7 +25,7 @@ __all__ = ["run", "run_chunk", "DEFAULT_CHUNK"]
 DEFAULT_CHUNK = 1000
 
 
-def run_chunk(spec: "MonteCarlo", start: int, stop: int, threads: int | None = None) -> dict[str, np.ndarray]:
+def run_chunk(spec: "SweepSpec", start: int, stop: int, threads: int | None = None) -> dict[str, np.ndarray]:
     """Trials ``start .. stop - 1`` of ``spec``: the columns as numpy arrays.
 
     Module-level and fed only picklable arguments, so any ``concurrent.futures.Executor``
@@ -44,7 +45,7 @@ def _count(name: str, value: Any, minimum: int) -> int:
     return n
 
 
-def _dtype(spec: "MonteCarlo", chunk: dict[str, np.ndarray]) -> np.dtype:
+def _dtype(spec: "SweepSpec", chunk: dict[str, np.ndarray]) -> np.dtype:
     names = ["trial", "status", *spec.columns, *METRICS, *DIAGNOSTICS]
     missing = [n for n in names if n not in chunk]
     if missing:
@@ -71,7 +72,7 @@ def _chunk_result(future: cf.Future, k: int, bounds: list[tuple[int, int]]) -> d
             start, stop, k, len(bounds)) from exc
 
 
-def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = None,
+def run(spec: "SweepSpec", trials: int | None = None, *, threads: int | None = None,
         executor: Any = None, chunk_size: int | None = None, progress: Any = None,
         keep_trajectories: int = 0) -> SweepResult:
     """Run trials ``0 .. trials - 1`` of ``spec``.
@@ -85,7 +86,7 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
         1 per chunk job, the executor provides the parallelism). The GIL is released.
         The results do not depend on it, bit for bit. With a controller written in Python
         (which holds the GIL): the number of worker processes (None: one per core; 1: in
-        this process), unused with an ``executor``.
+        this process; see Notes), unused with an ``executor``.
     executor : concurrent.futures.Executor, optional
         Runs the chunks as jobs ``run_chunk(spec, start, stop, threads)`` (e.g.
         ``dask.distributed.Client(...).get_executor()``); results are put in trial order.
@@ -119,8 +120,8 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
         On Ctrl-C: the run is discarded (pending executor jobs cancelled), nothing is
         returned or written, and the interrupt is re-raised.
     InvalidParameter
-        A Python controller that cannot be pickled for worker processes (naming
-        ``controller``), or a non-finite output of it in a trial.
+        A Python controller that cannot be sent to worker processes (naming ``controller``;
+        before any trial runs), or a non-finite output of it in a trial.
     Exception
         Whatever a Python controller raised in a trial, unchanged, with notes naming the
         sample and the trial; the sweep stops and returns nothing.
@@ -128,11 +129,17 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
     Notes
     -----
     A controller written in Python (:func:`ppr.simulate`) runs trial by trial through
-    :func:`ppr.simulate` in worker processes (a "spawn" process pool of ``threads``
-    workers, or the ``executor``), since the GIL serialises threads; each trial gets a fresh
-    copy of it (``copy.deepcopy``), so the rows are bit-identical for any number of workers
-    and chunks. For processes it must be picklable: a module-level function or an instance
-    of a module-level class, not a lambda (``threads=1`` runs it in this process).
+    :func:`ppr.simulate`, each trial on a fresh copy of it (``copy.deepcopy``), so the rows
+    are bit-identical for any number of workers and chunks, and to a run in this process.
+    As the GIL serialises threads, the chunks run in ``threads`` worker processes (loky's
+    reusable executor, :mod:`ppr.monte_carlo.workers`) or on the ``executor``, which get the
+    sweep by value (:mod:`cloudpickle`): a function, lambda or class defined in a script
+    without an ``if __name__ == "__main__":`` guard, in ``python -c``, the REPL or a
+    notebook runs there as it is. The workers stay
+    :data:`~ppr.monte_carlo.workers.IDLE_TIMEOUT` (60) s after a sweep, so that the next
+    one starts without their start-up, then exit (also when this process exits, and at once
+    when a sweep is interrupted or fails). ``threads=1`` runs the sweep in this process,
+    where a controller that cannot be pickled (one holding a lock, say) also runs.
     """
     if trials is None:
         if not spec.grid:
@@ -144,18 +151,22 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
     if threads is not None:
         threads = _count("threads", threads, 1)
     python = not is_builtin(spec.controller)
-    own_pool = None
+    local = None  # the worker processes of a Python controller's sweep, started here
+    shipped = None  # the sweep as the bytes its jobs take (a Python controller, out of process)
     if python:
-        n = _py.workers(threads)
+        n = _workers.count(threads)
         if chunk_size is None:
             chunk_size = max(1, min(DEFAULT_CHUNK, -(-trials // (4 * n))))
         if executor is None and n > 1:
-            executor = own_pool = _py.pool(n)
-        if executor is not None and (own_pool is not None or _py.is_process_pool(executor)):
-            _py.check_picklable(spec)
+            shipped = _workers.ship(spec)  # InvalidParameter before any worker starts
+            executor = local = _workers.local(n)
+        elif executor is not None and _workers.ships(executor):
+            shipped = _workers.ship(spec)
     chunk = _count("chunk_size", DEFAULT_CHUNK if chunk_size is None else chunk_size, 1)
 
     def job(start: int, stop: int, threads: int | None) -> Any:
+        if shipped is not None:
+            return executor.submit(_workers.run_shipped_chunk, shipped, start, stop)
         if python:
             return executor.submit(_py.run_python_chunk, spec, start, stop)
         return executor.submit(run_chunk, spec, start, stop, threads)
@@ -196,8 +207,8 @@ def run(spec: "MonteCarlo", trials: int | None = None, *, threads: int | None = 
             bar.close()
         raise
     finally:
-        if own_pool is not None:
-            own_pool.shutdown(wait=True, cancel_futures=True)
+        if local is not None and done < trials:  # interrupted or failed: no chunk runs on
+            _workers.stop(local)
     assert data is not None
     result = SweepResult(data, spec)
     if keep:

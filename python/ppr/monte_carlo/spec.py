@@ -1,11 +1,11 @@
-"""The sweep specification :class:`MonteCarlo`."""
+"""The specification of a sweep, :class:`SweepSpec`: what :class:`ppr.MonteCarlo` runs."""
 
 from __future__ import annotations
 
 import math
 import numbers
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import Any, Mapping
 
 from .._core import (
     sweep_paths as _sweep_paths,
@@ -20,10 +20,7 @@ from ..plant import Plant
 from ..simulation import STEPPERS
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .result import SweepResult
-
-__all__ = ["MonteCarlo"]
+__all__ = ["SweepSpec"]
 
 #: What the core validates and draws with in place of a controller written in Python (it
 #: has no parameter paths; the trials run through ``ppr.simulate`` with the real one).
@@ -44,69 +41,14 @@ def _number(name: str, value: Any, allowed: str, ok) -> float:
 
 
 @dataclass(frozen=True)
-class MonteCarlo:
-    """A Monte Carlo / parameter sweep: a base run and the parameters it varies.
+class SweepSpec:
+    """The fields, checks and draws of a sweep: :class:`ppr.MonteCarlo` without the verb that
+    runs it (its parameters are documented there).
 
-    Trial ``i`` takes grid point ``i mod G`` (``G`` the product of the ``Grid`` sizes,
-    row-major: the last ``Grid`` entry of ``vary`` varies fastest) and draws the other varied
-    values from its own counter-based random stream keyed by ``(seed, i)``: a trial depends
-    only on the spec and ``i``, never on threads, chunks or machines.
-
-    Parameters
-    ----------
-    plant : Plant
-        The base plant.
-    controller : PID, PPR, a compensator, or a controller written in Python
-        The base controller (also one of :mod:`ppr.pulse_compensators` or
-        :mod:`ppr.pid_compensators`); or an object with ``step`` or a function
-        ``f(time, reference, measured)``, as :func:`ppr.simulate` takes. A Python controller
-        has no parameter paths (``vary`` takes ``plant.*`` and ``reference``), runs in
-        worker processes and must then be picklable (see :func:`ppr.monte_carlo.run.run`).
-    vary : mapping of str to distribution
-        Dotted path (``"plant.inertia"``, ``"plant.friction.static_forward"``,
-        ``"controller.kp"``, ``"reference"``; see :meth:`paths`) to ``Fixed``, ``Uniform``,
-        ``Normal``, ``LogNormal``, ``Truncated``, ``Choice`` or ``Grid``, in the unit of
-        the field.
-    reference : float
-        The base step from rest at 0, mm.
-    duration : float
-        Length of each trial, s.
-    sample_rate : float
-        Controller sample rate, Hz.
-    substep : float
-        Integrator sub-step, s (unused by ``stepper="exact"``).
-    seed : int
-        Seed of the sweep, in [0, 2**64).
-    tolerance : float
-        Settling band of the metrics, mm.
-    stuck_band : (float, float)
-        ``(low, high)``, mm, ``0 <= low <= high``: the measured error band of the metric
-        ``longest_stuck`` (default 1.5-4 um, the paper's long-lasting 2-3 um PID errors).
-    stepper : {"auto", "fixed", "exact", "split", "adaptive"}
-        How every trial's plant is advanced, as in :func:`ppr.simulate`: ``"auto"`` (the
-        default), ``"adaptive"`` for LuGre, elasto-plastic or no friction and ``"fixed"``
-        for the others; ``"fixed"``, the fixed sub-step ``substep``, every friction model; ``"exact"``, matrix
-        exponentials with located mode switches, only for a base plant with
-        :class:`~ppr.StictionSpring` friction or none (the sweep paths change numbers, never
-        the model); ``"split"``, the split step of :func:`ppr.simulate`, LuGre or none, its
-        stability bounds checked for every trial's parameters. Each trial runs alone but
-        with ``"fixed"`` (the batched lanes serve the fixed-step
-        bristle models), and its row does not depend on threads, chunks or executor. Its
-        rows' ``capped_samples`` count the samples that hit the exact stepper's cap of
-        mode switches (:data:`ppr.monte_carlo.DIAGNOSTICS`). ``"adaptive"``, the
-        error-controlled RODAS3 of :func:`ppr.simulate`, LuGre, elasto-plastic or none, each
-        trial alone (no lanes).
-    step_tolerance : float
-        The local error ``stepper="adaptive"`` allows per step, mm (as in
-        :func:`ppr.simulate`; not the settling ``tolerance``).
-
-    Raises
-    ------
-    InvalidParameter
-        Any bad part of the spec (unknown path, listing the valid ones; ``Uniform`` with
-        ``low > high``; ``Normal`` with ``std < 0``; a ``stepper`` other than "auto", "fixed",
-        "exact", "split" or "adaptive", or one with a friction model it cannot run, naming ``stepper``; ...),
-        before any trial runs.
+    The layers that run a sweep and hold its rows (:mod:`~ppr.monte_carlo.run`,
+    :mod:`~ppr.monte_carlo.python_trials`, :mod:`~ppr.monte_carlo.result`) read a sweep
+    through this class, below :class:`~ppr.MonteCarlo`, so that none of them imports the
+    class that calls them.
     """
 
     plant: Plant
@@ -220,14 +162,3 @@ class MonteCarlo:
     def trial_seed(self, trial: int) -> int:
         """The sensor-noise seed of trial ``trial`` (``seed`` of :func:`ppr.simulate` to replay it)."""
         return int(_sweep_trial_seed(self.seed, int(trial)))
-
-    # -- running -------------------------------------------------------------------------
-
-    def run(self, trials: int | None = None, *, threads: int | None = None, executor: Any = None,
-            chunk_size: int | None = None, progress: Any = None,
-            keep_trajectories: int = 0) -> "SweepResult":
-        """Run trials ``0 .. trials - 1``; see :func:`ppr.monte_carlo.run.run`."""
-        from .run import run
-
-        return run(self, trials, threads=threads, executor=executor, chunk_size=chunk_size,
-                   progress=progress, keep_trajectories=keep_trajectories)

@@ -35,19 +35,26 @@ SCRIPT = textwrap.dedent("""\
     import numpy as np
     import ppr
 
-    def p(t, r, y):
-        return 1.0 * (r - y)
+    KP = 1.0  # V/mm
 
-    rows = ppr.MonteCarlo(plant=ppr.Plant.paper(), controller=p,
-                          vary={"plant.inertia": ppr.Normal(2.02e-3, 4e-5),
-                                "reference": ppr.SignedUniform(0.05, 0.2)},
-                          duration=0.2, seed=5).run(trials=6, threads=2, progress=False)
-    np.save(sys.argv[1], rows.data)
+    def p(t, r, y):
+        return KP * (r - y)
+
+    class P:
+        def step(self, r, y):
+            return KP * (r - y)
+
+    for name, controller in [("function", p), ("object", P())]:
+        rows = ppr.MonteCarlo(plant=ppr.Plant.paper(), controller=controller,
+                              vary={"plant.inertia": ppr.Normal(2.02e-3, 4e-5),
+                                    "reference": ppr.SignedUniform(0.05, 0.2)},
+                              duration=0.2, seed=5).run(trials=6, threads=2, progress=False)
+        np.save(f"{sys.argv[1]}/{name}.npy", rows.data)
     """)
 
 
 def p(t: float, r: float, y: float) -> float:
-    """The scripts' ``p``, here."""
+    """The scripts' ``p`` (and ``P.step``), here."""
     return 1.0 * (r - y)
 
 
@@ -87,16 +94,18 @@ def _env(marker: str) -> dict[str, str]:
 @pytest.mark.skipif(not Path("/proc/self/environ").exists(), reason="reads /proc")
 @pytest.mark.parametrize("how", ["script without a main guard", "python -c"])
 def test_the_readme_sweep_with_a_plain_function_runs_as_users_write_it(tmp_path, how) -> None:
-    out, marker = tmp_path / "rows.npy", uuid.uuid4().hex
+    marker = uuid.uuid4().hex
     if how == "python -c":
-        command = [sys.executable, "-c", SCRIPT, str(out)]
+        command = [sys.executable, "-c", SCRIPT, str(tmp_path)]
     else:
         (tmp_path / "sweep.py").write_text(SCRIPT)
-        command = [sys.executable, str(tmp_path / "sweep.py"), str(out)]
+        command = [sys.executable, str(tmp_path / "sweep.py"), str(tmp_path)]
     done = subprocess.run(command, env=_env(marker), capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr[-3000:]
     assert done.stderr == ""
-    assert np.load(out).tobytes() == _rows_here().tobytes()
+    here = _rows_here()
+    for name in ("function", "object"):  # each with the global KP of its __main__
+        assert np.load(tmp_path / f"{name}.npy").tobytes() == here.tobytes(), name
     assert _gone(_with_marker(marker), within=5.0)  # no worker outlives the script
 
 

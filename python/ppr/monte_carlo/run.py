@@ -89,7 +89,9 @@ def run(spec: "SweepSpec", trials: int | None = None, *, threads: int | None = N
         this process; see Notes), unused with an ``executor``.
     executor : concurrent.futures.Executor, optional
         Runs the chunks as jobs ``run_chunk(spec, start, stop, threads)`` (e.g.
-        ``dask.distributed.Client(...).get_executor()``); results are put in trial order.
+        ``dask.distributed.Client(...).get_executor()``; with a controller written in
+        Python, ``workers.run_shipped_chunk(shipped, start, stop)``, the sweep pickled by
+        value, except on a ``ThreadPoolExecutor``); results are put in trial order.
         A chunk whose worker is lost is rerun by the executor if it reruns jobs (dask
         does, see :class:`ppr.SweepChunkFailed`); as a chunk depends only on the spec and
         its trials, the result is then bit-identical to an undisturbed run. A chunk that

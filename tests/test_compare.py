@@ -142,6 +142,33 @@ def test_the_progress_callback_counts_every_trial():
     assert seen[-1] == (4, 4) and [d for d, _ in seen] == sorted(d for d, _ in seen)
 
 
+def test_the_short_names_of_simulate_work_beside_the_display_names():
+    """``compare(builtin=["ppr"])``: the names of ``ppr simulate --controller`` (issue 20)."""
+    from ppr.monte_carlo.config import CONTROLLER
+
+    short = comparison.run.short_names()
+    assert sorted(short) == sorted(CONTROLLER) and sorted(short.values()) == sorted(CONTROLLERS)
+    for name, display in short.items():  # the same controller under both names
+        assert CONTROLLER[name]() == CONTROLLERS[display]()
+    small = dict(friction=["stiction_spring"], steps=[0.01], trials_per_step=1, progress=False)
+    by_short = compare(builtin=["ppr", "P (Eq. 10)"], **small)
+    assert by_short.controllers == ("PPR (Table 2)", "P (Eq. 10)")
+    by_display = compare(builtin=["PPR (Table 2)", "p"], **small)
+    assert same_bits(by_short.trials, by_display.trials)
+    with pytest.raises(ppr.InvalidParameter, match="twice"):
+        compare(builtin=["ppr", "PPR (Table 2)"], **small)
+
+
+def test_piped_the_comparison_prints_progress_lines_and_a_short_repr(capsys):
+    """Not on a terminal (capsys): lines on stderr, at least the last one (issue 20)."""
+    c = compare(builtin=["p"], friction=["lugre", "stiction_spring"], steps=[0.01], trials_per_step=1)
+    err = capsys.readouterr().err
+    assert err.splitlines()[-1].startswith("compare: 4/4 trials (100 %), "), err
+    text = repr(c)
+    assert text == str(c) and len(text.splitlines()) == 3 and len(text) < 400, text
+    assert text.startswith("Comparison: 1 controllers x 2 friction models x 2 trials")
+
+
 @pytest.mark.parametrize("kwargs, name", [
     ({"builtin": ["PPR"]}, "builtin"),
     ({"builtin": "PPR (Table 2)"}, "builtin"),

@@ -76,3 +76,62 @@ def test_make_progress_passes_a_callable_through_and_false_turns_it_off():
 
     assert make_progress(f, 10) is f
     assert make_progress(False, 10) is None
+
+
+def test_a_terminal_of_zero_width_gets_plain_lines_not_blank_ones(monkeypatch):
+    """COLUMNS=0 (issue 20: ``reproduce`` printed 12 blank lines there)."""
+    monkeypatch.setenv("COLUMNS", "0")
+    stream = Terminal()
+    sections = Sections(1, stream=stream)
+    with sections.section("steps"):
+        list(track(range(3), 3))
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == "[1/1] steps ..." and len(lines) == 2, lines
+    assert all(line.strip() for line in lines)
+    assert make_progress(None, 10, stream=stream) is None
+
+
+def test_a_pseudo_terminal_of_zero_width_gets_plain_lines(monkeypatch):
+    pty = pytest.importorskip("pty")
+    monkeypatch.delenv("COLUMNS", raising=False)
+    import fcntl
+    import os
+    import struct
+    import termios
+
+    from ppr.progress import is_terminal
+
+    master, slave = pty.openpty()
+    try:
+        with os.fdopen(slave, "w") as stream:
+            fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 80, 0, 0))
+            assert is_terminal(stream)
+            fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 0, 0, 0, 0))
+            assert not is_terminal(stream)
+            with Sections(1, stream=stream).section("zero"):
+                list(track(range(2), 2))
+            stream.flush()
+            os.set_blocking(master, False)
+            text = os.read(master, 65536).decode()
+        lines = text.splitlines()
+        assert lines and all(line.strip() for line in lines), repr(text)
+        assert lines[0] == "[1/1] zero ..."
+    finally:
+        os.close(master)
+
+
+def test_lines_every_few_seconds_when_not_a_terminal():
+    stream = io.StringIO()
+    every_call = make_progress(None, 4, lines_every=0.0, label="job: ", stream=stream)
+    for done in (1, 2, 4):
+        every_call(done, 4)
+    lines = stream.getvalue().splitlines()
+    assert [line.split(" (")[0] for line in lines] == ["job: 1/4 trials", "job: 2/4 trials", "job: 4/4 trials"]
+    assert re.fullmatch(r"job: 4/4 trials \(100 %\), \d+ s", lines[-1])
+    stream = io.StringIO()
+    rare = make_progress(None, 4, lines_every=3600.0, stream=stream)
+    for done in (1, 2, 3, 4, 4):
+        rare(done, 4)
+    assert stream.getvalue().splitlines() == [stream.getvalue().splitlines()[0]]  # the end only
+    assert stream.getvalue().startswith("4/4 trials (100 %)")
+    assert make_progress(None, 4, stream=io.StringIO()) is None  # no lines unless asked

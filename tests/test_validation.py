@@ -434,12 +434,11 @@ def test_coulomb_friction_has_levels_for_the_other_formulas():
 # --------------------------------------------------------------------------------------------
 
 
+# (a non-number in a numeric field, inertia="heavy" or kp=None, is an InvalidParameter since
+# issue 20: tests/test_numeric_fields.py)
 @pytest.mark.parametrize("call", [
-    lambda: dataclasses.replace(PAPER, inertia="heavy"),
-    lambda: dataclasses.replace(PAPER, inertia=None),
     lambda: dataclasses.replace(PAPER, friction="lugre"),
     lambda: dataclasses.replace(PAPER, sensor=None),
-    lambda: ppr.PID(kp=None),
     lambda: ppr.PID(kp=1.0, derivative=3),
     lambda: ppr.PPR(**{**PPR_PAPER, "ramp_reset": None}),
     # a controller that is none (a str): InvalidParameter naming controller, since issue 13
@@ -447,8 +446,7 @@ def test_coulomb_friction_has_levels_for_the_other_formulas():
     lambda: ppr.simulate(None, ppr.PPR.paper(), reference=0.1, duration=0.1),
     lambda: ppr.ControllerStepper("ppr", 250.0),
     lambda: simulate(computation_delay="no"),
-], ids=["inertia-str", "inertia-None", "friction-str", "sensor-None", "kp-None",
-        "derivative-int", "ramp_reset-None", "plant-None", "stepper-str",
+], ids=["friction-str", "sensor-None", "derivative-int", "ramp_reset-None", "plant-None", "stepper-str",
         "delay-str"])
 def test_wrong_types_raise_type_error(call):
     with pytest.raises(TypeError):

@@ -78,14 +78,14 @@ def test_bad_dwell_is_named(field, bad):
     assert info.value.name == f"plant.friction.dwell.{field}"
 
 
-def test_wrong_types_are_type_errors_and_the_stiffness_cap_holds():
+def test_wrong_types_are_refused_and_the_stiffness_cap_holds():
     for bad in ("x", 0.3, ppr.Sensor()):
         with pytest.raises(TypeError):
             _with(ppr.LuGre.paper(), variation=bad)
         with pytest.raises(TypeError):
             _with(ppr.Coulomb.paper(), dwell=bad)
-    for seed in (-1, 2**64, 1.5, True):
-        with pytest.raises(TypeError):
+    for seed in (-1, 2**64, 1.5, True):  # InvalidParameter naming it since issue 20
+        with pytest.raises(ppr.InvalidParameter, match="plant.friction.variation.seed"):
             ppr.FrictionVariation(seed=seed)
     # the stiffest contact the field can produce must stay in the integrator's tested range
     stiff = _with(ppr.LuGre.paper(), stiffness_forward=9e4)

@@ -21,7 +21,7 @@ from ._core import __version__
 from .axis import Axis, AxisState
 from .comparison import Comparison, compare
 from .controllers import PID, PPR, Controller, ControllerStepper, OpenLoop, StepController
-from .errors import InvalidParameter, PprError, SimulationDiverged, SweepChunkFailed
+from .errors import InvalidParameter, PprError, RangeWarning, SimulationDiverged, SweepChunkFailed
 from .fidelity import calibrate
 from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel,
                        FrictionVariation, LuGre, StictionSpring)
@@ -66,6 +66,7 @@ __all__ = [
     "SIGNALS",
     "InvalidParameter",
     "PprError",
+    "RangeWarning",
     "SimulationDiverged",
     "SweepChunkFailed",
     "MonteCarlo",

@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import math
 import sys
+import warnings
 from typing import TYPE_CHECKING, Any, Sequence
 
 from . import presets
@@ -235,9 +236,13 @@ def _simulate(args: argparse.Namespace) -> int:
     kinds = {type(make()): name for name, make in _FRICTION.items() if name != "none"}
     friction = "none" if plant.friction is None else kinds[type(plant.friction)]
     controller = _controller(args)
-    result = simulate(plant, controller, reference=args.step, duration=args.duration,
-                      sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper,
-                      step_tolerance=args.step_tolerance)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = simulate(plant, controller, reference=args.step, duration=args.duration,
+                          sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper,
+                          step_tolerance=args.step_tolerance)
+    for warning in caught:  # one line each (RangeWarning: the command left +-10 V)
+        print(f"ppr simulate: warning: {warning.message}", file=sys.stderr)
     m = result.step_metrics(tolerance=args.tolerance)
     rows = [
         ("controller", repr(controller)),

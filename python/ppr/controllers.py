@@ -14,6 +14,7 @@ plain function ``f(time, reference, measured) -> voltage`` (:data:`ControllerFun
 
 from __future__ import annotations
 
+import reprlib
 from dataclasses import dataclass
 from typing import Any, Callable, ClassVar, Literal, Protocol, Sequence, Union, runtime_checkable
 
@@ -24,6 +25,7 @@ from ._core import (
     validate_controller as _validate_controller,
 )
 from .errors import InvalidParameter
+from .numeric_fields import _is_number, checked
 
 __all__ = ["PID", "PPR", "OpenLoop", "Controller", "ControllerStepper", "StepController",
            "ControllerFunction", "AnyController", "is_builtin", "python_controller"]
@@ -77,7 +79,7 @@ class PID(_Steppable):
     _kind: ClassVar[str] = "pid"
 
     def __post_init__(self) -> None:
-        _validate_controller(self)
+        checked(self, _validate_controller)
 
     @classmethod
     def paper(cls) -> "PID":
@@ -138,7 +140,7 @@ class PPR(_Steppable):
     _kind: ClassVar[str] = "ppr"
 
     def __post_init__(self) -> None:
-        _validate_controller(self)
+        checked(self, _validate_controller)
 
     @classmethod
     def paper(cls) -> "PPR":
@@ -170,8 +172,17 @@ class OpenLoop(_Steppable):
     _kind: ClassVar[str] = "open_loop"
 
     def __init__(self, voltages: Sequence[float] | np.ndarray) -> None:
-        object.__setattr__(self, "voltages", tuple(float(v) for v in np.ravel(voltages)))
-        _validate_controller(self)
+        # not "0.1" read as 0.1, nor True as 1: an array by its dtype, anything else by its items
+        listed = not isinstance(voltages, np.ndarray)
+        values = np.ravel(np.asarray(voltages, dtype=object if listed else None))
+        if not (all(_is_number(v, integer=False) for v in values) if listed
+                else values.dtype.kind in "iuf"):
+            shown = reprlib.repr(voltages)
+            allowed = "a sequence of finite numbers (V), at least one"
+            raise InvalidParameter(f"invalid parameter controller.voltages = {shown}: must be {allowed}",
+                                   "controller.voltages", shown, allowed)
+        object.__setattr__(self, "voltages", tuple(float(v) for v in values))
+        checked(self, _validate_controller)
 
 
 Controller = Union[PID, PPR, OpenLoop]

@@ -12,11 +12,14 @@ Every error ppr raises on purpose derives from :class:`PprError`. Its two kinds 
 * :class:`SweepChunkFailed` (also a ``RuntimeError``): a chunk of a sweep run on an executor
   failed (its worker was lost more often than the executor retries, or the job raised);
   the sweep returns and writes nothing.
+
+and one warning, :class:`RangeWarning` (a ``UserWarning``): a result that ran, but whose
+command left the range a real amplifier can give, so it describes no real table.
 """
 
 from __future__ import annotations
 
-__all__ = ["InvalidParameter", "PprError", "SimulationDiverged", "SweepChunkFailed"]
+__all__ = ["InvalidParameter", "PprError", "RangeWarning", "SimulationDiverged", "SweepChunkFailed"]
 
 
 class PprError(Exception):
@@ -118,3 +121,16 @@ class SweepChunkFailed(PprError, RuntimeError):
         self.stop = stop
         self.index = index
         self.chunks = chunks
+
+
+class RangeWarning(UserWarning):
+    """A result whose voltage command left a real amplifier's range.
+
+    :func:`ppr.simulate` warns with it when the plant has no ``voltage_limit`` and the
+    controller's command exceeds :data:`ppr.simulation.AMPLIFIER_RANGE` (10 V) in magnitude:
+    the plant then followed a voltage no amplifier gives, and the result (a settling time
+    of a step of metres, say) holds for no real table. ``SimulationResult.peak_voltage``
+    and ``.leaves_voltage_range`` say the same on the result. The cure is a
+    ``Plant.voltage_limit`` (the amplifier's): the plant then sees the command clipped, as
+    a real one does, and the result is physical.
+    """

@@ -19,6 +19,7 @@ from dataclasses import dataclass, fields
 from typing import ClassVar, Union
 
 from ._core import validate_friction as _validate_friction
+from .numeric_fields import checked
 
 __all__ = ["LuGre", "ElastoPlastic", "Coulomb", "StictionSpring", "GMS", "FrictionModel",
            "FrictionVariation", "DwellStiction"]
@@ -86,7 +87,7 @@ class FrictionVariation:
 
     def __post_init__(self) -> None:
         # validated by the core, as part of a friction model
-        _validate_friction(_Probe(self, None))
+        checked(self, lambda variation: _validate_friction(_Probe(variation, None)))
 
 
 @dataclass(frozen=True)
@@ -122,7 +123,7 @@ class DwellStiction:
     _kind: ClassVar[str] = "dwell_stiction"
 
     def __post_init__(self) -> None:
-        _validate_friction(_Probe(None, self))
+        checked(self, lambda dwell: _validate_friction(_Probe(None, dwell)))
 
 
 class _Probe:
@@ -192,7 +193,7 @@ class LuGre:
     _kind: ClassVar[str] = "lugre"
 
     def __post_init__(self) -> None:
-        _validate_friction(self)
+        checked(self, _validate_friction)
 
     @classmethod
     def paper(cls) -> "LuGre":
@@ -245,7 +246,7 @@ class ElastoPlastic:
     _kind: ClassVar[str] = "elastoplastic"
 
     def __post_init__(self) -> None:
-        _validate_friction(self)
+        checked(self, _validate_friction)
 
     @classmethod
     def paper(cls) -> "ElastoPlastic":
@@ -297,7 +298,7 @@ class Coulomb:
     _kind: ClassVar[str] = "coulomb"
 
     def __post_init__(self) -> None:
-        _validate_friction(self)
+        checked(self, _validate_friction)
 
     @classmethod
     def paper(cls) -> "Coulomb":
@@ -355,7 +356,7 @@ class StictionSpring:
     _kind: ClassVar[str] = "stiction_spring"
 
     def __post_init__(self) -> None:
-        _validate_friction(self)
+        checked(self, _validate_friction)
 
     @classmethod
     def paper(cls) -> "StictionSpring":
@@ -462,7 +463,7 @@ class GMS:
     _kind: ClassVar[str] = "gms"
 
     def __post_init__(self) -> None:
-        _validate_friction(self)
+        checked(self, _validate_friction)
 
     @classmethod
     def paper(cls) -> "GMS":

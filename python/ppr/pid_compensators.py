@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar, Literal
 
 from ._core import validate_controller as _validate_controller
+from .numeric_fields import checked
 from .controllers import _Steppable
 from .friction import LuGre
 
@@ -35,7 +36,7 @@ class _PidLoop(_Steppable):
     derivative: Literal["measurement", "error"] = "measurement"
 
     def __post_init__(self) -> None:
-        _validate_controller(self)
+        checked(self, _validate_controller)
 
 
 @dataclass(frozen=True)

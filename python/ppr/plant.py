@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from ._core import validate_plant as _validate_plant, validate_sensor as _validate_sensor
+from .numeric_fields import checked
 from .friction import FrictionModel, LuGre
 
 __all__ = ["Plant", "Sensor"]
@@ -31,7 +32,7 @@ class Sensor:
     _kind: ClassVar[str] = "sensor"
 
     def __post_init__(self) -> None:
-        _validate_sensor(self)
+        checked(self, _validate_sensor)
 
     @classmethod
     def paper(cls) -> "Sensor":
@@ -91,7 +92,7 @@ class Plant:
     _kind: ClassVar[str] = "plant"
 
     def __post_init__(self) -> None:
-        _validate_plant(self)
+        checked(self, _validate_plant)
 
     @classmethod
     def paper(cls) -> "Plant":

@@ -2,12 +2,16 @@
 
 Two kinds of job report here:
 
-* a sweep, over its trials: :func:`make_progress`;
+* a sweep, over its trials: :func:`make_progress` (when stderr is not a terminal, a line
+  every few seconds if asked, for jobs of minutes such as ``ppr compare``);
 * a job made of named sections, such as ``ppr reproduce``: :class:`Sections`. On a terminal
   each section gets a bar with its name; the loops inside it report their sub-steps through
   :func:`track` (and may :func:`announce` them up front), which gives the bar its count and
   its time estimate. When stderr is not a terminal, a section writes one line when it starts
   and one, with its seconds, when it ends.
+
+A terminal of zero width (a pseudo-terminal whose size was never set, or ``COLUMNS=0``)
+counts as no terminal (:func:`is_terminal`): a bar there draws only blank lines.
 
 :func:`track` and :func:`announce` do nothing outside a section, so library code may call
 them freely.
@@ -17,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import os
 import sys
 import threading
 import time
@@ -24,13 +29,48 @@ from typing import IO, Any, Callable, Iterable, Iterator, TypeVar
 
 from tqdm import tqdm
 
-__all__ = ["make_progress", "Sections", "track", "announce"]
+__all__ = ["make_progress", "is_terminal", "Sections", "track", "announce"]
 
 T = TypeVar("T")
 
 #: Bar of a section with sub-steps, and of one without (name and elapsed time only).
 _COUNTED = "{desc}: {percentage:3.0f}%|{bar}| {n_fmt}/{total_fmt} [{elapsed}<{remaining}]"
 _UNCOUNTED = "{desc}: {elapsed}"
+
+
+def is_terminal(stream: IO[str]) -> bool:
+    """Whether ``stream`` is a terminal a bar can be drawn on: ``isatty()``, and neither its
+    width nor ``COLUMNS`` (when set) is 0."""
+    try:
+        if not stream.isatty():
+            return False
+    except (AttributeError, ValueError):  # no isatty, or closed
+        return False
+    if os.environ.get("COLUMNS", "").strip() == "0":
+        return False
+    try:
+        return os.get_terminal_size(stream.fileno()).columns > 0
+    except (AttributeError, ValueError, OSError):  # a terminal-like stream of unknown size
+        return True
+
+
+class _TrialLines:
+    """``f(done, total)`` writing a plain line at most every ``every`` seconds, and at the end."""
+
+    def __init__(self, unit: str, stream: IO[str], every: float, label: str) -> None:
+        self.unit, self.stream, self.every, self.label = unit, stream, every, label
+        self.start = self.last = time.perf_counter()
+        self.finished = False
+
+    def __call__(self, done: int, total: int) -> None:
+        now = time.perf_counter()
+        end = done >= total
+        if self.finished or (not end and now - self.last < self.every):
+            return
+        self.last, self.finished = now, end
+        share = 100.0 * done / total if total else 100.0
+        print(f"{self.label}{done}/{total} {self.unit} ({share:.0f} %), {now - self.start:.0f} s",
+              file=self.stream, flush=True)
 
 
 class _TrialBar:
@@ -48,14 +88,21 @@ class _TrialBar:
         self.bar.close()
 
 
-def make_progress(progress: Any, total: int, unit: str = "trials") -> Callable[[int, int], None] | None:
-    """``progress``: None (a bar when stderr is a terminal), True / False, or a callable
-    ``f(done, total)`` called after each chunk."""
+def make_progress(progress: Any, total: int, unit: str = "trials", *, lines_every: float | None = None,
+                  label: str = "", stream: IO[str] | None = None) -> Callable[[int, int], None] | None:
+    """``progress``: None (a bar when stderr is a terminal; else, with ``lines_every``, a line
+    ``label done/total unit (share %), seconds`` at most every ``lines_every`` s and at the
+    end, else nothing), True / False, or a callable ``f(done, total)`` called after each
+    chunk. ``stream``: where bars and lines go, default ``sys.stderr``."""
     if callable(progress) and not isinstance(progress, bool):
         return progress
+    stream = sys.stderr if stream is None else stream
     if progress is None:
-        progress = sys.stderr.isatty()
-    return _TrialBar(total, unit, sys.stderr) if progress else None
+        if is_terminal(stream):
+            progress = True
+        elif lines_every is not None:
+            return _TrialLines(unit, stream, lines_every, label)
+    return _TrialBar(total, unit, stream) if progress else None
 
 
 class _SectionBar:
@@ -138,7 +185,7 @@ class Sections:
         self.bars = False
         if callable(progress) and not isinstance(progress, bool):
             self.say = progress
-        elif progress is None and not self.stream.isatty():
+        elif progress is None and not is_terminal(self.stream):
             self.say = self._line
         else:
             self.bars = progress is not False

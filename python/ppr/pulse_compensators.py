@@ -20,6 +20,7 @@ import numpy as np
 
 from ._core import simulate as _simulate
 from ._core import validate_controller as _validate_controller
+from .numeric_fields import checked
 from .controllers import OpenLoop, _Steppable
 from .errors import InvalidParameter
 from .plant import Plant
@@ -94,7 +95,7 @@ class VariablePPR(_Steppable):
     _kind: ClassVar[str] = "variable_ppr"
 
     def __post_init__(self) -> None:
-        _validate_controller(self)
+        checked(self, _validate_controller)
 
     @classmethod
     def paper_tuned(cls) -> "VariablePPR":
@@ -273,7 +274,7 @@ class ImpulsiveControl(_Steppable):
     _kind: ClassVar[str] = "impulsive"
 
     def __post_init__(self) -> None:
-        _validate_controller(self)
+        checked(self, _validate_controller)
 
     @classmethod
     def paper_tuned(cls) -> "ImpulsiveControl":

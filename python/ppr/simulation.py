@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import reprlib
+import warnings
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable
 
@@ -16,13 +17,17 @@ from ._core import (
     DEFAULT_STEP_TOLERANCE,
 )
 from .controllers import AnyController, is_builtin, python_controller
-from .errors import InvalidParameter
+from .errors import InvalidParameter, RangeWarning
 from .plant import Plant
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-__all__ = ["simulate", "SimulationResult", "StepMetrics", "SIGNALS", "STEPPERS"]
+__all__ = ["simulate", "SimulationResult", "StepMetrics", "SIGNALS", "STEPPERS", "AMPLIFIER_RANGE"]
+
+#: The range of a real voltage amplifier, V, where the plant sets no ``voltage_limit``: a
+#: result whose command leaves ``+-AMPLIFIER_RANGE`` warns (:class:`ppr.RangeWarning`).
+AMPLIFIER_RANGE = 10.0
 
 #: The names of the plant steppers (``stepper=``), the default first; the core checks them.
 STEPPERS: tuple[str, ...] = ("auto", "fixed", "exact", "split", "adaptive")
@@ -146,6 +151,18 @@ class SimulationResult:
         Steps ``stepper="adaptive"`` accepted over the run (its rejected, retried steps are
         ``refinements``); 0 for the other steppers.
     plant, controller, sample_rate, substep, seed : the inputs of the run.
+    peak_voltage : float
+        The largest ``|control|``, V (property).
+    voltage_range : float
+        The range of the amplifier, V (property): the plant's ``voltage_limit``, or
+        :data:`AMPLIFIER_RANGE` (10 V) where it sets none.
+    leaves_voltage_range : bool
+        Whether the voltage the plant saw left ``voltage_range`` (property): only possible
+        without a ``voltage_limit`` (with one the plant sees the command clipped, as from a
+        real amplifier). Such a result holds for no real table; :func:`simulate` warns
+        with :class:`ppr.RangeWarning`.
+
+    ``repr()`` and ``print()`` show a summary of a few lines, not the arrays.
     """
 
     time: np.ndarray
@@ -166,6 +183,47 @@ class SimulationResult:
     sample_rate: float = 250.0
     substep: float = 10e-6
     seed: int = 0
+
+    @property
+    def peak_voltage(self) -> float:
+        """The largest ``|control|`` of the run, V."""
+        return float(np.max(np.abs(self.control))) if len(self.control) else 0.0
+
+    @property
+    def voltage_range(self) -> float:
+        """The amplifier's range, V: the plant's ``voltage_limit``, else :data:`AMPLIFIER_RANGE`."""
+        limit = self.plant.voltage_limit
+        return AMPLIFIER_RANGE if limit is None else float(limit)
+
+    @property
+    def leaves_voltage_range(self) -> bool:
+        """Whether the voltage the plant saw (the command, clipped to a ``voltage_limit`` if
+        the plant has one) left :attr:`voltage_range`."""
+        limit = self.plant.voltage_limit
+        seen = self.peak_voltage if limit is None else min(self.peak_voltage, float(limit))
+        return seen > self.voltage_range
+
+    def __repr__(self) -> str:
+        """A few lines: the run, the controller, the step's outcome and the command's peak."""
+        n = len(self.time)
+        duration = float(self.time[-1] - self.time[0]) if n else 0.0
+        controller = repr(self.controller)
+        if len(controller) > 100:
+            controller = controller[:95] + " ...)"
+        lines = [f"SimulationResult: {duration:g} s at {self.sample_rate:g} Hz, {n} samples",
+                 f"  controller {controller}"]
+        if n:
+            m = self.step_metrics()
+            settling = "never" if m.settling_time != m.settling_time else f"{m.settling_time:.3f} s"
+            lines.append(f"  reference {self.reference[0]:g} -> {self.reference[-1]:g} mm: final error "
+                         f"{m.final_error * 1e3:.3g} um, settling to +-1 um {settling}")
+            peak = f"  peak command {self.peak_voltage:.3g} V"
+            if self.leaves_voltage_range:
+                peak += f", beyond the +-{self.voltage_range:g} V of a real amplifier"
+            elif self.peak_voltage > self.voltage_range:
+                peak += f", clipped to the plant's +-{self.voltage_range:g} V"
+            lines.append(peak)
+        return "\n".join(lines)
 
     def step_metrics(self, tolerance: float = 1e-3,
                      stuck_band: tuple[float, float] = (1.5e-3, 4e-3)) -> StepMetrics:
@@ -368,6 +426,14 @@ def simulate(
     KeyboardInterrupt
         Ctrl-C (or any signal handler that raises) during a run: the run stops within about
         0.1 s and nothing is returned. Python signal handlers run during the run.
+
+    Warns
+    -----
+    RangeWarning
+        The plant has no ``voltage_limit`` and the command left +-10 V
+        (:data:`AMPLIFIER_RANGE`), the range of a real amplifier: the run is returned, but
+        it holds for no real table (``result.leaves_voltage_range``). Set the plant's
+        ``voltage_limit``.
     """
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**64:
         raise InvalidParameter(
@@ -394,4 +460,10 @@ def simulate(
     out["steps"] = int(out["steps"])
     result.__dict__.update(out, plant=plant, controller=controller, sample_rate=float(sample_rate),
                            substep=float(substep), seed=int(seed))
+    if result.leaves_voltage_range:
+        warnings.warn(
+            f"the command reached {result.peak_voltage:.3g} V, beyond the +-{AMPLIFIER_RANGE:g} V of a "
+            "real amplifier, on a plant without voltage_limit: the result holds for no real table "
+            "(set Plant.voltage_limit to the amplifier's)",
+            RangeWarning, stacklevel=2)
     return result

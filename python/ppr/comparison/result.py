@@ -97,7 +97,7 @@ class Comparison:
         Run time of the trials, s.
 
     Compared by identity (``eq=False``: it holds arrays); compare :attr:`cells` or
-    :attr:`trials` instead.
+    :attr:`trials` instead. ``repr()`` is a summary of three lines.
     """
 
     settings: Settings
@@ -148,6 +148,13 @@ class Comparison:
         rows = self.rows(controller, friction)
         columns = [n for n in rows.dtype.names if n not in ("controller", "friction")]
         return SweepResult(rows[columns], self.specs[(controller, friction)]).replay(trial)
+
+    def __repr__(self) -> str:
+        """A few lines: what ran and how long, not the trials (``print(comparison.table())``
+        shows the cells)."""
+        return (f"Comparison: {self.counts}, in {self.seconds:.1f} s\n"
+                f"  controllers {', '.join(self.controllers)}\n"
+                f"  friction {', '.join(self.friction)}")
 
     @property
     def counts(self) -> str:

@@ -11,6 +11,7 @@ from ..controllers import AnyController, is_builtin, python_controller
 from ..errors import InvalidParameter
 from ..monte_carlo import Grid, MonteCarlo, Uniform
 from ..monte_carlo import python_trials
+from ..monte_carlo.config import CONTROLLER
 from ..monte_carlo.run import _count
 from ..monte_carlo.spec import _number
 from ..plant import Plant
@@ -18,7 +19,10 @@ from ..progress import make_progress
 from .entries import CONTROLLERS, FRICTION, FULL_TRIALS_PER_STEP, STEP_SIZES, VARIED_FIELDS
 from .result import Comparison, Settings
 
-__all__ = ["compare", "sweep_of"]
+__all__ = ["compare", "sweep_of", "short_names", "PROGRESS_LINES_EVERY"]
+
+#: Seconds between the progress lines of :func:`compare` when stderr is not a terminal.
+PROGRESS_LINES_EVERY = 5.0
 
 
 def _names(name: str, given: Sequence[str] | None, allowed: Sequence[str], empty_ok: bool) -> tuple[str, ...]:
@@ -38,6 +42,29 @@ def _names(name: str, given: Sequence[str] | None, allowed: Sequence[str], empty
     if not out and not empty_ok:
         raise InvalidParameter(f"invalid parameter {name} = (): must name at least one of "
                                f"{', '.join(allowed)}", name, "()", ", ".join(allowed))
+    return out
+
+
+def short_names() -> dict[str, str]:
+    """The short names of the built-in controllers, those of ``ppr simulate --controller`` and
+    of sweep configs (``ppr``, ``pid``, ``p``, ``variable_ppr``, ...), to their names in
+    :data:`~ppr.comparison.entries.CONTROLLERS` (``"PPR (Table 2)"``, ...): the entry whose
+    controller is the same parameter object."""
+    built = {name: make() for name, make in CONTROLLERS.items()}
+    return {short: name for short, make in CONTROLLER.items() for name, c in built.items()
+            if make() == c}
+
+
+def _builtin(given: Sequence[str] | None) -> tuple[str, ...]:
+    """The built-in controllers asked for, by their names in the tables: each given by that
+    name or its short name (:func:`short_names`)."""
+    short = short_names()
+    allowed = (*CONTROLLERS, *short)
+    names = _names("builtin", given, allowed, empty_ok=True) if given is not None else tuple(CONTROLLERS)
+    out = tuple(short.get(n, n) for n in names)
+    if len(set(out)) != len(out):
+        raise InvalidParameter(f"invalid parameter builtin = {given!r}: names a controller twice",
+                               "builtin", repr(given), "distinct controllers")
     return out
 
 
@@ -125,8 +152,11 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         written in Python runs in worker processes (``threads`` of them) and must then be
         picklable (a module-level function or an instance of a module-level class).
     builtin : sequence of str, optional
-        Which built-in controllers (names of :data:`~ppr.comparison.entries.CONTROLLERS`);
-        default all, ``()`` none.
+        Which built-in controllers: names of :data:`~ppr.comparison.entries.CONTROLLERS`
+        (``"PPR (Table 2)"``) or the short names of ``ppr simulate --controller`` (``ppr``,
+        ``pid``, ``p``, ``variable_ppr``, ``impulsive``, ``anti_hunt_pid``,
+        ``lugre_observer_pid``, ``dither_pid``; :func:`short_names`); the cells take the
+        former. Default all, ``()`` none.
     friction : sequence of str, optional
         Which friction models (names of :data:`~ppr.comparison.entries.FRICTION`: lugre,
         elastoplastic, stiction_spring, gms); default all.
@@ -153,7 +183,9 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         default all cores. The results do not depend on it, bit for bit.
     progress : None, bool or callable
         One bar over all trials (:func:`ppr.progress.make_progress`): None, a bar on stderr
-        when it is a terminal; True / False; or ``f(done, total)``.
+        when it is a terminal, else a line ``compare: done/total trials (share %), seconds``
+        every :data:`PROGRESS_LINES_EVERY` (5) s and at the end; True / False; or
+        ``f(done, total)``.
 
     Returns
     -------
@@ -170,7 +202,7 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
     Exception
         What a controller written in Python raised in a trial (see :meth:`ppr.MonteCarlo.run`).
     """
-    builtin = _names("builtin", builtin, tuple(CONTROLLERS), empty_ok=True)
+    builtin = _builtin(builtin)
     mine = _user_controllers(controllers, builtin)
     models = _names("friction", friction, tuple(FRICTION), empty_ok=False)
     duration = _number("duration", duration, "a finite number > 0 (s)", lambda v: v > 0)
@@ -190,7 +222,7 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
     settings = dataclasses.replace(settings, seed=next(iter(specs.values())).seed)  # as validated
     trials = settings.trials_per_step * 2 * len(settings.steps)
     total = trials * len(specs)
-    bar = make_progress(progress, total)
+    bar = make_progress(progress, total, lines_every=PROGRESS_LINES_EVERY, label="compare: ")
     start = time.perf_counter()
     pool = None
     if any(not is_builtin(c) for c in mine.values()) and python_trials.workers(threads) > 1:

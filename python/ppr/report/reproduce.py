@@ -46,6 +46,12 @@ class Reproduction:
     sections: tuple[Section, ...]
     seconds: float
 
+    def __repr__(self) -> str:
+        """Two lines: the folder, the run time and how many claims hold (not the sections)."""
+        claims = [c for s in self.sections for c in s.claims]
+        return (f"Reproduction: {self.folder}, {len(self.sections)} sections in {self.seconds:.1f} s\n"
+                f"  {sum(c.holds for c in claims)} of {len(claims)} claims of the paper hold")
+
 
 def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
               plant: Plant | None = None, rescore: bool = False, fidelity_points: int | None = None,

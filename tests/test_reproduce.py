@@ -179,3 +179,61 @@ def test_the_fidelity_section_reports_the_table1_search_from_its_record(report):
     scored = recording.load()["presets"][presets.TABLE1_GMS]
     assert presets.get(presets.TABLE1_GMS).friction == presets.table1_gms(**chosen["parameters"])
     assert scored["claims_holding"] == chosen["claims_holding"]
+
+
+def _section(md: str, title: str) -> str:
+    """The markdown of the section whose heading starts with ``title``, to the next heading."""
+    start = md.index(f"\n## {title}")
+    end = md.find("\n## ", start + 1)
+    return md[start:end if end >= 0 else len(md)]
+
+
+def test_the_backward_presliding_is_one_number_in_the_section_and_the_claims_table(report):
+    """One experiment gives one number (issue 20: 10.50 um in the section and Fig. 12,
+    17.33 um in C6's note): the table of the presliding section, C6's note and results.json
+    read the same runs."""
+    md = (report / "report.md").read_text()
+    results = json.loads((report / "results.json").read_text())
+    forward, backward = results["experiments"]["presliding"]["ranges_mm"]["this run (LuGre)"]
+    row = re.search(r"\| this run \(LuGre\) \| ([\d.]+) \| ([\d.]+) \|", _section(md, "Presliding"))
+    assert row and (float(row[1]), float(row[2])) == (round(forward * 1e3, 2), round(backward * 1e3, 2))
+    c6 = next(c for c in results["claims"] if c["name"].startswith("C6: "))
+    note = re.search(r"presliding ([\d.]+) / ([\d.]+) um", c6["note"])
+    assert note and (note[1], note[2]) == (row[1], row[2]), (c6["note"], row[0])
+    assert c6["simulated"] == pytest.approx(forward * 1e3)
+
+
+def test_the_design_section_shows_the_range_its_rule_uses(report):
+    """E_I comes from G_r T_s / K_s with the identified T_s and K_s (``ppr.design``), which the
+    section shows, not the ranges read at the friction peak."""
+    md = _section((report / "report.md").read_text(), "Design")
+    results = json.loads((report / "results.json").read_text())["experiments"]["design"]
+    shown = re.findall(r"G_r T_s / K_s = ([\d.]+) / ([\d.]+) um, so E_I = (\d+) x 1 um = (\d+) um", md)
+    assert len(shown) == 2, md
+    for (fwd, bwd, counts, limit), label in zip(shown, ("this run (LuGre)", "elasto-plastic")):
+        design = results[label]
+        ranges = design["presliding_ranges_at_breakaway_mm"]
+        assert (fwd, bwd) == (f"{ranges[0] * 1e3:.2f}", f"{ranges[1] * 1e3:.2f}")
+        assert float(limit) == pytest.approx(design["pulse_error_limit"] * 1e3)
+        # the rule: the largest whole count strictly below the smaller range
+        assert int(counts) < min(ranges) * 1e3 <= int(counts) + 1
+    assert "largest whole number of sensor counts below the smaller presliding range," not in md
+
+
+def test_a_claim_says_both_its_nominal_and_its_robust_verdict(report):
+    """C2 holds at the nominal parameters but on 25 % of its neighbourhood: its note says both."""
+    from ppr.fidelity import recording
+
+    recorded = {c["id"]: c for c in recording.load()["presets"]["paper"]["claims"]}
+    claims = json.loads((report / "results.json").read_text())["claims"]
+    for claim in claims:
+        cid = claim["name"].split(":")[0]
+        if cid not in recorded:
+            continue
+        r = recorded[cid]
+        nominal = "holds" if claim["holds"] else "does not hold"
+        assert (f"it {nominal} at the nominal parameters and on {100 * r['pass_rate']:.0f} % of the "
+                f"{r['rate_over']} {r['unit_of_rate']} of preset `paper`") in claim["note"], claim["note"]
+        assert ("holds robustly too" if r["holds"] else "does not hold robustly") in claim["note"]
+    c2 = next(c for c in claims if c["name"].startswith("C2: "))
+    assert c2["holds"] and not recorded["C2"]["holds"]  # the case of the issue, as recorded

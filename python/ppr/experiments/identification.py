@@ -43,6 +43,38 @@ def first_peak(torque: np.ndarray, static: float) -> int:
     return int(np.argmax(torque[:end]))
 
 
+def presliding_run(plant: Plant, direction: int, substep: float = 10e-6) -> SimulationResult:
+    """Fig. 12's loading in one direction (``direction`` +1 or -1): a ``PRESLIDING_SPEED``
+    position ramp under P control (``PRESLIDING_KP``) at ``PRESLIDING_RATE``, from rest.
+
+    The one run behind every reading of the presliding range: the identification's log
+    (Eq. 24), the report's presliding section and Fig. 12, and claim C6
+    (:mod:`ppr.fidelity.experiments`). It lasts 1.5 ``T_s`` over the loading rate
+    ``K_p v K_A K_T / R`` (N m/s) plus 2 s, long enough for the first breakaway (10 s without
+    friction). Where the friction never drops (a contact that creeps), :func:`first_peak`
+    reads the largest friction of the whole run, so the range read depends on this length.
+    """
+    friction = plant.friction
+    if friction is None:
+        duration = 10.0
+    else:
+        static = friction.static_forward if direction > 0 else friction.static_backward
+        rate = PRESLIDING_KP * PRESLIDING_SPEED * plant.amplifier_gain * plant.torque_constant / plant.resistance
+        duration = 1.5 * static / rate + 2.0
+    return simulate(plant, PID(kp=PRESLIDING_KP), reference=lambda t: direction * PRESLIDING_SPEED * t,
+                    duration=duration, sample_rate=PRESLIDING_RATE, substep=substep)
+
+
+def presliding_peak(run: SimulationResult, plant: Plant, direction: int) -> int:
+    """The sample of the friction peak of the first breakaway of a :func:`presliding_run`
+    (:func:`first_peak`; the largest friction where the plant has none)."""
+    torque = np.abs(run.friction_torque)
+    friction = plant.friction
+    if friction is None:
+        return int(np.argmax(torque))
+    return first_peak(torque, friction.static_forward if direction > 0 else friction.static_backward)
+
+
 def logs(plant: Plant) -> dict[str, SimulationResult]:
     """The six logs (steps, breakaway ramp, presliding ramp; forward and backward)."""
     per_volt = plant.amplifier_gain * plant.torque_constant / plant.resistance
@@ -61,8 +93,7 @@ def logs(plant: Plant) -> dict[str, SimulationResult]:
             t = np.arange(int(duration * RAMP_RATE) + 1) / RAMP_RATE
             return simulate(plant, OpenLoop(d * RAMP_SLOPE * t), reference=0.0, duration=duration,
                             sample_rate=RAMP_RATE, seed=2)
-        return simulate(plant, PID(kp=PRESLIDING_KP), reference=lambda t: d * PRESLIDING_SPEED * t,
-                        duration=10.0 if d > 0 else 12.0, sample_rate=PRESLIDING_RATE, seed=3)
+        return presliding_run(plant, d)
 
     jobs = [(k, d) for k in ("steps", "ramp", "presliding") for d in (1, -1)]
     runs = parallel_map(run, jobs)
@@ -120,12 +151,9 @@ class IdentificationStudy:
         of the Fig. 12 logs, forward and backward: the simulator's own reading of the presliding
         range (it knows the friction torque), the definition of claim C6."""
         out = []
-        for side in ("forward", "backward"):
+        for side, direction in (("forward", 1), ("backward", -1)):
             run = self.logs[f"presliding_{side}"]
-            static = getattr(self.plant.friction, f"static_{side}", None) if self.plant.friction else None
-            torque = np.abs(run.friction_torque)
-            k = first_peak(torque, static) if static else int(np.argmax(torque))
-            out.append(float(abs(run.position[k])))
+            out.append(float(abs(run.position[presliding_peak(run, self.plant, direction)])))
         return out[0], out[1]
 
     def plot_steps(self, path: Path) -> None:
@@ -159,9 +187,12 @@ class IdentificationStudy:
         for col, side in enumerate(("forward", "backward")):
             run = self.logs[f"presliding_{side}"]
             ax = axes[col]
-            stop = int(np.argmax(np.abs(run.friction_torque))) + 25
+            peak = presliding_peak(run, self.plant, 1 if col == 0 else -1)
+            stop = peak + 25
             ax.plot(np.abs(run.control[:stop]) * 1e3, np.abs(run.position[:stop]) * 1e3, lw=0.8,
                     label="true position (to just past the friction peak)")
+            ax.plot(abs(run.control[peak]) * 1e3, abs(run.position[peak]) * 1e3, "o", ms=4,
+                    label=f"friction peak: presliding {abs(run.position[peak]) * 1e3:.2f} um")
             k_s = self.identified.stiffness_forward if col == 0 else self.identified.stiffness_backward
             per_volt = self.identified.motor.torque_per_volt
             u = np.linspace(0, np.abs(run.control[:stop]).max(), 20)

@@ -26,13 +26,13 @@ import numpy as np
 
 from ..controllers import PID, PPR, OpenLoop
 from ..experiments.common import COUNT, PID_DURATION, PPR_DURATION, STEPS
-from ..experiments.identification import (PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED,
-                                          first_peak)
+from ..experiments.identification import (PRESLIDING_KP, PRESLIDING_SPEED, first_peak,
+                                          presliding_peak, presliding_run)
 from ..experiments.pulses import SAMPLE_RATE, at_position
 from ..monte_carlo.distributions import Grid
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
-from ..simulation import simulate
+from ..simulation import SimulationResult, simulate
 
 __all__ = ["Evidence", "gather", "EXPERIMENTS", "PPR_DURATION", "PID_DURATION", "first_peak",
            "step_rows"]
@@ -109,15 +109,17 @@ def step_rows(steps: Sequence[float], metrics: Sequence[Any]) -> tuple[StepRow, 
                          float(m.longest_stuck)) for s, m in zip(steps, metrics))
 
 
-def _loading(plant: Plant, direction: int, substep: float) -> Loading:
+def loading_of(run: SimulationResult, plant: Plant, direction: int) -> Loading:
+    """The :class:`Loading` read from a run of Fig. 12's loading
+    (:func:`ppr.experiments.identification.presliding_run`, the identification's log)."""
     friction = plant.friction
     static = friction.static_forward if direction > 0 else friction.static_backward
-    rate = LOADING_KP * LOADING_SPEED * plant.amplifier_gain * plant.torque_constant / plant.resistance
-    duration = 1.5 * static / rate + 2.0
-    run = simulate(plant, PID(kp=LOADING_KP), reference=lambda t: direction * LOADING_SPEED * t,
-                   duration=duration, sample_rate=PRESLIDING_RATE, substep=substep)
-    k = first_peak(np.abs(run.friction_torque), static)
+    k = presliding_peak(run, plant, direction)
     return Loading(direction, float(abs(run.position[k])), float(abs(run.friction_torque[k])), float(static))
+
+
+def _loading(plant: Plant, direction: int, substep: float) -> Loading:
+    return loading_of(presliding_run(plant, direction, substep), plant, direction)
 
 
 def pulse_train(plant: Plant, direction: int, position: float = 0.0,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from .. import presets
@@ -190,3 +191,35 @@ def _search_text() -> str:
         + ("holds" if headline else "does not hold")
         + " the paper's headline (C1 and C2 at >= 90 %), so `ppr.Plant.paper()` "
         + ("could take its friction" if headline else "keeps `LuGre.paper()`") + ".")
+
+
+def with_robust_verdicts(sections: list[Section], fidelity: Section, preset: str | None) -> list[Section]:
+    """``sections`` with each claim C1-C7 of the claims table (decided once, at the run plant's
+    nominal parameters) also giving its robust verdict: the pass rate over the neighbourhood
+    of ``preset`` (the run plant's preset name, from the scores of ``fidelity``), so that a
+    claim which holds at its nominal point but on few of its neighbours says both. Unchanged
+    when the run plant is no scored preset."""
+    scored = fidelity.data.get("presets", {}).get(preset) if preset is not None else None
+    if not scored:
+        return sections
+    spread = 100 * fidelity.data["spread"]
+    hold_rate = 100 * fidelity.data["hold_rate"]
+    by_claim = {c["id"]: c for c in scored["claims"]}
+    source = "recorded scores" if fidelity.data["scores"] == "recorded" else "scores computed in this run"
+    out = []
+    for section in sections:
+        claims = []
+        for claim in section.claims:
+            entry = by_claim.get(claim.name.split(":", 1)[0])
+            if entry is not None and claim.name.startswith(f"{entry['id']}: "):
+                rate = 100 * entry["pass_rate"]
+                verdict = ("so it holds robustly too" if entry["holds"]
+                           else f"so it does not hold robustly (that needs >= {hold_rate:.0f} %)")
+                nominal = "holds" if claim.holds else "does not hold"
+                claim = dataclasses.replace(claim, note=(
+                    f"{claim.note}; it {nominal} at the nominal parameters and on {rate:.0f} % of the "
+                    f"{entry['rate_over']} {entry['unit_of_rate']} of preset `{preset}`'s +-{spread:g} % "
+                    f"neighbourhood ({source}, fidelity section), {verdict}"))
+            claims.append(claim)
+        out.append(dataclasses.replace(section, claims=tuple(claims)))
+    return out

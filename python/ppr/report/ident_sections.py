@@ -6,7 +6,7 @@ from pathlib import Path
 
 from ..experiments.identification import IdentificationStudy, elastoplastic, identification_study
 from ..fidelity.claims import by_id
-from ..fidelity.experiments import gather
+from ..fidelity.experiments import Evidence, loading_of
 from ..formatting import fmt, markdown_table
 from ..plant import Plant
 from .claims import Claim, from_spec
@@ -104,14 +104,18 @@ def presliding_section(pair: tuple[IdentificationStudy, IdentificationStudy], fo
         peak = s.presliding_at_peak()
         rows.append((s.label, fmt(peak[0], 2, 1e3), fmt(peak[1], 2, 1e3),
                      fmt(s.identified.stiffness_forward, 1), fmt(s.identified.stiffness_backward, 1)))
-    c6 = by_id("C6")
-    c6_value = c6.decide(gather(preset.plant, c6.needs))
+    c6 = by_id("C6")  # decided on the very runs of the table and of Fig. 12
+    c6_value = c6.decide(Evidence(substep=preset.logs["presliding_forward"].substep, loading=tuple(
+        loading_of(preset.logs[f"presliding_{side}"], preset.plant, d) for side, d in (("forward", 1), ("backward", -1)))))
     t1 = Plant.paper().friction
     model = _model(preset)
     body = (
         "A 2 um/s position ramp under P control (Kp = 3 V/mm) loads the contact at about "
         "0.063 N m/s. The presliding range is read at the friction peak of the first breakaway "
-        "(claim C6's definition); K_s by Eq. (24) from the slope of displacement against command "
+        "(claim C6's definition, on the same runs: the table, Fig. 12 and C6 in the claims table "
+        "give one number); where the friction never drops (a contact that creeps, as LuGre's "
+        "does) that is the largest friction of the run, which lasts 1.5 T_s over the loading "
+        "rate plus 2 s. K_s by Eq. (24) from the slope of displacement against command "
         "below T_c, judged against Table 1's printed 72 / 79 N m/rad.\n\n"
         + markdown_table(["friction", "range forward [um]", "range backward [um]",
                           "K_s forward [N m/rad]", "K_s backward [N m/rad]"], rows)
@@ -149,13 +153,21 @@ def design_section(pair: tuple[IdentificationStudy, IdentificationStudy]) -> Sec
         return (abs(c.pulse_error_limit - 3e-3) < 1e-12 and abs(c.target_tolerance - 0.5e-3) < 1e-12
                 and abs(c.pulse_level / 0.1 - 1) <= 0.1 and abs(c.ramp_slope / 1e-3 - 1) <= 0.1)
 
+    def pulse_error_rule(s: IdentificationStudy) -> str:
+        d = s.design
+        return (f"G_r T_s / K_s = {d.presliding_ranges[0] * 1e3:.2f} / {d.presliding_ranges[1] * 1e3:.2f} um, "
+                f"so E_I = {d.pulse_error_counts} x {d.sensor_resolution * 1e3:g} um = "
+                f"{d.controller.pulse_error_limit * 1e3:g} um")
+
     body = (
         "The paper's design rules (`ppr.design.controller`): u_PL = 2 u_m, E_I the largest whole "
-        "number of sensor counts below the smaller presliding range, E_II half a count, "
+        "number of sensor counts strictly below the smaller presliding range at break-away, "
+        "G_r T_s / K_s (Eq. 24 at u_r = u_m, from the identified T_s and K_s; not the range read "
+        "at the friction peak in the presliding section), E_II half a count, "
         "S_r = u_m / (F_s T_r) with T_r = 0.2 s, V_s = 0.05 mm/s from Sec. 3.2, K_p = 1 V/mm; "
         "u_m is the mean of the two identified breakaway commands.\n\n"
-        "From the identified plant of this run:\n\n" + preset.design_table() + "\n\n"
-        "From the identified elasto-plastic table:\n\n" + ep.design_table() + "\n\n"
+        f"From the identified plant of this run ({pulse_error_rule(preset)}):\n\n" + preset.design_table() + "\n\n"
+        f"From the identified elasto-plastic table ({pulse_error_rule(ep)}):\n\n" + ep.design_table() + "\n\n"
         f"Elasto-plastic friction {'matches' if matches(ep) else 'does not match'} Table 2."
     )
     claims = (Claim("the design rules give Table 2 (Secs. 3.4-3.6, Eq. 28)", "-", "Table 2",
@@ -163,9 +175,11 @@ def design_section(pair: tuple[IdentificationStudy, IdentificationStudy]) -> Sec
                                                           preset.design.controller.pulse_level * 1e3),
                     matches(preset), "reference: Table 2 as printed; E_I, E_II equal; u_PL, S_r within 10 %",
                     f"{_model(preset)} (this run): designed from its identified u_m and presliding "
-                    "range (the tables below)"),)
+                    f"range at break-away ({pulse_error_rule(preset)}; the tables below)"),)
     return Section("design", "Design of the PPR parameters (Secs. 3.4-3.6, Table 2)", body,
-                   data={s.label: {k: getattr(s.design.controller, k) for k in
-                                   ("stick_velocity", "kp", "pulse_error_limit", "target_tolerance",
-                                    "pulse_level", "ramp_slope")} for s in pair},
+                   data={s.label: {**{k: getattr(s.design.controller, k) for k in
+                                      ("stick_velocity", "kp", "pulse_error_limit", "target_tolerance",
+                                       "pulse_level", "ramp_slope")},
+                                   "presliding_ranges_at_breakaway_mm": list(s.design.presliding_ranges)}
+                         for s in pair},
                    claims=claims)

@@ -122,6 +122,9 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
         for title, run in plan:
             with bars.section(title):
                 sections.append(run())
+        fidelity_of_run = next(s for s in sections if s.key == "fidelity")
+        preset = next((n for n in presets.names() if plant == presets.get(n)), None)
+        sections = fidelity_section.with_robust_verdicts(sections, fidelity_of_run, preset)
         seconds = time.perf_counter() - start
         header = HEADER.format(version=__version__, quick=", quick run (reduced)" if quick else "",
                                friction=type(plant.friction).__name__ if plant.friction else "no",

@@ -368,3 +368,34 @@ def test_a_builtin_object_passed_in_runs_in_the_core_like_the_registry_entry():
     mine, builtin = c.rows("P again", "lugre"), c.rows("P (Eq. 10)", "lugre")
     assert all(same_bits(mine[n], builtin[n]) for n in mine.dtype.names if n != "controller")
     assert c.cell("P again", "lugre").settled == c.cell("P (Eq. 10)", "lugre").settled
+
+
+def test_the_help_and_the_docstring_give_the_codes_numbers(capsys):
+    """``ppr compare --help`` computes its trial counts and types no timing; the ``compare``
+    docstring's numbers are those of the registries (issue 20: "1080 trials", "5 min 7 s",
+    "5 with the 12 cells" had gone stale)."""
+    from ppr.comparison.entries import FULL_TRIALS_PER_STEP, QUICK_TRIAL_BUDGET
+
+    cells = len(CONTROLLERS) * len(FRICTION)
+    per_step = comparison.quick_trials_per_step(cells)
+    quick = per_step * 2 * len(STEP_SIZES) * cells
+    with pytest.raises(SystemExit):
+        main(["compare", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"the quick run: {quick} trials ({per_step} per signed step with the {cells} built-in cells" in text
+    assert f"a budget of {QUICK_TRIAL_BUDGET} trials" in text
+    full = FULL_TRIALS_PER_STEP * 2 * len(STEP_SIZES)
+    assert f"The full run is {full} trials per controller and model ({full * cells} in all" in text
+    assert not re.search(r"\d+ min \d+ s|\d+ s under a load", text), text
+    doc = " ".join(comparison.run.compare.__doc__.split())
+    assert (f"({FULL_TRIALS_PER_STEP}, the full run;" in doc
+            and f"which the {cells} cells of the {len(CONTROLLERS)} built-in controllers and "
+                f"{len(FRICTION)} models get" in doc), doc
+    assert per_step == 2  # what "at least 2 per signed step, which the 32 cells ... get" says
+
+
+def test_reproduce_help_types_no_rescore_timing(capsys):
+    with pytest.raises(SystemExit):
+        main(["reproduce", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--rescore" in text and "minutes" not in text

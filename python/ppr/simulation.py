@@ -356,7 +356,9 @@ def simulate(
         ``result.region``; see :class:`ppr.StepController`), or a plain function
         ``f(time, reference, measured) -> voltage`` (s, mm, mm -> V). It is called once per
         sample with the sensor reading the built-in controllers see, and the run holds the
-        GIL (about 1 us per sample on top of the callback, see BENCHMARKS.md). An exception
+        GIL (well under 1 us per sample on top of the callback's own time:
+        ``benches/python_controller.py`` measured 0.04 us at a low load and 0.2-0.6 us under
+        a load of 10 on 2 cores; BENCHMARKS.md). An exception
         it raises propagates unchanged, with a note naming the sample and its time.
     reference : float, array or callable
         ``r`` in mm: a constant (a step at t = 0), one value per sample (``N + 1`` values,

@@ -18,6 +18,8 @@ __all__ = ["add_parser", "run", "DESCRIPTION"]
 CELLS = len(CONTROLLERS) * len(FRICTION)
 QUICK = quick_trials_per_step(CELLS)
 FULL = FULL_TRIALS_PER_STEP * 2 * len(STEP_SIZES)
+#: Trials of ``--quick`` in all, with the built-in cells.
+QUICK_TOTAL = QUICK * 2 * len(STEP_SIZES) * CELLS
 DESCRIPTION = (
     "Run every built-in controller (" + ", ".join(CONTROLLERS) + ") on Table 1's "
     "plant with each friction model (" + ", ".join(FRICTION) + "; their paper() "
@@ -28,10 +30,10 @@ DESCRIPTION = (
     "error and the longest stuck period. Writes compare.md, compare.html (self-contained), "
     "trials.csv (every trial, units in the header), summary.json and the figures "
     "settling_times.png and success_map.png into --out. The full run is "
-    f"{FULL} trials per controller and model ({FULL * CELLS} in all), measured at 5 min 7 s "
-    "on 2 cores under a load of 7-9 (2 min 18 s of CPU); --quick (about a tenth of the "
-    "trials) 29 s under a load of 8, 20 s under a load of 5 (12 s of CPU). A progress bar "
-    "shows on a terminal; a failed or interrupted run writes nothing. Controllers written in "
+    f"{FULL} trials per controller and model ({FULL * CELLS} in all; minutes on 2 cores, the "
+    f"README has a measurement); --quick {QUICK_TOTAL} ({100 * QUICK_TOTAL / (FULL * CELLS):.0f} % "
+    "of them; seconds). A progress bar shows on a terminal, a line every few seconds on stderr "
+    "otherwise; a failed or interrupted run writes nothing. Controllers written in "
     "Python: ppr.compare(controllers={name: controller}).")
 
 
@@ -48,9 +50,9 @@ def add_parser(subcommands: Any) -> argparse.ArgumentParser:
                      "before; a folder holding other files is refused before the run and left "
                      "untouched")
     cmp.add_argument("--quick", action="store_true",
-                     help=f"the quick run: {QUICK_TRIAL_BUDGET} trials shared among "
-                     f"the controllers and models ({QUICK} per signed step with the "
-                     f"{CELLS} built-in cells), within a minute on 2 cores")
+                     help=f"the quick run: {QUICK_TOTAL} trials ({QUICK} per signed step with the "
+                     f"{CELLS} built-in cells: a budget of {QUICK_TRIAL_BUDGET} trials shared among "
+                     "the cells, at least 2 per signed step)")
     cmp.add_argument("--trials-per-step", type=int, metavar="N",
                      help=f"trials per signed step, controller and model (default: "
                      f"{FULL_TRIALS_PER_STEP}; --quick: {QUICK}); for smaller or "

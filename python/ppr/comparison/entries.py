@@ -66,8 +66,8 @@ STEP_SIZES: tuple[float, ...] = tuple(5e-3 * 10 ** (k / 4) for k in range(9))
 FULL_TRIALS_PER_STEP = 56
 
 #: The trials of ``ppr compare --quick`` in all, shared out among its cells (at least 2 per
-#: signed step and cell): 5 per step with the 12 cells of 3 controllers and 4 models, so that
-#: more controllers keep the quick run within its minute.
+#: signed step and cell, :func:`quick_trials_per_step`), so that more controllers keep the
+#: quick run short.
 QUICK_TRIAL_BUDGET = 1080
 
 

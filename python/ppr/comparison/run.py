@@ -164,9 +164,11 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         Step magnitudes, mm, each > 0 and run in both directions; default
         :data:`~ppr.comparison.entries.STEP_SIZES`, 5 um to 0.5 mm, four per decade.
     trials_per_step : int
-        Trials per signed step and cell, >= 1; default 56 (the full run; ``ppr compare
-        --quick`` takes :func:`~ppr.comparison.entries.quick_trials_per_step`, 5 with the
-        12 cells of the built-in controllers and models).
+        Trials per signed step and cell, >= 1; default
+        :data:`~ppr.comparison.entries.FULL_TRIALS_PER_STEP` (56, the full run; ``ppr compare
+        --quick`` takes :func:`~ppr.comparison.entries.quick_trials_per_step` of its cells:
+        :data:`~ppr.comparison.entries.QUICK_TRIAL_BUDGET` trials shared out, at least 2 per
+        signed step, which the 32 cells of the 8 built-in controllers and 4 models get).
     variation : float
         Relative half-width of the friction draws, in [0, 1); default 0.10 (+-10 %).
     duration : float

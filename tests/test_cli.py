@@ -441,6 +441,6 @@ def test_reproduce_reads_the_recorded_scores_unless_told_to_rescore(monkeypatch,
 
 def test_reproduce_help_gives_the_measured_durations(capsys):
     _, out, _ = run(capsys, "reproduce", "--help")
-    assert "20 minutes" not in out
+    assert "20 minutes" not in out and "about 6 minutes" not in out  # stale (issue 20)
     assert re.search(r"--quick.*about \d+ s", " ".join(out.split()))
     assert re.search(r"--rescore.*\b\d+(-\d+)? minutes", " ".join(out.split()))

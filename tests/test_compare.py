@@ -393,9 +393,3 @@ def test_the_help_and_the_docstring_give_the_codes_numbers(capsys):
                 f"{len(FRICTION)} models get" in doc), doc
     assert per_step == 2  # what "at least 2 per signed step, which the 32 cells ... get" says
 
-
-def test_reproduce_help_types_no_rescore_timing(capsys):
-    with pytest.raises(SystemExit):
-        main(["reproduce", "--help"])
-    text = " ".join(capsys.readouterr().out.split())
-    assert "--rescore" in text and "minutes" not in text

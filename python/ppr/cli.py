@@ -58,9 +58,9 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quick", action="store_true",
                      help="reduced run for tests, about 4 s on 2 cores (the full run: about 5 s)")
     rep.add_argument("--rescore", action="store_true",
-                     help="score every preset's fidelity in this run (slower: it simulates every "
-                     "preset's neighbourhood; the README has a measurement) instead of reading the "
-                     "recorded scores")
+                     help="score every preset's fidelity in this run (about 95 s of CPU: under a "
+                     "minute on 2 idle cores, 4-5 minutes measured under a load of 7-11) instead "
+                     "of reading the recorded scores")
     rep.add_argument("--fidelity-points", type=int, metavar="N",
                      help="neighbours per preset when rescoring (default: 16, --quick 3; each with 8 "
                      "tables, --quick 2); implies "

@@ -25,7 +25,7 @@ from ._core import (
     validate_controller as _validate_controller,
 )
 from .errors import InvalidParameter
-from .numeric_fields import _is_number, checked
+from .numeric_fields import checked, is_number
 
 __all__ = ["PID", "PPR", "OpenLoop", "Controller", "ControllerStepper", "StepController",
            "ControllerFunction", "AnyController", "is_builtin", "python_controller"]
@@ -175,7 +175,7 @@ class OpenLoop(_Steppable):
         # not "0.1" read as 0.1, nor True as 1: an array by its dtype, anything else by its items
         listed = not isinstance(voltages, np.ndarray)
         values = np.ravel(np.asarray(voltages, dtype=object if listed else None))
-        if not (all(_is_number(v, integer=False) for v in values) if listed
+        if not (all(is_number(v, integer=False) for v in values) if listed
                 else values.dtype.kind in "iuf"):
             shown = reprlib.repr(voltages)
             allowed = "a sequence of finite numbers (V), at least one"

@@ -23,7 +23,7 @@ from typing import Any, Callable
 
 from .errors import InvalidParameter
 
-__all__ = ["checked"]
+__all__ = ["checked", "is_number"]
 
 #: An integer field out of the range of its core type, as the conversion reports it.
 _CONVERSION = re.compile(r"^(?P<name>[\w.]+) must be (?P<allowed>.+)$")
@@ -54,16 +54,18 @@ def _numeric_fields(cls: type) -> tuple[_Numeric, ...]:
     return tuple(out)
 
 
-def _is_number(value: Any, integer: bool) -> bool:
+def is_number(value: Any, integer: bool) -> bool:
     """Whether the core may read ``value`` as a number (an integer for ``integer``): not a bool,
     a string or bytes; a numpy value of an integer (or floating-point) dtype; otherwise
     anything with ``__index__`` (or ``__float__``)."""
+    kind = type(value)
+    if kind is float or kind is int:  # the common case, first
+        return kind is int or not integer
     if isinstance(value, (bool, str, bytes)):
         return False
     dtype = getattr(value, "dtype", None)
     if dtype is not None:
         return getattr(dtype, "kind", None) in (("i", "u") if integer else ("i", "u", "f"))
-    kind = type(value)
     return hasattr(kind, "__index__") or (not integer and hasattr(kind, "__float__"))
 
 
@@ -100,7 +102,7 @@ def checked(obj: Any, validate: Callable[[Any], None]) -> None:
         value = getattr(obj, field.name)
         if value is None and field.optional:
             continue
-        if not _is_number(value, field.integer):
+        if not is_number(value, field.integer):
             name, allowed = _allowed(obj, field, validate)
             kind = "an integer" if field.integer else "a number"
             raise InvalidParameter(f"invalid parameter {name} = {value!r}: not {kind}; must be {allowed}",

@@ -143,6 +143,33 @@ def test_the_progress_callback_counts_every_trial():
     assert seen[-1] == (4, 4) and [d for d, _ in seen] == sorted(d for d, _ in seen)
 
 
+def test_the_short_names_of_simulate_work_beside_the_display_names():
+    """``compare(builtin=["ppr"])``: the names of ``ppr simulate --controller`` (issue 20)."""
+    from ppr.monte_carlo.config import CONTROLLER
+
+    short = comparison.run.short_names()
+    assert sorted(short) == sorted(CONTROLLER) and sorted(short.values()) == sorted(CONTROLLERS)
+    for name, display in short.items():  # the same controller under both names
+        assert CONTROLLER[name]() == CONTROLLERS[display]()
+    small = dict(friction=["stiction_spring"], steps=[0.01], trials_per_step=1, progress=False)
+    by_short = compare(builtin=["ppr", "P (Eq. 10)"], **small)
+    assert by_short.controllers == ("PPR (Table 2)", "P (Eq. 10)")
+    by_display = compare(builtin=["PPR (Table 2)", "p"], **small)
+    assert same_bits(by_short.trials, by_display.trials)
+    with pytest.raises(ppr.InvalidParameter, match="twice"):
+        compare(builtin=["ppr", "PPR (Table 2)"], **small)
+
+
+def test_piped_the_comparison_prints_progress_lines_and_a_short_repr(capsys):
+    """Not on a terminal (capsys): lines on stderr, at least the last one (issue 20)."""
+    c = compare(builtin=["p"], friction=["lugre", "stiction_spring"], steps=[0.01], trials_per_step=1)
+    err = capsys.readouterr().err
+    assert err.splitlines()[-1].startswith("compare: 4/4 trials (100 %), "), err
+    text = repr(c)
+    assert text == str(c) and len(text.splitlines()) == 3 and len(text) < 400, text
+    assert text.startswith("Comparison: 1 controllers x 2 friction models x 2 trials")
+
+
 @pytest.mark.parametrize("kwargs, name", [
     ({"builtin": ["PPR"]}, "builtin"),
     ({"builtin": "PPR (Table 2)"}, "builtin"),
@@ -346,3 +373,28 @@ def test_a_builtin_object_passed_in_runs_in_the_core_like_the_registry_entry():
     mine, builtin = c.rows("P again", "lugre"), c.rows("P (Eq. 10)", "lugre")
     assert all(same_bits(mine[n], builtin[n]) for n in mine.dtype.names if n != "controller")
     assert c.cell("P again", "lugre").settled == c.cell("P (Eq. 10)", "lugre").settled
+
+
+def test_the_help_and_the_docstring_give_the_codes_numbers(capsys):
+    """``ppr compare --help`` computes its trial counts and types no timing; the ``compare``
+    docstring's numbers are those of the registries (issue 20: "1080 trials", "5 min 7 s",
+    "5 with the 12 cells" had gone stale)."""
+    from ppr.comparison.entries import FULL_TRIALS_PER_STEP, QUICK_TRIAL_BUDGET
+
+    cells = len(CONTROLLERS) * len(FRICTION)
+    per_step = comparison.quick_trials_per_step(cells)
+    quick = per_step * 2 * len(STEP_SIZES) * cells
+    with pytest.raises(SystemExit):
+        main(["compare", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"the quick run: {quick} trials ({per_step} per signed step with the {cells} built-in cells" in text
+    assert f"a budget of {QUICK_TRIAL_BUDGET} trials" in text
+    full = FULL_TRIALS_PER_STEP * 2 * len(STEP_SIZES)
+    assert f"The full run is {full} trials per controller and model ({full * cells} in all" in text
+    assert not re.search(r"\d+ min \d+ s|\d+ s under a load", text), text
+    doc = " ".join(comparison.run.compare.__doc__.split())
+    assert (f"({FULL_TRIALS_PER_STEP}, the full run;" in doc
+            and f"which the {cells} cells of the {len(CONTROLLERS)} built-in controllers and "
+                f"{len(FRICTION)} models get" in doc), doc
+    assert per_step == 2  # what "at least 2 per signed step, which the 32 cells ... get" says
+

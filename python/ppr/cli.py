@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import math
 import sys
+import warnings
 from typing import TYPE_CHECKING, Any, Sequence
 
 from . import presets
@@ -57,8 +58,9 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--quick", action="store_true",
                      help="reduced run for tests, about 4 s on 2 cores (the full run: about 5 s)")
     rep.add_argument("--rescore", action="store_true",
-                     help="score every preset's fidelity in this run (about 6 minutes on 2 cores) "
-                     "instead of reading the recorded scores")
+                     help="score every preset's fidelity in this run (about 95 s of CPU: under a "
+                     "minute on 2 idle cores, 4-5 minutes measured under a load of 7-11) instead "
+                     "of reading the recorded scores")
     rep.add_argument("--fidelity-points", type=int, metavar="N",
                      help="neighbours per preset when rescoring (default: 16, --quick 3; each with 8 "
                      "tables, --quick 2); implies "
@@ -235,9 +237,13 @@ def _simulate(args: argparse.Namespace) -> int:
     kinds = {type(make()): name for name, make in _FRICTION.items() if name != "none"}
     friction = "none" if plant.friction is None else kinds[type(plant.friction)]
     controller = _controller(args)
-    result = simulate(plant, controller, reference=args.step, duration=args.duration,
-                      sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper,
-                      step_tolerance=args.step_tolerance)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = simulate(plant, controller, reference=args.step, duration=args.duration,
+                          sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper,
+                          step_tolerance=args.step_tolerance)
+    for warning in caught:  # one line each (RangeWarning: the command left +-10 V)
+        print(f"ppr simulate: warning: {warning.message}", file=sys.stderr)
     m = result.step_metrics(tolerance=args.tolerance)
     rows = [
         ("controller", repr(controller)),

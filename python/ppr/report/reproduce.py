@@ -46,6 +46,12 @@ class Reproduction:
     sections: tuple[Section, ...]
     seconds: float
 
+    def __repr__(self) -> str:
+        """Two lines: the folder, the run time and how many claims hold (not the sections)."""
+        claims = [c for s in self.sections for c in s.claims]
+        return (f"Reproduction: {self.folder}, {len(self.sections)} sections in {self.seconds:.1f} s\n"
+                f"  {sum(c.holds for c in claims)} of {len(claims)} claims of the paper hold")
+
 
 def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
               plant: Plant | None = None, rescore: bool = False, fidelity_points: int | None = None,
@@ -116,6 +122,9 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
         for title, run in plan:
             with bars.section(title):
                 sections.append(run())
+        fidelity_of_run = next(s for s in sections if s.key == "fidelity")
+        preset = next((n for n in presets.names() if plant == presets.get(n)), None)
+        sections = fidelity_section.with_robust_verdicts(sections, fidelity_of_run, preset)
         seconds = time.perf_counter() - start
         header = HEADER.format(version=__version__, quick=", quick run (reduced)" if quick else "",
                                friction=type(plant.friction).__name__ if plant.friction else "no",

@@ -25,7 +25,7 @@ DEFAULT_CHUNK = 1000
 
 
 def run_chunk(spec: "MonteCarlo", start: int, stop: int, threads: int | None = None) -> dict[str, np.ndarray]:
-    """Trials ``start .. stop - 1`` of ``spec``: the columns as numpy arrays.
+    """Trials ``start`` to ``stop - 1`` of ``spec``: the columns as numpy arrays.
 
     Module-level and fed only picklable arguments, so any ``concurrent.futures.Executor``
     (a process pool, dask's ``Client.get_executor()``) can run it.

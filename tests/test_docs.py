@@ -26,6 +26,7 @@ UNDOCUMENTED = {
     "cli": "the command line: its --help and the user guide document it",
     "formatting": "internal: number and table formatting for the report and compare",
     "documents": "internal: markdown to HTML for the report and compare",
+    "numeric_fields": "internal: the type check every parameter dataclass runs in __post_init__",
 }
 
 

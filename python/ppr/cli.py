@@ -8,13 +8,15 @@ import math
 import sys
 from typing import TYPE_CHECKING, Any, Sequence
 
-from . import presets
+from . import presets, rig_commands
 from ._core import DEFAULT_STEP_TOLERANCE, __version__
 from .comparison import command as compare_command
 from .controllers import PID, PPR
 from .errors import InvalidParameter, SweepChunkFailed
 from .monte_carlo.config import CONTROLLER
 from .files import WriteError, atomic_write, check_writable, spare_path
+from .parameter_files import load_controller, load_plant
+from .plant import Plant
 from .simulation import SIGNALS, STEPPERS, SimulationResult, simulate
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -32,6 +34,8 @@ _COMPENSATORS = {name: make for name, make in CONTROLLER.items() if name not in 
 _PRESET_HELP = ("the simulated table, a name of ppr.presets: paper (Table 1 as printed, LuGre "
                 "friction; the default) or a friction family calibrated to the claims C1-C7: "
                 + ", ".join(presets.names()[1:]))
+_PLANT_HELP = ("the simulated table from a plant file (TOML, units stated: ppr identify, "
+               "ppr.Plant.save) instead of a preset")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -52,8 +56,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--out", default="ppr-report", metavar="DIR",
                      help="output folder (default: ppr-report): new, empty, or written by ppr before; a folder holding other files is refused before the run and left untouched")
-    rep.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
-                     help=_PRESET_HELP)
+    rep.add_argument("--preset", choices=presets.names(), metavar="NAME", help=_PRESET_HELP)
+    rep.add_argument("--plant", metavar="FILE.toml", help=_PLANT_HELP)
     rep.add_argument("--quick", action="store_true",
                      help="reduced run for tests, about 4 s on 2 cores (the full run: about 5 s)")
     rep.add_argument("--rescore", action="store_true",
@@ -69,7 +73,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Simulate one step of the paper's table (a preset of ppr.presets; default: "
         "Table 1 as printed with LuGre friction) and print its step metrics.",
     )
-    sim.add_argument("--controller", choices=["ppr", "pid", "p", *_COMPENSATORS], default="ppr",
+    sim.add_argument("--controller", choices=["ppr", "pid", "p", *_COMPENSATORS],
                      help="ppr: Table 2; pid: the paper's best PID (1, 10, 0.003) unless "
                      "--kp/--ki/--kd are given; p: P control, Eq. 10; or a compensator with its "
                      "tuned defaults (ppr.VariablePPR, ppr.ImpulsiveControl, ppr.AntiHuntPID, "
@@ -77,8 +81,11 @@ def _parser() -> argparse.ArgumentParser:
                      "it has (default: ppr)")
     sim.add_argument("--step", type=float, default=0.1, metavar="MM",
                      help="reference step from rest at 0, mm (default: 0.1)")
-    sim.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
-                     help=_PRESET_HELP)
+    sim.add_argument("--controller-file", metavar="FILE.toml",
+                     help="run the controller of this file (TOML, units stated: ppr design, "
+                     "PPR.save) instead of --controller")
+    sim.add_argument("--preset", choices=presets.names(), metavar="NAME", help=_PRESET_HELP)
+    sim.add_argument("--plant", metavar="FILE.toml", help=_PLANT_HELP)
     sim.add_argument("--friction", choices=sorted(_FRICTION),
                      help="replace the preset's friction by this model's paper() preset, with "
                      "Table 1's levels (default: the preset's own; paper: lugre)")
@@ -149,6 +156,7 @@ def _parser() -> argparse.ArgumentParser:
     swp.add_argument("--chunk-size", type=int, metavar="N",
                      help="trials per chunk (default: 1000; does not change the results)")
     compare_command.add_parser(sub)
+    rig_commands.add_parsers(sub)
     cal = sub.add_parser(
         "calibrate",
         help="calibrate a friction family to the paper's seven claims (needs scipy)",
@@ -182,7 +190,29 @@ def _families() -> list[str]:
     return sorted(FAMILIES)
 
 
+def _plant(args: argparse.Namespace) -> tuple[Plant, str]:
+    """The plant of ``--preset`` or ``--plant`` (not both) and how to name it."""
+    if args.plant is not None:
+        if args.preset is not None:
+            raise InvalidParameter(f"invalid parameter --preset = {args.preset}: not with --plant "
+                                   f"{args.plant}; give one", "--preset", args.preset, "absent with --plant")
+        return load_plant(args.plant), args.plant
+    name = presets.PAPER if args.preset is None else args.preset
+    return presets.get(name), name
+
+
 def _controller(args: argparse.Namespace) -> Any:
+    if args.controller_file is not None:
+        given = [f"--{o.replace('_', '-')}" for o in ("controller", "kp", "ki", "kd", "ramp_reset")
+                 if getattr(args, o) is not None]
+        if given:
+            raise InvalidParameter(f"invalid parameter {given[0]}: not with --controller-file "
+                                   f"{args.controller_file} (the file sets the controller)",
+                                   given[0], str(getattr(args, given[0][2:].replace("-", "_"))),
+                                   "absent with --controller-file")
+        return load_controller(args.controller_file)
+    if args.controller is None:
+        args.controller = "ppr"
     if args.controller in _COMPENSATORS:
         c = _COMPENSATORS[args.controller]()
         fields = {f.name for f in dataclasses.fields(c)}
@@ -229,7 +259,7 @@ def _check_output(parser: argparse.ArgumentParser, option: str, path: str | None
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    plant = presets.get(args.preset)
+    plant, plant_name = _plant(args)
     if args.friction is not None:
         plant = dataclasses.replace(plant, friction=_FRICTION[args.friction]())
     kinds = {type(make()): name for name, make in _FRICTION.items() if name != "none"}
@@ -241,7 +271,7 @@ def _simulate(args: argparse.Namespace) -> int:
     m = result.step_metrics(tolerance=args.tolerance)
     rows = [
         ("controller", repr(controller)),
-        ("preset", args.preset),
+        ("plant file" if args.plant else "preset", plant_name),
         ("friction", friction),
         ("step [mm]", f"{args.step:g}"),
         (f"settling time to +-{args.tolerance * 1e3:g} um [s]", _format(m.settling_time)),
@@ -250,7 +280,7 @@ def _simulate(args: argparse.Namespace) -> int:
         ("final error [um]", _format(m.final_error, 1e3, 2)),
         ("rise time 10-90 % [s]", _format(m.rise_time)),
     ]
-    if args.controller in ("ppr", "variable_ppr"):
+    if getattr(controller, "_kind", None) in ("ppr", "variable_ppr"):
         rows += [
             ("samples in regions 0/I/II/III", "/".join(str(n) for n in m.region_samples)),
             ("pulses", str(m.pulse_count)),
@@ -264,7 +294,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
         matplotlib.use("Agg")
         fig = result.plot()
-        fig.suptitle(f"{args.controller.upper()} step of {args.step:g} mm, {args.preset}, {friction} friction")
+        fig.suptitle(f"{type(controller).__name__} step of {args.step:g} mm, {plant_name}, {friction} friction")
         atomic_write(args.plot, lambda f: fig.savefig(f, format="png", dpi=110))
         print(f"{'plot':<{width}}  {args.plot}")
     if args.csv:
@@ -299,7 +329,7 @@ def _reproduce(args: argparse.Namespace) -> int:
         print(f"ppr reproduce: error: --out {exc}", file=sys.stderr)
         return 2
     try:
-        result = reproduce(args.out, quick=args.quick, plant=presets.get(args.preset),
+        result = reproduce(args.out, quick=args.quick, plant=_plant(args)[0],
                            rescore=args.rescore, fidelity_points=args.fidelity_points)
     except WriteError:
         raise
@@ -430,6 +460,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _sweep(args)
         if args.command == "compare":
             return _compare(args)
+        if args.command == "identify":
+            return rig_commands.run_identify(args)
+        if args.command == "design":
+            return rig_commands.run_design(args)
         if args.command == "calibrate":
             from .fidelity.command import run
 

@@ -26,7 +26,7 @@ from ._core import (
 from .errors import InvalidParameter
 
 __all__ = ["PID", "PPR", "OpenLoop", "Controller", "ControllerStepper", "StepController",
-           "ControllerFunction", "AnyController", "is_builtin", "python_controller"]
+           "ControllerFunction", "AnyController", "is_builtin", "python_controller", "save", "load"]
 
 ControllerStepper = _ControllerStepper
 
@@ -43,6 +43,48 @@ class _Steppable:
             V) and ``reset()``.
         """
         return _ControllerStepper(self, sample_rate)
+
+    def save(self, path: str) -> None:
+        """Write the controller's parameters to the TOML file ``path``, each with its unit
+        (whole or not at all; :mod:`ppr.parameter_files`)."""
+        from .parameter_files import save_controller
+
+        save_controller(self, path)
+
+    @classmethod
+    def load(cls, path: str) -> Any:
+        """The controller of this class in the TOML file ``path`` (:meth:`save`, ``ppr
+        design``); :func:`load` reads any.
+
+        Raises
+        ------
+        InvalidParameter
+            A file of another controller, an unknown or missing key, a wrong unit or a value
+            out of range, naming the key and the file.
+        """
+        from .parameter_files import load_controller
+
+        return load_controller(path, cls)
+
+
+def save(controller: Any, path: str) -> None:
+    """Write a built-in controller to the TOML file ``path`` (as its ``save``)."""
+    from .parameter_files import save_controller
+
+    save_controller(controller, path)
+
+
+def load(path: str) -> Any:
+    """The built-in controller of any class in the TOML file ``path``.
+
+    Raises
+    ------
+    InvalidParameter
+        As :meth:`PPR.load`.
+    """
+    from .parameter_files import load_controller
+
+    return load_controller(path)
 
 
 @dataclass(frozen=True)

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar, Union
 
 from ._core import validate_plant as _validate_plant, validate_sensor as _validate_sensor
 from .friction import FrictionModel, LuGre
+
+if TYPE_CHECKING:  # pragma: no cover
+    import os
 
 __all__ = ["Plant", "Sensor"]
 
@@ -129,6 +132,28 @@ class Plant:
             sensor=Sensor.paper(),
             voltage_limit=None,
         )
+
+    def save(self, path: Union[str, "os.PathLike[str]"]) -> None:
+        """Write the plant to the TOML file ``path``, every value with its unit (whole or not
+        at all; :mod:`ppr.parameter_files`). :meth:`load` gives back the same bits."""
+        from .parameter_files import save_plant
+
+        save_plant(self, path)
+
+    @classmethod
+    def load(cls, path: Union[str, "os.PathLike[str]"]) -> "Plant":
+        """The plant in the TOML file ``path`` (written by :meth:`save`, ``ppr identify`` or by
+        hand; :mod:`ppr.parameter_files`).
+
+        Raises
+        ------
+        InvalidParameter
+            An unknown or missing key, a wrong type or unit, or a value out of range, naming
+            the key (e.g. ``plant.friction.static_forward``) and the file.
+        """
+        from .parameter_files import load_plant
+
+        return load_plant(path)
 
     @classmethod
     def table1(cls) -> "Plant":

@@ -56,6 +56,10 @@ def add_parser(subcommands: Any) -> argparse.ArgumentParser:
                      f"{FULL_TRIALS_PER_STEP}; --quick: {QUICK}); for smaller or "
                      "larger runs")
     cmp.add_argument("--seed", type=int, default=0, help="seed of the trials (default: 0)")
+    cmp.add_argument("--plant", metavar="FILE.toml",
+                     help="compare on the plant of this file (TOML, units stated: ppr identify, "
+                     "ppr.Plant.save) instead of Table 1's: its own friction model is the one model, "
+                     "its levels and stiffness drawn within +-10 %%")
     cmp.add_argument("--threads", type=int, metavar="N",
                      help="threads of the Rust engine (default: all cores; the results do not "
                      "depend on it)")
@@ -79,10 +83,17 @@ def run(args: argparse.Namespace) -> int:
         check_writable(args.out, folder=True)
     except WriteError as exc:
         return fail(f"--out {exc}")
+    plant = None
+    if args.plant is not None:
+        from ..parameter_files import load_plant
+
+        plant = load_plant(args.plant)  # InvalidParameter: exit 2, named by ppr.cli
     per_step = args.trials_per_step
     if per_step is None:
-        per_step = QUICK if args.quick else None
-    options = {} if per_step is None else {"trials_per_step": per_step}
+        per_step = (QUICK if plant is None else quick_trials_per_step(len(CONTROLLERS))) if args.quick else None
+    options: dict[str, Any] = {} if per_step is None else {"trials_per_step": per_step}
+    if plant is not None:
+        options["plant"] = plant
     try:
         result = compare(seed=args.seed, threads=args.threads, **options)
         print(f"{result.counts}; trials run in {result.seconds:.1f} s")

@@ -11,6 +11,7 @@ import numpy as np
 from ..formatting import fmt, markdown_table
 from ..monte_carlo import SweepResult
 from ..monte_carlo.result import csv_text
+from ..plant import Plant
 from .cells import Cell, summarize_cell
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -48,6 +49,9 @@ class Settings:
         Settling band, mm.
     seed : int
         Seed of every cell's sweep.
+    plant : Plant or None
+        The plant given to :func:`ppr.compare` (its own friction model the one model);
+        None: Table 1's plant with each model's preset.
     """
 
     steps: tuple[float, ...]
@@ -57,6 +61,7 @@ class Settings:
     settled_within: float
     tolerance: float
     seed: int
+    plant: Plant | None = None
 
     @property
     def trials_per_cell(self) -> int:
@@ -210,7 +215,8 @@ class Comparison:
         return {"settings": {"steps_mm": list(s.steps), "trials_per_step": s.trials_per_step,
                              "trials_per_cell": s.trials_per_cell, "variation": s.variation,
                              "duration_s": s.duration, "settled_within_s": s.settled_within,
-                             "tolerance_mm": s.tolerance, "seed": s.seed},
+                             "tolerance_mm": s.tolerance, "seed": s.seed,
+                             "plant": "Table 1 with each model's preset" if s.plant is None else repr(s.plant)},
                 "controllers": list(self.controllers), "friction": list(self.friction),
                 "trials": len(self.trials), "seconds": self.seconds,
                 "cells": [c.to_json() for c in self.cells]}

@@ -18,7 +18,7 @@ from ..progress import make_progress
 from .entries import CONTROLLERS, FRICTION, FULL_TRIALS_PER_STEP, STEP_SIZES, VARIED_FIELDS
 from .result import Comparison, Settings
 
-__all__ = ["compare", "sweep_of"]
+__all__ = ["compare", "sweep_of", "friction_name"]
 
 
 def _names(name: str, given: Sequence[str] | None, allowed: Sequence[str], empty_ok: bool) -> tuple[str, ...]:
@@ -82,20 +82,32 @@ def _steps(steps: Sequence[float]) -> tuple[float, ...]:
     return out
 
 
+def friction_name(plant: Plant) -> str:
+    """The name of ``plant``'s friction model (:data:`ppr.presets.FRICTION_MODELS`)."""
+    return "none" if plant.friction is None else plant.friction._kind
+
+
 def sweep_of(settings: Settings, controller: AnyController, friction: str) -> MonteCarlo:
     """The :class:`ppr.MonteCarlo` of one cell: ``controller`` on the friction model named
-    ``friction``, every step in both directions (a grid, walked first) and each field of
-    :data:`~ppr.comparison.entries.VARIED_FIELDS` drawn within +-``variation``."""
-    model = presets.FRICTION_MODELS[friction]()
-    plant = dataclasses.replace(Plant.paper(), friction=model)
+    ``friction`` (Table 1's plant with its preset; the plant of ``settings`` where it has one),
+    every step in both directions (a grid, walked first) and each field of
+    :data:`~ppr.comparison.entries.VARIED_FIELDS` the model has drawn within +-``variation``."""
+    if settings.plant is not None:
+        plant = settings.plant
+    else:
+        plant = dataclasses.replace(Plant.paper(), friction=presets.FRICTION_MODELS[friction]())
+    model = plant.friction
     signed = [s for size in settings.steps for s in (size, -size)]
     vary: dict[str, Any] = {"reference": Grid(signed)}
     v = settings.variation
     for name in VARIED_FIELDS:
+        if model is None or not hasattr(model, name):
+            continue
         base = getattr(model, name)
         vary[f"plant.friction.{name}"] = Uniform(base * (1 - v), base * (1 + v))
     return MonteCarlo(plant=plant, controller=controller, vary=vary, duration=settings.duration,
-                      seed=settings.seed, tolerance=settings.tolerance, stepper=FRICTION[friction])
+                      seed=settings.seed, tolerance=settings.tolerance,
+                      stepper=FRICTION.get(friction, "auto"))
 
 
 def compare(controllers: Mapping[str, AnyController] | None = None, *,
@@ -103,7 +115,7 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
             steps: Sequence[float] = STEP_SIZES, trials_per_step: int = FULL_TRIALS_PER_STEP,
             variation: float = 0.10, duration: float = 2.5, settled_within: float = 2.0,
             tolerance: float = 1e-3, seed: int = 0, threads: int | None = None,
-            progress: Any = None) -> Comparison:
+            progress: Any = None, plant: Plant | None = None) -> Comparison:
     """Compare controllers on every friction model: which controller for which table.
 
     Each cell (a controller on a friction model) is a Monte Carlo through the sweeps engine
@@ -154,6 +166,11 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
     progress : None, bool or callable
         One bar over all trials (:func:`ppr.progress.make_progress`): None, a bar on stderr
         when it is a terminal; True / False; or ``f(done, total)``.
+    plant : Plant, optional
+        Your plant (e.g. ``ppr.Plant.load("plant.toml")`` from ``ppr identify``) instead of
+        Table 1's: its own friction model is then the one model (named by its kind, e.g.
+        ``"lugre"``; ``friction`` must not be given), every friction level and stiffness it
+        has drawn within +-``variation`` of the plant's own values.
 
     Returns
     -------
@@ -172,7 +189,17 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
     """
     builtin = _names("builtin", builtin, tuple(CONTROLLERS), empty_ok=True)
     mine = _user_controllers(controllers, builtin)
-    models = _names("friction", friction, tuple(FRICTION), empty_ok=False)
+    if plant is not None:
+        if not isinstance(plant, Plant):
+            raise InvalidParameter(f"invalid parameter plant = {plant!r}: must be a ppr.Plant", "plant",
+                                   repr(plant), "a ppr.Plant or None")
+        if friction is not None:
+            raise InvalidParameter(f"invalid parameter friction = {friction!r}: must not be given with "
+                                   "plant= (the plant's own friction model is the one compared)",
+                                   "friction", repr(friction), "None when plant is given")
+        models: tuple[str, ...] = (friction_name(plant),)
+    else:
+        models = _names("friction", friction, tuple(FRICTION), empty_ok=False)
     duration = _number("duration", duration, "a finite number > 0 (s)", lambda v: v > 0)
     settings = Settings(
         steps=_steps(steps), trials_per_step=_count("trials_per_step", trials_per_step, 1),
@@ -181,7 +208,7 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         settled_within=_number("settled_within", settled_within, f"a number in (0, duration = {duration:g}] (s)",
                                lambda v: 0 < v <= duration),
         tolerance=_number("tolerance", tolerance, "a finite number > 0 (mm)", lambda v: v > 0),
-        seed=seed)
+        seed=seed, plant=plant)
     if threads is not None:
         threads = _count("threads", threads, 1)
     entries = {**{n: CONTROLLERS[n]() for n in builtin}, **mine}

@@ -34,12 +34,19 @@ def _value(v: Any) -> str:
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
-def model_parameters(friction: str, variation: float) -> list[tuple[str, str]]:
-    """``(field [unit], value)`` of a friction model's preset as the comparison uses it; the
-    varied fields carry their range."""
-    model = presets.FRICTION_MODELS[friction]()
+def _model(c: Comparison, friction: str) -> Any:
+    """The friction model the comparison ran as ``friction``: the given plant's, else the
+    preset."""
+    plant = c.settings.plant
+    return plant.friction if plant is not None else presets.FRICTION_MODELS[friction]()
+
+
+def model_parameters(friction: str, variation: float, model: Any = None) -> list[tuple[str, str]]:
+    """``(field [unit], value)`` of a friction model's preset (or of ``model``) as the
+    comparison uses it; the varied fields carry their range."""
+    model = presets.FRICTION_MODELS[friction]() if model is None else model
     out = []
-    for f in dataclasses.fields(model):
+    for f in dataclasses.fields(model) if model is not None else ():
         v = getattr(model, f.name)
         if v is None:
             continue
@@ -56,17 +63,20 @@ def markdown(c: Comparison) -> str:
     """The comparison as a markdown page (tables, settings, figures)."""
     s = c.settings
     sizes = ", ".join(f"{x * 1e3:.3g}" for x in s.steps)
-    models = [(m, type(presets.FRICTION_MODELS[m]()).__name__, FRICTION[m],
-               "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation)))
+    models = [(m, type(_model(c, m)).__name__, FRICTION.get(m, "auto"),
+               "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation, _model(c, m))))
               for m in c.friction]
+    table = ("Table 1's motor, amplifier, ball screw and 1 um sensor (`ppr.Plant.paper()`), sampled at "
+             "250 Hz, with each friction model's `paper()` preset (Table 1's levels)." if s.plant is None else
+             "The given plant (`ppr.compare(plant=...)`, `ppr compare --plant FILE`), sampled at 250 Hz, "
+             f"with its own friction model: `{s.plant!r}`.")
     return "\n".join([
         "# ppr compare: which controller for which table", "",
         f"ppr {__version__}. {c.counts}; seed {s.seed}; trials run in {c.seconds:.1f} s.", "",
-        "Table 1's motor, amplifier, ball screw and 1 um sensor (`ppr.Plant.paper()`), sampled at "
-        "250 Hz, with each friction model's `paper()` preset (Table 1's levels). Steps from rest of "
+        f"{table} Steps from rest of "
         f"{sizes} um, each in both directions, {s.trials_per_step} trials per step and cell; in every "
         f"trial the static and Coulomb levels and the stiffness, forward and backward, are drawn "
-        f"uniformly within +-{s.variation:.0%} of the preset, independently. Trial i draws the same "
+        f"uniformly within +-{s.variation:.0%} of the preset's (the given plant's) value, independently. Trial i draws the same "
         "step and the same relative friction values in every cell, so all controllers meet the same "
         "tables.", "",
         f"A trial *settles* when the true position stays within +-{s.tolerance * 1e3:g} um of the "
@@ -106,9 +116,10 @@ def write(c: Comparison, out: str | os.PathLike) -> Path:
         atomic_write(staging / "compare.html", to_html(md, staging, "ppr compare").encode())
         atomic_write(staging / "trials.csv", c.csv().encode())
         summary = {"ppr_version": __version__, **c.to_json(),
-                   "friction_models": {m: {"class": type(presets.FRICTION_MODELS[m]()).__name__,
-                                           "stepper": FRICTION[m],
-                                           "parameters": dict(model_parameters(m, c.settings.variation))}
+                   "friction_models": {m: {"class": type(_model(c, m)).__name__,
+                                           "stepper": FRICTION.get(m, "auto"),
+                                           "parameters": dict(model_parameters(m, c.settings.variation,
+                                                                               _model(c, m)))}
                                        for m in c.friction}}
         atomic_write(staging / "summary.json", json.dumps(json_safe(summary), indent=2).encode())
     return target

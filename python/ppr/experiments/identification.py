@@ -18,16 +18,19 @@ from typing import Any
 import numpy as np
 
 from .. import design, identify
-from ..controllers import PID, OpenLoop
 from ..plant import Plant
-from ..simulation import SimulationResult, simulate
+from ..simulation import SimulationResult
 from ..formatting import fmt, markdown_table
 from .common import parallel_map
 
-STEP_LEVELS = (0.15, 0.6, 0.3, 1.0, 0.2, 0.8)  # V
-STEP_HOLD, STEP_RATE = 0.25, 2000.0  # s, Hz
-RAMP_SLOPE, RAMP_RATE = 5e-3, 1000.0  # V/s, Hz
-PRESLIDING_SPEED, PRESLIDING_KP, PRESLIDING_RATE = 2e-3, 3.0, 250.0  # mm/s, V/mm, Hz
+# the protocol of the six experiments (what a rig logs) lives with the identification; its
+# constants are also read from here (ppr.fidelity)
+from ..identify.protocol import (PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED, RAMP_RATE,  # noqa: F401
+                                 RAMP_SLOPE, STEP_HOLD, STEP_LEVELS, STEP_RATE, run_experiment)
+
+__all__ = ["PRESLIDING_KP", "PRESLIDING_RATE", "PRESLIDING_SPEED", "RAMP_RATE", "RAMP_SLOPE",
+           "STEP_HOLD", "STEP_LEVELS", "STEP_RATE", "first_peak", "logs", "IdentificationStudy",
+           "identification_study", "elastoplastic"]
 #: Breakaway: the friction, once above ARMED T_s, falls DROP T_s below its running maximum.
 ARMED, DROP = 0.5, 0.2
 
@@ -43,30 +46,17 @@ def first_peak(torque: np.ndarray, static: float) -> int:
     return int(np.argmax(torque[:end]))
 
 
+#: The keys of :func:`logs` -> the experiment (:data:`ppr.identify.LOG_NAMES`).
+_EXPERIMENTS = {"steps_forward": "step_forward", "steps_backward": "step_backward",
+                "ramp_forward": "breakaway_forward", "ramp_backward": "breakaway_backward",
+                "presliding_forward": "presliding_forward", "presliding_backward": "presliding_backward"}
+
+
 def logs(plant: Plant) -> dict[str, SimulationResult]:
-    """The six logs (steps, breakaway ramp, presliding ramp; forward and backward)."""
-    per_volt = plant.amplifier_gain * plant.torque_constant / plant.resistance
-    levels = plant.friction and (plant.friction.static_forward, plant.friction.static_backward)
-    ramp_end = {1: 1.15 * levels[0] / per_volt, -1: 1.15 * levels[1] / per_volt} if levels else {1: 0.1, -1: 0.1}
-
-    def run(job: tuple[str, int]) -> SimulationResult:
-        kind, d = job
-        if kind == "steps":
-            n = int(round(STEP_HOLD * STEP_RATE))
-            u = np.concatenate([np.full(n, d * v) for v in STEP_LEVELS])
-            return simulate(plant, OpenLoop(u), reference=0.0, duration=len(u) / STEP_RATE,
-                            sample_rate=STEP_RATE, seed=1)
-        if kind == "ramp":
-            duration = ramp_end[d] / RAMP_SLOPE
-            t = np.arange(int(duration * RAMP_RATE) + 1) / RAMP_RATE
-            return simulate(plant, OpenLoop(d * RAMP_SLOPE * t), reference=0.0, duration=duration,
-                            sample_rate=RAMP_RATE, seed=2)
-        return simulate(plant, PID(kp=PRESLIDING_KP), reference=lambda t: d * PRESLIDING_SPEED * t,
-                        duration=10.0 if d > 0 else 12.0, sample_rate=PRESLIDING_RATE, seed=3)
-
-    jobs = [(k, d) for k in ("steps", "ramp", "presliding") for d in (1, -1)]
-    runs = parallel_map(run, jobs)
-    return {f"{k}_{'forward' if d > 0 else 'backward'}": r for (k, d), r in zip(jobs, runs)}
+    """The six logs (steps, breakaway ramp, presliding ramp; forward and backward), run by
+    :func:`ppr.identify.run_experiment` in parallel."""
+    runs = parallel_map(lambda name: run_experiment(plant, name), list(_EXPERIMENTS.values()))
+    return dict(zip(_EXPERIMENTS, runs))
 
 
 @dataclass(frozen=True)

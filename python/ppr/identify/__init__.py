@@ -16,7 +16,13 @@ The three experiments, one log per direction each:
 * :func:`presliding`: a slow position ramp under P control (Fig. 12: ``K_p = 3`` V/mm,
   2 um/s), Eq. (24): ``K_s``.
 
-:func:`table1` runs all six and returns an :class:`Identification`. Bad data raise
+:func:`table1` runs all six and returns an :class:`Identification`;
+:meth:`Identification.plant` makes it a :class:`ppr.Plant` (what was not identified taken
+from a friction model's preset and listed by :meth:`Identification.assumed`). The logs a
+rig records, their protocol and their CSV files: :mod:`ppr.identify.protocol`
+(:func:`write_logs`, :func:`read_logs`, :func:`from_folder`, :meth:`Log.from_csv`). Where
+the procedure reads a friction model's values off (LuGre's ``T_s``):
+:func:`procedure_bias`. Bad data raise
 :class:`ppr.InvalidParameter` naming the argument, its value and what is required.
 
 Where the method departs from the paper's letter, and why:
@@ -47,6 +53,8 @@ from .step_response import Method, StepResponseFit, step_response
 from .breakaway import BreakawayFit, breakaway
 from .presliding import PreslidingFit, presliding
 from .table import Identification, table1
+from .protocol import LOG_NAMES, from_folder, read_logs, run_experiment, write_logs
+from .bias import procedure_bias, bias_warnings
 
 __all__ = [
     "MotorConstants",
@@ -60,4 +68,11 @@ __all__ = [
     "breakaway",
     "presliding",
     "table1",
+    "LOG_NAMES",
+    "run_experiment",
+    "write_logs",
+    "read_logs",
+    "from_folder",
+    "procedure_bias",
+    "bias_warnings",
 ]

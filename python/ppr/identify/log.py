@@ -3,13 +3,23 @@ sensor quantum and noise, trailing speed, motion threshold, direction."""
 
 from __future__ import annotations
 
+import csv
+import io
 import math
+import os
 from dataclasses import dataclass
-from typing import Literal, Sequence
+from typing import Literal, Sequence, Union
 
 import numpy as np
 
+from ..files import atomic_write
 from ._common import _invalid
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+#: The columns of a log file, with their units: what :meth:`Log.to_csv` writes and
+#: :meth:`Log.from_csv` reads.
+CSV_COLUMNS = ("time [s]", "voltage [V]", "position [mm]")
 
 
 @dataclass(frozen=True, eq=False)
@@ -32,6 +42,62 @@ class Log:
             voltage=np.asarray(getattr(result, "control")),
             position=np.asarray(getattr(result, signal)),
         )
+
+    def to_csv(self, path: PathLike) -> None:
+        """Write the log to the CSV file ``path`` (whole or not at all): the header
+        ``time [s],voltage [V],position [mm]``, then one row per sample, each number written
+        so that :meth:`from_csv` reads back the same bits."""
+        columns = [np.asarray(a, dtype=float) for a in (self.time, self.voltage, self.position)]
+        n = len(columns[0])
+        for name, a in zip(("voltage", "position"), columns[1:]):
+            if a.ndim != 1 or len(a) != n:
+                raise _invalid(name, f"an array of shape {a.shape}", f"1-d, of the length of time ({n})")
+        buffer = io.StringIO()
+        buffer.write(",".join(CSV_COLUMNS) + "\n")
+        for t, u, y in zip(*(a.tolist() for a in columns)):
+            buffer.write(f"{t!r},{u!r},{y!r}\n")
+        atomic_write(path, buffer.getvalue().encode())
+
+    @classmethod
+    def from_csv(cls, path: PathLike) -> "Log":
+        """A log from the CSV file ``path``: the header ``time [s],voltage [V],position [mm]``
+        (these three columns, in this order, these units), then one row of numbers per sample.
+
+        Raises
+        ------
+        InvalidParameter
+            The file cannot be read, a column is missing, named or ordered otherwise or in
+            another unit (e.g. ``position [um]``: the error names the column and the unit
+            ppr reads), or a row is not three numbers (naming the line).
+        """
+        where = os.fspath(path)
+        try:
+            with open(path, newline="", encoding="utf-8") as f:
+                rows = list(csv.reader(f))
+        except (OSError, UnicodeDecodeError) as exc:
+            raise _invalid("path", repr(where), f"a readable CSV log ({getattr(exc, 'strerror', None) or exc})") from None
+        if not rows:
+            raise _invalid("path", repr(where), f"a CSV log with the header {','.join(CSV_COLUMNS)}", "empty file")
+        header = [c.strip() for c in rows[0]]
+        for k, expected in enumerate(CSV_COLUMNS):
+            name = expected.split(" ")[0]
+            got = header[k] if k < len(header) else "missing"
+            if got != expected:
+                raise _invalid(name, f"column {k + 1} {got!r}", repr(expected),
+                               f"in {where}: the header must be {','.join(CSV_COLUMNS)}, values in these units")
+        if len(header) > len(CSV_COLUMNS):
+            raise _invalid("columns", f"a column 4 {header[3]!r}", "absent",
+                           f"in {where}: the header must be {','.join(CSV_COLUMNS)}")
+        values = np.empty((len(rows) - 1, 3))
+        for line, row in enumerate(rows[1:], start=2):
+            try:
+                if len(row) != 3:
+                    raise ValueError
+                values[line - 2] = [float(v) for v in row]
+            except ValueError:
+                raise _invalid("row", f"{','.join(row)!r} at line {line} of {where}",
+                               "three numbers: time, voltage, position") from None
+        return cls(time=values[:, 0], voltage=values[:, 1], position=values[:, 2])
 
 
 def _log(name: str, log: Log | Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -85,6 +151,41 @@ def _arrays(
         raise _invalid("time", f"sample intervals from {dt_all.min():.6g} to {dt_all.max():.6g} s",
                        "uniformly sampled (intervals within 1 % of their median)")
     return t, u, y, dt
+
+
+#: A log whose position moves faster than this many times the motor's no-load speed at the
+#: log's largest voltage is not in mm (on the paper's logs the ratio is at most 0.9).
+UNIT_SPEED_RATIO = 3.0
+
+
+def _check_position_units(time: object, voltage: object, position: object, motor: object) -> None:
+    """Refuse a position log whose speed is impossible for the logged voltage: positions in um
+    (or another unit) where mm are expected. The bound is the motor's no-load speed at the
+    table, ``G_r K_A max|u| / K_B`` (no friction, no damping, no load), over 20 ms windows.
+    Nothing is checked where the arrays are not plain numbers (the fits say what is wrong)."""
+    try:
+        t, u, y = (np.asarray(a, dtype=float) for a in (time, voltage, position))
+    except (TypeError, ValueError):
+        return
+    if t.ndim != 1 or u.shape != t.shape or y.shape != t.shape or len(t) < 4:
+        return
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
+        return
+    dt = float(np.median(np.diff(t)))
+    back_emf = getattr(motor, "back_emf_constant", 0.0)
+    if not dt > 0 or not back_emf > 0:
+        return
+    bound = motor.screw_ratio * motor.amplifier_gain * float(np.max(np.abs(u))) / back_emf  # type: ignore[attr-defined]
+    n = min(max(int(round(0.02 / dt)), 1), len(t) - 1)
+    speed = float(np.max(np.abs(y[n:] - y[:-n]) / (t[n:] - t[:-n])))
+    if speed <= UNIT_SPEED_RATIO * bound:
+        return
+    ratio = speed / bound if bound > 0 else math.inf
+    likely = ("um (divide by 1000)" if 300 <= ratio <= 3000 else
+              "nm (divide by 1e6)" if 3e5 <= ratio <= 3e6 else "not mm")
+    raise _invalid("position", f"a speed of {speed:.4g} mm/s",
+                   f"at most the motor's no-load {bound:.4g} mm/s at the log's largest voltage",
+                   f"{ratio:.3g} times faster: the positions look like {likely}; ppr reads mm")
 
 
 def _resolution(y: np.ndarray) -> float:

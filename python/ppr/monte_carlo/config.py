@@ -3,7 +3,9 @@
 ::
 
     [base]
-    plant = "paper"             # a preset of ppr.presets: paper (Table 1, LuGre) or a calibrated family
+    plant = "paper"             # a preset of ppr.presets: paper (Table 1, LuGre) or a calibrated family,
+                                # or a plant file "path/to/plant.toml" (ppr identify, ppr.Plant.save;
+                                # a relative path is relative to this config file)
     friction = "lugre"          # optional, replaces the preset's friction by its paper() model:
                                 # lugre | elastoplastic | coulomb | stiction_spring | gms | none
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
@@ -37,6 +39,7 @@
 from __future__ import annotations
 
 import dataclasses
+import os
 import tomllib
 from dataclasses import dataclass
 from typing import Any
@@ -46,6 +49,7 @@ from ..pulse_compensators import ImpulsiveControl, VariablePPR
 from ..errors import InvalidParameter
 from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .. import presets
+from ..parameter_files import load_plant
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
 
@@ -133,8 +137,24 @@ def distribution(key: str, table: Any) -> Any:
     return dist
 
 
-def parse_config(doc: dict[str, Any]) -> SweepConfig:
-    """A :class:`SweepConfig` from a parsed TOML document."""
+def _base_plant(preset: Any, base_dir: str | None) -> Any:
+    """The plant of ``base.plant``: a preset name, or a plant file (``.toml``) relative to
+    ``base_dir`` (the config file's folder; None: the working folder)."""
+    if isinstance(preset, str) and preset.lower().endswith(".toml"):
+        path = preset if os.path.isabs(preset) or base_dir is None else os.path.join(base_dir, preset)
+        try:
+            return load_plant(path)
+        except InvalidParameter as exc:
+            raise ConfigError("base.plant", str(exc)) from exc
+    if preset not in presets.names():
+        raise ConfigError("base.plant", f"must be a preset name ({', '.join(presets.names())}) or a plant "
+                          f"file (.toml), got {preset!r}")
+    return presets.get(preset)
+
+
+def parse_config(doc: dict[str, Any], base_dir: str | None = None) -> SweepConfig:
+    """A :class:`SweepConfig` from a parsed TOML document; a plant file named in it is read
+    relative to ``base_dir`` (:func:`load_config`: the config file's folder)."""
     unknown = sorted(set(doc) - {"base", "vary", "criteria"})
     if unknown:
         raise ConfigError(unknown[0], "unknown section (allowed: base, vary, criteria)")
@@ -144,10 +164,7 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
     unknown = sorted(set(base) - _BASE_KEYS)
     if unknown:
         raise ConfigError(f"base.{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(_BASE_KEYS))})")
-    preset = base.get("plant", presets.PAPER)
-    if preset not in presets.names():
-        raise ConfigError("base.plant", f"must be a preset name ({', '.join(presets.names())}), "
-                          f"got {preset!r}")
+    plant = _base_plant(base.get("plant", presets.PAPER), base_dir)
     friction = base.get("friction")
     if friction is not None and friction not in FRICTION:
         raise ConfigError("base.friction", f"must be one of {', '.join(FRICTION)}, got {friction!r}")
@@ -167,7 +184,6 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
         controller = dataclasses.replace(controller, **gains)
     except InvalidParameter as exc:
         raise ConfigError(f"base.gains.{exc.name or ''}".rstrip("."), str(exc)) from exc
-    plant = presets.get(preset)
     if friction is not None:
         plant = dataclasses.replace(plant, friction=FRICTION[friction]())
     kwargs: dict[str, Any] = {}
@@ -218,4 +234,4 @@ def load_config(path: str) -> SweepConfig:
         raise ConfigError(path, f"cannot read: {exc.strerror or exc}") from exc
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(path, f"not valid TOML: {exc}") from exc
-    return parse_config(doc)
+    return parse_config(doc, os.path.dirname(os.path.abspath(path)))

@@ -122,7 +122,8 @@ def _parser() -> argparse.ArgumentParser:
         "sweep",
         help="Monte Carlo / parameter sweep from a TOML file; prints a summary",
         description="Run a Monte Carlo / grid sweep of step responses described by CONFIG.toml "
-        "(see examples/sweep.toml): [base] plant \"paper\", friction, controller "
+        "(see examples/sweep.toml): [base] plant \"paper\" (a preset, or a plant file \"plant.toml\", "
+        "relative to CONFIG.toml), friction, controller "
         "(ppr|pid|p|variable_ppr|impulsive|anti_hunt_pid|lugre_observer_pid|dither_pid) and gains, reference (mm), duration (s), seed, "
         "tolerance (settling band, mm); [vary] dotted paths with distributions in the unit of "
         "the field (reference mm, plant.inertia N m s^2, friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "

@@ -127,7 +127,7 @@ def read_logs(folder: PathLike) -> dict[str, Log]:
     missing = [n for n in LOG_NAMES if not (base / f"{n}.csv").is_file()]
     if missing:
         raise _invalid("folder", repr(os.fspath(folder)), "a folder holding the six logs "
-                       + ", ".join(f"{n}.csv" for n in LOG_NAMES), f"missing: {', '.join(missing)}")
+                       + ", ".join(f"{n}.csv" for n in LOG_NAMES), f"missing: {', '.join(n + '.csv' for n in missing)}")
     return {n: Log.from_csv(base / f"{n}.csv") for n in LOG_NAMES}
 
 

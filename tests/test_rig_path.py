@@ -246,7 +246,9 @@ def test_controller_file_excludes_other_controller_options(identified, tmp_path,
     ppr.PPR.paper().save(ctrl)
     assert main(["simulate", "--controller-file", str(ctrl), "--kp", "2"]) == 2
     assert "--kp" in capsys.readouterr().err
-    assert main(["simulate", "--plant", str(identified), "--preset", "paper"]) == 2
+    assert main(["simulate", "--controller-file", str(ctrl), "--controller", "pid"]) == 2
+    assert "--controller" in capsys.readouterr().err
+    assert main(["simulate", "--plant", str(identified), "--preset", "gms"]) == 2
     assert "--preset" in capsys.readouterr().err
 
 
@@ -294,7 +296,7 @@ def test_reproduce_runs_on_a_plant_file(identified, tmp_path, capsys):
     out = tmp_path / "report"
     assert main(["reproduce", "--quick", "--plant", str(identified), "--out", str(out)]) == 0
     assert (out / "report.md").is_file()
-    assert main(["reproduce", "--quick", "--plant", str(identified), "--preset", "paper",
+    assert main(["reproduce", "--quick", "--plant", str(identified), "--preset", "gms",
                  "--out", str(tmp_path / "r2")]) == 2
     assert not (tmp_path / "r2").exists()
 

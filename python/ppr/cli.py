@@ -35,7 +35,7 @@ _PRESET_HELP = ("the simulated table, a name of ppr.presets: paper (Table 1 as p
                 "friction; the default) or a friction family calibrated to the claims C1-C7: "
                 + ", ".join(presets.names()[1:]))
 _PLANT_HELP = ("the simulated table from a plant file (TOML, units stated: ppr identify, "
-               "ppr.Plant.save) instead of a preset")
+               "ppr.Plant.save) instead of a preset (not with another --preset than paper)")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -56,7 +56,8 @@ def _parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--out", default="ppr-report", metavar="DIR",
                      help="output folder (default: ppr-report): new, empty, or written by ppr before; a folder holding other files is refused before the run and left untouched")
-    rep.add_argument("--preset", choices=presets.names(), metavar="NAME", help=_PRESET_HELP)
+    rep.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
+                     help=_PRESET_HELP)
     rep.add_argument("--plant", metavar="FILE.toml", help=_PLANT_HELP)
     rep.add_argument("--quick", action="store_true",
                      help="reduced run for tests, about 4 s on 2 cores (the full run: about 5 s)")
@@ -73,7 +74,7 @@ def _parser() -> argparse.ArgumentParser:
         description="Simulate one step of the paper's table (a preset of ppr.presets; default: "
         "Table 1 as printed with LuGre friction) and print its step metrics.",
     )
-    sim.add_argument("--controller", choices=["ppr", "pid", "p", *_COMPENSATORS],
+    sim.add_argument("--controller", choices=["ppr", "pid", "p", *_COMPENSATORS], default="ppr",
                      help="ppr: Table 2; pid: the paper's best PID (1, 10, 0.003) unless "
                      "--kp/--ki/--kd are given; p: P control, Eq. 10; or a compensator with its "
                      "tuned defaults (ppr.VariablePPR, ppr.ImpulsiveControl, ppr.AntiHuntPID, "
@@ -84,7 +85,8 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--controller-file", metavar="FILE.toml",
                      help="run the controller of this file (TOML, units stated: ppr design, "
                      "PPR.save) instead of --controller")
-    sim.add_argument("--preset", choices=presets.names(), metavar="NAME", help=_PRESET_HELP)
+    sim.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
+                     help=_PRESET_HELP)
     sim.add_argument("--plant", metavar="FILE.toml", help=_PLANT_HELP)
     sim.add_argument("--friction", choices=sorted(_FRICTION),
                      help="replace the preset's friction by this model's paper() preset, with "
@@ -192,28 +194,28 @@ def _families() -> list[str]:
 
 
 def _plant(args: argparse.Namespace) -> tuple[Plant, str]:
-    """The plant of ``--preset`` or ``--plant`` (not both) and how to name it."""
+    """The plant of ``--preset`` or ``--plant`` (not with another preset than the default)
+    and how to name it."""
     if args.plant is not None:
-        if args.preset is not None:
+        if args.preset != presets.PAPER:
             raise InvalidParameter(f"invalid parameter --preset = {args.preset}: not with --plant "
                                    f"{args.plant}; give one", "--preset", args.preset, "absent with --plant")
         return load_plant(args.plant), args.plant
-    name = presets.PAPER if args.preset is None else args.preset
-    return presets.get(name), name
+    return presets.get(args.preset), args.preset
 
 
 def _controller(args: argparse.Namespace) -> Any:
     if args.controller_file is not None:
-        given = [f"--{o.replace('_', '-')}" for o in ("controller", "kp", "ki", "kd", "ramp_reset")
+        given = [f"--{o.replace('_', '-')}" for o in ("kp", "ki", "kd", "ramp_reset")
                  if getattr(args, o) is not None]
+        if args.controller != "ppr":
+            given.insert(0, "--controller")
         if given:
             raise InvalidParameter(f"invalid parameter {given[0]}: not with --controller-file "
                                    f"{args.controller_file} (the file sets the controller)",
                                    given[0], str(getattr(args, given[0][2:].replace("-", "_"))),
                                    "absent with --controller-file")
         return load_controller(args.controller_file)
-    if args.controller is None:
-        args.controller = "ppr"
     if args.controller in _COMPENSATORS:
         c = _COMPENSATORS[args.controller]()
         fields = {f.name for f in dataclasses.fields(c)}

@@ -32,7 +32,9 @@ DESCRIPTION = (
     "on 2 cores under a load of 7-9 (2 min 18 s of CPU); --quick (about a tenth of the "
     "trials) 29 s under a load of 8, 20 s under a load of 5 (12 s of CPU). A progress bar "
     "shows on a terminal; a failed or interrupted run writes nothing. Controllers written in "
-    "Python: ppr.compare(controllers={name: controller}).")
+    "Python: ppr.compare(controllers={name: controller}). With --plant FILE (a plant file: ppr "
+    "identify, ppr.Plant.save) the cells run on that plant instead, its own friction model the one "
+    "model, its levels and stiffness drawn within +-10 % of its values.")
 
 
 def add_parser(subcommands: Any) -> argparse.ArgumentParser:

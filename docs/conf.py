@@ -63,6 +63,7 @@ API_MODULES: tuple[str, ...] = (
     "ppr.report",
     "ppr.errors",
     "ppr.files",
+    "ppr.parameter_files",
     "ppr.progress",
 )
 

@@ -24,6 +24,7 @@ GALLERY = ROOT / "examples" / "gallery"
 #: Modules of ppr without an API page, and why.
 UNDOCUMENTED = {
     "cli": "the command line: its --help and the user guide document it",
+    "rig_commands": "the command line of ppr identify and ppr design: their --help and the user guide document them",
     "formatting": "internal: number and table formatting for the report and compare",
     "documents": "internal: markdown to HTML for the report and compare",
     "numeric_fields": "internal: the type check every parameter dataclass runs in __post_init__",

@@ -201,7 +201,9 @@ def _resolution(y: np.ndarray) -> float:
     k = (y - y[0]) / q
     if np.mean(np.abs(k - np.round(k)) < 1e-3) < 0.999:
         return 0.0
-    return q
+    # a difference of two readings carries their rounding (0.035 - 0.034 is not 0.001 in
+    # binary): the quantum to 9 significant digits, as a sensor's data sheet gives it
+    return float(f"{q:.9g}")
 
 
 def _noise_std(y: np.ndarray) -> float:

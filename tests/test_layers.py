@@ -34,7 +34,8 @@ def test_the_parameter_layer_imports_nothing_above_it():
     run = subprocess.run([sys.executable, "-c", stub + code], capture_output=True, text=True)
     assert run.returncode == 0, run.stderr
     loaded = set(eval(run.stdout))
-    assert loaded <= {"ppr._core", "ppr.errors", "ppr.friction", "ppr.plant", "ppr.presets"}, loaded
+    assert loaded <= {"ppr._core", "ppr.errors", "ppr.ppr_error", "ppr.friction", "ppr.plant", "ppr.presets"}, \
+        loaded
 
 
 @pytest.mark.parametrize("module", ["plant", "friction", "controllers", "errors", "presets",
@@ -52,12 +53,14 @@ def test_no_parameter_module_imports_the_package_root(module):
             assert not absolute and not (node.level and node.module is None), ast.unparse(node)
 
 
-@pytest.mark.parametrize("module", ["files", "formatting", "documents"])
+@pytest.mark.parametrize("module", ["files", "formatting", "documents", "ppr_error"])
 def test_the_bottom_utilities_import_only_the_standard_library(module):
-    """files, formatting and documents import nothing from ppr nor outside the standard library."""
+    """files, formatting, documents and ppr_error import nothing outside the standard library,
+    and from ppr only the error base (files: ``from .ppr_error import PprError``)."""
     tree = ast.parse((ROOT / "python" / "ppr" / f"{module}.py").read_text())
     imported = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     imported |= {n.module.split(".")[0] for n in ast.walk(tree)
                  if isinstance(n, ast.ImportFrom) and n.module and n.level == 0}
-    assert not any(isinstance(n, ast.ImportFrom) and n.level for n in ast.walk(tree))
+    relative = [ast.unparse(n) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.level]
+    assert relative == (["from .ppr_error import PprError"] if module == "files" else []), relative
     assert imported <= set(sys.stdlib_module_names) | {"__future__"}, imported

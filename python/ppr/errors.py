@@ -1,6 +1,7 @@
 """Exceptions of ppr.
 
-Every error ppr raises on purpose derives from :class:`PprError`. Its two kinds are siblings:
+Every error ppr raises on purpose derives from :class:`PprError` (defined in the bottom layer,
+:mod:`ppr.ppr_error`, and re-exported here), each also from the builtin exception of its kind:
 
 * :class:`InvalidParameter` (also a ``ValueError``): an input outside its allowed range,
   found before anything runs;
@@ -11,16 +12,20 @@ Every error ppr raises on purpose derives from :class:`PprError`. Its two kinds 
   does not silently swallow a runaway;
 * :class:`SweepChunkFailed` (also a ``RuntimeError``): a chunk of a sweep run on an executor
   failed (its worker was lost more often than the executor retries, or the job raised);
-  the sweep returns and writes nothing.
+  the sweep returns and writes nothing;
+* :class:`ppr.files.WriteError` (also an ``OSError``): an output path that cannot be written;
+* :class:`ppr.monte_carlo.config.ConfigError` (also a ``ValueError``): a bad TOML sweep
+  configuration, naming its key.
+
+``tests/test_errors.py`` checks that every exception class defined in ppr derives from
+:class:`PprError`.
 """
 
 from __future__ import annotations
 
+from .ppr_error import PprError
+
 __all__ = ["InvalidParameter", "PprError", "SimulationDiverged", "SweepChunkFailed"]
-
-
-class PprError(Exception):
-    """Base class of the errors of ppr."""
 
 
 class InvalidParameter(PprError, ValueError):

@@ -1,6 +1,7 @@
 """Output files and folders: written whole or not at all, with the user's umask.
 
-The bottom layer of ``ppr`` (standard library only, nothing from ``ppr``):
+A bottom layer of ``ppr`` (standard library only; from ``ppr`` only the error base
+:class:`ppr.PprError`, of the lowest layer :mod:`ppr.ppr_error`):
 
 - :func:`atomic_write` writes a file through a temporary sibling and a rename;
 - :func:`staged_folder` builds an output folder in a staging folder and moves it into place,
@@ -11,7 +12,7 @@ The bottom layer of ``ppr`` (standard library only, nothing from ``ppr``):
 
 Temporary files and folders are created with mode 0o666 / 0o777, so the process umask
 applies as for any file the user creates (:mod:`tempfile` would make them 0o600 / 0o700).
-Every failure is a :class:`WriteError` naming the path.
+Every failure is a :class:`WriteError` naming the path (a :class:`ppr.PprError` and an ``OSError``).
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ import tempfile
 from pathlib import Path
 from typing import BinaryIO, Callable, Iterator, TypeVar, Union
 
+from .ppr_error import PprError
+
 __all__ = ["MANIFEST", "WriteError", "atomic_write", "check_writable", "spare_path", "staged_folder"]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -36,7 +39,7 @@ _ATTEMPTS = 100
 _BINARY = getattr(os, "O_BINARY", 0)
 
 
-class WriteError(OSError):
+class WriteError(PprError, OSError):
     """An output path that cannot be written; the message is one line naming the path.
 
     Attributes

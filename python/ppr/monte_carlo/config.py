@@ -43,7 +43,7 @@ from typing import Any
 
 from ..controllers import PID, PPR
 from ..pulse_compensators import ImpulsiveControl, VariablePPR
-from ..errors import InvalidParameter
+from ..errors import InvalidParameter, PprError
 from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .. import presets
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
@@ -65,7 +65,7 @@ _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,
          "lognormal": LogNormal}
 
 
-class ConfigError(ValueError):
+class ConfigError(PprError, ValueError):
     """A bad sweep configuration; ``key`` names the offending entry."""
 
     def __init__(self, key: str, message: str) -> None:

@@ -320,8 +320,8 @@ def test_the_cli_writes_nothing_when_interrupted(tmp_path, capsys, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_the_method_write_is_the_writer(tiny, tmp_path):
-    assert tiny.write(tmp_path / "o") == tmp_path / "o"
+def test_write_returns_the_folder_it_wrote(tiny, tmp_path):
+    assert write(tiny, tmp_path / "o") == tmp_path / "o"
     assert (tmp_path / "o" / "trials.csv").read_text() == tiny.csv()
 
 

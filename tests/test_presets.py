@@ -103,7 +103,7 @@ def test_a_calibrated_preset_is_table1_but_its_friction(name):
 
 def test_calibrated_preset_is_what_the_calibration_recorded():
     """The leaf reader builds the same plant as the fidelity package's dotted-path setter."""
-    from ppr.fidelity.calibration import with_values
+    from ppr.fidelity.parameter_neighbourhood import with_values
     from ppr.fidelity.families import base_plant
 
     for name in CALIBRATED:

@@ -14,9 +14,6 @@ from ..monte_carlo.result import csv_text
 from .cells import Cell, summarize_cell
 
 if TYPE_CHECKING:  # pragma: no cover
-    import os
-    from pathlib import Path
-
     import pandas
 
     from ..monte_carlo import MonteCarlo
@@ -195,13 +192,6 @@ class Comparison:
         (``settling_time [s]``, ``reference [mm]``); values in Python's round-trip ``repr``,
         ``nan`` where a metric has no value (a settling time: never settled)."""
         return csv_text(self.trials)
-
-    def write(self, out: "str | os.PathLike[str]") -> "Path":
-        """Write the folder ``out`` (:func:`ppr.comparison.writer.write`: markdown, HTML, CSV,
-        JSON, figures; whole or not at all). Returns the folder."""
-        from .writer import write
-
-        return write(self, out)
 
     def to_json(self) -> dict[str, Any]:
         """The summary: settings, counts, cells (keys with units), run time; for JSON (a NaN,

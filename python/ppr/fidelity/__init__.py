@@ -4,16 +4,19 @@
 * :mod:`.experiments` - the simulated evidence they are decided on;
 * :mod:`.targets` - calibration targets (presliding, breakaway, pulse, step metric, claim);
 * :func:`calibrate` - fit parameters to targets by differential evolution;
+* :func:`neighbourhood` - parameter sets drawn around a plant (module ``.parameter_neighbourhood``,
+  with :func:`with_values` setting values at dotted paths);
 * :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and stochastic tables;
 * :data:`COMPARED_PRESET` - the preset the report's fidelity section sets beside ``paper``.
 * :func:`search` - the Table 1 GMS friction holding the most claims (module ``.search``).
 """
 
-from .calibration import CalibrationResult, TargetResidual, calibrate, evaluate_targets, with_values
+from .calibration import CalibrationResult, TargetResidual, calibrate, evaluate_targets
 from .claims import CLAIMS, ClaimSpec, ClaimValue
 from .experiments import Evidence, gather
+from .parameter_neighbourhood import neighbourhood, with_values
 from .recording import COMPARED_PRESET
-from .robust import HOLD_RATE, ClaimScore, RobustClaims, neighbourhood, robust_claims
+from .robust import HOLD_RATE, ClaimScore, RobustClaims, robust_claims
 from .search import (Candidate, Choice, Evaluation, Integer, Real, SearchResult, conflicts,
                      keeps_table1, search, table1_gms, table1_space)
 from .targets import (CLAIM_TARGETS, Breakaway, ClaimMargin, Presliding, PulseDisplacement,

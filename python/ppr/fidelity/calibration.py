@@ -31,10 +31,11 @@ from ..monte_carlo import paths as _paths
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
 from . import targets as _targets
+from .parameter_neighbourhood import neighbourhood, with_values
 from .experiments import gather
 from .targets import CLAIM_TARGETS, Target
 
-__all__ = ["calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets", "with_values"]
+__all__ = ["calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets"]
 
 #: Cost of a candidate the parameter objects reject (e.g. T_c above T_s).
 INVALID_COST = 1e12
@@ -127,20 +128,6 @@ class CalibrationResult:
                                "value": r.value if math.isfinite(r.value) else None,
                                "residual": r.residual if math.isfinite(r.residual) else None,
                                "met": r.met} for r in self.residuals]}
-
-
-def value_at(plant: Plant, path: str) -> float:
-    """The value at the dotted path ``path`` (``"plant.friction.static_forward"``) of ``plant``."""
-    obj: Any = plant
-    for part in path.split(".")[1:]:
-        obj = getattr(obj, part)
-    return float(obj)
-
-
-def with_values(plant: Plant, values: Mapping[str, float]) -> Plant:
-    """``plant`` with ``values`` set along their dotted paths (``"plant.friction.static_forward"``)."""
-    new, _, _ = _paths.apply(plant, PID.paper(), 0.0, list(values.items()))
-    return new
 
 
 def evaluate_targets(plant: Plant, targets: Sequence[Target] = CLAIM_TARGETS,
@@ -247,8 +234,6 @@ def calibrate(plant: Plant, parameters: Mapping[str, Sequence[float]],
             return INVALID_COST
         if neighbours == 0:
             return single(candidate, substep)
-        from .robust import neighbourhood
-
         hood = neighbourhood(candidate, neighbours, spread, NEIGHBOUR_SEED)
         hs = tuple(neighbour_substeps)
         return float(np.mean([single(p, hs[k % len(hs)]) if p is not None else INVALID_COST

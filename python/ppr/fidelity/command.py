@@ -9,8 +9,9 @@ from typing import Any
 
 from .._core import __version__
 from ..files import WriteError, atomic_write, check_writable
-from .calibration import calibrate, value_at
+from .calibration import calibrate
 from .families import base_plant, bounds
+from .parameter_neighbourhood import value_at
 from .targets import CLAIM_TARGETS
 
 __all__ = ["run"]

@@ -20,7 +20,6 @@ from .. import friction as _friction
 from .. import presets
 from ..errors import InvalidParameter
 from ..plant import Plant
-from .calibration import with_values
 
 __all__ = ["FAMILIES", "base_plant", "bounds"]
 

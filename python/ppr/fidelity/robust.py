@@ -37,57 +37,18 @@ import numpy as np
 
 from ..controllers import PPR
 from ..errors import InvalidParameter, SimulationDiverged
-from ..monte_carlo.distributions import Uniform
 from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
 from ..progress import track
-from .calibration import value_at, with_values
 from .claims import CLAIMS, ClaimSpec, ClaimValue, evaluate
 from .experiments import Evidence, gather
+from .parameter_neighbourhood import SEED, neighbourhood
 
 __all__ = ["robust_claims", "RobustClaims", "ClaimScore", "neighbourhood", "HOLD_RATE", "stochastic",
            "table_seeds", "with_table", "evaluations"]
 
-#: The seed of the neighbourhood and tables drawn by default.
-SEED = 2004
 #: A claim holds when it holds in at least this fraction of the neighbourhood.
 HOLD_RATE = 0.9
-#: Friction fields that are not scaled (integers, seeds, places).
-_FIXED = ("seed", "modes", "elements", "start_position")
-
-
-def friction_paths(plant: Plant) -> list[str]:
-    """The friction parameters the neighbourhood scales: every numeric friction path but
-    integers, seeds and start positions, and those at 0."""
-    paths = [p for p in MonteCarlo(plant, PPR.paper()).paths()
-             if p.startswith("plant.friction.") and p.rsplit(".", 1)[1] not in _FIXED]
-    return [p for p in paths if value_at(plant, p) != 0.0]
-
-
-def neighbourhood(plant: Plant, points: int, spread: float = 0.05,
-                  seed: int = SEED) -> list[tuple[dict[str, float], Plant | None]]:
-    """``points`` parameter sets around ``plant`` (values, and the plant, or None when the
-    parameter objects reject the combination, e.g. ``T_c`` drawn above ``T_s``)."""
-    if not (0.0 <= spread < 1.0):
-        raise InvalidParameter(f"invalid parameter spread = {spread!r}: must be in [0, 1)",
-                               "spread", repr(spread), "[0, 1)")
-    if points < 1:
-        raise InvalidParameter(f"invalid parameter points = {points!r}: must be >= 1", "points",
-                               repr(points), ">= 1")
-    vary = {}
-    for p in friction_paths(plant):
-        v = value_at(plant, p)
-        lo, hi = sorted((v * (1 - spread), v * (1 + spread)))
-        vary[p] = Uniform(lo, hi)
-    spec = MonteCarlo(plant, PPR.paper(), vary=vary, seed=seed)
-    out: list[tuple[dict[str, float], Plant | None]] = []
-    for i in range(points):
-        values = dict(spec.trial_values(i))
-        try:
-            out.append((values, with_values(plant, values)))
-        except InvalidParameter:
-            out.append((values, None))
-    return out
 
 
 def stochastic(plant: Plant) -> bool:

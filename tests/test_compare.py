@@ -19,7 +19,7 @@ from ppr.comparison.cells import wilson_interval
 from ppr import comparison
 from ppr.cli import main
 from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, command, compare, write
-from ppr.comparison.writer import FILES
+from ppr.comparison.comparison_folder import FILES
 from ppr.files import MANIFEST, WriteError
 from ppr.presets import FRICTION_MODELS
 
@@ -192,7 +192,7 @@ def test_write_leaves_nothing_on_an_error(tiny, tmp_path, monkeypatch):
     def fail(c):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(comparison.writer, "markdown", fail)
+    monkeypatch.setattr(comparison.comparison_folder, "markdown", fail)
     out = tmp_path / "out"
     with pytest.raises(KeyboardInterrupt):
         write(tiny, out)

@@ -17,7 +17,7 @@ from ppr.fidelity import (CLAIM_TARGETS, CLAIMS, Breakaway, ClaimMargin, Preslid
                           neighbourhood, robust_claims, with_values)
 import ppr.fidelity.families  # noqa: F401
 from ppr.fidelity.claims import by_id, evaluate
-from ppr.fidelity.experiments import Evidence, Loading, StepRow, first_peak, pulse_train
+from ppr.fidelity.evidence import Evidence, Loading, StepRow, first_peak, pulse_train
 
 STEPS = (0.05, 0.1, 0.2, -0.05, -0.1, -0.2)
 
@@ -264,7 +264,7 @@ def test_ppr_calibrate_records_its_run(tmp_path, capsys):
 def test_a_robust_fit_costs_the_mean_over_the_neighbourhood():
     from ppr.fidelity.calibration import NEIGHBOUR_SEED
     from ppr.fidelity.targets import cost, needs, residuals
-    from ppr.fidelity.experiments import gather
+    from ppr.fidelity.evidence import gather
 
     base = spring_plant()
     targets = [Target(Breakaway(1), value=0.5, tolerance=0.005)]

@@ -16,7 +16,7 @@ from ppr.experiments.robustness import robustness
 from ppr.experiments.steps import step_comparison
 from ppr.fidelity import robust_claims
 from ppr.fidelity.claims import PULSE_PROTOCOL, STEPS_PROTOCOL, by_id
-from ppr.fidelity.experiments import PID_DURATION, Evidence, StepRow, gather
+from ppr.fidelity.evidence import PID_DURATION, Evidence, StepRow, gather
 from ppr.report import ident_sections, loop_sections, pulse_sections
 
 #: How the notes may write each friction model.

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import ppr
-from ppr.fidelity.experiments import LOADING_KP, LOADING_SPEED
+from ppr.fidelity.evidence import LOADING_KP, LOADING_SPEED
 from ppr.experiments.identification import PRESLIDING_RATE
 
 #: the module (``ppr.fidelity.search`` is the function)

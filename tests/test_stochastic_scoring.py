@@ -14,7 +14,7 @@ import ppr
 from ppr import presets
 from ppr.fidelity import CLAIMS, robust_claims
 from ppr.fidelity.claims import by_id, evaluate, evaluate_tables
-from ppr.fidelity.experiments import Evidence, Loading, StepRow, gather
+from ppr.fidelity.evidence import Evidence, Loading, StepRow, gather
 from ppr.fidelity.robust import stochastic, table_seeds, with_table
 
 STEPS = (0.05, 0.1, 0.2, -0.05, -0.1, -0.2)

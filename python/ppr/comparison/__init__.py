@@ -20,7 +20,7 @@ from .entries import (CONTROLLERS, FRICTION, FULL_TRIALS_PER_STEP, QUICK_TRIAL_B
                       STEP_SIZES, VARIED_FIELDS, quick_trials_per_step)
 from .result import Comparison, Settings
 from .run import compare
-from .writer import write
+from .comparison_folder import write
 
 __all__ = ["compare", "Comparison", "Cell", "Settings", "write", "CONTROLLERS", "FRICTION",
            "VARIED_FIELDS", "STEP_SIZES", "QUICK_TRIAL_BUDGET", "FULL_TRIALS_PER_STEP",

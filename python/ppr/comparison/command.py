@@ -11,7 +11,7 @@ from ..files import WriteError, check_writable
 from .entries import (CONTROLLERS, FRICTION, FULL_TRIALS_PER_STEP, QUICK_TRIAL_BUDGET, STEP_SIZES,
                       quick_trials_per_step)
 from .run import compare
-from .writer import write
+from .comparison_folder import write
 
 __all__ = ["add_parser", "run", "DESCRIPTION"]
 

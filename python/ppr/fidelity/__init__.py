@@ -1,7 +1,7 @@
 """Fidelity: how well a friction model reproduces the paper's evidence, and calibration.
 
 * :mod:`.claims` - the seven claims C1-C7 that together constrain the table's friction;
-* :mod:`.experiments` - the simulated evidence they are decided on;
+* :mod:`.evidence` - the simulated evidence they are decided on;
 * :mod:`.targets` - calibration targets (presliding, breakaway, pulse, step metric, claim);
 * :func:`calibrate` - fit parameters to targets by differential evolution;
 * :func:`neighbourhood` - parameter sets drawn around a plant (module ``.parameter_neighbourhood``,
@@ -13,7 +13,7 @@
 
 from .calibration import CalibrationResult, TargetResidual, calibrate, evaluate_targets
 from .claims import CLAIMS, ClaimSpec, ClaimValue
-from .experiments import Evidence, gather
+from .evidence import Evidence, gather
 from .parameter_neighbourhood import neighbourhood, with_values
 from .recording import COMPARED_PRESET
 from .robust import HOLD_RATE, ClaimScore, RobustClaims, robust_claims

@@ -9,7 +9,7 @@ result does not depend on the number of threads; it is reproducible from ``seed`
 (pycma) is the usual alternative for smooth continuous problems, but it would be a further
 dependency and its step-size adaptation gains nothing on a piecewise-constant cost.
 
-Every evaluation simulates the experiments the targets need (:mod:`.experiments`; the step
+Every evaluation simulates the experiments the targets need (:mod:`.evidence`; the step
 responses through the Monte Carlo engine) once for the candidate parameters.
 """
 
@@ -32,7 +32,7 @@ from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
 from . import targets as _targets
 from .parameter_neighbourhood import neighbourhood, with_values
-from .experiments import gather
+from .evidence import gather
 from .targets import CLAIM_TARGETS, Target
 
 __all__ = ["calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets"]

@@ -1,6 +1,6 @@
 """The seven claims C1-C7 of the paper that together constrain its table's friction.
 
-Each claim is decided on one :class:`~ppr.fidelity.experiments.Evidence` and gives three
+Each claim is decided on one :class:`~ppr.fidelity.evidence.Evidence` and gives three
 things: its headline ``number`` (with ``unit``), whether it ``holds``, and a continuous
 ``margin`` >= 0 that is 0 when it holds and grows with the distance from holding (what the
 calibration minimises; counts such as "at least 4 of 6" use the distance of the 4th-best
@@ -46,7 +46,7 @@ import numpy as np
 from ..experiments.identification import PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED
 from ..experiments.pulses import SAMPLE_RATE
 from ..formatting import fmt
-from .experiments import (MEASURED_PULSES, PID_DURATION, PPR_DURATION, PULSE_DWELL, PULSE_LEVEL,
+from .evidence import (MEASURED_PULSES, PID_DURATION, PPR_DURATION, PULSE_DWELL, PULSE_LEVEL,
                           PULSE_POSITIONS, PULSE_REST, PULSE_WIDTH, Evidence)
 
 __all__ = ["ClaimSpec", "ClaimValue", "CLAIMS", "evaluate", "evaluate_tables", "STEPS_PROTOCOL", "LOADING_PROTOCOL",

@@ -25,7 +25,7 @@ from .._core import __version__
 from ..plant import Plant
 from ..progress import announce
 from ..experiments import identification
-from . import experiments
+from . import evidence
 from .claims import CLAIMS
 from .robust import HOLD_RATE, SEED, RobustClaims, evaluations, robust_claims
 
@@ -37,7 +37,7 @@ __all__ = ["POINTS", "TABLES", "SPREAD", "SUBSTEPS", "SEED", "COMPARED_PRESET", 
 POINTS, TABLES, SPREAD, SUBSTEPS = 16, 8, 0.05, (10e-6,)
 #: The preset the fidelity section sets beside ``paper`` (Table 1 + LuGre), claim by claim.
 COMPARED_PRESET = "table1_gms"
-#: The evidence's protocol: the constants of :mod:`ppr.fidelity.experiments` the claims rest on.
+#: The evidence's protocol: the constants of :mod:`ppr.fidelity.evidence` the claims rest on.
 _PROTOCOL = ("PPR_DURATION", "PID_DURATION", "LOADING_SPEED", "LOADING_KP", "ARMED", "DROP",
              "PULSE_LEVEL", "PULSE_WIDTH", "PULSE_DWELL", "PULSE_REST", "PULSE_POSITIONS",
              "MEASURED_PULSES", "STEPS")
@@ -74,7 +74,7 @@ def claims_fingerprint() -> str:
                sorted(set(_numbers(c.decide.__code__)
                           + (_numbers(c.pooled.__code__) if c.pooled is not None else []))))
               for c in CLAIMS]
-    protocol = {name: getattr(experiments, name, None) for name in _PROTOCOL}
+    protocol = {name: getattr(evidence, name, None) for name in _PROTOCOL}
     protocol.update({name: getattr(identification, name) for name, v in protocol.items() if v is None})
     return _digest({"claims": claims, "protocol": protocol, "hold_rate": HOLD_RATE})
 

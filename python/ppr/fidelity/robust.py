@@ -41,7 +41,7 @@ from ..monte_carlo.spec import MonteCarlo
 from ..plant import Plant
 from ..progress import track
 from .claims import CLAIMS, ClaimSpec, ClaimValue, evaluate
-from .experiments import Evidence, gather
+from .evidence import Evidence, gather
 from .parameter_neighbourhood import SEED, neighbourhood
 
 __all__ = ["robust_claims", "RobustClaims", "ClaimScore", "neighbourhood", "HOLD_RATE", "stochastic",

@@ -85,7 +85,7 @@ from ..plant import Plant
 from ..presets import (FREE, LEVELS, breakaway_stiffness, initial_stiffness, keeps_table1,
                        table1_gms)
 from .claims import CLAIMS, evaluate
-from .experiments import EXPERIMENTS, gather
+from .evidence import EXPERIMENTS, gather
 from .robust import SEED as ROBUST_SEED
 from .robust import neighbourhood, table_seeds, with_table
 from .search_space import EQUAL_FORCE_STUDY, GMS_A, Choice, Dimension, Integer, Real, table1_space

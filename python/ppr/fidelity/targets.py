@@ -1,7 +1,7 @@
 """Calibration targets: a quantity the library simulates, the value (or band) wanted, a
 tolerance and a weight.
 
-Quantities (each names the experiments of :mod:`ppr.fidelity.experiments` it needs, so one
+Quantities (each names the experiments of :mod:`ppr.fidelity.evidence` it needs, so one
 evaluation runs each experiment once for all targets):
 
 * :class:`Presliding` - displacement at the friction peak under Fig. 12's loading, um;
@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import InvalidParameter
 from ..experiments.common import STEPS
 from . import claims as _claims
-from .experiments import EXPERIMENTS, Evidence
+from .evidence import EXPERIMENTS, Evidence
 
 __all__ = ["Presliding", "Breakaway", "PulseDisplacement", "StepMetric", "ClaimMargin",
            "Quantity", "Target", "CLAIM_TARGETS", "residuals"]

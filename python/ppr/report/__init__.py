@@ -1,6 +1,6 @@
 """The reproduction report of ``ppr reproduce``."""
 
-from .claims import Claim
+from .claims_table import Claim
 from .reproduce import Reproduction, reproduce
 from .section import Figure, Section
 

@@ -6,10 +6,10 @@ from pathlib import Path
 
 from ..experiments.identification import IdentificationStudy, elastoplastic, identification_study
 from ..fidelity.claims import by_id
-from ..fidelity.experiments import gather
+from ..fidelity.evidence import gather
 from ..formatting import fmt, markdown_table
 from ..plant import Plant
-from .claims import Claim, from_spec
+from .claims_table import Claim, from_spec
 from .section import Figure, Section
 
 #: The issue's recovery tolerances: J, D, T_c, T_s within 5 %, K_s within 10 %.

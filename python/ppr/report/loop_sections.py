@@ -19,8 +19,8 @@ from ..experiments.steps import StepComparison
 from ..experiments.stick_velocity import stick_velocity
 from ..plant import Plant
 from ..fidelity.claims import by_id, evaluate
-from ..fidelity.experiments import Evidence, step_rows
-from .claims import Claim, from_spec, within
+from ..fidelity.evidence import Evidence, step_rows
+from .claims_table import Claim, from_spec, within
 from .section import Figure, Section
 
 #: The paper's own arithmetic differs from its Table 1 by up to 2 % (it prints 9.15 Hz and
@@ -105,7 +105,7 @@ def model_name(plant: Plant) -> str:
 
 def step_evidence(c: StepComparison) -> Evidence:
     """The evidence of C1-C5 from the Figs. 14-15 runs (the protocol of
-    ``ppr.fidelity.experiments.gather``: the same durations, sub-step and settling band)."""
+    ``ppr.fidelity.evidence.gather``: the same durations, sub-step and settling band)."""
     return Evidence(substep=c.ppr[0].substep, ppr=step_rows(c.steps, c.metrics("ppr")),
                     pid=step_rows(c.steps, c.metrics("pid")))
 

@@ -6,9 +6,9 @@ from pathlib import Path
 
 from ..experiments.pulses import LEVELS, POSITIONS, WIDTHS, pulse_study
 from ..fidelity.claims import by_id
-from ..fidelity.experiments import gather
+from ..fidelity.evidence import gather
 from ..plant import Plant
-from .claims import from_spec
+from .claims_table import from_spec
 from .section import Figure, Section
 
 #: Quick-run reduction: fewer positions, widths and levels.

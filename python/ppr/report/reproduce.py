@@ -15,7 +15,7 @@ from ..plant import Plant
 from ..progress import Sections
 from . import fidelity_section, ident_sections, loop_sections, pulse_sections
 from .section import Section
-from .writer import write_report
+from .report_folder import write_report
 
 HEADER = """# ppr: the paper reproduced on the simulated table
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from .claims import Claim
+from .claims_table import Claim
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ from typing import Any, Sequence
 
 from ..documents import json_safe, to_html
 from ..files import atomic_write
-from .claims import claims_table
+from .claims_table import claims_table
 from .section import Section
 
 

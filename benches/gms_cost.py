@@ -5,7 +5,7 @@
 
 Issue 12: "GMS must cost at most 2x LuGre per trial". All plants keep Table 1's levels:
 ``ppr.Plant.paper()`` (LuGre, ``LuGre.paper()``) and the same plant with ``GMS.paper()``
-(four elements, Table 1's levels, presliding range matched), the ``gms_table1`` preset
+(four elements, Table 1's levels, presliding range matched), the ``gms_keeps_levels`` preset
 (Table 1's levels, its free parameters calibrated) and the calibrated ``gms`` preset. Legs:
 LuGre on the default path and on the fixed 10 us step; each GMS plant on the adaptive
 stepper (``stepper="adaptive"``, the default tolerance) and on the fixed 10 us step:
@@ -56,7 +56,7 @@ def plants() -> dict[str, tuple[ppr.Plant, str]]:
     }
     for name, plant in (
             ("GMS (GMS.paper())", dataclasses.replace(table1, friction=ppr.GMS.paper())),
-            ("GMS ('gms_table1')", presets.get("gms_table1")),
+            ("GMS ('gms_keeps_levels')", presets.get("gms_keeps_levels")),
             ("GMS ('gms')", presets.get("gms"))):
         for stepper in ("adaptive", "fixed"):
             legs[f"{name}, {stepper}"] = (plant, stepper)

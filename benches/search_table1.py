@@ -146,7 +146,7 @@ def main() -> int:
     history = {c["index"]: c for c in _read_history(args.history)["candidates"]}
     todo = [] if args.preset_only else [*data["best"][:args.robust], *(history[i] for i in args.also)]
     for entry in (e for e in todo if e["index"] not in done):
-        g = S.table1_gms(**entry["parameters"])
+        g = S.gms_keeps_table1(**entry["parameters"])
         plant = dataclasses.replace(ppr.Plant.paper(), friction=g)
         t = time.perf_counter()
         rc = robust_claims(plant, points=args.points, threads=args.workers)
@@ -169,16 +169,16 @@ def main() -> int:
         return (-r["claims_holding"], -sum(rates) / len(rates), rank[r["index"]])
 
     chosen = min(data["robust"], key=merit)
-    data["preset"] = {"name": ppr.presets.TABLE1_GMS, "candidate": chosen["index"],
+    data["preset"] = {"name": ppr.presets.GMS_KEEPS_TABLE1, "candidate": chosen["index"],
                       "parameters": chosen["parameters"],
-                      "friction": repr(S.table1_gms(**chosen["parameters"])),
+                      "friction": repr(S.gms_keeps_table1(**chosen["parameters"])),
                       "rule": "of the robustly scored best candidates, the one holding the most "
                               "claims at a pass rate >= 90 %, then the highest mean pass rate, then "
                               "the search's order",
                       "claims_holding": chosen["claims_holding"],
                       "pass_rates": {c["id"]: c["pass_rate"] for c in chosen["claims"]}}
     _write(out, data)
-    print(f"preset {ppr.presets.TABLE1_GMS}: candidate #{chosen['index']}, {chosen['claims_holding']} "
+    print(f"preset {ppr.presets.GMS_KEEPS_TABLE1}: candidate #{chosen['index']}, {chosen['claims_holding']} "
           f"claims robust", flush=True)
     return 0
 

@@ -27,8 +27,6 @@ import math
 import sys
 import time
 
-import numpy as np
-
 import ppr
 
 PLANT = ppr.Plant.paper()

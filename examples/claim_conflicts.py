@@ -1,8 +1,8 @@
 """Which of the paper's claims can a friction family meet together? Differential evolution on a
 subset of the claims C1-C7 only, over the family's search box (``ppr.fidelity.families``).
 
-    python examples/claim_conflicts.py gms_table1 C7
-    python examples/claim_conflicts.py gms_table1 C6,C7 --maxiter 15
+    python examples/claim_conflicts.py gms_keeps_levels C7
+    python examples/claim_conflicts.py gms_keeps_levels C6,C7 --maxiter 15
 
 Prints one JSON line: whether each claim is met at the best point found, the claims' numbers
 there, how many simulations the search made and which claims it ever met together.
@@ -14,12 +14,13 @@ import argparse
 import json
 
 from ppr.fidelity import ClaimMargin, Target, calibrate
-from ppr.fidelity.families import FAMILIES, base_plant, bounds
+from ppr.fidelity.families import base_plant, bounds
+from ppr.friction_registry import calibration_families
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("family", choices=sorted(FAMILIES))
+    parser.add_argument("family", choices=calibration_families())
     parser.add_argument("claims", help="comma-separated claim ids, e.g. C6,C7")
     parser.add_argument("--maxiter", type=int, default=15)
     parser.add_argument("--popsize", type=int, default=6)

@@ -21,7 +21,7 @@ from ppr.cli import main
 from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, command, compare, write
 from ppr.comparison.comparison_folder import FILES
 from ppr.files import MANIFEST, WriteError
-from ppr.presets import FRICTION_MODELS
+from ppr.friction_registry import model as friction_model
 
 PNG = b"\x89PNG\r\n\x1a\n"
 #: A small configuration that runs in a few seconds: 2 built-in controllers x 2 models x 8 trials.
@@ -64,7 +64,7 @@ def test_the_tiny_comparison_has_a_cell_per_controller_and_model(tiny):
 
 def test_the_friction_levels_and_stiffness_are_drawn_within_ten_percent(tiny):
     for model in TINY["friction"]:
-        preset = FRICTION_MODELS[model]()
+        preset = friction_model(model).preset()
         rows = tiny.trials[tiny.trials["friction"] == model]
         for name in VARIED_FIELDS:
             v = rows[f"plant.friction.{name}"] / getattr(preset, name)

@@ -145,9 +145,9 @@ def test_valid_paths_list_the_gms_fields():
 
 def test_toml_config_and_cli_know_gms():
     import ppr.cli
-    import ppr.monte_carlo.config
+    from ppr.monte_carlo.config import parse_config
 
-    assert "gms" in ppr.monte_carlo.config.FRICTION
+    assert isinstance(parse_config({"base": {"friction": "gms"}}).spec.plant.friction, ppr.GMS)
     assert ppr.cli.main(["simulate", "--friction", "gms", "--duration", "0.5"]) == 0
 
 

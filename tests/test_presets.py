@@ -83,8 +83,8 @@ def test_lugre_is_the_only_table1_model_that_keeps_the_headline():
 def test_names_paper_first_then_every_calibrated_family_and_searched_preset():
     names = presets.names()
     assert names[0] == "paper" and len(set(names)) == len(names)
-    assert set(names[1:]) == set(presets.records()) | {presets.TABLE1_GMS}
-    assert {"stiction_spring", "lugre", "elastoplastic", "gms", "gms_table1"} <= set(names)
+    assert set(names[1:]) == set(presets.records()) | {presets.GMS_KEEPS_TABLE1}
+    assert {"stiction_spring", "lugre", "elastoplastic", "gms", "gms_keeps_levels"} <= set(names)
 
 
 CALIBRATED = [n for n in presets.names() if n in presets.records()]

@@ -176,6 +176,6 @@ def test_the_fidelity_section_reports_the_table1_search_from_its_record(report):
     # the preset reported is the one the recorded fidelity scores hold
     from ppr.fidelity import recording
 
-    scored = recording.load()["presets"][presets.TABLE1_GMS]
-    assert presets.get(presets.TABLE1_GMS).friction == presets.table1_gms(**chosen["parameters"])
+    scored = recording.load()["presets"][presets.GMS_KEEPS_TABLE1]
+    assert presets.get(presets.GMS_KEEPS_TABLE1).friction == presets.gms_keeps_table1(**chosen["parameters"])
     assert scored["claims_holding"] == chosen["claims_holding"]

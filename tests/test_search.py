@@ -6,7 +6,6 @@ from __future__ import annotations
 import dataclasses
 import importlib
 import json
-import math
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
@@ -79,7 +78,7 @@ def test_every_candidate_keeps_table1(one_worker):
 
 
 def test_keeps_table1_rejects_moved_values():
-    g = S.table1_gms(elements=4, element_law="equal_force")
+    g = S.gms_keeps_table1(elements=4, element_law="equal_force")
     assert S.keeps_table1(g)
     assert not S.keeps_table1(dataclasses.replace(g, static_forward=0.45))
     assert not S.keeps_table1(dataclasses.replace(g, stiffness_backward=g.stiffness_backward * 1.01))
@@ -113,7 +112,7 @@ def test_stiffness_kept_is_where_the_simulated_virgin_curve_reaches_static():
     assert eq24 == pytest.approx([3.89, 5.40], abs=0.01)
     for law in ("equal_stiffness", "equal_force"):
         for kept in ("breakaway", "initial"):
-            g = S.table1_gms(element_law=law, stiffness_kept=kept, elements=4, stribeck_velocity=0.3,
+            g = S.gms_keeps_table1(element_law=law, stiffness_kept=kept, elements=4, stribeck_velocity=0.3,
                              attraction=300.0, bristle_damping=0.156)
             plant = dataclasses.replace(ppr.Plant.paper(), friction=g)
             um = [_reaches_static(plant, d) for d in (1, -1)]
@@ -203,38 +202,38 @@ def test_bad_inputs_name_the_parameter(kwargs, name):
 
 
 def test_exported():
-    assert ppr.fidelity.search is S.search and ppr.fidelity.table1_gms is S.table1_gms
+    assert ppr.fidelity.search is S.search and ppr.fidelity.gms_keeps_table1 is S.gms_keeps_table1
 
 
-def test_table1_gms_refuses_fixed_values():
+def test_gms_keeps_table1_refuses_fixed_values():
     with pytest.raises(ppr.InvalidParameter) as info:
-        S.table1_gms(coulomb_forward=0.3)
+        S.gms_keeps_table1(coulomb_forward=0.3)
     assert info.value.name == "coulomb_forward"
     with pytest.raises(ppr.InvalidParameter) as info:
-        S.table1_gms(stiffness_kept="secant")
+        S.gms_keeps_table1(stiffness_kept="secant")
     assert info.value.name == "stiffness_kept"
 
 
-def test_table1_gms_preset_keeps_every_table1_value():
+def test_gms_keeps_table1_preset_keeps_every_table1_value():
     """The searched preset: Table 1's plant, and its friction Table 1's levels and K_s (in the
     recorded sense), the same as Plant.paper()'s and GMS.paper()'s."""
     from ppr import presets
 
-    assert presets.TABLE1_GMS in presets.names()
-    plant = presets.get(presets.TABLE1_GMS)
+    assert presets.GMS_KEEPS_TABLE1 in presets.names()
+    plant = presets.get(presets.GMS_KEEPS_TABLE1)
     paper = ppr.Plant.paper()
     assert dataclasses.replace(plant, friction=paper.friction) == paper
     g = plant.friction
     assert isinstance(g, ppr.GMS) and S.keeps_table1(g)
     for k in S.LEVELS:
         assert getattr(g, k) == getattr(paper.friction, k) == getattr(ppr.GMS.paper(), k), k
-    record = presets._searched_record(presets.TABLE1_GMS)
+    record = presets._searched_record(presets.GMS_KEEPS_TABLE1)
     kept = S.initial_stiffness(g) if record["parameters"]["stiffness_kept"] == "initial" else S.breakaway_stiffness(g)
     ks = (paper.friction.stiffness_forward, paper.friction.stiffness_backward)
     assert ks == (ppr.GMS.paper().stiffness_forward, ppr.GMS.paper().stiffness_backward)
     assert kept == pytest.approx(ks, rel=1e-12)
     assert set(record["parameters"]) <= set(S.FREE)
-    assert g == S.table1_gms(**record["parameters"])
+    assert g == S.gms_keeps_table1(**record["parameters"])
 
 
 ROBUST = dict(budget=6, screen=3, keep=1, children=1, substep=50e-6, starts=[START], draws=3)
@@ -250,7 +249,7 @@ def test_robust_draws_are_the_robust_scorings_and_held_means_the_share():
     assert all(len(c.evaluations) == ROBUST["draws"] for c in one.candidates)
     # draw k of the start is robust_claims' neighbourhood point k on its first table
     start = one.candidates[0]
-    plant = dataclasses.replace(ppr.Plant.paper(), friction=S.table1_gms(**start.parameters))
+    plant = dataclasses.replace(ppr.Plant.paper(), friction=S.gms_keeps_table1(**start.parameters))
     robust = importlib.import_module("ppr.fidelity.robust")
     for k, (_, neighbour) in enumerate(robust.neighbourhood(plant, ROBUST["draws"])):
         table = robust.with_table(neighbour, robust.table_seeds(k, 1)[0])

@@ -35,7 +35,7 @@ def table(pid_settling=(1.5, 1.6, 1.8, 1.2, 2.0, 1.7), ppr_settling=(0.3,) * 6,
 
 
 def gms() -> ppr.Plant:
-    plant = presets.get("gms_table1")
+    plant = presets.get("gms_keeps_levels")
     assert plant.friction.asperity_spread > 0
     return plant
 

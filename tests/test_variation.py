@@ -268,7 +268,7 @@ def test_measured_pulse_spread():
         # uniform T_s +-30 %, for the exploratory study's +-0.15 um
         d = [pulse_displacement(_with(model, static_forward=0.44 * f, static_backward=0.67 * f))
              for f in (0.7, 1.0, 1.3)]
-        print(f"  uniform T_s x 0.7 / 1 / 1.3: " + ", ".join(f"{x * 1e3:.4f}" for x in d) + " um")
+        print("  uniform T_s x 0.7 / 1 / 1.3: " + ", ".join(f"{x * 1e3:.4f}" for x in d) + " um")
     for name in BRISTLE_MODELS:
         # T_s matters only at speeds below the Stribeck velocity, which a 1 N m pulse leaves
         # at once; the sliding (Coulomb) level sets the travel

@@ -13,6 +13,7 @@ from ._core import DEFAULT_STEP_TOLERANCE, __version__
 from .comparison import command as compare_command
 from .controllers import PID, PPR
 from .errors import InvalidParameter, SweepChunkFailed
+from .friction_registry import MODELS, calibration_families, model, model_of, preset
 from .monte_carlo.config import CONTROLLER
 from .files import WriteError, atomic_write, check_writable, spare_path
 from .simulation import SIGNALS, STEPPERS, SimulationResult, simulate
@@ -22,16 +23,14 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = ["main"]
 
-_FRICTION = presets.FRICTION_MODELS
-
 #: The compensators ``ppr simulate --controller`` offers beside ppr, pid and p (tuned
 #: defaults): those of the TOML config.
 _COMPENSATORS = {name: make for name, make in CONTROLLER.items() if name not in ("ppr", "pid", "p")}
 
 
-_PRESET_HELP = ("the simulated table, a name of ppr.presets: paper (Table 1 as printed, LuGre "
-                "friction; the default) or a friction family calibrated to the claims C1-C7: "
-                + ", ".join(presets.names()[1:]))
+_PRESET_HELP = ("the simulated table, a name of ppr.presets (default: paper); each is Table 1's "
+                "motor, amplifier, screw and sensor with a friction: "
+                + "; ".join(f"{n}: {preset(n).keeps}" for n in presets.names()).replace("%", "%%"))
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -52,7 +51,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     rep.add_argument("--out", default="ppr-report", metavar="DIR",
                      help="output folder (default: ppr-report): new, empty, or written by ppr before; a folder holding other files is refused before the run and left untouched")
-    rep.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
+    rep.add_argument("--preset", default=presets.PAPER, metavar="NAME",
                      help=_PRESET_HELP)
     rep.add_argument("--quick", action="store_true",
                      help="reduced run for tests, about 4 s on 2 cores (the full run: about 5 s)")
@@ -77,9 +76,9 @@ def _parser() -> argparse.ArgumentParser:
                      "it has (default: ppr)")
     sim.add_argument("--step", type=float, default=0.1, metavar="MM",
                      help="reference step from rest at 0, mm (default: 0.1)")
-    sim.add_argument("--preset", choices=presets.names(), default=presets.PAPER, metavar="NAME",
+    sim.add_argument("--preset", default=presets.PAPER, metavar="NAME",
                      help=_PRESET_HELP)
-    sim.add_argument("--friction", choices=sorted(_FRICTION),
+    sim.add_argument("--friction", choices=sorted(MODELS),
                      help="replace the preset's friction by this model's paper() preset, with "
                      "Table 1's levels (default: the preset's own; paper: lugre)")
     sim.add_argument("--duration", type=float, default=2.0, metavar="S",
@@ -90,13 +89,13 @@ def _parser() -> argparse.ArgumentParser:
                      help="integrator sub-step, s, 1e-6 to 1e-3 (default: 1e-5)")
     sim.add_argument("--stepper", choices=STEPPERS,
                      default="auto",
-                     help="plant stepper: auto (adaptive for lugre, elastoplastic or none "
+                     help="plant stepper: auto (adaptive for lugre, elastoplastic, gms or none "
                      "friction, fixed for the others), fixed sub-step (ROS2), exact (matrix exponentials and "
                      "located mode switches; stiction_spring or none friction only), or split "
                      "(cheaper explicit split step; lugre or none friction, a contact not stiff "
                      "at the sub-step: substep * sqrt(K_s / J) <= 0.5, checked), or adaptive "
                      "(RODAS3, ROS2 on a position-varying contact, with error-controlled step lengths up to 1 ms; lugre, "
-                     "elastoplastic or none friction) (default: auto)")
+                     "elastoplastic or none friction; GMS's own adaptive stepper for gms) (default: auto)")
     sim.add_argument("--step-tolerance", type=float, default=DEFAULT_STEP_TOLERANCE,
                      metavar="MM", help="local error per step of --stepper adaptive, mm, 1e-12 "
                      f"to 1e-3 (default: {DEFAULT_STEP_TOLERANCE:g})")
@@ -119,7 +118,7 @@ def _parser() -> argparse.ArgumentParser:
         "(ppr|pid|p|variable_ppr|impulsive|anti_hunt_pid|lugre_observer_pid|dither_pid) and gains, reference (mm), duration (s), seed, "
         "tolerance (settling band, mm); [vary] dotted paths with distributions in the unit of "
         "the field (reference mm, plant.inertia N m s^2, friction levels N m, controller.kp V/mm, ...); [criteria] settled_within (s) and "
-        "overshoot_below (mm); optional stepper (fixed|exact|split|adaptive) and step_tolerance (mm). Prints a progress bar (on a "
+        "overshoot_below (mm); optional stepper (auto|fixed|exact|split|adaptive) and step_tolerance (mm). Prints a progress bar (on a "
         "terminal) and a summary table. Exit code 0 even when trials fail the criteria, 2 for a "
         "bad configuration, 1 when a chunk failed on the scheduler; Ctrl-C discards the run. "
         "A failed or interrupted sweep writes nothing.",
@@ -139,7 +138,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="plant stepper of every trial: auto (adaptive where it runs the "
                      "friction model, else fixed), fixed sub-step, exact (stiction_spring "
                      "or none friction only) or split (LuGre or none, within its stability "
-                     "bounds) or adaptive (error-controlled RODAS3; LuGre, elasto-plastic or none) "
+                     "bounds) or adaptive (error-controlled RODAS3 for LuGre, elasto-plastic or none; "
+                     "GMS's own adaptive stepper for GMS) "
                      "(default: base.stepper, else auto)")
     swp.add_argument("--scheduler", metavar="ADDRESS",
                      help="run the chunks on a dask.distributed scheduler, e.g. tcp://host:8786; "
@@ -157,7 +157,7 @@ def _parser() -> argparse.ArgumentParser:
         "C1-C7 by differential evolution; prints every claim's margin and, with --out, records "
         "the run (parameters, settings, residuals) in a JSON file under the family's name.",
     )
-    cal.add_argument("family", help="friction family: " + ", ".join(_families()))
+    cal.add_argument("family", help="friction family: " + ", ".join(calibration_families()))
     cal.add_argument("--maxiter", type=int, default=12, metavar="N", help="generations (default: 12)")
     cal.add_argument("--popsize", type=int, default=5, metavar="N",
                      help="population per parameter (default: 5)")
@@ -174,12 +174,6 @@ def _parser() -> argparse.ArgumentParser:
                      help="put the family's parameters recorded in FILE.json (instead of its "
                      "paper() preset) into the initial population: continue a calibration")
     return parser
-
-
-def _families() -> list[str]:
-    from .fidelity.families import FAMILIES
-
-    return sorted(FAMILIES)
 
 
 def _controller(args: argparse.Namespace) -> Any:
@@ -231,9 +225,8 @@ def _check_output(parser: argparse.ArgumentParser, option: str, path: str | None
 def _simulate(args: argparse.Namespace) -> int:
     plant = presets.get(args.preset)
     if args.friction is not None:
-        plant = dataclasses.replace(plant, friction=_FRICTION[args.friction]())
-    kinds = {type(make()): name for name, make in _FRICTION.items() if name != "none"}
-    friction = "none" if plant.friction is None else kinds[type(plant.friction)]
+        plant = dataclasses.replace(plant, friction=model(args.friction).preset())
+    friction = model_of(plant.friction).name
     controller = _controller(args)
     result = simulate(plant, controller, reference=args.step, duration=args.duration,
                       sample_rate=args.sample_rate, substep=args.substep, stepper=args.stepper,

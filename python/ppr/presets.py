@@ -1,23 +1,29 @@
 """Named plants: the paper's Table 1, and friction calibrated to the paper's claims.
 
-``paper`` is :meth:`ppr.Plant.paper`: every value of Table 1 as printed, the 1 um sensor and
-the :meth:`ppr.LuGre.paper` friction (the same plant as the Rust core's ``Plant::paper()``).
-Every other name is a friction family calibrated to the claims C1-C7 of :mod:`ppr.fidelity`
-(``ppr calibrate FAMILY``): Table 1's motor, amplifier, screw and sensor with that family's
-friction at the calibrated parameters, which move the friction levels and stiffness away from
-Table 1 (up to 2x). They are recorded, with the settings of the run that produced them, in
-the packaged ``ppr/data/calibrated.json``.
+Every name is an entry of :data:`ppr.friction_PRESETS`, which says what each keeps
+of Table 1:
 
-``table1_gms`` keeps every Table 1 value: a GMS friction with Table 1's levels and ``K_s``
-(:func:`table1_gms`; which stiffness of the multi-element contact is Table 1's ``K_s`` is
-part of its parameters, ``stiffness_kept``) and only what the paper did not measure found by
-``ppr.fidelity.search`` (``benches/search_table1.py``); its parameters are read from the
-search's record, ``ppr/data/search_table1.json`` (``"preset"``).
+* ``paper`` is :meth:`ppr.Plant.paper`: every value of Table 1 as printed, the 1 um sensor and
+  the :meth:`ppr.LuGre.paper` friction (the same plant as the Rust core's ``Plant::paper()``);
+* ``lugre``, ``elastoplastic``, ``stiction_spring``, ``gms`` are friction families calibrated
+  to the claims C1-C7 of :mod:`ppr.fidelity` (``ppr calibrate FAMILY``): Table 1's motor,
+  amplifier, screw and sensor with that family's friction at the calibrated parameters, which
+  move the friction levels and stiffness away from Table 1 (up to 2x);
+  ``gms_keeps_levels`` is calibrated the same way with Table 1's friction levels kept and
+  ``K_s`` moved. They are recorded, with the settings of the run that produced them, in the
+  packaged ``ppr/data/calibrated.json``;
+* ``gms_keeps_table1`` keeps every Table 1 value: a GMS friction with Table 1's levels and
+  ``K_s`` (:func:`gms_keeps_table1`; which stiffness of the multi-element contact is Table 1's
+  ``K_s`` is part of its parameters, ``stiffness_kept``) and only what the paper did not
+  measure found by ``ppr.fidelity.search`` (``benches/search_table1.py``); its parameters are
+  read from the search's record, ``ppr/data/search_table1.json`` (``"preset"``).
 
 The CLI (``ppr simulate --preset NAME``, ``ppr reproduce --preset NAME``), TOML sweeps
-(``[base] plant = "NAME"``) and the report use these names.
+(``[base] plant = "NAME"``) and the report use these names. The retired names ``gms_table1``
+and ``table1_gms`` are refused, naming the new ones.
 
-This module is a leaf: it reads the packaged JSON and imports only the parameter types.
+This module is a leaf: it reads the packaged JSON and imports only the parameter types and
+the registry.
 
 >>> from ppr import presets
 >>> presets.names()[0]
@@ -33,46 +39,24 @@ import functools
 import json
 import math
 from importlib import resources
-from typing import Any, Callable
+from typing import Any
 
 from .errors import InvalidParameter
-from .friction import GMS, Coulomb, ElastoPlastic, FrictionModel, LuGre, StictionSpring
+from .friction import GMS, FrictionModel
+from .friction_registry import PRESETS, Preset
+from .friction_registry import preset as _preset
 from .plant import Plant
 
-__all__ = ["FRICTION_MODELS", "PAPER", "TABLE1_GMS", "calibrated", "get", "names", "paper", "record", "search_record",
-           "records", "table1_gms", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
+__all__ = ["PAPER", "GMS_KEEPS_TABLE1", "calibrated", "get", "names", "paper", "record", "search_record",
+           "records", "gms_keeps_table1", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
            "searched"]
 
 #: The name of the paper's preset, :meth:`ppr.Plant.paper`.
 PAPER = "paper"
-
-#: Calibrated family -> the friction model whose ``paper()`` preset the calibrated
-#: parameters replace (every family's box sets the fields it moves; the rest stay Table 1's).
-_MODELS: dict[str, Callable[[], FrictionModel]] = {
-    "lugre": LuGre.paper,
-    "elastoplastic": ElastoPlastic.paper,
-    "stiction_spring": StictionSpring.paper,
-    "gms": GMS.paper,
-    "gms_table1": GMS.paper,
-}
-
-#: Friction model name (CLI ``--friction``, TOML ``friction``) -> its ``paper()`` preset, with
-#: Table 1's levels; ``none`` switches friction off.
-FRICTION_MODELS: dict[str, Callable[[], FrictionModel | None]] = {
-    "lugre": LuGre.paper,
-    "elastoplastic": ElastoPlastic.paper,
-    "coulomb": Coulomb.paper,
-    "stiction_spring": StictionSpring.paper,
-    "gms": GMS.paper,
-    "none": lambda: None,
-}
+#: The preset found by the Table 1 search (every Table 1 value kept).
+GMS_KEEPS_TABLE1 = "gms_keeps_table1"
 
 _FRICTION_PREFIX = "plant.friction."
-
-#: The preset found by the Table 1 search (every Table 1 value kept).
-TABLE1_GMS = "table1_gms"
-#: Searched preset -> the packaged record of its search.
-_SEARCHED = {TABLE1_GMS: "search_table1.json"}
 
 #: Table 1's friction levels (N m) and stiffness (N m/rad) fields.
 LEVELS = ("coulomb_forward", "coulomb_backward", "static_forward", "static_backward")
@@ -80,7 +64,7 @@ STIFFNESS = ("stiffness_forward", "stiffness_backward")
 #: What the paper did not measure: the GMS parameters a Table 1 GMS may set.
 FREE = ("stribeck_velocity", "stribeck_shape", "attraction", "bristle_damping", "elements",
         "spread", "asperity_spread", "element_law", "stiffness_kept")
-#: What "K_s kept" may mean for a multi-element contact (:func:`table1_gms`).
+#: What "K_s kept" may mean for a multi-element contact (:func:`gms_keeps_table1`).
 KEPT = ("breakaway", "initial")
 
 
@@ -122,7 +106,7 @@ def keeps_table1(friction: FrictionModel) -> bool:
                for f in (initial_stiffness, breakaway_stiffness))
 
 
-def table1_gms(**free: Any) -> GMS:
+def gms_keeps_table1(**free: Any) -> GMS:
     """A GMS friction with Table 1's levels and ``K_s``, and the free parameters ``free``
     (names of :data:`FREE`; the rest from :meth:`ppr.GMS.paper`).
 
@@ -154,38 +138,44 @@ def table1_gms(**free: Any) -> GMS:
     g = dataclasses.replace(g, stiffness_forward=t1.stiffness_forward * to_field,
                             stiffness_backward=t1.stiffness_backward * to_field)
     if not keeps_table1(g):  # pragma: no cover - a bug in the lines above
-        raise AssertionError(f"table1_gms lost a Table 1 value: {g}")
+        raise AssertionError(f"gms_keeps_table1 lost a Table 1 value: {g}")
     return g
 
 
+def _entry(name: str, source: str) -> Preset:
+    """The registry entry of preset ``name``, which must be built from ``source``."""
+    entry = _preset(name)
+    if entry.source != source:
+        allowed = ", ".join(n for n, p in PRESETS.items() if p.source == source)
+        raise InvalidParameter(f"invalid parameter preset = {name!r}: not a {source} preset ({allowed})",
+                               "preset", repr(name), allowed)
+    return entry
+
+
 @functools.lru_cache(maxsize=None)
-def _search(name: str) -> dict[str, Any]:
-    text = resources.files("ppr").joinpath("data", _SEARCHED[name]).read_text()
+def _search(record: str) -> dict[str, Any]:
+    text = resources.files("ppr").joinpath("data", record).read_text()
     data: dict[str, Any] = json.loads(text)
     return data
 
 
 def _searched_record(name: str) -> dict[str, Any]:
-    preset: dict[str, Any] = _search(name)["preset"]
+    preset: dict[str, Any] = _search(_entry(name, "searched").record)["preset"]
     return preset
 
 
-def search_record(name: str = TABLE1_GMS) -> dict[str, Any]:
+def search_record(name: str = GMS_KEEPS_TABLE1) -> dict[str, Any]:
     """The record of the search behind the searched preset ``name`` (a copy): its budget,
     evaluations, wall time (``seconds``), executor, conflict tables, the robust scores of
     its best candidates and the ``preset`` chosen (``benches/search_table1.py``)."""
-    if name not in _SEARCHED:
-        raise _unknown(name)
-    return json.loads(json.dumps(_search(name)))
+    return json.loads(json.dumps(_search(_entry(name, "searched").record)))
 
 
-def searched(name: str = TABLE1_GMS) -> Plant:
+def searched(name: str = GMS_KEEPS_TABLE1) -> Plant:
     """Table 1's plant with the friction of the searched preset ``name``: every Table 1 value
     kept, the free GMS parameters recorded by its search."""
-    if name not in _SEARCHED:
-        raise _unknown(name)
     parameters = dict(_searched_record(name)["parameters"])
-    return dataclasses.replace(Plant.paper(), friction=table1_gms(**parameters))
+    return dataclasses.replace(Plant.paper(), friction=gms_keeps_table1(**parameters))
 
 
 @functools.lru_cache(maxsize=1)
@@ -202,9 +192,9 @@ def records() -> dict[str, dict[str, Any]]:
 
 
 def names() -> tuple[str, ...]:
-    """Every preset name: ``"paper"`` first, then the calibrated families and the searched
-    presets, sorted."""
-    return (PAPER, *sorted([*(f for f in _records() if f in _MODELS), *_SEARCHED]))
+    """Every preset name of the registry: ``"paper"`` first, then the calibrated and the
+    searched presets, sorted."""
+    return (PAPER, *sorted(n for n in PRESETS if n != PAPER))
 
 
 def paper() -> Plant:
@@ -212,43 +202,47 @@ def paper() -> Plant:
     return Plant.paper()
 
 
-def _unknown(name: str) -> InvalidParameter:
-    allowed = ", ".join(names())
-    return InvalidParameter(f"invalid parameter preset = {name!r}: must be one of {allowed}",
-                            "preset", repr(name), allowed)
-
-
 def record(name: str) -> dict[str, Any]:
     """The calibration record of the calibrated preset ``name`` (a copy)."""
-    if name not in _MODELS or name not in _records():
-        raise _unknown(name)
+    _entry(name, "calibrated")
     return records()[name]
 
 
 def calibrated(name: str) -> Plant:
     """Table 1's motor, amplifier, screw and sensor with the friction family ``name`` at the
-    parameters calibrated to the claims C1-C7 (not Table 1's friction values).
+    parameters calibrated to the claims C1-C7 (not Table 1's friction values): the registry's
+    ``start()`` friction with the recorded parameters set.
 
     Raises
     ------
     InvalidParameter
-        ``name`` is not a calibrated family (see :func:`names`).
+        ``name`` is not a calibrated preset (see :func:`names`).
     """
     parameters = record(name)["parameters"]
     fields: dict[str, float] = {}
     for path, value in parameters.items():
         if not path.startswith(_FRICTION_PREFIX) or "." in path[len(_FRICTION_PREFIX):]:
-            raise ValueError(f"calibrated.json: {name} sets {path!r}, not a friction field")
+            raise InvalidParameter(f"invalid parameter {path} in calibrated.json's {name}: not a friction field",
+                                   path, repr(value), "plant.friction.<field>")
         fields[path[len(_FRICTION_PREFIX):]] = float(value)
-    friction = dataclasses.replace(_MODELS[name](), **fields)
+    friction: FrictionModel = dataclasses.replace(_entry(name, "calibrated").start(), **fields)
     return dataclasses.replace(Plant.paper(), friction=friction)
 
 
 def get(name: str) -> Plant:
-    """The plant of preset ``name``: :func:`paper` for ``"paper"``, :func:`searched` for a
-    searched preset, else :func:`calibrated`."""
-    if name == PAPER:
+    """The plant of preset ``name``, built as its registry entry says (``source``):
+    :func:`paper`, :func:`calibrated` or :func:`searched`.
+
+    Raises
+    ------
+    InvalidParameter
+        ``name`` is not a preset; a retired name is refused naming the new one.
+    """
+    source = _preset(name).source
+    if source == "table1":
         return paper()
-    if name in _SEARCHED:
+    if source == "calibrated":
+        return calibrated(name)
+    if source == "searched":
         return searched(name)
-    return calibrated(name)
+    raise AssertionError(f"preset {name!r}: unknown source {source!r}")  # pragma: no cover

@@ -8,13 +8,13 @@ import os
 from pathlib import Path
 from typing import Any
 
-from .. import presets
 from .._core import __version__
 from ..documents import json_safe, to_html
 from ..files import atomic_write, staged_folder
 from ..formatting import markdown_table
+from ..friction_registry import model
 from ..monte_carlo.paths import unit
-from .entries import FRICTION, VARIED_FIELDS
+from .entries import VARIED_FIELDS
 from .figures import settling_figure, success_map
 from .result import Comparison
 
@@ -37,10 +37,10 @@ def _value(v: Any) -> str:
 def model_parameters(friction: str, variation: float) -> list[tuple[str, str]]:
     """``(field [unit], value)`` of a friction model's preset as the comparison uses it; the
     varied fields carry their range."""
-    model = presets.FRICTION_MODELS[friction]()
+    preset = model(friction).preset()
     out = []
-    for f in dataclasses.fields(model):
-        v = getattr(model, f.name)
+    for f in dataclasses.fields(preset):
+        v = getattr(preset, f.name)
         if v is None:
             continue
         u = unit(f"plant.friction.{f.name}")
@@ -56,7 +56,7 @@ def markdown(c: Comparison) -> str:
     """The comparison as a markdown page (tables, settings, figures)."""
     s = c.settings
     sizes = ", ".join(f"{x * 1e3:.3g}" for x in s.steps)
-    models = [(m, type(presets.FRICTION_MODELS[m]()).__name__, FRICTION[m],
+    models = [(m, type(model(m).preset()).__name__, model(m).compare_stepper,
                "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation)))
               for m in c.friction]
     return "\n".join([
@@ -106,8 +106,8 @@ def write(c: Comparison, out: str | os.PathLike) -> Path:
         atomic_write(staging / "compare.html", to_html(md, staging, "ppr compare").encode())
         atomic_write(staging / "trials.csv", c.csv().encode())
         summary = {"ppr_version": __version__, **c.to_json(),
-                   "friction_models": {m: {"class": type(presets.FRICTION_MODELS[m]()).__name__,
-                                           "stepper": FRICTION[m],
+                   "friction_models": {m: {"class": type(model(m).preset()).__name__,
+                                           "stepper": model(m).compare_stepper,
                                            "parameters": dict(model_parameters(m, c.settings.variation))}
                                        for m in c.friction}}
         atomic_write(staging / "summary.json", json.dumps(json_safe(summary), indent=2).encode())

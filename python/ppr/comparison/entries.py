@@ -2,8 +2,9 @@
 
 Each built-in controller is one line of :data:`CONTROLLERS` (a name and a factory of its
 parameter object), so a new compensator of the Rust core joins the comparison by one line.
-Each friction model is one line of :data:`FRICTION`: its ``paper()`` preset (from
-:data:`ppr.presets.FRICTION_MODELS`, Table 1's levels) and the stepper its trials run on.
+The friction models are those of the friction registry with a ``compare_stepper``
+(:data:`FRICTION`, from :data:`ppr.friction_registry.MODELS`): each runs its ``paper()``
+preset (Table 1's levels) on that stepper.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 from typing import Callable
 
 from ..controllers import PID, PPR, Controller
+from ..friction_registry import compared
 from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from ..pulse_compensators import ImpulsiveControl, VariablePPR
 
@@ -38,16 +40,12 @@ CONTROLLERS: dict[str, Callable[[], Controller]] = {
     "DitherPID (tuned)": DitherPID.paper_tuned,
 }
 
-#: The friction models: name of :data:`ppr.presets.FRICTION_MODELS` -> the stepper of its
-#: trials (``"exact"`` for the piecewise-affine stiction spring: exact to round-off and
-#: 20-26x faster than the fixed step; the default ``"auto"`` for the others: error-controlled
-#: ROS2 for LuGre, elasto-plastic and GMS).
-FRICTION: dict[str, str] = {
-    "lugre": "auto",
-    "elastoplastic": "auto",
-    "stiction_spring": "exact",
-    "gms": "auto",
-}
+#: The friction models compared: the names of :data:`ppr.friction_registry.MODELS` that have a
+#: ``compare_stepper``, in the registry's order. Their trials run on it: ``"exact"`` for the
+#: piecewise-affine stiction spring (exact to round-off and 20-26x faster than the fixed
+#: step); the default ``"auto"`` for the others, the error-controlled adaptive stepper:
+#: RODAS3 for LuGre and elasto-plastic, GMS's own (its ROS2 motor step) for GMS.
+FRICTION: tuple[str, ...] = compared()
 
 #: The friction fields varied per trial, each drawn uniformly within +-``variation`` of the
 #: model's preset value (every model above has them): stiffness ``K_s`` (N m/rad), Coulomb

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
+from ..errors import InvalidParameter
 from ..formatting import fmt, markdown_table
 from ..monte_carlo import SweepResult
 from ..monte_carlo.result import csv_text
@@ -133,7 +134,9 @@ class Comparison:
         for c in self.cells:
             if (c.controller, c.friction) == (controller, friction):
                 return c
-        raise KeyError((controller, friction))
+        cells = ", ".join(f"({c.controller!r}, {c.friction!r})" for c in self.cells)
+        raise InvalidParameter(f"invalid parameter cell = ({controller!r}, {friction!r}): not a cell of this "
+                               f"comparison ({cells})", "cell", repr((controller, friction)), cells)
 
     def rows(self, controller: str, friction: str) -> np.ndarray:
         """The trials of one cell (rows of :attr:`trials`)."""

@@ -6,9 +6,9 @@ import dataclasses
 import time
 from typing import Any, Mapping, Sequence
 
-from .. import presets
 from ..controllers import AnyController, is_builtin, python_controller
 from ..errors import InvalidParameter
+from ..friction_registry import model
 from ..monte_carlo import Grid, MonteCarlo, Uniform
 from ..monte_carlo import python_trials
 from ..monte_carlo.run import _count
@@ -86,16 +86,17 @@ def sweep_of(settings: Settings, controller: AnyController, friction: str) -> Mo
     """The :class:`ppr.MonteCarlo` of one cell: ``controller`` on the friction model named
     ``friction``, every step in both directions (a grid, walked first) and each field of
     :data:`~ppr.comparison.entries.VARIED_FIELDS` drawn within +-``variation``."""
-    model = presets.FRICTION_MODELS[friction]()
-    plant = dataclasses.replace(Plant.paper(), friction=model)
+    entry = model(friction)
+    preset = entry.preset()
+    plant = dataclasses.replace(Plant.paper(), friction=preset)
     signed = [s for size in settings.steps for s in (size, -size)]
     vary: dict[str, Any] = {"reference": Grid(signed)}
     v = settings.variation
     for name in VARIED_FIELDS:
-        base = getattr(model, name)
+        base = getattr(preset, name)
         vary[f"plant.friction.{name}"] = Uniform(base * (1 - v), base * (1 + v))
     return MonteCarlo(plant=plant, controller=controller, vary=vary, duration=settings.duration,
-                      seed=settings.seed, tolerance=settings.tolerance, stepper=FRICTION[friction])
+                      seed=settings.seed, tolerance=settings.tolerance, stepper=entry.compare_stepper)
 
 
 def compare(controllers: Mapping[str, AnyController] | None = None, *,
@@ -128,8 +129,8 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         Which built-in controllers (names of :data:`~ppr.comparison.entries.CONTROLLERS`);
         default all, ``()`` none.
     friction : sequence of str, optional
-        Which friction models (names of :data:`~ppr.comparison.entries.FRICTION`: lugre,
-        elastoplastic, stiction_spring, gms); default all.
+        Which friction models (names of :data:`~ppr.comparison.entries.FRICTION`, the
+        registry's compared models: lugre, elastoplastic, stiction_spring, gms); default all.
     steps : sequence of float
         Step magnitudes, mm, each > 0 and run in both directions; default
         :data:`~ppr.comparison.entries.STEP_SIZES`, 5 um to 0.5 mm, four per decade.
@@ -172,7 +173,7 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
     """
     builtin = _names("builtin", builtin, tuple(CONTROLLERS), empty_ok=True)
     mine = _user_controllers(controllers, builtin)
-    models = _names("friction", friction, tuple(FRICTION), empty_ok=False)
+    models = _names("friction", friction, FRICTION, empty_ok=False)
     duration = _number("duration", duration, "a finite number > 0 (s)", lambda v: v > 0)
     settings = Settings(
         steps=_steps(steps), trials_per_step=_count("trials_per_step", trials_per_step, 1),

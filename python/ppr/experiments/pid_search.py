@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from ..controllers import PID
+from ..errors import InvalidParameter
 from ..plant import Plant
 from ..simulation import simulate
 from ..formatting import fmt, markdown_table
@@ -83,7 +84,8 @@ class PidSearch:
         for i, c in enumerate(self.ranking):
             if (c.kp, c.ki, c.kd) == gains:
                 return i + 1
-        raise KeyError(gains)
+        raise InvalidParameter(f"invalid parameter gains = {gains!r}: not a candidate of the search",
+                               "gains", repr(gains), "the (kp, ki, kd) of a candidate in ranking")
 
     def table(self, top: int = 10) -> str:
         """The best ``top`` candidates and the paper's choice, markdown."""

@@ -18,7 +18,7 @@ from .parameter_neighbourhood import neighbourhood, with_values
 from .recording import COMPARED_PRESET
 from .robust import HOLD_RATE, ClaimScore, RobustClaims, robust_claims
 from .search import (Candidate, Choice, Evaluation, Integer, Real, SearchResult, conflicts,
-                     keeps_table1, search, table1_gms, table1_space)
+                     keeps_table1, search, gms_keeps_table1, table1_space)
 from .targets import (CLAIM_TARGETS, Breakaway, ClaimMargin, Presliding, PulseDisplacement,
                       StepMetric, Target)
 
@@ -27,4 +27,4 @@ __all__ = ["COMPARED_PRESET", "calibrate", "CalibrationResult", "TargetResidual"
            "RobustClaims", "neighbourhood", "robust_claims", "CLAIM_TARGETS", "Breakaway",
            "ClaimMargin", "Presliding", "PulseDisplacement", "StepMetric", "Target", "search",
            "Candidate", "Choice", "Evaluation", "Integer", "Real", "SearchResult", "conflicts",
-           "keeps_table1", "table1_gms", "table1_space"]
+           "keeps_table1", "gms_keeps_table1", "table1_space"]

@@ -44,6 +44,7 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..experiments.identification import PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED
+from ..errors import InvalidParameter
 from ..experiments.pulses import SAMPLE_RATE
 from ..formatting import fmt
 from .evidence import (MEASURED_PULSES, PID_DURATION, PPR_DURATION, PULSE_DWELL, PULSE_LEVEL,
@@ -120,7 +121,8 @@ class ClaimSpec:
         if self.pooled is not None:
             return self.pooled(tables)
         if len(tables) != 1:
-            raise ValueError(f"{self.id} is decided per table, not on {len(tables)} tables")
+            raise InvalidParameter(f"invalid parameter tables = {len(tables)} tables: {self.id} is decided per "
+                                   "table, on one", "tables", str(len(tables)), "1 table")
         return self.decide(tables[0])
 
 
@@ -323,7 +325,9 @@ def by_id(claim_id: str) -> ClaimSpec:
     for c in CLAIMS:
         if c.id == claim_id:
             return c
-    raise KeyError(f"unknown claim {claim_id!r}; known: {[c.id for c in CLAIMS]}")
+    known = ", ".join(c.id for c in CLAIMS)
+    raise InvalidParameter(f"invalid parameter claim_id = {claim_id!r}: must be one of {known}", "claim_id",
+                           repr(claim_id), known)
 
 
 def evaluate(evidence: Evidence, claims: Sequence[ClaimSpec] = CLAIMS) -> dict[str, ClaimValue]:

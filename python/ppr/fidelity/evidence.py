@@ -25,6 +25,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from ..controllers import PID, PPR, OpenLoop
+from ..errors import InvalidParameter
 from ..experiments.common import COUNT, PID_DURATION, PPR_DURATION, STEPS
 from ..experiments.identification import (PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED,
                                           first_peak)
@@ -141,7 +142,8 @@ def gather(plant: Plant, needs: Sequence[str] = EXPERIMENTS, substep: float = 10
     integrator sub-step ``substep`` (s); sequential (callers parallelise over plants)."""
     unknown = set(needs) - set(EXPERIMENTS)
     if unknown:
-        raise ValueError(f"unknown experiments {sorted(unknown)}; known: {EXPERIMENTS}")
+        raise InvalidParameter(f"invalid parameter needs = {sorted(unknown)}: unknown experiments; known: "
+                               f"{', '.join(EXPERIMENTS)}", "needs", repr(sorted(unknown)), ", ".join(EXPERIMENTS))
     out: dict[str, Any] = {"substep": substep}
     if "ppr_steps" in needs:
         out["ppr"] = _steps(plant, PPR.paper(), PPR_DURATION, substep, steps)

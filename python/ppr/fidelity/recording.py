@@ -36,7 +36,7 @@ __all__ = ["POINTS", "TABLES", "SPREAD", "SUBSTEPS", "SEED", "COMPARED_PRESET", 
 #: and the seed (:data:`ppr.fidelity.robust.SEED`). One sub-step: the adaptive stepper of the LuGre presets runs 10 and 5 us alike.
 POINTS, TABLES, SPREAD, SUBSTEPS = 16, 8, 0.05, (10e-6,)
 #: The preset the fidelity section sets beside ``paper`` (Table 1 + LuGre), claim by claim.
-COMPARED_PRESET = "table1_gms"
+COMPARED_PRESET = "gms_keeps_table1"
 #: The evidence's protocol: the constants of :mod:`ppr.fidelity.evidence` the claims rest on.
 _PROTOCOL = ("PPR_DURATION", "PID_DURATION", "LOADING_SPEED", "LOADING_KP", "ARMED", "DROP",
              "PULSE_LEVEL", "PULSE_WIDTH", "PULSE_DWELL", "PULSE_REST", "PULSE_POSITIONS",

@@ -17,6 +17,8 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .. import presets
+from ..errors import InvalidParameter
+from ..friction_registry import preset
 from ..files import atomic_write
 from ..progress import Sections
 from .recording import POINTS, TABLES, claims_fingerprint, most_claims, score
@@ -36,13 +38,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--tables", type=int, default=TABLES,
                         help=f"tables (seeds of the friction's random parts) per neighbour (default {TABLES})")
     parser.add_argument("--out", required=True, type=Path, help="the recording to write")
-    parser.add_argument("--only", nargs="+", metavar="NAME", choices=presets.names(),
-                        help="score only these presets; keep the others recorded in --out")
+    parser.add_argument("--only", nargs="+", metavar="NAME",
+                        help="score only these presets (of " + ", ".join(presets.names())
+                        + "); keep the others recorded in --out")
     args = parser.parse_args(argv)
     if args.points < 1:
         parser.error(f"--points {args.points}: must be >= 1")
     if args.tables < 1:
         parser.error(f"--tables {args.tables}: must be >= 1")
+    for name in args.only or ():
+        try:
+            preset(name)
+        except InvalidParameter as exc:  # an unknown or retired name, named
+            parser.error(f"--only {exc}")
     kept: dict[str, Any] = {}
     if args.only and args.out.exists():
         old = json.loads(args.out.read_text())

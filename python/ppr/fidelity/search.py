@@ -21,7 +21,7 @@ can be Table 1's ``K_s``, not both. The search treats this as a free choice, the
   at the table (equal-force law: the field ``stiffness_* = K_s``; equal-stiffness law: the
   field is ``K_s N / sum_i (i/N)**p``, GMS-A's construction); the initial stiffness is higher.
 
-(:func:`ppr.presets.table1_gms`). Every candidate is checked (:func:`keeps_table1`): levels
+(:func:`ppr.presets.gms_keeps_table1`). Every candidate is checked (:func:`keeps_table1`): levels
 exactly Table 1's, and its initial or its break-away stiffness Table 1's ``K_s`` on both sides.
 
 Objective and tables
@@ -83,7 +83,7 @@ from ..files import atomic_write
 from ..friction import GMS
 from ..plant import Plant
 from ..presets import (FREE, LEVELS, breakaway_stiffness, initial_stiffness, keeps_table1,
-                       table1_gms)
+                       gms_keeps_table1)
 from .claims import CLAIMS, evaluate
 from .evidence import EXPERIMENTS, gather
 from .robust import SEED as ROBUST_SEED
@@ -91,7 +91,7 @@ from .robust import neighbourhood, table_seeds, with_table
 from .search_space import EQUAL_FORCE_STUDY, GMS_A, Choice, Dimension, Integer, Real, table1_space
 
 __all__ = ["search", "SearchResult", "Candidate", "Evaluation", "Real", "Integer", "Choice",
-           "table1_space", "table1_gms", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
+           "table1_space", "gms_keeps_table1", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
            "conflicts", "evaluate_table", "GMS_A", "EQUAL_FORCE_STUDY", "FREE", "LEVELS"]
 
 _IDS = tuple(c.id for c in CLAIMS)
@@ -180,7 +180,7 @@ class Candidate:
         return (-self.count, self.margin, self.index)
 
     def friction(self) -> GMS:
-        return table1_gms(**self.parameters)
+        return gms_keeps_table1(**self.parameters)
 
     def to_json(self) -> dict[str, Any]:
         return {"index": self.index, "round": self.round, "parameters": self.parameters,
@@ -423,7 +423,7 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
                                    f"space's names {names}", f"starts[{k}]", repr(dict(s)),
                                    f"values of {names}")
         start_units.append(np.array([d.unit(s[d.name]) for d in space]))
-    table1_gms(**fixed, **{d.name: d.value(0.5) for d in space})  # fixed values valid
+    gms_keeps_table1(**fixed, **{d.name: d.value(0.5) for d in space})  # fixed values valid
 
     settings = {"space": [dataclasses.asdict(d) | {"kind": type(d).__name__} for d in space],
                 "seed": seed, "starts": [dict(s) for s in starts], "screen": screen, "keep": keep,
@@ -456,7 +456,7 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
         return tables if a > 0 else 1
 
     def plants_of(p: Mapping[str, Any], n: int) -> list[Plant | None]:
-        plant = dataclasses.replace(base, friction=table1_gms(**fixed, **p))
+        plant = dataclasses.replace(base, friction=gms_keeps_table1(**fixed, **p))
         if not draws:
             return [dataclasses.replace(plant, friction=dataclasses.replace(plant.friction, seed=t))
                     for t in range(n)]

@@ -136,7 +136,7 @@ class ClaimMargin:
     def __post_init__(self) -> None:
         try:
             _claims.by_id(self.claim)
-        except KeyError:
+        except InvalidParameter:
             raise InvalidParameter(f"invalid parameter claim = {self.claim!r}: must be one of C1..C7",
                                    "claim", repr(self.claim), "C1, C2, ..., C7") from None
 

@@ -3,8 +3,10 @@
 ::
 
     [base]
-    plant = "paper"             # a preset of ppr.presets: paper (Table 1, LuGre) or a calibrated family
-    friction = "lugre"          # optional, replaces the preset's friction by its paper() model:
+    plant = "paper"             # a preset of ppr.presets (ppr.friction_registry.PRESETS): paper
+                                # (Table 1, LuGre), a calibrated family or gms_keeps_table1
+    friction = "lugre"          # optional, replaces the preset's friction by its paper() model
+                                # (ppr.friction_registry.MODELS):
                                 # lugre | elastoplastic | coulomb | stiction_spring | gms | none
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
                                 # | variable_ppr (ppr.VariablePPR(), growing pulse level)
@@ -20,8 +22,8 @@
     stuck_band = [1.5e-3, 4e-3] # optional: mm, error band of longest_stuck
     trials = 1000               # optional (default: the grid size)
     stepper = "auto"            # optional: auto (the default: adaptive for lugre, elastoplastic,
-                                # none; fixed for the others) | fixed | exact (stiction_spring or
-                                # none friction only) | split | adaptive; see ppr.MonteCarlo
+                                # gms, none; fixed for the others) | fixed | exact (stiction_spring
+                                # or none friction only) | split | adaptive; see ppr.MonteCarlo
 
     [vary]
     "plant.inertia" = { normal = [2.02e-3, 4.04e-5] }
@@ -46,12 +48,12 @@ from ..pulse_compensators import ImpulsiveControl, VariablePPR
 from ..errors import InvalidParameter, PprError
 from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .. import presets
+from ..friction_registry import model
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .spec import MonteCarlo
 
 __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 
-FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 CONTROLLER["variable_ppr"] = VariablePPR.paper_tuned
 CONTROLLER["impulsive"] = ImpulsiveControl.paper_tuned
@@ -144,13 +146,11 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
     unknown = sorted(set(base) - _BASE_KEYS)
     if unknown:
         raise ConfigError(f"base.{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(_BASE_KEYS))})")
-    preset = base.get("plant", presets.PAPER)
-    if preset not in presets.names():
-        raise ConfigError("base.plant", f"must be a preset name ({', '.join(presets.names())}), "
-                          f"got {preset!r}")
-    friction = base.get("friction")
-    if friction is not None and friction not in FRICTION:
-        raise ConfigError("base.friction", f"must be one of {', '.join(FRICTION)}, got {friction!r}")
+    try:
+        plant = presets.get(base.get("plant", presets.PAPER))
+        friction = None if base.get("friction") is None else model(base["friction"])
+    except InvalidParameter as exc:
+        raise ConfigError(f"base.{'plant' if exc.name == 'preset' else 'friction'}", str(exc)) from exc
     name = base.get("controller", "ppr")
     if name not in CONTROLLER:
         raise ConfigError("base.controller", f"must be one of {', '.join(CONTROLLER)}, got {name!r}")
@@ -167,9 +167,8 @@ def parse_config(doc: dict[str, Any]) -> SweepConfig:
         controller = dataclasses.replace(controller, **gains)
     except InvalidParameter as exc:
         raise ConfigError(f"base.gains.{exc.name or ''}".rstrip("."), str(exc)) from exc
-    plant = presets.get(preset)
     if friction is not None:
-        plant = dataclasses.replace(plant, friction=FRICTION[friction]())
+        plant = dataclasses.replace(plant, friction=friction.preset())
     kwargs: dict[str, Any] = {}
     for k in ("reference", "duration", "tolerance", "sample_rate", "substep", "step_tolerance"):
         if k in base:

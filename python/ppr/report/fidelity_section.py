@@ -163,7 +163,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
 def _search_text() -> str:
     """The search behind the Table 1 preset (issue 15), from its record: budget, wall time,
     executor, the claims met and never met together, and the preset's robust verdict."""
-    r = presets.search_record(presets.TABLE1_GMS)
+    r = presets.search_record(presets.GMS_KEEPS_TABLE1)
     met = r["conflicts_per_simulation"]["met"]
     never = r["conflicts_per_simulation"]["pairs_never_met_together"]
     chosen = r["preset"]
@@ -175,7 +175,7 @@ def _search_text() -> str:
     rates = ", ".join(f"{k} {100 * v:.0f} %" for k, v in chosen["pass_rates"].items())
     headline = all(chosen["pass_rates"][k] >= HOLD_RATE for k in ("C1", "C2"))
     return (
-        f"`{presets.TABLE1_GMS}` keeps every Table 1 value (levels, and `K_s` as "
+        f"`{presets.GMS_KEEPS_TABLE1}` keeps every Table 1 value (levels, and `K_s` as "
         + ("the presliding range at break-away, Eq. 24" if chosen["parameters"].get("stiffness_kept", "breakaway") == "breakaway"
            else "the initial stiffness of the contact")
         + ") and takes only what the paper did not measure from the "

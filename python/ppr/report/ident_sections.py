@@ -124,7 +124,7 @@ def presliding_section(pair: tuple[IdentificationStudy, IdentificationStudy], fo
               _recovered(preset, "stiffness"),
               "reference: the paper's K_s (Table 1 as printed); both within 10 %",
               f"{model} (this run): " + " / ".join(f"{e:+.1f} %" for e in _errors(preset, "stiffness"))
-              + f" from the paper's; the simulated plant's own K_s "
+              + " from the paper's; the simulated plant's own K_s "
               + " / ".join(f"{v:g}" for v in _truth(preset, "stiffness")) + " N m/rad"
               + (f"; {_why(preset, 'stiffness')}" if not _recovered(preset, "stiffness") and _why(preset, "stiffness") else "")),
     )

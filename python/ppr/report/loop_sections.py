@@ -5,11 +5,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-
 from .. import analysis
 from ..controllers import PID, PPR
-from ..experiments.common import COUNT, STEPS, step_runs
+from ..experiments.common import STEPS, step_runs
 from ..formatting import fmt, markdown_table, settling_text
 from ..experiments.phase_plane import plot_phase_plane
 from ..experiments.pid_search import CRITERION, PAPER_CHOICE, pid_search

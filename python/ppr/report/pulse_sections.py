@@ -21,7 +21,7 @@ def pulses_section(plant: Plant, folder: Path, quick: bool) -> Section:
     names = study.plot(folder)
     from ..experiments import pulses as module
 
-    none, spread = study.spread("none"), study.spread(study.spread_variant)
+    none = study.spread("none")
     c7 = by_id("C7")
     c7_value = c7.decide(gather(plant, c7.needs))
     best = max(study.variant_names, key=lambda n: study.spread(n)["std_um"])

@@ -84,7 +84,9 @@ class Preset:
         ``ppr/data/calibrated.json`` under ``name``; or Table 1's plant with the GMS friction
         the Table 1 search recorded in ``record`` (:func:`ppr.presets.searched`).
     start : callable
-        The friction the calibration starts from, which the recorded parameters replace.
+        The friction its recorded parameters replace: the start of its calibration (of the
+        search, for ``"searched"``: :func:`ppr.presets.gms_keeps_table1` sets the free
+        parameters of :meth:`ppr.GMS.paper`).
     box : mapping or None
         The calibration box (dotted path -> (low, high), units of the fields); empty: nothing
         is free (``ppr calibrate paper`` scores Table 1); None: not a calibration family.

@@ -20,9 +20,9 @@ from ppr.comparison.cells import wilson_interval
 from ppr import comparison
 from ppr.cli import main
 from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, command, compare, write
-from ppr.comparison.writer import FILES
+from ppr.comparison.comparison_folder import FILES
 from ppr.files import MANIFEST, WriteError
-from ppr.presets import FRICTION_MODELS
+from ppr.friction_registry import model as friction_model
 
 PNG = b"\x89PNG\r\n\x1a\n"
 #: A small configuration that runs in a few seconds: 2 built-in controllers x 2 models x 8 trials.
@@ -65,7 +65,7 @@ def test_the_tiny_comparison_has_a_cell_per_controller_and_model(tiny):
 
 def test_the_friction_levels_and_stiffness_are_drawn_within_ten_percent(tiny):
     for model in TINY["friction"]:
-        preset = FRICTION_MODELS[model]()
+        preset = friction_model(model).preset()
         rows = tiny.trials[tiny.trials["friction"] == model]
         for name in VARIED_FIELDS:
             v = rows[f"plant.friction.{name}"] / getattr(preset, name)
@@ -224,7 +224,7 @@ def test_write_leaves_nothing_on_an_error(tiny, tmp_path, monkeypatch):
     def fail(c):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(comparison.writer, "markdown", fail)
+    monkeypatch.setattr(comparison.comparison_folder, "markdown", fail)
     out = tmp_path / "out"
     with pytest.raises(KeyboardInterrupt):
         write(tiny, out)
@@ -352,8 +352,8 @@ def test_the_cli_writes_nothing_when_interrupted(tmp_path, capsys, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_the_method_write_is_the_writer(tiny, tmp_path):
-    assert tiny.write(tmp_path / "o") == tmp_path / "o"
+def test_write_returns_the_folder_it_wrote(tiny, tmp_path):
+    assert write(tiny, tmp_path / "o") == tmp_path / "o"
     assert (tmp_path / "o" / "trials.csv").read_text() == tiny.csv()
 
 

@@ -9,7 +9,7 @@ import numpy as np
 
 import ppr
 from ppr.report import Reproduction
-from ppr.report.claims import Claim
+from ppr.report.claims_table import Claim
 from ppr.report.section import Section
 
 PAPER = ppr.Plant.paper()

@@ -178,7 +178,7 @@ def test_identification_becomes_a_plant_of_every_model(rig, friction):
     assert plant.inertia == ident.inertia and plant.friction.static_backward == ident.static_backward
     if friction != "coulomb":
         assert plant.friction.stiffness_forward == ident.stiffness_forward
-    preset = ppr.presets.FRICTION_MODELS[friction]()
+    preset = ppr.friction_registry.model(friction).preset()
     for key in ident.assumed(friction):
         if key.startswith("plant.friction."):
             name = key.split(".")[-1]

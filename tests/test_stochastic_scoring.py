@@ -14,7 +14,7 @@ import ppr
 from ppr import presets
 from ppr.fidelity import CLAIMS, robust_claims
 from ppr.fidelity.claims import by_id, evaluate, evaluate_tables
-from ppr.fidelity.experiments import Evidence, Loading, StepRow, gather
+from ppr.fidelity.evidence import Evidence, Loading, StepRow, gather
 from ppr.fidelity.robust import stochastic, table_seeds, with_table
 
 STEPS = (0.05, 0.1, 0.2, -0.05, -0.1, -0.2)
@@ -35,7 +35,7 @@ def table(pid_settling=(1.5, 1.6, 1.8, 1.2, 2.0, 1.7), ppr_settling=(0.3,) * 6,
 
 
 def gms() -> ppr.Plant:
-    plant = presets.get("gms_table1")
+    plant = presets.get("gms_keeps_levels")
     assert plant.friction.asperity_spread > 0
     return plant
 

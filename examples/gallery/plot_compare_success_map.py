@@ -31,7 +31,7 @@ print(c.table())
 # %%
 # The success map: one panel per controller, the share of trials settled for each signed
 # step (columns) and friction model (rows). ``success_map`` draws on a matplotlib ``Figure``
-# without pyplot (``c.write(folder)`` saves it as ``success_map.png``); the gallery shows
+# without pyplot (``ppr.comparison.write(c, folder)`` saves it as ``success_map.png``); the gallery shows
 # figures that pyplot manages, so the image is shown through pyplot here.
 import io
 

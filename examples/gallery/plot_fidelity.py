@@ -25,7 +25,7 @@ for claim in fidelity.CLAIMS:
 
 # %%
 # The recorded robust scores: the pass rate of every claim for every preset (the paper
-# preset, the friction families calibrated to the claims, and ``table1_gms``, which keeps
+# preset, the friction families calibrated to the claims, and ``gms_keeps_table1``, which keeps
 # every printed value of Table 1). ``recording.stale`` lists what no longer matches the
 # installed code; an empty list means the recording is current.
 scores = recording.load()

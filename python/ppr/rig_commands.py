@@ -7,14 +7,15 @@ import argparse
 import sys
 from typing import Any
 
-from . import design, identify, presets
+from . import design, identify
 from .errors import InvalidParameter
 from .files import WriteError, check_writable
+from .friction_registry import MODELS
 from .parameter_files import load_plant, save_controller
 
 __all__ = ["add_parsers", "run_identify", "run_design"]
 
-_MODELS = [m for m in presets.FRICTION_MODELS if m != "none"]
+_MODELS = [n for n, m in MODELS.items() if m.kind is not None]
 
 
 def add_parsers(subcommands: Any) -> None:

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 
+from ..errors import InvalidParameter
 from ..formatting import fmt, markdown_table
 from ..monte_carlo import SweepResult
 from ..monte_carlo.result import csv_text
@@ -15,9 +16,6 @@ from ..plant import Plant
 from .cells import Cell, summarize_cell
 
 if TYPE_CHECKING:  # pragma: no cover
-    import os
-    from pathlib import Path
-
     import pandas
 
     from ..monte_carlo import MonteCarlo
@@ -141,7 +139,9 @@ class Comparison:
         for c in self.cells:
             if (c.controller, c.friction) == (controller, friction):
                 return c
-        raise KeyError((controller, friction))
+        cells = ", ".join(f"({c.controller!r}, {c.friction!r})" for c in self.cells)
+        raise InvalidParameter(f"invalid parameter cell = ({controller!r}, {friction!r}): not a cell of this "
+                               f"comparison ({cells})", "cell", repr((controller, friction)), cells)
 
     def rows(self, controller: str, friction: str) -> np.ndarray:
         """The trials of one cell (rows of :attr:`trials`)."""
@@ -207,13 +207,6 @@ class Comparison:
         (``settling_time [s]``, ``reference [mm]``); values in Python's round-trip ``repr``,
         ``nan`` where a metric has no value (a settling time: never settled)."""
         return csv_text(self.trials)
-
-    def write(self, out: "str | os.PathLike[str]") -> "Path":
-        """Write the folder ``out`` (:func:`ppr.comparison.writer.write`: markdown, HTML, CSV,
-        JSON, figures; whole or not at all). Returns the folder."""
-        from .writer import write
-
-        return write(self, out)
 
     def to_json(self) -> dict[str, Any]:
         """The summary: settings, counts, cells (keys with units), run time; for JSON (a NaN,

@@ -6,9 +6,9 @@ import dataclasses
 import time
 from typing import Any, Mapping, Sequence
 
-from .. import presets
 from ..controllers import AnyController, is_builtin, python_controller
 from ..errors import InvalidParameter
+from ..friction_registry import model, model_of
 from ..monte_carlo import Grid, MonteCarlo, Uniform
 from ..monte_carlo import workers
 from ..monte_carlo.config import CONTROLLER
@@ -110,8 +110,8 @@ def _steps(steps: Sequence[float]) -> tuple[float, ...]:
 
 
 def friction_name(plant: Plant) -> str:
-    """The name of ``plant``'s friction model (:data:`ppr.presets.FRICTION_MODELS`)."""
-    return "none" if plant.friction is None else plant.friction._kind
+    """The name of ``plant``'s friction model (:data:`ppr.friction_registry.MODELS`)."""
+    return model_of(plant.friction).name
 
 
 def sweep_of(settings: Settings, controller: AnyController, friction: str) -> MonteCarlo:
@@ -119,22 +119,23 @@ def sweep_of(settings: Settings, controller: AnyController, friction: str) -> Mo
     ``friction`` (Table 1's plant with its preset; the plant of ``settings`` where it has one),
     every step in both directions (a grid, walked first) and each field of
     :data:`~ppr.comparison.entries.VARIED_FIELDS` the model has drawn within +-``variation``."""
+    entry = model(friction)
     if settings.plant is not None:
         plant = settings.plant
     else:
-        plant = dataclasses.replace(Plant.paper(), friction=presets.FRICTION_MODELS[friction]())
-    model = plant.friction
+        plant = dataclasses.replace(Plant.paper(), friction=entry.preset())
+    friction_model = plant.friction
     signed = [s for size in settings.steps for s in (size, -size)]
     vary: dict[str, Any] = {"reference": Grid(signed)}
     v = settings.variation
     for name in VARIED_FIELDS:
-        if model is None or not hasattr(model, name):
+        if friction_model is None or not hasattr(friction_model, name):
             continue
-        base = getattr(model, name)
+        base = getattr(friction_model, name)
         vary[f"plant.friction.{name}"] = Uniform(base * (1 - v), base * (1 + v))
     return MonteCarlo(plant=plant, controller=controller, vary=vary, duration=settings.duration,
                       seed=settings.seed, tolerance=settings.tolerance,
-                      stepper=FRICTION.get(friction, "auto"))
+                      stepper=entry.compare_stepper or "auto")
 
 
 def compare(controllers: Mapping[str, AnyController] | None = None, *,
@@ -171,8 +172,8 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         ``lugre_observer_pid``, ``dither_pid``; :func:`short_names`); the cells take the
         former. Default all, ``()`` none.
     friction : sequence of str, optional
-        Which friction models (names of :data:`~ppr.comparison.entries.FRICTION`: lugre,
-        elastoplastic, stiction_spring, gms); default all.
+        Which friction models (names of :data:`~ppr.comparison.entries.FRICTION`, the
+        registry's compared models: lugre, elastoplastic, stiction_spring, gms); default all.
     steps : sequence of float
         Step magnitudes, mm, each > 0 and run in both directions; default
         :data:`~ppr.comparison.entries.STEP_SIZES`, 5 um to 0.5 mm, four per decade.
@@ -211,7 +212,7 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
     -------
     Comparison
         Its :attr:`~Comparison.cells` (the table), :attr:`~Comparison.trials` (every trial)
-        and :meth:`~Comparison.write` (markdown, HTML, CSV, JSON, figures).
+        and :func:`ppr.comparison.write` (markdown, HTML, CSV, JSON, figures).
 
     Raises
     ------
@@ -234,7 +235,7 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
                                    "friction", repr(friction), "None when plant is given")
         models: tuple[str, ...] = (friction_name(plant),)
     else:
-        models = _names("friction", friction, tuple(FRICTION), empty_ok=False)
+        models = _names("friction", friction, FRICTION, empty_ok=False)
     duration = _number("duration", duration, "a finite number > 0 (s)", lambda v: v > 0)
     settings = Settings(
         steps=_steps(steps), trials_per_step=_count("trials_per_step", trials_per_step, 1),

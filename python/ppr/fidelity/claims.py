@@ -1,6 +1,6 @@
 """The seven claims C1-C7 of the paper that together constrain its table's friction.
 
-Each claim is decided on one :class:`~ppr.fidelity.experiments.Evidence` and gives three
+Each claim is decided on one :class:`~ppr.fidelity.evidence.Evidence` and gives three
 things: its headline ``number`` (with ``unit``), whether it ``holds``, and a continuous
 ``margin`` >= 0 that is 0 when it holds and grows with the distance from holding (what the
 calibration minimises; counts such as "at least 4 of 6" use the distance of the 4th-best
@@ -44,9 +44,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from ..experiments.identification import PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEED
+from ..errors import InvalidParameter
 from ..experiments.pulses import SAMPLE_RATE
 from ..formatting import fmt
-from .experiments import (MEASURED_PULSES, PID_DURATION, PPR_DURATION, PULSE_DWELL, PULSE_LEVEL,
+from .evidence import (MEASURED_PULSES, PID_DURATION, PPR_DURATION, PULSE_DWELL, PULSE_LEVEL,
                           PULSE_POSITIONS, PULSE_REST, PULSE_WIDTH, Evidence)
 
 __all__ = ["ClaimSpec", "ClaimValue", "CLAIMS", "evaluate", "evaluate_tables", "STEPS_PROTOCOL", "LOADING_PROTOCOL",
@@ -120,7 +121,8 @@ class ClaimSpec:
         if self.pooled is not None:
             return self.pooled(tables)
         if len(tables) != 1:
-            raise ValueError(f"{self.id} is decided per table, not on {len(tables)} tables")
+            raise InvalidParameter(f"invalid parameter tables = {len(tables)} tables: {self.id} is decided per "
+                                   "table, on one", "tables", str(len(tables)), "1 table")
         return self.decide(tables[0])
 
 
@@ -323,7 +325,9 @@ def by_id(claim_id: str) -> ClaimSpec:
     for c in CLAIMS:
         if c.id == claim_id:
             return c
-    raise KeyError(f"unknown claim {claim_id!r}; known: {[c.id for c in CLAIMS]}")
+    known = ", ".join(c.id for c in CLAIMS)
+    raise InvalidParameter(f"invalid parameter claim_id = {claim_id!r}: must be one of {known}", "claim_id",
+                           repr(claim_id), known)
 
 
 def evaluate(evidence: Evidence, claims: Sequence[ClaimSpec] = CLAIMS) -> dict[str, ClaimValue]:

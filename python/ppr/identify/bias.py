@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 
-from .. import presets
+from ..friction_registry import MODELS
 from ..plant import Plant
 from ._common import _invalid
 from .breakaway import breakaway
@@ -47,7 +47,7 @@ def _truth(plant: Plant, path: str) -> float:
 def procedure_bias(friction: str) -> dict[str, tuple[float, float]]:
     """The relative error (identified / true - 1) of each quantity, forward and backward, when
     the six experiments are run and identified on Table 1's plant with the ``friction``
-    model's preset (:data:`ppr.presets.FRICTION_MODELS`). Measured when first asked (about
+    model's preset (:data:`ppr.friction_registry.MODELS`). Measured when first asked (about
     0.3 s), then cached.
 
     Returns
@@ -57,7 +57,7 @@ def procedure_bias(friction: str) -> dict[str, tuple[float, float]]:
         contact stiffness, ``"stiffness"`` -> (forward, backward); e.g. ``-0.345`` is 34.5 %
         low.
     """
-    models = {k: v for k, v in presets.FRICTION_MODELS.items() if k != "none"}
+    models = {n: m.preset for n, m in MODELS.items() if m.kind is not None}
     if friction not in models:
         raise _invalid("friction", repr(friction), "one of " + ", ".join(models))
     plant = dataclasses.replace(Plant.paper(), friction=models[friction]())

@@ -10,7 +10,7 @@ from typing import Sequence, Union
 
 import numpy as np
 
-from .. import presets
+from ..friction_registry import MODELS
 from ..errors import InvalidParameter
 from ..plant import Plant, Sensor
 from ._common import _invalid
@@ -131,7 +131,7 @@ class Identification:
         direction as identified, the motor constants as given (:attr:`motor`) and the sensor
         quantum seen in the presliding logs; every other value (the model's Stribeck velocity,
         bristle damping, ..., the sensor noise, no voltage limit) from the model's Table 1
-        preset (:data:`ppr.presets.FRICTION_MODELS`, :meth:`ppr.Sensor.paper`), as
+        preset (:data:`ppr.friction_registry.MODELS`, :meth:`ppr.Sensor.paper`), as
         :meth:`assumed` lists them. The coulomb model has no stiffness: ``K_s`` is not used.
         For a GMS, ``K_s`` sets its ``stiffness_*`` fields.
 
@@ -192,7 +192,7 @@ class Identification:
 
 
 def _model(friction: str):  # type: ignore[no-untyped-def]
-    models = {k: v for k, v in presets.FRICTION_MODELS.items() if k != "none"}
+    models = {n: m.preset for n, m in MODELS.items() if m.kind is not None}
     if friction not in models:
         raise _invalid("friction", repr(friction), "one of " + ", ".join(models))
     return models[friction]()

@@ -3,10 +3,12 @@
 ::
 
     [base]
-    plant = "paper"             # a preset of ppr.presets: paper (Table 1, LuGre) or a calibrated family,
+    plant = "paper"             # a preset of ppr.presets (ppr.friction_registry.PRESETS): paper
+                                # (Table 1, LuGre), a calibrated family or gms_keeps_table1,
                                 # or a plant file "path/to/plant.toml" (ppr identify, ppr.Plant.save;
                                 # a relative path is relative to this config file)
-    friction = "lugre"          # optional, replaces the preset's friction by its paper() model:
+    friction = "lugre"          # optional, replaces the preset's friction by its paper() model
+                                # (ppr.friction_registry.MODELS):
                                 # lugre | elastoplastic | coulomb | stiction_spring | gms | none
     controller = "ppr"          # ppr (Table 2) | pid (1, 10, 0.003) | p (kp 1)
                                 # | variable_ppr (ppr.VariablePPR(), growing pulse level)
@@ -22,8 +24,8 @@
     stuck_band = [1.5e-3, 4e-3] # optional: mm, error band of longest_stuck
     trials = 1000               # optional (default: the grid size)
     stepper = "auto"            # optional: auto (the default: adaptive for lugre, elastoplastic,
-                                # none; fixed for the others) | fixed | exact (stiction_spring or
-                                # none friction only) | split | adaptive; see ppr.MonteCarlo
+                                # gms, none; fixed for the others) | fixed | exact (stiction_spring
+                                # or none friction only) | split | adaptive; see ppr.MonteCarlo
 
     [vary]
     "plant.inertia" = { normal = [2.02e-3, 4.04e-5] }
@@ -46,16 +48,16 @@ from typing import Any
 
 from ..controllers import PID, PPR
 from ..pulse_compensators import ImpulsiveControl, VariablePPR
-from ..errors import InvalidParameter
+from ..errors import InvalidParameter, PprError
 from ..pid_compensators import AntiHuntPID, DitherPID, LuGreObserverPID
 from .. import presets
+from ..friction_registry import model
 from ..parameter_files import load_plant
 from .distributions import Choice, Fixed, Grid, LogNormal, Normal, SignedUniform, Truncated, Uniform
 from .sweep import MonteCarlo
 
 __all__ = ["ConfigError", "SweepConfig", "load_config", "parse_config"]
 
-FRICTION = presets.FRICTION_MODELS
 CONTROLLER = {"ppr": PPR.paper, "pid": PID.paper, "p": lambda: PID(kp=1.0)}
 CONTROLLER["variable_ppr"] = VariablePPR.paper_tuned
 CONTROLLER["impulsive"] = ImpulsiveControl.paper_tuned
@@ -69,7 +71,7 @@ _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,
          "lognormal": LogNormal}
 
 
-class ConfigError(ValueError):
+class ConfigError(PprError, ValueError):
     """A bad sweep configuration; ``key`` names the offending entry."""
 
     def __init__(self, key: str, message: str) -> None:
@@ -146,10 +148,10 @@ def _base_plant(preset: Any, base_dir: str | None) -> Any:
             return load_plant(path)
         except InvalidParameter as exc:
             raise ConfigError("base.plant", str(exc)) from exc
-    if preset not in presets.names():
-        raise ConfigError("base.plant", f"must be a preset name ({', '.join(presets.names())}) or a plant "
-                          f"file (.toml), got {preset!r}")
-    return presets.get(preset)
+    try:
+        return presets.get(preset)
+    except InvalidParameter as exc:  # an unknown or retired name: the registry names the allowed ones
+        raise ConfigError("base.plant", f"{exc} (or a plant file, .toml)") from exc
 
 
 def parse_config(doc: dict[str, Any], base_dir: str | None = None) -> SweepConfig:
@@ -165,9 +167,10 @@ def parse_config(doc: dict[str, Any], base_dir: str | None = None) -> SweepConfi
     if unknown:
         raise ConfigError(f"base.{unknown[0]}", f"unknown key (allowed: {', '.join(sorted(_BASE_KEYS))})")
     plant = _base_plant(base.get("plant", presets.PAPER), base_dir)
-    friction = base.get("friction")
-    if friction is not None and friction not in FRICTION:
-        raise ConfigError("base.friction", f"must be one of {', '.join(FRICTION)}, got {friction!r}")
+    try:
+        friction = None if base.get("friction") is None else model(base["friction"])
+    except InvalidParameter as exc:
+        raise ConfigError("base.friction", str(exc)) from exc
     name = base.get("controller", "ppr")
     if name not in CONTROLLER:
         raise ConfigError("base.controller", f"must be one of {', '.join(CONTROLLER)}, got {name!r}")
@@ -185,7 +188,7 @@ def parse_config(doc: dict[str, Any], base_dir: str | None = None) -> SweepConfi
     except InvalidParameter as exc:
         raise ConfigError(f"base.gains.{exc.name or ''}".rstrip("."), str(exc)) from exc
     if friction is not None:
-        plant = dataclasses.replace(plant, friction=FRICTION[friction]())
+        plant = dataclasses.replace(plant, friction=friction.preset())
     kwargs: dict[str, Any] = {}
     for k in ("reference", "duration", "tolerance", "sample_rate", "substep", "step_tolerance"):
         if k in base:

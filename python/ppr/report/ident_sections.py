@@ -6,10 +6,10 @@ from pathlib import Path
 
 from ..experiments.identification import IdentificationStudy, elastoplastic, identification_study
 from ..fidelity.claims import by_id
-from ..fidelity.experiments import Evidence, loading_of
+from ..fidelity.evidence import Evidence, loading_of
 from ..formatting import fmt, markdown_table
 from ..plant import Plant
-from .claims import Claim, from_spec
+from .claims_table import Claim, from_spec
 from .section import Figure, Section
 
 #: The issue's recovery tolerances: J, D, T_c, T_s within 5 %, K_s within 10 %.
@@ -128,7 +128,7 @@ def presliding_section(pair: tuple[IdentificationStudy, IdentificationStudy], fo
               _recovered(preset, "stiffness"),
               "reference: the paper's K_s (Table 1 as printed); both within 10 %",
               f"{model} (this run): " + " / ".join(f"{e:+.1f} %" for e in _errors(preset, "stiffness"))
-              + f" from the paper's; the simulated plant's own K_s "
+              + " from the paper's; the simulated plant's own K_s "
               + " / ".join(f"{v:g}" for v in _truth(preset, "stiffness")) + " N m/rad"
               + (f"; {_why(preset, 'stiffness')}" if not _recovered(preset, "stiffness") and _why(preset, "stiffness") else "")),
     )

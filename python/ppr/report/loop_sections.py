@@ -5,11 +5,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import numpy as np
-
 from .. import analysis
 from ..controllers import PID, PPR
-from ..experiments.common import COUNT, STEPS, step_runs
+from ..experiments.common import STEPS, step_runs
 from ..formatting import fmt, markdown_table, settling_text
 from ..experiments.phase_plane import plot_phase_plane
 from ..experiments.pid_search import CRITERION, PAPER_CHOICE, pid_search
@@ -19,8 +17,8 @@ from ..experiments.steps import StepComparison
 from ..experiments.stick_velocity import stick_velocity
 from ..plant import Plant
 from ..fidelity.claims import by_id, evaluate
-from ..fidelity.experiments import Evidence, step_rows
-from .claims import Claim, from_spec, within
+from ..fidelity.evidence import Evidence, step_rows
+from .claims_table import Claim, from_spec, within
 from .section import Figure, Section
 
 #: The paper's own arithmetic differs from its Table 1 by up to 2 % (it prints 9.15 Hz and
@@ -105,7 +103,7 @@ def model_name(plant: Plant) -> str:
 
 def step_evidence(c: StepComparison) -> Evidence:
     """The evidence of C1-C5 from the Figs. 14-15 runs (the protocol of
-    ``ppr.fidelity.experiments.gather``: the same durations, sub-step and settling band)."""
+    ``ppr.fidelity.evidence.gather``: the same durations, sub-step and settling band)."""
     return Evidence(substep=c.ppr[0].substep, ppr=step_rows(c.steps, c.metrics("ppr")),
                     pid=step_rows(c.steps, c.metrics("pid")))
 

@@ -8,13 +8,13 @@ import os
 from pathlib import Path
 from typing import Any
 
-from .. import presets
 from .._core import __version__
 from ..documents import json_safe, to_html
 from ..files import atomic_write, staged_folder
 from ..formatting import markdown_table
+from ..friction_registry import model
 from ..monte_carlo.paths import unit
-from .entries import FRICTION, VARIED_FIELDS
+from .entries import VARIED_FIELDS
 from .figures import settling_figure, success_map
 from .result import Comparison
 
@@ -36,18 +36,24 @@ def _value(v: Any) -> str:
 
 def _model(c: Comparison, friction: str) -> Any:
     """The friction model the comparison ran as ``friction``: the given plant's, else the
-    preset."""
+    registry's preset."""
     plant = c.settings.plant
-    return plant.friction if plant is not None else presets.FRICTION_MODELS[friction]()
+    return plant.friction if plant is not None else model(friction).preset()
 
 
-def model_parameters(friction: str, variation: float, model: Any = None) -> list[tuple[str, str]]:
-    """``(field [unit], value)`` of a friction model's preset (or of ``model``) as the
-    comparison uses it; the varied fields carry their range."""
-    model = presets.FRICTION_MODELS[friction]() if model is None else model
+def _stepper(friction: str) -> str:
+    """The stepper the comparison ran ``friction`` on (``auto`` for a given plant's model
+    that the built-in comparison leaves out)."""
+    return model(friction).compare_stepper or "auto"
+
+
+def model_parameters(friction: str, variation: float, friction_model: Any = None) -> list[tuple[str, str]]:
+    """``(field [unit], value)`` of a friction model's preset (or of ``friction_model``) as
+    the comparison uses it; the varied fields carry their range."""
+    friction_model = model(friction).preset() if friction_model is None else friction_model
     out = []
-    for f in dataclasses.fields(model) if model is not None else ():
-        v = getattr(model, f.name)
+    for f in dataclasses.fields(friction_model) if friction_model is not None else ():
+        v = getattr(friction_model, f.name)
         if v is None:
             continue
         u = unit(f"plant.friction.{f.name}")
@@ -63,7 +69,7 @@ def markdown(c: Comparison) -> str:
     """The comparison as a markdown page (tables, settings, figures)."""
     s = c.settings
     sizes = ", ".join(f"{x * 1e3:.3g}" for x in s.steps)
-    models = [(m, type(_model(c, m)).__name__, FRICTION.get(m, "auto"),
+    models = [(m, type(_model(c, m)).__name__, _stepper(m),
                "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation, _model(c, m))))
               for m in c.friction]
     table = ("Table 1's motor, amplifier, ball screw and 1 um sensor (`ppr.Plant.paper()`), sampled at "
@@ -117,7 +123,7 @@ def write(c: Comparison, out: str | os.PathLike) -> Path:
         atomic_write(staging / "trials.csv", c.csv().encode())
         summary = {"ppr_version": __version__, **c.to_json(),
                    "friction_models": {m: {"class": type(_model(c, m)).__name__,
-                                           "stepper": FRICTION.get(m, "auto"),
+                                           "stepper": _stepper(m),
                                            "parameters": dict(model_parameters(m, c.settings.variation,
                                                                                _model(c, m)))}
                                        for m in c.friction}}

@@ -60,6 +60,7 @@ API_MODULES: tuple[str, ...] = (
     "ppr.experiments",
     "ppr.fidelity",
     "ppr.presets",
+    "ppr.friction_registry",
     "ppr.report",
     "ppr.errors",
     "ppr.files",

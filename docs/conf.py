@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import shutil
 from pathlib import Path
 
 import matplotlib
@@ -20,6 +21,10 @@ from sphinx.ext import autosummary  # noqa: E402
 
 
 ROOT = Path(__file__).resolve().parent.parent
+
+# autosummary writes a page per documented object but never removes one: start from none, so a
+# renamed or removed object leaves no stale page behind (-W would fail on it)
+shutil.rmtree(Path(__file__).resolve().parent / "api" / "generated", ignore_errors=True)
 
 project = "ppr"
 author = "the ppr developers"

@@ -28,6 +28,7 @@ UNDOCUMENTED = {
     "formatting": "internal: number and table formatting for the report and compare",
     "documents": "internal: markdown to HTML for the report and compare",
     "numeric_fields": "internal: the type check every parameter dataclass runs in __post_init__",
+    "parameter_toml": "internal: the generic TOML form of the parameter objects; ppr.parameter_files documents the files",
     "ppr_error": "internal: where PprError is defined, below every layer; documented as ppr.errors.PprError",
 }
 

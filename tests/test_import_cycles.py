@@ -8,10 +8,8 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "python" / "ppr"
 
-#: Modules allowed to stand in a circle, while it is being taken apart: the plant and
-#: controller files (parameter_files) and the classes whose save/load methods import it lazily.
-KNOWN: set[str] = {"ppr.controllers", "ppr.parameter_files", "ppr.pid_compensators", "ppr.plant",
-                   "ppr.pulse_compensators"}
+#: Modules allowed to stand in a circle: none.
+KNOWN: set[str] = set()
 
 
 def _modules(root: Path) -> dict[str, Path]:

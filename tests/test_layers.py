@@ -35,11 +35,13 @@ def test_the_parameter_layer_imports_nothing_above_it():
     assert run.returncode == 0, run.stderr
     loaded = set(eval(run.stdout))
     assert loaded <= {"ppr._core", "ppr.errors", "ppr.ppr_error", "ppr.friction", "ppr.numeric_fields",
-                      "ppr.plant", "ppr.presets", "ppr.friction_registry"}, loaded
+                      "ppr.plant", "ppr.presets", "ppr.friction_registry", "ppr.parameter_toml",
+                      "ppr.files"}, loaded
 
 
 @pytest.mark.parametrize("module", ["plant", "friction", "controllers", "errors", "presets",
-                                    "friction_registry", "pulse_compensators", "numeric_fields"])
+                                    "friction_registry", "pulse_compensators", "numeric_fields",
+                                    "parameter_toml"])
 def test_no_parameter_module_imports_the_package_root(module):
     """``from . import X``, ``from ppr import X`` or ``import ppr.x`` would run ``ppr/__init__``
     and pull every layer in; a parameter module imports its siblings by ``from .x import``."""

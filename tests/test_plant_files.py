@@ -3,9 +3,11 @@ checked, bad files refused naming the key."""
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import math
 import re
+from pathlib import Path
 
 import pytest
 
@@ -66,7 +68,7 @@ def test_every_controller_class_round_trips_exactly(tmp_path, controller):
     path = tmp_path / "ctrl.toml"
     controller.save(path)
     assert _bits(type(controller).load(path)) == _bits(controller)
-    assert _bits(ppr.controllers.load(path)) == _bits(controller)
+    assert _bits(ppr.load_controller(path)) == _bits(controller)
 
 
 def test_every_float_field_has_a_unit():
@@ -74,6 +76,21 @@ def test_every_float_field_has_a_unit():
                 *FRICTION_CLASSES.values(), *CONTROLLER_CLASSES.values()]:
         floats = {f.name for f in dataclasses.fields(cls) if "float" in str(f.type)}
         assert floats == set(UNITS[cls]), cls
+
+
+def test_the_file_format_imports_no_parameter_class():
+    """ppr.parameter_toml reads what it needs from the classes (units, kinds, type hints):
+    from ppr it imports only the error and the atomic write, so the classes can import it."""
+    source = Path(ppr.__file__).with_name("parameter_toml.py").read_text()
+    imported = {n.module for n in ast.walk(ast.parse(source)) if isinstance(n, ast.ImportFrom) and n.level}
+    assert imported == {"errors", "files"}
+
+
+def test_controllers_save_refuses_what_is_not_a_controller(tmp_path):
+    with pytest.raises(ppr.InvalidParameter) as info:
+        ppr.controllers.save(lambda t, r, y: 0.0, tmp_path / "c.toml")
+    assert info.value.name == "controller"
+    assert not (tmp_path / "c.toml").exists()
 
 
 def test_the_file_states_units_beside_the_values(tmp_path):
@@ -164,8 +181,29 @@ def test_bad_controller_files_are_refused_naming_the_key(tmp_path, old, new, key
     assert old in text
     path.write_text(text.replace(old, new, 1))
     with pytest.raises(ppr.InvalidParameter) as info:
-        ppr.controllers.load(path)
+        ppr.load_controller(path)
     assert info.value.name == key
+
+
+def test_the_observers_model_is_lugre_only(tmp_path):
+    """LuGreObserverPID.friction is typed LuGre: its file takes model = "lugre" only, not
+    another member of FrictionModel, nor "none"."""
+    path = tmp_path / "ctrl.toml"
+    ppr.LuGreObserverPID.paper_tuned().save(path)
+    text = path.read_text()
+    for model in ("coulomb", "none"):
+        path.write_text(text.replace('model = "lugre"', f'model = "{model}"', 1))
+        with pytest.raises(ppr.InvalidParameter) as info:
+            ppr.LuGreObserverPID.load(path)
+        assert info.value.name == "controller.friction.model"
+        assert info.value.allowed == "one of lugre"
+
+
+def test_a_plant_with_friction_none_says_so(tmp_path):
+    path = tmp_path / "plant.toml"
+    dataclasses.replace(ppr.Plant.paper(), friction=None).save(path)
+    assert '[plant.friction]\nmodel = "none"' in path.read_text()
+    assert ppr.Plant.load(path).friction is None
 
 
 def test_assumed_keys_are_read_back_and_checked(tmp_path):

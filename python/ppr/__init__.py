@@ -25,6 +25,7 @@ from .errors import InvalidParameter, PprError, RangeWarning, SimulationDiverged
 from .fidelity import calibrate
 from .friction import (GMS, Coulomb, DwellStiction, ElastoPlastic, FrictionModel,
                        FrictionVariation, LuGre, StictionSpring)
+from .parameter_files import load_controller
 from .monte_carlo import (Choice, Fixed, Grid, LogNormal, MonteCarlo, Normal, SignedUniform,
                           Summary, SweepResult, Truncated, Uniform)
 from .plant import Plant, Sensor
@@ -55,6 +56,7 @@ __all__ = [
     "OpenLoop",
     "Controller",
     "ControllerStepper",
+    "load_controller",
     "StepController",
     "simulate",
     "compare",

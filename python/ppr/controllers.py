@@ -26,14 +26,18 @@ from ._core import (
 )
 from .errors import InvalidParameter
 from .numeric_fields import checked, is_number
+from .parameter_toml import read_file, write_file
 
 __all__ = ["PID", "PPR", "OpenLoop", "Controller", "ControllerStepper", "StepController",
-           "ControllerFunction", "AnyController", "is_builtin", "python_controller", "save", "load"]
+           "ControllerFunction", "AnyController", "is_builtin", "python_controller", "save"]
 
 ControllerStepper = _ControllerStepper
 
 
 class _Steppable:
+    #: A controller file names the class by ``kind = "<_kind>"`` (:mod:`ppr.parameter_files`).
+    _kind_key: ClassVar[str] = "kind"
+
     def stepper(self, sample_rate: float = 250.0) -> _ControllerStepper:
         """A stateful controller for a real axis at ``sample_rate`` (Hz).
 
@@ -49,14 +53,12 @@ class _Steppable:
     def save(self, path: str) -> None:
         """Write the controller's parameters to the TOML file ``path``, each with its unit
         (whole or not at all; :mod:`ppr.parameter_files`)."""
-        from .parameter_files import save_controller
-
-        save_controller(self, path)
+        save(self, path)
 
     @classmethod
     def load(cls, path: str) -> Any:
         """The controller of this class in the TOML file ``path`` (:meth:`save`, ``ppr
-        design``); :func:`load` reads any.
+        design``); :func:`ppr.load_controller` reads any.
 
         Raises
         ------
@@ -64,29 +66,24 @@ class _Steppable:
             A file of another controller, an unknown or missing key, a wrong unit or a value
             out of range, naming the key and the file.
         """
-        from .parameter_files import load_controller
-
-        return load_controller(path, cls)
+        return read_file("controller", path, (cls,))[0]
 
 
 def save(controller: Any, path: str) -> None:
-    """Write a built-in controller to the TOML file ``path`` (as its ``save``)."""
-    from .parameter_files import save_controller
-
-    save_controller(controller, path)
-
-
-def load(path: str) -> Any:
-    """The built-in controller of any class in the TOML file ``path``.
+    """Write a built-in controller (:func:`is_builtin`) to the TOML file ``path`` (as its
+    ``save``; :func:`ppr.load_controller` reads it back whatever its class).
 
     Raises
     ------
     InvalidParameter
-        As :meth:`PPR.load`.
+        ``controller`` is not one of ppr's controller classes (naming ``controller``).
     """
-    from .parameter_files import load_controller
-
-    return load_controller(path)
+    if not (is_builtin(controller) and "_kind" in vars(type(controller))):
+        allowed = ("one of ppr's controllers: ppr.PID, ppr.PPR, ppr.OpenLoop or a compensator of "
+                   "ppr.pulse_compensators or ppr.pid_compensators")
+        raise InvalidParameter(f"invalid parameter controller = {type(controller).__name__}: must be {allowed}",
+                               "controller", type(controller).__name__, allowed)
+    write_file("controller", controller, path)
 
 
 @dataclass(frozen=True)
@@ -119,6 +116,7 @@ class PID(_Steppable):
     derivative: Literal["measurement", "error"] = "measurement"
 
     _kind: ClassVar[str] = "pid"
+    _units: ClassVar[dict[str, str]] = {"kp": "V/mm", "ki": "V/(mm s)", "kd": "V s/mm"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
@@ -180,6 +178,8 @@ class PPR(_Steppable):
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse"
 
     _kind: ClassVar[str] = "ppr"
+    _units: ClassVar[dict[str, str]] = {"kp": "V/mm", "stick_velocity": "mm/s", "pulse_error_limit": "mm",
+                                        "target_tolerance": "mm", "pulse_level": "V", "ramp_slope": "V/sample"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
@@ -212,6 +212,7 @@ class OpenLoop(_Steppable):
     voltages: tuple[float, ...]
 
     _kind: ClassVar[str] = "open_loop"
+    _units: ClassVar[dict[str, str]] = {"voltages": "V"}
 
     def __init__(self, voltages: Sequence[float] | np.ndarray) -> None:
         # not "0.1" read as 0.1, nor True as 1: an array by its dtype, anything else by its items

@@ -35,6 +35,13 @@ def _critical_bristle_damping() -> float:
 _TABLE1_LEVELS = dict(coulomb_forward=0.20, coulomb_backward=0.41, static_forward=0.44,
                       static_backward=0.67)
 
+#: Units of the fields the models share ("1": dimensionless); each class's ``_units`` holds
+#: those of its own float fields, as the plant file states them.
+_LEVEL_UNITS = {"coulomb_forward": "N m", "coulomb_backward": "N m", "static_forward": "N m",
+                "static_backward": "N m"}
+_SPRING_UNITS = {"stiffness_forward": "N m/rad", "stiffness_backward": "N m/rad", **_LEVEL_UNITS,
+                 "bristle_damping": "N m s/rad"}
+
 
 @dataclass(frozen=True)
 class FrictionVariation:
@@ -84,6 +91,9 @@ class FrictionVariation:
     start_position: float = 0.0
 
     _kind: ClassVar[str] = "friction_variation"
+    _units: ClassVar[dict[str, str]] = {
+        "static_amplitude": "1", "coulomb_amplitude": "1", "stiffness_amplitude": "1",
+        "correlation_length": "mm", "start_position": "mm"}
 
     def __post_init__(self) -> None:
         # validated by the core, as part of a friction model
@@ -121,6 +131,8 @@ class DwellStiction:
     initial_dwell: float = 0.0
 
     _kind: ClassVar[str] = "dwell_stiction"
+    _units: ClassVar[dict[str, str]] = {"gain": "1", "time_constant": "s", "stuck_speed": "rad/s",
+                                        "initial_dwell": "s"}
 
     def __post_init__(self) -> None:
         checked(self, lambda dwell: _validate_friction(_Probe(None, dwell)))
@@ -191,6 +203,8 @@ class LuGre:
     dwell: DwellStiction | None = None
 
     _kind: ClassVar[str] = "lugre"
+    _kind_key: ClassVar[str] = "model"  # in a file: model = "lugre"
+    _units: ClassVar[dict[str, str]] = {**_SPRING_UNITS, "stribeck_velocity": "rad/s", "viscous": "N m s/rad"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)
@@ -244,6 +258,8 @@ class ElastoPlastic:
     dwell: DwellStiction | None = None
 
     _kind: ClassVar[str] = "elastoplastic"
+    _kind_key: ClassVar[str] = "model"
+    _units: ClassVar[dict[str, str]] = {**LuGre._units, "breakaway_ratio": "1"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)
@@ -296,6 +312,8 @@ class Coulomb:
     dwell: DwellStiction | None = None
 
     _kind: ClassVar[str] = "coulomb"
+    _kind_key: ClassVar[str] = "model"
+    _units: ClassVar[dict[str, str]] = dict(_LEVEL_UNITS)
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)
@@ -354,6 +372,8 @@ class StictionSpring:
     bristle_damping: float
 
     _kind: ClassVar[str] = "stiction_spring"
+    _kind_key: ClassVar[str] = "model"
+    _units: ClassVar[dict[str, str]] = dict(_SPRING_UNITS)
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)
@@ -461,6 +481,9 @@ class GMS:
     element_law: str = "equal_stiffness"
 
     _kind: ClassVar[str] = "gms"
+    _kind_key: ClassVar[str] = "model"
+    _units: ClassVar[dict[str, str]] = {**LuGre._units, "attraction": "N m/s", "stribeck_shape": "1",
+                                        "spread": "1", "asperity_spread": "1"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)

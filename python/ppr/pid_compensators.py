@@ -19,7 +19,7 @@ from typing import ClassVar, Literal
 
 from ._core import validate_controller as _validate_controller
 from .numeric_fields import checked
-from .controllers import _Steppable
+from .controllers import PID, _Steppable
 from .friction import LuGre
 
 __all__ = ["AntiHuntPID", "LuGreObserverPID", "DitherPID"]
@@ -34,6 +34,8 @@ class _PidLoop(_Steppable):
     ki: float = 0.0
     kd: float = 0.0
     derivative: Literal["measurement", "error"] = "measurement"
+
+    _units: ClassVar[dict[str, str]] = PID._units
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
@@ -84,6 +86,7 @@ class AntiHuntPID(_PidLoop):
     reset: Literal["never", "velocity_reversal", "error_crossing"] = "never"
 
     _kind: ClassVar[str] = "anti_hunt_pid"
+    _units: ClassVar[dict[str, str]] = {**_PidLoop._units, "integration_band": "mm", "integral_limit": "V"}
 
     @classmethod
     def paper_tuned(cls) -> "AntiHuntPID":
@@ -176,6 +179,9 @@ class LuGreObserverPID(_PidLoop):
     resistance: float = 0.53
 
     _kind: ClassVar[str] = "lugre_observer_pid"
+    _units: ClassVar[dict[str, str]] = {
+        **_PidLoop._units, "observer_gain": "1/s", "velocity_time_constant": "s", "screw_ratio": "mm/rad",
+        "amplifier_gain": "1", "torque_constant": "N m/A", "resistance": "ohm"}
 
     @classmethod
     def paper_tuned(cls) -> "LuGreObserverPID":
@@ -242,6 +248,7 @@ class DitherPID(_PidLoop):
     dither_wave: Literal["square", "sine"] = "square"
 
     _kind: ClassVar[str] = "dither_pid"
+    _units: ClassVar[dict[str, str]] = {**_PidLoop._units, "dither_amplitude": "V", "dither_frequency": "Hz"}
 
     @classmethod
     def paper_tuned(cls) -> "DitherPID":

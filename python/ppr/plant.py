@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, ClassVar, Union
 from ._core import validate_plant as _validate_plant, validate_sensor as _validate_sensor
 from .numeric_fields import checked
 from .friction import FrictionModel, LuGre
+from .parameter_toml import read_file, write_file
 
 if TYPE_CHECKING:  # pragma: no cover
     import os
@@ -33,6 +34,7 @@ class Sensor:
     noise_std: float = 0.0
 
     _kind: ClassVar[str] = "sensor"
+    _units: ClassVar[dict[str, str]] = {"resolution": "mm", "noise_std": "mm"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_sensor)
@@ -93,6 +95,11 @@ class Plant:
     voltage_limit: float | None = None
 
     _kind: ClassVar[str] = "plant"
+    #: The unit of each float field ("1": dimensionless), as the plant file states it.
+    _units: ClassVar[dict[str, str]] = {
+        "inertia": "N m s^2", "damping_forward": "N m/(rad/s)", "damping_backward": "N m/(rad/s)",
+        "screw_ratio": "mm/rad", "amplifier_gain": "1", "back_emf_constant": "V/(rad/s)",
+        "torque_constant": "N m/A", "inductance": "H", "resistance": "ohm", "voltage_limit": "V"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_plant)
@@ -137,9 +144,7 @@ class Plant:
     def save(self, path: Union[str, "os.PathLike[str]"]) -> None:
         """Write the plant to the TOML file ``path``, every value with its unit (whole or not
         at all; :mod:`ppr.parameter_files`). :meth:`load` gives back the same bits."""
-        from .parameter_files import save_plant
-
-        save_plant(self, path)
+        write_file("plant", self, path)
 
     @classmethod
     def load(cls, path: Union[str, "os.PathLike[str]"]) -> "Plant":
@@ -152,9 +157,7 @@ class Plant:
             An unknown or missing key, a wrong type or unit, or a value out of range, naming
             the key (e.g. ``plant.friction.static_forward``) and the file.
         """
-        from .parameter_files import load_plant
-
-        return load_plant(path)
+        return read_file("plant", path, (cls,))[0]
 
     @classmethod
     def table1(cls) -> "Plant":

@@ -21,7 +21,7 @@ import numpy as np
 from ._core import simulate as _simulate
 from ._core import validate_controller as _validate_controller
 from .numeric_fields import checked
-from .controllers import OpenLoop, _Steppable
+from .controllers import PPR, OpenLoop, _Steppable
 from .errors import InvalidParameter
 from .plant import Plant
 
@@ -93,6 +93,7 @@ class VariablePPR(_Steppable):
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse"
 
     _kind: ClassVar[str] = "variable_ppr"
+    _units: ClassVar[dict[str, str]] = {**PPR._units, "pulse_start": "V", "pulse_growth": "V/sample"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
@@ -272,6 +273,9 @@ class ImpulsiveControl(_Steppable):
     stop_time: float = 0.02
 
     _kind: ClassVar[str] = "impulsive"
+    _units: ClassVar[dict[str, str]] = {
+        "kp": "V/mm", "kd": "V s/mm", "switch_error": "mm", "tolerance": "mm", "pulse_height": "V",
+        "model_gain": "mm/sample^2", "model_offset": "mm", "stop_time": "s"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)

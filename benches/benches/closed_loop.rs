@@ -2,11 +2,12 @@
 //! W3 (the PPR controller alone) and the cost of one sub-step per friction model.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use ppr_core::batch::LANES;
 use ppr_core::controller::{Controller, PprParams};
 use ppr_core::dynamics::{Motor, State};
 use ppr_core::friction::{ElastoPlastic, Gms, Levels, LuGre, NoFriction};
-use ppr_core::stepping::batch::{LANES, LaneStepper, LuGreLanes};
 use ppr_core::stepping::gms::GmsStepper;
+use ppr_core::stepping::lanes::{LaneStepper, LuGreLanes};
 use ppr_core::stepping::{BristleStepper, CoulombStepper, PlantStepper, ros2_step_dense};
 use ppr_core::{ControllerSpec, Friction, Plant, SimulationConfig, Stepper, simulate};
 use std::hint::black_box;

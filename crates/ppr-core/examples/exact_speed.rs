@@ -3,13 +3,11 @@
 //!
 //! `cargo run --release -p ppr-core --example exact_speed` (run it on a quiet machine).
 //!
-//! Measured on the 2-core development machine (load < 1.5, release build, one thread), with
-//! the fixed step placing each switch inside its sub-step: W1 fixed 10 us 11.2 ms, exact
-//! 0.56 ms (20.0x); the 100-trial batch 1.13 s against 43 ms (26.3x). The fixed 10 us step is
-//! within 3.3e-8 mm of the exact run on W1 and reads the same sensor sequence on W1 and on 99
-//! of the 100 trials. (Before, with each switch moved to the end of its sub-step, the fixed
-//! step took 35.4 ms and 3.57 s, was 2.3e-5 mm off and agreed
-//! on 25 of 100.)
+//! It prints, for W1 and for the batch, the median time of each stepper and their ratio, the
+//! largest position difference and the sensor agreement; the figures of a run are in
+//! BENCHMARKS.md ("Exact stepper of the piecewise-affine plant"). The fixed 10 us step places
+//! each switch inside its sub-step; it is within 3.3e-8 mm of the exact run on W1 and reads
+//! the same sensor sequence on W1 and on 99 of the 100 trials.
 
 use ppr_core::controller::PprParams;
 use ppr_core::friction::StictionSpring;

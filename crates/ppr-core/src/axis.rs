@@ -2,10 +2,10 @@
 //! position out (mm).
 //!
 //! [`Axis`] is the plant side of [`crate::simulation::run_loop`] without the controller: the
-//! same stepper dispatch (`simulation::with_stepper`), the same zero-order hold
-//! (voltage limit, computation delay), the same hold of a sample
-//! (`PlantStepper::hold`, its refinement budget and cancel checks) and the same
-//! seeded sensor. A loop
+//! same stepper dispatch ([`with_stepper`]), the same zero-order hold
+//! ([`ZeroOrderHold`]: voltage limit, computation delay), the same hold of a sample
+//! ([`PlantStepper::hold`], its refinement budget and cancel checks), the same divergence
+//! rules ([`crate::divergence`]) and the same seeded sensor. A loop
 //!
 //! ```
 //! use ppr_core::axis::Axis;
@@ -25,15 +25,13 @@
 //! gives the positions, measurements and controls of `simulate` with that controller, bit
 //! for bit.
 
+use crate::config::{SimulationConfig, check_sample_rate};
+use crate::divergence::{ABSURD, budget_for, diverged, out_of_budget, runaway};
 use crate::error::{Error, Result};
 use crate::plant::Plant;
+use crate::sample_hold::ZeroOrderHold;
 use crate::sensor::SensorReader;
-use crate::simulation::{
-    ABSURD, Cancel, HoldStop, SimulationConfig, ZeroOrderHold, budget_for, diverged, out_of_budget,
-    runaway,
-};
-use crate::stepping::{Observation, PlantStepper};
-use crate::stepping::{WithStepper, with_stepper};
+use crate::stepping::{Cancel, HoldStop, Observation, PlantStepper, WithStepper, with_stepper};
 use std::sync::atomic::AtomicBool;
 
 /// A plant stepper behind one dynamic call per sample (static dispatch inside the sample).
@@ -124,7 +122,7 @@ impl Axis {
     /// `substep`, `seed`, `computation_delay` and `stepper` are `simulate`'s). Checks both.
     pub fn new(plant: &Plant, config: &SimulationConfig) -> Result<Self> {
         plant.validate()?;
-        crate::simulation::check_sample_rate(config.sample_rate)?;
+        check_sample_rate(config.sample_rate)?;
         // the checks of a one-sample run: the duration does not matter here
         let config = SimulationConfig {
             duration: 1.0 / config.sample_rate,

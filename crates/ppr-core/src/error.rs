@@ -19,7 +19,7 @@ pub enum Error {
         allowed: String,
     },
     /// The run ran away: its refinement budget ran out, or its state or voltage became
-    /// non-finite or absurd ([`crate::simulation::ABSURD`]). Raised at the first sample
+    /// non-finite or absurd ([`crate::divergence::ABSURD`]). Raised at the first sample
     /// (or sub-step chunk) where it shows, with the state there.
     #[error(
         "simulation diverged at t = {time} s: {reason}; state there: position {position} mm, \

@@ -22,7 +22,10 @@
 
 pub mod analysis;
 pub mod axis;
+pub mod batch;
+pub mod config;
 pub mod controller;
+pub mod divergence;
 pub mod dynamics;
 pub mod error;
 pub mod friction;
@@ -30,17 +33,18 @@ pub mod metrics;
 pub mod monte_carlo;
 pub mod plant;
 pub mod random;
+pub mod sample_hold;
 pub mod sensor;
 pub mod simulation;
 pub mod stepping;
 pub mod trajectory;
 
+pub use config::{SimulationConfig, Stepper};
 pub use controller::{AnyController, Controller, ControllerSpec};
 pub use error::{Error, Result};
 pub use friction::Friction;
 pub use metrics::StepMetrics;
 pub use plant::Plant;
 pub use sensor::Sensor;
-pub use simulation::{SimulationConfig, simulate};
-pub use stepping::Stepper;
+pub use simulation::simulate;
 pub use trajectory::Trajectory;

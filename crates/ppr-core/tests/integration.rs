@@ -201,11 +201,10 @@ fn first_difference(a: &ppr_core::Trajectory, b: &ppr_core::Trajectory) -> Optio
 
 #[test]
 fn closed_loop_ppr_sensor_sequences_fixed_step_against_exact() {
-    // Measured on the six paper steps (2 s, Table 2): with the switches placed inside the
-    // sub-step the fixed 10 us and 1 us steps read the same sequence as the exact stepper on
-    // 6 of 6 (with the switch moved to the end of the sub-step it was 1 and 5 of 6: the true
-    // positions, 15-40 nm apart, straddled a count boundary). Where two runs would part, it
-    // must be by one count at a boundary between positions that agree to 50 nm.
+    // On the six paper steps (2 s, Table 2), with the switches placed inside the sub-step,
+    // the fixed 10 us and 1 us steps read the same sequence as the exact stepper on 6 of 6.
+    // Where two runs would part, it must be by one count at a boundary between positions
+    // that agree to 50 nm.
     let plant = spring_plant();
     let spec = ControllerSpec::Ppr(PprParams::paper());
     let resolution = plant.sensor.resolution;
@@ -389,9 +388,9 @@ fn table_2_digest(spec: &ControllerSpec) -> u64 {
 }
 
 #[test]
-fn table_2_ppr_is_bit_identical_to_before_the_pulse_level_law() {
-    // Recorded with the PPR state machine of commit 93c3601, before it was made generic over
-    // the pulse-level law (`PulseLevel`): the same six runs, bit for bit.
+fn table_2_ppr_runs_keep_their_recorded_digest() {
+    // The digest of the six Table 2 runs with PPR's fixed pulse level (recorded at commit
+    // 93c3601): the pulse-level law (`PulseLevel`) leaves them bit for bit.
     let spec = ControllerSpec::Ppr(PprParams::paper());
     assert_eq!(table_2_digest(&spec), 0xfcf2_6164_8a2b_7fae);
     // and the variable law with a constant level is the same machine

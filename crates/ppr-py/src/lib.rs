@@ -46,7 +46,7 @@ impl SignalPoll {
     }
 }
 
-impl ppr_core::simulation::Cancel for SignalPoll {
+impl ppr_core::stepping::Cancel for SignalPoll {
     fn cancelled(&self) -> bool {
         let asked = self.asked.get().wrapping_add(1);
         self.asked.set(asked);
@@ -194,10 +194,9 @@ fn readonly<T: numpy::Element>(py: Python<'_>, values: Vec<T>) -> Bound<'_, PyAr
 /// The step tolerance of `stepper="adaptive"`, mm: the argument as a number, or the core's
 /// default (its range is the core's).
 fn step_tolerance(value: Option<&Bound<'_, PyAny>>) -> PyResult<f64> {
-    value.map_or(
-        Ok(ppr_core::stepping::adaptive::DEFAULT_STEP_TOLERANCE),
-        |v| convert::real(v, "step_tolerance", "a real number (mm)"),
-    )
+    value.map_or(Ok(ppr_core::config::DEFAULT_STEP_TOLERANCE), |v| {
+        convert::real(v, "step_tolerance", "a real number (mm)")
+    })
 }
 
 /// `(duration s, sample_rate Hz, substep s)` as numbers (their ranges are the core's).
@@ -229,7 +228,7 @@ fn sample_times<'py>(
         seed: 0,
         computation_delay: false,
         stepper: Stepper::FixedStep,
-        step_tolerance: ppr_core::stepping::adaptive::DEFAULT_STEP_TOLERANCE,
+        step_tolerance: ppr_core::config::DEFAULT_STEP_TOLERANCE,
     };
     let times = no_panic(|| config.sample_times().map_err(CoreError))?;
     Ok(PyArray1::from_vec(py, times))
@@ -326,7 +325,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add(
         "DEFAULT_STEP_TOLERANCE",
-        ppr_core::stepping::adaptive::DEFAULT_STEP_TOLERANCE,
+        ppr_core::config::DEFAULT_STEP_TOLERANCE,
     )?;
     m.add_function(wrap_pyfunction!(presets::paper_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_plant, m)?)?;

@@ -2,9 +2,9 @@
 
 use crate::convert;
 use crate::errors::{CoreError, no_panic};
+use ppr_core::config::check_sample_rate;
 use ppr_core::controller::{AnyController, Controller};
 use ppr_core::error::Error;
-use ppr_core::simulation::check_sample_rate;
 use pyo3::prelude::*;
 
 /// The controller of a `ppr.PID`, `ppr.PPR`, `ppr.OpenLoop` or a compensator of

@@ -1,9 +1,9 @@
 use super::*;
+use crate::config::Stepper;
 use crate::controller::{Controller, ControllerSpec, PidParams, PprParams};
 use crate::friction::{Friction, StictionSpring};
 use crate::sensor::Sensor;
 use crate::simulation::simulate;
-use crate::stepping::Stepper;
 use crate::trajectory::Trajectory;
 
 /// `simulate`'s record, rebuilt from a loop over an [`Axis`] driven by the same controller.

@@ -122,6 +122,32 @@ pub enum AnyController {
     DitherPid(DitherPid),
 }
 
+/// What to do with the concrete controller inside an [`AnyController`]: the closed loop
+/// ([`crate::simulation`]) runs its loop on it.
+pub trait WithController {
+    /// What comes back.
+    type Output;
+    /// Takes the controller, monomorphised.
+    fn with<C: Controller>(self, controller: C) -> Self::Output;
+}
+
+impl AnyController {
+    /// The one controller dispatch: hands the concrete controller to `then`, so that what
+    /// `then` runs is monomorphised over it (one match per run, not per sample).
+    pub fn with<W: WithController>(self, then: W) -> W::Output {
+        match self {
+            AnyController::Pid(c) => then.with(c),
+            AnyController::Ppr(c) => then.with(c),
+            AnyController::OpenLoop(c) => then.with(c),
+            AnyController::VariablePpr(c) => then.with(c),
+            AnyController::Impulsive(c) => then.with(c),
+            AnyController::AntiHuntPid(c) => then.with(c),
+            AnyController::LuGreObserverPid(c) => then.with(c),
+            AnyController::DitherPid(c) => then.with(c),
+        }
+    }
+}
+
 impl Controller for AnyController {
     #[inline]
     fn step(&mut self, reference: f64, measured: f64) -> f64 {

@@ -4,7 +4,7 @@
 //! sub-step) and [`crate::stepping::gms::adaptive::AdaptiveGmsStepper`] (the default).
 
 use super::Levels;
-pub use super::gms_elements::ElementLaw;
+pub use super::gms_law::ElementLaw;
 use super::lugre::validate_stiffness;
 use super::stribeck::{LN2_HI, LN2_LO, exp_neg};
 use crate::error::{Error, Result, non_negative, positive, within};

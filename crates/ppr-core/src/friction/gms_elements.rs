@@ -1,51 +1,10 @@
 //! How a [`Gms`] model shares its stiffness `K_s` and static level `T_s` among its `N`
-//! elements: the element law, and what follows from it (force shares `alpha_i`, element
+//! elements: what follows from its [`ElementLaw`] (force shares `alpha_i`, element
 //! stiffnesses `k_i`, break-away deflections `delta_i = alpha_i T_s / k_i`, the virgin
 //! presliding curve).
 
 use super::gms::{Gms, MAX_ELEMENTS, portable_pow};
-use crate::error::{Error, Result};
-
-/// The element law of a [`Gms`] model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ElementLaw {
-    /// Equal stiffness `k_i = K_s / N`; element `i` (1-based) breaks at a deflection
-    /// `delta_i ∝ (i/N)^p` (`p` = `spread`), so `alpha_i = (i/N)^p / sum_j (j/N)^p`. The
-    /// initial stiffness is `K_s`; the last element breaks at `delta_N = alpha_N N T_s / K_s`
-    /// (`T_s / K_s` only for `p = 0`).
-    #[default]
-    EqualStiffness,
-    /// Equal force shares `alpha_i = 1 / N`; element `i` breaks at `i/N` of the presliding
-    /// range `T_s / K_s` and has stiffness `k_i = K_s N alpha_i / i = K_s / i`, so the
-    /// initial stiffness is `H_N K_s` (`H_N` the `N`-th harmonic number) and the virgin curve
-    /// reaches `T_s` exactly at `T_s / K_s`, the Eq. 24 presliding range of a spring `K_s`.
-    /// More concave than [`ElementLaw::EqualStiffness`]: `F(x) = m T_s / N + K_s x (H_N -
-    /// H_m)` on `[delta_m, delta_{m+1}]`. `spread` is not used.
-    EqualForce,
-}
-
-impl ElementLaw {
-    /// `"equal_stiffness"` or `"equal_force"`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "equal_stiffness" => Ok(ElementLaw::EqualStiffness),
-            "equal_force" => Ok(ElementLaw::EqualForce),
-            other => Err(Error::invalid_text(
-                "plant.friction.element_law",
-                format!("{other:?}"),
-                "\"equal_stiffness\" or \"equal_force\"",
-            )),
-        }
-    }
-
-    /// The name [`ElementLaw::from_name`] reads.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ElementLaw::EqualStiffness => "equal_stiffness",
-            ElementLaw::EqualForce => "equal_force",
-        }
-    }
-}
+use super::gms_law::ElementLaw;
 
 impl Gms {
     /// `N`, clamped to `[1, MAX_ELEMENTS]`.
@@ -195,15 +154,5 @@ mod tests {
             assert_eq!(m.element_stiffness(1.0)[i], 72.0 / 4.0);
             assert_eq!(d[i], a[i] * 0.67 * 4.0 / 79.0);
         }
-    }
-
-    #[test]
-    fn names_round_trip_and_a_bad_name_is_named() {
-        for law in [ElementLaw::EqualStiffness, ElementLaw::EqualForce] {
-            assert_eq!(ElementLaw::from_name(law.name()).unwrap(), law);
-        }
-        let err = ElementLaw::from_name("harmonic").unwrap_err();
-        assert_eq!(err.parameter(), "plant.friction.element_law");
-        assert!(err.to_string().contains("equal_force"), "{err}");
     }
 }

@@ -23,6 +23,7 @@ mod coulomb;
 mod elastoplastic;
 pub mod gms;
 mod gms_elements;
+mod gms_law;
 mod lugre;
 mod stiction_spring;
 pub mod stribeck;

@@ -26,11 +26,11 @@ pub use distribution::{Distribution, TRUNCATION_TRIES};
 pub use paths::{Target, valid_paths};
 pub use run::{STATUS_DIVERGED, STATUS_GAVE_UP, STATUS_INVALID, STATUS_OK, SweepTable, run_range};
 
+use crate::config::SimulationConfig;
 use crate::controller::ControllerSpec;
 use crate::error::{Error, Result, positive};
 use crate::metrics::StuckBand;
 use crate::plant::Plant;
-use crate::simulation::SimulationConfig;
 use rand::rngs::ChaCha8Rng;
 use rand::{Rng, SeedableRng};
 
@@ -89,7 +89,7 @@ impl SweepSpec {
 
     /// Checks everything that is the same for all trials: the base plant, controller and
     /// step (valid on their own), the configuration, the stepper against the base's friction
-    /// model ([`crate::stepping::Stepper::check`]), the tolerance, every path (known, not
+    /// model ([`crate::config::Stepper::check`]), the tolerance, every path (known, not
     /// swept twice), every distribution and every grid list (non-empty, finite values).
     pub fn validate(&self) -> Result<()> {
         let base = self.base();

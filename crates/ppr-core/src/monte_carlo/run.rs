@@ -1,10 +1,11 @@
 //! Running trials: one trial, a range of trials on a thread pool, and the table of metrics.
 
 use super::{SweepSpec, Target, check_target, paths, trial_sensor_seed};
+use crate::batch::{LANES, Lane, simulate_batch};
+use crate::config::SimulationConfig;
 use crate::error::{Error, Result};
 use crate::metrics::StepMetrics;
-use crate::simulation::{SimulationConfig, simulate_cancellable};
-use crate::stepping::batch::{LANES, Lane, simulate_batch};
+use crate::simulation::simulate_cancellable;
 use crate::trajectory::Trajectory;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -292,7 +293,7 @@ fn run_single(spec: &SweepSpec, trial: Prepared, cancel: &AtomicBool) -> Result<
 }
 
 /// Runs trials `lo..hi` of a validated `spec`: together as one batch
-/// ([`crate::stepping::batch::simulate_batch`]) when there are [`LANES`] of them and they can share
+/// ([`crate::batch::simulate_batch`]) when there are [`LANES`] of them and they can share
 /// one, else one by one. The rows are the same bits either way.
 fn run_trials(spec: &SweepSpec, lo: u64, hi: u64, cancel: &AtomicBool) -> Result<Vec<Row>> {
     if cancel.load(Ordering::Relaxed) {

@@ -263,7 +263,7 @@ fn exact_spec() -> SweepSpec {
     contact.levels.coulomb_backward = contact.levels.static_backward;
     let mut s = spec();
     s.plant.friction = Friction::StictionSpring(contact);
-    s.config.stepper = crate::stepping::Stepper::Exact;
+    s.config.stepper = crate::config::Stepper::Exact;
     s
 }
 
@@ -331,7 +331,7 @@ fn adaptive_gms_tables_are_bit_identical_across_threads_and_equal_single_runs() 
     use crate::friction::{Friction, Gms};
     let mut s = spec();
     s.plant.friction = Friction::Gms(Gms::paper());
-    s.config.stepper = crate::stepping::Stepper::Adaptive;
+    s.config.stepper = crate::config::Stepper::Adaptive;
     let one = run(&s, 0, 6, Some(1));
     assert_identical(&one, &run(&s, 0, 6, Some(2)));
     let mut parts = run(&s, 0, 2, Some(2));

@@ -20,20 +20,20 @@
 //! * current `i`: `tol / G_r / CURRENT_TIME` A, plus `tol * RELATIVE_PER_MM |i|`.
 //!
 //! A step with `err <= 1` is accepted, and the next is `h * clamp(SAFETY err^(-1/p), 1/5, 5)` (`p` = 3, 2 for ROS2),
-//! at most the longest step `h_max` ([`MAX_SUBSTEP`], at most the sample period); a rejected
+//! at most the longest step `h_max` ([`MAX_SUBSTEP`](crate::config::MAX_SUBSTEP), at most the sample period); a rejected
 //! step is retried `h * clamp(SAFETY err^(-1/p), 1/5, 1)` long, down to [`MIN_STEP`], where it
 //! is accepted whatever its error (a non-finite step is accepted too and ends the sample: the
 //! sample's check stops the run). Steps get short by this control alone where the dynamics is
 //! fast: breakaways, reversals, zero crossings of `z`, the current's response to a voltage
 //! jump.
 //!
-//! Why RODAS3 and not ROS2 (the fixed step's method, this stepper's first version): on the
-//! six paper steps ROS2 needed 18 000-31 000 steps at the tolerance meeting the accuracy bar
-//! (1e-8 mm, worst 0.075 nm), RODAS3 3 400-4 300 at [`DEFAULT_STEP_TOLERANCE`] (worst 0.017
-//! nm), each step costing about 1.5 ROS2 steps (three evaluations and four solves against
-//! two and two): W1 went from 1.73 to 0.62 ms (`benches/compare.py`, BENCHMARKS.md). The
-//! A-stable ROS3P (Lang and Verwer 2001) was tried too: it is not L-stable, and the stuck
-//! contact's stiff damped mode rang at long steps (a 3 nm error whatever the tolerance).
+//! Why RODAS3 and not ROS2 (the fixed step's method): on the six paper steps ROS2 needs
+//! 18 000-31 000 steps at the tolerance meeting the accuracy bar (1e-8 mm, worst 0.075 nm),
+//! RODAS3 3 400-4 300 at [`DEFAULT_STEP_TOLERANCE`] (worst 0.017 nm), each step costing about
+//! 1.5 ROS2 steps (three evaluations and four solves against two and two); the times are in
+//! BENCHMARKS.md (`benches/compare.py`). Why not the A-stable ROS3P (Lang and Verwer 2001):
+//! it is not L-stable, and the stuck contact's stiff damped mode rings at long steps (a 3 nm
+//! error whatever the tolerance).
 //!
 //! Sample instants are hit exactly: a step that would pass the end of the sample is
 //! shortened to land on it (or, if it would leave less than one proposed step, the rest is
@@ -44,33 +44,28 @@
 //!
 //! Never-hang: every attempt (accepted or rejected) counts against the run's work budget
 //! (the refinement budget of the fixed step at the same `substep`:
-//! `simulation::refinement_budget`, at least 32 times the fixed step's own steps); the
-//! cancel flag is asked after every [`SUBSTEP_CHUNK`] attempts.
+//! [`crate::divergence::refinement_budget`], at least 32 times the fixed step's own steps); the
+//! cancel flag is asked after every [`SUBSTEP_CHUNK`](crate::config::SUBSTEP_CHUNK) attempts.
 
+use crate::config::SimulationConfig;
+pub use crate::config::{DEFAULT_STEP_TOLERANCE, STEP_TOLERANCE_RANGE, check_tolerance};
 use crate::dynamics::{Motor, SPEED, State};
-use crate::error::Result;
 use crate::friction::BristleFriction;
-use crate::simulation::{Cancel, HoldStop, SimulationConfig};
 use crate::stepping::rodas3::rodas3_step;
-use crate::stepping::{Observation, PlantStepper, bristle_observation, finite, ros2_step};
+use crate::stepping::{
+    Cancel, HoldStop, Observation, PlantStepper, bristle_observation, finite, ros2_step,
+};
 
 mod control;
 pub(crate) use control::{Control, adaptive_plant_stepper_methods, landing};
-
-/// The default step tolerance, mm (see the module documentation): meets issue 12's accuracy
-/// bar (0.2 nm, identical readings) on the six paper steps.
-pub const DEFAULT_STEP_TOLERANCE: f64 = 2e-9;
 
 /// The factor on the step tolerance of the ROS2 steps (a contact that varies with position,
 /// and GMS): ROS2's estimate is the difference to its first-order companion, which
 /// overstates the error of its second-order solution more than RODAS3's estimate does. At
 /// 5x, both meet issue 12's bar on the six paper steps with about the same margin per
-/// step count measured (ROS2 at 1e-8 mm: worst 0.075 nm; RODAS3 at 2e-9 mm: 0.017 nm), and the
-/// ROS2 paths keep the step sequences they had at their own calibrated default of 1e-8 mm.
+/// step count measured (ROS2 at 1e-8 mm: worst 0.075 nm; RODAS3 at 2e-9 mm: 0.017 nm): at
+/// the default tolerance the ROS2 steps run at 1e-8 mm, the tolerance calibrated for them.
 pub const ROS2_TOLERANCE_FACTOR: f64 = 5.0;
-
-/// Smallest and largest step tolerance accepted, mm.
-pub const STEP_TOLERANCE_RANGE: (f64, f64) = (1e-12, 1e-3);
 
 /// Shortest step, s: a step this short is accepted whatever its error.
 pub const MIN_STEP: f64 = 1e-9;
@@ -88,17 +83,6 @@ pub const SPEED_TIME: f64 = 1e-3;
 pub const CURRENT_TIME: f64 = 1e-3;
 /// The relative part of the speed and current scales, per mm of tolerance.
 pub const RELATIVE_PER_MM: f64 = 1e2;
-
-/// Checks a step tolerance (mm) against [`STEP_TOLERANCE_RANGE`].
-pub fn check_tolerance(tolerance: f64) -> Result<()> {
-    crate::error::within(
-        "step_tolerance",
-        tolerance,
-        STEP_TOLERANCE_RANGE.0,
-        STEP_TOLERANCE_RANGE.1,
-        "mm (the local error allowed per step of stepper=\"adaptive\")",
-    )
-}
 
 /// The adaptive stepper for a bristle friction model `F` (see the module documentation).
 #[derive(Debug, Clone)]
@@ -134,7 +118,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
     }
 
     /// The stepper of a run of `config` (checked): its `step_tolerance`, steps up to
-    /// [`MAX_SUBSTEP`](crate::simulation::MAX_SUBSTEP) (at most the sample period), time counted in the run's sub-steps.
+    /// [`MAX_SUBSTEP`](crate::config::MAX_SUBSTEP) (at most the sample period), time counted in the run's sub-steps.
     pub fn for_run(motor: Motor, friction: F, config: &SimulationConfig, screw_ratio: f64) -> Self {
         let third_order = friction.jacobian_is_exact();
         AdaptiveStepper {
@@ -171,7 +155,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
     }
 
     /// Advances `span` s under voltage `u`, ending exactly at `span`; after every
-    /// [`SUBSTEP_CHUNK`](crate::stepping::SUBSTEP_CHUNK) attempts it checks the attempts so far against `budget` and asks
+    /// [`SUBSTEP_CHUNK`](crate::config::SUBSTEP_CHUNK) attempts it checks the attempts so far against `budget` and asks
     /// `cancel`. On a stop, `done` counts the whole sub-steps of `self.substep` advanced.
     #[inline]
     fn integrate(

@@ -1,5 +1,8 @@
-//! Which stepper runs a run: the names ([`Stepper`]), the capability table (which stepper
-//! runs which friction model) and the one dispatch that builds it ([`with_stepper`]).
+//! Which stepper runs a run: the capability table of the [`Stepper`] names (which stepper
+//! runs which friction model; the names themselves are [`crate::config`]'s) and the one
+//! dispatch that builds it ([`with_stepper`]). Every match on the friction model here names
+//! every model: a model added to [`Friction`] does not compile until the table and each
+//! dispatch say what becomes of it.
 
 use super::adaptive::AdaptiveStepper;
 use super::exact::ExactStepper;
@@ -8,75 +11,13 @@ use super::gms::adaptive::AdaptiveGmsStepper;
 use super::split::{self, SplitStepper};
 use super::stiction_spring::StictionSpringStepper;
 use super::{BristleStepper, CoulombStepper, PlantStepper};
+use crate::config::{SimulationConfig, Stepper};
 use crate::dynamics::Motor;
 use crate::error::{Error, Result};
 use crate::friction::{Friction, NoFriction};
 use crate::plant::Plant;
-use crate::simulation::SimulationConfig;
-
-/// Which plant stepper advances the plant over a sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Stepper {
-    /// The default: chosen per run from the friction model ([`Stepper::resolve`]):
-    /// [`Stepper::Adaptive`] for the bristle models (LuGre, elasto-plastic, uniform or
-    /// modulated), GMS and no friction, [`Stepper::FixedStep`] for the others (Coulomb,
-    /// stiction spring). On the paper preset (LuGre) that is the adaptive step, whose readings
-    /// on the paper's six steps equal the fixed 1 us and 10 us steps' (`tests/test_adaptive.py`,
-    /// `tests/test_simulation.py`); on GMS its final and peak errors on those steps are below
-    /// the fixed 10 us step's (`stepping/gms/adaptive/tests.rs`).
-    #[default]
-    Auto,
-    /// The fixed sub-step of `SimulationConfig::substep` (ROS2; stick/slip steppers for the
-    /// Coulomb and stiction-spring models). Every friction model; the reference of the tests.
-    FixedStep,
-    /// The exact stepper ([`ExactStepper`]): matrix exponentials and located mode switches,
-    /// exact to round-off; the sub-step is not used. Only for
-    /// [`Friction::StictionSpring`] and [`Friction::None`].
-    Exact,
-    /// The split step ([`crate::stepping::split`]): explicit mechanics, exact current and
-    /// bristle relaxations for a predicted speed, at the fixed sub-step. Only for uniform
-    /// [`Friction::LuGre`] and [`Friction::None`], and only where its stability bounds hold
-    /// ([`crate::split::check_stable`]).
-    Split,
-    /// Error-controlled step lengths ([`crate::stepping::adaptive`]: RODAS3, or ROS2 where the
-    /// contact varies with position):
-    /// `SimulationConfig::step_tolerance` sets the local error allowed per step; steps are
-    /// between [`crate::stepping::adaptive::MIN_STEP`] and [`crate::simulation::MAX_SUBSTEP`] (at most the sample
-    /// period), the sub-step only sets the work budget (that of the fixed step). Only for
-    /// the bristle models ([`Friction::LuGre`], [`Friction::ElastoPlastic`], uniform or
-    /// modulated), [`Friction::Gms`] ([`crate::stepping::gms::adaptive`]: its element
-    /// transitions located inside the steps) and [`Friction::None`].
-    Adaptive,
-}
 
 impl Stepper {
-    /// `"auto"`, `"fixed"`, `"exact"`, `"split"` or `"adaptive"`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "auto" => Ok(Stepper::Auto),
-            "fixed" => Ok(Stepper::FixedStep),
-            "exact" => Ok(Stepper::Exact),
-            "split" => Ok(Stepper::Split),
-            "adaptive" => Ok(Stepper::Adaptive),
-            other => Err(Error::invalid_text(
-                "stepper",
-                format!("{other:?}"),
-                "\"auto\", \"fixed\", \"exact\", \"split\" or \"adaptive\"",
-            )),
-        }
-    }
-
-    /// The name [`Stepper::from_name`] reads.
-    pub fn name(&self) -> &'static str {
-        match self {
-            Stepper::Auto => "auto",
-            Stepper::FixedStep => "fixed",
-            Stepper::Exact => "exact",
-            Stepper::Split => "split",
-            Stepper::Adaptive => "adaptive",
-        }
-    }
-
     /// The stepper a run on `friction` uses: [`Stepper::Auto`] becomes
     /// [`Stepper::Adaptive`] where that runs the model, else [`Stepper::FixedStep`]; any
     /// other stepper is itself.
@@ -89,16 +30,13 @@ impl Stepper {
     }
 
     /// Checks that the stepper can run `friction` ([`Stepper::Auto`] runs every model): the
-    /// error names `stepper`, the model it refuses and the models it runs.
+    /// error names `stepper`, the model it refuses, the steppers that run that model and the
+    /// models it runs.
     pub fn check(&self, friction: &Friction) -> Result<()> {
         let stepper = self.resolve(friction);
         match refusal(stepper, friction) {
             None => Ok(()),
-            Some(why) => Err(Error::invalid_text(
-                "stepper",
-                format!("{:?}", stepper.name()),
-                format!("\"fixed\" for {why}: {}", runs_only(stepper)),
-            )),
+            Some(why) => Err(refused(stepper, why, friction)),
         }
     }
 
@@ -164,8 +102,40 @@ fn runs_only(stepper: Stepper) -> &'static str {
     }
 }
 
-/// What to do with the plant stepper [`with_stepper`] builds: [`simulate`] runs its loop on
-/// it, [`crate::axis::Axis`] keeps it.
+/// The error of `stepper` refused on `friction` for `why` (the capability table's words):
+/// the steppers that do run the model, by name, and what `stepper` runs.
+#[cold]
+fn refused(stepper: Stepper, why: &str, friction: &Friction) -> Error {
+    let names: Vec<String> = Stepper::ALL
+        .iter()
+        .filter(|s| refusal(**s, friction).is_none())
+        .map(|s| format!("{:?}", s.name()))
+        .collect();
+    let allowed = match names.split_last() {
+        Some((last, [])) => last.clone(),
+        Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+        None => String::new(),
+    };
+    Error::invalid_text(
+        "stepper",
+        format!("{:?}", stepper.name()),
+        format!("{allowed} for {why}: {}", runs_only(stepper)),
+    )
+}
+
+/// The error of a dispatch reached with a stepper the capability table refuses on
+/// `friction` (the callers check first; this keeps every dispatch arm explicit).
+#[cold]
+fn unchecked(stepper: Stepper, friction: &Friction) -> Error {
+    refused(
+        stepper,
+        refusal(stepper, friction).unwrap_or("this friction model"),
+        friction,
+    )
+}
+
+/// What to do with the plant stepper [`with_stepper`] builds: [`crate::simulate`] runs its
+/// loop on it, [`crate::axis::Axis`] keeps it.
 pub trait WithStepper {
     /// What comes back.
     type Output;
@@ -189,7 +159,11 @@ pub fn with_stepper<W: WithStepper>(
     if stepper == Stepper::Exact {
         let contact = match plant.friction {
             Friction::StictionSpring(m) => Some(m),
-            _ => None,
+            Friction::None => None,
+            Friction::LuGre(_)
+            | Friction::ElastoPlastic(_)
+            | Friction::Coulomb(_)
+            | Friction::Gms(_) => return Err(unchecked(stepper, &plant.friction)),
         };
         return Ok(then.with(ExactStepper::new(
             plant,
@@ -199,7 +173,6 @@ pub fn with_stepper<W: WithStepper>(
         )?));
     }
     if stepper == Stepper::Adaptive {
-        let run = |f| AdaptiveStepper::for_run(motor, f, config, g);
         return Ok(match plant.friction {
             Friction::LuGre(m) => match m.modulation(g) {
                 None => then.with(AdaptiveStepper::for_run(motor, m.prepared(), config, g)),
@@ -220,13 +193,24 @@ pub fn with_stepper<W: WithStepper>(
                 )),
             },
             Friction::Gms(m) => then.with(AdaptiveGmsStepper::for_run(motor, m, config, g)),
-            _ => then.with(run(NoFriction)),
+            Friction::None => then.with(AdaptiveStepper::for_run(motor, NoFriction, config, g)),
+            Friction::Coulomb(_) | Friction::StictionSpring(_) => {
+                return Err(unchecked(stepper, &plant.friction));
+            }
         });
     }
     if stepper == Stepper::Split {
         return Ok(match plant.friction {
-            Friction::LuGre(m) => then.with(SplitStepper::new(motor, m.prepared(), h)),
-            _ => then.with(SplitStepper::new(motor, NoFriction, h)),
+            // uniform LuGre only (the split step has no position variation or dwell)
+            Friction::LuGre(m) if refusal(stepper, &plant.friction).is_none() => {
+                then.with(SplitStepper::new(motor, m.prepared(), h))
+            }
+            Friction::None => then.with(SplitStepper::new(motor, NoFriction, h)),
+            Friction::LuGre(_)
+            | Friction::ElastoPlastic(_)
+            | Friction::Coulomb(_)
+            | Friction::StictionSpring(_)
+            | Friction::Gms(_) => return Err(unchecked(stepper, &plant.friction)),
         });
     }
     Ok(match plant.friction {
@@ -252,14 +236,6 @@ pub fn with_stepper<W: WithStepper>(
 mod tests {
     use super::*;
     use crate::friction::{Coulomb, ElastoPlastic, FrictionVariation, Gms, LuGre, StictionSpring};
-
-    const STEPPERS: [Stepper; 5] = [
-        Stepper::Auto,
-        Stepper::FixedStep,
-        Stepper::Exact,
-        Stepper::Split,
-        Stepper::Adaptive,
-    ];
 
     fn models() -> Vec<(&'static str, Friction)> {
         let varied = LuGre {
@@ -303,7 +279,7 @@ mod tests {
 
     #[test]
     fn the_table_accepts_what_each_stepper_runs_and_names_what_it_refuses() {
-        for stepper in STEPPERS {
+        for stepper in Stepper::ALL {
             for (name, friction) in models() {
                 let checked = stepper.check(&friction);
                 assert_eq!(
@@ -321,6 +297,56 @@ mod tests {
         }
     }
 
+    /// Takes the stepper and says it got one.
+    struct Built;
+
+    impl WithStepper for Built {
+        type Output = ();
+        fn with<S: PlantStepper + Send + Sync + 'static>(self, _stepper: S) {}
+    }
+
+    #[test]
+    fn the_dispatch_builds_what_the_table_admits_and_refuses_the_rest() {
+        // the dispatch, asked without the callers' check, refuses with the table's error
+        // rather than running a model it does not step (none falls back to no friction)
+        for stepper in Stepper::ALL {
+            for (name, friction) in models() {
+                let plant = Plant {
+                    friction,
+                    ..Plant::paper()
+                };
+                let config = SimulationConfig {
+                    stepper,
+                    ..SimulationConfig::paper(1.0)
+                };
+                let built = with_stepper(&plant, &config, Built);
+                match (stepper.check(&friction), built) {
+                    (Ok(()), Ok(())) => {}
+                    (Err(expected), Err(err)) => assert_eq!(err, expected, "{stepper:?} {name}"),
+                    (checked, built) => {
+                        panic!("{stepper:?} {name}: checked {checked:?}, built {built:?}")
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_refusal_lists_the_steppers_that_run_the_model() {
+        let lugre = Friction::LuGre(LuGre::paper());
+        let text = Stepper::Exact.check(&lugre).unwrap_err().to_string();
+        assert!(
+            text.contains("\"auto\", \"fixed\", \"split\" or \"adaptive\" for LuGre friction"),
+            "{text}"
+        );
+        let spring = Friction::StictionSpring(StictionSpring::paper());
+        let text = Stepper::Split.check(&spring).unwrap_err().to_string();
+        assert!(
+            text.contains("\"auto\", \"fixed\" or \"exact\" for stiction-spring"),
+            "{text}"
+        );
+    }
+
     #[test]
     fn auto_is_the_adaptive_stepper_where_that_runs_the_model_else_the_fixed_step() {
         for (name, friction) in models() {
@@ -330,7 +356,7 @@ mod tests {
                 Stepper::FixedStep
             };
             assert_eq!(Stepper::Auto.resolve(&friction), expected, "{name}");
-            for stepper in &STEPPERS[1..] {
+            for stepper in &Stepper::ALL[1..] {
                 assert_eq!(stepper.resolve(&friction), *stepper);
             }
         }

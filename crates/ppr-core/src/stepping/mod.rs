@@ -11,33 +11,37 @@
 //! * [`stiction_spring`]: the stiction spring's stick/slip stepper;
 //! * [`gms`]: the Generalized Maxwell-Slip elements;
 //! * [`exact`]: the exact propagator of the piecewise-affine plants (`"exact"`);
-//! * [`batch`]: trials stepped together in SIMD lanes (sweeps);
+//! * [`lanes`]: trials stepped together in SIMD lanes (the batched loop of sweeps,
+//!   [`crate::batch`]);
 //! * [`ros2`] and its block-elimination solve: the Rosenbrock step they share; [`rodas3`]: the
 //!   third-order step of the adaptive stepper, on the same solve.
 //!
-//! [`choice`] holds the [`Stepper`] names, the capability table (which stepper runs which
-//! friction model) and [`with_stepper`], the one dispatch that builds the stepper of a run.
+//! [`choice`] holds the capability table of the [`crate::Stepper`] names (which stepper runs
+//! which friction model) and [`with_stepper`], the one dispatch that builds the stepper of a
+//! run. [`Cancel`] and [`HoldStop`] are the protocol of [`PlantStepper::hold`]: the loop's
+//! question whether to stop, and why a hold stopped early.
 //! Adding a friction model touches its own file in `friction/`, the [`crate::Friction`]
 //! enum, the capability table and the dispatch.
 
+use crate::config::SUBSTEP_CHUNK;
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::BristleFriction;
-use crate::simulation::{Cancel, HoldStop};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 pub mod adaptive;
-pub mod batch;
 mod choice;
 pub mod coulomb;
 pub mod exact;
 pub mod fixed;
 pub mod gms;
+pub mod lanes;
 pub mod rodas3;
 pub mod ros2;
 mod ros2_factor;
 pub mod split;
 pub mod stiction_spring;
 
-pub use choice::{Stepper, WithStepper, with_stepper};
+pub use choice::{WithStepper, with_stepper};
 pub use coulomb::CoulombStepper;
 pub use fixed::BristleStepper;
 pub(crate) use ros2::{GAMMA, REFINE_ATOL, REFINE_RTOL, split_step};
@@ -59,16 +63,30 @@ pub struct Observation {
     pub bristle: f64,
 }
 
-/// Sub-steps the loop advances at once between two looks at its cancel flag and refinement
-/// budget: at most `SUBSTEP_CHUNK (2^(MAX_REFINEMENT+1) - 1)` ROS2 steps, a few ms.
-pub const SUBSTEP_CHUNK: usize = 32;
+/// Something a run asks, between chunks of sub-steps, whether to stop.
+pub trait Cancel {
+    /// Whether the run should stop now with [`crate::Error::Cancelled`].
+    fn cancelled(&self) -> bool;
+}
 
-/// Refinements a run may make per sub-step on average (the paper's runs make at most ~0.3 at
-/// 1 ms sub-steps, a chattering stiff contact at 1 ms ~8; the most is 1023), beside [`REFINEMENT_FLOOR`]: see `simulation::refinement_budget`.
-pub const REFINEMENT_BUDGET: u64 = 32;
+impl Cancel for AtomicBool {
+    #[inline]
+    fn cancelled(&self) -> bool {
+        self.load(Ordering::Relaxed)
+    }
+}
 
-/// Refinements every run may make whatever its length.
-pub const REFINEMENT_FLOOR: u64 = 100_000;
+/// Why [`PlantStepper::hold`] stopped before the end of the sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HoldStop {
+    /// `cancel` said so.
+    Cancelled,
+    /// The stepper's refinements passed the budget after `done` sub-steps of the sample.
+    OutOfBudget {
+        /// Sub-steps of the sample done, of `substeps`.
+        done: usize,
+    },
+}
 
 /// Something that advances the plant over sub-steps of fixed length under a held voltage.
 pub trait PlantStepper {

@@ -7,9 +7,9 @@ use super::{
     CURRENT_TIME, GROWTH, MIN_STEP, RELATIVE_PER_MM, ROS2_TOLERANCE_FACTOR, SAFETY, SHRINK,
     SPEED_TIME,
 };
+use crate::config::{MAX_SUBSTEP, SUBSTEP_CHUNK, SimulationConfig};
 use crate::dynamics::{ANGLE, BRISTLE, CURRENT, SPEED, State};
-use crate::simulation::{Cancel, HoldStop, MAX_SUBSTEP, SimulationConfig};
-use crate::stepping::SUBSTEP_CHUNK;
+use crate::stepping::{Cancel, HoldStop};
 
 /// The error scales of one step (see the module documentation of [`super`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -235,8 +235,8 @@ macro_rules! adaptive_plant_stepper_methods {
             u: f64,
             substeps: usize,
             budget: u64,
-            cancel: &dyn $crate::simulation::Cancel,
-        ) -> std::result::Result<(), $crate::simulation::HoldStop> {
+            cancel: &dyn $crate::stepping::Cancel,
+        ) -> std::result::Result<(), $crate::stepping::HoldStop> {
             let span = substeps as f64 * self.control.substep;
             self.integrate(u, span, budget, Some(cancel))
         }

@@ -1,4 +1,7 @@
 use super::*;
+use crate::config::SUBSTEP_CHUNK;
+use crate::config::SimulationConfig;
+use crate::config::Stepper;
 use crate::controller::{ControllerSpec, PprParams};
 use crate::dynamics::ANGLE;
 use crate::error::Error;
@@ -7,9 +10,8 @@ use crate::friction::{
     StictionSpring,
 };
 use crate::plant::Plant;
-use crate::simulation::{SimulationConfig, run_loop, simulate};
-use crate::stepping::Stepper;
-use crate::stepping::{BristleStepper, SUBSTEP_CHUNK};
+use crate::simulation::{run_loop, simulate};
+use crate::stepping::BristleStepper;
 use std::sync::atomic::AtomicBool;
 
 const PERIOD: f64 = 4e-3;

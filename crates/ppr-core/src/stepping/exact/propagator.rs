@@ -13,9 +13,9 @@ pub const LEVELS: usize = FINEST + 1;
 pub const MAX_COARSE: usize = 16;
 /// `rho(A) tau <= COARSE_PHASE` on the detection grid (`rho` the spectral radius): an event
 /// function then has at most one extremum between grid points (an oscillation turns by at
-/// most 0.2 rad, far from the pi between extrema). 0.2 rather than 0.1 halves the grid (16
-/// steps per sample for the paper's stuck plant) with every test against the dense reference
-/// and every closed-loop sensor sequence unchanged; W1 0.76 -> 0.56 ms.
+/// most 0.2 rad, far from the pi between extrema). 0.2 gives half the grid of 0.1 (16 steps
+/// per sample for the paper's stuck plant) with every test against the dense reference and
+/// every closed-loop sensor sequence the same as at 0.1.
 pub const COARSE_PHASE: f64 = 0.2;
 /// `||A tau||_1` at or below which a level is summed as a Taylor series directly; coarser
 /// levels are squared up from the first level below it.

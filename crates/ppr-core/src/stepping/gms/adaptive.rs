@@ -36,10 +36,11 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::{FrozenStep, GmsStepper};
+use crate::config::SimulationConfig;
 use crate::dynamics::{Motor, SPEED};
 use crate::friction::Gms;
-use crate::simulation::{Cancel, HoldStop, SimulationConfig};
 use crate::stepping::adaptive::{Control, MIN_STEP, adaptive_plant_stepper_methods, landing};
+use crate::stepping::{Cancel, HoldStop};
 use crate::stepping::{Observation, PlantStepper, finite};
 
 /// The adaptive GMS stepper (see the module documentation); starts at rest, every element

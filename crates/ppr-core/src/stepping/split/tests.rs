@@ -1,9 +1,10 @@
 use super::*;
+use crate::config::SimulationConfig;
+use crate::config::Stepper;
 use crate::controller::{ControllerSpec, PidParams, PprParams};
 use crate::friction::{Coulomb, DwellStiction, FrictionVariation, LuGre};
-use crate::simulation::{SimulationConfig, simulate};
+use crate::simulation::simulate;
 use crate::stepping::BristleStepper;
-use crate::stepping::Stepper;
 
 /// Drives the axis open loop with `+-0.2 V` reversals every 40 ms (10 segments, 4 ms
 /// samples) at sub-step `h`; returns the motor angle, rad, at every 4 ms.

@@ -2,12 +2,12 @@
 //! under PPR, open-loop pulses, breakaway at `T_s`, convergence, never-hang.
 
 use super::*;
+use crate::config::Stepper;
 use crate::controller::{ControllerSpec, PprParams};
 use crate::dynamics::ANGLE;
 use crate::friction::{ElementLaw, Friction};
 use crate::plant::Plant;
 use crate::simulation::{run_loop, simulate};
-use crate::stepping::Stepper;
 use crate::stepping::adaptive::DEFAULT_STEP_TOLERANCE;
 use crate::stepping::adaptive::tests::config;
 use crate::trajectory::Trajectory;
@@ -254,7 +254,7 @@ fn the_work_budget_and_cancel_stop_a_sample() {
     let mut s = adaptive_stepper(Gms::paper(), 1e-12);
     let stop = s.hold(5.0, 400, 100, &AtomicBool::new(false)).unwrap_err();
     assert!(matches!(stop, HoldStop::OutOfBudget { .. }), "{stop:?}");
-    let chunk = crate::stepping::SUBSTEP_CHUNK as u64;
+    let chunk = crate::config::SUBSTEP_CHUNK as u64;
     assert!(s.steps() + s.refinements() <= 100 + chunk);
     let mut s = adaptive_stepper(Gms::paper(), 1e-12);
     let stop = s.hold(5.0, 400, u64::MAX, &AtomicBool::new(true));

@@ -1,5 +1,7 @@
 //! Batched closed loops: [`LANES`] trials of one sweep stepped together, sub-step by
-//! sub-step, each with its own plant parameters, sensor and controller.
+//! sub-step, each with its own plant parameters, sensor and controller. The loop of
+//! [`crate::simulation`] for a batch; the lane steppers it runs are
+//! [`crate::stepping::lanes`]'s.
 //!
 //! A sub-step of one trial is a latency-bound chain (exponential, divide, solve, and again
 //! for the second stage), so one trial leaves most of a core idle. Interleaving the
@@ -11,28 +13,22 @@
 //! elasto-plastic or no friction, without position variation or dwell) and the same timing;
 //! with the fixed-step integrator; otherwise [`simulate_batch`] returns `None` and the caller runs the trials one by one.
 
-mod lanes;
-mod lugre_lanes;
-
-pub use lanes::Lanes;
-pub use lugre_lanes::{LaneStepper, LuGreLanes};
-
+use crate::config::{SUBSTEP_CHUNK, SimulationConfig, Stepper};
 use crate::controller::{AnyController, ControllerSpec};
+use crate::divergence::{out_of_budget, refinement_budget};
 use crate::dynamics::Motor;
 use crate::error::{Error, Result};
 use crate::friction::{BristleFriction, Friction, NoFriction};
 use crate::plant::Plant;
-use crate::simulation::{
-    Cancel, SUBSTEP_CHUNK, SampledSide, SimulationConfig, check_run, out_of_budget,
-    refinement_budget,
-};
-use crate::stepping::BristleStepper;
-use crate::stepping::Stepper;
+use crate::sample_hold::SampledSide;
+use crate::simulation::check_run;
+use crate::stepping::lanes::{LaneStepper, LuGreLanes};
+use crate::stepping::{BristleStepper, Cancel};
 use crate::trajectory::Trajectory;
 use std::sync::atomic::AtomicBool;
 
-/// Trials per batch: 8 measured fastest on W2 (2 AVX registers per value: 120 trials/s on
-/// one core, against 83 with 4, 72 with 2 and 99 with 16 lanes).
+/// Trials per batch: 8, two AVX registers per value, measured fastest on W2 against 2, 4 and
+/// 16 lanes.
 pub const LANES: usize = 8;
 
 /// The inputs of one trial of a batch.
@@ -106,7 +102,9 @@ pub fn simulate_batch(
                 cancel,
             ))
         }
-        _ => None,
+        // Coulomb switches between stick and slip, the stiction spring and GMS have
+        // their own steppers: each trial runs alone
+        Friction::Coulomb(_) | Friction::StictionSpring(_) | Friction::Gms(_) => None,
     }
 }
 

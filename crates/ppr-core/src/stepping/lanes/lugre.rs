@@ -11,7 +11,7 @@
 // Lane loops index several per-lane arrays at once: an index reads clearest.
 #![allow(clippy::needless_range_loop)]
 
-use super::lanes::{Lanes, Mask, exp_neg};
+use super::values::{Lanes, Mask, exp_neg};
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::{BristleFriction, PreparedLuGre};
 use crate::stepping::{

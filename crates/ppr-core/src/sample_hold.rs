@@ -1,0 +1,214 @@
+//! The sample-and-hold of the closed loop: the sampled side of one loop ([`SampledSide`]:
+//! sensor, controller, velocity estimate, record and the per-sample divergence check) and
+//! the zero-order hold in front of the plant ([`ZeroOrderHold`]: voltage limit and
+//! computation delay).
+//!
+//! The loop of [`crate::simulation`] and the batched loop ([`crate::batch`]) share
+//! [`SampledSide`], so a trial gives the same bits whichever runs it; [`crate::axis::Axis`]
+//! shares [`ZeroOrderHold`].
+
+use crate::config::SimulationConfig;
+use crate::controller::{Controller, VelocityEstimator};
+use crate::divergence::{ABSURD, diverged, runaway};
+use crate::error::{Error, Result};
+use crate::plant::Plant;
+use crate::sensor::SensorReader;
+use crate::stepping::Observation;
+use crate::trajectory::Trajectory;
+
+/// The sampled side of one closed loop: sensor, controller, velocity estimate, zero-order
+/// hold and the record. [`crate::simulation::run_loop`] and the batched loop
+/// ([`crate::batch`]) share it, so a trial gives the same bits whichever runs it.
+pub(crate) struct SampledSide<'a, C: Controller> {
+    controller: C,
+    sensor: SensorReader,
+    velocity: VelocityEstimator,
+    out: Trajectory,
+    reference: &'a [f64],
+    pub(crate) period: f64,
+    screw_ratio: f64,
+    hold: ZeroOrderHold,
+    /// The voltage held over the current interval, V.
+    pub(crate) applied: f64,
+}
+
+/// The zero-order hold in front of the plant: the voltage limit, and the computation delay
+/// that holds `u(k-1)` over `[k T, (k+1) T)` (0 V over the first interval).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ZeroOrderHold {
+    limit: f64,
+    delay: bool,
+    pending: f64,
+}
+
+impl ZeroOrderHold {
+    /// The hold of `plant`'s voltage limit, with `delay` a computation delay.
+    pub(crate) fn new(plant: &Plant, delay: bool) -> Self {
+        ZeroOrderHold {
+            limit: plant.voltage_limit,
+            delay,
+            pending: 0.0,
+        }
+    }
+
+    /// The voltage (V) to hold over this sample's interval for the controller output `u`
+    /// (V): `u`, or the last sample's with a delay, clipped to the limit.
+    #[inline(always)]
+    pub(crate) fn apply(&mut self, u: f64) -> f64 {
+        let next = if self.delay {
+            std::mem::replace(&mut self.pending, u)
+        } else {
+            u
+        };
+        next.clamp(-self.limit, self.limit)
+    }
+}
+
+impl<'a, C: Controller> SampledSide<'a, C> {
+    pub(crate) fn new(
+        controller: C,
+        plant: &Plant,
+        reference: &'a [f64],
+        config: &SimulationConfig,
+    ) -> Self {
+        let period = 1.0 / config.sample_rate;
+        SampledSide {
+            controller,
+            sensor: SensorReader::new(plant.sensor, config.seed),
+            velocity: VelocityEstimator::new(period),
+            out: Trajectory::with_capacity(config.intervals() + 1),
+            reference,
+            period,
+            screw_ratio: plant.screw_ratio,
+            hold: ZeroOrderHold::new(plant, config.computation_delay),
+            applied: 0.0,
+        }
+    }
+
+    /// Sample `k` of the plant state `state`: records it and returns the voltage to hold
+    /// over `[k T, (k+1) T)` (also kept in `applied`), or [`Error::Diverged`] if a recorded
+    /// value is not finite or a state or the held voltage passes [`ABSURD`].
+    #[inline]
+    pub(crate) fn sample(&mut self, k: usize, state: Observation) -> Result<f64> {
+        let r = if self.reference.len() == 1 {
+            self.reference[0]
+        } else {
+            self.reference[k]
+        };
+        let position = self.screw_ratio * state.angle;
+        let measured = self.sensor.read(position);
+        let u = self.controller.step(r, measured);
+        let out = &mut self.out;
+        out.time.push(k as f64 * self.period);
+        out.reference.push(r);
+        out.position.push(position);
+        out.measured.push(measured);
+        out.control.push(u);
+        out.region.push(self.controller.region());
+        out.velocity_estimate.push(self.velocity.update(measured));
+        out.current.push(state.current);
+        out.speed.push(state.speed);
+        out.friction_torque.push(state.friction_torque);
+        self.applied = self.hold.apply(u);
+        let sane = |v: f64| v.abs() <= ABSURD;
+        let estimate = *out.velocity_estimate.last().unwrap_or(&0.0);
+        let ok = sane(position)
+            & sane(state.speed)
+            & sane(state.current)
+            & sane(state.friction_torque)
+            & sane(state.bristle)
+            & sane(self.applied)
+            & measured.is_finite()
+            & estimate.is_finite()
+            & u.is_finite();
+        if ok {
+            Ok(self.applied)
+        } else {
+            Err(self.diverge_at(k as f64 * self.period, &state, u))
+        }
+    }
+
+    /// [`Error::Diverged`] at time `t` (s) with the stepper's state `state` under the held
+    /// voltage (out of the refinement budget, between samples).
+    #[cold]
+    pub(crate) fn diverged(&self, t: f64, state: Observation, reason: String) -> Error {
+        let control = *self.out.control.last().unwrap_or(&0.0);
+        diverged(t, reason, self.screw_ratio, &state, control)
+    }
+
+    /// [`Error::Diverged`] at sample time `t` (s): names what is not finite or absurd.
+    #[cold]
+    fn diverge_at(&self, t: f64, state: &Observation, u: f64) -> Error {
+        let out = &self.out;
+        let last = |v: &Vec<f64>| *v.last().unwrap_or(&0.0);
+        // (name, value, whether it is bounded by ABSURD or only needs to be finite)
+        let values = [
+            ("the position (mm)", last(&out.position), true),
+            ("the measured position (mm)", last(&out.measured), false),
+            (
+                "the velocity estimate (mm/s)",
+                last(&out.velocity_estimate),
+                false,
+            ),
+            ("the speed (rad/s)", state.speed, true),
+            ("the current (A)", state.current, true),
+            ("the friction torque (N m)", state.friction_torque, true),
+            ("the bristle deflection (rad)", state.bristle, true),
+            ("the controller output (V)", u, false),
+            ("the held voltage (V)", self.applied, true),
+        ];
+        let reason = runaway(&values).unwrap_or_default();
+        self.diverged(t, *state, reason)
+    }
+
+    /// The record, with the stepper's refinement count.
+    pub(crate) fn finish(mut self, refinements: u64) -> Trajectory {
+        self.out.refinements = refinements;
+        self.out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::controller::{ControllerSpec, PidParams};
+
+    #[test]
+    fn the_sample_check_names_what_is_not_finite() {
+        let plant = Plant::paper();
+        let config = SimulationConfig::paper(0.1);
+        let controller = ControllerSpec::Pid(PidParams::proportional(1.0))
+            .build(1.0 / config.sample_rate)
+            .unwrap();
+        let mut side = SampledSide::new(controller, &plant, &[0.1], &config);
+        let fine = Observation {
+            angle: 0.0,
+            speed: 0.0,
+            current: 0.0,
+            friction_torque: 0.0,
+            bristle: 0.0,
+        };
+        assert!(side.sample(0, fine).is_ok());
+        let err = side
+            .sample(
+                1,
+                Observation {
+                    speed: f64::NAN,
+                    ..fine
+                },
+            )
+            .unwrap_err();
+        assert!(err.to_string().contains("speed (rad/s) is NaN"), "{err}");
+        let err = side
+            .sample(
+                2,
+                Observation {
+                    current: 2.0 * ABSURD,
+                    ..fine
+                },
+            )
+            .unwrap_err();
+        assert!(err.to_string().contains("current (A) is 2e12"), "{err}");
+        assert!(err.to_string().contains("voltage_limit"), "{err}");
+    }
+}

@@ -2,7 +2,7 @@
 //! maps errors only.
 
 use crate::errors::{CoreError, no_panic};
-use crate::{SignalPoll, convert};
+use crate::{convert, signals};
 use ppr_core::axis::Axis as CoreAxis;
 use pyo3::prelude::*;
 
@@ -43,13 +43,9 @@ impl Axis {
     /// Holds `voltage` (V) over one sample period; returns the next measurement, mm.
     fn step(&mut self, voltage: &Bound<'_, PyAny>) -> PyResult<f64> {
         let voltage = convert::real(voltage, "voltage", "a finite real number (V)")?;
-        let poll = SignalPoll::new();
         let axis = &mut self.axis;
-        let out = no_panic(|| axis.step_cancellable(voltage, &poll).map_err(CoreError));
-        match (out, poll.raised.into_inner()) {
-            (Err(_), Some(raised)) => Err(raised),
-            (out, _) => out,
-        }
+        // one sample is short: the GIL stays held, the signal handlers run between chunks
+        signals::polled(|poll| no_panic(|| axis.step_cancellable(voltage, poll).map_err(CoreError)))
     }
 
     /// Back to t = 0 at rest, the noise restarted from the seed.

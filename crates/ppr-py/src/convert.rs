@@ -291,7 +291,9 @@ fn ppr_params(obj: &Bound<'_, PyAny>) -> PyResult<PprParams> {
     })
 }
 
-/// `ppr.PID`, `ppr.PPR`, `ppr.OpenLoop` or one of the compensators of `ppr.pulse_compensators`.
+/// `ppr.PID`, `ppr.PPR`, `ppr.OpenLoop`, a compensator of `ppr.pulse_compensators`
+/// (`VariablePPR`, `ImpulsiveControl`) or one of `ppr.pid_compensators` (`AntiHuntPID`,
+/// `LuGreObserverPID`, `DitherPID`): the eight controllers.
 pub fn controller(obj: &Bound<'_, PyAny>) -> PyResult<ControllerSpec> {
     let o = "controller";
     match kind(obj)?.as_str() {

@@ -1,13 +1,15 @@
 //! `ppr._core`: thin pyo3 bindings of `ppr-core`. They convert Python parameter objects to
 //! core types (a non-number where a number belongs is an `ppr.InvalidParameter`, see
-//! `convert::real`), release the GIL around long work and map core errors to
+//! `convert::real`), release the GIL around long work and look for Ctrl-C between its chunks
+//! (`signals`, the one helper every long call uses) and map core errors to
 //! `ppr.InvalidParameter`; all range validation is the core's.
 
 mod axis;
 mod convert;
 mod errors;
-mod presets;
+mod paper_plant_parity;
 mod py_controller;
+mod signals;
 mod stepper;
 mod sweep;
 
@@ -16,53 +18,6 @@ use numpy::{PyArray1, PyReadonlyArray1};
 use ppr_core::{SimulationConfig, Stepper, analysis, metrics};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::cell::{Cell, RefCell};
-use std::time::{Duration, Instant};
-
-/// How often a run (or the caller of a sweep) looks for Ctrl-C and runs Python's signal
-/// handlers.
-const SIGNAL_POLL: Duration = Duration::from_millis(50);
-
-/// The cancel check of a run on the calling thread, with the GIL released: every
-/// `SIGNAL_POLL` (the clock read every `CLOCK_EVERY` questions, a chunk of sub-steps each) it
-/// takes the GIL back and runs Python's signal handlers; one that raises (Ctrl-C:
-/// `KeyboardInterrupt`) cancels the run, and its exception is the run's.
-struct SignalPoll {
-    asked: Cell<u32>,
-    last: Cell<Instant>,
-    raised: RefCell<Option<PyErr>>,
-}
-
-/// Questions between two clock reads: a chunk is at most a few ms, usually a few us.
-const CLOCK_EVERY: u32 = 4;
-
-impl SignalPoll {
-    fn new() -> Self {
-        SignalPoll {
-            asked: Cell::new(0),
-            last: Cell::new(Instant::now()),
-            raised: RefCell::new(None),
-        }
-    }
-}
-
-impl ppr_core::stepping::Cancel for SignalPoll {
-    fn cancelled(&self) -> bool {
-        let asked = self.asked.get().wrapping_add(1);
-        self.asked.set(asked);
-        if !asked.is_multiple_of(CLOCK_EVERY) || self.last.get().elapsed() < SIGNAL_POLL {
-            return false;
-        }
-        self.last.set(Instant::now());
-        match Python::attach(|py| py.check_signals()) {
-            Ok(()) => false,
-            Err(e) => {
-                *self.raised.borrow_mut() = Some(e);
-                true
-            }
-        }
-    }
-}
 
 /// Checks a `ppr.Plant` (with its friction and sensor); raises `InvalidParameter`.
 #[pyfunction]
@@ -115,19 +70,12 @@ fn simulate<'py>(
     let reference = reference.as_array().to_vec();
     let config = run_config(length, seed, computation_delay, stepper, step_tolerance)?;
     // on this thread without the GIL, taking it back every SIGNAL_POLL for signal handlers
-    let (run, raised) = py.detach(|| {
-        let poll = SignalPoll::new();
-        let run = no_panic(|| {
-            ppr_core::simulation::simulate_cancellable(&plant, &spec, &reference, &config, &poll)
+    let trajectory = signals::detached(py, |poll| {
+        no_panic(|| {
+            ppr_core::simulation::simulate_cancellable(&plant, &spec, &reference, &config, poll)
                 .map_err(CoreError)
-        });
-        (run, poll.raised.into_inner())
-    });
-    let trajectory = match (run, raised) {
-        (Ok(t), _) => t,
-        (Err(_), Some(raised)) => return Err(raised),
-        (Err(e), None) => return Err(e),
-    };
+        })
+    })?;
     trajectory_dict(py, trajectory)
 }
 
@@ -327,7 +275,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "DEFAULT_STEP_TOLERANCE",
         ppr_core::config::DEFAULT_STEP_TOLERANCE,
     )?;
-    m.add_function(wrap_pyfunction!(presets::paper_plant, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_plant_parity::paper_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_friction, m)?)?;
     m.add_function(wrap_pyfunction!(validate_sensor, m)?)?;

@@ -1,20 +1,19 @@
 //! A controller written in Python, run by the core's loop: `simulate_python`.
 //!
 //! The run holds the GIL throughout (the callback needs it at every sample). The core asks
-//! its cancel question at every sample and between chunks of sub-steps; here that runs
-//! Python's signal handlers (`PyErr_CheckSignals`, a flag read when nothing is pending), so
-//! Ctrl-C stops the run as it does for the built-in controllers. An exception raised by the
+//! its cancel question at every sample and between chunks of sub-steps; here that is
+//! [`signals::polled`]'s, as for the built-in controllers, so Ctrl-C stops the run as it
+//! does for them. An exception raised by the
 //! callback, or an output that is not a finite number, stops the run at that sample: the
 //! controller returns NaN, which the loop's per-sample check stops on, and the exception
 //! (with the sample and time as a note) replaces the loop's error.
 
-use crate::convert;
 use crate::errors::{CoreError, no_panic};
+use crate::{convert, signals};
 use numpy::PyReadonlyArray1;
 use ppr_core::controller::Controller;
 use ppr_core::error::Error;
 use ppr_core::simulation::simulate_with;
-use ppr_core::stepping::Cancel;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::cell::RefCell;
@@ -116,24 +115,6 @@ fn with_note(py: Python<'_>, e: PyErr, k: usize, t: f64) -> PyErr {
     e
 }
 
-/// The cancel question of a run that holds the GIL: Python's signal handlers, every time.
-struct Signals<'py> {
-    py: Python<'py>,
-    raised: RefCell<Option<PyErr>>,
-}
-
-impl Cancel for Signals<'_> {
-    fn cancelled(&self) -> bool {
-        match self.py.check_signals() {
-            Ok(()) => false,
-            Err(e) => {
-                self.raised.borrow_mut().get_or_insert(e);
-                true
-            }
-        }
-    }
-}
-
 /// Simulates the closed loop with a Python controller: `call(time, reference, measured)`
 /// (`takes_time`) or `call(reference, measured)`, the region read from `region_of.region`
 /// after each step if given. Returns the dict of `simulate`.
@@ -160,10 +141,6 @@ pub fn simulate_python<'py>(
     let reference = reference.as_array().to_vec();
     let config = crate::run_config(length, seed, computation_delay, stepper, step_tolerance)?;
     let failed = RefCell::new(None);
-    let signals = Signals {
-        py,
-        raised: RefCell::new(None),
-    };
     let controller = PyController {
         call,
         takes_time,
@@ -173,16 +150,12 @@ pub fn simulate_python<'py>(
         region: -1,
         failed: &failed,
     };
-    let run = no_panic(|| {
-        simulate_with(&plant, controller, &reference, &config, &signals).map_err(CoreError)
+    let run = signals::polled(|poll| {
+        no_panic(|| simulate_with(&plant, controller, &reference, &config, poll).map_err(CoreError))
     });
     // the user's error first: the loop's own (the NaN it stopped on) is its consequence
     if let Some(e) = failed.into_inner() {
         return Err(e);
     }
-    match (run, signals.raised.into_inner()) {
-        (Ok(t), _) => crate::trajectory_dict(py, t),
-        (Err(_), Some(raised)) => Err(raised),
-        (Err(e), None) => Err(e),
-    }
+    crate::trajectory_dict(py, run?)
 }

@@ -1,20 +1,14 @@
 //! Monte Carlo / parameter sweeps: `sweep_paths`, `sweep_validate`, `sweep_run`,
 //! `sweep_trial_values`. Conversion only; every check is `ppr_core::monte_carlo`'s.
 
-use crate::convert;
 use crate::errors::{CoreError, no_panic};
+use crate::{convert, signals};
 use numpy::PyArray1;
 use ppr_core::SimulationConfig;
 use ppr_core::monte_carlo::{self, Distribution, SweepSpec};
-use pyo3::exceptions::{PyRuntimeError, PyTypeError};
+use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
-use std::time::Duration;
-
-/// How often the caller looks for Ctrl-C while a worker runs the trials.
-const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
 fn shape_error(path: &str, what: &str) -> PyErr {
     PyTypeError::new_err(format!(
@@ -212,31 +206,9 @@ pub fn sweep_run<'py>(
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = self::spec(spec)?;
-    let cancel = AtomicBool::new(false);
-    let run = || {
-        no_panic(|| monte_carlo::run_range(&s, start, stop, threads, &cancel).map_err(CoreError))
-    };
-    // The trials run on a worker; this thread wakes as soon as it is done, and every
-    // SIGNAL_POLL meanwhile to look for Ctrl-C (which sets the cancel flag).
-    let table = py.detach(|| {
-        std::thread::scope(|scope| {
-            let (done, finished) = mpsc::channel::<()>();
-            let worker = scope.spawn(move || {
-                let out = run();
-                let _ = done.send(());
-                out
-            });
-            while let Err(mpsc::RecvTimeoutError::Timeout) = finished.recv_timeout(SIGNAL_POLL) {
-                if Python::attach(|py| py.check_signals()).is_err() {
-                    cancel.store(true, Ordering::Relaxed);
-                }
-            }
-            worker.join().unwrap_or_else(|_| {
-                Err(PyRuntimeError::new_err(
-                    "internal error in the ppr core: worker thread failed",
-                ))
-            })
-        })
+    // the trials run on a worker; this thread looks for Ctrl-C (which sets the cancel flag)
+    let table = signals::on_worker(py, |cancel| {
+        no_panic(|| monte_carlo::run_range(&s, start, stop, threads, cancel).map_err(CoreError))
     })?;
     let out = PyDict::new(py);
     out.set_item("trial", PyArray1::from_slice(py, &table.trial))?;

@@ -155,14 +155,16 @@ pub fn valid_paths(plant: &Plant, controller: &ControllerSpec) -> Vec<String> {
 /// Where a path points.
 enum Slot<'a> {
     Real(&'a mut f64),
-    /// An integer field (`variation.seed`, `variation.modes`): set from an integer value.
+    /// An integer field (`variation.seed`, `variation.modes`, GMS `elements`): set from an
+    /// integer value.
     Integer(IntegerSlot<'a>),
 }
 
 enum IntegerSlot<'a> {
     Seed(&'a mut u64),
-    /// `variation.modes`, GMS `elements`.
-    Modes(&'a mut usize),
+    /// A count: the modes of a variation (`variation.modes`) or the elements of GMS
+    /// (`elements`).
+    Count(&'a mut usize),
 }
 
 fn levels_slot<'a>(levels: &'a mut Levels, field: &str) -> Option<&'a mut f64> {
@@ -200,7 +202,7 @@ fn variation_slot<'a>(v: &'a mut FrictionVariation, field: &str) -> Option<Slot<
         "correlation_length" => Slot::Real(&mut v.correlation_length),
         "start_position" => Slot::Real(&mut v.start_position),
         "seed" => Slot::Integer(IntegerSlot::Seed(&mut v.seed)),
-        "modes" => Slot::Integer(IntegerSlot::Modes(&mut v.modes)),
+        "modes" => Slot::Integer(IntegerSlot::Count(&mut v.modes)),
         _ => return None,
     })
 }
@@ -246,7 +248,7 @@ fn friction_slot<'a>(friction: &'a mut Friction, field: &str) -> Option<Slot<'a>
             "stiffness_backward" => Slot::Real(&mut m.stiffness_backward),
             "stribeck_velocity" => Slot::Real(&mut m.stribeck_velocity),
             "stribeck_shape" => Slot::Real(&mut m.stribeck_shape),
-            "elements" => Slot::Integer(IntegerSlot::Modes(&mut m.elements)),
+            "elements" => Slot::Integer(IntegerSlot::Count(&mut m.elements)),
             "spread" => Slot::Real(&mut m.spread),
             "attraction" => Slot::Real(&mut m.attraction),
             "bristle_damping" => Slot::Real(&mut m.bristle_damping),
@@ -388,7 +390,7 @@ pub fn set(target: &mut Target, path: &str, value: f64) -> Result<()> {
             }
             match int {
                 IntegerSlot::Seed(s) => *s = value as u64,
-                IntegerSlot::Modes(m) => *m = value as usize,
+                IntegerSlot::Count(m) => *m = value as usize,
             }
         }
     }
@@ -401,7 +403,7 @@ pub fn get(target: &Target, path: &str) -> Option<f64> {
     match slot(&mut copy, path)? {
         Slot::Real(x) => Some(*x),
         Slot::Integer(IntegerSlot::Seed(s)) => Some(*s as f64),
-        Slot::Integer(IntegerSlot::Modes(m)) => Some(*m as f64),
+        Slot::Integer(IntegerSlot::Count(m)) => Some(*m as f64),
     }
 }
 

@@ -144,7 +144,8 @@ pub trait WithStepper {
 }
 
 /// The one stepper dispatch: builds the plant stepper of `config.stepper` for `plant` (both
-/// checked) and hands it to `then`.
+/// checked by the caller) and hands it to `then`. A model the capability table refuses for
+/// the stepper is the table's error ([`Stepper::check`]), never a run on another model.
 pub fn with_stepper<W: WithStepper>(
     plant: &Plant,
     config: &SimulationConfig,

@@ -1,5 +1,6 @@
-//! The Rust core's paper preset, as numbers, so that Python can check that its
-//! `ppr.Plant.paper()` is the same plant.
+//! A parity probe, not a preset: the Rust core's `Plant::paper()` as numbers
+//! (`_core.paper_plant`), so that Python's tests can check that `ppr.Plant.paper()` is the
+//! same plant.
 
 use ppr_core::{Friction, Plant};
 use pyo3::exceptions::PyRuntimeError;

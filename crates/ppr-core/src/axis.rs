@@ -3,7 +3,7 @@
 //!
 //! [`Axis`] is the plant side of [`crate::simulation::run_loop`] without the controller: the
 //! same stepper dispatch ([`with_stepper`]), the same zero-order hold
-//! ([`ZeroOrderHold`]: voltage limit, computation delay), the same hold of a sample
+//! (`ZeroOrderHold`: voltage limit, computation delay), the same hold of a sample
 //! ([`PlantStepper::hold`], its refinement budget and cancel checks), the same divergence
 //! rules ([`crate::divergence`]) and the same seeded sensor. A loop
 //!

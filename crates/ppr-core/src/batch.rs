@@ -6,7 +6,7 @@
 //! A sub-step of one trial is a latency-bound chain (exponential, divide, solve, and again
 //! for the second stage), so one trial leaves most of a core idle. Interleaving the
 //! independent chains of several trials lets the core overlap them. Every lane runs exactly
-//! the scalar code of a single run ([`BristleStepper::substep`], [`SampledSide`]), so a
+//! the scalar code of a single run ([`BristleStepper::substep`], `SampledSide`), so a
 //! trial's result is bit-identical whichever batch or lane ran it, or none (tested).
 //!
 //! A batch runs when all its trials use the same uniform bristle model (LuGre,

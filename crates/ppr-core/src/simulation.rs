@@ -6,7 +6,7 @@
 //! [`crate::config`], the input checks in `checks`, the plant steppers and their one dispatch
 //! ([`crate::stepping::with_stepper`]) in [`crate::stepping`], the controller dispatch in
 //! [`AnyController::with`], the sampled side and the zero-order hold in
-//! [`crate::sample_hold`], the divergence and budget rules in [`crate::divergence`].
+//! `sample_hold.rs`, the divergence and budget rules in [`crate::divergence`].
 
 use crate::config::SimulationConfig;
 use crate::controller::{AnyController, Controller, ControllerSpec, WithController};

@@ -16,7 +16,7 @@
 //! * [`ros2`] and its block-elimination solve: the Rosenbrock step they share; [`rodas3`]: the
 //!   third-order step of the adaptive stepper, on the same solve.
 //!
-//! [`choice`] holds the capability table of the [`crate::Stepper`] names (which stepper runs
+//! `choice.rs` holds the capability table of the [`crate::Stepper`] names (which stepper runs
 //! which friction model) and [`with_stepper`], the one dispatch that builds the stepper of a
 //! run. [`Cancel`] and [`HoldStop`] are the protocol of [`PlantStepper::hold`]: the loop's
 //! question whether to stop, and why a hold stopped early.

@@ -222,7 +222,7 @@ impl<C: SplitContact> PlantStepper for SplitStepper<C> {
 }
 
 /// Checks the stability bounds of the module docs for `plant` (validated, friction accepted
-/// by the capability table of [`super::Stepper::check`]) at sub-step `h` (s, the one used). The error names `substep` (for
+/// by the capability table of [`crate::Stepper::check`]) at sub-step `h` (s, the one used). The error names `substep` (for
 /// the stiffness and damping bounds) or `plant.friction.bristle_damping` (too little damping
 /// for the scheme's anti-damping), with the bound.
 pub fn check_stable(plant: &Plant, h: f64) -> Result<()> {

@@ -49,7 +49,9 @@ def test_every_claim_holds_on_evidence_made_to_meet_it_with_zero_margin():
 
 
 @pytest.mark.parametrize("claim, change", [
-    ("C1", dict(ppr=rows([0.3] * 5 + [0.51], [0.5] * 6, overshoot_abs=[1e-3] * 6))),
+    # C1: 3 of 6 within 0.5 s (all within 1.0 s); one step beyond 1.0 s; one that never settles
+    ("C1", dict(ppr=rows([0.3] * 3 + [0.51, 0.6, 0.9], [0.5] * 6, overshoot_abs=[1e-3] * 6))),
+    ("C1", dict(ppr=rows([0.3] * 5 + [1.01], [0.5] * 6, overshoot_abs=[1e-3] * 6))),
     ("C1", dict(ppr=rows([0.3] * 5 + [math.nan], [0.5] * 6, overshoot_abs=[1e-3] * 6))),
     ("C2", dict(ppr=rows([0.3] * 6, [0.5] * 6, overshoot_abs=[1e-3] * 5 + [1.6e-3]))),
     ("C3", dict(pid=rows([1.5] * 6, [12, 20, 30, 0, 9, 70], [0.4, 0.4, 0, 0, 0, 0]))),   # 3 of 6 in band
@@ -73,6 +75,28 @@ def test_each_threshold_fails_its_claim_alone_with_a_positive_margin(claim, chan
     others = {k: v.holds for k, v in values.items() if k != claim}
     # C4 compares with PPR's worst, so a PPR change may move it too; nothing else changes
     assert all(v for k, v in others.items() if not (claim == "C1" and k == "C4")), others
+
+
+def test_c1_is_most_steps_within_half_a_second_and_every_one_within_one():
+    """C1 in the paper's words (Sec. 4, "most of the tasks accomplished within 0.5 s"): 4 of 6
+    within 0.5 s and all within 1.0 s holds; the margin moves with the 4th-best step before
+    the count changes."""
+    c1 = by_id("C1")
+    assert "most of the tasks accomplished within 0.5 s" in c1.paper and "Sec. 4" in c1.paper
+
+    def decide(times):
+        return c1.decide(evidence(ppr=rows(times, [0.5] * 6, overshoot_abs=[1e-3] * 6)))
+
+    two_late = decide([0.3, 0.3, 0.4, 0.5, 0.7, 1.0])
+    assert two_late.holds and two_late.margin == 0.0 and two_late.number == 1.0
+    assert "4 of 6 within 0.5 s" in two_late.detail
+    # three late: fails, and the further the 4th-best step, the larger the margin (3 of 6 both)
+    near, far = decide([0.3, 0.3, 0.4, 0.55, 0.7, 0.9]), decide([0.3, 0.3, 0.4, 0.8, 0.8, 0.9])
+    assert not near.holds and not far.holds and 0 < near.margin < far.margin
+    assert near.margin == pytest.approx(0.05 / 0.5)
+    # all within 0.5 s but one step at 1.2 s: the worst step's distance from 1.0 s
+    slow = decide([0.3] * 5 + [1.2])
+    assert not slow.holds and slow.margin == pytest.approx(0.2) and slow.number == 1.2
 
 
 def test_claim_margins_shrink_towards_holding():
@@ -234,7 +258,7 @@ def test_robust_claims_are_pass_rates_independent_of_threads():
     assert len(s1.numbers) == 12 and not one.stochastic
     assert np.array_equal(s1.numbers[0::2], s1.numbers[1::2])
     # the stiction spring's presliding is the elastic range: inside C6's bands everywhere
-    assert s1.pass_rate == 1.0 and s1.holds and one.holding == 1
+    assert s1.pass_rate == 1.0 and s1.holds and s1.holds_stretch and one.holding == one.holding_stretch == 1
     assert one.to_json()["claims"][0]["pass_rate"] == 1.0
 
 
@@ -303,25 +327,57 @@ def test_every_calibrated_family_lies_inside_its_search_box():
             assert low <= value <= high, (family, path, value)
 
 
-def test_most_claims_prefers_more_claims_then_the_higher_mean_pass_rate():
+def test_a_claim_holds_at_its_nominal_point_and_on_half_its_neighbourhood():
+    """Issue 22: holds = nominal and a pass rate >= HOLD_SHARE (50 %); the stretch asks
+    STRETCH_SHARE (90 %) besides the nominal point."""
+    from ppr.fidelity.claims import ClaimValue
+    from ppr.fidelity.robust import HOLD_SHARE, STRETCH_SHARE, ClaimScore, RobustClaims
+
+    assert (HOLD_SHARE, STRETCH_SHARE) == (0.5, 0.9)
+
+    def score(nominal, rate):
+        return ClaimScore(CLAIMS[0], ClaimValue(0.3, nominal, 0.0 if nominal else 1.0, ""), rate, np.array([rate]))
+
+    verdicts = {(n, r): (score(n, r).holds, score(n, r).holds_stretch)
+                for n in (True, False) for r in (0.49, 0.5, 0.89, 0.9, 1.0)}
+    assert verdicts == {(True, 0.49): (False, False), (True, 0.5): (True, False), (True, 0.89): (True, False),
+                        (True, 0.9): (True, True), (True, 1.0): (True, True),
+                        **{(False, r): (False, False) for r in (0.49, 0.5, 0.89, 0.9, 1.0)}}
+    both = RobustClaims((score(True, 0.6), score(True, 0.95), score(False, 1.0)), 1, 0.05, (1e-5,), 0)
+    assert (both.holding, both.holding_stretch) == (2, 1)
+    entry = both.to_json()
+    assert (entry["claims_holding"], entry["claims_holding_stretch"]) == (2, 1)
+    assert (entry["hold_share"], entry["stretch_share"]) == (0.5, 0.9)
+    assert [(c["holds"], c["holds_stretch"], c["nominal_holds"]) for c in entry["claims"]] == [
+        (True, False, True), (True, True, True), (False, False, False)]
+
+
+def test_most_claims_prefers_more_claims_then_more_at_the_stretch_then_the_higher_mean_pass_rate():
+    from ppr.fidelity.claims import ClaimValue
     from ppr.fidelity.recording import most_claims
     from ppr.fidelity.robust import ClaimScore, RobustClaims
 
-    def fake(rates):
-        scores = tuple(ClaimScore(c, None, r, r >= 0.9, np.array([r])) for c, r in zip(CLAIMS, rates))
+    def fake(rates, nominal=(True,) * 7):
+        scores = tuple(ClaimScore(c, ClaimValue(0.0, n, 0.0, ""), r, np.array([r]))
+                       for c, r, n in zip(CLAIMS, rates, nominal))
         s = RobustClaims(scores, 1, 0.05, (1e-5,), 0)
-        return {"claims_holding": s.holding, "mean_pass_rate": s.mean_pass_rate}
+        return {"claims_holding": s.holding, "claims_holding_stretch": s.holding_stretch,
+                "mean_pass_rate": s.mean_pass_rate}
 
-    a = fake([1, 1, 0, 0, 0, 0.85, 0.5])
-    b = fake([1, 1, 0.8, 0, 0, 0, 0])
-    c = fake([1, 0.95, 0.9, 0, 0, 0, 0])
+    a = fake([1, 1, 0, 0, 0, 0.3, 0.4])
+    b = fake([1, 1, 0.2, 0, 0, 0, 0])
+    c = fake([1, 0.95, 0.5, 0, 0, 0, 0])
+    d = fake([1, 0.6, 0.6, 0, 0, 0, 0])
+    failing_nominal = fake([1, 1, 1, 1, 0, 0, 0], nominal=(True, False, False, False, True, True, True))
 
     def best(**scored):
         return most_claims({"presets": scored})
 
-    assert best(a=a, b=b) == "a"          # same count (2), a's mean is higher
-    assert best(a=a, b=b, c=c) == "c"  # three claims hold
-    assert best(y=a, x=a) == "x"       # ties: first name
+    assert best(a=a, b=b) == "a"          # same count (2, both at the stretch), a's mean is higher
+    assert best(a=a, b=b, c=c) == "c"     # three claims hold
+    assert best(c=c, d=d) == "c"          # three each; two of c's at the stretch, one of d's
+    assert best(a=a, f=failing_nominal) == "a"  # pass rates of 1 without the nominal point hold nothing
+    assert best(y=a, x=a) == "x"          # ties: first name
 
 
 def test_a_starting_guess_enters_the_first_population():

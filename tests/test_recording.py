@@ -39,8 +39,13 @@ def test_the_recording_is_package_data_and_scores_every_preset(record):
         assert [c["id"] for c in claims] == [c.id for c in CLAIMS], name
         for c in claims:
             assert 0.0 <= c["pass_rate"] <= 1.0 and c["detail"], (name, c)
-            assert c["holds"] == (c["pass_rate"] >= record["hold_rate"]), (name, c)
+            # holds: at the nominal point and on >= 50 % of the draws; the stretch: >= 90 %
+            assert c["holds"] == (c["nominal_holds"] and c["pass_rate"] >= record["hold_share"]), (name, c)
+            assert c["holds_stretch"] == (c["nominal_holds"] and c["pass_rate"] >= record["stretch_share"]), \
+                (name, c)
+        assert (record["hold_share"], record["stretch_share"]) == (0.5, 0.9)
         assert entry["claims_holding"] == sum(c["holds"] for c in claims)
+        assert entry["claims_holding_stretch"] == sum(c["holds_stretch"] for c in claims)
         assert entry["mean_pass_rate"] == pytest.approx(np.mean([c["pass_rate"] for c in claims]))
         assert entry["points"] == record["points"] and entry["tables"] == record["tables"]
         assert entry["stochastic"] == stochastic(presets.get(name)), name
@@ -63,7 +68,7 @@ def test_staleness_names_what_changed(record):
     changed["presets"]["retired"] = changed["presets"]["paper"]
     changed["claims_fingerprint"] = "x"
     reasons = recording.stale(changed)
-    assert reasons == ["the claim definitions (statements, thresholds or protocol) changed since",
+    assert reasons == ["the claims' fingerprint changed since",
                        "preset 'gms' was not scored",
                        "the parameters of preset 'lugre' changed since",
                        "'retired' is no longer a preset"]
@@ -77,6 +82,69 @@ def test_the_plant_fingerprint_follows_every_parameter():
     heavier = dataclasses.replace(paper, inertia=paper.inertia * 1.001)
     prints = {recording.plant_fingerprint(p) for p in (paper, stiffer, heavier, presets.get("lugre"))}
     assert len(prints) == 4
+
+
+def test_staleness_names_which_part_of_the_claims_changed(record):
+    changed = json.loads(json.dumps(record))
+    changed["claims_fingerprint"] = "x"
+    changed["claims_fingerprints"] = {**record["claims_fingerprints"], "code": "0" * 16, "decisions": "1" * 16}
+    assert recording.stale(changed) == [
+        "the code that computes the evidence or decides the claims changed since",
+        "the claims' decisions on the fixed synthetic evidence changed since"]
+
+
+def test_stale_catches_a_change_in_a_claims_computation(record, monkeypatch):
+    """Issue 22: not only a threshold or a statement; a threshold constant read inside a
+    decision, a decision function replaced, or an edit of the code that computes the
+    evidence makes the recording stale, and stale() says which."""
+    from ppr.fidelity import claims, decision_code
+
+    assert recording.stale(record) == []
+    # a module constant read inside C1's decision (the code's text is unchanged)
+    monkeypatch.setattr(claims, "C1_ALL_WITHIN", 1.2)
+    assert recording.stale(record) == ["the claims' decisions on the fixed synthetic evidence changed since"]
+    monkeypatch.undo()
+    assert recording.stale(record) == []
+
+    # C1's decide replaced by one that decides the same on the probes but reads 0.55 s as 0.5 s
+    c1 = CLAIMS[0]
+
+    def lenient(ev):
+        value = c1.decide(ev)
+        times = sorted(r.settling_time for r in ev.ppr)
+        return value if not 0.5 < times[3] <= 0.55 else dataclasses.replace(value, holds=True, margin=0.0)
+
+    assert [lenient(ev) for ev in decision_code.PROBES] == [c1.decide(ev) for ev in decision_code.PROBES]
+    monkeypatch.setattr(recording, "CLAIMS", (dataclasses.replace(c1, decide=lenient), *CLAIMS[1:]))
+    assert recording.stale(record) == ["the code that computes the evidence or decides the claims changed since"]
+    monkeypatch.undo()
+
+    # an edit of the code that computes the evidence (ppr.fidelity.evidence's source)
+    real = decision_code._source_tree
+
+    def edited(obj):
+        tree = real(obj)
+        return tree + ["an edit"] if obj is decision_code.evidence else tree
+
+    monkeypatch.setattr(decision_code, "_source_tree", edited)
+    assert recording.stale(record) == ["the code that computes the evidence or decides the claims changed since"]
+
+
+def test_the_code_digest_ignores_docstrings_and_follows_the_called_experiments():
+    from ppr.fidelity import decision_code
+
+    names = {f"{f.__module__}.{f.__qualname__}" for f in decision_code.called_functions()}
+    # the presliding run and its peak, the pulses' positioning: computed outside ppr.fidelity
+    assert {"ppr.identify.protocol.presliding_run", "ppr.experiments.identification.first_peak",
+            "ppr.experiments.identification.presliding_peak", "ppr.experiments.pulses.at_position"} <= names
+    assert not any(n.startswith(("ppr.simulation", "ppr.monte_carlo")) for n in names)
+
+    tree = decision_code.text_tree
+    documented = 'def f(x):\n    """One docstring."""\n    return x + 0.5  # a comment\n'
+    redocumented = 'def f(x):\n    """Another docstring,\n    and the comment gone."""\n\n    return (x\n            + 0.5)\n'
+    bare = "def f(x):\n    return x + 0.5\n"
+    edited = "def f(x):\n    return x + 0.6\n"
+    assert tree(documented) == tree(redocumented) == tree(bare) != tree(edited)
 
 
 def test_the_claims_fingerprint_follows_a_threshold_and_a_statement(monkeypatch):

@@ -234,6 +234,9 @@ def test_a_claim_says_both_its_nominal_and_its_robust_verdict(report):
         nominal = "holds" if claim["holds"] else "does not hold"
         assert (f"it {nominal} at the nominal parameters and on {100 * r['pass_rate']:.0f} % of the "
                 f"{r['rate_over']} {r['unit_of_rate']} of preset `paper`") in claim["note"], claim["note"]
-        assert ("holds robustly too" if r["holds"] else "does not hold robustly") in claim["note"]
+        assert ("so it holds for the preset (nominal and >= 50 %)" if r["holds"]
+                else "so it does not hold for the preset") in claim["note"], claim["note"]
+        assert (", and at the stretch (>= 90 %)" if r["holds_stretch"]
+                else ", not at the stretch (>= 90 %)") in claim["note"], claim["note"]
     c2 = next(c for c in claims if c["name"].startswith("C2: "))
     assert c2["holds"] and not recorded["C2"]["holds"]  # the case of the issue, as recorded

@@ -6,8 +6,8 @@ The fidelity of the simulated table: claims C1-C7
 thresholds, and decides each on simulated evidence. This example decides them on Table 1 +
 LuGre at its nominal parameters (one table, computed here), then shows the recorded robust
 scores of every preset (16 neighbours within +-5 % of every friction parameter x 8 tables,
-recorded by ``python -m ppr.fidelity.rescore``; a claim holds robustly at a pass rate of
-90 % or more).
+recorded by ``python -m ppr.fidelity.rescore``; a claim holds when it holds at the preset's
+nominal point and on at least 50 % of the draws, and at the stretch with 90 % or more).
 """
 
 import matplotlib.pyplot as plt
@@ -36,7 +36,8 @@ ids = [c.id for c in fidelity.CLAIMS]
 rates = np.array([[next(c["pass_rate"] for c in scores["presets"][n]["claims"] if c["id"] == i)
                    for i in ids] for n in names])
 for n in names:
-    print(f"{n:>16}: holds {scores['presets'][n]['claims_holding']}")
+    entry = scores["presets"][n]
+    print(f"{n:>16}: holds {entry['claims_holding']}, at the stretch {entry['claims_holding_stretch']}")
 
 fig, ax = plt.subplots(figsize=(7, 4))
 im = ax.imshow(100 * rates, cmap="RdYlGn", vmin=0, vmax=100, aspect="auto")
@@ -44,6 +45,6 @@ ax.set_xticks(range(len(ids)), ids)
 ax.set_yticks(range(len(names)), names)
 for (row, col), rate in np.ndenumerate(rates):
     ax.text(col, row, f"{100 * rate:.0f}", ha="center", va="center", fontsize=8)
-fig.colorbar(im, ax=ax, label="pass rate [%] (holds at >= 90)")
+fig.colorbar(im, ax=ax, label="pass rate [%] (holds: nominal and >= 50; stretch >= 90)")
 ax.set_title("robust pass rates, recorded")
 fig.tight_layout()

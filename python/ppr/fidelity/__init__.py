@@ -16,14 +16,14 @@ from .claims import CLAIMS, ClaimSpec, ClaimValue
 from .evidence import Evidence, gather
 from .parameter_neighbourhood import neighbourhood, with_values
 from .recording import COMPARED_PRESET
-from .robust import HOLD_RATE, ClaimScore, RobustClaims, robust_claims
+from .robust import HOLD_SHARE, STRETCH_SHARE, ClaimScore, RobustClaims, robust_claims
 from .search import (Candidate, Choice, Evaluation, Integer, Real, SearchResult, conflicts,
                      keeps_table1, search, gms_keeps_table1, table1_space)
 from .targets import (CLAIM_TARGETS, Breakaway, ClaimMargin, Presliding, PulseDisplacement,
                       StepMetric, Target)
 
 __all__ = ["COMPARED_PRESET", "calibrate", "CalibrationResult", "TargetResidual", "evaluate_targets", "with_values",
-           "CLAIMS", "ClaimSpec", "ClaimValue", "Evidence", "gather", "HOLD_RATE", "ClaimScore",
+           "CLAIMS", "ClaimSpec", "ClaimValue", "Evidence", "gather", "HOLD_SHARE", "STRETCH_SHARE", "ClaimScore",
            "RobustClaims", "neighbourhood", "robust_claims", "CLAIM_TARGETS", "Breakaway",
            "ClaimMargin", "Presliding", "PulseDisplacement", "StepMetric", "Target", "search",
            "Candidate", "Choice", "Evaluation", "Integer", "Real", "SearchResult", "conflicts",

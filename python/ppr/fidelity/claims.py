@@ -8,7 +8,14 @@ step, so the margin moves before the count does).
 
 Thresholds (issue 6; the paper's figures in brackets):
 
-* C1 PPR settles to ``|e| <= 1 um`` for good within 0.5 s on all six steps (Figs. 14-15).
+* C1 PPR settles to ``|e| <= 1 um`` for good within 0.5 s on at least 4 of the six steps, and
+  within 1.0 s on all six (Figs. 14-15). Issue 22 re-read C1 in the paper's own words, Sec. 4:
+  "In contrast, the PPR controller demonstrates both fast and precise pointing performance,
+  with most of the tasks accomplished within 0.5 s without overshoot." *Most* is read as at
+  least 4 of 6, and no task may take 1.0 s: the best PID, which "did not finish the tasks
+  until about 1.5-2 s" (Sec. 4), "took at least 2 times longer than the PPR controller"
+  (Sec. 5). Before issue 22 C1 asked for 0.5 s on all six steps. Its margin is the distance
+  of the 4th-best step from 0.5 s plus that of the worst from 1.0 s.
 * C2 PPR overshoot <= 1.5 um on all six.
 * C3 the best PID (1, 10, 0.003) overshoots 10-60 % on at least 4 of 6, and at least 5 % on
   the four larger steps (+-0.1, +-0.2 mm) (Figs. 14-15).
@@ -152,12 +159,23 @@ def _times(times: Sequence[float], digits: int) -> str:
     return ", ".join(fmt(t, digits) for t in times) + " s"
 
 
+#: C1 (Sec. 4, "most of the tasks accomplished within 0.5 s"): at least ``C1_MOST`` of the
+#: six steps settle within ``C1_MOST_WITHIN`` s, and every step within ``C1_ALL_WITHIN`` s.
+C1_MOST, C1_MOST_WITHIN, C1_ALL_WITHIN = 4, 0.5, 1.0
+
+
 def _c1(ev: Evidence) -> ClaimValue:
     times = [r.settling_time for r in ev.ppr]
-    margin_worst = max(_settle(t, PPR_DURATION) for t in times)
-    holds = margin_worst <= 0.5
-    return ClaimValue(_worst(times), holds, max(margin_worst - 0.5, 0.0) / 0.5,
-                      f"{sum(t <= 0.5 for t in times)} of {len(times)} within 0.5 s; settling "
+    settle = [_settle(t, PPR_DURATION) for t in times]
+    kth, worst = _kth_smallest(settle, C1_MOST), max(settle)
+    within = sum(t <= C1_MOST_WITHIN for t in times)
+    holds = kth <= C1_MOST_WITHIN and worst <= C1_ALL_WITHIN
+    # the 4th-best step's distance from 0.5 s moves before the count does
+    margin = (max(kth - C1_MOST_WITHIN, 0.0) / C1_MOST_WITHIN
+              + max(worst - C1_ALL_WITHIN, 0.0) / C1_ALL_WITHIN)
+    return ClaimValue(_worst(times), holds, margin,
+                      f"{within} of {len(times)} within {C1_MOST_WITHIN:g} s (at least {C1_MOST}), "
+                      f"worst {fmt(_worst(times), 3)} s (at most {C1_ALL_WITHIN:g} s); settling "
                       + _times(times, 3))
 
 
@@ -268,12 +286,17 @@ def _c7(ev: Evidence) -> ClaimValue:
 
 
 CLAIMS: tuple[ClaimSpec, ...] = (
-    ClaimSpec("C1", "PPR settles to |e| <= 1 um for good within 0.5 s on all six steps",
+    ClaimSpec("C1", "PPR settles to |e| <= 1 um for good within 0.5 s on >= 4 of 6 steps and "
+                    "within 1.0 s on all six",
               "worst PPR settling time", "s", ("ppr_steps",), _c1,
-              paper="\"most of the tasks accomplished within 0.5 s\" (Sec. 4, Figs. 14-15); "
-                    "C1 asks it of all six",
+              paper="\"In contrast, the PPR controller demonstrates both fast and precise pointing "
+                    "performance, with most of the tasks accomplished within 0.5 s without "
+                    "overshoot.\" (Sec. 4, Figs. 14-15); \"most\" read as at least 4 of 6, and "
+                    "all within 1.0 s since the PID, at about 1.5-2 s, \"took at least 2 times "
+                    "longer\" (Sec. 5); re-read in issue 22 (before: 0.5 s on all six)",
               protocol=STEPS_PROTOCOL,
-              failure="PPR does not settle to 1 um within 0.5 s on every step"),
+              failure="PPR settles to 1 um within 0.5 s on fewer than 4 of the six steps, or "
+                      "takes longer than 1.0 s (or never settles) on one"),
     ClaimSpec("C2", "PPR overshoot <= 1.5 um on all six steps", "worst PPR overshoot", "um",
               ("ppr_steps",), _c2,
               paper="\"without overshoot\" (Sec. 4); 1.5 um: one sensor count plus the "

@@ -6,9 +6,11 @@ tables, one sub-step) takes minutes, so ppr ships the scores in ``ppr/data/fidel
 holds, per preset name, everything the report prints (each claim's pass rate, number and
 detail at the calibrated parameters, the claims holding, the mean pass rate), and, to tell
 when it no longer describes the code, the ppr version and UTC date it was scored, the
-neighbourhood used, and fingerprints: one of each preset's plant and one of the claim
-definitions (statements, thresholds, the evidence's protocol constants and the hold rate).
-:func:`stale` compares them with the installed code.
+neighbourhood used, and fingerprints: one of each preset's plant and one of the claims
+(:func:`claims_fingerprints`: their definitions - statements, the evidence's protocol constants
+and controllers, the hold rule -, the code that computes the evidence and decides them, and
+their decisions on fixed synthetic evidence, :mod:`ppr.fidelity.decision_code`). :func:`stale`
+compares them with the installed code and names what changed.
 """
 
 from __future__ import annotations
@@ -25,12 +27,13 @@ from .._core import __version__
 from ..plant import Plant
 from ..progress import announce
 from ..experiments import identification
-from . import evidence
+from ..controllers import PID, PPR
+from . import decision_code, evidence
 from .claims import CLAIMS
-from .robust import HOLD_RATE, SEED, RobustClaims, evaluations, robust_claims
+from .robust import HOLD_SHARE, SEED, STRETCH_SHARE, RobustClaims, evaluations, robust_claims
 
 __all__ = ["POINTS", "TABLES", "SPREAD", "SUBSTEPS", "SEED", "COMPARED_PRESET", "claims_fingerprint",
-           "plant_fingerprint", "score", "load", "stale", "most_claims"]
+           "claims_fingerprints", "plant_fingerprint", "score", "load", "stale", "most_claims"]
 
 #: The recorded draws: neighbourhood points, tables per point, relative spread, sub-steps (s),
 #: and the seed (:data:`ppr.fidelity.robust.SEED`). One sub-step: the adaptive stepper of the LuGre presets runs 10 and 5 us alike.
@@ -53,30 +56,35 @@ def plant_fingerprint(plant: Plant) -> str:
     return _digest({"friction_model": type(plant.friction).__name__, **dataclasses.asdict(plant)})
 
 
-def _numbers(code: Any) -> list[float]:
-    """The float constants of a function's code, its nested code included (its thresholds)."""
-    out: list[float] = []
-    for c in code.co_consts:
-        if isinstance(c, float):
-            out.append(c)
-        elif isinstance(c, tuple):
-            out.extend(x for x in c if isinstance(x, float))
-        elif hasattr(c, "co_consts"):
-            out.extend(_numbers(c))
-    return out
+#: What each part of :func:`claims_fingerprints` covers, as :func:`stale` names it.
+_PARTS = {"definitions": "the claim definitions (statements, protocol, controllers or hold rule)",
+          "code": "the code that computes the evidence or decides the claims",
+          "decisions": "the claims' decisions on the fixed synthetic evidence"}
+
+
+def _definitions() -> str:
+    claims = [(c.id, c.statement, c.number_name, c.unit, list(c.needs), c.unit_of_rate) for c in CLAIMS]
+    protocol = {name: getattr(evidence, name, None) for name in _PROTOCOL}
+    protocol.update({name: getattr(identification, name) for name, v in protocol.items() if v is None})
+    controllers = {"PPR": dataclasses.asdict(PPR.paper()), "PID": dataclasses.asdict(PID.paper())}
+    return _digest({"claims": claims, "protocol": protocol, "controllers": controllers,
+                    "hold_share": HOLD_SHARE, "stretch_share": STRETCH_SHARE})
+
+
+def claims_fingerprints() -> dict[str, str]:
+    """Short hashes of what the claims' verdicts rest on: ``definitions`` (each claim's id,
+    statement, number and unit, what its pass rate counts, the evidence's protocol constants,
+    the controllers the evidence runs, ``HOLD_SHARE`` and ``STRETCH_SHARE``), ``code`` (the
+    code that computes the evidence and decides the claims,
+    :func:`ppr.fidelity.decision_code.code_digest`) and ``decisions`` (the claims decided on
+    fixed synthetic evidence, :func:`ppr.fidelity.decision_code.decisions_digest`)."""
+    return {"definitions": _definitions(), "code": decision_code.code_digest(CLAIMS),
+            "decisions": decision_code.decisions_digest(CLAIMS)}
 
 
 def claims_fingerprint() -> str:
-    """A short hash of the claim definitions: each claim's id, statement, number and unit,
-    what its pass rate counts, the thresholds in its decisions (float constants of ``decide``
-    and ``pooled``), the evidence's protocol and the hold rate."""
-    claims = [(c.id, c.statement, c.number_name, c.unit, list(c.needs), c.unit_of_rate,
-               sorted(set(_numbers(c.decide.__code__)
-                          + (_numbers(c.pooled.__code__) if c.pooled is not None else []))))
-              for c in CLAIMS]
-    protocol = {name: getattr(evidence, name, None) for name in _PROTOCOL}
-    protocol.update({name: getattr(identification, name) for name, v in protocol.items() if v is None})
-    return _digest({"claims": claims, "protocol": protocol, "hold_rate": HOLD_RATE})
+    """One short hash of :func:`claims_fingerprints` (what ``rescore --only`` compares)."""
+    return _digest(claims_fingerprints())
 
 
 def _entry(scores: RobustClaims, plant: Plant) -> dict[str, Any]:
@@ -97,7 +105,8 @@ def score(points: int = POINTS, names: Sequence[str] | None = None, tables: int 
     return {"ppr_version": __version__,
             "scored_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
             "points": points, "tables": tables, "spread": SPREAD, "substeps_s": list(SUBSTEPS),
-            "seed": SEED, "hold_rate": HOLD_RATE, "claims_fingerprint": claims_fingerprint(),
+            "seed": SEED, "hold_share": HOLD_SHARE, "stretch_share": STRETCH_SHARE,
+            "claims_fingerprint": claims_fingerprint(), "claims_fingerprints": claims_fingerprints(),
             "presets": dict(sorted(entries.items()))}
 
 
@@ -110,11 +119,14 @@ def load() -> dict[str, Any]:
 
 def stale(record: dict[str, Any]) -> list[str]:
     """Why ``record`` no longer describes the installed code, one reason a line (empty when
-    it does): claim definitions changed, a preset's parameters changed, a preset missing or
-    one scored that is no longer a preset."""
+    it does): the claims' definitions, the code that computes or decides them, or their
+    decisions changed (:func:`claims_fingerprints`, each named), a preset's parameters
+    changed, a preset missing or one scored that is no longer a preset."""
     reasons = []
     if record.get("claims_fingerprint") != claims_fingerprint():
-        reasons.append("the claim definitions (statements, thresholds or protocol) changed since")
+        now, then = claims_fingerprints(), record.get("claims_fingerprints", {})
+        changed = [f"{_PARTS[part]} changed since" for part in _PARTS if then.get(part) != now[part]]
+        reasons += changed or ["the claims' fingerprint changed since"]
     scored = record.get("presets", {})
     for name in presets.names():
         if name not in scored:
@@ -126,7 +138,9 @@ def stale(record: dict[str, Any]) -> list[str]:
 
 
 def most_claims(record: dict[str, Any]) -> str:
-    """The preset with the most claims holding robustly; ties by the mean pass rate, then the
-    first name in sorted order."""
+    """The preset with the most claims holding (at the nominal point and on >= ``HOLD_SHARE``
+    of the neighbourhood); ties by the most holding at the stretch (``STRETCH_SHARE``), then
+    the mean pass rate, then the first name in sorted order."""
     scored = record["presets"]
-    return max(sorted(scored), key=lambda n: (scored[n]["claims_holding"], scored[n]["mean_pass_rate"]))
+    return max(sorted(scored), key=lambda n: (scored[n]["claims_holding"], scored[n]["claims_holding_stretch"],
+                                              scored[n]["mean_pass_rate"]))

@@ -16,7 +16,11 @@ friction field over position (``variation.seed``). There are ``points`` points w
   point and sub-step over its ``tables`` tables; its pass rate is the share of the
   ``points x len(substeps)`` points (per sub-step).
 
-A claim *holds robustly* when its pass rate is at least ``HOLD_RATE`` (90 %). The draws come
+A claim *holds* for a plant when it holds at the plant's nominal point (its own table, the
+first sub-step) and its pass rate is at least ``HOLD_SHARE`` (50 %): the paper's table is one
+draw from a random table, so a claim must hold on at least half of its neighbourhood. It *holds
+at the stretch* when, besides the nominal point, its pass rate is at least ``STRETCH_SHARE``
+(90 %; before issue 22 this was the only rule, on the pass rate alone). The draws come
 from the Monte Carlo engine's counter-based streams (:meth:`ppr.MonteCarlo.trial_values` for
 the factors, :meth:`ppr.MonteCarlo.trial_seed` for the tables' seeds), so they are the same
 on every machine and thread count. A deterministic friction (no random part: no
@@ -44,11 +48,14 @@ from .claims import CLAIMS, ClaimSpec, ClaimValue, evaluate
 from .evidence import Evidence, gather
 from .parameter_neighbourhood import SEED, neighbourhood
 
-__all__ = ["robust_claims", "RobustClaims", "ClaimScore", "neighbourhood", "HOLD_RATE", "stochastic",
-           "table_seeds", "with_table", "evaluations"]
+__all__ = ["robust_claims", "RobustClaims", "ClaimScore", "neighbourhood", "HOLD_SHARE", "STRETCH_SHARE",
+           "stochastic", "table_seeds", "with_table", "evaluations"]
 
-#: A claim holds when it holds in at least this fraction of the neighbourhood.
-HOLD_RATE = 0.9
+#: A claim holds when it holds at the nominal point and on at least this share of the
+#: neighbourhood (its draws, or its points for a population claim).
+HOLD_SHARE = 0.5
+#: The stretch, reported beside it: the nominal point and at least this share.
+STRETCH_SHARE = 0.9
 
 
 def stochastic(plant: Plant) -> bool:
@@ -93,14 +100,25 @@ class ClaimScore:
     seeds) with the first sub-step, decided as on one table (the report's claims table uses
     the same definition); ``pass_rate`` the fraction of the draws (per-table claims) or of
     the points (population claims, over their tables; :attr:`unit_of_rate`) where it holds
-    (invalid or diverged draws count as failures); ``holds`` is ``pass_rate >= HOLD_RATE``;
-    ``numbers`` the claim's number in every draw or point (one per unit of the rate)."""
+    (invalid or diverged draws count as failures); ``numbers`` the claim's number in every
+    draw or point (one per unit of the rate). :attr:`holds` and :attr:`holds_stretch` follow
+    from ``nominal`` and ``pass_rate``."""
 
     claim: ClaimSpec
     nominal: ClaimValue
     pass_rate: float
-    holds: bool
     numbers: np.ndarray = field(repr=False)
+
+    @property
+    def holds(self) -> bool:
+        """The claim holds: at the nominal point and on at least ``HOLD_SHARE`` (50 %)."""
+        return bool(self.nominal.holds) and self.pass_rate >= HOLD_SHARE
+
+    @property
+    def holds_stretch(self) -> bool:
+        """The claim holds at the stretch: at the nominal point and on at least
+        ``STRETCH_SHARE`` (90 %)."""
+        return bool(self.nominal.holds) and self.pass_rate >= STRETCH_SHARE
 
     @property
     def unit_of_rate(self) -> str:
@@ -112,7 +130,8 @@ class ClaimScore:
         return {"id": self.claim.id, "claim": self.claim.statement, "number_name": self.claim.number_name,
                 "unit": self.claim.unit, "number": _finite(self.nominal.number),
                 "nominal_holds": bool(self.nominal.holds), "detail": self.nominal.detail,
-                "pass_rate": self.pass_rate, "holds": self.holds, "unit_of_rate": self.unit_of_rate,
+                "pass_rate": self.pass_rate, "holds": self.holds, "holds_stretch": self.holds_stretch,
+                "unit_of_rate": self.unit_of_rate,
                 "rate_over": len(self.numbers),
                 "number_range": [_finite(finite.min()), _finite(finite.max())] if finite.size else None}
 
@@ -140,8 +159,13 @@ class RobustClaims:
 
     @property
     def holding(self) -> int:
-        """Number of claims that hold robustly."""
+        """Number of claims that hold (nominal point and ``HOLD_SHARE``, :attr:`ClaimScore.holds`)."""
         return sum(s.holds for s in self.scores)
+
+    @property
+    def holding_stretch(self) -> int:
+        """Number of claims that hold at the stretch (nominal point and ``STRETCH_SHARE``)."""
+        return sum(s.holds_stretch for s in self.scores)
 
     @property
     def mean_pass_rate(self) -> float:
@@ -153,8 +177,9 @@ class RobustClaims:
     def to_json(self) -> dict[str, Any]:
         return {"points": self.points, "tables": self.tables, "stochastic": self.stochastic,
                 "spread": self.spread, "substeps_s": list(self.substeps),
-                "invalid_draws": self.invalid, "diverged_draws": self.diverged, "hold_rate": HOLD_RATE,
-                "claims_holding": self.holding, "claims": [s.to_json() for s in self.scores]}
+                "invalid_draws": self.invalid, "diverged_draws": self.diverged, "hold_share": HOLD_SHARE,
+                "stretch_share": STRETCH_SHARE, "claims_holding": self.holding,
+                "claims_holding_stretch": self.holding_stretch, "claims": [s.to_json() for s in self.scores]}
 
 
 def evaluations(plant: Plant, points: int, tables: int, substeps: Sequence[float]) -> int:
@@ -213,7 +238,7 @@ def robust_claims(plant: Plant, *, points: int = 16, tables: int = 8, spread: fl
         holds = [v is not None and bool(v.holds) for v in values]
         numbers = np.array([v.number if v is not None else math.nan for v in values])
         rate = float(np.mean(holds))
-        scores.append(ClaimScore(c, nominal[c.id], rate, rate >= HOLD_RATE, numbers))
+        scores.append(ClaimScore(c, nominal[c.id], rate, numbers))
     invalid = sum(p is None for _, p in hood)
     diverged = sum(ev is None for (_, _, _, p), ev in zip(jobs, done) if p is not None) * (tables // simulated)
     return RobustClaims(tuple(scores), points, spread, substeps, invalid, tables, random, diverged)

@@ -10,7 +10,7 @@ from .._core import __version__
 from ..fidelity import recording
 from ..fidelity.claims import CLAIMS, by_id
 from ..fidelity.recording import COMPARED_PRESET
-from ..fidelity.robust import HOLD_RATE
+from ..fidelity.robust import HOLD_SHARE, STRETCH_SHARE
 from ..formatting import markdown_table
 from .section import Section
 
@@ -26,8 +26,27 @@ def _cell(entry: dict[str, Any] | None, claim_id: str) -> str:
     if c is None:  # a stale recording, made before the claim (or the preset) existed
         return "not scored"
     mark = "**" if c["holds"] else ""
+    nominal = " n" if c["nominal_holds"] else ""
+    stretch = " ++" if c.get("holds_stretch") else ""
     number = "n/a" if c["number"] is None else f"{c['number']:.3g}"
-    return f"{mark}{100 * c['pass_rate']:.0f} %{mark} ({number})"
+    return f"{mark}{100 * c['pass_rate']:.0f} %{mark}{nominal}{stretch} ({number})"
+
+
+def _holding_rows(scored: dict[str, Any], names: Any, pad: tuple[str, ...]) -> list[tuple[str, ...]]:
+    """The two count rows of a claims-by-preset table: claims holding, and at the stretch."""
+    def count(n: str, key: str) -> str:
+        return f"{scored[n][key]} of {len(CLAIMS)}" if n in scored else "not scored"
+
+    return [("", f"claims holding (nominal and >= {100 * HOLD_SHARE:.0f} %)", *pad,
+             *(count(n, "claims_holding") for n in names)),
+            ("", f"claims holding at the stretch (nominal and >= {100 * STRETCH_SHARE:.0f} %)", *pad,
+             *(count(n, "claims_holding_stretch") for n in names))]
+
+
+#: How to read a cell of the claims-by-preset tables.
+CELL_LEGEND = (f"cells: pass rate, `n` where the claim holds at the preset's nominal point, bold where "
+               f"it holds (nominal and >= {100 * HOLD_SHARE:.0f} %), `++` where it holds at the stretch "
+               f"(nominal and >= {100 * STRETCH_SHARE:.0f} %)")
 
 
 def _side_by_side(scored: dict[str, Any], names: tuple[str, str]) -> str:
@@ -35,9 +54,7 @@ def _side_by_side(scored: dict[str, Any], names: tuple[str, str]) -> str:
     number)."""
     rows = [(c.id, c.statement, c.unit_of_rate, *(_cell(scored.get(n), c.id) for n in names))
             for c in CLAIMS]
-    rows.append(("", "claims holding (pass rate >= 90 %)", "",
-                 *(f"{scored[n]['claims_holding']} of {len(CLAIMS)}" if n in scored else "not scored"
-                   for n in names)))
+    rows += _holding_rows(scored, names, ("",))
     return markdown_table(["claim", "statement", "pass rate over", *(f"`{n}`" for n in names)], rows)
 
 
@@ -108,11 +125,12 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
     compared = (presets.PAPER, COMPARED_PRESET)
     best = recording.most_claims(record)
     rows = [(c.id, c.statement, *(_cell(scored[n], c.id) for n in names)) for c in CLAIMS]
-    rows.append(("", "claims holding (pass rate >= 90 %)", *(f"{scored[n]['claims_holding']} of {len(CLAIMS)}" for n in names)))
+    rows += _holding_rows(scored, names, ())
     table = markdown_table(["claim", "statement", *names], rows)
     misses = [c for c in scored[best]["claims"] if not c["holds"]]
     miss_text = "\n".join(
-        f"- **{c['id']} not reproduced** (pass rate {100 * c['pass_rate']:.0f} %): {by_id(c['id']).failure}. "
+        f"- **{c['id']} not reproduced** (pass rate {100 * c['pass_rate']:.0f} %, "
+        f"{'holds' if c['nominal_holds'] else 'fails'} at the nominal point): {by_id(c['id']).failure}. "
         f"Closest at the calibrated parameters: {c['detail']}." for c in misses) or "- none"
     runs = presets.records()
     per_point = points * len(substeps)
@@ -129,24 +147,29 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         f"C6) is decided on each of the {per_point * tables} draws; a population claim (C4, C7) "
         f"on each of the {per_point} neighbours over its {tables} tables (C4: the median over the "
         "tables of each table's median PID settling time, against twice the median of PPR's "
-        "worst; C7: the pulses of every table and position pooled, per direction). A claim holds "
-        f"when its pass rate is at least {100 * record['hold_rate']:.0f} %. "
+        "worst; C7: the pulses of every table and position pooled, per direction). The paper's table "
+        "is one draw from a random table, so a claim **holds** for a preset when it holds at the "
+        f"preset's nominal point and its pass rate is at least {100 * record['hold_share']:.0f} %; "
+        f"it holds **at the stretch** when, besides, the pass rate is at least "
+        f"{100 * record['stretch_share']:.0f} %. C1 is the paper's own words (Sec. 4, issue 22): "
+        f"{by_id('C1').paper}. "
         + _tables_text(record, tuple(names)) + " "
         + _provenance(record, computed, stale) + "\n\n"
         f"Today's LuGre preset (`{presets.PAPER}`) and `{COMPARED_PRESET}` side by side "
-        "(cells: pass rate, and in brackets the claim's number on the preset's own table at its "
+        f"({CELL_LEGEND}; in brackets the claim's number on the preset's own table at its "
         "nominal parameters, 10 us, as the claims table at the top decides it; C1 and C4 s, C2 "
         "um, C3 and C5 steps of 6, C6 um forward, C7 um, the 5th percentile of the pulses in the "
-        "smaller direction; bold where the claim holds):\n\n"
+        "smaller direction):\n\n"
         + _side_by_side(scored, compared) + "\n\n"
         + _search_text() + "\n\n"
-        "Every preset:\n\n" + table + "\n\n"
+        f"Every preset ({CELL_LEGEND}):\n\n" + table + "\n\n"
         "Whose verdict: each column is that preset's robust verdict over its draws. The "
         "claims table at the top gives the same claims (same definitions, protocols and "
         "thresholds, `ppr.fidelity.claims`; C4 and C7 decided on one table) decided once on the "
         "nominal plant of this run; for the same preset the number in brackets is that nominal "
         "value.\n\n"
-        f"The model with the most claims holding is **{best}** ({scored[best]['claims_holding']} of {len(CLAIMS)}). "
+        f"The model with the most claims holding is **{best}** ({scored[best]['claims_holding']} of {len(CLAIMS)}, "
+        f"{scored[best]['claims_holding_stretch']} at the stretch). "
         "What it still misses, and why:\n\n" + miss_text + "\n"
     )
     data = {
@@ -174,7 +197,7 @@ def _search_text() -> str:
                  f"{100 * settings['share']:.1f} % of them" if settings.get("draws")
                  else "each candidate on its nominal tables, a claim held on all of them")
     rates = ", ".join(f"{k} {100 * v:.0f} %" for k, v in chosen["pass_rates"].items())
-    headline = all(chosen["pass_rates"][k] >= HOLD_RATE for k in ("C1", "C2"))
+    headline = all(chosen["pass_rates"][k] >= STRETCH_SHARE for k in ("C1", "C2"))
     return (
         f"`{presets.GMS_KEEPS_TABLE1}` keeps every Table 1 value (levels, and `K_s` as "
         + ("the presliding range at break-away, Eq. 24" if chosen["parameters"].get("stiffness_kept", "breakaway") == "breakaway"
@@ -203,7 +226,7 @@ def with_robust_verdicts(sections: list[Section], fidelity: Section, preset: str
     if not scored:
         return sections
     spread = 100 * fidelity.data["spread"]
-    hold_rate = 100 * fidelity.data["hold_rate"]
+    hold_share, stretch_share = 100 * fidelity.data["hold_share"], 100 * fidelity.data["stretch_share"]
     by_claim = {c["id"]: c for c in scored["claims"]}
     source = "recorded scores" if fidelity.data["scores"] == "recorded" else "scores computed in this run"
     out = []
@@ -213,8 +236,11 @@ def with_robust_verdicts(sections: list[Section], fidelity: Section, preset: str
             entry = by_claim.get(claim.name.split(":", 1)[0])
             if entry is not None and claim.name.startswith(f"{entry['id']}: "):
                 rate = 100 * entry["pass_rate"]
-                verdict = ("so it holds robustly too" if entry["holds"]
-                           else f"so it does not hold robustly (that needs >= {hold_rate:.0f} %)")
+                verdict = (f"so it holds for the preset (nominal and >= {hold_share:.0f} %)" if entry["holds"]
+                           else f"so it does not hold for the preset (that needs the nominal point and "
+                                f">= {hold_share:.0f} %)")
+                verdict += (f", and at the stretch (>= {stretch_share:.0f} %)" if entry["holds_stretch"]
+                            else f", not at the stretch (>= {stretch_share:.0f} %)")
                 nominal = "holds" if claim.holds else "does not hold"
                 claim = dataclasses.replace(claim, note=(
                     f"{claim.note}; it {nominal} at the nominal parameters and on {rate:.0f} % of the "

@@ -151,7 +151,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         "is one draw from a random table, so a claim **holds** for a preset when it holds at the "
         f"preset's nominal point and its pass rate is at least {100 * record['hold_share']:.0f} %; "
         f"it holds **at the stretch** when, besides, the pass rate is at least "
-        f"{100 * record['stretch_share']:.0f} %. C1 is the paper's own words (Sec. 4, issue 22): "
+        f"{100 * record['stretch_share']:.0f} %. C1 reads the paper's own words (issue 22): "
         f"{by_id('C1').paper}. "
         + _tables_text(record, tuple(names)) + " "
         + _provenance(record, computed, stale) + "\n\n"
@@ -210,7 +210,8 @@ def _search_text() -> str:
         + ", ".join(f"{k} {v}" for k, v in met.items()) + "; never met together in one "
         "simulation: " + (", ".join("+".join(p) for p in never) or "none") + ". The preset is "
         f"candidate #{chosen['candidate']}, {chosen['claims_holding']} of {len(CLAIMS)} claims "
-        f"robustly (its search-time scoring: {rates}). It "
+        f"by the search's own criterion at search time, before issue 22 re-read C1 and the hold "
+        f"rule (its search-time scoring: {rates}; today's scores are in the tables). It "
         + ("holds" if headline else "does not hold")
         + " the paper's headline (C1 and C2 at >= 90 %), so `ppr.Plant.paper()` "
         + ("could take its friction" if headline else "keeps `LuGre.paper()`") + ".")

@@ -301,10 +301,11 @@ def test_reproduce_runs_on_a_plant_file(identified, tmp_path, capsys):
     assert not (tmp_path / "r2").exists()
 
 
-def test_the_readme_states_the_measured_bias():
+def test_the_user_guide_states_the_measured_bias():
     from pathlib import Path
 
-    text = " ".join((Path(__file__).parents[1] / "README.md").read_text().split())
+    page = Path(__file__).parents[1] / "docs" / "user_guide" / "own_rig.rst"
+    text = " ".join(page.read_text().split())
     pct = {m: {q: tuple(f"{100 * abs(v):.1f}" for v in fb) for q, fb in identify.procedure_bias(m).items()}
            for m in ("lugre", "gms", "elastoplastic")}
     lugre, gms, ep = pct["lugre"], pct["gms"], pct["elastoplastic"]

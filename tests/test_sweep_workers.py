@@ -25,7 +25,8 @@ import pytest
 import ppr
 from ppr.monte_carlo import workers
 
-#: The sweep of the README's example, small: what the scripts below run, and the tests here.
+#: The sweep of the user guide's example (docs/user_guide/own_controller.rst), small: what the
+#: scripts below run, and the tests here.
 SWEEP = dict(vary={"plant.inertia": ppr.Normal(2.02e-3, 4e-5),
                    "reference": ppr.SignedUniform(0.05, 0.2)}, duration=0.2, seed=5)
 TRIALS = 6

@@ -27,7 +27,7 @@ def add_parsers(subcommands: Any) -> None:
         "and backward, from the six CSV logs in FOLDER (step_forward.csv, step_backward.csv, "
         "breakaway_forward.csv, breakaway_backward.csv, presliding_forward.csv, "
         "presliding_backward.csv; header 'time [s],voltage [V],position [mm]'; the protocol: "
-        "ppr.identify.protocol, the README's 'Your own rig', and ppr.identify.write_logs, which "
+        "ppr.identify.protocol, the user guide's 'Your own rig', and ppr.identify.write_logs, which "
         "writes them for a simulated plant). Prints the identified values, each fit's quality and, "
         "where the procedure is known to read the chosen friction model off, a warning with the "
         "size of that bias (measured on Table 1's plant). Writes --out, a plant file (TOML, units "

@@ -133,7 +133,8 @@ def _parser() -> argparse.ArgumentParser:
         "overshoot_below (mm); optional stepper (auto|fixed|exact|split|adaptive) and step_tolerance (mm). Prints a progress bar (on a "
         "terminal) and a summary table. Exit code 0 even when trials fail the criteria, 2 for a "
         "bad configuration, 1 when a chunk failed on the scheduler; Ctrl-C discards the run. "
-        "A failed or interrupted sweep writes nothing.",
+        "A failed or interrupted sweep writes nothing, except with --out FILE.parquet, which streams "
+        "the rows chunk by chunk and keeps the finished chunks for --resume.",
     )
     swp.add_argument("config", metavar="CONFIG.toml", help="the sweep configuration")
     swp.add_argument("--trials", type=int, metavar="N",
@@ -142,10 +143,19 @@ def _parser() -> argparse.ArgumentParser:
                      help="threads of the Rust engine (default: all cores; the results do not "
                      "depend on it)")
     swp.add_argument("--out", metavar="FILE",
-                     help="save one row per trial to FILE: .npz, .csv (units in the header) or "
-                     ".parquet (needs pyarrow); checked before the run; if FILE cannot be written "
-                     "after it, the rows go to a new file in the system temp folder, named in the "
-                     "error (exit code 1)")
+                     help="save one row per trial to FILE: .npz or .csv (units in the header), "
+                     "written at the end, checked before the run; if FILE cannot be written after "
+                     "it, the rows go to a new file in the system temp folder, named in the error "
+                     "(exit code 1). FILE.parquet (needs pyarrow) is a folder the rows stream into "
+                     "as they come: one Parquet file per chunk (part-000000.parquet, ...; column "
+                     "trial, each field's unit in its metadata) and the spec in _ppr_sweep.json; "
+                     "memory stays a few chunks; a new or empty folder, or see --resume. With "
+                     "--scheduler the workers write the chunks: FILE must be a path they reach")
+    swp.add_argument("--resume", action="store_true",
+                     help="with --out FILE.parquet: continue the sweep stopped there (crash, kill, "
+                     "Ctrl-C): the configuration must be the one recorded (else exit code 2, naming "
+                     "what differs); the finished chunks are kept, the rest run; the result is the "
+                     "same, bit for bit, as an undisturbed run's")
     swp.add_argument("--stepper", choices=STEPPERS,
                      help="plant stepper of every trial: auto (adaptive where it runs the "
                      "friction model, else fixed), fixed sub-step, exact (stiction_spring "
@@ -374,19 +384,23 @@ def _sweep(args: argparse.Namespace) -> int:
                           ("--chunk-size", args.chunk_size)):
         if value is not None and value < 1:
             return fail(f"{option} {value}: must be >= 1")
+    stream = args.out is not None and os.path.splitext(args.out.rstrip("/\\"))[1].lower() == ".parquet"
+    if args.resume and not stream:
+        return fail("--resume: needs --out FILE.parquet (the streamed sweep to continue)")
     if args.out is not None:
-        ext = os.path.splitext(args.out)[1].lower()
+        ext = os.path.splitext(args.out.rstrip("/\\"))[1].lower()
         if ext not in (".npz", ".csv", ".parquet"):
             return fail(f"--out {args.out}: must end in .npz, .csv or .parquet")
-        try:
-            check_writable(args.out)
-        except WriteError as exc:
-            return fail(f"--out {exc}")
         if ext == ".parquet":
             try:
                 import pyarrow  # noqa: F401
             except ImportError:
-                return fail(f"--out {args.out}: .parquet needs pyarrow (pip install pyarrow)")
+                return fail(f"--out {args.out}: .parquet needs pyarrow (pip install 'ppr[parquet]')")
+        else:
+            try:
+                check_writable(args.out)
+            except WriteError as exc:
+                return fail(f"--out {exc}")
     executor, client = None, None
     if args.scheduler:
         try:
@@ -398,19 +412,36 @@ def _sweep(args: argparse.Namespace) -> int:
         except OSError as exc:
             return fail(f"--scheduler {args.scheduler}: cannot connect: {exc}")
         executor = client.get_executor()
+    from .monte_carlo.dataset import DatasetExists
+
+    def kept() -> str:
+        n = len(_parts(args.out)) if os.path.isdir(args.out) else 0
+        return f"{n} finished chunks are kept in {args.out}: --resume runs the rest" if n else "no chunk finished"
+
     try:
-        result = spec.run(trials, threads=args.threads, executor=executor,
-                          chunk_size=args.chunk_size)
+        if stream:
+            result = spec.run(trials, threads=args.threads, executor=executor,
+                              chunk_size=args.chunk_size, out=args.out, resume=args.resume)
+        else:
+            result = spec.run(trials, threads=args.threads, executor=executor,
+                              chunk_size=args.chunk_size)
     except KeyboardInterrupt:
-        print("ppr sweep: interrupted; nothing written", file=sys.stderr)
+        print(f"ppr sweep: interrupted; {kept() if stream else 'nothing written'}", file=sys.stderr)
         return 130
     except SweepChunkFailed as exc:
-        return fail(f"{exc}; nothing written", code=1)
+        return fail(str(exc) if stream else f"{exc}; nothing written", code=1)
+    except WriteError as exc:  # only a streamed sweep writes while it runs
+        return fail(f"--out {exc}" if isinstance(exc, DatasetExists) else f"--out {exc}; {kept()}", code=1)
+    except InvalidParameter as exc:  # --resume with another configuration
+        return fail(f"--out {args.out}: {exc}")
     finally:
         if client is not None:
             client.close()
     print(result.summary(cfg.settled_within, cfg.overshoot_below))
-    if args.out is not None:
+    if stream:
+        print(f"wrote {len(result)} rows to {args.out} "
+              f"({len(_parts(args.out))} part files and _ppr_sweep.json)")
+    elif args.out is not None:
         try:
             result.save(args.out)
         except WriteError as exc:
@@ -426,6 +457,13 @@ def _compare(args: argparse.Namespace) -> int:
         raise
     except OSError as exc:  # the folder went away or became read-only during the run
         raise WriteError(args.out, _one_line(exc)) from exc
+
+
+def _parts(folder: str) -> list[str]:
+    """The part files of a streamed sweep's folder."""
+    import os
+
+    return [n for n in os.listdir(folder) if n.startswith("part-") and n.endswith(".parquet")]
 
 
 def _rescue(result: "SweepResult", out: str) -> str:

@@ -2,73 +2,34 @@
 
 from __future__ import annotations
 
-import copy
 import csv
 import io
 import os
 import re
-import warnings
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InvalidParameter
 from ..files import atomic_write
-from ..simulation import SimulationResult, simulate
-from . import paths as _paths
+from ..simulation import SimulationResult
+from .columns import DIAGNOSTICS, INT_COLUMNS, METRICS, STATUS, arrow_table, column_unit, pyarrow
+from .replay import ReplayMismatch, metrics_row, replay_trial
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
+    from .dataset_result import SweepDataset
     from .spec import SweepSpec
     from .summary import Summary
 
 __all__ = ["SweepResult", "METRICS", "DIAGNOSTICS", "STATUS", "ReplayMismatch", "column_header", "column_unit",
            "csv_text"]
 
-#: The metric columns, in order, with units (those of :class:`ppr.StepMetrics`).
-METRICS: dict[str, str] = {
-    "settling_time": "s",
-    "overshoot": "%",
-    "overshoot_abs": "mm",
-    "final_error": "mm",
-    "rise_time": "s",
-    "peak": "mm",
-    "peak_time": "s",
-    "longest_stuck": "s",
-    "pulse_count": "-",
-    "ramp_count": "-",
-    "region_0": "samples",
-    "region_1": "samples",
-    "region_2": "samples",
-    "region_3": "samples",
-}
-
-#: Counts of how a trial's run went (not step metrics), with units: ``capped_samples``, the
-#: samples where ``stepper="exact"`` hit its cap of 64 mode switches per sample and finished
-#: the sample in the mode reached, without locating further switches (only a degenerate
-#: contact, ``T_c = T_s``, asks for that; :attr:`ppr.SimulationResult.capped_samples`);
-#: always 0 with the fixed step, and 0 for trials whose status is not 0.
-DIAGNOSTICS: dict[str, str] = {"capped_samples": "samples"}
-
-#: Trial status codes.
-STATUS: dict[int, str] = {0: "ok", 1: "invalid parameters", 2: "truncation gave up", 3: "diverged"}
-
-_INT_COLUMNS = ("pulse_count", "ramp_count", "region_0", "region_1", "region_2", "region_3",
-                "capped_samples")
-
-
-class ReplayMismatch(UserWarning):
-    """:meth:`SweepResult.replay` did not reproduce the trial's row exactly."""
-
-
-def _pyarrow():
-    try:
-        import pyarrow
-        import pyarrow.parquet
-    except ImportError as exc:
-        raise ImportError("saving or loading .parquet needs pyarrow: pip install pyarrow") from exc
-    return pyarrow
+#: The pre-split names of :data:`~ppr.monte_carlo.columns.INT_COLUMNS` and
+#: :func:`~ppr.monte_carlo.replay.metrics_row`.
+_INT_COLUMNS = INT_COLUMNS
+_metrics_row = metrics_row
 
 
 class SweepResult:
@@ -158,10 +119,8 @@ class SweepResult:
         elif ext == ".csv":
             atomic_write(path, self._csv().encode())
         elif ext == ".parquet":
-            pa = _pyarrow()
-            table = pa.table({n: self.data[n] for n in self.data.dtype.names})
-            table = table.cast(pa.schema([f.with_metadata({"unit": column_unit(f.name)})
-                                          for f in table.schema]))
+            pa = pyarrow()
+            table = arrow_table(self.data, self.data.dtype.names)
             atomic_write(path, lambda f: pa.parquet.write_table(table, f))
         else:
             raise InvalidParameter(f"invalid parameter path = {path!r}: must end in .npz, .csv or .parquet",
@@ -179,7 +138,7 @@ class SweepResult:
             with np.load(path, allow_pickle=False) as f:
                 return cls(f["data"], spec)
         if ext == ".parquet":
-            _pyarrow()
+            pyarrow()
             import pyarrow.parquet as pq
 
             table = pq.read_table(path)
@@ -209,6 +168,23 @@ class SweepResult:
             data[n] = cols[n]
         return cls(data, spec)
 
+    @staticmethod
+    def open(path: str | os.PathLike, spec: "SweepSpec | None" = None) -> "SweepDataset":
+        """A sweep streamed to the Parquet dataset ``path`` (:meth:`ppr.MonteCarlo.run` with
+        ``out=``), read lazily: a :class:`~ppr.monte_carlo.dataset_result.SweepDataset`, with
+        ``summary()`` (read a part at a time, the same numbers as :meth:`summary` on the same
+        rows), ``replay(i)`` (needs ``spec``, checked against the recorded sweep) and
+        ``to_pandas(columns=..., filter=...)``. Needs pyarrow.
+
+        Raises
+        ------
+        InvalidParameter
+            ``path`` is not a streamed sweep, or ``spec`` differs from the recorded one.
+        """
+        from .dataset_result import SweepDataset
+
+        return SweepDataset(path, spec)
+
     # -- one trial in full -----------------------------------------------------------------
 
     def replay(self, i: int) -> SimulationResult:
@@ -230,43 +206,17 @@ class SweepResult:
             The trial's status is not 0 (its parameters are invalid or were not drawn), or
             no spec is attached.
         """
-        spec = self.spec
-        if spec is None:
-            raise InvalidParameter("replay needs the sweep: SweepResult.load(path, spec=...)",
-                                   "spec", "None", "a MonteCarlo")
         i = int(i)
         rows = np.flatnonzero(self.data["trial"] == i)
-        row = self.data[rows[0]] if len(rows) else None
-        if row is not None and row["status"] != 0:
-            raise InvalidParameter(f"trial {i} has status {row['status']} ({STATUS.get(int(row['status']))}): "
-                                   "nothing to replay", "trial", str(i), "a trial with status 0")
-        seed = spec.trial_seed(i)
-        plant, controller, reference = _paths.apply(spec.plant, spec.controller, spec.reference,
-                                                    spec.trial_values(i))
-        if spec.python_controller:  # a fresh copy, as the trial had
-            controller = copy.deepcopy(controller)
-        result = simulate(plant, controller, reference=reference, duration=spec.duration,
-                          sample_rate=spec.sample_rate, substep=spec.substep, seed=seed,
-                          stepper=spec.stepper, step_tolerance=spec.step_tolerance)
-        if row is not None:
-            got = _metrics_row(result, spec)
-            names = [k for k in (*METRICS, *DIAGNOSTICS) if k in row.dtype.names]
-            same = all(_same(got[k], row[k]) for k in names)
-            if not same:
-                warnings.warn(f"replay({i}) does not reproduce row {i} exactly", ReplayMismatch, stacklevel=2)
-        return result
+        row = None
+        if len(rows):
+            found = self.data[rows[0]]
+            row = {n: found[n] for n in found.dtype.names}
+        return replay_trial(self.spec, i, row)
 
 
 #: The unit suffix of a CSV column name: "settling_time [s]" is the column settling_time.
 _UNIT = re.compile(r" \[[^\]]*\]$")
-
-
-def column_unit(name: str) -> str:
-    """The unit of a column: a metric's (:data:`METRICS`, :data:`DIAGNOSTICS`), a varied
-    path's field's, or "" (``trial``, ``status``, a path of unknown unit)."""
-    if name in ("trial", "status"):
-        return ""
-    return METRICS.get(name) or DIAGNOSTICS.get(name) or _paths.unit(name)
 
 
 def column_header(name: str) -> str:
@@ -285,18 +235,3 @@ def csv_text(data: np.ndarray) -> str:
     writer.writerow([column_header(n) for n in names])
     writer.writerows(zip(*(data[n].tolist() for n in names)))
     return buffer.getvalue()
-
-
-def _metrics_row(result: Any, spec: Any) -> dict[str, float]:
-    """A sweep row's metrics and diagnostics of ``result`` (a run of ``spec``'s trial)."""
-    m = result.step_metrics(spec.tolerance, spec.stuck_band)
-    out = {k: getattr(m, k) for k in METRICS if not k.startswith("region_")}
-    for j in range(4):
-        out[f"region_{j}"] = m.region_samples[j]
-    out.update({k: getattr(result, k) for k in DIAGNOSTICS})
-    return out
-
-
-def _same(a: Any, b: Any) -> bool:
-    a, b = float(a), float(b)
-    return a == b or (a != a and b != b)

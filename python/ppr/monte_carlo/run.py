@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import operator
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -19,7 +20,7 @@ from .result import DIAGNOSTICS, METRICS, SweepResult
 if TYPE_CHECKING:  # pragma: no cover
     from .spec import SweepSpec
 
-__all__ = ["run", "run_chunk", "DEFAULT_CHUNK"]
+__all__ = ["run", "run_chunk", "DEFAULT_CHUNK", "Plan", "plan"]
 
 #: Trials per ``_sweep_run`` call (each call runs its trials on all threads).
 DEFAULT_CHUNK = 1000
@@ -53,9 +54,10 @@ def _dtype(spec: "SweepSpec", chunk: dict[str, np.ndarray]) -> np.dtype:
     return np.dtype([(n, np.asarray(chunk[n]).dtype) for n in names])
 
 
-def _chunk_result(future: cf.Future, k: int, bounds: list[tuple[int, int]]) -> dict[str, np.ndarray]:
-    """The columns of chunk ``k`` from its finished job, or :class:`SweepChunkFailed` naming
-    the chunk (the spec's own errors, ``PprError``, and interrupts pass unchanged)."""
+def _chunk_result(future: cf.Future, k: int, bounds: list[tuple[int, int]],
+                  outcome: str = "the other chunks were cancelled and nothing was returned") -> Any:
+    """What chunk ``k``'s finished job returned, or :class:`SweepChunkFailed` naming the
+    chunk and ``outcome`` (the spec's own errors, ``PprError``, and interrupts pass unchanged)."""
     try:
         return future.result()
     except (PprError, KeyboardInterrupt):
@@ -68,8 +70,68 @@ def _chunk_result(future: cf.Future, k: int, bounds: list[tuple[int, int]]) -> d
         cause = f"{type(exc).__name__}: {text}" if text else type(exc).__name__
         raise SweepChunkFailed(
             f"sweep chunk {k + 1} of {len(bounds)} (trials {start}..{stop - 1}) failed on the "
-            f"executor: {cause}; the other chunks were cancelled and nothing was returned",
+            f"executor: {cause}; {outcome}",
             start, stop, k, len(bounds)) from exc
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How a sweep runs: its checked counts, and where its chunks go.
+
+    Attributes
+    ----------
+    trials, keep, chunk : int
+        Trials, trajectories to keep, trials per chunk.
+    threads : int or None
+        Threads (or worker processes) as given.
+    python : bool
+        Whether the controller is written in Python.
+    executor : Executor or None
+        Where the chunks run (None: in this process, one after the other).
+    local : Executor or None
+        The worker processes started for this sweep (a Python controller's), to stop on failure.
+    shipped : bytes or None
+        The sweep pickled by value, for jobs that leave this process (a Python controller's).
+    """
+
+    trials: int
+    keep: int
+    threads: int | None
+    python: bool
+    executor: Any
+    local: Any
+    shipped: bytes | None
+    chunk: int
+
+
+def plan(spec: "SweepSpec", trials: int | None, threads: int | None, executor: Any,
+         chunk_size: int | None, keep_trajectories: int = 0) -> Plan:
+    """Check the counts of a run of ``spec`` and choose where its chunks go (see :func:`run`);
+    starts a Python controller's worker processes when it needs them."""
+    if trials is None:
+        if not spec.grid:
+            raise InvalidParameter("invalid parameter trials = None: required when vary has no Grid",
+                                   "trials", "None", "an integer >= 1")
+        trials = spec.grid_size
+    trials = _count("trials", trials, 1)
+    keep = _count("keep_trajectories", keep_trajectories, 0)
+    if threads is not None:
+        threads = _count("threads", threads, 1)
+    python = not is_builtin(spec.controller)
+    local = None  # the worker processes of a Python controller's sweep, started here
+    shipped = None  # the sweep as the bytes its jobs take (a Python controller, out of process)
+    if python:
+        n = _workers.count(threads)
+        if chunk_size is None:
+            chunk_size = max(1, min(DEFAULT_CHUNK, -(-trials // (4 * n))))
+        if executor is None and n > 1:
+            shipped = _workers.ship(spec)  # InvalidParameter before any worker starts
+            executor = local = _workers.local(n)
+        elif executor is not None and _workers.ships(executor):
+            shipped = _workers.ship(spec)
+    chunk = _count("chunk_size", DEFAULT_CHUNK if chunk_size is None else chunk_size, 1)
+
+    return Plan(trials, keep, threads, python, executor, local, shipped, chunk)
 
 
 def run(spec: "SweepSpec", trials: int | None = None, *, threads: int | None = None,
@@ -143,28 +205,9 @@ def run(spec: "SweepSpec", trials: int | None = None, *, threads: int | None = N
     when a sweep is interrupted or fails). ``threads=1`` runs the sweep in this process,
     where a controller that cannot be pickled (one holding a lock, say) also runs.
     """
-    if trials is None:
-        if not spec.grid:
-            raise InvalidParameter("invalid parameter trials = None: required when vary has no Grid",
-                                   "trials", "None", "an integer >= 1")
-        trials = spec.grid_size
-    trials = _count("trials", trials, 1)
-    keep = _count("keep_trajectories", keep_trajectories, 0)
-    if threads is not None:
-        threads = _count("threads", threads, 1)
-    python = not is_builtin(spec.controller)
-    local = None  # the worker processes of a Python controller's sweep, started here
-    shipped = None  # the sweep as the bytes its jobs take (a Python controller, out of process)
-    if python:
-        n = _workers.count(threads)
-        if chunk_size is None:
-            chunk_size = max(1, min(DEFAULT_CHUNK, -(-trials // (4 * n))))
-        if executor is None and n > 1:
-            shipped = _workers.ship(spec)  # InvalidParameter before any worker starts
-            executor = local = _workers.local(n)
-        elif executor is not None and _workers.ships(executor):
-            shipped = _workers.ship(spec)
-    chunk = _count("chunk_size", DEFAULT_CHUNK if chunk_size is None else chunk_size, 1)
+    p = plan(spec, trials, threads, executor, chunk_size, keep_trajectories)
+    trials, keep, threads, python, executor, local, shipped, chunk = (
+        p.trials, p.keep, p.threads, p.python, p.executor, p.local, p.shipped, p.chunk)
 
     def job(start: int, stop: int, threads: int | None) -> Any:
         if shipped is not None:

@@ -5,9 +5,13 @@ from __future__ import annotations
 
 from typing import Any
 
+from ..errors import InvalidParameter
+
+from .dataset_result import SweepDataset
 from .result import SweepResult
 from .run import run
 from .spec import SweepSpec
+from .streaming import run_streamed
 
 __all__ = ["MonteCarlo"]
 
@@ -83,7 +87,21 @@ class MonteCarlo(SweepSpec):
 
     def run(self, trials: int | None = None, *, threads: int | None = None, executor: Any = None,
             chunk_size: int | None = None, progress: Any = None,
-            keep_trajectories: int = 0) -> SweepResult:
-        """Run trials ``0 .. trials - 1``; see :func:`ppr.monte_carlo.run.run`."""
-        return run(self, trials, threads=threads, executor=executor, chunk_size=chunk_size,
-                   progress=progress, keep_trajectories=keep_trajectories)
+            keep_trajectories: int = 0, out: Any = None, resume: bool = False) -> SweepResult | SweepDataset:
+        """Run trials ``0 .. trials - 1``; see :func:`ppr.monte_carlo.run.run`.
+
+        With ``out`` (a path ending in ``.parquet``) the rows are streamed, chunk by chunk,
+        into a Parquet dataset folder there, one file per chunk, memory bounded by a few chunks
+        whatever ``trials`` is; the result is that dataset opened lazily
+        (:meth:`SweepResult.open`). ``resume=True`` continues such a run after a crash, a
+        SIGKILL or Ctrl-C, refusing a different spec; see
+        :func:`ppr.monte_carlo.streaming.run_streamed`.
+        """
+        if out is None:
+            if resume:
+                raise InvalidParameter("invalid parameter resume = True: needs out (the dataset to resume)",
+                                       "resume", "True", "False without out")
+            return run(self, trials, threads=threads, executor=executor, chunk_size=chunk_size,
+                       progress=progress, keep_trajectories=keep_trajectories)
+        return run_streamed(self, trials, out, resume=bool(resume), threads=threads, executor=executor,
+                            chunk_size=chunk_size, progress=progress, keep_trajectories=keep_trajectories)

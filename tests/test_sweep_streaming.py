@@ -25,6 +25,7 @@ import ppr
 import ppr.cli
 from ppr.files import WriteError
 from ppr.monte_carlo import dataset as ds
+from ppr.monte_carlo import streaming
 from ppr.monte_carlo.summary import summarize, summarize_batches
 
 pa = pytest.importorskip("pyarrow")
@@ -237,6 +238,17 @@ def test_full_disk_fails_at_the_first_chunk_and_keeps_the_finished(tmp_path, mon
             raise OSError(errno.ENOSPC, "No space left on device")
         return real(table, where, **kw)
 
+    def never(table, where, **kw):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    computed = []
+    run_chunk = streaming.run_chunk
+    monkeypatch.setattr(streaming, "run_chunk", lambda *a: computed.append(a) or run_chunk(*a))
+    monkeypatch.setattr(pq, "write_table", never)
+    with pytest.raises(WriteError, match="part-000000.parquet: No space left on device"):
+        spec().run(TRIALS, chunk_size=CHUNK, out=tmp_path / "first.parquet", progress=False)
+    assert len(computed) == 1  # failed at the first chunk
+    assert os.listdir(tmp_path / "first.parquet") == [ds.MANIFEST]
     monkeypatch.setattr(pq, "write_table", full)
     with pytest.raises(WriteError, match="No space left on device") as info:
         spec().run(TRIALS, chunk_size=CHUNK, out=path, progress=False)
@@ -309,3 +321,21 @@ def test_cli_streams_and_resumes(tmp_path, capsys):
     assert files(out) == before
     assert ppr.cli.main(["sweep", str(config), "--out", str(tmp_path / "x.npz"), "--resume"]) == 2
     assert "--resume" in capsys.readouterr().err
+
+
+def test_dask_dataframe_reads_the_files(memory, streamed):
+    dd = pytest.importorskip("dask.dataframe")
+    frame = dd.read_parquet(str(streamed)).compute().sort_values("trial")
+    np.testing.assert_array_equal(frame["overshoot_abs"].to_numpy(), memory.data["overshoot_abs"])
+
+
+@pytest.mark.parametrize("reader", ["polars", "duckdb"])
+def test_polars_and_duckdb_read_the_files(memory, streamed, reader):
+    module = pytest.importorskip(reader)
+    pattern = str(streamed / "part-*.parquet")
+    if reader == "polars":
+        column = module.read_parquet(pattern).sort("trial")["settling_time"].to_numpy()
+    else:
+        column = module.sql(f"select settling_time from read_parquet('{pattern}') order by trial").fetchnumpy()[
+            "settling_time"]
+    np.testing.assert_array_equal(np.asarray(column, dtype=float), memory.data["settling_time"])

@@ -13,11 +13,12 @@ from __future__ import annotations
 
 from .distributions import (Choice, Distribution, Fixed, Grid, LogNormal, Normal, SignedUniform,
                             Truncated, Uniform)
+from .dataset_result import SweepDataset
 from .result import DIAGNOSTICS, METRICS, STATUS, ReplayMismatch, SweepResult
 from .run import run_chunk
 from .sweep import MonteCarlo
 from .summary import Summary
 
-__all__ = ["MonteCarlo", "SweepResult", "Summary", "Fixed", "Uniform", "SignedUniform", "Normal", "LogNormal",
+__all__ = ["MonteCarlo", "SweepResult", "SweepDataset", "Summary", "Fixed", "Uniform", "SignedUniform", "Normal", "LogNormal",
            "Truncated", "Choice", "Grid", "Distribution", "METRICS", "DIAGNOSTICS", "STATUS", "ReplayMismatch",
            "run_chunk"]

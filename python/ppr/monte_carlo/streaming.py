@@ -35,14 +35,47 @@ def stream_chunk(kind: str, payload: Any, folder: str, k: int, start: int, stop:
     spec (a Python controller, run here), ``"shipped"`` its pickled bytes
     (:func:`~ppr.monte_carlo.workers.ship`). Returns the rows written.
     """
-    if kind == "core":
-        columns = run_chunk(payload, start, stop, threads)
-    elif kind == "python":
-        columns = _py.run_python_chunk(payload, start, stop)
-    else:
-        columns = _workers.run_shipped_chunk(payload, start, stop)
-    _ds.write_part(folder, k, columns, names, metadata)
+    _ds.write_part(folder, k, _columns(kind, payload, start, stop, threads), names, metadata)
     return stop - start
+
+
+def _columns(kind: str, payload: Any, start: int, stop: int, threads: int | None) -> dict[str, Any]:
+    """The rows of trials ``start .. stop - 1`` (see :func:`stream_chunk` for ``kind``)."""
+    if kind == "core":
+        return run_chunk(payload, start, stop, threads)
+    if kind == "python":
+        return _py.run_python_chunk(payload, start, stop)
+    return _workers.run_shipped_chunk(payload, start, stop)
+
+
+def _here(kind: str, payload: Any, folder: str, todo: list[int], bounds: list[tuple[int, int]],
+          threads: int | None, names: list[str], metadata: Mapping[str, str], finished: Any) -> None:
+    """Run the chunks ``todo`` in this process, one after the other. The first part is
+    written before the next chunk starts (a full disk fails there); each later one by a
+    writer thread while the next chunk runs (the core releases the GIL), so at most two
+    chunks' rows are held."""
+    with cf.ThreadPoolExecutor(1, thread_name_prefix="ppr-part-writer") as writer:
+        pending: cf.Future | None = None
+        for n, k in enumerate(todo):
+            a, b = bounds[k]
+            columns = _columns(kind, payload, a, b, threads)
+            if pending is not None:
+                finished(pending.result())  # the previous part's write error, if any, here
+                pending = None
+            if n == 0:
+                _ds.write_part(folder, k, columns, names, metadata)
+                finished(b - a)
+            else:
+                pending = writer.submit(_write, folder, k, columns, names, metadata, b - a)
+            del columns
+        if pending is not None:
+            finished(pending.result())
+
+
+def _write(folder: str, k: int, columns: Mapping[str, Any], names: list[str], metadata: Mapping[str, str],
+           rows: int) -> int:
+    _ds.write_part(folder, k, columns, names, metadata)
+    return rows
 
 
 def _out_path(out: Any) -> str:
@@ -118,9 +151,7 @@ def run_streamed(spec: "SweepSpec", trials: int | None, out: Any, *, resume: boo
 
         try:
             if p.executor is None:
-                for k in todo:
-                    a, b = bounds[k]
-                    finished(stream_chunk(kind, payload, folder, k, a, b, threads, names, metadata))
+                _here(kind, payload, folder, todo, bounds, threads, names, metadata, finished)
             else:
                 _on_executor(p.executor, todo, bounds, finished,
                              (kind, payload, folder), (1 if threads is None else threads, names, metadata),

@@ -307,8 +307,9 @@ def test_cli_streams_and_resumes(tmp_path, capsys):
     config.write_text(textwrap.dedent(SMALL.format(seed=3)))
     out = tmp_path / "cli.parquet"
     assert ppr.cli.main(["sweep", str(config), "--out", str(out), "--chunk-size", "10"]) == 0
-    text = capsys.readouterr().out
-    assert "wrote 40 rows" in text and "4 part files" in text
+    captured = capsys.readouterr()
+    assert "wrote 40 rows" in captured.out and "4 part files" in captured.out
+    assert "sweep: 40/40 trials (100 %)" in captured.err  # stderr is no terminal: progress lines
     before = files(out)
     assert ppr.cli.main(["sweep", str(config), "--out", str(out)]) == 1
     assert "--resume" in capsys.readouterr().err

@@ -106,8 +106,12 @@ class SweepDataset:
     # -- reading ---------------------------------------------------------------------------
 
     def _batches(self, columns: Sequence[str]) -> Iterator[dict[str, np.ndarray]]:
-        for batch in self._dataset.to_batches(columns=list(columns)):
-            yield {n: batch.column(n).to_numpy(zero_copy_only=False) for n in columns}
+        """``columns`` of each part file in turn, one file read at a time (the dataset
+        scanner's read-ahead would hold more, growing with the number of files)."""
+        pq = pyarrow().parquet
+        for file in sorted(self._dataset.files):
+            table = pq.read_table(file, columns=list(columns), use_threads=False)
+            yield {n: table.column(n).to_numpy() for n in columns}
 
     def summary(self, settled_within: float = 0.5, overshoot_below: float = 1.5e-3) -> "Summary":
         """Yield and percentiles against the pass criteria (settling time s, overshoot mm), as

@@ -97,8 +97,8 @@ def run_streamed(spec: "SweepSpec", trials: int | None, out: Any, *, resume: boo
     file a chunk, and return it opened (:class:`~ppr.monte_carlo.dataset_result.SweepDataset`).
 
     Rows are never accumulated: memory is a few chunks whatever ``trials`` is. Without an
-    ``executor`` the chunks run here one after the other, each written before the next
-    starts; with one (a Python controller's worker processes, ``dask``'s
+    ``executor`` the chunks run here one after the other, each part written by a thread
+    while the next chunk runs (the first before it starts); with one (a Python controller's worker processes, ``dask``'s
     ``Client.get_executor()``, ...) each job runs its chunk and writes its part itself, so
     ``out`` must be a path the workers reach. The manifest is written here, first.
 
@@ -136,7 +136,7 @@ def run_streamed(spec: "SweepSpec", trials: int | None, out: Any, *, resume: boo
         bounds = _ds.chunk_bounds(p.trials, p.chunk)
         todo = [k for k, whole in enumerate(complete) if not whole]
         remaining = sum(bounds[k][1] - bounds[k][0] for k in todo)
-        bar = make_progress(progress, remaining, lines_every=LINES_EVERY, label="sweep: ")
+        bar = make_progress(progress, remaining, lines_every=LINES_EVERY, label="sweep: ") if todo else None
         threads = p.threads
         if p.shipped is not None:
             kind, payload = "shipped", p.shipped

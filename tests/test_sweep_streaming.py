@@ -340,3 +340,22 @@ def test_polars_and_duckdb_read_the_files(memory, streamed, reader):
         column = module.sql(f"select settling_time from read_parquet('{pattern}') order by trial").fetchnumpy()[
             "settling_time"]
     np.testing.assert_array_equal(np.asarray(column, dtype=float), memory.data["settling_time"])
+
+
+def test_resume_reruns_a_damaged_part_and_clears_stale_temporaries(streamed, tmp_path):
+    import shutil
+
+    copy = tmp_path / "copy.parquet"
+    shutil.copytree(streamed, copy)
+    damaged = copy / "part-000001.parquet"
+    damaged.write_bytes(damaged.read_bytes()[:200])  # e.g. a copy cut short: not whole
+    (copy / ".part-000003.parquet.deadbeef.tmp").write_bytes(b"half")  # a killed run's temporary
+    notes = copy / "notes.txt"
+    notes.write_text("mine")  # not ppr's: kept
+    assert ppr.SweepResult.open(copy).missing == [1]
+    seen = []
+    spec().run(TRIALS, out=copy, resume=True, progress=lambda d, t: seen.append((d, t)))
+    assert seen == [(CHUNK, CHUNK)]  # only chunk 1 ran again
+    assert notes.read_text() == "mine"
+    notes.unlink()
+    assert files(copy) == files(streamed)

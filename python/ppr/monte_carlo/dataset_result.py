@@ -27,8 +27,9 @@ __all__ = ["SweepDataset"]
 
 class SweepDataset:
     """The rows of a sweep streamed to a Parquet dataset (:meth:`ppr.MonteCarlo.run` with
-    ``out=``), read lazily: nothing is read until asked, and :meth:`summary` reads a few
-    columns a part at a time.
+    ``out=``), read lazily: opening reads each part file's footer (to keep only the whole
+    parts, those of the recorded spec), the rows are read when asked, and :meth:`summary`
+    reads a few columns a part at a time.
 
     Parameters
     ----------
@@ -67,7 +68,15 @@ class SweepDataset:
                                        f"({'; '.join(diff)})", "spec", first, "the recorded sweep")
         self.spec = spec
         self.trajectories: tuple[SimulationResult | None, ...] = ()
-        self._dataset = pyarrow().dataset.dataset(os.path.abspath(self.path), format="parquet")
+        bounds = _ds.chunk_bounds(self.trials, int(self.record["chunk_size"]))
+        want = _ds.digest(self.record)
+        folder = Path(os.path.abspath(self.path))
+        whole = [_ds.part_complete(folder / _ds.part_name(k), b - a, want) for k, (a, b) in enumerate(bounds)]
+        self._missing = [k for k, ok in enumerate(whole) if not ok]
+        parts = [str(folder / _ds.part_name(k)) for k, ok in enumerate(whole) if ok]
+        pa = pyarrow()
+        # the whole parts only: not a part cut short, nor a file of the user's in the folder
+        self._dataset = pa.dataset.dataset(parts, format="parquet", schema=None if parts else pa.schema([]))
 
     # -- what is there ---------------------------------------------------------------------
 
@@ -78,12 +87,9 @@ class SweepDataset:
 
     @property
     def missing(self) -> list[int]:
-        """The chunks whose part file is not there whole (empty once the sweep has finished)."""
-        bounds = _ds.chunk_bounds(self.trials, int(self.record["chunk_size"]))
-        want = _ds.digest(self.record)
-        folder = Path(self.path)
-        return [k for k, (a, b) in enumerate(bounds)
-                if not _ds.part_complete(folder / _ds.part_name(k), b - a, want)]
+        """The chunks whose part file was not there whole when the dataset was opened (empty
+        once the sweep has finished); the rows read are those of the whole parts."""
+        return list(self._missing)
 
     def __len__(self) -> int:
         return int(self._dataset.count_rows())

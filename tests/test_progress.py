@@ -128,6 +128,20 @@ def test_lines_every_few_seconds_when_not_a_terminal():
     lines = stream.getvalue().splitlines()
     assert [line.split(" (")[0] for line in lines] == ["job: 1/4 trials", "job: 2/4 trials", "job: 4/4 trials"]
     assert re.fullmatch(r"job: 4/4 trials \(100 %\), \d+ s", lines[-1])
+    for line in lines[:-1]:  # before the end: the time left at the rate so far
+        assert re.fullmatch(r"job: \d/4 trials \(\d+ %\), \d+ s, about \d+ s left", line), line
+
+
+def test_the_time_left_is_the_rate_so_far(monkeypatch):
+    import types
+
+    now = [100.0]
+    monkeypatch.setattr("ppr.progress.time", types.SimpleNamespace(perf_counter=lambda: now[0]))
+    stream = io.StringIO()
+    lines = make_progress(None, 5, lines_every=0.0, stream=stream)
+    now[0] = 110.0
+    lines(1, 5)  # 1 of 5 in 10 s: 40 s for the 4 left
+    assert stream.getvalue() == "1/5 trials (20 %), 10 s, about 40 s left\n"
     stream = io.StringIO()
     rare = make_progress(None, 4, lines_every=3600.0, stream=stream)
     for done in (1, 2, 3, 4, 4):

@@ -69,7 +69,10 @@ class _TrialLines:
             return
         self.last, self.finished = now, end
         share = 100.0 * done / total if total else 100.0
-        print(f"{self.label}{done}/{total} {self.unit} ({share:.0f} %), {now - self.start:.0f} s",
+        elapsed = now - self.start
+        # the time left at the rate so far, once there is a rate (none at the end)
+        eta = f", about {elapsed * (total - done) / done:.0f} s left" if 0 < done < total else ""
+        print(f"{self.label}{done}/{total} {self.unit} ({share:.0f} %), {elapsed:.0f} s{eta}",
               file=self.stream, flush=True)
 
 
@@ -91,8 +94,8 @@ class _TrialBar:
 def make_progress(progress: Any, total: int, unit: str = "trials", *, lines_every: float | None = None,
                   label: str = "", stream: IO[str] | None = None) -> Callable[[int, int], None] | None:
     """``progress``: None (a bar when stderr is a terminal; else, with ``lines_every``, a line
-    ``label done/total unit (share %), seconds`` at most every ``lines_every`` s and at the
-    end, else nothing), True / False, or a callable ``f(done, total)`` called after each
+    ``label done/total unit (share %), seconds, about N s left`` at most every ``lines_every``
+    s, and one without the time left at the end, else nothing), True / False, or a callable ``f(done, total)`` called after each
     chunk. ``stream``: where bars and lines go, default ``sys.stderr``."""
     if callable(progress) and not isinstance(progress, bool):
         return progress

@@ -6,7 +6,7 @@ import dataclasses
 import json
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .._core import __version__
 from ..documents import json_safe, to_html
@@ -17,6 +17,9 @@ from ..monte_carlo.paths import unit
 from .entries import VARIED_FIELDS
 from .figures import settling_figure, success_map
 from .result import Comparison
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ..monte_carlo import MonteCarlo
 
 __all__ = ["write", "markdown", "FILES"]
 
@@ -34,17 +37,10 @@ def _value(v: Any) -> str:
     return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
-def _model(c: Comparison, friction: str) -> Any:
-    """The friction model the comparison ran as ``friction``: the given plant's, else the
-    registry's preset."""
-    plant = c.settings.plant
-    return plant.friction if plant is not None else model(friction).preset()
-
-
-def _stepper(friction: str) -> str:
-    """The stepper the comparison ran ``friction`` on (``auto`` for a given plant's model
-    that the built-in comparison leaves out)."""
-    return model(friction).compare_stepper or "auto"
+def _ran(c: Comparison, friction: str) -> "MonteCarlo":
+    """The sweep of a cell on ``friction``: its plant's friction model and its stepper are
+    what the comparison ran (the same in every controller's cell)."""
+    return next(spec for (_, f), spec in c.specs.items() if f == friction)
 
 
 def model_parameters(friction: str, variation: float, friction_model: Any = None) -> list[tuple[str, str]]:
@@ -69,8 +65,8 @@ def markdown(c: Comparison) -> str:
     """The comparison as a markdown page (tables, settings, figures)."""
     s = c.settings
     sizes = ", ".join(f"{x * 1e3:.3g}" for x in s.steps)
-    models = [(m, type(_model(c, m)).__name__, _stepper(m),
-               "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation, _model(c, m))))
+    models = [(m, type(_ran(c, m).plant.friction).__name__, _ran(c, m).stepper,
+               "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation, _ran(c, m).plant.friction)))
               for m in c.friction]
     table = ("Table 1's motor, amplifier, ball screw and 1 um sensor (`ppr.Plant.paper()`), sampled at "
              "250 Hz, with each friction model's `paper()` preset (Table 1's levels)." if s.plant is None else
@@ -122,10 +118,10 @@ def write(c: Comparison, out: str | os.PathLike) -> Path:
         atomic_write(staging / "compare.html", to_html(md, staging, "ppr compare").encode())
         atomic_write(staging / "trials.csv", c.csv().encode())
         summary = {"ppr_version": __version__, **c.to_json(),
-                   "friction_models": {m: {"class": type(_model(c, m)).__name__,
-                                           "stepper": _stepper(m),
+                   "friction_models": {m: {"class": type(_ran(c, m).plant.friction).__name__,
+                                           "stepper": _ran(c, m).stepper,
                                            "parameters": dict(model_parameters(m, c.settings.variation,
-                                                                               _model(c, m)))}
+                                                                               _ran(c, m).plant.friction))}
                                        for m in c.friction}}
         atomic_write(staging / "summary.json", json.dumps(json_safe(summary), indent=2).encode())
     return target

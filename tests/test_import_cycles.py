@@ -8,10 +8,6 @@ from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[1] / "python" / "ppr"
 
-#: Modules allowed to stand in a circle: none.
-KNOWN: set[str] = set()
-
-
 def _modules(root: Path) -> dict[str, Path]:
     out = {}
     for path in [*root.rglob("*.py"), *root.glob("_core.pyi")]:  # _core: the extension, a leaf
@@ -80,7 +76,7 @@ def circles(graph: dict[str, set[str]]) -> list[set[str]]:
 
 def test_no_import_circle_in_ppr():
     found = circles(import_graph(PACKAGE))
-    assert [sorted(c) for c in found if not c <= KNOWN] == []
+    assert [sorted(c) for c in found] == []
 
 
 def test_the_circle_finder_sees_a_lazy_and_a_type_checking_import(tmp_path):

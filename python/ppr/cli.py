@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 import sys
 import warnings
 from typing import TYPE_CHECKING, Any, Sequence
@@ -359,8 +360,6 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    import os
-
     from .monte_carlo.config import ConfigError, load_config
 
     def fail(message: str, code: int = 2) -> int:
@@ -384,11 +383,11 @@ def _sweep(args: argparse.Namespace) -> int:
                           ("--chunk-size", args.chunk_size)):
         if value is not None and value < 1:
             return fail(f"{option} {value}: must be >= 1")
-    stream = args.out is not None and os.path.splitext(args.out.rstrip("/\\"))[1].lower() == ".parquet"
+    ext = "" if args.out is None else os.path.splitext(args.out.rstrip("/\\"))[1].lower()
+    stream = ext == ".parquet"
     if args.resume and not stream:
         return fail("--resume: needs --out FILE.parquet (the streamed sweep to continue)")
     if args.out is not None:
-        ext = os.path.splitext(args.out.rstrip("/\\"))[1].lower()
         if ext not in (".npz", ".csv", ".parquet"):
             return fail(f"--out {args.out}: must end in .npz, .csv or .parquet")
         if ext == ".parquet":
@@ -419,12 +418,9 @@ def _sweep(args: argparse.Namespace) -> int:
         return f"{n} finished chunks are kept in {args.out}: --resume runs the rest" if n else "no chunk finished"
 
     try:
-        if stream:
-            result = spec.run(trials, threads=args.threads, executor=executor,
-                              chunk_size=args.chunk_size, out=args.out, resume=args.resume)
-        else:
-            result = spec.run(trials, threads=args.threads, executor=executor,
-                              chunk_size=args.chunk_size)
+        streaming = {"out": args.out, "resume": args.resume} if stream else {}
+        result = spec.run(trials, threads=args.threads, executor=executor,
+                          chunk_size=args.chunk_size, **streaming)
     except KeyboardInterrupt:
         print(f"ppr sweep: interrupted; {kept() if stream else 'nothing written'}", file=sys.stderr)
         return 130
@@ -461,8 +457,6 @@ def _compare(args: argparse.Namespace) -> int:
 
 def _parts(folder: str) -> list[str]:
     """The part files of a streamed sweep's folder."""
-    import os
-
     return [n for n in os.listdir(folder) if n.startswith("part-") and n.endswith(".parquet")]
 
 

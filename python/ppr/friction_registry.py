@@ -34,7 +34,7 @@ from types import MappingProxyType
 from typing import Callable, Literal, Mapping
 
 from .errors import InvalidParameter
-from .friction import GMS, Coulomb, ElastoPlastic, FrictionModel, LuGre, StictionSpring
+from .friction import _TABLE1_LEVELS, GMS, Coulomb, ElastoPlastic, FrictionModel, LuGre, StictionSpring
 
 __all__ = ["Model", "Preset", "MODELS", "PRESETS", "RETIRED", "model", "model_of", "preset",
            "compared", "calibration_families", "calibration_family"]
@@ -120,7 +120,7 @@ MODELS: Mapping[str, Model] = MappingProxyType({m.name: m for m in (
 )})
 
 # Table 1's friction levels, N m, the centre of the calibration boxes.
-_LEVELS = {"coulomb_forward": 0.20, "coulomb_backward": 0.41, "static_forward": 0.44, "static_backward": 0.67}
+_LEVELS = _TABLE1_LEVELS
 
 
 def _levels(spread: float = 0.2) -> dict[str, tuple[float, float]]:

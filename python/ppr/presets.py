@@ -1,6 +1,6 @@
 """Named plants: the paper's Table 1, and friction calibrated to the paper's claims.
 
-Every name is an entry of :data:`ppr.friction_PRESETS`, which says what each keeps
+Every name is an entry of :data:`ppr.friction_registry.PRESETS`, which says what each keeps
 of Table 1:
 
 * ``paper`` is :meth:`ppr.Plant.paper`: every value of Table 1 as printed, the 1 um sensor and
@@ -218,14 +218,15 @@ def calibrated(name: str) -> Plant:
     InvalidParameter
         ``name`` is not a calibrated preset (see :func:`names`).
     """
-    parameters = record(name)["parameters"]
+    entry = _entry(name, "calibrated")
+    parameters = records()[name]["parameters"]
     fields: dict[str, float] = {}
     for path, value in parameters.items():
         if not path.startswith(_FRICTION_PREFIX) or "." in path[len(_FRICTION_PREFIX):]:
             raise InvalidParameter(f"invalid parameter {path} in calibrated.json's {name}: not a friction field",
                                    path, repr(value), "plant.friction.<field>")
         fields[path[len(_FRICTION_PREFIX):]] = float(value)
-    friction: FrictionModel = dataclasses.replace(_entry(name, "calibrated").start(), **fields)
+    friction: FrictionModel = dataclasses.replace(entry.start(), **fields)
     return dataclasses.replace(Plant.paper(), friction=friction)
 
 

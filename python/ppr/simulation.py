@@ -199,9 +199,8 @@ class SimulationResult:
     def leaves_voltage_range(self) -> bool:
         """Whether the voltage the plant saw (the command, clipped to a ``voltage_limit`` if
         the plant has one) left :attr:`voltage_range`."""
-        limit = self.plant.voltage_limit
-        seen = self.peak_voltage if limit is None else min(self.peak_voltage, float(limit))
-        return seen > self.voltage_range
+        # with a limit the plant never sees more than it: only an unlimited command can leave
+        return self.plant.voltage_limit is None and self.peak_voltage > AMPLIFIER_RANGE
 
     def __repr__(self) -> str:
         """A few lines: the run, the controller, the step's outcome and the command's peak."""

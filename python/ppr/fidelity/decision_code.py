@@ -49,12 +49,11 @@ __all__ = ["CODE_MODULES", "PROBES", "code_digest", "decisions_digest", "called_
 CODE_MODULES: tuple[types.ModuleType, ...] = (claims, evidence, robust, parameter_neighbourhood, common)
 #: Modules whose functions are the simulator, not a claim's computation: not followed.
 _SIMULATOR = ("ppr.simulation", "ppr.monte_carlo", "ppr._core", "ppr.progress")
-_STEPS = (0.05, 0.1, 0.2, -0.05, -0.1, -0.2)
 
 
 def _rows(settling: Sequence[float], overshoot: Sequence[float], overshoot_abs: Sequence[float],
           stuck: Sequence[float]) -> tuple[StepRow, ...]:
-    return tuple(StepRow(s, t, o, a, k) for s, t, o, a, k in zip(_STEPS, settling, overshoot, overshoot_abs, stuck))
+    return tuple(StepRow(s, t, o, a, k) for s, t, o, a, k in zip(common.STEPS, settling, overshoot, overshoot_abs, stuck))
 
 
 #: Fixed synthetic evidence the claims are decided on (mm, s, %, N m): every claim holds on

@@ -98,6 +98,7 @@ def score(points: int = POINTS, names: Sequence[str] | None = None, tables: int 
     section's progress bar, if one is active, counts the simulated draws)."""
     names = list(presets.names()) if names is None else list(names)
     plants = {n: presets.get(n) for n in names}
+    fingerprints = claims_fingerprints()
     announce(sum(evaluations(p, points, tables, SUBSTEPS) for p in plants.values()))
     entries = {n: _entry(robust_claims(p, points=points, tables=tables, spread=SPREAD, substeps=SUBSTEPS,
                                        seed=SEED), p)
@@ -106,7 +107,7 @@ def score(points: int = POINTS, names: Sequence[str] | None = None, tables: int 
             "scored_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
             "points": points, "tables": tables, "spread": SPREAD, "substeps_s": list(SUBSTEPS),
             "seed": SEED, "hold_share": HOLD_SHARE, "stretch_share": STRETCH_SHARE,
-            "claims_fingerprint": claims_fingerprint(), "claims_fingerprints": claims_fingerprints(),
+            "claims_fingerprint": _digest(fingerprints), "claims_fingerprints": fingerprints,
             "presets": dict(sorted(entries.items()))}
 
 
@@ -123,8 +124,9 @@ def stale(record: dict[str, Any]) -> list[str]:
     decisions changed (:func:`claims_fingerprints`, each named), a preset's parameters
     changed, a preset missing or one scored that is no longer a preset."""
     reasons = []
-    if record.get("claims_fingerprint") != claims_fingerprint():
-        now, then = claims_fingerprints(), record.get("claims_fingerprints", {})
+    now = claims_fingerprints()
+    if record.get("claims_fingerprint") != _digest(now):
+        then = record.get("claims_fingerprints", {})
         changed = [f"{_PARTS[part]} changed since" for part in _PARTS if then.get(part) != now[part]]
         reasons += changed or ["the claims' fingerprint changed since"]
     scored = record.get("presets", {})

@@ -86,8 +86,9 @@ from ..presets import (FREE, LEVELS, breakaway_stiffness, initial_stiffness, kee
                        gms_keeps_table1)
 from .claims import CLAIMS, evaluate
 from .evidence import EXPERIMENTS, gather
-from .robust import SEED as ROBUST_SEED
-from .robust import neighbourhood, table_seeds, with_table
+from .parameter_neighbourhood import SEED as ROBUST_SEED
+from .parameter_neighbourhood import neighbourhood
+from .robust import table_seeds, with_table
 from .search_space import EQUAL_FORCE_STUDY, GMS_A, Choice, Dimension, Integer, Real, table1_space
 
 __all__ = ["search", "SearchResult", "Candidate", "Evaluation", "Real", "Integer", "Choice",

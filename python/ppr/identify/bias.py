@@ -14,7 +14,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 
-from ..friction_registry import MODELS
 from ..plant import Plant
 from ._common import _invalid
 from .breakaway import breakaway
@@ -23,6 +22,7 @@ from .log import Log
 from .presliding import presliding
 from .protocol import run_experiment
 from .step_response import step_response
+from .table import _model
 
 __all__ = ["procedure_bias", "bias_warnings", "QUANTITIES"]
 
@@ -57,10 +57,7 @@ def procedure_bias(friction: str) -> dict[str, tuple[float, float]]:
         contact stiffness, ``"stiffness"`` -> (forward, backward); e.g. ``-0.345`` is 34.5 %
         low.
     """
-    models = {n: m.preset for n, m in MODELS.items() if m.kind is not None}
-    if friction not in models:
-        raise _invalid("friction", repr(friction), "one of " + ", ".join(models))
-    plant = dataclasses.replace(Plant.paper(), friction=models[friction]())
+    plant = dataclasses.replace(Plant.paper(), friction=_model(friction))
     motor = MotorConstants.from_plant(plant)
 
     def log(name: str) -> tuple:  # type: ignore[type-arg]

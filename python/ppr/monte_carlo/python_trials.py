@@ -18,7 +18,8 @@ import numpy as np
 from ..errors import InvalidParameter, SimulationDiverged
 from ..simulation import simulate
 from . import paths as _paths
-from .result import _INT_COLUMNS, DIAGNOSTICS, METRICS, _metrics_row
+from .columns import DIAGNOSTICS, INT_COLUMNS, METRICS
+from .replay import metrics_row
 
 if TYPE_CHECKING:  # pragma: no cover
     from .spec import SweepSpec
@@ -62,7 +63,7 @@ def _row(spec: "SweepSpec", trial: int) -> tuple[int, list[float], dict[str, flo
         if _from_controller(exc):
             raise
         return (3 if isinstance(exc, SimulationDiverged) else 1), numbers, None
-    return 0, numbers, _metrics_row(result, spec)
+    return 0, numbers, metrics_row(result, spec)
 
 
 def run_python_chunk(spec: "SweepSpec", start: int, stop: int) -> dict[str, np.ndarray]:
@@ -81,7 +82,7 @@ def run_python_chunk(spec: "SweepSpec", start: int, stop: int) -> dict[str, np.n
     for path in spec.columns:
         out[path] = np.empty(n)
     for name in METRICS:
-        out[name] = np.zeros(n, dtype=np.uint32) if name in _INT_COLUMNS else np.full(n, np.nan)
+        out[name] = np.zeros(n, dtype=np.uint32) if name in INT_COLUMNS else np.full(n, np.nan)
     for name in DIAGNOSTICS:
         out[name] = np.zeros(n, dtype=np.uint32)
     for j, trial in enumerate(range(start, stop)):

@@ -14,7 +14,7 @@ from ..errors import InvalidParameter
 from ..files import atomic_write
 from ..simulation import SimulationResult
 from .columns import DIAGNOSTICS, INT_COLUMNS, METRICS, STATUS, arrow_table, column_unit, pyarrow
-from .replay import ReplayMismatch, metrics_row, replay_trial
+from .replay import ReplayMismatch, replay_trial
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -26,10 +26,6 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["SweepResult", "METRICS", "DIAGNOSTICS", "STATUS", "ReplayMismatch", "column_header", "column_unit",
            "csv_text"]
 
-#: The pre-split names of :data:`~ppr.monte_carlo.columns.INT_COLUMNS` and
-#: :func:`~ppr.monte_carlo.replay.metrics_row`.
-_INT_COLUMNS = INT_COLUMNS
-_metrics_row = metrics_row
 
 
 class SweepResult:
@@ -155,7 +151,7 @@ class SweepResult:
                     cols[n] = np.array([int(v) for v in text], dtype=np.uint64)
                 elif n == "status":
                     cols[n] = np.array([int(v) for v in text], dtype=np.uint8)
-                elif n in _INT_COLUMNS:
+                elif n in INT_COLUMNS:
                     cols[n] = np.array([int(v) for v in text], dtype=np.uint32)
                 else:
                     cols[n] = np.array([float(v) for v in text], dtype=np.float64)

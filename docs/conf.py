@@ -70,6 +70,7 @@ API_MODULES: tuple[str, ...] = (
     "ppr.errors",
     "ppr.files",
     "ppr.parameter_files",
+    "ppr.parameter_description",
     "ppr.progress",
 )
 

@@ -159,7 +159,7 @@ def test_a_bad_element_law_is_named_with_the_allowed_names(bad):
     with pytest.raises(ppr.InvalidParameter) as info:
         dataclasses.replace(ppr.GMS.paper(), element_law=bad)
     assert info.value.name == "plant.friction.element_law"
-    assert '"equal_stiffness" or "equal_force"' in str(info.value), str(info.value)
+    assert "one of 'equal_stiffness', 'equal_force'" in str(info.value), str(info.value)
 
 
 def test_the_equal_force_law_is_its_own_model_and_sweeps_bit_identically_on_any_threads():

@@ -36,7 +36,7 @@ def test_the_parameter_layer_imports_nothing_above_it():
     loaded = set(eval(run.stdout))
     assert loaded <= {"ppr._core", "ppr.errors", "ppr.ppr_error", "ppr.friction", "ppr.numeric_fields",
                       "ppr.plant", "ppr.presets", "ppr.friction_registry", "ppr.parameter_toml",
-                      "ppr.files"}, loaded
+                      "ppr.files", "ppr.parameter_description"}, loaded
 
 
 @pytest.mark.parametrize("module", ["plant", "friction", "controllers", "errors", "presets",

@@ -10,6 +10,8 @@ import os
 import pickle
 
 import numpy as np
+import types
+
 import pytest
 
 import ppr
@@ -172,13 +174,12 @@ def test_validation_before_any_run(monkeypatch):
 def test_core_validates_the_distribution_tuples():
     """The core itself rejects bad tuples (not only the Python constructors)."""
     s = spec()
-    args = list(s._core_args())
-    args[9] = [("plant.inertia", ("uniform", 2e-3, 1e-3))]
-    with pytest.raises(ppr.InvalidParameter):
-        ppr._core.sweep_validate(tuple(args))
-    args[9] = [("plant.inertia", ("normal", 2e-3, -1.0))]
-    with pytest.raises(ppr.InvalidParameter):
-        ppr._core.sweep_validate(tuple(args))
+    names = ("plant", "core_controller", "reference", "duration", "sample_rate", "substep", "seed",
+             "tolerance", "stuck_band", "grid", "stepper", "step_tolerance")
+    for bad in [("uniform", 2e-3, 1e-3), ("normal", 2e-3, -1.0)]:
+        args = types.SimpleNamespace(**{n: getattr(s, n) for n in names}, varied=[("plant.inertia", bad)])
+        with pytest.raises(ppr.InvalidParameter):
+            ppr._core.sweep_validate(args)
 
 
 def test_paths_include_reference_and_fields():

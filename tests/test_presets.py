@@ -9,7 +9,7 @@ import math
 import pytest
 
 import ppr
-from ppr import _core, presets
+from ppr import _core, parameter_description, presets
 
 SIX_STEPS = (0.05, 0.1, 0.2, -0.05, -0.1, -0.2)  # mm, Figs. 14-15
 
@@ -42,18 +42,9 @@ def test_plant_paper_holds_every_value_of_table1_as_printed():
 
 
 def test_python_and_rust_paper_presets_are_the_same_numbers():
-    rust = _core.paper_plant()
-    python = ppr.Plant.paper()
-    assert rust.pop("friction.kind") == "lugre" and isinstance(python.friction, ppr.LuGre)
-    assert rust.pop("friction.variation") is (python.friction.variation is not None)
-    assert rust.pop("friction.dwell") is (python.friction.dwell is not None)
-    fields = {f"friction.{f.name}" for f in dataclasses.fields(python.friction)
-              if f.name not in ("variation", "dwell")}
-    fields |= {f.name for f in dataclasses.fields(python) if f.name not in ("friction", "sensor")}
-    fields |= {f"sensor.{f.name}" for f in dataclasses.fields(python.sensor)}
-    assert set(rust) == fields
-    for path, value in rust.items():
-        assert _value(python, path) == value, path   # bit-identical, not approximately
+    """The core's Plant::paper(), as it converts back, is ppr.Plant.paper() bit for bit."""
+    rust = parameter_description.build(_core.core_presets()["plant"])
+    assert repr(rust) == repr(ppr.Plant.paper())
 
 
 def test_the_paper_headline_holds_under_the_paper_preset():

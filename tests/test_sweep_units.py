@@ -18,5 +18,5 @@ def test_every_float_field_of_a_parameter_class_has_a_sweep_unit():
 def test_the_gms_fields_have_their_units():
     assert unit("plant.friction.attraction") == "N m/s"
     for name in ("stribeck_shape", "spread", "asperity_spread"):
-        assert unit(f"plant.friction.{name}") == "-", name
+        assert unit(f"plant.friction.{name}") == "1", name
     assert ppr.GMS.paper()._units["attraction"] == "N m/s"  # the same unit as the file's

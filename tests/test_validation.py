@@ -125,11 +125,17 @@ def test_sensor_fields_are_checked(field, bad, text):
 @pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO),
                                          (ppr.Coulomb, COULOMB), (ppr.GMS, GMS)])
 @pytest.mark.parametrize("side, static, text, coulomb", [("forward", 0.1, "0.1", "0.2 N m"),
-                                                         ("backward", 0.3, "0.3", "0.41 N m"),
-                                                         ("forward", NAN, "NaN", "0.2 N m")])
+                                                         ("backward", 0.3, "0.3", "0.41 N m")])
 def test_static_friction_below_coulomb_is_rejected(model, base, side, static, text, coulomb):
     check_invalid(lambda: model(**{**base, f"static_{side}": static}),
                   f"plant.friction.static_{side}", text, ("Coulomb level", coulomb))
+
+
+@pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO),
+                                         (ppr.Coulomb, COULOMB), (ppr.GMS, GMS)])
+def test_a_nan_static_level_is_refused_by_its_range(model, base):
+    check_invalid(lambda: model(**{**base, "static_forward": NAN}),
+                  "plant.friction.static_forward", "NaN", "finite and >= 0 N m")
 
 
 @pytest.mark.parametrize("model, base", [(ppr.LuGre, LUGRE), (ppr.ElastoPlastic, ELASTO),
@@ -439,18 +445,25 @@ def test_coulomb_friction_has_levels_for_the_other_formulas():
 @pytest.mark.parametrize("call", [
     lambda: dataclasses.replace(PAPER, friction="lugre"),
     lambda: dataclasses.replace(PAPER, sensor=None),
-    lambda: ppr.PID(kp=1.0, derivative=3),
-    lambda: ppr.PPR(**{**PPR_PAPER, "ramp_reset": None}),
     # a controller that is none (a str): InvalidParameter naming controller, since issue 13
     # (tests/test_python_controller.py::test_something_that_is_no_controller_is_refused)
     lambda: ppr.simulate(None, ppr.PPR.paper(), reference=0.1, duration=0.1),
     lambda: ppr.ControllerStepper("ppr", 250.0),
     lambda: simulate(computation_delay="no"),
-], ids=["friction-str", "sensor-None", "derivative-int", "ramp_reset-None", "plant-None", "stepper-str",
-        "delay-str"])
+], ids=["friction-str", "sensor-None", "plant-None", "stepper-str", "delay-str"])
 def test_wrong_types_raise_type_error(call):
     with pytest.raises(TypeError):
         call()
+
+
+@pytest.mark.parametrize("call,name,names", [
+    (lambda: ppr.PID(kp=1.0, derivative=3), "controller.derivative", ("measurement", "error")),
+    (lambda: ppr.PPR(**{**PPR_PAPER, "ramp_reset": None}), "controller.ramp_reset", ("pulse", "motion", "never")),
+], ids=["derivative-int", "ramp_reset-None"])
+def test_a_choice_that_is_no_name_is_refused_naming_it_and_the_names(call, name, names):
+    with pytest.raises(ppr.InvalidParameter) as info:
+        call()
+    assert info.value.name == name and all(f"'{n}'" in info.value.allowed for n in names)
 
 
 # --------------------------------------------------------------------------------------------

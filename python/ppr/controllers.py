@@ -24,6 +24,7 @@ from ._core import (
     ControllerStepper as _ControllerStepper,
     validate_controller as _validate_controller,
 )
+from .parameter_description import described
 from .errors import InvalidParameter
 from .numeric_fields import checked, is_number
 from .parameter_toml import read_file, write_file
@@ -86,6 +87,7 @@ def save(controller: Any, path: str) -> None:
     write_file("controller", controller, path)
 
 
+@described("pid")
 @dataclass(frozen=True)
 class PID(_Steppable):
     """Discrete PID; ``PID(kp=1.0)`` is the paper's P controller (Eq. 10).
@@ -115,9 +117,6 @@ class PID(_Steppable):
     kd: float = 0.0
     derivative: Literal["measurement", "error"] = "measurement"
 
-    _kind: ClassVar[str] = "pid"
-    _units: ClassVar[dict[str, str]] = {"kp": "V/mm", "ki": "V/(mm s)", "kd": "V s/mm"}
-
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
 
@@ -127,6 +126,7 @@ class PID(_Steppable):
         return cls(kp=1.0, ki=10.0, kd=0.003)
 
 
+@described("ppr")
 @dataclass(frozen=True)
 class PPR(_Steppable):
     """The PPR controller (proportional, pulse, ramp), Table 2.
@@ -177,10 +177,6 @@ class PPR(_Steppable):
     ramp_slope: float
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse"
 
-    _kind: ClassVar[str] = "ppr"
-    _units: ClassVar[dict[str, str]] = {"kp": "V/mm", "stick_velocity": "mm/s", "pulse_error_limit": "mm",
-                                        "target_tolerance": "mm", "pulse_level": "V", "ramp_slope": "V/sample"}
-
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
 
@@ -197,6 +193,7 @@ class PPR(_Steppable):
         )
 
 
+@described("open_loop")
 @dataclass(frozen=True)
 class OpenLoop(_Steppable):
     """Plays ``voltages[k]`` (V) at sample ``k``; past the end the last value is held.
@@ -210,9 +207,6 @@ class OpenLoop(_Steppable):
     """
 
     voltages: tuple[float, ...]
-
-    _kind: ClassVar[str] = "open_loop"
-    _units: ClassVar[dict[str, str]] = {"voltages": "V"}
 
     def __init__(self, voltages: Sequence[float] | np.ndarray) -> None:
         # not "0.1" read as 0.1, nor True as 1: an array by its dtype, anything else by its items

@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import ClassVar, Union
+from typing import ClassVar, Literal, Union
 
 from ._core import validate_friction as _validate_friction
+from .parameter_description import described
 from .numeric_fields import checked
 
 __all__ = ["LuGre", "ElastoPlastic", "Coulomb", "StictionSpring", "GMS", "FrictionModel",
@@ -35,14 +36,7 @@ def _critical_bristle_damping() -> float:
 _TABLE1_LEVELS = dict(coulomb_forward=0.20, coulomb_backward=0.41, static_forward=0.44,
                       static_backward=0.67)
 
-#: Units of the fields the models share ("1": dimensionless); each class's ``_units`` holds
-#: those of its own float fields, as the plant file states them.
-_LEVEL_UNITS = {"coulomb_forward": "N m", "coulomb_backward": "N m", "static_forward": "N m",
-                "static_backward": "N m"}
-_SPRING_UNITS = {"stiffness_forward": "N m/rad", "stiffness_backward": "N m/rad", **_LEVEL_UNITS,
-                 "bristle_damping": "N m s/rad"}
-
-
+@described("friction_variation")
 @dataclass(frozen=True)
 class FrictionVariation:
     """Smooth, seeded random variation of the friction along the travel.
@@ -90,16 +84,13 @@ class FrictionVariation:
     modes: int = 32
     start_position: float = 0.0
 
-    _kind: ClassVar[str] = "friction_variation"
-    _units: ClassVar[dict[str, str]] = {
-        "static_amplitude": "1", "coulomb_amplitude": "1", "stiffness_amplitude": "1",
-        "correlation_length": "mm", "start_position": "mm"}
 
     def __post_init__(self) -> None:
         # validated by the core, as part of a friction model
         checked(self, lambda variation: _validate_friction(_Probe(variation, None)))
 
 
+@described("dwell_stiction")
 @dataclass(frozen=True)
 class DwellStiction:
     """Static friction rising with the dwell time ``tau`` the contact has been stuck.
@@ -130,9 +121,6 @@ class DwellStiction:
     stuck_speed: float = 1e-3
     initial_dwell: float = 0.0
 
-    _kind: ClassVar[str] = "dwell_stiction"
-    _units: ClassVar[dict[str, str]] = {"gain": "1", "time_constant": "s", "stuck_speed": "rad/s",
-                                        "initial_dwell": "s"}
 
     def __post_init__(self) -> None:
         checked(self, lambda dwell: _validate_friction(_Probe(None, dwell)))
@@ -150,6 +138,7 @@ class _Probe:
         self.dwell = dwell
 
 
+@described("lugre")
 @dataclass(frozen=True)
 class LuGre:
     """LuGre friction (Canudas de Wit, Olsson, Astrom, Lischinsky 1995).
@@ -202,9 +191,7 @@ class LuGre:
     variation: FrictionVariation | None = None
     dwell: DwellStiction | None = None
 
-    _kind: ClassVar[str] = "lugre"
     _kind_key: ClassVar[str] = "model"  # in a file: model = "lugre"
-    _units: ClassVar[dict[str, str]] = {**_SPRING_UNITS, "stribeck_velocity": "rad/s", "viscous": "N m s/rad"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)
@@ -225,6 +212,7 @@ class LuGre:
         )
 
 
+@described("elastoplastic")
 @dataclass(frozen=True)
 class ElastoPlastic:
     """Elasto-plastic friction (Dupont, Hayward, Armstrong, Altpeter 2002): true stiction.
@@ -257,9 +245,7 @@ class ElastoPlastic:
     variation: FrictionVariation | None = None
     dwell: DwellStiction | None = None
 
-    _kind: ClassVar[str] = "elastoplastic"
     _kind_key: ClassVar[str] = "model"
-    _units: ClassVar[dict[str, str]] = {**LuGre._units, "breakaway_ratio": "1"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)
@@ -282,6 +268,7 @@ class ElastoPlastic:
         )
 
 
+@described("coulomb")
 @dataclass(frozen=True)
 class Coulomb:
     """Static + Coulomb friction, the discontinuous model of Fig. 1.
@@ -311,9 +298,7 @@ class Coulomb:
     variation: FrictionVariation | None = None
     dwell: DwellStiction | None = None
 
-    _kind: ClassVar[str] = "coulomb"
     _kind_key: ClassVar[str] = "model"
-    _units: ClassVar[dict[str, str]] = dict(_LEVEL_UNITS)
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)
@@ -329,6 +314,7 @@ class Coulomb:
         )
 
 
+@described("stiction_spring")
 @dataclass(frozen=True)
 class StictionSpring:
     """Stiction spring: a linear presliding spring up to breakaway, Coulomb friction in slip.
@@ -371,9 +357,7 @@ class StictionSpring:
     static_backward: float
     bristle_damping: float
 
-    _kind: ClassVar[str] = "stiction_spring"
     _kind_key: ClassVar[str] = "model"
-    _units: ClassVar[dict[str, str]] = dict(_SPRING_UNITS)
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)
@@ -385,6 +369,7 @@ class StictionSpring:
         return cls(**{f.name: getattr(lugre, f.name) for f in fields(cls)})
 
 
+@described("gms")
 @dataclass(frozen=True)
 class GMS:
     """Generalized Maxwell-Slip friction (Lampaert, Al-Bender and Swevers 2003, "A
@@ -478,12 +463,9 @@ class GMS:
     viscous: float = 0.0
     asperity_spread: float = 0.0
     seed: int = 0
-    element_law: str = "equal_stiffness"
+    element_law: Literal["equal_stiffness", "equal_force"] = "equal_stiffness"
 
-    _kind: ClassVar[str] = "gms"
     _kind_key: ClassVar[str] = "model"
-    _units: ClassVar[dict[str, str]] = {**LuGre._units, "attraction": "N m/s", "stribeck_shape": "1",
-                                        "spread": "1", "asperity_spread": "1"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_friction)

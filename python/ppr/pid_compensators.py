@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import ClassVar, Literal
+from typing import Literal
 
 from ._core import validate_controller as _validate_controller
 from .numeric_fields import checked
-from .controllers import PID, _Steppable
+from .parameter_description import described
+from .controllers import _Steppable
 from .friction import LuGre
 
 __all__ = ["AntiHuntPID", "LuGreObserverPID", "DitherPID"]
@@ -35,12 +36,11 @@ class _PidLoop(_Steppable):
     kd: float = 0.0
     derivative: Literal["measurement", "error"] = "measurement"
 
-    _units: ClassVar[dict[str, str]] = PID._units
-
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
 
 
+@described("anti_hunt_pid")
 @dataclass(frozen=True)
 class AntiHuntPID(_PidLoop):
     """PID with the usual remedies for hunting: conditional integration, integrator clamping
@@ -85,8 +85,6 @@ class AntiHuntPID(_PidLoop):
     integral_limit: float = math.inf
     reset: Literal["never", "velocity_reversal", "error_crossing"] = "never"
 
-    _kind: ClassVar[str] = "anti_hunt_pid"
-    _units: ClassVar[dict[str, str]] = {**_PidLoop._units, "integration_band": "mm", "integral_limit": "V"}
 
     @classmethod
     def paper_tuned(cls) -> "AntiHuntPID":
@@ -108,6 +106,7 @@ class AntiHuntPID(_PidLoop):
         return cls(kp=1.0, ki=20.0, kd=0.005, integral_limit=0.1, reset="error_crossing")
 
 
+@described("lugre_observer_pid")
 @dataclass(frozen=True)
 class LuGreObserverPID(_PidLoop):
     """Model-based friction compensation: a LuGre observer's friction estimate fed forward on
@@ -178,10 +177,6 @@ class LuGreObserverPID(_PidLoop):
     torque_constant: float = 0.278
     resistance: float = 0.53
 
-    _kind: ClassVar[str] = "lugre_observer_pid"
-    _units: ClassVar[dict[str, str]] = {
-        **_PidLoop._units, "observer_gain": "1/s", "velocity_time_constant": "s", "screw_ratio": "mm/rad",
-        "amplifier_gain": "1", "torque_constant": "N m/A", "resistance": "ohm"}
 
     @classmethod
     def paper_tuned(cls) -> "LuGreObserverPID":
@@ -211,6 +206,7 @@ class LuGreObserverPID(_PidLoop):
         return cls(kp=1.0, kd=0.01, observer_gain=30.0, velocity_time_constant=0.02)
 
 
+@described("dither_pid")
 @dataclass(frozen=True)
 class DitherPID(_PidLoop):
     """Dither on top of PID: a periodic voltage added to the PID output.
@@ -247,8 +243,6 @@ class DitherPID(_PidLoop):
     dither_frequency: float = 50.0
     dither_wave: Literal["square", "sine"] = "square"
 
-    _kind: ClassVar[str] = "dither_pid"
-    _units: ClassVar[dict[str, str]] = {**_PidLoop._units, "dither_amplitude": "V", "dither_frequency": "Hz"}
 
     @classmethod
     def paper_tuned(cls) -> "DitherPID":

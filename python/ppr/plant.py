@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, ClassVar, Union
+from typing import TYPE_CHECKING, Union
 
 from ._core import validate_plant as _validate_plant, validate_sensor as _validate_sensor
 from .numeric_fields import checked
+from .parameter_description import described
 from .friction import FrictionModel, LuGre
 from .parameter_toml import read_file, write_file
 
@@ -17,6 +18,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["Plant", "Sensor"]
 
 
+@described("sensor")
 @dataclass(frozen=True)
 class Sensor:
     """The position sensor.
@@ -33,9 +35,6 @@ class Sensor:
     resolution: float = 1e-3
     noise_std: float = 0.0
 
-    _kind: ClassVar[str] = "sensor"
-    _units: ClassVar[dict[str, str]] = {"resolution": "mm", "noise_std": "mm"}
-
     def __post_init__(self) -> None:
         checked(self, _validate_sensor)
 
@@ -45,6 +44,7 @@ class Sensor:
         return cls(resolution=1e-3, noise_std=0.0)
 
 
+@described("plant")
 @dataclass(frozen=True)
 class Plant:
     """DC motor, amplifier and ball screw with all inertia on the motor shaft (Table 1).
@@ -93,13 +93,6 @@ class Plant:
     friction: FrictionModel | None = None
     sensor: Sensor = field(default_factory=Sensor)
     voltage_limit: float | None = None
-
-    _kind: ClassVar[str] = "plant"
-    #: The unit of each float field ("1": dimensionless), as the plant file states it.
-    _units: ClassVar[dict[str, str]] = {
-        "inertia": "N m s^2", "damping_forward": "N m/(rad/s)", "damping_backward": "N m/(rad/s)",
-        "screw_ratio": "mm/rad", "amplifier_gain": "1", "back_emf_constant": "V/(rad/s)",
-        "torque_constant": "N m/A", "inductance": "H", "resistance": "ohm", "voltage_limit": "V"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_plant)

@@ -14,20 +14,22 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import ClassVar, Literal, Sequence
+from typing import Literal, Sequence
 
 import numpy as np
 
 from ._core import simulate as _simulate
 from ._core import validate_controller as _validate_controller
 from .numeric_fields import checked
-from .controllers import PPR, OpenLoop, _Steppable
+from .controllers import OpenLoop, _Steppable
+from .parameter_description import described
 from .errors import InvalidParameter
 from .plant import Plant
 
 __all__ = ["VariablePPR", "ImpulsiveControl", "PulseModel", "identify_pulse_model"]
 
 
+@described("variable_ppr")
 @dataclass(frozen=True)
 class VariablePPR(_Steppable):
     """PPR with a pulse level that grows while the axis stays stuck.
@@ -91,9 +93,6 @@ class VariablePPR(_Steppable):
     pulse_start: float = 0.04
     pulse_growth: float = 0.02
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse"
-
-    _kind: ClassVar[str] = "variable_ppr"
-    _units: ClassVar[dict[str, str]] = {**PPR._units, "pulse_start": "V", "pulse_growth": "V/sample"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
@@ -202,6 +201,7 @@ def _exact_line_fit(x: list[float], y: list[float]) -> tuple[float, float]:
     return float(gain), float(y_mean - gain * x_mean)
 
 
+@described("impulsive")
 @dataclass(frozen=True)
 class ImpulsiveControl(_Steppable):
     """Impulsive (pulse-width) control after Yang and Tomizuka (1988).
@@ -271,11 +271,6 @@ class ImpulsiveControl(_Steppable):
     model_gain: float = 0.000625668449197861
     model_offset: float = 0.0007176470588235293
     stop_time: float = 0.02
-
-    _kind: ClassVar[str] = "impulsive"
-    _units: ClassVar[dict[str, str]] = {
-        "kp": "V/mm", "kd": "V s/mm", "switch_error": "mm", "tolerance": "mm", "pulse_height": "V",
-        "model_gain": "mm/sample^2", "model_offset": "mm", "stop_time": "s"}
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)

@@ -38,6 +38,7 @@ pub mod error;
 pub mod friction;
 pub mod metrics;
 pub mod monte_carlo;
+pub mod parameters;
 pub mod plant;
 pub mod random;
 mod sample_hold;

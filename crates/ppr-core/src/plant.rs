@@ -1,7 +1,7 @@
 //! The plant of Fig. 2(b): voltage amplifier, DC motor and ball screw, all inertia reflected
 //! to the motor shaft (Table 1).
 
-use crate::error::{Result, non_negative, positive};
+use crate::error::Result;
 use crate::friction::Friction;
 use crate::sensor::Sensor;
 
@@ -39,6 +39,22 @@ pub struct Plant {
     pub sensor: Sensor,
 }
 
+crate::describe! {
+    Plant: "plant", template = Plant::paper();
+    inertia: real { unit: "N m s^2", range: crate::parameters::Range::positive(), doc: "J: inertia at the motor shaft" },
+    damping_forward: real { unit: "N m/(rad/s)", range: crate::parameters::Range::non_negative(), doc: "D for omega > 0: viscous damping" },
+    damping_backward: real { unit: "N m/(rad/s)", range: crate::parameters::Range::non_negative(), doc: "D for omega <= 0: viscous damping" },
+    screw_ratio: real { unit: "mm/rad", range: crate::parameters::Range::positive(), doc: "G_r: ball-screw ratio" },
+    amplifier_gain: real { unit: "1", range: crate::parameters::Range::positive(), doc: "K_A: voltage amplifier gain" },
+    back_emf_constant: real { unit: "V/(rad/s)", range: crate::parameters::Range::non_negative(), doc: "K_B: back-EMF constant" },
+    torque_constant: real { unit: "N m/A", range: crate::parameters::Range::positive(), doc: "K_T: torque constant" },
+    inductance: real { unit: "H", range: crate::parameters::Range::non_negative(), doc: "L: armature inductance (0: algebraic current)" },
+    resistance: real { unit: "ohm", range: crate::parameters::Range::positive(), doc: "R: armature resistance" },
+    friction: model(crate::friction::Friction) { doc: "the friction load T_f (none: no friction)" },
+    sensor: nested(Sensor) { doc: "the position sensor" },
+    voltage_limit: real { unit: "V", range: crate::parameters::Range::positive_or_infinite(), doc: "limit |u| <= voltage_limit on the command (infinite: none)" },
+}
+
 impl Plant {
     /// Table 1 of the paper, the LuGre preset [`crate::friction::LuGre::paper`] and the 1 um
     /// inductive displacement sensor.
@@ -71,30 +87,7 @@ impl Plant {
 
     /// Checks every field; the error names the first one out of range.
     pub fn validate(&self) -> Result<()> {
-        positive("plant.inertia", self.inertia, "N m s^2")?;
-        non_negative("plant.damping_forward", self.damping_forward, "N m/(rad/s)")?;
-        non_negative(
-            "plant.damping_backward",
-            self.damping_backward,
-            "N m/(rad/s)",
-        )?;
-        positive("plant.screw_ratio", self.screw_ratio, "mm/rad")?;
-        positive("plant.amplifier_gain", self.amplifier_gain, "")?;
-        non_negative(
-            "plant.back_emf_constant",
-            self.back_emf_constant,
-            "V/(rad/s)",
-        )?;
-        positive("plant.torque_constant", self.torque_constant, "N m/A")?;
-        non_negative("plant.inductance", self.inductance, "H")?;
-        positive("plant.resistance", self.resistance, "ohm")?;
-        if self.voltage_limit.is_nan() || self.voltage_limit <= 0.0 {
-            return Err(crate::Error::invalid(
-                "plant.voltage_limit",
-                self.voltage_limit,
-                "> 0 V (or none)",
-            ));
-        }
+        crate::parameters::check_fields(self, "plant")?;
         self.friction.validate()?;
         self.sensor.validate()
     }

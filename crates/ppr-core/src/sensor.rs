@@ -1,6 +1,6 @@
 //! The position sensor: quantisation to its resolution and optional Gaussian noise.
 
-use crate::error::{Result, non_negative};
+use crate::error::Result;
 use crate::random::standard_normal;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -12,6 +12,12 @@ pub struct Sensor {
     pub resolution: f64,
     /// Standard deviation of additive Gaussian noise before quantisation, mm; 0 means none.
     pub noise_std: f64,
+}
+
+crate::describe! {
+    Sensor: "sensor", template = Sensor::paper();
+    resolution: real { unit: "mm", range: crate::parameters::Range::non_negative(), doc: "quantisation step (0: exact)" },
+    noise_std: real { unit: "mm", range: crate::parameters::Range::non_negative(), doc: "standard deviation of Gaussian noise before quantisation" },
 }
 
 impl Sensor {
@@ -33,8 +39,7 @@ impl Sensor {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        non_negative("plant.sensor.resolution", self.resolution, "mm")?;
-        non_negative("plant.sensor.noise_std", self.noise_std, "mm")
+        crate::parameters::check_fields(self, "plant.sensor")
     }
 
     /// Quantises a position (mm) to the nearest multiple of the resolution.

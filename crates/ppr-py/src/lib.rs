@@ -6,8 +6,8 @@
 
 mod axis;
 mod convert;
+mod description;
 mod errors;
-mod paper_plant_parity;
 mod py_controller;
 mod signals;
 mod stepper;
@@ -275,7 +275,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
         "DEFAULT_STEP_TOLERANCE",
         ppr_core::config::DEFAULT_STEP_TOLERANCE,
     )?;
-    m.add_function(wrap_pyfunction!(paper_plant_parity::paper_plant, m)?)?;
+    m.add_function(wrap_pyfunction!(description::parameter_description, m)?)?;
+    m.add_function(wrap_pyfunction!(description::core_presets, m)?)?;
+    m.add_function(wrap_pyfunction!(description::parameters_of, m)?)?;
     m.add_function(wrap_pyfunction!(validate_plant, m)?)?;
     m.add_function(wrap_pyfunction!(validate_friction, m)?)?;
     m.add_function(wrap_pyfunction!(validate_sensor, m)?)?;

@@ -93,72 +93,53 @@ fn distribution(path: &str, obj: &Bound<'_, PyAny>) -> PyResult<Distribution> {
     })
 }
 
-/// The sweep described by `MonteCarlo._core_args()`: the tuple `(plant, controller,
-/// reference, duration, sample_rate, substep, seed, tolerance, stuck_band, varied, grid,
-/// (stepper, step_tolerance))`.
+/// An attribute of the sweep object, by name.
+fn item<'py, T: for<'a> FromPyObject<'a, 'py>>(
+    args: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<T> {
+    args.getattr(name)?.extract::<T>().map_err(|_| {
+        PyTypeError::new_err(format!(
+            "sweep.{name} has the wrong type (see ppr.monte_carlo.SweepSpec)"
+        ))
+    })
+}
+
+/// The sweep of a `ppr.monte_carlo.SweepSpec`, read by attribute name: `plant`,
+/// `core_controller` (a Python controller's stand-in), `reference`, `duration`,
+/// `sample_rate`, `substep`, `seed`, `tolerance`, `stuck_band`, `varied`, `grid`, `stepper`,
+/// `step_tolerance`.
 fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
-    type Args<'py> = (
-        Bound<'py, PyAny>,
-        Bound<'py, PyAny>,
-        f64,
-        f64,
-        f64,
-        f64,
-        u64,
-        f64,
-        (f64, f64),
-        Bound<'py, PyAny>,
-        Bound<'py, PyAny>,
-        (String, f64),
-    );
-    let (
-        plant,
-        controller,
-        reference,
-        duration,
-        sample_rate,
-        substep,
-        seed,
-        tolerance,
-        stuck_band,
-        varied,
-        grid,
-        (stepper, step_tolerance),
-    ): Args<'_> = args.extract().map_err(|_| {
-        PyTypeError::new_err(
-            "a sweep is the tuple (plant, controller, reference, duration, sample_rate, \
-                 substep, seed, tolerance, stuck_band, varied, grid, (stepper, step_tolerance))",
-        )
-    })?;
+    let stepper: String = item(args, "stepper")?;
     let stepper = no_panic(|| ppr_core::Stepper::from_name(&stepper).map_err(CoreError))?;
-    let varied = varied
-        .extract::<Vec<(String, Bound<'_, PyAny>)>>()
+    let varied = item::<Vec<(String, Bound<'_, PyAny>)>>(args, "varied")
         .map_err(|_| PyTypeError::new_err("varied must be a list of (path, distribution) pairs"))?
         .into_iter()
         .map(|(path, d)| Ok((path.clone(), distribution(&path, &d)?)))
         .collect::<PyResult<Vec<_>>>()?;
-    let grid = grid.extract::<Vec<(String, Vec<f64>)>>().map_err(|_| {
+    let grid = item::<Vec<(String, Vec<f64>)>>(args, "grid").map_err(|_| {
         PyTypeError::new_err("grid must be a list of (path, [value, ...]) pairs of real numbers")
     })?;
+    let stuck_band: (f64, f64) = item(args, "stuck_band")?;
     Ok(SweepSpec {
-        plant: convert::plant(&plant)?,
-        controller: convert::controller(&controller)?,
-        reference,
+        plant: convert::plant(&args.getattr("plant")?)?,
+        controller: convert::controller(&args.getattr("core_controller")?)?,
+        reference: item(args, "reference")?,
         config: SimulationConfig {
-            duration,
-            sample_rate,
-            substep,
+            duration: item(args, "duration")?,
+            sample_rate: item(args, "sample_rate")?,
+            substep: item(args, "substep")?,
             seed: 0,
             computation_delay: false,
             stepper,
-            step_tolerance,
+            step_tolerance: item(args, "step_tolerance")?,
         },
-        tolerance,
+        tolerance: item(args, "tolerance")?,
         stuck_band: ppr_core::metrics::StuckBand {
             low: stuck_band.0,
             high: stuck_band.1,
         },
-        seed,
+        seed: item(args, "seed")?,
         varied,
         grid,
     })

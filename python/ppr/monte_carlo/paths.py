@@ -9,78 +9,22 @@ together, so its validation sees the final combination (e.g. raising ``coulomb_f
 from __future__ import annotations
 
 import dataclasses
-from typing import Any, Iterable
+from typing import Any, Iterable, Mapping
 
 from ..errors import InvalidParameter
+from ..parameter_description import UNITS_BY_NAME, unit as _unit
 
 __all__ = ["apply", "unit", "UNITS"]
 
-#: Units of the varied fields, by the last component of the path (see the class docstrings).
-UNITS: dict[str, str] = {
-    "reference": "mm",
-    "inertia": "N m s^2",
-    "damping_forward": "N m s/rad",
-    "damping_backward": "N m s/rad",
-    "screw_ratio": "mm/rad",
-    "amplifier_gain": "-",
-    "back_emf_constant": "V s/rad",
-    "torque_constant": "N m/A",
-    "inductance": "H",
-    "resistance": "ohm",
-    "voltage_limit": "V",
-    "resolution": "mm",
-    "noise_std": "mm",
-    "stiffness_forward": "N m/rad",
-    "stiffness_backward": "N m/rad",
-    "coulomb_forward": "N m",
-    "coulomb_backward": "N m",
-    "static_forward": "N m",
-    "static_backward": "N m",
-    "stribeck_velocity": "rad/s",
-    "bristle_damping": "N m s/rad",
-    "viscous": "N m s/rad",
-    "breakaway_ratio": "-",
-    "stribeck_shape": "-",
-    "attraction": "N m/s",
-    "spread": "-",
-    "asperity_spread": "-",
-    "static_amplitude": "-",
-    "coulomb_amplitude": "-",
-    "stiffness_amplitude": "-",
-    "correlation_length": "mm",
-    "start_position": "mm",
-    "gain": "-",
-    "time_constant": "s",
-    "stuck_speed": "rad/s",
-    "initial_dwell": "s",
-    "kp": "V/mm",
-    "ki": "V/(mm s)",
-    "kd": "V s/mm",
-    "stick_velocity": "mm/s",
-    "pulse_error_limit": "mm",
-    "target_tolerance": "mm",
-    "pulse_level": "V",
-    "ramp_slope": "V/sample",
-    "pulse_start": "V",
-    "pulse_growth": "V/sample",
-    "switch_error": "mm",
-    "tolerance": "mm",
-    "pulse_height": "V",
-    "model_gain": "mm/sample^2",
-    "model_offset": "mm",
-    "stop_time": "s",
-    "integration_band": "mm",
-    "integral_limit": "V",
-    "observer_gain": "1/s",
-    "velocity_time_constant": "s",
-    "dither_amplitude": "V",
-    "dither_frequency": "Hz",
-}
+#: The unit of each real field a path can end in, by its last name ("1": dimensionless),
+#: from the core's parameter descriptions (:mod:`ppr.parameter_description`), "reference"
+#: included.
+UNITS: Mapping[str, str] = UNITS_BY_NAME
 
 
 def unit(path: str) -> str:
-    """The unit of a path's field ("-" for dimensionless, "" if unknown)."""
-    return UNITS.get(path.rsplit(".", 1)[-1], "")
+    """The unit of a path's field ("1" for dimensionless, "" if it names no real field)."""
+    return _unit(path)
 
 
 def _coerce(old: Any, value: float) -> Any:

@@ -32,7 +32,7 @@ def run_chunk(spec: "SweepSpec", start: int, stop: int, threads: int | None = No
     Module-level and fed only picklable arguments, so any ``concurrent.futures.Executor``
     (a process pool, dask's ``Client.get_executor()``) can run it.
     """
-    return _sweep_run(spec._core_args(), int(start), int(stop), threads)
+    return _sweep_run(spec, int(start), int(stop), threads)
 
 
 def _count(name: str, value: Any, minimum: int) -> int:

@@ -109,7 +109,7 @@ class SweepSpec:
             allowed = ", ".join(f'"{s}"' for s in STEPPERS[:-1]) + f' or "{STEPPERS[-1]}"'
             raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be {allowed}",
                                    "stepper", repr(self.stepper), allowed)
-        _sweep_validate(self._core_args())
+        _sweep_validate(self)
 
     def __hash__(self) -> int:
         return hash((self.plant, self.controller, tuple(self.vary.items()), self.reference,
@@ -138,13 +138,11 @@ class SweepSpec:
         """The varied paths in the order of the result's columns: grid first, then drawn."""
         return [p for p, _ in self.grid] + [p for p, _ in self.varied]
 
-    def _core_args(self) -> tuple:
-        """The sweep as the core reads it (``ppr._core.SweepArgs`` in the stubs)."""
-        # a Python controller has no paths: the core sees a stand-in without any
-        controller = self.controller if is_builtin(self.controller) else _STAND_IN
-        return (self.plant, controller, self.reference, self.duration, self.sample_rate,
-                self.substep, self.seed, self.tolerance, self.stuck_band, self.varied, self.grid,
-                (self.stepper, self.step_tolerance))
+    @property
+    def core_controller(self) -> Any:
+        """The controller the core sees: a Python controller has no paths, so the core sees a
+        stand-in without any."""
+        return self.controller if is_builtin(self.controller) else _STAND_IN
 
     @property
     def python_controller(self) -> bool:
@@ -157,7 +155,7 @@ class SweepSpec:
 
     def trial_values(self, trial: int) -> list[tuple[str, float]]:
         """The values trial ``trial`` uses, ``(path, value)``, as the core draws them."""
-        return list(_sweep_trial_values(self._core_args(), int(trial)))
+        return list(_sweep_trial_values(self, int(trial)))
 
     def trial_seed(self, trial: int) -> int:
         """The sensor-noise seed of trial ``trial`` (``seed`` of :func:`ppr.simulate` to replay it)."""

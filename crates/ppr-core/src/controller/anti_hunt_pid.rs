@@ -9,7 +9,7 @@
 //! measurement."
 
 use super::{Controller, Pid, PidParams, sign};
-use crate::error::{Error, Result, non_negative};
+use crate::error::Result;
 
 /// When the integral `I` returns to zero.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -25,21 +25,11 @@ pub enum IntegratorReset {
     ErrorCrossing,
 }
 
-impl IntegratorReset {
-    /// The rule named `name`: `"never"`, `"velocity_reversal"` or `"error_crossing"`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "never" => Ok(IntegratorReset::Never),
-            "velocity_reversal" => Ok(IntegratorReset::VelocityReversal),
-            "error_crossing" => Ok(IntegratorReset::ErrorCrossing),
-            other => Err(Error::invalid_text(
-                "controller.reset",
-                format!("{other:?}"),
-                "one of 'never', 'velocity_reversal', 'error_crossing'",
-            )),
-        }
-    }
-}
+crate::choice!(IntegratorReset, "controller.reset" {
+    Never = "never",
+    VelocityReversal = "velocity_reversal",
+    ErrorCrossing = "error_crossing",
+});
 
 /// Parameters of [`AntiHuntPid`]: the PID gains and the remedy, positions in mm, output in V.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,19 +45,23 @@ pub struct AntiHuntPidParams {
     pub reset: IntegratorReset,
 }
 
+crate::describe! {
+    AntiHuntPidParams: "anti_hunt_pid", template = AntiHuntPidParams {
+        pid: PidParams::paper(),
+        integration_band: 0.0,
+        integral_limit: f64::INFINITY,
+        reset: IntegratorReset::Never,
+    };
+    pid: flatten(super::PidParams),
+    integration_band: real { unit: "mm", range: crate::parameters::Range::non_negative(), doc: "the integral integrates only while |e| > integration_band" },
+    integral_limit: real { unit: "V", range: crate::parameters::Range::positive_or_infinite(), doc: "clamp |K_i I| <= integral_limit (infinite: none)" },
+    reset: choice(IntegratorReset) { doc: "when the integral resets" },
+}
+
 impl AntiHuntPidParams {
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
-        non_negative("controller.integration_band", self.integration_band, "mm")?;
-        if self.integral_limit.is_nan() || self.integral_limit <= 0.0 {
-            return Err(Error::invalid(
-                "controller.integral_limit",
-                self.integral_limit,
-                "> 0 V (infinite: no clamp)",
-            ));
-        }
-        Ok(())
+        crate::parameters::check_fields(self, "controller")
     }
 }
 

@@ -9,7 +9,7 @@
 //! does not make faster.
 
 use super::{Controller, Pid, PidParams};
-use crate::error::{Error, Result, non_negative, positive};
+use crate::error::{Error, Result};
 use crate::friction::variation::cos_turns;
 
 /// The dither's wave.
@@ -21,20 +21,10 @@ pub enum DitherWave {
     Sine,
 }
 
-impl DitherWave {
-    /// The wave named `name`: `"square"` or `"sine"`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "square" => Ok(DitherWave::Square),
-            "sine" => Ok(DitherWave::Sine),
-            other => Err(Error::invalid_text(
-                "controller.dither_wave",
-                format!("{other:?}"),
-                "one of 'square', 'sine'",
-            )),
-        }
-    }
-}
+crate::choice!(DitherWave, "controller.dither_wave" {
+    Square = "square",
+    Sine = "sine",
+});
 
 /// Parameters of [`DitherPid`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,12 +39,23 @@ pub struct DitherPidParams {
     pub dither_wave: DitherWave,
 }
 
+crate::describe! {
+    DitherPidParams: "dither_pid", template = DitherPidParams {
+        pid: PidParams::paper(),
+        dither_amplitude: 0.0,
+        dither_frequency: 1.0,
+        dither_wave: DitherWave::Square,
+    };
+    pid: flatten(super::PidParams),
+    dither_amplitude: real { unit: "V", range: crate::parameters::Range::non_negative(), doc: "A: dither amplitude" },
+    dither_frequency: real { unit: "Hz", range: crate::parameters::Range::positive(), doc: "f: dither frequency, at most half the sample rate" },
+    dither_wave: choice(DitherWave) { doc: "the dither's wave" },
+}
+
 impl DitherPidParams {
     /// Checks every field that does not depend on the sample rate.
     pub fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
-        non_negative("controller.dither_amplitude", self.dither_amplitude, "V")?;
-        positive("controller.dither_frequency", self.dither_frequency, "Hz")
+        crate::parameters::check_fields(self, "controller")
     }
 
     /// [`Self::validate`] and `f <= 1 / (2 T)` for sample period `sample_period` (s).

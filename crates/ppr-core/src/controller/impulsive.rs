@@ -11,7 +11,7 @@
 //! situation."
 
 use super::{Controller, VelocityEstimator, exceeds, sign};
-use crate::error::{Error, Result, non_negative, positive};
+use crate::error::{Error, Result};
 
 /// Impulsive-control parameters. Positions in mm, voltages in V, time in s.
 ///
@@ -46,6 +46,18 @@ pub struct ImpulsiveParams {
     pub stop_time: f64,
 }
 
+crate::describe! {
+    ImpulsiveParams: "impulsive", template = ImpulsiveParams::paper_tuned();
+    kp: real { unit: "V/mm", range: crate::parameters::Range::non_negative(), doc: "K_p of the far-field PD law" },
+    kd: real { unit: "V s/mm", range: crate::parameters::Range::non_negative(), doc: "K_d of the far-field PD law (on the measurement)" },
+    switch_error: real { unit: "mm", range: crate::parameters::Range::positive(), doc: "E_s: error below which pulses replace the PD law" },
+    tolerance: real { unit: "mm", range: crate::parameters::Range::non_negative(), doc: "error at or below which no pulse is fired, <= switch_error" },
+    pulse_height: real { unit: "V", range: crate::parameters::Range::positive(), doc: "h: pulse height" },
+    model_gain: real { unit: "mm/sample^2", range: crate::parameters::Range::positive(), doc: "a: displacement per squared sample of pulse width" },
+    model_offset: real { unit: "mm", range: crate::parameters::Range::finite(), doc: "b: displacement offset of the pulse model" },
+    stop_time: real { unit: "s", range: crate::parameters::Range::non_negative(), doc: "how long the measurement stays unchanged before the next pulse" },
+}
+
 impl ImpulsiveParams {
     /// The defaults of `ppr.ImpulsiveControl()`, tuned on Table 1 by `benches/tune_pulse.py`:
     /// the model identified at `h` = 0.06 V (`a` = 0.626 um/sample^2, `b` = 0.718 um), PD
@@ -66,10 +78,7 @@ impl ImpulsiveParams {
 
     /// Checks every field and `tolerance <= switch_error`.
     pub fn validate(&self) -> Result<()> {
-        non_negative("controller.kp", self.kp, "V/mm")?;
-        non_negative("controller.kd", self.kd, "V s/mm")?;
-        positive("controller.switch_error", self.switch_error, "mm")?;
-        non_negative("controller.tolerance", self.tolerance, "mm")?;
+        crate::parameters::check_fields(self, "controller")?;
         if self.tolerance > self.switch_error {
             return Err(Error::invalid(
                 "controller.tolerance",
@@ -77,16 +86,7 @@ impl ImpulsiveParams {
                 format!("<= switch_error = {} mm", self.switch_error),
             ));
         }
-        positive("controller.pulse_height", self.pulse_height, "V")?;
-        positive("controller.model_gain", self.model_gain, "mm/sample^2")?;
-        if !self.model_offset.is_finite() {
-            return Err(Error::invalid(
-                "controller.model_offset",
-                self.model_offset,
-                "finite (mm)",
-            ));
-        }
-        non_negative("controller.stop_time", self.stop_time, "s")
+        Ok(())
     }
 
     /// `w(e) = max(1, round(sqrt(max(0, |e| - b) / a)))`: the pulse width (samples) for

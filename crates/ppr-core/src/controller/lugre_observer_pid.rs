@@ -11,7 +11,7 @@
 //! high-gain PI or PID controllers."
 
 use super::{Controller, Pid, PidParams, VelocityEstimator};
-use crate::error::{Error, Result, non_negative, positive};
+use crate::error::{Error, Result};
 use crate::friction::stribeck::{NEVER_SKIP, exp_neg, stribeck};
 use crate::friction::{LocalContact, LuGre};
 
@@ -39,6 +39,18 @@ pub struct LuGreObserverPidParams {
     pub velocity_time_constant: f64,
 }
 
+crate::describe! {
+    LuGreObserverPidParams: "lugre_observer_pid", template = LuGreObserverPidParams::paper(PidParams::paper(), 0.0, 0.0);
+    pid: flatten(super::PidParams),
+    observer_gain: real { unit: "1/s", range: crate::parameters::Range::non_negative(), doc: "k: gain of the observer's correction term" },
+    velocity_time_constant: real { unit: "s", range: crate::parameters::Range::non_negative(), doc: "low-pass time constant of the first-difference velocity (0: raw)" },
+    friction: nested(crate::friction::LuGre) { doc: "the observer's nominal LuGre model (no variation, no dwell)" },
+    screw_ratio: real { unit: "mm/rad", range: crate::parameters::Range::positive(), doc: "G_r: table millimetres per motor radian" },
+    amplifier_gain: real { unit: "1", range: crate::parameters::Range::positive(), doc: "K_A: amplifier gain" },
+    torque_constant: real { unit: "N m/A", range: crate::parameters::Range::positive(), doc: "K_T: torque constant" },
+    resistance: real { unit: "ohm", range: crate::parameters::Range::positive(), doc: "R: armature resistance" },
+}
+
 impl LuGreObserverPidParams {
     /// The observer on Table 1: nominal model [`LuGre::paper`], the constants of
     /// [`Plant::paper`](crate::plant::Plant::paper), around the loop `pid`.
@@ -58,7 +70,7 @@ impl LuGreObserverPidParams {
 
     /// Checks every field; the friction fields are named `controller.friction.<field>`.
     pub fn validate(&self) -> Result<()> {
-        self.pid.validate()?;
+        crate::parameters::check_fields(self, "controller")?;
         if self.friction.variation.is_some() || self.friction.dwell.is_some() {
             return Err(Error::invalid_text(
                 "controller.friction",
@@ -66,17 +78,7 @@ impl LuGreObserverPidParams {
                 "a uniform LuGre model (variation and dwell None)",
             ));
         }
-        self.friction.validate_as("controller.friction")?;
-        positive("controller.screw_ratio", self.screw_ratio, "mm/rad")?;
-        positive("controller.amplifier_gain", self.amplifier_gain, "(-)")?;
-        positive("controller.torque_constant", self.torque_constant, "N m/A")?;
-        positive("controller.resistance", self.resistance, "ohm")?;
-        non_negative("controller.observer_gain", self.observer_gain, "1/s")?;
-        non_negative(
-            "controller.velocity_time_constant",
-            self.velocity_time_constant,
-            "s",
-        )
+        self.friction.validate_as("controller.friction")
     }
 }
 

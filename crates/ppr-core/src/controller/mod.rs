@@ -4,6 +4,7 @@
 //! a [`ControllerSpec`] and the sample period, and call [`Controller::step`] once per sample.
 
 mod anti_hunt_pid;
+mod described;
 mod dither_pid;
 mod impulsive;
 mod lugre_observer_pid;

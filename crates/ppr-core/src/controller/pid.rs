@@ -2,7 +2,7 @@
 //! (Eq. 10).
 
 use super::{Controller, VelocityEstimator};
-use crate::error::{Result, non_negative};
+use crate::error::Result;
 
 /// Which signal the derivative acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -13,20 +13,10 @@ pub enum DerivativeOn {
     Error,
 }
 
-impl DerivativeOn {
-    /// The choice named `name`: `"measurement"` or `"error"`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "measurement" => Ok(DerivativeOn::Measurement),
-            "error" => Ok(DerivativeOn::Error),
-            other => Err(crate::Error::invalid_text(
-                "controller.derivative",
-                format!("{other:?}"),
-                "one of 'measurement', 'error'",
-            )),
-        }
-    }
-}
+crate::choice!(DerivativeOn, "controller.derivative" {
+    Measurement = "measurement",
+    Error = "error",
+});
 
 /// PID gains, with the position in mm and the output in V.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,6 +29,14 @@ pub struct PidParams {
     pub kd: f64,
     /// What the derivative differentiates.
     pub derivative: DerivativeOn,
+}
+
+crate::describe! {
+    PidParams: "pid", template = PidParams::paper();
+    kp: real { unit: "V/mm", range: crate::parameters::Range::non_negative(), doc: "K_p: proportional gain" },
+    ki: real { unit: "V/(mm s)", range: crate::parameters::Range::non_negative(), doc: "K_i: integral gain" },
+    kd: real { unit: "V s/mm", range: crate::parameters::Range::non_negative(), doc: "K_d: derivative gain" },
+    derivative: choice(DerivativeOn) { doc: "what the derivative differentiates" },
 }
 
 impl PidParams {
@@ -64,9 +62,7 @@ impl PidParams {
 
     /// Checks the gains.
     pub fn validate(&self) -> Result<()> {
-        non_negative("controller.kp", self.kp, "V/mm")?;
-        non_negative("controller.ki", self.ki, "V/(mm s)")?;
-        non_negative("controller.kd", self.kd, "V s/mm")
+        crate::parameters::check_fields(self, "controller")
     }
 }
 

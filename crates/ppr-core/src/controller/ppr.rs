@@ -1,7 +1,7 @@
 //! The PPR controller (proportional, pulse, ramp) of Table 2.
 
 use super::{Controller, VelocityEstimator, exceeds, sign};
-use crate::error::{Error, Result, non_negative};
+use crate::error::{Error, Result};
 
 /// The regions of the `(e, y-dot)` phase plane (Fig. 6, Table 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,21 +31,11 @@ pub enum RampReset {
     Never,
 }
 
-impl RampReset {
-    /// The rule named `name`: `"pulse"`, `"motion"` or `"never"`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "pulse" => Ok(RampReset::Pulse),
-            "motion" => Ok(RampReset::Motion),
-            "never" => Ok(RampReset::Never),
-            other => Err(Error::invalid_text(
-                "controller.ramp_reset",
-                format!("{other:?}"),
-                "one of 'pulse', 'motion', 'never'",
-            )),
-        }
-    }
-}
+crate::choice!(RampReset, "controller.ramp_reset" {
+    Pulse = "pulse",
+    Motion = "motion",
+    Never = "never",
+});
 
 /// PPR parameters (Table 2), positions in mm and voltages in V.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,6 +56,17 @@ pub struct PprParams {
     pub ramp_reset: RampReset,
 }
 
+crate::describe! {
+    PprParams: "ppr", template = PprParams::paper();
+    kp: real { unit: "V/mm", range: crate::parameters::Range::non_negative(), doc: "K_p: proportional gain (Eq. 10)" },
+    stick_velocity: real { unit: "mm/s", range: crate::parameters::Range::non_negative(), doc: "V_s: speed below which the axis counts as stuck (Eq. 7)" },
+    pulse_error_limit: real { unit: "mm", range: crate::parameters::Range::non_negative(), doc: "E_I: error limit below which no pulse is given (Eq. 14)" },
+    target_tolerance: real { unit: "mm", range: crate::parameters::Range::non_negative(), doc: "E_II: target tolerance (Eqs. 13, 30), <= E_I" },
+    pulse_level: real { unit: "V", range: crate::parameters::Range::non_negative(), doc: "u_PL: pulse level (Eq. 15)" },
+    ramp_slope: real { unit: "V/sample", range: crate::parameters::Range::non_negative(), doc: "S_r: ramp slope (Eq. 28)" },
+    ramp_reset: choice(RampReset) { doc: "when the ramp command u_r returns to zero" },
+}
+
 impl PprParams {
     /// Table 2: `V_s = 0.05 mm/s`, `K_p = 1 V/mm`, `E_I = 3 um`, `E_II = 0.5 um`,
     /// `u_PL = 0.1 V`, `S_r = 1 mV/sample`; the ramp resets at each pulse.
@@ -83,10 +84,7 @@ impl PprParams {
 
     /// Checks every field and `E_II <= E_I`.
     pub fn validate(&self) -> Result<()> {
-        non_negative("controller.kp", self.kp, "V/mm")?;
-        non_negative("controller.stick_velocity", self.stick_velocity, "mm/s")?;
-        non_negative("controller.pulse_error_limit", self.pulse_error_limit, "mm")?;
-        non_negative("controller.target_tolerance", self.target_tolerance, "mm")?;
+        crate::parameters::check_fields(self, "controller")?;
         if self.target_tolerance > self.pulse_error_limit {
             return Err(Error::invalid(
                 "controller.target_tolerance",
@@ -97,8 +95,7 @@ impl PprParams {
                 ),
             ));
         }
-        non_negative("controller.pulse_level", self.pulse_level, "V")?;
-        non_negative("controller.ramp_slope", self.ramp_slope, "V/sample")
+        Ok(())
     }
 }
 

@@ -11,7 +11,7 @@
 
 use super::Ppr;
 use super::ppr::{PprParams, PulseLevel};
-use crate::error::{Error, Result, non_negative};
+use crate::error::{Error, Result};
 
 /// Parameters of PPR with a growing pulse level. Positions in mm, voltages in V.
 ///
@@ -26,6 +26,13 @@ pub struct VariablePprParams {
     pub pulse_start: f64,
     /// `S_p`: how much the level grows per further stuck region-I sample, V/sample.
     pub pulse_growth: f64,
+}
+
+crate::describe! {
+    VariablePprParams: "variable_ppr", template = VariablePprParams::paper_tuned();
+    base: flatten(super::PprParams),
+    pulse_start: real { unit: "V", range: crate::parameters::Range::non_negative(), doc: "u_PL,0: the level of a pulse's first sample, <= pulse_level" },
+    pulse_growth: real { unit: "V/sample", range: crate::parameters::Range::non_negative(), doc: "S_p: growth of the level per further stuck region-I sample" },
 }
 
 impl VariablePprParams {
@@ -43,8 +50,8 @@ impl VariablePprParams {
 
     /// Checks the PPR fields, `0 <= pulse_start <= pulse_level` and `pulse_growth >= 0`.
     pub fn validate(&self) -> Result<()> {
+        crate::parameters::check_fields(self, "controller")?;
         self.base.validate()?;
-        non_negative("controller.pulse_start", self.pulse_start, "V")?;
         if self.pulse_start > self.base.pulse_level {
             return Err(Error::invalid(
                 "controller.pulse_start",
@@ -55,7 +62,7 @@ impl VariablePprParams {
                 ),
             ));
         }
-        non_negative("controller.pulse_growth", self.pulse_growth, "V/sample")
+        Ok(())
     }
 }
 

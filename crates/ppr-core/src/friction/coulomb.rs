@@ -23,6 +23,13 @@ pub struct Coulomb {
     pub dwell: Option<DwellStiction>,
 }
 
+crate::describe! {
+    Coulomb: "coulomb", template = Coulomb::paper();
+    levels: flatten(super::Levels),
+    variation: optional(super::FrictionVariation) { doc: "levels and stiffness varied along the travel (none: uniform)" },
+    dwell: optional(super::DwellStiction) { doc: "static friction rising with the dwell time (none: constant)" },
+}
+
 impl Coulomb {
     /// Table 1's levels.
     pub fn paper() -> Self {
@@ -35,7 +42,8 @@ impl Coulomb {
 
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
-        self.levels.validate("plant.friction")?;
+        crate::parameters::check_fields(self, "plant.friction")?;
+        self.levels.check_order("plant.friction")?;
         if let Some(v) = &self.variation {
             v.validate("plant.friction.variation")?;
         }

@@ -3,7 +3,7 @@
 use super::stribeck::{NEVER_SKIP, stribeck};
 use super::variation::{Modulated, Modulation, Uniform};
 use super::{BristleEval, BristleFriction, LuGre, PreparedLuGre, bristle_output};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use std::f64::consts::PI;
 
 /// Elasto-plastic friction: true stiction. Below the breakaway deflection `z_ba` the contact
@@ -29,6 +29,12 @@ pub struct ElastoPlastic {
     pub breakaway_ratio: f64,
 }
 
+crate::describe! {
+    ElastoPlastic: "elastoplastic", template = ElastoPlastic::paper();
+    contact: flatten(super::LuGre),
+    breakaway_ratio: real { unit: "1", range: crate::parameters::Range::open(0.0, 1.0), doc: "z_ba / z_ss: the purely elastic fraction of the steady-state deflection" },
+}
+
 impl ElastoPlastic {
     /// The LuGre paper preset's stiffness, levels, Stribeck velocity and damping, elastic up
     /// to 98 % of the steady-state deflection: the paper's contact is a linear spring up to
@@ -45,14 +51,7 @@ impl ElastoPlastic {
     /// Checks every field.
     pub fn validate(&self) -> Result<()> {
         self.contact.validate()?;
-        if !(self.breakaway_ratio > 0.0 && self.breakaway_ratio < 1.0) {
-            return Err(Error::invalid(
-                "plant.friction.breakaway_ratio",
-                self.breakaway_ratio,
-                "in the open interval (0, 1)",
-            ));
-        }
-        Ok(())
+        crate::parameters::check_fields(self, "plant.friction")
     }
 
     /// The modulation of the contact's `variation` and `dwell` on an axis of screw ratio

@@ -5,9 +5,8 @@
 
 use super::Levels;
 pub use super::gms_law::ElementLaw;
-use super::lugre::validate_stiffness;
 use super::stribeck::{LN2_HI, LN2_LO, exp_neg};
-use crate::error::{Error, Result, non_negative, positive, within};
+use crate::error::{Error, Result};
 
 /// Most Maxwell-slip elements `N` (fixed-size arrays: the model stays `Copy`).
 pub const MAX_ELEMENTS: usize = 16;
@@ -68,6 +67,23 @@ pub struct Gms {
     pub seed: u64,
 }
 
+crate::describe! {
+    Gms: "gms", template = Gms::paper();
+    stiffness_forward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for positive deflection" },
+    stiffness_backward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for negative deflection" },
+    levels: flatten(super::Levels),
+    stribeck_velocity: real { unit: "rad/s", range: crate::parameters::Range::positive(), doc: "v_s: Stribeck velocity" },
+    attraction: real { unit: "N m/s", range: crate::parameters::Range::positive(), doc: "C: attraction parameter of the slipping elements (friction lag)" },
+    bristle_damping: real { unit: "N m s/rad", range: crate::parameters::Range::non_negative(), doc: "sigma1: total damping of the stuck elements" },
+    stribeck_shape: real { unit: "1", range: crate::parameters::Range::open_closed(0.0, MAX_SHAPE), doc: "delta: Stribeck exponent (2: Gaussian)" },
+    elements: count { range: crate::parameters::Range::closed(1.0, MAX_ELEMENTS as f64), doc: "N: Maxwell-slip elements" },
+    spread: real { unit: "1", range: crate::parameters::Range::closed(0.0, MAX_SPREAD), doc: "p: break-away deflections delta_i proportional to (i/N)^p" },
+    viscous: real { unit: "N m s/rad", range: crate::parameters::Range::non_negative(), doc: "sigma2: viscous friction" },
+    asperity_spread: real { unit: "1", range: crate::parameters::Range::closed_open(0.0, 1.0), doc: "a: asperity multipliers uniform in [1 - a, 1 + a]" },
+    seed: seed { doc: "seed of the asperity stream" },
+    element_law: choice(ElementLaw) { doc: "how K_s and T_s are shared among the elements" },
+}
+
 impl Gms {
     /// A starting point (not calibrated): Table 1's levels and `K_s`, `N = 4`, equal
     /// stiffness with `p = 1`,
@@ -94,8 +110,8 @@ impl Gms {
 
     /// Checks every field (names `plant.friction.<field>`).
     pub fn validate(&self) -> Result<()> {
-        validate_stiffness(self.stiffness_forward, self.stiffness_backward)?;
-        self.levels.validate("plant.friction")?;
+        crate::parameters::check_fields(self, "plant.friction")?;
+        self.levels.check_order("plant.friction")?;
         // s(v) divides the attraction rate C / |s(v)|: a zero static level is refused
         for (side, s) in [
             ("forward", self.levels.static_forward),
@@ -108,46 +124,6 @@ impl Gms {
                     "> 0 N m (the GMS slip rate is C / s(v))",
                 ));
             }
-        }
-        positive(
-            "plant.friction.stribeck_velocity",
-            self.stribeck_velocity,
-            "rad/s",
-        )?;
-        if !(self.stribeck_shape.is_finite()
-            && self.stribeck_shape > 0.0
-            && self.stribeck_shape <= MAX_SHAPE)
-        {
-            return Err(Error::invalid(
-                "plant.friction.stribeck_shape",
-                self.stribeck_shape,
-                format!("in (0, {MAX_SHAPE}]"),
-            ));
-        }
-        if !(1..=MAX_ELEMENTS).contains(&self.elements) {
-            return Err(Error::invalid(
-                "plant.friction.elements",
-                self.elements as f64,
-                format!("an integer in [1, {MAX_ELEMENTS}]"),
-            ));
-        }
-        within("plant.friction.spread", self.spread, 0.0, MAX_SPREAD, "")?;
-        positive("plant.friction.attraction", self.attraction, "N m/s")?;
-        non_negative(
-            "plant.friction.bristle_damping",
-            self.bristle_damping,
-            "N m s/rad",
-        )?;
-        non_negative("plant.friction.viscous", self.viscous, "N m s/rad")?;
-        if !(self.asperity_spread.is_finite()
-            && self.asperity_spread >= 0.0
-            && self.asperity_spread < 1.0)
-        {
-            return Err(Error::invalid(
-                "plant.friction.asperity_spread",
-                self.asperity_spread,
-                "in [0, 1)",
-            ));
         }
         Ok(())
     }

@@ -1,8 +1,6 @@
 //! The element law of a GMS model ([`ElementLaw`]): how its stiffness and static level are
 //! shared among the elements, by name. What follows from it is `gms_elements.rs`'s.
 
-use crate::error::{Error, Result};
-
 /// The element law of a [`super::Gms`] model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ElementLaw {
@@ -21,28 +19,10 @@ pub enum ElementLaw {
     EqualForce,
 }
 
-impl ElementLaw {
-    /// `"equal_stiffness"` or `"equal_force"`.
-    pub fn from_name(name: &str) -> Result<Self> {
-        match name {
-            "equal_stiffness" => Ok(ElementLaw::EqualStiffness),
-            "equal_force" => Ok(ElementLaw::EqualForce),
-            other => Err(Error::invalid_text(
-                "plant.friction.element_law",
-                format!("{other:?}"),
-                "\"equal_stiffness\" or \"equal_force\"",
-            )),
-        }
-    }
-
-    /// The name [`ElementLaw::from_name`] reads.
-    pub fn name(&self) -> &'static str {
-        match self {
-            ElementLaw::EqualStiffness => "equal_stiffness",
-            ElementLaw::EqualForce => "equal_force",
-        }
-    }
-}
+crate::choice!(ElementLaw, "plant.friction.element_law" {
+    EqualStiffness = "equal_stiffness",
+    EqualForce = "equal_force",
+});
 
 #[cfg(test)]
 mod tests {

@@ -5,30 +5,14 @@ use super::variation::{
     DwellStiction, FrictionVariation, LocalContact, Modulated, Modulation, Uniform,
 };
 use super::{BristleEval, BristleFriction, Levels, bristle_output};
-use crate::error::{Result, non_negative, positive, within};
+use crate::error::Result;
 
 /// Largest contact stiffness accepted, N m/rad: the integrator is tested stable up to here.
 pub const MAX_STIFFNESS: f64 = 1e5;
 
-/// Checks a contact stiffness pair `K_s` (forward, backward), N m/rad, against
-/// `(0, MAX_STIFFNESS]`; the error names `plant.friction.stiffness_<side>`.
-pub(crate) fn validate_stiffness(forward: f64, backward: f64) -> Result<()> {
-    validate_stiffness_as("plant.friction", forward, backward)
-}
-
-/// [`validate_stiffness`] with the fields named `<owner>.stiffness_<side>`.
-fn validate_stiffness_as(owner: &str, forward: f64, backward: f64) -> Result<()> {
-    for (side, k) in [("forward", forward), ("backward", backward)] {
-        within(
-            &format!("{owner}.stiffness_{side}"),
-            k,
-            f64::MIN_POSITIVE,
-            MAX_STIFFNESS,
-            "N m/rad (> 0)",
-        )?;
-    }
-    Ok(())
-}
+/// The accepted contact stiffnesses, `(0, MAX_STIFFNESS]` N m/rad.
+pub const STIFFNESS_RANGE: crate::parameters::Range =
+    crate::parameters::Range::open_closed(0.0, MAX_STIFFNESS);
 
 /// LuGre friction with direction-dependent stiffness and levels.
 ///
@@ -59,6 +43,18 @@ pub struct LuGre {
     pub dwell: Option<DwellStiction>,
 }
 
+crate::describe! {
+    LuGre: "lugre", template = LuGre::paper();
+    stiffness_forward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for positive deflection" },
+    stiffness_backward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for negative deflection" },
+    levels: flatten(super::Levels),
+    stribeck_velocity: real { unit: "rad/s", range: crate::parameters::Range::positive(), doc: "v_s: Stribeck velocity" },
+    bristle_damping: real { unit: "N m s/rad", range: crate::parameters::Range::non_negative(), doc: "sigma1: bristle damping" },
+    viscous: real { unit: "N m s/rad", range: crate::parameters::Range::non_negative(), doc: "sigma2: viscous friction" },
+    variation: optional(super::FrictionVariation) { doc: "levels and stiffness varied along the travel (none: uniform)" },
+    dwell: optional(super::DwellStiction) { doc: "static friction rising with the dwell time (none: constant)" },
+}
+
 impl LuGre {
     /// The paper preset. Stiffness 72 / 79 N m/rad is Table 1's `K_s`; the levels are Table 1's
     /// `T_c`, `T_s`. The paper gives no Stribeck velocity: 5e-3 rad/s (3.2 um/s at the table)
@@ -87,19 +83,8 @@ impl LuGre {
     /// [`LuGre::validate`] with the fields named `<owner>.<field>` (a controller's nominal
     /// model: `controller.friction`).
     pub fn validate_as(&self, owner: &str) -> Result<()> {
-        validate_stiffness_as(owner, self.stiffness_forward, self.stiffness_backward)?;
-        self.levels.validate(owner)?;
-        positive(
-            &format!("{owner}.stribeck_velocity"),
-            self.stribeck_velocity,
-            "rad/s",
-        )?;
-        non_negative(
-            &format!("{owner}.bristle_damping"),
-            self.bristle_damping,
-            "N m s/rad",
-        )?;
-        non_negative(&format!("{owner}.viscous"), self.viscous, "N m s/rad")?;
+        crate::parameters::check_fields(self, owner)?;
+        self.levels.check_order(owner)?;
         if let Some(v) = &self.variation {
             v.validate(&format!("{owner}.variation"))?;
             let bound = 1.0 + v.stiffness_amplitude * (2.0 * v.modes as f64).sqrt();

@@ -20,6 +20,7 @@
 //! ([`DwellStiction`]): [`variation`]. Without both it is exactly the uniform model.
 
 mod coulomb;
+pub(crate) mod described;
 mod elastoplastic;
 pub mod gms;
 mod gms_elements;
@@ -38,7 +39,7 @@ pub use variation::{
     DwellStiction, FrictionVariation, LocalContact, Modulated, Modulation, Uniform,
 };
 
-use crate::error::{Error, Result, non_negative};
+use crate::error::{Error, Result};
 
 /// The friction model of a plant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -130,6 +131,14 @@ pub struct Levels {
     pub static_backward: f64,
 }
 
+crate::describe! {
+    Levels: "levels", template = Levels::paper();
+    coulomb_forward: real { unit: "N m", range: crate::parameters::Range::non_negative(), doc: "T_c forward: Coulomb friction torque" },
+    coulomb_backward: real { unit: "N m", range: crate::parameters::Range::non_negative(), doc: "|T_c| backward: Coulomb friction torque" },
+    static_forward: real { unit: "N m", range: crate::parameters::Range::non_negative(), doc: "T_s forward: maximum static friction torque (>= T_c)" },
+    static_backward: real { unit: "N m", range: crate::parameters::Range::non_negative(), doc: "|T_s| backward: maximum static friction torque (>= T_c)" },
+}
+
 impl Levels {
     /// Table 1: `T_c` = +0.20 / -0.41 N m, `T_s` = +0.44 / -0.67 N m.
     pub fn paper() -> Self {
@@ -141,18 +150,9 @@ impl Levels {
         }
     }
 
-    /// Checks `0 <= coulomb <= static` on both sides; `prefix` names the owner.
-    pub fn validate(&self, prefix: &str) -> Result<()> {
-        non_negative(
-            &format!("{prefix}.coulomb_forward"),
-            self.coulomb_forward,
-            "N m",
-        )?;
-        non_negative(
-            &format!("{prefix}.coulomb_backward"),
-            self.coulomb_backward,
-            "N m",
-        )?;
+    /// Checks `coulomb <= static` on both sides (the ranges of the levels are their owner's
+    /// description); `prefix` names the owner.
+    pub fn check_order(&self, prefix: &str) -> Result<()> {
         for (name, stat, coul) in [
             ("static_forward", self.static_forward, self.coulomb_forward),
             (
@@ -281,7 +281,7 @@ mod tests {
             static_backward: 0.3,
             ..Levels::paper()
         };
-        let err = levels.validate("plant.friction").unwrap_err();
+        let err = levels.check_order("plant.friction").unwrap_err();
         assert_eq!(err.parameter(), "plant.friction.static_backward");
         assert!(err.to_string().contains("0.41"), "{err}");
     }

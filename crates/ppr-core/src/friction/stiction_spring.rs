@@ -1,8 +1,7 @@
 //! The stiction spring: a linear presliding spring up to breakaway, Coulomb friction in slip.
 
-use super::lugre::validate_stiffness;
 use super::{Levels, LocalContact};
-use crate::error::{Result, non_negative};
+use crate::error::Result;
 
 /// Stiction spring friction, direction-dependent: with the voltage held it makes the plant
 /// piecewise affine, so it can be advanced exactly ([`crate::stepping::exact::ExactStepper`]) as well
@@ -30,6 +29,14 @@ pub struct StictionSpring {
     pub bristle_damping: f64,
 }
 
+crate::describe! {
+    StictionSpring: "stiction_spring", template = StictionSpring::paper();
+    stiffness_forward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for positive deflection" },
+    stiffness_backward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for negative deflection" },
+    levels: flatten(super::Levels),
+    bristle_damping: real { unit: "N m s/rad", range: crate::parameters::Range::non_negative(), doc: "sigma1: damping of the presliding spring while stuck" },
+}
+
 impl StictionSpring {
     /// Table 1: `K_s` 72 / 79 N m/rad, the levels of [`Levels::paper`], and the critical
     /// `sigma1 = 2 sqrt(mean K_s * J) = 0.781` N m s/rad of the LuGre preset.
@@ -45,13 +52,8 @@ impl StictionSpring {
 
     /// Checks every field (names `plant.friction.<field>`).
     pub fn validate(&self) -> Result<()> {
-        validate_stiffness(self.stiffness_forward, self.stiffness_backward)?;
-        self.levels.validate("plant.friction")?;
-        non_negative(
-            "plant.friction.bristle_damping",
-            self.bristle_damping,
-            "N m s/rad",
-        )
+        crate::parameters::check_fields(self, "plant.friction")?;
+        self.levels.check_order("plant.friction")
     }
 
     /// The contact as levels and stiffness (what the bristle models call it).

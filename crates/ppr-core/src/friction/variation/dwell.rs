@@ -1,6 +1,6 @@
 //! [`DwellStiction`]: the static level rising with the time the contact has been stuck.
 
-use crate::error::{Result, non_negative, positive};
+use crate::error::Result;
 
 /// Static friction rising with dwell time (see [`DwellStiction::factor`]).
 ///
@@ -24,6 +24,19 @@ pub struct DwellStiction {
     pub initial_dwell: f64,
 }
 
+crate::describe! {
+    DwellStiction: "dwell_stiction", template = DwellStiction {
+        gain: 0.0,
+        time_constant: 1.0,
+        stuck_speed: 1e-3,
+        initial_dwell: 0.0,
+    };
+    gain: real { unit: "1", range: crate::parameters::Range::non_negative(), doc: "relative rise of T_s after a long dwell" },
+    time_constant: real { unit: "s", range: crate::parameters::Range::positive(), doc: "dwell time of half the rise" },
+    stuck_speed: real { unit: "rad/s", range: crate::parameters::Range::positive(), doc: "speed at or below which a bristle contact counts as stuck" },
+    initial_dwell: real { unit: "s", range: crate::parameters::Range::non_negative(), doc: "dwell time accumulated at t = 0" },
+}
+
 impl DwellStiction {
     /// Default `stuck_speed`, rad/s: a fifth of the paper preset's Stribeck velocity
     /// (0.64 um/s at the table); the presliding creep of a slow torque ramp stays below it.
@@ -31,10 +44,7 @@ impl DwellStiction {
 
     /// Checks every field; names are `{prefix}.gain` and so on.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        non_negative(&format!("{prefix}.gain"), self.gain, "(relative rise)")?;
-        positive(&format!("{prefix}.time_constant"), self.time_constant, "s")?;
-        positive(&format!("{prefix}.stuck_speed"), self.stuck_speed, "rad/s")?;
-        non_negative(&format!("{prefix}.initial_dwell"), self.initial_dwell, "s")
+        crate::parameters::check_fields(self, prefix)
     }
 
     /// `1 + gain tau / (tau + time_constant)`: the factor of `T_s` after dwell `tau` (s).

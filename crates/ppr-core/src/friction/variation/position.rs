@@ -2,7 +2,7 @@
 //! random fields, its limits and its validation.
 
 use super::field::{MAX_MODES, RandomField};
-use crate::error::{Error, Result, within};
+use crate::error::Result;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
@@ -53,6 +53,17 @@ pub struct FrictionVariation {
     pub start_position: f64,
 }
 
+crate::describe! {
+    FrictionVariation: "friction_variation", template = FrictionVariation::none();
+    static_amplitude: real { unit: "1", range: crate::parameters::Range::closed_open(0.0, 1.0), doc: "relative standard deviation of T_s along the travel" },
+    coulomb_amplitude: real { unit: "1", range: crate::parameters::Range::closed_open(0.0, 1.0), doc: "relative standard deviation of T_c along the travel" },
+    stiffness_amplitude: real { unit: "1", range: crate::parameters::Range::closed_open(0.0, 1.0), doc: "relative standard deviation of K_s along the travel" },
+    correlation_length: real { unit: "mm", range: crate::parameters::Range::closed(CORRELATION_LENGTH_RANGE.0, CORRELATION_LENGTH_RANGE.1), doc: "correlation length l of the fields" },
+    seed: seed { doc: "seed of the fields' stream" },
+    modes: count { range: crate::parameters::Range::closed(1.0, MAX_MODES as f64), doc: "Fourier modes per field" },
+    start_position: real { unit: "mm", range: crate::parameters::Range::closed(-MAX_POSITION, MAX_POSITION), doc: "table position at t = 0 along the fields" },
+}
+
 impl FrictionVariation {
     /// No variation (all amplitudes 0), correlation length 0.1 mm, seed 0, 32 modes.
     pub fn none() -> Self {
@@ -69,40 +80,7 @@ impl FrictionVariation {
 
     /// Checks every field; names are `{prefix}.static_amplitude` and so on.
     pub fn validate(&self, prefix: &str) -> Result<()> {
-        for (name, value) in [
-            ("static_amplitude", self.static_amplitude),
-            ("coulomb_amplitude", self.coulomb_amplitude),
-            ("stiffness_amplitude", self.stiffness_amplitude),
-        ] {
-            if !(value.is_finite() && (0.0..1.0).contains(&value)) {
-                return Err(Error::invalid(
-                    format!("{prefix}.{name}"),
-                    value,
-                    "in [0, 1) (relative standard deviation)",
-                ));
-            }
-        }
-        within(
-            &format!("{prefix}.correlation_length"),
-            self.correlation_length,
-            CORRELATION_LENGTH_RANGE.0,
-            CORRELATION_LENGTH_RANGE.1,
-            "mm",
-        )?;
-        if !(1..=MAX_MODES).contains(&self.modes) {
-            return Err(Error::invalid_text(
-                format!("{prefix}.modes"),
-                self.modes.to_string(),
-                format!("an integer in [1, {MAX_MODES}]"),
-            ));
-        }
-        within(
-            &format!("{prefix}.start_position"),
-            self.start_position,
-            -MAX_POSITION,
-            MAX_POSITION,
-            "mm",
-        )
+        crate::parameters::check_fields(self, prefix)
     }
 
     /// The three fields (static, Coulomb, stiffness), drawn in that order from one stream.

@@ -53,6 +53,18 @@ def test_paper_plant_gives_table_2():
     assert design.TABLE_2 == TABLE_2
 
 
+def test_each_rule_is_keyed_by_the_parameter_it_gives():
+    d = design.controller(ppr.Plant.table1())
+    rules = d.parameter_rules()
+    symbols = dict(stick_velocity="V_s", kp="K_p", breakaway_voltage="u_m", pulse_level="u_PL",
+                   pulse_error_limit="E_I", target_tolerance="E_II", ramp_slope="S_r")
+    assert set(rules) == set(symbols)
+    assert set(rules) - {"breakaway_voltage"} <= {f.name for f in dataclasses.fields(ppr.PPR)}
+    for name, rule in rules.items():
+        assert rule.split()[0] == symbols[name], (name, rule)
+    assert d.rules() == list(rules.values())
+
+
 def test_eq_29_example():
     """Sec. 3.5.2: u_m = 50 mV, F_s = 250 Hz, T_r = 0.2 s give 1 mV/sample."""
     d = design.controller(breakaway_voltages=(0.05, 0.05), presliding_ranges=(4e-3, 5e-3),

@@ -217,6 +217,17 @@ def test_identify_refuses_a_folder_without_logs(tmp_path, capsys):
 # ---------------------------------------------------------------- design, simulate, compare
 
 
+def test_design_writes_each_rule_beside_its_parameter(identified, tmp_path):
+    ctrl = tmp_path / "ctrl.toml"
+    assert main(["design", str(identified), "--out", str(ctrl)]) == 0
+    lines = {line.split(" = ", 1)[0]: line for line in ctrl.read_text().splitlines() if " = " in line}
+    rules = ppr.design.controller(ppr.Plant.load(identified)).parameter_rules()
+    for name, rule in rules.items():
+        if name != "breakaway_voltage":
+            assert rule in lines[name], (name, lines[name])
+    assert rules["breakaway_voltage"] in lines["pulse_level"]
+
+
 def test_design_simulate_and_compare_run_on_the_identified_file(identified, tmp_path, capsys):
     ctrl = tmp_path / "ctrl.toml"
     assert main(["design", str(identified), "--out", str(ctrl)]) == 0

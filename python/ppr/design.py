@@ -85,23 +85,30 @@ class Design:
     ramp_time: float
 
     def rules(self) -> list[str]:
-        """Each parameter with the rule and the numbers that gave it."""
+        """Each parameter with the rule and the numbers that gave it (the lines of
+        :meth:`parameter_rules`, in its order)."""
+        return list(self.parameter_rules().values())
+
+    def parameter_rules(self) -> dict[str, str]:
+        """Each parameter's rule and the numbers that gave it, by the parameter's name: a
+        field of :class:`ppr.PPR`, or ``breakaway_voltage`` for ``u_m``."""
         c = self.controller
         uf, ub = self.breakaway_voltages
         pf, pb = self.presliding_ranges
         q = self.sensor_resolution
-        return [
-            f"V_s  = {c.stick_velocity:g} mm/s (given, Sec. 3.2)",
-            f"K_p  = {c.kp:g} V/mm (given, Sec. 3.3)",
-            f"u_m  = {self.breakaway_voltage * 1e3:.2f} mV (mean of {uf * 1e3:.2f} forward and "
-            f"{ub * 1e3:.2f} backward, Eq. 5)",
-            f"u_PL = 2 u_m = {c.pulse_level * 1e3:.2f} mV (Sec. 3.4)",
-            f"E_I  = {self.pulse_error_counts} x {q * 1e3:g} um = {c.pulse_error_limit * 1e3:g} um "
-            f"(whole counts below min({pf * 1e3:.2f}, {pb * 1e3:.2f}) um, Sec. 3.5.1)",
-            f"E_II = {q * 1e3:g} um / 2 = {c.target_tolerance * 1e3:g} um (Sec. 3.6)",
-            f"S_r  = u_m / (F_s T_r) = {self.breakaway_voltage * 1e3:.2f} mV / ({self.sample_rate:g} Hz x "
-            f"{self.ramp_time:g} s) = {c.ramp_slope * 1e3:.3f} mV/sample (Eq. 28)",
-        ]
+        return {
+            "stick_velocity": f"V_s  = {c.stick_velocity:g} mm/s (given, Sec. 3.2)",
+            "kp": f"K_p  = {c.kp:g} V/mm (given, Sec. 3.3)",
+            "breakaway_voltage": f"u_m  = {self.breakaway_voltage * 1e3:.2f} mV (mean of {uf * 1e3:.2f} "
+            f"forward and {ub * 1e3:.2f} backward, Eq. 5)",
+            "pulse_level": f"u_PL = 2 u_m = {c.pulse_level * 1e3:.2f} mV (Sec. 3.4)",
+            "pulse_error_limit": f"E_I  = {self.pulse_error_counts} x {q * 1e3:g} um = "
+            f"{c.pulse_error_limit * 1e3:g} um (whole counts below min({pf * 1e3:.2f}, {pb * 1e3:.2f}) um, "
+            "Sec. 3.5.1)",
+            "target_tolerance": f"E_II = {q * 1e3:g} um / 2 = {c.target_tolerance * 1e3:g} um (Sec. 3.6)",
+            "ramp_slope": f"S_r  = u_m / (F_s T_r) = {self.breakaway_voltage * 1e3:.2f} mV / "
+            f"({self.sample_rate:g} Hz x {self.ramp_time:g} s) = {c.ramp_slope * 1e3:.3f} mV/sample (Eq. 28)",
+        }
 
     def table(self) -> str:
         """The design beside the paper's Table 2."""

@@ -102,11 +102,6 @@ def run_identify(args: argparse.Namespace) -> int:
     return 0
 
 
-#: Controller field -> the index of its line in :meth:`ppr.design.Design.rules`.
-_RULES = {"stick_velocity": 0, "kp": 1, "pulse_level": 3, "pulse_error_limit": 4, "target_tolerance": 5,
-          "ramp_slope": 6}
-
-
 def run_design(args: argparse.Namespace) -> int:
     """``ppr design``: exit code 0, 2 for a bad plant file or argument."""
     try:
@@ -120,13 +115,13 @@ def run_design(args: argparse.Namespace) -> int:
                               breakaway_rounding=args.breakaway_rounding)
     except InvalidParameter as exc:
         raise InvalidParameter(f"{args.plant}: {exc}", exc.name, exc.value, exc.allowed) from None
-    rules = d.rules()
-    notes = {f"controller.{k}": rules[i] for k, i in _RULES.items()}
-    notes["controller.pulse_level"] += f"; {rules[2]}"
+    rules = d.parameter_rules()
+    notes = {f"controller.{name}": rule for name, rule in rules.items() if name != "breakaway_voltage"}
+    notes["controller.pulse_level"] += f"; {rules['breakaway_voltage']}"
     notes["controller.ramp_reset"] = "when u_r returns to 0 (the paper leaves it open; ppr's default)"
     save_controller(d.controller, args.out, notes=notes,
-                    header=[f"Designed by ppr design from {args.plant} (Secs. 3.2-3.6):", *rules])
-    for line in rules:
+                    header=[f"Designed by ppr design from {args.plant} (Secs. 3.2-3.6):", *d.rules()])
+    for line in d.rules():
         print(line)
     print(d.table())
     print(f"wrote {args.out}")

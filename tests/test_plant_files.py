@@ -93,6 +93,25 @@ def test_controllers_save_refuses_what_is_not_a_controller(tmp_path):
     assert not (tmp_path / "c.toml").exists()
 
 
+@pytest.mark.parametrize("save", [ppr.controllers.save, parameter_files.save_controller],
+                         ids=["controllers.save", "save_controller"])
+def test_both_saves_take_the_controller_classes_and_refuse_the_rest(tmp_path, save):
+    path = tmp_path / "c.toml"
+    for controller in _controllers():
+        save(controller, path)
+        assert _bits(ppr.load_controller(path)) == _bits(controller)
+    path.unlink()
+
+    class SubclassedPPR(ppr.PPR):
+        pass
+
+    for bad in (lambda t, r, y: 0.0, SubclassedPPR(**dataclasses.asdict(ppr.PPR.paper())), ppr.Plant.paper()):
+        with pytest.raises(ppr.InvalidParameter) as info:
+            save(bad, path)
+        assert info.value.name == "controller" and info.value.value == type(bad).__name__
+        assert not path.exists()
+
+
 def test_the_file_states_units_beside_the_values(tmp_path):
     path = tmp_path / "plant.toml"
     ppr.Plant.paper().save(path)

@@ -70,20 +70,34 @@ class _Steppable:
 
 
 def save(controller: Any, path: str) -> None:
-    """Write a built-in controller (:func:`is_builtin`) to the TOML file ``path`` (as its
-    ``save``; :func:`ppr.load_controller` reads it back whatever its class).
+    """Write a controller of one of ppr's controller classes (:func:`check_file_controller`) to
+    the TOML file ``path`` (as its ``save``; :func:`ppr.load_controller` reads it back whatever
+    its class).
 
     Raises
     ------
     InvalidParameter
         ``controller`` is not one of ppr's controller classes (naming ``controller``).
     """
+    check_file_controller(controller)
+    write_file("controller", controller, path)
+
+
+def check_file_controller(controller: Any) -> None:
+    """Refuse what a controller file cannot hold: anything but an object of one of ppr's
+    controller classes, each of which a file names by its ``kind``
+    (:data:`ppr.parameter_files.CONTROLLER_CLASSES`; a subclass of one is refused too).
+
+    Raises
+    ------
+    InvalidParameter
+        Naming ``controller``.
+    """
     if not (is_builtin(controller) and "_kind" in vars(type(controller))):
         allowed = ("one of ppr's controllers: ppr.PID, ppr.PPR, ppr.OpenLoop or a compensator of "
                    "ppr.pulse_compensators or ppr.pid_compensators")
         raise InvalidParameter(f"invalid parameter controller = {type(controller).__name__}: must be {allowed}",
                                "controller", type(controller).__name__, allowed)
-    write_file("controller", controller, path)
 
 
 @dataclass(frozen=True)

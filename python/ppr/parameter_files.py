@@ -45,7 +45,7 @@ import typing
 from dataclasses import dataclass
 from typing import Any, Mapping, Sequence, Union
 
-from .controllers import PID, PPR, OpenLoop
+from .controllers import PID, PPR, OpenLoop, check_file_controller
 from .errors import InvalidParameter
 from .friction import DwellStiction, FrictionModel, FrictionVariation
 from .parameter_toml import read_file, units_of, write_file
@@ -100,11 +100,14 @@ def save_controller(controller: Any, path: PathLike, *, notes: Mapping[str, str]
 
     ``notes``: dotted key (``controller.pulse_level``) -> a comment written beside the value
     (:func:`ppr.design` writes the rule that gave it).
+
+    Raises
+    ------
+    InvalidParameter
+        ``controller`` is not of one of these classes (naming ``controller``;
+        :func:`ppr.controllers.check_file_controller`).
     """
-    if type(controller) not in CONTROLLER_CLASSES.values():
-        allowed = "one of ppr's controllers: " + ", ".join(c.__name__ for c in CONTROLLER_CLASSES.values())
-        raise InvalidParameter(f"invalid parameter controller = {type(controller).__name__}: must be {allowed}",
-                               "controller", type(controller).__name__, allowed)
+    check_file_controller(controller)
     write_file("controller", controller, path, notes=notes, header=header)
 
 

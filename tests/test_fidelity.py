@@ -136,8 +136,10 @@ def test_targets_validate_their_arguments():
         StepMetric("pid", 0.3)
     with pytest.raises(ppr.InvalidParameter, match="metric"):
         StepMetric("pid", 0.1, "peak")
-    with pytest.raises(ppr.InvalidParameter, match="claim"):
+    with pytest.raises(ppr.InvalidParameter, match="claim = 'C8': must be one of C1, C2") as info:
         ClaimMargin("C8")
+    assert (info.value.name, info.value.value) == ("claim", "'C8'")
+    assert info.value.allowed.split(", ") == [c.id for c in CLAIMS]
     with pytest.raises(ppr.InvalidParameter, match="tolerance"):
         Target(Presliding(1), value=4.0, tolerance=0.0)
     with pytest.raises(ppr.InvalidParameter, match="high"):

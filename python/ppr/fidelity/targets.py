@@ -136,9 +136,9 @@ class ClaimMargin:
     def __post_init__(self) -> None:
         try:
             _claims.by_id(self.claim)
-        except InvalidParameter:
-            raise InvalidParameter(f"invalid parameter claim = {self.claim!r}: must be one of C1..C7",
-                                   "claim", repr(self.claim), "C1, C2, ..., C7") from None
+        except InvalidParameter as exc:  # by_id's, under the name of this field
+            raise InvalidParameter(f"invalid parameter claim = {exc.value}: must be one of {exc.allowed}",
+                                   "claim", exc.value, exc.allowed) from None
 
     @property
     def needs(self) -> tuple[str, ...]:

@@ -15,6 +15,7 @@ from ..errors import InvalidParameter, PprError, SweepChunkFailed
 from ..progress import make_progress
 from . import python_trials as _py
 from . import workers as _workers
+from .dataset import chunk_bounds
 from .result import DIAGNOSTICS, METRICS, SweepResult
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -102,6 +103,17 @@ class Plan:
     local: Any
     shipped: bytes | None
     chunk: int
+
+    @property
+    def bounds(self) -> list[tuple[int, int]]:
+        """``(start, stop)`` of each chunk, in trial order."""
+        return chunk_bounds(self.trials, self.chunk)
+
+    @property
+    def job_threads(self) -> int | None:
+        """The ``threads`` of each chunk's ``_sweep_run`` call: as given, and 1 when None on an
+        executor (which provides the parallelism)."""
+        return 1 if self.threads is None and self.executor is not None else self.threads
 
 
 def plan(spec: "SweepSpec", trials: int | None, threads: int | None, executor: Any,
@@ -206,8 +218,8 @@ def run(spec: "SweepSpec", trials: int | None = None, *, threads: int | None = N
     where a controller that cannot be pickled (one holding a lock, say) also runs.
     """
     p = plan(spec, trials, threads, executor, chunk_size, keep_trajectories)
-    trials, keep, threads, python, executor, local, shipped, chunk = (
-        p.trials, p.keep, p.threads, p.python, p.executor, p.local, p.shipped, p.chunk)
+    trials, keep, threads, python, executor, local, shipped = (
+        p.trials, p.keep, p.job_threads, p.python, p.executor, p.local, p.shipped)
 
     def job(start: int, stop: int, threads: int | None) -> Any:
         if shipped is not None:
@@ -215,7 +227,7 @@ def run(spec: "SweepSpec", trials: int | None = None, *, threads: int | None = N
         if python:
             return executor.submit(_py.run_python_chunk, spec, start, stop)
         return executor.submit(run_chunk, spec, start, stop, threads)
-    bounds = [(a, min(a + chunk, trials)) for a in range(0, trials, chunk)]
+    bounds = p.bounds
     bar = make_progress(progress, trials)
     data: np.ndarray | None = None
     done = 0
@@ -237,8 +249,7 @@ def run(spec: "SweepSpec", trials: int | None = None, *, threads: int | None = N
                 store(start, _py.run_python_chunk(spec, start, stop) if python
                       else run_chunk(spec, start, stop, threads))
         else:
-            jobs = {job(a, b, 1 if threads is None else threads): k
-                    for k, (a, b) in enumerate(bounds)}
+            jobs = {job(a, b, threads): k for k, (a, b) in enumerate(bounds)}
             try:
                 for future in cf.as_completed(jobs):
                     k = jobs[future]

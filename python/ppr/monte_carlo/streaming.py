@@ -133,11 +133,10 @@ def run_streamed(spec: "SweepSpec", trials: int | None, out: Any, *, resume: boo
         folder = os.path.abspath(path)
         names = _ds.column_names(spec)
         metadata = _ds.schema_metadata(record)
-        bounds = _ds.chunk_bounds(p.trials, p.chunk)
+        bounds = p.bounds
         todo = [k for k, whole in enumerate(complete) if not whole]
         remaining = sum(bounds[k][1] - bounds[k][0] for k in todo)
         bar = make_progress(progress, remaining, lines_every=LINES_EVERY, label="sweep: ") if todo else None
-        threads = p.threads
         if p.shipped is not None:
             kind, payload = "shipped", p.shipped
         else:
@@ -151,11 +150,10 @@ def run_streamed(spec: "SweepSpec", trials: int | None, out: Any, *, resume: boo
 
         try:
             if p.executor is None:
-                _here(kind, payload, folder, todo, bounds, threads, names, metadata, finished)
+                _here(kind, payload, folder, todo, bounds, p.job_threads, names, metadata, finished)
             else:
-                _on_executor(p.executor, todo, bounds, finished,
-                             (kind, payload, folder), (1 if threads is None else threads, names, metadata),
-                             path)
+                _on_executor(p.executor, todo, bounds, finished, (kind, payload, folder),
+                             (p.job_threads, names, metadata), path)
         except KeyboardInterrupt:
             if bar is not None and hasattr(bar, "close"):
                 bar.close()

@@ -9,7 +9,8 @@ import numpy as np
 
 from . import paths as _paths
 
-__all__ = ["METRICS", "DIAGNOSTICS", "STATUS", "INT_COLUMNS", "column_unit", "arrow_table", "pyarrow"]
+__all__ = ["METRICS", "DIAGNOSTICS", "STATUS", "INT_COLUMNS", "column_unit", "varied_columns", "arrow_table",
+           "pyarrow"]
 
 #: The metric columns, in order, with units (those of :class:`ppr.StepMetrics`).
 METRICS: dict[str, str] = {
@@ -50,6 +51,12 @@ def column_unit(name: str) -> str:
     if name in ("trial", "status"):
         return ""
     return METRICS.get(name) or DIAGNOSTICS.get(name) or _paths.unit(name)
+
+
+def varied_columns(names: "list[str] | tuple[str, ...]") -> list[str]:
+    """The varied paths among the column names ``names``, in their order: all but ``trial``,
+    ``status``, the metrics and the diagnostics."""
+    return [n for n in names if n not in ("trial", "status") and n not in METRICS and n not in DIAGNOSTICS]
 
 
 def pyarrow() -> Any:

@@ -12,7 +12,7 @@ import numpy as np
 from ..errors import InvalidParameter
 from ..simulation import SimulationResult
 from . import dataset as _ds
-from .columns import DIAGNOSTICS, METRICS, column_unit, pyarrow
+from .columns import column_unit, pyarrow, varied_columns
 from .replay import replay_trial
 from .summary import SUMMARY_COLUMNS, summarize_batches
 
@@ -100,8 +100,7 @@ class SweepDataset:
     @property
     def columns(self) -> list[str]:
         """The varied paths among the columns (grid first, then drawn)."""
-        return [n for n in self._dataset.schema.names
-                if n not in ("trial", "status") and n not in METRICS and n not in DIAGNOSTICS]
+        return varied_columns(self._dataset.schema.names)
 
     @property
     def units(self) -> dict[str, str]:

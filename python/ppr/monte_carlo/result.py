@@ -13,7 +13,7 @@ import numpy as np
 from ..errors import InvalidParameter
 from ..files import atomic_write
 from ..simulation import SimulationResult
-from .columns import DIAGNOSTICS, INT_COLUMNS, METRICS, STATUS, arrow_table, column_unit, pyarrow
+from .columns import DIAGNOSTICS, INT_COLUMNS, METRICS, STATUS, arrow_table, column_unit, pyarrow, varied_columns
 from .replay import ReplayMismatch, replay_trial
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -60,8 +60,7 @@ class SweepResult:
     @property
     def columns(self) -> list[str]:
         """The varied paths among the columns (grid first, then drawn)."""
-        return [n for n in self.data.dtype.names
-                if n not in ("trial", "status") and n not in METRICS and n not in DIAGNOSTICS]
+        return varied_columns(self.data.dtype.names)
 
     # -- views -----------------------------------------------------------------------------
 

@@ -68,10 +68,7 @@ impl Cancel for SignalPoll {
 pub fn polled<T>(work: impl FnOnce(&SignalPoll) -> PyResult<T>) -> PyResult<T> {
     let poll = SignalPoll::new();
     let out = work(&poll);
-    match (out, poll.raised.into_inner()) {
-        (Err(_), Some(raised)) => Err(raised),
-        (out, _) => out,
-    }
+    raised_or(out, poll.raised.into_inner())
 }
 
 /// [`polled`] with the GIL released: long work on this thread that does not call Python.
@@ -113,6 +110,12 @@ pub fn on_worker<T: Send>(
             })
         })
     });
+    raised_or(out, raised)
+}
+
+/// The result of work that a signal handler may have cancelled: the handler's exception
+/// `raised` when the work failed (its `Cancelled`) after it, else the work's `out`.
+fn raised_or<T>(out: PyResult<T>, raised: Option<PyErr>) -> PyResult<T> {
     match (out, raised) {
         (Err(_), Some(raised)) => Err(raised),
         (out, _) => out,

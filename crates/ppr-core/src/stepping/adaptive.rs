@@ -29,11 +29,11 @@
 //!
 //! Why RODAS3 and not ROS2 (the fixed step's method): on the six paper steps ROS2 needs
 //! 18 000-31 000 steps at the tolerance meeting the accuracy bar (1e-8 mm, worst 0.075 nm),
-//! RODAS3 3 400-4 300 at [`DEFAULT_STEP_TOLERANCE`] (worst 0.017 nm), each step costing about
-//! 1.5 ROS2 steps (three evaluations and four solves against two and two); the times are in
-//! BENCHMARKS.md (`benches/compare.py`). Why not the A-stable ROS3P (Lang and Verwer 2001):
-//! it is not L-stable, and the stuck contact's stiff damped mode rings at long steps (a 3 nm
-//! error whatever the tolerance).
+//! RODAS3 3 400-4 300 at [`DEFAULT_STEP_TOLERANCE`](crate::config::DEFAULT_STEP_TOLERANCE)
+//! (worst 0.017 nm), each step costing about 1.5 ROS2 steps (three evaluations and four
+//! solves against two and two); the times are in BENCHMARKS.md (`benches/compare.py`). Why
+//! not the A-stable ROS3P (Lang and Verwer 2001): it is not L-stable, and the stuck contact's
+//! stiff damped mode rings at long steps (a 3 nm error whatever the tolerance).
 //!
 //! Sample instants are hit exactly: a step that would pass the end of the sample is
 //! shortened to land on it (or, if it would leave less than one proposed step, the rest is
@@ -48,7 +48,6 @@
 //! cancel flag is asked after every [`SUBSTEP_CHUNK`](crate::config::SUBSTEP_CHUNK) attempts.
 
 use crate::config::SimulationConfig;
-pub use crate::config::{DEFAULT_STEP_TOLERANCE, STEP_TOLERANCE_RANGE, check_tolerance};
 use crate::dynamics::{Motor, SPEED, State};
 use crate::friction::BristleFriction;
 use crate::stepping::rodas3::rodas3_step;
@@ -97,9 +96,10 @@ pub struct AdaptiveStepper<F: BristleFriction> {
 }
 
 impl<F: BristleFriction> AdaptiveStepper<F> {
-    /// A stepper at rest with step tolerance `tolerance` (mm, checked by [`check_tolerance`]),
-    /// screw ratio `screw_ratio` (mm/rad), longest step `longest` (s), for a loop that counts
-    /// time in sub-steps of `substep` s (the longest step is usually one).
+    /// A stepper at rest with step tolerance `tolerance` (mm, checked by
+    /// [`check_tolerance`](crate::config::check_tolerance)), screw ratio `screw_ratio` (mm/rad),
+    /// longest step `longest` (s), for a loop that counts time in sub-steps of `substep` s (the
+    /// longest step is usually one).
     pub fn new(
         motor: Motor,
         friction: F,

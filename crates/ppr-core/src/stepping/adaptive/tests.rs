@@ -1,7 +1,5 @@
 use super::*;
-use crate::config::SUBSTEP_CHUNK;
-use crate::config::SimulationConfig;
-use crate::config::Stepper;
+use crate::config::{DEFAULT_STEP_TOLERANCE, SUBSTEP_CHUNK, SimulationConfig, Stepper};
 use crate::controller::{ControllerSpec, PprParams};
 use crate::dynamics::ANGLE;
 use crate::error::Error;

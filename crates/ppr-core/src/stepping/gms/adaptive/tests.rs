@@ -2,13 +2,12 @@
 //! under PPR, open-loop pulses, breakaway at `T_s`, convergence, never-hang.
 
 use super::*;
-use crate::config::Stepper;
+use crate::config::{DEFAULT_STEP_TOLERANCE, Stepper};
 use crate::controller::{ControllerSpec, PprParams};
 use crate::dynamics::ANGLE;
 use crate::friction::{ElementLaw, Friction};
 use crate::plant::Plant;
 use crate::simulation::{run_loop, simulate};
-use crate::stepping::adaptive::DEFAULT_STEP_TOLERANCE;
 use crate::stepping::adaptive::tests::config;
 use crate::trajectory::Trajectory;
 use std::sync::atomic::AtomicBool;

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import csv
 import dataclasses
+import hashlib
 import io
 import json
 import math
@@ -269,6 +270,18 @@ def test_quick_writes_every_file(quick):
     html = (out / "compare.html").read_text()
     assert re.findall(r'src="([^"]*)"', html) and all(
         s.startswith("data:image/png;base64,") for s in re.findall(r'src="([^"]*)"', html))
+
+
+# The SHA-256 of ``ppr compare --quick``'s trials.csv, recorded at commit 8f597db and unchanged
+# by issue 21's restructuring (the parameter description, the generic conversion). A change of
+# any simulated result, of the trials drawn or of the CSV's columns changes it: re-record it only
+# with a commit that says which result changed and why.
+QUICK_TRIALS_SHA256 = "b35c7436b742cb36be8239dd44488811a46ae9485fed908d0fce51607d4c6bfc"
+
+
+def test_quick_trials_keep_their_recorded_digest(quick):
+    out, _ = quick
+    assert hashlib.sha256((out / "trials.csv").read_bytes()).hexdigest() == QUICK_TRIALS_SHA256
 
 
 def test_quick_prints_the_trial_counts_and_every_row_has_all_metrics(quick):

@@ -37,6 +37,9 @@ class FrictionVariationParameters(Protocol):
     seed: int  # seed of the fields' stream; an integer in [0, 2**64)
     modes: int  # Fourier modes per field; an integer in [1, 64]
     start_position: float  # table position at t = 0 along the fields; in [-1e6, 1e6] mm
+    periodic_amplitude: float  # relative amplitude of the periodic part of both levels (the screw's period); in [0, 1)
+    period: float  # period P of the periodic part (the lead screw's lead); in [0.001, 1e6] mm
+    periodic_phase: float  # phase of the periodic part at y = 0; in [0, 6.283185307179586) rad
 
 class DwellStictionParameters(Protocol):
     """The fields of the core's 'dwell_stiction' parameters."""
@@ -111,6 +114,10 @@ class GmsParameters(Protocol):
     asperity_spread: float  # a: asperity multipliers uniform in [1 - a, 1 + a]; in [0, 1)
     seed: int  # seed of the asperity stream; an integer in [0, 2**64)
     element_law: Literal['equal_stiffness', 'equal_force']  # how K_s and T_s are shared among the elements
+    variation: FrictionVariationParameters | None  # levels varied along the travel: every element's break-away level scaled at the table position (none: uniform)
+    dwell: DwellStictionParameters | None  # static levels rising with the dwell time (none: constant)
+    lag_law: Literal['lampaert', 'constant_rate']  # slip relaxation: rate C / |s(v)| (lampaert) or relaxation_rate (constant_rate)
+    relaxation_rate: float  # relaxation rate of a slipping element under lag_law constant_rate; finite and > 0 1/s
 
 class PidParameters(Protocol):
     """The fields of the core's 'pid' parameters."""

@@ -53,6 +53,16 @@ class FrictionVariation:
     so ``T_s >= T_c`` holds at every position and nothing falls below 10 % of its nominal
     value (the clamps act only beyond ``0.9 / amplitude`` standard deviations).
 
+    A periodic part with the lead screw's period multiplies both levels (both directions) on
+    top of the random texture, a variation of the screw's preload along its turn::
+
+        p(y) = max(1 + periodic_amplitude * cos(2 pi y / period + periodic_phase), 0.1)
+        T_s(y) = T_s * max(1 + static_amplitude * f_s(y), 0.1) * p(y)
+        T_c(y) = min(T_c * max(1 + coulomb_amplitude * f_c(y), 0.1) * p(y), T_s(y))
+
+    Its mean over a period is exactly 1 (for ``periodic_amplitude <= 0.9``); with
+    ``periodic_amplitude = 0`` the levels are those without it, to the bit.
+
     Each field is ``sqrt(2/N) sum_j cos(2 pi (kappa_j y + phi_j))`` over ``N = modes``
     random Fourier modes: phases uniform, wavenumbers ``2 pi kappa_j`` drawn from the Gaussian
     spectrum ``N(0, 1 / correlation_length**2)`` (rad/mm), by ChaCha8 seeded with ``seed``
@@ -74,6 +84,13 @@ class FrictionVariation:
     start_position : float
         Table position along the fields at ``t = 0``, mm (the simulated position starts at
         0): runs that differ only here start at different places on the same fields.
+    periodic_amplitude : float
+        Relative amplitude of the periodic part, in [0, 1).
+    period : float
+        Its period ``P``, mm, in [1e-3, 1e6] (default 4 mm: the screw's lead).
+    periodic_phase : float
+        Its phase at ``y = 0``, rad, in [0, 2 pi): the levels peak at ``y = -phase P / (2 pi)``
+        (mod ``P``).
     """
 
     static_amplitude: float = 0.0
@@ -83,6 +100,9 @@ class FrictionVariation:
     seed: int = 0
     modes: int = 32
     start_position: float = 0.0
+    periodic_amplitude: float = 0.0
+    period: float = 4.0
+    periodic_phase: float = 0.0
 
 
     def __post_init__(self) -> None:
@@ -401,13 +421,31 @@ class GMS:
     sticks (and at ``t = 0``), from a counter-based stream of ``(seed, i, count)``
     (splitmix64): bit-identical on every machine; ``a = 0`` is the deterministic model.
 
+    Lag law (``lag_law``): ``"lampaert"`` (default) is the rate ``C / |s(v)|`` above;
+    ``"constant_rate"`` relaxes a slipping element at the constant ``relaxation_rate`` (1/s)
+    whatever the level, ``F_i -> alpha_i s(v) + (F_i - alpha_i s(v)) exp(-rate t)``, the rule
+    of the reference simulator (``../shared/refsim/``, 300 1/s; Lampaert's law at ``C`` relaxes
+    like it at ``C / |s(v)|``, so 300 1/s is ``C`` of 60-130 N m/s forward on Table 1's levels).
+
+    Position field (``variation``, a :class:`FrictionVariation`: random texture and the
+    screw's periodic part): the local levels ``T_s(y)``, ``T_c(y)`` at the table position
+    ``y`` enter every element's Stribeck curve alike, so a stuck element breaks away at
+    ``alpha_i m_i s(omega; y)`` and a slipping one relaxes to ``alpha_i s(v; y)``. The elements
+    are the asperity junctions of the one contact: the track varies their strength (preload,
+    lubrication, texture), not their stiffness or shares, so ``K_s`` stays Table 1's and
+    ``stiffness_amplitude`` must be 0. Forces never jump with the position: a stuck element
+    whose level drops below its force breaks away, a slipping one follows with its lag.
+    Dwell (``dwell``, a :class:`DwellStiction`, as for LuGre): the static levels rise with the
+    time stuck, ``|omega| <= stuck_speed`` at the end of each step. ``None`` (the default) for
+    both, or zero amplitudes, is the uniform model to the bit.
+
     Two steppers run it: ``stepper="adaptive"`` (what the default ``"auto"`` picks),
     error-controlled step lengths with each element transition (breakaway, stick) located
     inside its step to the ``step_tolerance``; and ``stepper="fixed"``, the fixed sub-step
     (transitions at sub-step ends, first order at the breakaways). On the paper's six steps
     under PPR the adaptive stepper's final and peak positions are closer to the fixed step at
     0.25 us than the fixed 10 us step's (BENCHMARKS.md). ``"exact"`` and ``"split"`` refuse
-    it. No ``variation`` or ``dwell``.
+    it.
 
     Parameters
     ----------
@@ -439,6 +477,15 @@ class GMS:
         Seed of the asperity stream, in [0, 2**64).
     element_law : str
         ``"equal_stiffness"`` or ``"equal_force"`` (above).
+    variation : FrictionVariation or None
+        Levels varied along the travel (above); ``stiffness_amplitude`` must be 0.
+    dwell : DwellStiction or None
+        Static levels rising with the dwell time.
+    lag_law : str
+        ``"lampaert"`` (rate ``C / |s(v)|``) or ``"constant_rate"`` (rate ``relaxation_rate``).
+    relaxation_rate : float
+        The constant rate of ``"constant_rate"``, 1/s, > 0 (default 300; unused by
+        ``"lampaert"``).
 
     Notes
     -----
@@ -464,6 +511,10 @@ class GMS:
     asperity_spread: float = 0.0
     seed: int = 0
     element_law: Literal["equal_stiffness", "equal_force"] = "equal_stiffness"
+    variation: FrictionVariation | None = None
+    dwell: DwellStiction | None = None
+    lag_law: Literal["lampaert", "constant_rate"] = "lampaert"
+    relaxation_rate: float = 300.0
 
     _kind_key: ClassVar[str] = "model"
 

@@ -51,9 +51,34 @@ def _digest(value: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+#: Parameters added to a class after scores were recorded, with the value at which every
+#: simulation is what it was before them, bit for bit (tested): a parameter at that value is
+#: left out of a plant's fingerprint, so adding it does not make the recorded scores stale,
+#: and any other value does.
+ADDED_NEUTRAL: dict[str, dict[str, Any]] = {
+    "GMS": {"variation": None, "dwell": None, "lag_law": "lampaert", "relaxation_rate": 300.0},
+    "FrictionVariation": {"periodic_amplitude": 0.0, "period": 4.0, "periodic_phase": 0.0},
+}
+
+
+def _parameters(value: Any) -> Any:
+    """``dataclasses.asdict`` of ``value``, without the parameters of :data:`ADDED_NEUTRAL`
+    at their neutral values."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        neutral = ADDED_NEUTRAL.get(type(value).__name__, {})
+        return {f.name: _parameters(getattr(value, f.name)) for f in dataclasses.fields(value)
+                if not (f.name in neutral and getattr(value, f.name) == neutral[f.name])}
+    if isinstance(value, (list, tuple)):
+        return type(value)(_parameters(v) for v in value)
+    if isinstance(value, dict):
+        return {k: _parameters(v) for k, v in value.items()}
+    return value
+
+
 def plant_fingerprint(plant: Plant) -> str:
-    """A short hash of every parameter of ``plant`` and its friction model's type."""
-    return _digest({"friction_model": type(plant.friction).__name__, **dataclasses.asdict(plant)})
+    """A short hash of every parameter of ``plant`` and its friction model's type (the
+    parameters of :data:`ADDED_NEUTRAL` at their neutral values left out)."""
+    return _digest({"friction_model": type(plant.friction).__name__, **_parameters(plant)})
 
 
 #: What each part of :func:`claims_fingerprints` covers, as :func:`stale` names it.

@@ -39,6 +39,9 @@ pub trait Controller {
 }
 
 /// What to build: a controller's parameters, independent of the sample rate.
+// the LuGre observer's nominal model (with its optional variation) is the largest variant; a
+// spec is built once per run, never in a hot loop, so it stays unboxed
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum ControllerSpec {
     /// Discrete PID.

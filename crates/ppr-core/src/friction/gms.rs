@@ -4,8 +4,10 @@
 //! sub-step) and [`crate::stepping::gms::adaptive::AdaptiveGmsStepper`] (the default).
 
 use super::Levels;
+pub use super::gms_lag::LagLaw;
 pub use super::gms_law::ElementLaw;
 use super::stribeck::{LN2_HI, LN2_LO, exp_neg};
+use super::variation::{DwellStiction, FrictionVariation, Modulated};
 use crate::error::{Error, Result};
 
 /// Most Maxwell-slip elements `N` (fixed-size arrays: the model stays `Copy`).
@@ -26,7 +28,8 @@ pub const MAX_SHAPE: f64 = 10.0;
 ///   `|F_i|` reaches `alpha_i m_i s(omega)` on side `s`, `m_i` its asperity multiplier.
 /// * **Slipping** element (direction `s`): `dF_i/dt = sign(v) C (alpha_i - F_i / s(v))` with
 ///   the signed Stribeck curve `s(v) = sign(v) (T_c + (T_s - T_c) exp(-|v/v_s|^delta))`:
-///   `F_i` relaxes to `alpha_i s(v)` at the rate `C / |s(v)|` (the friction lag). It sticks
+///   `F_i` relaxes to `alpha_i s(v)` at the rate `C / |s(v)|` (the friction lag; the
+///   [`LagLaw`] `lag_law`, with `"constant_rate"` at `relaxation_rate` instead). It sticks
 ///   again when `omega` reaches 0 or changes sign, with `F_i` continuous.
 /// * `T_f = sum_i F_i + sum_stuck (k_i / sum_j k_j) sigma1 omega + sigma2 omega`.
 ///
@@ -37,6 +40,32 @@ pub const MAX_SHAPE: f64 = 10.0;
 /// Asperities: every time an element sticks (and at `t = 0`) `m_i` is redrawn uniformly in
 /// `[1 - a, 1 + a]` from a counter-based stream ([`asperity_multiplier`]: splitmix64 of
 /// `(seed, i, count)`), bit-identical everywhere; `a = 0` gives `m_i = 1` exactly.
+///
+/// **Position field** (`variation`, a [`FrictionVariation`]: random texture and the screw's
+/// periodic part, at the table position `y = start_position + G_r theta`): the levels
+/// `T_s(y)`, `T_c(y)` of both sides are those of [`FrictionVariation`], and every element
+/// sees them at once, through the Stribeck curve `s(v; y)`: a stuck element breaks away when
+/// `|F_i|` reaches `alpha_i m_i |s(omega; y)|`, a slipping one relaxes to `alpha_i s(v; y)`
+/// (at `C / |s(v; y)|` under Lampaert's law). The Maxwell-slip elements are the asperity
+/// junctions of the one contact, which sits at one place of the track: what the track
+/// varies along the travel (preload, lubrication, surface texture) is the strength of the
+/// junctions, so it scales every element's break-away level by the same factor, while the
+/// element stiffnesses `k_i` (the elastic asperities, Table 1's `K_s`) and the shares
+/// `alpha_i` stay. An element's force is a state and never jumps with the position: a stuck
+/// element whose level falls below its force along the motion breaks away there, a slipping
+/// one follows the new level with its lag, and its break-away deflection `alpha_i T_s(y) /
+/// k_i` follows the level. The stiffness field (`stiffness_amplitude`) is refused for that
+/// reason. The levels are evaluated where each step needs them (the slipping targets at the
+/// predicted mid-step position, the thresholds at the step's ends).
+///
+/// **Dwell** (`dwell`, a [`DwellStiction`], its meaning for the bristle models): the static
+/// levels rise by `1 + gain tau / (tau + time_constant)` with the time `tau` the contact has
+/// been stuck, `|omega| <= stuck_speed` at the end of a (sub-)step (partial slip of the
+/// first elements in presliding counts as stuck, like a bristle's presliding), reset to 0
+/// otherwise; updated after every accepted step, outside the step.
+///
+/// Without `variation` and `dwell` (both `None`) and with the default `lag_law` the model is
+/// the uniform Lampaert model bit for bit; a variation with zero amplitudes too.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Gms {
     /// `K_s` (total, all elements stuck) for positive deflection, N m/rad.
@@ -65,6 +94,14 @@ pub struct Gms {
     pub asperity_spread: f64,
     /// Seed of the asperity stream.
     pub seed: u64,
+    /// Levels varied along the travel (random texture, periodic part); `None`: uniform.
+    pub variation: Option<FrictionVariation>,
+    /// Static levels rising with the dwell time; `None`: constant.
+    pub dwell: Option<DwellStiction>,
+    /// How fast a slipping element relaxes: `C / |s(v)|` (Lampaert) or a constant rate.
+    pub lag_law: LagLaw,
+    /// The constant relaxation rate of [`LagLaw::ConstantRate`], 1/s (unused by Lampaert's).
+    pub relaxation_rate: f64,
 }
 
 crate::describe! {
@@ -82,13 +119,20 @@ crate::describe! {
     asperity_spread: real { unit: "1", range: crate::parameters::Range::closed_open(0.0, 1.0), doc: "a: asperity multipliers uniform in [1 - a, 1 + a]" },
     seed: seed { doc: "seed of the asperity stream" },
     element_law: choice(ElementLaw) { doc: "how K_s and T_s are shared among the elements" },
+    variation: optional(super::FrictionVariation) { doc: "levels varied along the travel: every element's break-away level scaled at the table position (none: uniform)" },
+    dwell: optional(super::DwellStiction) { doc: "static levels rising with the dwell time (none: constant)" },
+    lag_law: choice(LagLaw) { doc: "slip relaxation: rate C / |s(v)| (lampaert) or relaxation_rate (constant_rate)" },
+    relaxation_rate: real { unit: "1/s", range: crate::parameters::Range::positive(), doc: "relaxation rate of a slipping element under lag_law constant_rate" },
 }
+
+/// Default [`Gms::relaxation_rate`], 1/s: the reference simulator's GMS.
+pub const DEFAULT_RELAXATION_RATE: f64 = 300.0;
 
 impl Gms {
     /// A starting point (not calibrated): Table 1's levels and `K_s`, `N = 4`, equal
     /// stiffness with `p = 1`,
     /// `C = 20` N m/s, `v_s = 5e-3` rad/s, `delta = 2`, the LuGre preset's critical `sigma1`,
-    /// `sigma2 = 0`, no asperity spread.
+    /// `sigma2 = 0`, no asperity spread, no variation or dwell, Lampaert's lag law.
     pub fn paper() -> Self {
         let lugre = super::LuGre::paper();
         Gms {
@@ -105,6 +149,10 @@ impl Gms {
             viscous: 0.0,
             asperity_spread: 0.0,
             seed: 0,
+            variation: None,
+            dwell: None,
+            lag_law: LagLaw::Lampaert,
+            relaxation_rate: DEFAULT_RELAXATION_RATE,
         }
     }
 
@@ -125,7 +173,57 @@ impl Gms {
                 ));
             }
         }
+        if let Some(v) = &self.variation {
+            v.validate("plant.friction.variation")?;
+            if v.stiffness_amplitude != 0.0 {
+                return Err(Error::invalid(
+                    "plant.friction.variation.stiffness_amplitude",
+                    v.stiffness_amplitude,
+                    "0 for GMS friction (the field scales the elements' break-away levels; \
+                     their stiffnesses are not varied)",
+                ));
+            }
+        }
+        if let Some(d) = &self.dwell {
+            d.validate("plant.friction.dwell")?;
+        }
         Ok(())
+    }
+
+    /// The modulation of `variation` and `dwell` on an axis of screw ratio `screw_ratio`
+    /// (mm/rad), or `None` when both are `None` (the model is uniform).
+    pub fn modulation(&self, screw_ratio: f64) -> Option<Modulated> {
+        Modulated::new(
+            self.variation.as_ref(),
+            self.dwell.as_ref(),
+            screw_ratio,
+            false,
+        )
+    }
+
+    /// The lowest Coulomb level of each side any position can give, N m: the nominal one
+    /// without a variation, else a lower bound ([`FrictionVariation::lowest_level_factors`];
+    /// dwell raises only the static level).
+    pub fn lowest_coulomb(&self) -> (f64, f64) {
+        let l = &self.levels;
+        match &self.variation {
+            None => (l.coulomb_forward, l.coulomb_backward),
+            Some(v) => {
+                let (s, c) = v.lowest_level_factors();
+                (
+                    (l.coulomb_forward * c).min(l.static_forward * s),
+                    (l.coulomb_backward * c).min(l.static_backward * s),
+                )
+            }
+        }
+    }
+
+    /// The relaxation rate of a slipping element at Stribeck level `level` (N m), 1/s
+    /// ([`LagLaw::rate`]).
+    #[inline(always)]
+    pub fn slip_rate(&self, level: f64) -> f64 {
+        self.lag_law
+            .rate(self.attraction, self.relaxation_rate, level)
     }
 
     /// `|s(v)|`: `T_c + (T_s - T_c) exp(-|v/v_s|^delta)` with the levels of side `side`
@@ -151,12 +249,12 @@ impl Gms {
         exp_neg(t)
     }
 
-    /// `|s(v)|` of both sides at speed `v`, the exponential computed once (each side equals
-    /// [`Gms::stribeck`] bit for bit).
+    /// `|s(v)|` of both sides at speed `v` with the levels `l` (the model's own, or the local
+    /// ones of a varied contact), the exponential computed once (with the model's levels each
+    /// side equals [`Gms::stribeck`] bit for bit).
     #[inline(always)]
-    pub(crate) fn stribeck_pair(&self, v: f64) -> StribeckPair {
+    pub(crate) fn stribeck_pair_with(&self, l: &Levels, v: f64) -> StribeckPair {
         let e = self.stribeck_decay(v);
-        let l = &self.levels;
         StribeckPair {
             forward: l.coulomb_forward + (l.static_forward - l.coulomb_forward) * e,
             backward: l.coulomb_backward + (l.static_backward - l.coulomb_backward) * e,
@@ -164,7 +262,7 @@ impl Gms {
     }
 }
 
-/// `|s(v)|` on both sides at one speed ([`Gms::stribeck_pair`]).
+/// `|s(v)|` on both sides at one speed ([`Gms::stribeck_pair_with`]).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct StribeckPair {
     forward: f64,

@@ -24,6 +24,7 @@ pub(crate) mod described;
 mod elastoplastic;
 pub mod gms;
 mod gms_elements;
+mod gms_lag;
 mod gms_law;
 mod lugre;
 mod stiction_spring;
@@ -32,7 +33,7 @@ pub mod variation;
 
 pub use coulomb::Coulomb;
 pub use elastoplastic::ElastoPlastic;
-pub use gms::{ElementLaw, Gms, MAX_ELEMENTS, asperity_multiplier};
+pub use gms::{ElementLaw, Gms, LagLaw, MAX_ELEMENTS, asperity_multiplier};
 pub use lugre::{LuGre, PreparedLuGre};
 pub use stiction_spring::StictionSpring;
 pub use variation::{
@@ -74,7 +75,8 @@ impl Friction {
     /// The position variation of the model, if it has one.
     pub fn variation(&self) -> Option<&FrictionVariation> {
         match self {
-            Friction::None | Friction::StictionSpring(_) | Friction::Gms(_) => None,
+            Friction::None | Friction::StictionSpring(_) => None,
+            Friction::Gms(m) => m.variation.as_ref(),
             Friction::LuGre(m) => m.variation.as_ref(),
             Friction::ElastoPlastic(m) => m.contact.variation.as_ref(),
             Friction::Coulomb(m) => m.variation.as_ref(),
@@ -84,7 +86,8 @@ impl Friction {
     /// The dwell stiction of the model, if it has one.
     pub fn dwell(&self) -> Option<&DwellStiction> {
         match self {
-            Friction::None | Friction::StictionSpring(_) | Friction::Gms(_) => None,
+            Friction::None | Friction::StictionSpring(_) => None,
+            Friction::Gms(m) => m.dwell.as_ref(),
             Friction::LuGre(m) => m.dwell.as_ref(),
             Friction::ElastoPlastic(m) => m.contact.dwell.as_ref(),
             Friction::Coulomb(m) => m.dwell.as_ref(),

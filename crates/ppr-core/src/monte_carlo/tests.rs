@@ -326,27 +326,104 @@ fn the_exact_stepper_refuses_other_friction_models_before_any_trial() {
     assert!(err.to_string().contains("StictionSpring"), "{err}");
 }
 
-#[test]
-fn adaptive_gms_tables_are_bit_identical_across_threads_and_equal_single_runs() {
-    use crate::friction::{Friction, Gms};
-    let mut s = spec();
-    s.plant.friction = Friction::Gms(Gms::paper());
-    s.config.stepper = crate::config::Stepper::Adaptive;
-    let one = run(&s, 0, 6, Some(1));
-    assert_identical(&one, &run(&s, 0, 6, Some(2)));
-    let mut parts = run(&s, 0, 2, Some(2));
-    parts.append(run(&s, 2, 6, None));
+/// Trials 0..6 of `s` on one thread, on two and in two parts: bit-identical, every status ok.
+fn identical_across_threads_and_chunks(s: &SweepSpec) -> SweepTable {
+    let one = run(s, 0, 6, Some(1));
+    assert_identical(&one, &run(s, 0, 6, Some(2)));
+    let mut parts = run(s, 0, 2, Some(2));
+    parts.append(run(s, 2, 6, None));
     assert_identical(&one, &parts);
     assert!(
         one.status.iter().all(|s| *s == STATUS_OK),
         "{:?}",
         one.status
     );
+    one
+}
+
+#[test]
+fn adaptive_gms_tables_are_bit_identical_across_threads_and_equal_single_runs() {
+    use crate::friction::{Friction, Gms};
+    let mut s = spec();
+    s.plant.friction = Friction::Gms(Gms::paper());
+    s.config.stepper = crate::config::Stepper::Adaptive;
+    let one = identical_across_threads_and_chunks(&s);
     for trial in [0u64, 5] {
         let alone = alone(&s, trial);
         let k = trial as usize;
         assert!(alone.steps > 0);
         let m = alone.step_metrics(s.tolerance, s.stuck_band).unwrap();
+        assert_eq!(one.final_error[k].to_bits(), m.final_error.to_bits());
+        assert_eq!(one.peak[k].to_bits(), m.peak.to_bits());
+    }
+}
+
+#[test]
+fn gms_field_dwell_and_lag_law_sweeps_are_bit_identical_across_threads() {
+    use crate::friction::{DwellStiction, Friction, FrictionVariation, Gms, LagLaw};
+    let mut s = spec();
+    s.plant.friction = Friction::Gms(Gms {
+        variation: Some(FrictionVariation {
+            static_amplitude: 0.05,
+            coulomb_amplitude: 0.05,
+            periodic_amplitude: 0.03,
+            ..FrictionVariation::none()
+        }),
+        dwell: Some(DwellStiction {
+            gain: 0.2,
+            time_constant: 0.3,
+            stuck_speed: 1e-3,
+            initial_dwell: 1.0,
+        }),
+        lag_law: LagLaw::ConstantRate,
+        ..Gms::paper()
+    });
+    s.config.stepper = crate::config::Stepper::Adaptive;
+    s.varied = vec![
+        (
+            "plant.friction.variation.periodic_amplitude".into(),
+            Distribution::Uniform {
+                low: 0.0,
+                high: 0.1,
+            },
+        ),
+        (
+            "plant.friction.variation.periodic_phase".into(),
+            Distribution::Uniform {
+                low: 0.0,
+                high: 6.0,
+            },
+        ),
+        (
+            "plant.friction.variation.start_position".into(),
+            Distribution::Uniform {
+                low: 0.0,
+                high: 4.0,
+            },
+        ),
+        (
+            "plant.friction.relaxation_rate".into(),
+            Distribution::Uniform {
+                low: 150.0,
+                high: 450.0,
+            },
+        ),
+        (
+            "plant.friction.dwell.gain".into(),
+            Distribution::Uniform {
+                low: 0.0,
+                high: 0.3,
+            },
+        ),
+    ];
+    let one = identical_across_threads_and_chunks(&s);
+    // the varied fields move the results: the trials differ
+    let finals: Vec<u64> = one.final_error.iter().map(|x| x.to_bits()).collect();
+    assert!(finals.windows(2).any(|w| w[0] != w[1]), "{finals:?}");
+    for trial in [0u64, 3] {
+        let alone = alone(&s, trial);
+        let m = alone.step_metrics(s.tolerance, s.stuck_band).unwrap();
+        let k = trial as usize;
         assert_eq!(one.final_error[k].to_bits(), m.final_error.to_bits());
         assert_eq!(one.peak[k].to_bits(), m.peak.to_bits());
     }

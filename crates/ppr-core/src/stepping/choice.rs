@@ -193,7 +193,10 @@ pub fn with_stepper<W: WithStepper>(
                     g,
                 )),
             },
-            Friction::Gms(m) => then.with(AdaptiveGmsStepper::for_run(motor, m, config, g)),
+            Friction::Gms(m) => match m.modulation(g) {
+                None => then.with(AdaptiveGmsStepper::for_run(motor, m, config, g)),
+                Some(md) => then.with(AdaptiveGmsStepper::for_run_with(motor, m, md, config, g)),
+            },
             Friction::None => then.with(AdaptiveStepper::for_run(motor, NoFriction, config, g)),
             Friction::Coulomb(_) | Friction::StictionSpring(_) => {
                 return Err(unchecked(stepper, &plant.friction));
@@ -229,7 +232,10 @@ pub fn with_stepper<W: WithStepper>(
             Some(md) => then.with(CoulombStepper::with_modulation(motor, m.levels, md, h)),
         },
         Friction::StictionSpring(m) => then.with(StictionSpringStepper::new(motor, m, h)),
-        Friction::Gms(m) => then.with(GmsStepper::new(motor, m, h)),
+        Friction::Gms(m) => match m.modulation(g) {
+            None => then.with(GmsStepper::new(motor, m, h)),
+            Some(md) => then.with(GmsStepper::with_modulation(motor, m, md, h)),
+        },
     })
 }
 

@@ -27,6 +27,13 @@
 //! interpolated crossing, but the motor step is not split there).
 //! No allocation: fixed-size arrays of [`MAX_ELEMENTS`].
 //!
+//! A position field and dwell stiction ([`Gms::variation`], [`Gms::dwell`]) enter through
+//! the stepper's [`Modulation`] (monomorphised: [`Uniform`], the default, is the plain
+//! model): the slipping elements' targets and rates use the local levels at the predicted
+//! mid-step position `theta + (h/2) omega`, the thresholds those at the step's end (the
+//! error estimate's first-order relaxation those at its start); the dwell time is updated
+//! after every step. The lag law ([`crate::friction::LagLaw`]) gives the rate.
+//!
 //! The frozen step, the commit and the transitions are also the steps of the adaptive GMS
 //! stepper ([`adaptive`], `stepper = "adaptive"` and the default), which chooses their lengths
 //! and places the transitions inside them; this fixed sub-step is `stepper = "fixed"`.
@@ -38,7 +45,8 @@ use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::gms::StribeckPair;
 use crate::friction::stribeck::{EXP_NEG_SHORT, exp_neg};
 use crate::friction::{
-    BristleEval, BristleFriction, ElementLaw, Gms, MAX_ELEMENTS, asperity_multiplier,
+    BristleEval, BristleFriction, ElementLaw, Gms, Levels, LocalContact, MAX_ELEMENTS, Modulation,
+    Uniform, asperity_multiplier,
 };
 use crate::stepping::{Observation, PlantStepper, ros2_step};
 
@@ -99,12 +107,13 @@ fn relaxation(r: f64) -> (f64, f64) {
 }
 
 /// The slipping elements' relaxation over a frozen step of length `h` at the Stribeck level
-/// `|s(v)|` of a speed `v`: `F_i -> alpha_i s(v)` at the rate `C / |s(v)|`. The exponentials
-/// of the side last asked for are kept (every slipping element slips the same way).
+/// `|s(v)|` of a speed `v`: `F_i -> alpha_i s(v)` at the rate of the lag law
+/// ([`Gms::slip_rate`]: `C / |s(v)|` or constant). The exponentials of the side last asked
+/// for are kept (every slipping element slips the same way).
 #[derive(Debug, Clone, Copy)]
-struct Relaxation {
+struct Relaxation<'a> {
     levels: StribeckPair,
-    attraction: f64,
+    model: &'a Gms,
     h: f64,
     /// The side the fields below are of (0: none yet).
     side: f64,
@@ -114,12 +123,12 @@ struct Relaxation {
     mean: f64,
 }
 
-impl Relaxation {
+impl<'a> Relaxation<'a> {
     #[inline(always)]
-    fn new(levels: StribeckPair, attraction: f64, h: f64) -> Self {
+    fn new(levels: StribeckPair, model: &'a Gms, h: f64) -> Self {
         Relaxation {
             levels,
-            attraction,
+            model,
             h,
             side: 0.0,
             level: 0.0,
@@ -135,7 +144,7 @@ impl Relaxation {
         if s != self.side {
             self.side = s;
             self.level = self.levels.side(s);
-            (self.decay, self.mean) = relaxation(self.attraction / self.level * self.h);
+            (self.decay, self.mean) = relaxation(self.model.slip_rate(self.level) * self.h);
         }
         let target = s * alpha * self.level;
         (
@@ -168,12 +177,21 @@ fn stiffness_shares(model: &Gms) -> [f64; MAX_ELEMENTS] {
     k.map(|ki| ki / total)
 }
 
-/// Fixed-sub-step stepper of the GMS model with sub-step `h`; starts at rest, every element
-/// stuck and unloaded.
+/// Fixed-sub-step stepper of the GMS model with sub-step `h`, its contact given by `M`
+/// ([`Uniform`]: the nominal levels everywhere); starts at rest, every element stuck and
+/// unloaded.
 #[derive(Debug, Clone)]
-pub struct GmsStepper {
+pub struct GmsStepper<M: Modulation = Uniform> {
     motor: Motor,
     model: Gms,
+    /// The nominal contact (the model's levels and `K_s`).
+    nominal: LocalContact,
+    modulation: M,
+    /// The local levels at the current state (the start of the next step), N m.
+    here: Levels,
+    /// The lowest Coulomb level any position gives, forward and backward, N m
+    /// ([`Gms::lowest_coulomb`]).
+    lowest_coulomb: (f64, f64),
     n: usize,
     alpha: [f64; MAX_ELEMENTS],
     /// `k_i` per side ([`Gms::element_stiffness`]).
@@ -194,13 +212,33 @@ pub struct GmsStepper {
 }
 
 impl GmsStepper {
-    /// A stepper at rest with sub-step `h` (s); `model` assumed validated.
+    /// A stepper at rest with sub-step `h` (s) on the uniform contact (the model's
+    /// `variation` and `dwell` are not applied: [`GmsStepper::with_modulation`] with
+    /// [`Gms::modulation`] applies them); `model` assumed validated.
     pub fn new(motor: Motor, model: Gms, h: f64) -> Self {
+        Self::with_modulation(motor, model, Uniform, h)
+    }
+}
+
+impl<M: Modulation> GmsStepper<M> {
+    /// A stepper at rest with sub-step `h` (s), its contact given by `modulation` (from
+    /// [`Gms::modulation`] for the model's own variation and dwell); `model` assumed
+    /// validated.
+    pub fn with_modulation(motor: Motor, model: Gms, modulation: M, h: f64) -> Self {
         let n = model.elements.clamp(1, MAX_ELEMENTS);
         let a = model.asperity_spread;
+        let nominal = LocalContact {
+            levels: model.levels,
+            stiffness_forward: model.stiffness_forward,
+            stiffness_backward: model.stiffness_backward,
+        };
         GmsStepper {
             motor,
             model,
+            nominal,
+            modulation,
+            here: modulation.local(&nominal, 0.0).levels,
+            lowest_coulomb: model.lowest_coulomb(),
             n,
             alpha: model.alphas(),
             k_forward: model.element_stiffness(1.0),
@@ -229,6 +267,27 @@ impl GmsStepper {
     /// How many elements are stuck.
     pub fn stuck(&self) -> usize {
         self.slip[..self.n].iter().filter(|s| **s == 0.0).count()
+    }
+
+    /// The contact's levels at motor angle `angle` (rad), N m: the nominal ones on a
+    /// [`Uniform`] contact.
+    #[inline(always)]
+    pub fn levels_at(&self, angle: f64) -> Levels {
+        self.modulation.local(&self.nominal, angle).levels
+    }
+
+    /// The contact's modulation (its dwell time, for one).
+    pub fn modulation(&self) -> &M {
+        &self.modulation
+    }
+
+    /// After a committed step of `h` s: the dwell time (stuck: `|omega| <= stuck_speed` at
+    /// the step's end) and the local levels of the next step's start.
+    #[inline(always)]
+    fn after_step(&mut self, h: f64) {
+        let stuck = self.modulation.stuck_at(self.x[SPEED]);
+        self.modulation.after_substep(stuck, h);
+        self.here = self.levels_at(self.x[ANGLE]);
     }
 
     /// Element `i`'s stiffness on the side of its deflection `d`.
@@ -303,9 +362,10 @@ impl GmsStepper {
             let fe = frozen.evaluate(self.x[ANGLE], omega, 0.0);
             let v_mid = omega + 0.5 * h * self.motor.rate(&self.x, u, &fe)[SPEED];
             let mut mean = 0.0;
-            let mut mid = Relaxation::new(m.stribeck_pair(v_mid), m.attraction, h);
+            let levels = self.levels_at(self.x[ANGLE] + 0.5 * h * omega);
+            let mut mid = Relaxation::new(m.stribeck_pair_with(&levels, v_mid), &m, h);
             let mut start = if ESTIMATE {
-                Relaxation::new(m.stribeck_pair(omega), m.attraction, h)
+                Relaxation::new(m.stribeck_pair_with(&self.here, omega), &m, h)
             } else {
                 mid
             };
@@ -383,14 +443,17 @@ impl GmsStepper {
                 self.commit(mid, mid_forces);
                 self.x[SPEED] = 0.0;
                 self.transitions(&previous, h);
+                self.after_step(fraction * h);
                 let (end, end_forces) = self.frozen_step(u, (1.0 - fraction) * h);
                 self.commit(end, end_forces);
                 self.transitions(&previous, h);
+                self.after_step((1.0 - fraction) * h);
                 return;
             }
         }
         self.commit(next, forces);
         self.transitions(&previous, h);
+        self.after_step(h);
     }
 
     /// Stick/slip switches at the end of a sub-step of length `h`; `previous` the forces at
@@ -399,7 +462,8 @@ impl GmsStepper {
     fn transitions(&mut self, previous: &[f64; MAX_ELEMENTS], h: f64) {
         let omega = self.x[SPEED];
         let m = self.model;
-        // |s(omega)| of both sides, computed at the first element that needs it
+        // |s(omega)| of both sides at the local levels, computed at the first element that
+        // needs it
         let mut levels = None;
         for i in 0..self.n {
             let f = self.force[i];
@@ -418,7 +482,9 @@ impl GmsStepper {
             if s * omega <= 0.0 {
                 continue;
             }
-            let level = levels.get_or_insert_with(|| m.stribeck_pair(omega)).side(s);
+            let level = levels
+                .get_or_insert_with(|| m.stribeck_pair_with(&self.levels_at(self.x[ANGLE]), omega))
+                .side(s);
             let threshold = self.alpha[i] * self.multiplier[i] * level;
             if s * f < threshold {
                 continue;
@@ -431,7 +497,7 @@ impl GmsStepper {
                 0.0
             };
             let target = s * self.alpha[i] * level;
-            let r = m.attraction / level * (1.0 - crossed) * h;
+            let r = m.slip_rate(level) * (1.0 - crossed) * h;
             self.force[i] = target + (s * threshold - target) * exp_neg(r);
             self.slip[i] = s;
         }
@@ -445,7 +511,7 @@ impl GmsStepper {
     }
 }
 
-impl PlantStepper for GmsStepper {
+impl<M: Modulation> PlantStepper for GmsStepper<M> {
     #[inline]
     fn advance(&mut self, u: f64, substeps: usize) {
         for _ in 0..substeps {
@@ -473,5 +539,7 @@ impl PlantStepper for GmsStepper {
 
 pub mod adaptive;
 
+#[cfg(test)]
+mod options_tests;
 #[cfg(test)]
 mod tests;

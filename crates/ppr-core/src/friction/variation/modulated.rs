@@ -1,6 +1,7 @@
 //! [`Modulated`]: the contact varied with position ([`FrictionVariation`]) and dwell time
 //! ([`DwellStiction`]).
 
+use super::position::periodic_factor;
 use super::{DwellStiction, FrictionVariation, LocalContact, MIN_FACTOR, Modulation, RandomField};
 
 /// The amplitudes and fields of a [`FrictionVariation`], ready for evaluation.
@@ -8,6 +9,8 @@ use super::{DwellStiction, FrictionVariation, LocalContact, MIN_FACTOR, Modulati
 struct VariedFields {
     amplitude: [f64; 3],
     fields: [RandomField; 3],
+    /// The periodic part: amplitude, wavenumber `1 / P` (turns/mm), phase (turns).
+    periodic: (f64, f64, f64),
 }
 
 impl VariedFields {
@@ -19,6 +22,21 @@ impl VariedFields {
         } else {
             1.0
         }
+    }
+
+    /// The periodic factor of both levels at `y` (1 without a periodic part).
+    #[inline(always)]
+    fn periodic(&self, y: f64) -> f64 {
+        let (a, wavenumber, phase) = self.periodic;
+        periodic_factor(a, wavenumber, phase, y)
+    }
+
+    /// `(static, Coulomb)` level factors at `y`, the periodic part included: those of
+    /// [`Modulation::local`] before the Coulomb level's clamp to the static one.
+    #[inline(always)]
+    fn level_factors(&self, y: f64) -> (f64, f64) {
+        let p = self.periodic(y);
+        (self.factor(0, y) * p, self.factor(1, y) * p)
     }
 }
 
@@ -68,9 +86,11 @@ impl Modulated {
                 ..*v
             }
             .extreme_factors();
+            let (wavenumber, phase) = v.periodic_turns();
             VariedFields {
                 amplitude: [v.static_amplitude, v.coulomb_amplitude, stiffness_amplitude],
                 fields: v.fields(),
+                periodic: (v.periodic_amplitude, wavenumber, phase),
             }
         });
         Some(Modulated {
@@ -98,10 +118,14 @@ impl Modulated {
     }
 
     /// `(static, Coulomb, stiffness)` factors of the variation at table position `y` (mm),
-    /// before the clamp of the Coulomb level to the static one; all 1 without variation.
+    /// the periodic part included, before the clamp of the Coulomb level to the static one;
+    /// all 1 without variation.
     pub fn factors(&self, y: f64) -> (f64, f64, f64) {
         match &self.variation {
-            Some(v) => (v.factor(0, y), v.factor(1, y), v.factor(2, y)),
+            Some(v) => {
+                let (s, c) = v.level_factors(y);
+                (s, c, v.factor(2, y))
+            }
             None => (1.0, 1.0, 1.0),
         }
     }
@@ -113,11 +137,10 @@ impl Modulation for Modulated {
         let mut c = *nominal;
         if let Some(v) = &self.variation {
             let y = self.position(angle);
-            let s = v.factor(0, y);
+            let (s, k) = v.level_factors(y);
             let l = &mut c.levels;
             l.static_forward *= s;
             l.static_backward *= s;
-            let k = v.factor(1, y);
             l.coulomb_forward = (l.coulomb_forward * k).min(l.static_forward);
             l.coulomb_backward = (l.coulomb_backward * k).min(l.static_backward);
             let k = v.factor(2, y);
@@ -134,7 +157,7 @@ impl Modulation for Modulated {
     fn varies_with_position(&self) -> bool {
         self.variation
             .as_ref()
-            .is_some_and(|v| v.amplitude.iter().any(|a| *a > 0.0))
+            .is_some_and(|v| v.amplitude.iter().any(|a| *a > 0.0) || v.periodic.0 > 0.0)
     }
 
     #[inline(always)]

@@ -22,6 +22,13 @@ pub const MAX_POSITION: f64 = 1e6;
 /// Accepted correlation lengths, mm.
 pub const CORRELATION_LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
 
+/// Accepted periods of the periodic part, mm: with [`MAX_POSITION`] the phase `y / P` stays
+/// far inside the exact range of [`cos_turns`](super::cos_turns).
+pub const PERIOD_RANGE: (f64, f64) = (1e-3, 1e6);
+
+/// Default period of the periodic part, mm: the lead screw's lead (4 mm a turn).
+pub const DEFAULT_PERIOD: f64 = 4.0;
+
 /// Smooth random variation of the contact along the travel (see the module notes).
 ///
 /// With `f_s`, `f_c`, `f_k` three independent [`RandomField`]s of the table position
@@ -33,7 +40,15 @@ pub const CORRELATION_LENGTH_RANGE: (f64, f64) = (1e-6, 1e6);
 /// to the forward and the backward level. An amplitude is the relative standard deviation
 /// (0.3 = +-30 %) before the clamps, which act only beyond `(1 - MIN_FACTOR) / amplitude`
 /// standard deviations. The Coulomb model has no stiffness: there `stiffness_amplitude` is
-/// checked but not applied.
+/// checked but not applied (GMS refuses it: its element stiffnesses are not varied).
+///
+/// A periodic part with the lead screw's period multiplies both levels (both directions)
+/// on top of the random texture: `p(y) = max(1 + periodic_amplitude cos(2 pi y / period +
+/// periodic_phase), MIN_FACTOR)`, so `T_s(y) = T_s max(1 + a_s f_s(y), MIN_FACTOR) p(y)` and
+/// `T_c(y) = min(T_c max(1 + a_c f_c(y), MIN_FACTOR) p(y), T_s(y))`: a variation of the
+/// normal load (preload) of the screw along its turn, which scales static and Coulomb
+/// friction alike. Its mean over a period is exactly 1 for `periodic_amplitude <= 1 -
+/// MIN_FACTOR`; `periodic_amplitude = 0` leaves the levels' bits untouched.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FrictionVariation {
     /// Relative standard deviation of `T_s` along the travel, in [0, 1).
@@ -51,6 +66,13 @@ pub struct FrictionVariation {
     /// Table position at `t = 0` along the fields, mm: the run starts at
     /// `y = start_position` (the simulated position itself starts at 0).
     pub start_position: f64,
+    /// Relative amplitude of the periodic part of both levels, in [0, 1).
+    pub periodic_amplitude: f64,
+    /// Period `P` of the periodic part, mm (the screw's lead, 4 mm by default).
+    pub period: f64,
+    /// Phase `phi` of the periodic part at `y = 0`, rad, in [0, 2 pi): its peak is at
+    /// `y = -phi P / (2 pi)` (mod `P`).
+    pub periodic_phase: f64,
 }
 
 crate::describe! {
@@ -62,10 +84,14 @@ crate::describe! {
     seed: seed { doc: "seed of the fields' stream" },
     modes: count { range: crate::parameters::Range::closed(1.0, MAX_MODES as f64), doc: "Fourier modes per field" },
     start_position: real { unit: "mm", range: crate::parameters::Range::closed(-MAX_POSITION, MAX_POSITION), doc: "table position at t = 0 along the fields" },
+    periodic_amplitude: real { unit: "1", range: crate::parameters::Range::closed_open(0.0, 1.0), doc: "relative amplitude of the periodic part of both levels (the screw's period)" },
+    period: real { unit: "mm", range: crate::parameters::Range::closed(PERIOD_RANGE.0, PERIOD_RANGE.1), doc: "period P of the periodic part (the lead screw's lead)" },
+    periodic_phase: real { unit: "rad", range: crate::parameters::Range::closed_open(0.0, std::f64::consts::TAU), doc: "phase of the periodic part at y = 0" },
 }
 
 impl FrictionVariation {
-    /// No variation (all amplitudes 0), correlation length 0.1 mm, seed 0, 32 modes.
+    /// No variation (all amplitudes 0), correlation length 0.1 mm, seed 0, 32 modes, period
+    /// 4 mm, phase 0.
     pub fn none() -> Self {
         FrictionVariation {
             static_amplitude: 0.0,
@@ -75,6 +101,9 @@ impl FrictionVariation {
             seed: 0,
             modes: DEFAULT_MODES,
             start_position: 0.0,
+            periodic_amplitude: 0.0,
+            period: DEFAULT_PERIOD,
+            periodic_phase: 0.0,
         }
     }
 
@@ -91,13 +120,54 @@ impl FrictionVariation {
     }
 
     /// Largest factor of the static level and smallest factor of the stiffness that any
-    /// position can produce: `1 + a_s sqrt(2 N)` and `max(1 - a_k sqrt(2 N), MIN_FACTOR)`.
+    /// position can produce: `(1 + a_s sqrt(2 N)) (1 + a_p)` and `max(1 - a_k sqrt(2 N),
+    /// MIN_FACTOR)`.
     pub fn extreme_factors(&self) -> (f64, f64) {
         let bound = (2.0 * self.modes.clamp(1, MAX_MODES) as f64).sqrt() * (1.0 + 1e-12);
         (
-            1.0 + self.static_amplitude * bound,
+            (1.0 + self.static_amplitude * bound) * (1.0 + self.periodic_amplitude),
             (1.0 - self.stiffness_amplitude * bound).max(MIN_FACTOR),
         )
+    }
+
+    /// Smallest factor of the static and of the Coulomb level that any position can produce:
+    /// `max(1 - a sqrt(2 N), MIN_FACTOR) max(1 - a_p, MIN_FACTOR)` with the amplitude `a` of
+    /// each level (a lower bound: the Coulomb level is also clamped to the static one).
+    pub fn lowest_level_factors(&self) -> (f64, f64) {
+        let bound = (2.0 * self.modes.clamp(1, MAX_MODES) as f64).sqrt() * (1.0 + 1e-12);
+        let periodic = (1.0 - self.periodic_amplitude).max(MIN_FACTOR);
+        let lowest = |a: f64| (1.0 - a * bound).max(MIN_FACTOR) * periodic;
+        (
+            lowest(self.static_amplitude),
+            lowest(self.coulomb_amplitude),
+        )
+    }
+
+    /// The periodic factor `p(y) = max(1 + a_p cos(2 pi y / P + phi), MIN_FACTOR)` at table
+    /// position `y` (mm); exactly 1 when `periodic_amplitude` is 0.
+    #[inline]
+    pub fn periodic_factor(&self, y: f64) -> f64 {
+        let (wavenumber, phase) = self.periodic_turns();
+        periodic_factor(self.periodic_amplitude, wavenumber, phase, y)
+    }
+
+    /// `(1 / P, phi / (2 pi))`: the periodic part's wavenumber (turns/mm) and phase (turns).
+    pub(super) fn periodic_turns(&self) -> (f64, f64) {
+        (
+            1.0 / self.period,
+            self.periodic_phase / std::f64::consts::TAU,
+        )
+    }
+}
+
+/// `max(1 + amplitude cos(2 pi (y wavenumber + phase)), MIN_FACTOR)`, `wavenumber = 1 / P`
+/// (turns/mm), `phase` in turns; 1 for a zero amplitude.
+#[inline(always)]
+pub(super) fn periodic_factor(amplitude: f64, wavenumber: f64, phase: f64, y: f64) -> f64 {
+    if amplitude > 0.0 {
+        (1.0 + amplitude * super::cos_turns(y * wavenumber + phase)).max(MIN_FACTOR)
+    } else {
+        1.0
     }
 }
 

@@ -37,17 +37,18 @@
 
 use super::{FrozenStep, GmsStepper};
 use crate::config::SimulationConfig;
-use crate::dynamics::{Motor, SPEED};
-use crate::friction::Gms;
+use crate::dynamics::{ANGLE, Motor, SPEED};
+use crate::friction::{Gms, Modulation, Uniform};
 use crate::stepping::adaptive::{Control, MIN_STEP, adaptive_plant_stepper_methods, landing};
 use crate::stepping::{Cancel, HoldStop};
 use crate::stepping::{Observation, PlantStepper, finite};
 
-/// The adaptive GMS stepper (see the module documentation); starts at rest, every element
-/// stuck and unloaded.
+/// The adaptive GMS stepper (see the module documentation), its contact given by `M`
+/// ([`Uniform`]: the nominal levels everywhere); starts at rest, every element stuck and
+/// unloaded.
 #[derive(Debug, Clone)]
-pub struct AdaptiveGmsStepper {
-    contact: GmsStepper,
+pub struct AdaptiveGmsStepper<M: Modulation = Uniform> {
+    contact: GmsStepper<M>,
     control: Control,
     /// `1 / s_T`, 1/(N m) (`Scales::inverse_torque` of `crate::stepping::adaptive`).
     inverse_torque: f64,
@@ -55,8 +56,9 @@ pub struct AdaptiveGmsStepper {
 
 impl AdaptiveGmsStepper {
     /// A stepper at rest with step tolerance `tolerance` (mm), screw ratio `screw_ratio`
-    /// (mm/rad), longest step `longest` (s), for a loop counting sub-steps of `substep` s;
-    /// `model` assumed validated.
+    /// (mm/rad), longest step `longest` (s), for a loop counting sub-steps of `substep` s,
+    /// on the uniform contact (the model's `variation` and `dwell` are not applied:
+    /// [`AdaptiveGmsStepper::for_run_with`]); `model` assumed validated.
     pub fn new(
         motor: Motor,
         model: Gms,
@@ -68,19 +70,39 @@ impl AdaptiveGmsStepper {
         Self::with_control(
             motor,
             model,
+            Uniform,
             Control::new(tolerance, screw_ratio, longest, substep, false),
         )
     }
 
-    /// The stepper of a run of `config` (checked), as
+    /// The stepper of a run of `config` (checked) on the uniform contact, as
     /// [`crate::stepping::adaptive::AdaptiveStepper::for_run`].
     pub fn for_run(motor: Motor, model: Gms, config: &SimulationConfig, screw_ratio: f64) -> Self {
-        Self::with_control(motor, model, Control::for_run(config, screw_ratio, false))
+        Self::for_run_with(motor, model, Uniform, config, screw_ratio)
+    }
+}
+
+impl<M: Modulation> AdaptiveGmsStepper<M> {
+    /// The stepper of a run of `config` (checked), its contact given by `modulation`
+    /// ([`Gms::modulation`] for the model's own variation and dwell).
+    pub fn for_run_with(
+        motor: Motor,
+        model: Gms,
+        modulation: M,
+        config: &SimulationConfig,
+        screw_ratio: f64,
+    ) -> Self {
+        Self::with_control(
+            motor,
+            model,
+            modulation,
+            Control::for_run(config, screw_ratio, false),
+        )
     }
 
-    fn with_control(motor: Motor, model: Gms, control: Control) -> Self {
+    fn with_control(motor: Motor, model: Gms, modulation: M, control: Control) -> Self {
         AdaptiveGmsStepper {
-            contact: GmsStepper::new(motor, model, control.longest),
+            contact: GmsStepper::with_modulation(motor, model, modulation, control.longest),
             inverse_torque: control.scales.inverse_torque(motor.inverse_inertia),
             control,
         }
@@ -88,8 +110,14 @@ impl AdaptiveGmsStepper {
 
     /// The contact: state, element forces and modes ([`GmsStepper::state`],
     /// [`GmsStepper::forces`], [`GmsStepper::stuck`]).
-    pub fn contact(&self) -> &GmsStepper {
+    pub fn contact(&self) -> &GmsStepper<M> {
         &self.contact
+    }
+
+    /// The contact, to set a state in tests.
+    #[cfg(test)]
+    pub(crate) fn contact_mut(&mut self) -> &mut GmsStepper<M> {
+        &mut self.contact
     }
 
     /// The step the next attempt will try, s (the steps accepted and the attempts rejected,
@@ -107,6 +135,8 @@ impl AdaptiveGmsStepper {
         let c = &self.contact;
         let m = c.model;
         let (omega0, omega1) = (c.x[SPEED], step.next[SPEED]);
+        // the local levels at the step's start and end (the start's are the contact's)
+        let end_levels = || c.levels_at(step.next[ANGLE]);
         // where the speed passes 0 (linear), for a motion that ends in direction -s
         let speed_zero = || {
             if omega0 != omega1 {
@@ -130,17 +160,27 @@ impl AdaptiveGmsStepper {
                     continue;
                 }
                 let scale = c.alpha[i] * c.multiplier[i];
-                // below the threshold at the Coulomb level, below it at every speed
-                if s * f < scale * m.levels.side(s).0 {
+                // below the threshold at the lowest Coulomb level, below it at every speed
+                // and position
+                let lowest = if s >= 0.0 {
+                    c.lowest_coulomb.0
+                } else {
+                    c.lowest_coulomb.1
+                };
+                if s * f < scale * lowest {
                     continue;
                 }
-                let level = end.get_or_insert_with(|| m.stribeck_pair(omega1)).side(s);
+                let level = end
+                    .get_or_insert_with(|| m.stribeck_pair_with(&end_levels(), omega1))
+                    .side(s);
                 let g1 = s * f - scale * level;
                 if g1 < 0.0 {
                     continue;
                 }
                 // the force reaches the threshold, and the motion runs along s
-                let level = start.get_or_insert_with(|| m.stribeck_pair(omega0)).side(s);
+                let level = start
+                    .get_or_insert_with(|| m.stribeck_pair_with(&c.here, omega0))
+                    .side(s);
                 let g0 = s * c.force[i] - scale * level;
                 let loaded = if g0 < 0.0 { g0 / (g0 - g1) } else { 0.0 };
                 let moving = if s * omega0 > 0.0 { 0.0 } else { speed_zero() };
@@ -207,6 +247,7 @@ impl AdaptiveGmsStepper {
                         self.contact.transitions(&previous, step);
                         h = resume.take().map_or(h, |r| r.max(h));
                     }
+                    self.contact.after_step(step);
                     if last || !finite(&self.contact.x) {
                         break None;
                     }
@@ -222,7 +263,7 @@ impl AdaptiveGmsStepper {
     }
 }
 
-impl PlantStepper for AdaptiveGmsStepper {
+impl<M: Modulation> PlantStepper for AdaptiveGmsStepper<M> {
     adaptive_plant_stepper_methods!();
 
     fn observe(&self, u: f64) -> Observation {

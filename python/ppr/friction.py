@@ -119,8 +119,8 @@ class DwellStiction:
     position variation; the Coulomb level is unchanged). ``tau`` is a discrete state updated
     after every integrator sub-step: it starts at ``initial_dwell``; after a sub-step of length
     ``h`` it is ``tau + h`` if the contact is stuck at the sub-step's end, else 0. Stuck means
-    ``|omega| <= stuck_speed`` for LuGre and ElastoPlastic (presliding counts as stuck,
-    sliding resets it) and the stepper's exact stick state for Coulomb (``stuck_speed`` is
+    ``|omega| <= stuck_speed`` for LuGre, ElastoPlastic and GMS (presliding counts as stuck,
+    sliding resets it; GMS counts its adaptive steps) and the stepper's exact stick state for Coulomb (``stuck_speed`` is
     ignored there).
 
     Parameters

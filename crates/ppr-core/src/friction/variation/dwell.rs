@@ -8,8 +8,8 @@ use crate::error::Result;
 /// the dwell time `tau` starts at `initial_dwell`; after a sub-step of length `h` it becomes
 /// `tau + h` if the contact is stuck at the sub-step's end and 0 otherwise; the next
 /// sub-step uses `T_s (1 + gain tau / (tau + time_constant))`. Stuck means
-/// `|omega| <= stuck_speed` for the bristle models (presliding counts as stuck, sliding
-/// resets) and the stepper's exact stick state for the Coulomb model (which ignores
+/// `|omega| <= stuck_speed` for the bristle models and GMS (presliding counts as stuck,
+/// sliding resets; GMS updates after each of its steps) and the stepper's exact stick state for the Coulomb model (which ignores
 /// `stuck_speed`). The rise applies to the (position-varied) static level only; the Coulomb
 /// level stays, so `T_s >= T_c` still holds.
 #[derive(Debug, Clone, Copy, PartialEq)]

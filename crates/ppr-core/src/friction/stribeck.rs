@@ -7,6 +7,7 @@
 //! multiply-add: Rust never contracts), so `g` is bit-identical on every machine, unlike a
 //! platform `libm` call, and its dependency chain is short (Estrin's scheme).
 
+use std::cell::Cell;
 use std::ops::{Add, Mul};
 
 /// `1.5 * 2^52`: `(t + M) - M` rounds `t` to the nearest integer for `|t| < 2^51`.
@@ -133,7 +134,32 @@ pub const NEVER_SKIP: f64 = f64::INFINITY;
 /// rounds to `sign(v) g` as well (a margin of 2 over the half ulp covers the few ulp of
 /// `exp_neg` and of the products). Above about `t = 41` for Table 1's levels, i.e.
 /// `|v| > 6.4 v_s`.
+///
+/// It costs about 115 `exp` calls, so each thread keeps the last levels' threshold: runs in a
+/// row on one plant (an optimiser's, a notebook's) bisect once. The threshold is a function of
+/// the levels' bits alone, so a kept one is the one the bisection would return.
 pub fn exp_skip_threshold(levels: &super::Levels) -> f64 {
+    thread_local! {
+        static LAST: Cell<Option<([u64; 4], f64)>> = const { Cell::new(None) };
+    }
+    let key = [
+        levels.coulomb_forward.to_bits(),
+        levels.static_forward.to_bits(),
+        levels.coulomb_backward.to_bits(),
+        levels.static_backward.to_bits(),
+    ];
+    if let Some((last, threshold)) = LAST.get()
+        && last == key
+    {
+        return threshold;
+    }
+    let threshold = bisected_threshold(levels);
+    LAST.set(Some((key, threshold)));
+    threshold
+}
+
+/// [`exp_skip_threshold`] computed: the bound bisected on each side.
+fn bisected_threshold(levels: &super::Levels) -> f64 {
     let side = |coulomb: f64, stat: f64| -> f64 {
         let drop = stat - coulomb;
         if drop <= 0.0 {
@@ -148,11 +174,17 @@ pub fn exp_skip_threshold(levels: &super::Levels) -> f64 {
         }
         for _ in 0..200 {
             let mid = 0.5 * (low + high);
-            if bound(mid) < quarter_ulp {
-                high = mid;
+            let next = if bound(mid) < quarter_ulp {
+                (low, mid)
             } else {
-                low = mid;
+                (mid, high)
+            };
+            // a halving that moves neither end is a fixed point: every later one would
+            // return the same bracket (about 57 halvings reach it from this interval)
+            if next == (low, high) {
+                break;
             }
+            (low, high) = next;
         }
         // a further margin of 1 in t (a factor e) for the libm `exp` of the bound
         high + 1.0
@@ -216,6 +248,60 @@ mod tests {
         let g = |v: f64| stribeck(levels.side(v), 200.0, v, NEVER_SKIP).0;
         let fd = (g(v + h) - g(v - h)) / (2.0 * h);
         assert!((d - fd).abs() < 1e-6 * d.abs(), "{d} vs {fd}");
+    }
+
+    /// [`exp_skip_threshold`] with all 200 halvings, none skipped.
+    fn threshold_of_all_halvings(levels: &Levels) -> f64 {
+        let side = |coulomb: f64, stat: f64| -> f64 {
+            let drop = stat - coulomb;
+            if drop <= 0.0 {
+                return 0.0;
+            }
+            let quarter_ulp = 0.25 * (f64::from_bits(coulomb.to_bits() + 1) - coulomb);
+            let bound = |t: f64| drop * (-t).exp() * (2.0 * t).max(1.0);
+            let (mut low, mut high) = (0.5, EXP_NEG_CUTOFF);
+            if bound(low) < quarter_ulp {
+                return low;
+            }
+            for _ in 0..200 {
+                let mid = 0.5 * (low + high);
+                if bound(mid) < quarter_ulp {
+                    high = mid;
+                } else {
+                    low = mid;
+                }
+            }
+            high + 1.0
+        };
+        side(levels.coulomb_forward, levels.static_forward)
+            .max(side(levels.coulomb_backward, levels.static_backward))
+    }
+
+    #[test]
+    fn the_threshold_stopping_at_its_fixed_point_or_kept_is_that_of_all_200_halvings() {
+        let paper = Levels::paper();
+        assert_eq!(
+            exp_skip_threshold(&paper).to_bits(),
+            threshold_of_all_halvings(&paper).to_bits()
+        );
+        // levels from 1e-9 to 1e6 N m, drops from 1e-12 relative to 1e6 times the level
+        for c in [1e-9, 3.7e-4, 0.2, 0.41, 1.0, 7.3, 1e3, 1e6] {
+            for ratio in [1.0 + 1e-12, 1.0 + 1e-6, 1.1, 2.2, 10.0, 1e3, 1e6] {
+                let levels = Levels {
+                    coulomb_forward: c,
+                    static_forward: c * ratio,
+                    coulomb_backward: 0.5 * c,
+                    static_backward: 0.5 * c * ratio.sqrt(),
+                };
+                let full = threshold_of_all_halvings(&levels);
+                // computed (new levels on this thread), then kept (the same levels again)
+                for _ in 0..2 {
+                    let fast = exp_skip_threshold(&levels);
+                    assert_eq!(fast.to_bits(), full.to_bits(), "{levels:?}");
+                }
+                assert_eq!(bisected_threshold(&levels).to_bits(), full.to_bits());
+            }
+        }
     }
 
     #[test]

@@ -94,6 +94,26 @@ def test_result_shapes_units_and_velocity_estimate(plant):
     assert ppr.SimulationResult(**{n: getattr(run, n) for n in names}) == run
 
 
+@pytest.mark.parametrize("duration", [1 / 250, 16.38, 16.384], ids=["1", "4096", "4097"])
+def test_a_float_reference_an_array_and_a_list_give_one_result_at_any_length(plant, duration):
+    # short results are copied into numpy's memory, long ones keep the core's buffers: both
+    # read-only, the fields in their declared order, the inputs as the run used them
+    runs = [ppr.simulate(plant, ppr.PPR.paper(), reference=r, duration=duration,
+                         sample_rate=sample_rate, seed=seed)
+            for r, sample_rate, seed in [(0.1, 250.0, 0), (np.array([0.1]), 250, np.uint64(0)),
+                                         ([0.1], np.float32(250.0), 0)]]
+    names = [f.name for f in dataclasses.fields(ppr.SimulationResult)]
+    for run in runs:
+        assert list(vars(run)) == names
+        assert run.time.shape == (round(duration * 250) + 1,)
+        assert (type(run.sample_rate), type(run.substep), type(run.seed)) == (float, float, int)
+        for name in ppr.SIGNALS:
+            assert not getattr(run, name).flags.writeable, name
+            assert getattr(run, name).tobytes() == getattr(runs[0], name).tobytes(), name
+        assert (run.steps, run.refinements, run.sample_rate) == (runs[0].steps,
+                                                                runs[0].refinements, 250.0)
+
+
 def test_pid_run_has_no_regions(plant):
     run = ppr.simulate(plant, ppr.PID(kp=1.0), reference=0.1, duration=0.2)
     assert np.all(run.region == -1)

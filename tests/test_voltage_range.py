@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import warnings
 
+import numpy as np
 import pytest
 
 import ppr
@@ -34,6 +35,18 @@ def test_a_python_controller_beyond_10_v_warns_too():
     with pytest.warns(ppr.RangeWarning):
         run = ppr.simulate(PAPER, lambda t, r, y: 10.5, reference=0.1, duration=0.1)
     assert run.peak_voltage == 10.5 and run.leaves_voltage_range
+
+
+def test_a_command_of_exactly_10_v_either_way_stays_silent_and_one_ulp_more_warns():
+    for volts in (10.0, -10.0):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", ppr.RangeWarning)
+            run = ppr.simulate(PAPER, lambda t, r, y, v=volts: v, reference=0.0, duration=0.01)
+        assert run.peak_voltage == 10.0 and not run.leaves_voltage_range
+    above = float(np.nextafter(10.0, 11.0))
+    with pytest.warns(ppr.RangeWarning):
+        run = ppr.simulate(PAPER, lambda t, r, y: -above, reference=0.0, duration=0.01)
+    assert run.peak_voltage == above and run.leaves_voltage_range
 
 
 def test_a_plant_with_a_voltage_limit_clips_and_does_not_warn():

@@ -244,7 +244,7 @@ def validate_controller(controller: Controller) -> None: ...
 def simulate(
     plant: Plant,
     controller: Controller,
-    reference: npt.NDArray[np.float64],
+    reference: float | npt.NDArray[np.float64],  # one constant value, or one per sample
     duration: float,
     sample_rate: float,
     substep: float,
@@ -253,15 +253,18 @@ def simulate(
     stepper: str = "auto",  # "auto", "fixed", "exact", "split" or "adaptive"; checked by the core
     step_tolerance: float | None = None,  # mm, stepper="adaptive" only (checked for all)
 ) -> dict[str, Any]:
-    """The per-sample signals (read-only float64 arrays, region int8) by name, and the ints
-    "refinements", "capped_samples" and "steps"."""
+    """The fields of the run's ``SimulationResult`` by name, in field order: the per-sample
+    signals (read-only float64 arrays, region int8), the ints "refinements",
+    "capped_samples" and "steps", then plant, controller, sample_rate, substep and seed as the
+    run used them; and "peak_voltage" (no field), the largest ``|control|``, V."""
     ...
 def simulate_python(
     plant: Plant,
+    controller: Any,  # the object the result names (call, region_of come from it)
     call: Any,  # call(time, reference, measured) if takes_time, else call(reference, measured)
     takes_time: bool,
     region_of: Any,  # None, or the object whose int attribute `region` is read after each step
-    reference: npt.NDArray[np.float64],
+    reference: float | npt.NDArray[np.float64],
     duration: float,
     sample_rate: float,
     substep: float,

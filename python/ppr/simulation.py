@@ -441,7 +441,9 @@ def simulate(
             f"invalid parameter seed = {seed!r}: must be an integer in [0, 2**64)",
             "seed", repr(seed), "an integer in [0, 2**64)",
         )
-    r = np.ascontiguousarray(_reference_array(reference, duration, sample_rate, substep), dtype=float)
+    # a float is one constant value as it is; the core checks it like an array's
+    r = reference if type(reference) is float else np.ascontiguousarray(
+        _reference_array(reference, duration, sample_rate, substep), dtype=float)
     if is_builtin(controller):
         out = _simulate(plant, controller, r, duration, sample_rate, substep, int(seed),
                         computation_delay, str(stepper), step_tolerance)
@@ -450,20 +452,17 @@ def simulate(
         reset = getattr(controller, "reset", None) if not takes_time else None
         if callable(reset):
             reset()
-        out = _simulate_python(plant, call, takes_time, region_of, r, duration, sample_rate,
-                               substep, int(seed), computation_delay, str(stepper),
+        out = _simulate_python(plant, controller, call, takes_time, region_of, r, duration,
+                               sample_rate, substep, int(seed), computation_delay, str(stepper),
                                step_tolerance)
-    # the core's arrays come read-only and the fields are checked: fill the frozen result
-    # directly instead of through its __init__ (one object.__setattr__ per field)
+    # the core returns every field, its arrays read-only, in field order, and the peak
+    # command: it becomes the frozen result's __dict__ (no __init__, no copy)
+    peak = out.pop("peak_voltage")
     result = object.__new__(SimulationResult)
-    out["refinements"] = int(out["refinements"])
-    out["capped_samples"] = int(out["capped_samples"])
-    out["steps"] = int(out["steps"])
-    result.__dict__.update(out, plant=plant, controller=controller, sample_rate=float(sample_rate),
-                           substep=float(substep), seed=int(seed))
-    if result.leaves_voltage_range:
+    object.__setattr__(result, "__dict__", out)
+    if peak > AMPLIFIER_RANGE and plant.voltage_limit is None:  # result.leaves_voltage_range
         warnings.warn(
-            f"the command reached {result.peak_voltage:.3g} V, beyond the +-{AMPLIFIER_RANGE:g} V of a "
+            f"the command reached {peak:.3g} V, beyond the +-{AMPLIFIER_RANGE:g} V of a "
             "real amplifier, on a plant without voltage_limit: the result holds for no real table "
             "(set Plant.voltage_limit to the amplifier's)",
             RangeWarning, stacklevel=2)

@@ -9,6 +9,7 @@ mod convert;
 mod description;
 mod errors;
 mod py_controller;
+mod result;
 mod signals;
 mod stepper;
 mod sweep;
@@ -47,7 +48,8 @@ fn validate_controller(controller: &Bound<'_, PyAny>) -> PyResult<()> {
     no_panic(|| c.validate().map_err(CoreError))
 }
 
-/// Simulates the closed loop; returns a dict of per-sample numpy arrays.
+/// Simulates the closed loop; returns the fields of its `SimulationResult` by name
+/// ([`result::result_dict`]). `reference`: a float (one constant value) or a float64 array.
 #[pyfunction]
 #[pyo3(signature = (plant, controller, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "auto", step_tolerance = None))]
 #[allow(clippy::too_many_arguments)]
@@ -55,7 +57,7 @@ fn simulate<'py>(
     py: Python<'py>,
     plant: &Bound<'py, PyAny>,
     controller: &Bound<'py, PyAny>,
-    reference: PyReadonlyArray1<'py, f64>,
+    reference: &Bound<'py, PyAny>,
     duration: &Bound<'py, PyAny>,
     sample_rate: &Bound<'py, PyAny>,
     substep: &Bound<'py, PyAny>,
@@ -65,18 +67,43 @@ fn simulate<'py>(
     step_tolerance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let length = run_length(duration, sample_rate, substep)?;
-    let plant = convert::plant(plant)?;
+    let core_plant = convert::plant(plant)?;
     let spec = convert::controller(controller)?;
-    let reference = reference.as_array().to_vec();
+    let reference = reference_values(reference)?;
     let config = run_config(length, seed, computation_delay, stepper, step_tolerance)?;
     // on this thread without the GIL, taking it back every SIGNAL_POLL for signal handlers
     let trajectory = signals::detached(py, |poll| {
         no_panic(|| {
-            ppr_core::simulation::simulate_cancellable(&plant, &spec, &reference, &config, poll)
-                .map_err(CoreError)
+            ppr_core::simulation::simulate_cancellable(
+                &core_plant,
+                &spec,
+                &reference,
+                &config,
+                poll,
+            )
+            .map_err(CoreError)
         })
     })?;
-    trajectory_dict(py, trajectory)
+    let inputs = result::RunInputs {
+        plant,
+        controller,
+        sample_rate: length.1,
+        substep: length.2,
+        seed,
+    };
+    result::result_dict(py, trajectory, inputs)
+}
+
+/// The reference values of a run, mm: a Python float is the one constant value, anything
+/// else a 1-d float64 array (the values are checked by the core).
+fn reference_values(reference: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(value) = reference.cast_exact::<pyo3::types::PyFloat>() {
+        return Ok(vec![value.value()]);
+    }
+    Ok(reference
+        .extract::<PyReadonlyArray1<'_, f64>>()?
+        .as_array()
+        .to_vec())
 }
 
 /// The configuration of one run from its checked length `(duration s, sample_rate Hz,
@@ -99,44 +126,6 @@ fn run_config(
         stepper,
         step_tolerance,
     })
-}
-
-/// What `simulate` returns: the per-sample arrays (read-only) and the counts, by name.
-fn trajectory_dict(
-    py: Python<'_>,
-    trajectory: ppr_core::Trajectory,
-) -> PyResult<Bound<'_, PyDict>> {
-    let out = PyDict::new(py);
-    out.set_item("time", readonly(py, trajectory.time))?;
-    out.set_item("reference", readonly(py, trajectory.reference))?;
-    out.set_item("position", readonly(py, trajectory.position))?;
-    out.set_item("measured", readonly(py, trajectory.measured))?;
-    out.set_item("control", readonly(py, trajectory.control))?;
-    out.set_item("region", readonly(py, trajectory.region))?;
-    out.set_item(
-        "velocity_estimate",
-        readonly(py, trajectory.velocity_estimate),
-    )?;
-    out.set_item("current", readonly(py, trajectory.current))?;
-    out.set_item("speed", readonly(py, trajectory.speed))?;
-    out.set_item("friction_torque", readonly(py, trajectory.friction_torque))?;
-    out.set_item("refinements", trajectory.refinements)?;
-    out.set_item("capped_samples", trajectory.capped_samples)?;
-    out.set_item("steps", trajectory.steps)?;
-    Ok(out)
-}
-
-/// `values` as a read-only 1-d numpy array (a result is immutable, like the frozen Python
-/// object that holds it).
-fn readonly<T: numpy::Element>(py: Python<'_>, values: Vec<T>) -> Bound<'_, PyArray1<T>> {
-    use numpy::PyUntypedArrayMethods;
-    let array = PyArray1::from_vec(py, values);
-    // SAFETY: `array` is a fresh array that nothing else references yet; clearing the
-    // WRITEABLE flag is what numpy's own PyArray_CLEARFLAGS does.
-    unsafe {
-        (*array.as_array_ptr()).fields.flags &= !numpy::npyffi::flags::NPY_ARRAY_WRITEABLE;
-    }
-    array
 }
 
 /// The step tolerance of `stepper="adaptive"`, mm: the argument as a number, or the core's

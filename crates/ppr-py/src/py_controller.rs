@@ -10,7 +10,6 @@
 
 use crate::errors::{CoreError, no_panic};
 use crate::{convert, signals};
-use numpy::PyReadonlyArray1;
 use ppr_core::controller::Controller;
 use ppr_core::error::Error;
 use ppr_core::simulation::simulate_with;
@@ -115,19 +114,21 @@ fn with_note(py: Python<'_>, e: PyErr, k: usize, t: f64) -> PyErr {
     e
 }
 
-/// Simulates the closed loop with a Python controller: `call(time, reference, measured)`
-/// (`takes_time`) or `call(reference, measured)`, the region read from `region_of.region`
-/// after each step if given. Returns the dict of `simulate`.
+/// Simulates the closed loop with a Python controller `controller`, called as
+/// `call(time, reference, measured)` (`takes_time`) or `call(reference, measured)`, the
+/// region read from `region_of.region` after each step if given. Returns the dict of
+/// `simulate`.
 #[pyfunction]
-#[pyo3(signature = (plant, call, takes_time, region_of, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "auto", step_tolerance = None))]
+#[pyo3(signature = (plant, controller, call, takes_time, region_of, reference, duration, sample_rate, substep, seed, computation_delay, stepper = "auto", step_tolerance = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_python<'py>(
     py: Python<'py>,
     plant: &Bound<'py, PyAny>,
+    controller: &Bound<'py, PyAny>,
     call: &Bound<'py, PyAny>,
     takes_time: bool,
     region_of: Option<Bound<'py, PyAny>>,
-    reference: PyReadonlyArray1<'py, f64>,
+    reference: &Bound<'py, PyAny>,
     duration: &Bound<'py, PyAny>,
     sample_rate: &Bound<'py, PyAny>,
     substep: &Bound<'py, PyAny>,
@@ -137,11 +138,11 @@ pub fn simulate_python<'py>(
     step_tolerance: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let length = crate::run_length(duration, sample_rate, substep)?;
-    let plant = convert::plant(plant)?;
-    let reference = reference.as_array().to_vec();
+    let core_plant = convert::plant(plant)?;
+    let reference = crate::reference_values(reference)?;
     let config = crate::run_config(length, seed, computation_delay, stepper, step_tolerance)?;
     let failed = RefCell::new(None);
-    let controller = PyController {
+    let stepped = PyController {
         call,
         takes_time,
         region_of: region_of.as_ref(),
@@ -151,11 +152,20 @@ pub fn simulate_python<'py>(
         failed: &failed,
     };
     let run = signals::polled(|poll| {
-        no_panic(|| simulate_with(&plant, controller, &reference, &config, poll).map_err(CoreError))
+        no_panic(|| {
+            simulate_with(&core_plant, stepped, &reference, &config, poll).map_err(CoreError)
+        })
     });
     // the user's error first: the loop's own (the NaN it stopped on) is its consequence
     if let Some(e) = failed.into_inner() {
         return Err(e);
     }
-    crate::trajectory_dict(py, run?)
+    let inputs = crate::result::RunInputs {
+        plant,
+        controller,
+        sample_rate: length.1,
+        substep: length.2,
+        seed,
+    };
+    crate::result::result_dict(py, run?, inputs)
 }

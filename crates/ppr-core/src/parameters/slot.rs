@@ -147,16 +147,26 @@ pub fn flat_fields(fields: &'static [Field]) -> Vec<&'static Field> {
 
 /// Checks every real and count field of `value` itself (its flattened parts included, its
 /// optional, nested and model parts not: those check themselves) against its range; the
-/// error names `<owner>.<field>`.
+/// error names `<owner>.<field>` (built only for a field out of range: a run checks its
+/// parameters on every call).
 pub fn check_fields<T: Described>(value: &T, owner: &str) -> Result<()> {
     let mut copy = value.clone();
-    for field in flat_fields(T::FIELDS) {
+    check_in(&mut copy, T::FIELDS, owner)
+}
+
+/// [`check_fields`] over `fields` (a type's own or a flattened part's) of `value`.
+fn check_in(value: &mut dyn DynDescribed, fields: &'static [Field], owner: &str) -> Result<()> {
+    for field in fields {
+        if let Entry::Flatten(inner) = field.entry {
+            check_in(value, inner, owner)?;
+            continue;
+        }
         let name = || format!("{owner}.{}", field.name);
-        match (field.entry, copy.slot(field.name)) {
-            (Entry::Real { unit, range, .. }, Some(Slot::Real(x))) => {
+        match (field.entry, value.slot_dyn(field.name)) {
+            (Entry::Real { unit, range, .. }, Some(Slot::Real(x))) if !range.contains(*x) => {
                 range.check(&name(), *x, unit)?
             }
-            (Entry::Count { range, .. }, Some(Slot::Count(n))) => {
+            (Entry::Count { range, .. }, Some(Slot::Count(n))) if !range.contains(*n as f64) => {
                 range.check_integer(&name(), *n as u64)?
             }
             _ => {}

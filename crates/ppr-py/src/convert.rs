@@ -5,14 +5,16 @@
 //! A Python object names its type in `_kind` (`"lugre"`, `"ppr"`, `"plant"`); its fields
 //! are the description's, flat (a flattened part's fields are the object's own).
 
+use crate::attribute_names;
 use crate::errors::CoreError;
 use ppr_core::parameters::{
     Described, DynDescribed, Entry, Field, ModelSlot, OptionalSlot, Range, Slot,
 };
 use ppr_core::{ControllerSpec, Error, Friction, Plant, Sensor};
 use pyo3::exceptions::PyTypeError;
+use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyString};
 
 /// `value` as a real number, for the argument `name`: a bool, a string or any other non-number
 /// is an `InvalidParameter` naming it, its value and `allowed` (the range is the core's).
@@ -46,10 +48,12 @@ pub fn real(value: &Bound<'_, PyAny>, name: &str, allowed: &str) -> PyResult<f64
     value.extract::<f64>().map_err(|_| not_a_number())
 }
 
-fn kind(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<String> {
-    obj.getattr("_kind")
-        .and_then(|k| k.extract::<String>())
-        .map_err(|_| {
+/// The `_kind` of `obj`, named `what` in the error when it has none (or not a string).
+fn kind<'py>(obj: &Bound<'py, PyAny>, what: &str) -> PyResult<Bound<'py, PyString>> {
+    obj.getattr(intern!(obj.py(), "_kind"))
+        .ok()
+        .and_then(|k| k.cast_into::<PyString>().ok())
+        .ok_or_else(|| {
             let type_name = obj
                 .get_type()
                 .name()
@@ -67,77 +71,90 @@ fn repr(value: &Bound<'_, PyAny>) -> String {
 
 /// The real field `name` of a Python object: None is accepted where the range admits
 /// infinity (the voltage limit: none), which it then is.
-fn real_field(value: &Bound<'_, PyAny>, name: &str, range: &Range) -> PyResult<f64> {
+fn real_field(value: &Bound<'_, PyAny>, name: impl Fn() -> String, range: &Range) -> PyResult<f64> {
     if value.is_none() && range.contains(f64::INFINITY) {
         return Ok(f64::INFINITY);
     }
     value
         .extract::<f64>()
-        .map_err(|_| PyTypeError::new_err(format!("{name} must be a real number")))
+        .map_err(|_| PyTypeError::new_err(format!("{} must be a real number", name())))
 }
 
 /// An integer field: a bool or a value out of `[low, high]` is an `InvalidParameter`.
-fn integer_field(value: &Bound<'_, PyAny>, name: &str, low: u64, high: u64) -> PyResult<u64> {
-    let allowed = if high == u64::MAX {
-        format!("an integer in [{low}, 2**64)")
-    } else {
-        format!("an integer in [{low}, {high}]")
+fn integer_field(
+    value: &Bound<'_, PyAny>,
+    name: impl Fn() -> String,
+    low: u64,
+    high: u64,
+) -> PyResult<u64> {
+    let refuse = || {
+        let allowed = if high == u64::MAX {
+            format!("an integer in [{low}, 2**64)")
+        } else {
+            format!("an integer in [{low}, {high}]")
+        };
+        CoreError(Error::invalid_text(name(), repr(value), allowed)).into()
     };
-    let refuse = || CoreError(Error::invalid_text(name, repr(value), allowed.clone()));
     if value.is_instance_of::<pyo3::types::PyBool>() {
-        return Err(refuse().into());
+        return Err(refuse());
     }
     match value.extract::<u64>() {
         Ok(n) if (low..=high).contains(&n) => Ok(n),
-        _ => Err(refuse().into()),
+        _ => Err(refuse()),
     }
 }
 
 /// Checks that `obj`'s `_kind` is `expected`, for the object named `what`.
 fn expect_kind(obj: &Bound<'_, PyAny>, expected: &str, what: &str) -> PyResult<()> {
     let got = kind(obj, what)?;
-    if got == expected {
+    if got.to_str()? == expected {
         Ok(())
     } else {
         Err(PyTypeError::new_err(format!(
-            "{what} must be a parameter object of kind {expected:?}, got kind {got:?}"
+            "{what} must be a parameter object of kind {expected:?}, got kind {:?}",
+            got.to_str()?
         )))
     }
 }
 
 /// Sets every field of `target` (its `fields`, flattened parts included) from the same-named
-/// attributes of `obj`; `owner` names `obj` in errors.
+/// attributes of `obj`; `owner` names `obj` in errors (a field's name is made only for an
+/// error, or for a part's own errors).
 fn fill(
     obj: &Bound<'_, PyAny>,
     target: &mut dyn DynDescribed,
     fields: &'static [Field],
     owner: &str,
 ) -> PyResult<()> {
-    for field in fields {
+    let names = attribute_names::of(obj.py(), fields);
+    for (field, attribute) in fields.iter().zip(names) {
         if let Entry::Flatten(inner) = field.entry {
             fill(obj, target, inner, owner)?;
             continue;
         }
-        let value = obj.getattr(field.name)?;
+        let value = obj.getattr(attribute.bind(obj.py()))?;
         let name = || format!("{owner}.{}", field.name);
         let Some(slot) = target.slot_dyn(field.name) else {
             unreachable!("a described field has a slot");
         };
         match (slot, field.entry) {
-            (Slot::Real(x), Entry::Real { range, .. }) => *x = real_field(&value, &name(), &range)?,
-            (Slot::Seed(s), _) => *s = integer_field(&value, &name(), 0, u64::MAX)?,
+            (Slot::Real(x), Entry::Real { range, .. }) => *x = real_field(&value, name, &range)?,
+            (Slot::Seed(s), _) => *s = integer_field(&value, name, 0, u64::MAX)?,
             (Slot::Count(n), Entry::Count { range, .. }) => {
                 // the description's range, which also keeps the count within `usize`
                 let (low, high) = (range.low.max(0.0) as u64, range.high.min(1e18) as u64);
-                *n = integer_field(&value, &name(), low, high)? as usize
+                *n = integer_field(&value, name, low, high)? as usize
             }
             (Slot::Choice(c), Entry::Choice { names, .. }) => {
-                let text = value.extract::<String>().map_err(|_| {
+                let text = value.cast::<PyString>().ok().and_then(|t| t.to_str().ok());
+                let Some(text) = text else {
                     let names: Vec<String> = names.iter().map(|n| format!("'{n}'")).collect();
                     let allowed = format!("one of {}", names.join(", "));
-                    CoreError(Error::invalid_text(name(), repr(&value), allowed))
-                })?;
-                c.set(&text, &name()).map_err(CoreError)?
+                    return Err(
+                        CoreError(Error::invalid_text(name(), repr(&value), allowed)).into(),
+                    );
+                };
+                c.set(text, &name()).map_err(CoreError)?
             }
             (Slot::Sequence(v), Entry::Sequence { unit, .. }) => {
                 *v = value.extract::<Vec<f64>>().map_err(|_| {
@@ -171,12 +188,16 @@ fn nested(value: &Bound<'_, PyAny>, target: &mut dyn DynDescribed, name: &str) -
 }
 
 fn model(value: &Bound<'_, PyAny>, slot: &mut dyn ModelSlot, name: &str) -> PyResult<()> {
-    let k = if value.is_none() {
-        "none".to_string()
+    let kind = if value.is_none() {
+        None
     } else {
-        kind(value, name)?
+        Some(kind(value, name)?)
     };
-    if slot.set_kind(&k, name).is_err() {
+    let k = match &kind {
+        Some(k) => k.to_str()?,
+        None => "none",
+    };
+    if slot.set_kind(k, name).is_err() {
         let kinds: Vec<&str> = slot.kinds().iter().map(|(k, _)| *k).collect();
         return Err(PyTypeError::new_err(format!(
             "{name} must be a parameter object of one of the kinds {kinds:?}{}, got kind {k:?}",

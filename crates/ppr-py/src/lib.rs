@@ -4,6 +4,7 @@
 //! (`signals`, the one helper every long call uses) and map core errors to
 //! `ppr.InvalidParameter`; all range validation is the core's.
 
+mod attribute_names;
 mod axis;
 mod convert;
 mod description;

@@ -3,6 +3,7 @@ against baselines timed in the same run.
 
     python benches/simulate_fixed_cost.py [--calls N] [--rounds N] [--max-load 1.5]
                                           [--clock wall|cpu] [--json OUT] [--no-rust] [--quick]
+                                          [--against PYTHON_DIR ...]
 
 Every leg is a batch of ``--calls`` back-to-back calls (the per-call time is the batch's
 mean); ``--rounds`` rounds time every leg once each, in an order rotated from round to round,
@@ -31,6 +32,11 @@ The legs (``Plant.paper()``, 250 Hz, the default stepper; a one-sample run is
   (``target/release/workloads --durations 0.004``, W1's plant, controller and reference;
   built on demand), timed call by call in its own process between the rounds: the step leg
   minus this is what Python and the binding add to it.
+* with ``--against PYTHON_DIR`` (the ``python`` folder of another checkout with its extension
+  built, e.g. an older commit's worktree; repeatable): the legs of ``COMPARED`` (the ``ppr.simulate``
+  ones, the trivial call and the conversion) of that checkout's ``ppr``, timed in a child process once per round between
+  the rounds, so both checkouts meet the same load; the ratios then include this checkout's
+  fixed cost over that one's.
 """
 
 from __future__ import annotations
@@ -38,6 +44,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -58,6 +65,21 @@ SUBSTEP = 10e-6
 W1_DURATION = 2.0
 #: Issue 23's target for the fixed cost of a call, us.
 TARGET_US = 15.0
+
+
+#: The legs timed in another checkout by ``--against``: the public API's, the trivial
+#: binding call and the conversion (calls whose signatures have not changed since before
+#: issue 21).
+COMPARED = (
+    "ppr.simulate, one sample at rest, PPR (fixed cost)",
+    "ppr.simulate, one sample at rest, PID (fixed cost)",
+    "ppr.simulate, one-sample step of 0.1 mm, PPR",
+    "_core.sample_times (a trivial binding call)",
+    "W1: ppr.simulate, 2 s step of 0.1 mm, PPR",
+    "_core.validate_plant (conversion + checks)",
+    "_core.validate_controller, PPR",
+    "_core.validate_controller, PID",
+)
 
 
 def legs() -> dict[str, tuple[Callable[[], Any], int]]:
@@ -95,11 +117,37 @@ def batch(fn: Callable[[], Any], calls: int, clock: Callable[[], float]) -> floa
     return (clock() - start) / calls
 
 
+def other_round(python_dir: Path, calls: int, clock: str) -> dict[str, float]:
+    """One round of the compared legs in another checkout's ``ppr`` (``python_dir``), in a
+    child process: seconds per call by leg."""
+    env = dict(os.environ, PYTHONPATH=str(python_dir))
+    out = subprocess.run([sys.executable, __file__, "--child", "--calls", str(calls), "--clock",
+                          clock], env=env, capture_output=True, text=True, check=True).stdout
+    return {name: float(t) for name, t in json.loads(out).items()}
+
+
+def child(calls: int, clock: Callable[[], float]) -> None:
+    """``--child``: times each compared leg once (after a warm call) and prints the seconds per
+    call by leg as JSON."""
+    timed = {name: leg for name, leg in legs().items() if name in COMPARED}
+    for fn, _ in timed.values():
+        fn()
+    print(json.dumps({name: batch(fn, max(1, calls // shorter), clock)
+                      for name, (fn, shorter) in timed.items()}))
+
+
 def rust_one_sample(repeats: int, build: bool) -> list[float]:
     """Seconds of each of ``repeats`` Rust runs of the one-sample step, or [] without Rust."""
     out = rust_workloads(["--repeats", str(repeats), "--durations", str(ONE_SAMPLE),
                           "--w2-trials", "0"], build=build)
     return [] if out is None else list(out["w1"][0]["times_s"])
+
+
+def git_of(folder: Path) -> str:
+    """The short commit of the git checkout holding ``folder`` ("" if none)."""
+    out = subprocess.run(["git", "-C", str(folder), "rev-parse", "--short", "HEAD"],
+                         capture_output=True, text=True)
+    return out.stdout.strip() if out.returncode == 0 else ""
 
 
 def main() -> None:
@@ -112,23 +160,42 @@ def main() -> None:
     parser.add_argument("--json", type=Path, help="write every figure to this file")
     parser.add_argument("--no-rust", action="store_true", help="skip the Rust leg")
     parser.add_argument("--quick", action="store_true", help="a smoke run: 5 rounds of 400")
+    parser.add_argument("--against", type=Path, metavar="PYTHON_DIR", action="append",
+                        default=[],
+                        help="also time the compared legs of the ppr in this folder (another "
+                             "checkout's python/, its extension built)")
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     calls = args.calls or (400 if args.quick else 2000)
     rounds = args.rounds or (5 if args.quick else 15)
+    clock = time.perf_counter if args.clock == "wall" else time.process_time
+    if args.child:
+        child(calls, clock)
+        return
     wait_for_quiet(args.max_load)
     info = machine()
     print_machine(info)
-    clock = time.perf_counter if args.clock == "wall" else time.process_time
+    # each other checkout by its commit, else (not a git checkout) by its folder's name
+    against = {git_of(d) or d.resolve().parent.name: d.resolve() for d in args.against}
+    if len(against) < len(args.against):
+        against = {str(d.resolve()): d.resolve() for d in args.against}
+    info["against"] = {label: str(d) for label, d in against.items()}
+    for label, folder in against.items():
+        print(f"  against {label}: {folder}")
     timed = legs()
     names = list(timed)
     for fn, _ in timed.values():  # warm: imports, caches, first-call paths
         fn()
     times: dict[str, list[float]] = {name: [] for name in names}
+    other = {label: {name: [] for name in COMPARED} for label in against}
     rust: list[float] = []
     for k in range(rounds):
         for name in names[k % len(names):] + names[:k % len(names)]:
             fn, shorter = timed[name]
             times[name].append(batch(fn, max(1, calls // shorter), clock))
+        for label, folder in against.items():
+            for name, t in other_round(folder, calls, args.clock).items():
+                other[label][name].append(t)
         if not args.no_rust:
             rust += rust_one_sample(max(1, calls // 10), build=(k == 0))
     summary = {name: {"min_us": min(t) * 1e6, "median_us": median(t) * 1e6}
@@ -136,6 +203,9 @@ def main() -> None:
     if rust:
         summary["Rust ppr_core::simulate, one-sample step of 0.1 mm, PPR"] = {
             "min_us": min(rust) * 1e6, "median_us": median(rust) * 1e6}
+    for label, legs_s in other.items():
+        for name, t in legs_s.items():
+            summary[f"{label}: {name}"] = {"min_us": min(t) * 1e6, "median_us": median(t) * 1e6}
     print(f"\nus per call ({args.clock} clock); {rounds} rounds of {calls} calls per leg "
           f"(W1: {calls // 40}), legs rotated each round")
     print(f"  {'leg':66s} {'min':>9s} {'median':>9s}")
@@ -154,6 +224,16 @@ def main() -> None:
     if rust:
         step = summary["ppr.simulate, one-sample step of 0.1 mm, PPR"]["median_us"]
         ratios["one-sample step: Python + binding over Rust, us"] = step - median(rust) * 1e6
+    for label in against:
+        old = summary[f"{label}: {COMPARED[0]}"]
+        ratios[f"{label}: fixed cost / trivial binding call"] = (
+            old["median_us"] / summary[f"{label}: {COMPARED[3]}"]["median_us"])
+        ratios[f"{label}: fixed cost / W1"] = (
+            old["median_us"] / summary[f"{label}: {COMPARED[4]}"]["median_us"])
+        ratios[f"fixed cost, this checkout / {label}'s"] = fixed["median_us"] / old["median_us"]
+        plant_leg = "_core.validate_plant (conversion + checks)"
+        ratios[f"validate_plant, this checkout / {label}'s"] = (
+            summary[plant_leg]["median_us"] / summary[f"{label}: {plant_leg}"]["median_us"])
     print("\n  ratios of the medians:")
     for name, value in ratios.items():
         print(f"    {name:64s} {value:10.4g}")
@@ -163,8 +243,9 @@ def main() -> None:
     load_end = round(os.getloadavg()[0], 2)
     print(f"load average at the end: {load_end}")
     if args.json:
-        report = {"machine": info, "clock": args.clock, "calls": calls, "rounds": rounds, "legs_us": summary,
-                  "ratios": ratios, "times_s": times, "rust_times_s": rust,
+        report = {"machine": info, "clock": args.clock, "calls": calls, "rounds": rounds,
+                  "legs_us": summary, "ratios": ratios, "times_s": times, "rust_times_s": rust,
+                  "against_times_s": other,
                   "load_1min_at_end": load_end}
         args.json.write_text(json.dumps(report, indent=1))
         print(f"wrote {args.json}")

@@ -240,3 +240,25 @@ def test_a_claim_says_both_its_nominal_and_its_robust_verdict(report):
                 else ", not at the stretch (>= 90 %)") in claim["note"], claim["note"]
     c2 = next(c for c in claims if c["name"].startswith("C2: "))
     assert c2["holds"] and not recorded["C2"]["holds"]  # the case of the issue, as recorded
+
+
+def test_the_fidelity_section_says_which_presets_measure_as_table1(report):
+    """Issue 22's "keeps Table 1", computed in the run: each preset's identification against
+    Table 1 is the one ppr.fidelity.table1_identification gives, named in the markdown with
+    its misses, and the run plant's verdict is in the claims table."""
+    from ppr import presets
+    from ppr.fidelity import table1_identification
+    from ppr.report.keeps_table1 import values_in
+
+    results = json.loads((report / "results.json").read_text())
+    kept = results["experiments"]["fidelity"]["keeps_table1"]
+    assert list(kept) == list(presets.names())
+    md = _section((report / "report.md").read_text(), "Fidelity")
+    for name in presets.names():
+        check = table1_identification(presets.get(name))
+        assert kept[name]["identification"] == json.loads(json.dumps(check.to_json())), name
+        assert kept[name]["values_in"] == values_in(presets.get(name))
+        assert kept[name]["measures_as_table1"] == (kept[name]["values_in"] and check.holds)
+        assert f"| `{name}` | " in md and check.summary() in md, name
+    row = next(c for c in results["claims"] if c["name"].startswith("the table keeps Table 1"))
+    assert row["holds"] == kept[presets.PAPER]["measures_as_table1"]

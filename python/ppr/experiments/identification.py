@@ -30,8 +30,8 @@ from ..identify.protocol import (PRESLIDING_KP, PRESLIDING_RATE, PRESLIDING_SPEE
                                  run_experiment)
 
 __all__ = ["PRESLIDING_KP", "PRESLIDING_RATE", "PRESLIDING_SPEED", "RAMP_RATE", "RAMP_SLOPE",
-           "STEP_HOLD", "STEP_LEVELS", "STEP_RATE", "first_peak", "presliding_peak", "presliding_run", "logs", "IdentificationStudy",
-           "identification_study", "elastoplastic"]
+           "STEP_HOLD", "STEP_LEVELS", "STEP_RATE", "UNITS", "plant_values", "first_peak", "presliding_peak", "presliding_run", "logs", "IdentificationStudy",
+           "identify_plant", "identification_study", "elastoplastic"]
 #: Breakaway: the friction, once above ARMED T_s, falls DROP T_s below its running maximum.
 ARMED, DROP = 0.5, 0.2
 
@@ -70,6 +70,26 @@ def logs(plant: Plant) -> dict[str, SimulationResult]:
     return dict(zip(_EXPERIMENTS, runs))
 
 
+#: The unit of each identified quantity, by the first word of its field name.
+UNITS = {"inertia": "N m s^2", "damping": "N m/(rad/s)", "coulomb": "N m", "static": "N m",
+         "stiffness": "N m/rad"}
+
+
+def plant_values(plant: Plant) -> dict[str, float]:
+    """The values of ``plant`` that the six logs identify, by the name of the
+    :class:`ppr.identify.Identification` field they are compared with (``inertia_forward``,
+    ..., ``stiffness_backward``; ``J`` has one value, compared with both directions' fits).
+    ``plant.friction`` must have presliding (a ``stiffness_*``) and stiction levels."""
+    f = plant.friction
+    return {
+        "inertia_forward": plant.inertia, "inertia_backward": plant.inertia,
+        "damping_forward": plant.damping_forward, "damping_backward": plant.damping_backward,
+        "coulomb_forward": f.coulomb_forward, "coulomb_backward": f.coulomb_backward,
+        "static_forward": f.static_forward, "static_backward": f.static_backward,
+        "stiffness_forward": f.stiffness_forward, "stiffness_backward": f.stiffness_backward,
+    }
+
+
 @dataclass(frozen=True)
 class IdentificationStudy:
     """Identified against true quantities, for one plant."""
@@ -81,24 +101,15 @@ class IdentificationStudy:
     design: design.Design
 
     def truth(self) -> dict[str, float]:
-        """The simulated plant's own values (Table 1 for the paper preset)."""
-        f = self.plant.friction
-        return {
-            "inertia_forward": self.plant.inertia, "inertia_backward": self.plant.inertia,
-            "damping_forward": self.plant.damping_forward, "damping_backward": self.plant.damping_backward,
-            "coulomb_forward": f.coulomb_forward, "coulomb_backward": f.coulomb_backward,
-            "static_forward": f.static_forward, "static_backward": f.static_backward,
-            "stiffness_forward": f.stiffness_forward, "stiffness_backward": f.stiffness_backward,
-        }
+        """The simulated plant's own values (Table 1 for the paper preset, :func:`plant_values`)."""
+        return plant_values(self.plant)
 
     def rows(self) -> list[dict[str, Any]]:
         """Quantity, unit, true, identified, error (percent)."""
-        units = {"inertia": "N m s^2", "damping": "N m/(rad/s)", "coulomb": "N m", "static": "N m",
-                 "stiffness": "N m/rad"}
         out = []
         for name, true in self.truth().items():
             got = getattr(self.identified, name)
-            out.append({"quantity": name, "unit": units[name.split("_")[0]], "true": true,
+            out.append({"quantity": name, "unit": UNITS[name.split("_")[0]], "true": true,
                         "identified": got, "error_percent": 100 * (got - true) / true})
         return out
 
@@ -196,8 +207,9 @@ def _model_speed(run: SimulationResult, fit: Any, motor: Any) -> np.ndarray:
     return omega
 
 
-def identification_study(plant: Plant, label: str) -> IdentificationStudy:
-    """Identify ``plant`` from its simulated logs and design PPR from the result."""
+def identify_plant(plant: Plant) -> tuple[identify.Identification, dict[str, SimulationResult]]:
+    """Table 1 identified from ``plant``'s six simulated logs (:func:`logs`,
+    :func:`ppr.identify.table1`), and the logs; no design (:func:`identification_study`)."""
     runs = logs(plant)
     log = {k: identify.Log.from_result(r) for k, r in runs.items()}
     ident = identify.table1(
@@ -205,6 +217,13 @@ def identification_study(plant: Plant, label: str) -> IdentificationStudy:
         steps_forward=log["steps_forward"], steps_backward=log["steps_backward"],
         ramp_forward=log["ramp_forward"], ramp_backward=log["ramp_backward"],
         presliding_forward=log["presliding_forward"], presliding_backward=log["presliding_backward"])
+    return ident, runs
+
+
+def identification_study(plant: Plant, label: str) -> IdentificationStudy:
+    """Identify ``plant`` from its simulated logs (:func:`identify_plant`) and design PPR from
+    the result."""
+    ident, runs = identify_plant(plant)
     return IdentificationStudy(label=label, plant=plant, identified=ident, logs=runs,
                                design=design.controller(ident))
 

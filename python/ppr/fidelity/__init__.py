@@ -8,7 +8,9 @@
   with :func:`with_values` setting values at dotted paths);
 * :func:`robust_claims` - each claim's pass rate over a +-5 % neighbourhood and stochastic tables;
 * :data:`COMPARED_PRESET` - the preset the report's fidelity section sets beside ``paper``.
-* :func:`search` - the Table 1 GMS friction holding the most claims (module ``.search``).
+* :func:`search` - the Table 1 GMS friction holding the most claims (module ``.search``);
+* :func:`table1_identification` - whether the paper's identification on a plant gives back
+  Table 1's ``J``, ``D``, ``T_s``, ``K_s`` within 5 % (module ``.table1_identification``).
 """
 
 from .calibration import CalibrationResult, TargetResidual, calibrate, evaluate_targets
@@ -19,6 +21,7 @@ from .recording import COMPARED_PRESET
 from .robust import HOLD_SHARE, STRETCH_SHARE, ClaimScore, RobustClaims, robust_claims
 from .search import (Candidate, Choice, Evaluation, Integer, Real, SearchResult, conflicts,
                      keeps_table1, search, gms_keeps_table1, table1_space)
+from .table1_identification import QuantityCheck, Table1Identification, table1_identification
 from .targets import (CLAIM_TARGETS, Breakaway, ClaimMargin, Presliding, PulseDisplacement,
                       StepMetric, Target)
 
@@ -27,4 +30,5 @@ __all__ = ["COMPARED_PRESET", "calibrate", "CalibrationResult", "TargetResidual"
            "RobustClaims", "neighbourhood", "robust_claims", "CLAIM_TARGETS", "Breakaway",
            "ClaimMargin", "Presliding", "PulseDisplacement", "StepMetric", "Target", "search",
            "Candidate", "Choice", "Evaluation", "Integer", "Real", "SearchResult", "conflicts",
-           "keeps_table1", "gms_keeps_table1", "table1_space"]
+           "keeps_table1", "gms_keeps_table1", "table1_space", "QuantityCheck", "Table1Identification",
+           "table1_identification"]

@@ -12,6 +12,8 @@ from ..fidelity.claims import CLAIMS, by_id
 from ..fidelity.recording import COMPARED_PRESET
 from ..fidelity.robust import HOLD_SHARE, STRETCH_SHARE
 from ..formatting import markdown_table
+from ..plant import Plant
+from . import keeps_table1
 from .section import Section
 
 #: Neighbourhood points and tables per point of ``--rescore`` (full, quick).
@@ -94,8 +96,10 @@ def _provenance(record: dict[str, Any], computed: bool, stale: list[str]) -> str
 
 
 def fidelity_section(quick: bool = False, *, rescore: bool = False,
-                     points: int | None = None, tables: int | None = None) -> Section:
-    """Every preset's robust scores on the claims C1-C7.
+                     points: int | None = None, tables: int | None = None,
+                     plant: Plant | None = None) -> Section:
+    """Every preset's robust scores on the claims C1-C7, and whether each keeps Table 1
+    (:mod:`ppr.report.keeps_table1`, computed in this run).
 
     Parameters
     ----------
@@ -108,6 +112,8 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
     points, tables : int, optional
         Neighbours per preset and tables per neighbour when rescoring (default 16 and 8,
         quick 3 and 2); giving either implies ``rescore``.
+    plant : Plant, optional
+        The run's plant: the section then claims (claims table) whether it keeps Table 1.
     """
     computed = rescore or points is not None or tables is not None
     if computed:
@@ -133,6 +139,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         f"{'holds' if c['nominal_holds'] else 'fails'} at the nominal point): {by_id(c['id']).failure}. "
         f"Closest at the calibrated parameters: {c['detail']}." for c in misses) or "- none"
     runs = presets.records()
+    measured = keeps_table1.measure_presets()
     per_point = points * len(substeps)
     body = (
         "Each friction family was calibrated to the seven claims C1-C7 (`ppr calibrate FAMILY`, "
@@ -162,6 +169,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         "smaller direction):\n\n"
         + _side_by_side(scored, compared) + "\n\n"
         + _search_text() + "\n\n"
+        + keeps_table1.text(measured) + "\n\n"
         f"Every preset ({CELL_LEGEND}):\n\n" + table + "\n\n"
         "Whose verdict: each column is that preset's robust verdict over its draws. The "
         "claims table at the top gives the same claims (same definitions, protocols and "
@@ -180,8 +188,16 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         **{k: v for k, v in record.items() if k != "presets"},
         "presets": {n: {**scored[n], "parameters": runs.get(n, {}).get("parameters")} for n in names},
         "calibration_settings": {n: runs[n].get("settings", {}) for n in names if n in runs},
+        "keeps_table1": {n: {"values_in": m.values_in, "measures_as_table1": m.keeps, "seconds": m.seconds,
+                             "identification": None if m.check is None else m.check.to_json(),
+                             "refused": m.refused} for n, m in measured.items()},
     }
-    return Section("fidelity", "Fidelity: friction models calibrated to the claims", body, data=data)
+    claims = ()
+    if plant is not None:
+        of_run = next((measured[n] for n in measured if plant == presets.get(n)), None)
+        claims = (keeps_table1.claim(keeps_table1.measure(plant) if of_run is None else of_run),)
+    return Section("fidelity", "Fidelity: friction models calibrated to the claims", body, data=data,
+                   claims=claims)
 
 
 def _search_text() -> str:

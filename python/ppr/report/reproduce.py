@@ -115,7 +115,8 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
             ("microscopic slips (Sec. 4)", lambda: loop_sections.slips_section(plant, comparison)),
             ("the phase plane (Fig. 6)", lambda: loop_sections.phase_plane_section(plant, staging)),
             ("fidelity: friction models calibrated to the claims C1-C7",
-             lambda: fidelity_section.fidelity_section(quick, rescore=rescore, points=fidelity_points)),
+             lambda: fidelity_section.fidelity_section(quick, rescore=rescore, points=fidelity_points,
+                                                     plant=plant)),
         ]
         sections = []
         bars = Sections(len(plan), progress)

@@ -29,6 +29,9 @@ _WHY_MODEL = {
                           "slow ramp sets the table sliding below T_s"),
     ("LuGre", "stiffness"): ("LuGre presliding is no linear spring (tangent stiffness "
                              "sigma0 (1 - T_f / g)), so Eq. (24) reads K_s low"),
+    ("GMS", "stiffness"): ("the spread of the elements' break-away deflections makes the virgin "
+                           "presliding curve concave: Eq. (24), fitted below T_c, reads its stiffness "
+                           "there, not its secant to T_s"),
 }
 
 

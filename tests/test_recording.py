@@ -61,6 +61,19 @@ def test_the_packaged_recording_describes_this_code(record):
     assert recording.stale(record) == []
 
 
+def test_stale_catches_a_changed_neighbourhood(record, monkeypatch):
+    """Issue 22: the neighbourhood's draws follow the order of the scaled parameters; a
+    parameter moved or added there changes every score though no preset's value changed."""
+    from ppr.fidelity import parameter_neighbourhood
+
+    assert recording.stale(record) == []
+    real = parameter_neighbourhood.friction_paths
+    monkeypatch.setattr(recording, "friction_paths", lambda plant: real(plant)[::-1])
+    reasons = recording.stale(record)
+    assert reasons and all("neighbourhood of preset" in r for r in reasons)
+    assert len(reasons) == len(presets.names())
+
+
 def test_staleness_names_what_changed(record):
     changed = json.loads(json.dumps(record))
     changed["presets"]["lugre"]["fingerprint"] = "0" * 16

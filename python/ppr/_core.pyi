@@ -19,9 +19,9 @@ class PlantParameters(Protocol):
     torque_constant: float  # K_T: torque constant; finite and > 0 N m/A
     inductance: float  # L: armature inductance (0: algebraic current); finite and >= 0 H
     resistance: float  # R: armature resistance; finite and > 0 ohm
+    voltage_limit: float | None  # limit |u| <= voltage_limit on the command (infinite: none); > 0 V, or infinite for none
     friction: LugreParameters | ElastoplasticParameters | CoulombParameters | StictionSpringParameters | GmsParameters | None  # the friction load T_f (none: no friction)
     sensor: SensorParameters  # the position sensor
-    voltage_limit: float | None  # limit |u| <= voltage_limit on the command (infinite: none); > 0 V, or infinite for none
 
 class SensorParameters(Protocol):
     """The fields of the core's 'sensor' parameters."""
@@ -52,13 +52,13 @@ class LugreParameters(Protocol):
     """The fields of the core's 'lugre' parameters."""
     stiffness_forward: float  # K_s (sigma0) for positive deflection; in (0, 1e5] N m/rad
     stiffness_backward: float  # K_s (sigma0) for negative deflection; in (0, 1e5] N m/rad
+    stribeck_velocity: float  # v_s: Stribeck velocity; finite and > 0 rad/s
+    bristle_damping: float  # sigma1: bristle damping; finite and >= 0 N m s/rad
+    viscous: float  # sigma2: viscous friction; finite and >= 0 N m s/rad
     coulomb_forward: float  # T_c forward: Coulomb friction torque; finite and >= 0 N m
     coulomb_backward: float  # |T_c| backward: Coulomb friction torque; finite and >= 0 N m
     static_forward: float  # T_s forward: maximum static friction torque (>= T_c); finite and >= 0 N m
     static_backward: float  # |T_s| backward: maximum static friction torque (>= T_c); finite and >= 0 N m
-    stribeck_velocity: float  # v_s: Stribeck velocity; finite and > 0 rad/s
-    bristle_damping: float  # sigma1: bristle damping; finite and >= 0 N m s/rad
-    viscous: float  # sigma2: viscous friction; finite and >= 0 N m s/rad
     variation: FrictionVariationParameters | None  # levels and stiffness varied along the travel (none: uniform)
     dwell: DwellStictionParameters | None  # static friction rising with the dwell time (none: constant)
 
@@ -66,13 +66,13 @@ class ElastoplasticParameters(Protocol):
     """The fields of the core's 'elastoplastic' parameters."""
     stiffness_forward: float  # K_s (sigma0) for positive deflection; in (0, 1e5] N m/rad
     stiffness_backward: float  # K_s (sigma0) for negative deflection; in (0, 1e5] N m/rad
+    stribeck_velocity: float  # v_s: Stribeck velocity; finite and > 0 rad/s
+    bristle_damping: float  # sigma1: bristle damping; finite and >= 0 N m s/rad
+    viscous: float  # sigma2: viscous friction; finite and >= 0 N m s/rad
     coulomb_forward: float  # T_c forward: Coulomb friction torque; finite and >= 0 N m
     coulomb_backward: float  # |T_c| backward: Coulomb friction torque; finite and >= 0 N m
     static_forward: float  # T_s forward: maximum static friction torque (>= T_c); finite and >= 0 N m
     static_backward: float  # |T_s| backward: maximum static friction torque (>= T_c); finite and >= 0 N m
-    stribeck_velocity: float  # v_s: Stribeck velocity; finite and > 0 rad/s
-    bristle_damping: float  # sigma1: bristle damping; finite and >= 0 N m s/rad
-    viscous: float  # sigma2: viscous friction; finite and >= 0 N m s/rad
     variation: FrictionVariationParameters | None  # levels and stiffness varied along the travel (none: uniform)
     dwell: DwellStictionParameters | None  # static friction rising with the dwell time (none: constant)
     breakaway_ratio: float  # z_ba / z_ss: the purely elastic fraction of the steady-state deflection; in (0, 1)
@@ -90,11 +90,11 @@ class StictionSpringParameters(Protocol):
     """The fields of the core's 'stiction_spring' parameters."""
     stiffness_forward: float  # K_s (sigma0) for positive deflection; in (0, 1e5] N m/rad
     stiffness_backward: float  # K_s (sigma0) for negative deflection; in (0, 1e5] N m/rad
+    bristle_damping: float  # sigma1: damping of the presliding spring while stuck; finite and >= 0 N m s/rad
     coulomb_forward: float  # T_c forward: Coulomb friction torque; finite and >= 0 N m
     coulomb_backward: float  # |T_c| backward: Coulomb friction torque; finite and >= 0 N m
     static_forward: float  # T_s forward: maximum static friction torque (>= T_c); finite and >= 0 N m
     static_backward: float  # |T_s| backward: maximum static friction torque (>= T_c); finite and >= 0 N m
-    bristle_damping: float  # sigma1: damping of the presliding spring while stuck; finite and >= 0 N m s/rad
 
 class GmsParameters(Protocol):
     """The fields of the core's 'gms' parameters."""
@@ -105,11 +105,11 @@ class GmsParameters(Protocol):
     static_forward: float  # T_s forward: maximum static friction torque (>= T_c); finite and >= 0 N m
     static_backward: float  # |T_s| backward: maximum static friction torque (>= T_c); finite and >= 0 N m
     stribeck_velocity: float  # v_s: Stribeck velocity; finite and > 0 rad/s
-    attraction: float  # C: attraction parameter of the slipping elements (friction lag); finite and > 0 N m/s
-    bristle_damping: float  # sigma1: total damping of the stuck elements; finite and >= 0 N m s/rad
     stribeck_shape: float  # delta: Stribeck exponent (2: Gaussian); in (0, 10]
     elements: int  # N: Maxwell-slip elements; an integer in [1, 16]
     spread: float  # p: break-away deflections delta_i proportional to (i/N)^p; in [0, 20]
+    attraction: float  # C: attraction parameter of the slipping elements (friction lag); finite and > 0 N m/s
+    bristle_damping: float  # sigma1: total damping of the stuck elements; finite and >= 0 N m s/rad
     viscous: float  # sigma2: viscous friction; finite and >= 0 N m s/rad
     asperity_spread: float  # a: asperity multipliers uniform in [1 - a, 1 + a]; in [0, 1)
     seed: int  # seed of the asperity stream; an integer in [0, 2**64)

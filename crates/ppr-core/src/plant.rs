@@ -50,9 +50,9 @@ crate::describe! {
     torque_constant: real { unit: "N m/A", range: crate::parameters::Range::positive(), doc: "K_T: torque constant" },
     inductance: real { unit: "H", range: crate::parameters::Range::non_negative(), doc: "L: armature inductance (0: algebraic current)" },
     resistance: real { unit: "ohm", range: crate::parameters::Range::positive(), doc: "R: armature resistance" },
+    voltage_limit: real { unit: "V", range: crate::parameters::Range::positive_or_infinite(), doc: "limit |u| <= voltage_limit on the command (infinite: none)" },
     friction: model(crate::friction::Friction) { doc: "the friction load T_f (none: no friction)" },
     sensor: nested(Sensor) { doc: "the position sensor" },
-    voltage_limit: real { unit: "V", range: crate::parameters::Range::positive_or_infinite(), doc: "limit |u| <= voltage_limit on the command (infinite: none)" },
 }
 
 impl Plant {

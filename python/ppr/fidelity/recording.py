@@ -30,6 +30,7 @@ from ..experiments import identification
 from ..controllers import PID, PPR
 from . import decision_code, evidence
 from .claims import CLAIMS
+from .parameter_neighbourhood import friction_paths
 from .robust import HOLD_SHARE, SEED, STRETCH_SHARE, RobustClaims, evaluations, robust_claims
 
 __all__ = ["POINTS", "TABLES", "SPREAD", "SUBSTEPS", "SEED", "COMPARED_PRESET", "claims_fingerprint",
@@ -81,6 +82,14 @@ def plant_fingerprint(plant: Plant) -> str:
     return _digest({"friction_model": type(plant.friction).__name__, **_parameters(plant)})
 
 
+def neighbourhood_fingerprint(plant: Plant) -> str:
+    """A short hash of the friction parameters the neighbourhood of ``plant`` scales, in the
+    order they are drawn (:func:`ppr.fidelity.parameter_neighbourhood.friction_paths`): a
+    parameter added, removed or moved changes every neighbour's draws, though no preset's
+    value changed."""
+    return _digest(friction_paths(plant))
+
+
 #: What each part of :func:`claims_fingerprints` covers, as :func:`stale` names it.
 _PARTS = {"definitions": "the claim definitions (statements, protocol, controllers or hold rule)",
           "code": "the code that computes the evidence or decides the claims",
@@ -114,7 +123,7 @@ def claims_fingerprint() -> str:
 
 def _entry(scores: RobustClaims, plant: Plant) -> dict[str, Any]:
     return {**scores.to_json(), "mean_pass_rate": scores.mean_pass_rate,
-            "fingerprint": plant_fingerprint(plant)}
+            "fingerprint": plant_fingerprint(plant), "neighbourhood": neighbourhood_fingerprint(plant)}
 
 
 def score(points: int = POINTS, names: Sequence[str] | None = None, tables: int = TABLES) -> dict[str, Any]:
@@ -147,7 +156,8 @@ def stale(record: dict[str, Any]) -> list[str]:
     """Why ``record`` no longer describes the installed code, one reason a line (empty when
     it does): the claims' definitions, the code that computes or decides them, or their
     decisions changed (:func:`claims_fingerprints`, each named), a preset's parameters
-    changed, a preset missing or one scored that is no longer a preset."""
+    changed, the parameters its neighbourhood scales or their order changed
+    (:func:`neighbourhood_fingerprint`), a preset missing or one scored that is no longer a preset."""
     reasons = []
     now = claims_fingerprints()
     if record.get("claims_fingerprint") != _digest(now):
@@ -160,6 +170,9 @@ def stale(record: dict[str, Any]) -> list[str]:
             reasons.append(f"preset {name!r} was not scored")
         elif scored[name].get("fingerprint") != plant_fingerprint(presets.get(name)):
             reasons.append(f"the parameters of preset {name!r} changed since")
+        elif scored[name].get("neighbourhood") != neighbourhood_fingerprint(presets.get(name)):
+            reasons.append(f"the neighbourhood of preset {name!r} (the parameters it scales, or "
+                           "their order) changed since")
     reasons += [f"{name!r} is no longer a preset" for name in scored if name not in presets.names()]
     return reasons
 

@@ -47,10 +47,10 @@ crate::describe! {
     LuGre: "lugre", template = LuGre::paper();
     stiffness_forward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for positive deflection" },
     stiffness_backward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for negative deflection" },
-    levels: flatten(super::Levels),
     stribeck_velocity: real { unit: "rad/s", range: crate::parameters::Range::positive(), doc: "v_s: Stribeck velocity" },
     bristle_damping: real { unit: "N m s/rad", range: crate::parameters::Range::non_negative(), doc: "sigma1: bristle damping" },
     viscous: real { unit: "N m s/rad", range: crate::parameters::Range::non_negative(), doc: "sigma2: viscous friction" },
+    levels: flatten(super::Levels),
     variation: optional(super::FrictionVariation) { doc: "levels and stiffness varied along the travel (none: uniform)" },
     dwell: optional(super::DwellStiction) { doc: "static friction rising with the dwell time (none: constant)" },
 }

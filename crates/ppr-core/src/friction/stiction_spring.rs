@@ -33,8 +33,8 @@ crate::describe! {
     StictionSpring: "stiction_spring", template = StictionSpring::paper();
     stiffness_forward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for positive deflection" },
     stiffness_backward: real { unit: "N m/rad", range: crate::friction::lugre::STIFFNESS_RANGE, doc: "K_s (sigma0) for negative deflection" },
-    levels: flatten(super::Levels),
     bristle_damping: real { unit: "N m s/rad", range: crate::parameters::Range::non_negative(), doc: "sigma1: damping of the presliding spring while stuck" },
+    levels: flatten(super::Levels),
 }
 
 impl StictionSpring {

@@ -84,6 +84,19 @@ def test_the_plant_fingerprint_follows_every_parameter():
     assert len(prints) == 4
 
 
+def test_the_plant_fingerprint_follows_an_option_when_on_and_leaves_it_out_when_off():
+    # off (amplitude or resolution 0) a run is bit-identical to the plant without the option
+    paper = presets.get("paper")
+    off = dataclasses.replace(paper, ripple_period=0.1, ripple_phase=2.0, command_resolution=0.0)
+    assert recording.plant_fingerprint(off) == recording.plant_fingerprint(paper)
+    on = [dataclasses.replace(paper, ripple_amplitude=0.01),
+          dataclasses.replace(paper, ripple_amplitude=0.01, ripple_period=0.1),
+          dataclasses.replace(paper, ripple_amplitude=0.01, ripple_phase=2.0),
+          dataclasses.replace(paper, command_resolution=1e-3)]
+    prints = {recording.plant_fingerprint(p) for p in [paper, *on]}
+    assert len(prints) == 5
+
+
 def test_staleness_names_which_part_of_the_claims_changed(record):
     changed = json.loads(json.dumps(record))
     changed["claims_fingerprint"] = "x"

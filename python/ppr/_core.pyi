@@ -22,6 +22,10 @@ class PlantParameters(Protocol):
     friction: LugreParameters | ElastoplasticParameters | CoulombParameters | StictionSpringParameters | GmsParameters | None  # the friction load T_f (none: no friction)
     sensor: SensorParameters  # the position sensor
     voltage_limit: float | None  # limit |u| <= voltage_limit on the command (infinite: none); > 0 V, or infinite for none
+    command_resolution: float  # D/A resolution: the held command quantised to this step (0: exact); finite and >= 0 V
+    ripple_amplitude: float  # A: motor torque ripple A sin(2 pi theta / p + phi) added to K_T i (0: none); finite (N m)
+    ripple_period: float  # p: the ripple's period in motor angle (slot period, 2 pi / slots); finite and > 0 rad
+    ripple_phase: float  # phi: the ripple's phase at theta = 0; finite (rad)
 
 class SensorParameters(Protocol):
     """The fields of the core's 'sensor' parameters."""

@@ -165,7 +165,8 @@ class Axis:
 
     @property
     def applied(self) -> float:
-        """The voltage held over the last step (after limit and delay), V; 0 at the start."""
+        """The voltage held over the last step (after D/A resolution, limit and delay), V; 0 at
+        the start."""
         return self._axis.applied
 
     @property

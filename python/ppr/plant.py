@@ -50,7 +50,8 @@ class Plant:
     """DC motor, amplifier and ball screw with all inertia on the motor shaft (Table 1).
 
     ``L di/dt = K_A u - R i - K_B omega`` (``inductance = 0``: algebraic current
-    ``i = (K_A u - K_B omega) / R``); ``J domega/dt = K_T i - D(omega) omega - T_f``;
+    ``i = (K_A u - K_B omega) / R``); ``J domega/dt = K_T i + T_r(theta) - D(omega) omega - T_f``
+    (``T_r`` the torque ripple, 0 by default);
     table position ``y = G_r theta`` in mm. ``D`` is ``damping_forward`` when ``omega > 0``.
 
     Parameters
@@ -79,6 +80,21 @@ class Plant:
         ``|u| <= voltage_limit`` V on the command; None for no limit. The cure for a run
         that raises :class:`ppr.SimulationDiverged` with large gains: a physical limit (the
         amplifier's, e.g. 10 V) keeps the plant's state bounded.
+    command_resolution : float
+        D/A resolution of the command, V, >= 0: the voltage held over each sample is the
+        controller's output rounded to the nearest multiple of it (half away from zero), before
+        ``voltage_limit``; the same for every controller (built-in, Python, :class:`ppr.Axis`).
+        0 (default) is exact.
+    ripple_amplitude : float
+        ``A``, N m, finite: the motor's torque ripple (cogging)
+        ``T_r(theta) = A sin(2 pi theta / p + phi)`` added to the motor torque ``K_T i``.
+        0 (default) is none, bit-identical to a plant without it. Every stepper runs it but
+        ``stepper="exact"`` (piecewise-affine modes only), which refuses it naming this field.
+    ripple_period : float
+        ``p``, rad of motor angle, > 0: the ripple's period, the motor's slot period
+        ``2 pi / slots`` (default ``2 pi / 24``, a 24-slot motor).
+    ripple_phase : float
+        ``phi``, rad, finite: the ripple's phase at ``theta = 0``.
     """
 
     inertia: float
@@ -93,6 +109,10 @@ class Plant:
     friction: FrictionModel | None = None
     sensor: Sensor = field(default_factory=Sensor)
     voltage_limit: float | None = None
+    command_resolution: float = 0.0
+    ripple_amplitude: float = 0.0
+    ripple_period: float = math.tau / 24.0
+    ripple_phase: float = 0.0
 
     def __post_init__(self) -> None:
         checked(self, _validate_plant)

@@ -5,6 +5,7 @@
 
 use crate::friction::{BristleEval, BristleFriction};
 use crate::plant::Plant;
+use crate::ripple::Ripple;
 use nalgebra::{SMatrix, SVector};
 
 /// Plant state `[i, theta, omega, z]`.
@@ -36,6 +37,8 @@ pub struct Motor {
     pub(crate) inverse_inertia: f64,
     pub(crate) damping_forward: f64,
     pub(crate) damping_backward: f64,
+    /// The torque ripple `T_r(theta)` added to `K_T i` ([`crate::ripple`]).
+    pub(crate) ripple: Ripple,
 }
 
 impl Motor {
@@ -62,6 +65,7 @@ impl Motor {
             inverse_inertia: 1.0 / plant.inertia,
             damping_forward: plant.damping_forward,
             damping_backward: plant.damping_backward,
+            ripple: Ripple::new(plant),
         }
     }
 
@@ -99,6 +103,24 @@ impl Motor {
         self.torque_constant
     }
 
+    /// The motor's torque ripple.
+    #[inline(always)]
+    pub fn ripple(&self) -> &Ripple {
+        &self.ripple
+    }
+
+    /// The motor's torque `K_T i + T_r(theta)` at current `current` (A) and angle `theta`
+    /// (rad), N m (`K_T i` alone, the same bits, without a ripple).
+    #[inline(always)]
+    pub fn torque(&self, current: f64, theta: f64) -> f64 {
+        let electric = self.torque_constant * current;
+        if self.ripple.is_active() {
+            electric + self.ripple.torque(theta)
+        } else {
+            electric
+        }
+    }
+
     #[inline(always)]
     fn damping(&self, omega: f64) -> f64 {
         if omega > 0.0 {
@@ -121,7 +143,7 @@ impl Motor {
         } else {
             (0.0, self.gain_over_r * u - self.kb_over_r * omega)
         };
-        let domega = (self.torque_constant * current - self.damping(omega) * omega - fe.torque)
+        let domega = (self.torque(current, x[ANGLE]) - self.damping(omega) * omega - fe.torque)
             * self.inverse_inertia;
         State::new(di, omega, domega, fe.z_rate)
     }
@@ -135,7 +157,8 @@ impl Motor {
     /// matrix in place of the Jacobian, and the variation is smooth and slow (its
     /// derivative is of order `a T_s G_r / l`, far below the contact stiffness), so leaving
     /// it out costs neither order nor stability. The stiff terms, the derivatives in `omega`
-    /// and `z` at the local levels and stiffness, are exact.
+    /// and `z` at the local levels and stiffness, are exact. The motor's torque ripple's
+    /// derivative `dT_r/dtheta / J` is in (`speed_angle`, exactly 0 without a ripple).
     #[inline(always)]
     pub fn sparse_jacobian(&self, x: &State, fe: &BristleEval) -> SparseJacobian {
         let d = self.damping(x[SPEED]);
@@ -155,6 +178,11 @@ impl Motor {
             current_current,
             current_speed,
             speed_current,
+            speed_angle: if self.ripple.is_active() {
+                self.ripple.stiffness(x[ANGLE]) * ij
+            } else {
+                0.0
+            },
             speed_speed: (-electrical_damping - d - fe.torque_d_omega) * ij,
             speed_bristle: -fe.torque_d_z * ij,
             bristle_speed: fe.z_rate_d_omega,
@@ -169,7 +197,7 @@ impl Motor {
 }
 
 /// The entries of the plant Jacobian that can be non-zero, the same for every bristle model:
-/// `d(di/dt)/d(i, omega)`, `d(dtheta/dt)/d omega = 1`, `d(domega/dt)/d(i, omega, z)`,
+/// `d(di/dt)/d(i, omega)`, `d(dtheta/dt)/d omega = 1`, `d(domega/dt)/d(i, theta, omega, z)`,
 /// `d(dz/dt)/d(omega, z)`. Units follow the state (A, rad, rad/s, rad) and 1/s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SparseJacobian {
@@ -179,6 +207,8 @@ pub struct SparseJacobian {
     pub current_speed: f64,
     /// `K_T / J` (0 with an algebraic current).
     pub speed_current: f64,
+    /// `(dT_r/dtheta) / J`, the motor's torque ripple (exactly 0 without one).
+    pub speed_angle: f64,
     /// `-(K_T K_B / R [if L = 0] + D + dT_f/domega) / J`.
     pub speed_speed: f64,
     /// `-(dT_f/dz) / J`.
@@ -197,6 +227,7 @@ impl SparseJacobian {
         jac[(CURRENT, SPEED)] = self.current_speed;
         jac[(ANGLE, SPEED)] = 1.0;
         jac[(SPEED, CURRENT)] = self.speed_current;
+        jac[(SPEED, ANGLE)] = self.speed_angle;
         jac[(SPEED, SPEED)] = self.speed_speed;
         jac[(SPEED, BRISTLE)] = self.speed_bristle;
         jac[(BRISTLE, SPEED)] = self.bristle_speed;
@@ -219,9 +250,12 @@ mod tests {
 
     #[test]
     fn jacobian_matches_finite_differences() {
-        for inductance in [1.1e-3, 0.0] {
+        for (inductance, ripple_amplitude) in
+            [(1.1e-3, 0.0), (0.0, 0.0), (1.1e-3, 0.04), (0.0, 0.04)]
+        {
             let plant = Plant {
                 inductance,
+                ripple_amplitude,
                 ..Plant::paper()
             };
             let motor = Motor::new(&plant);
@@ -241,7 +275,7 @@ mod tests {
                     let (a, b) = (jac[(row, col)], fd[row]);
                     assert!(
                         (a - b).abs() <= 1e-5 * (1.0 + b.abs()),
-                        "L={inductance} d{row}/d{col}: {a} vs {b}"
+                        "L={inductance} A={ripple_amplitude} d{row}/d{col}: {a} vs {b}"
                     );
                 }
             }

@@ -11,7 +11,8 @@
 //! * [`plant`]: the DC motor, amplifier and ball screw of Fig. 2(b) and Table 1.
 //! * [`friction`]: LuGre, elasto-plastic, Coulomb (Fig. 1), stiction-spring and GMS
 //!   (generalized Maxwell-slip) friction, direction-dependent.
-//! * [`sensor`]: quantisation and noise of the position sensor.
+//! * [`sensor`]: quantisation and noise of the position sensor; [`ripple`]: the motor's
+//!   torque ripple (cogging).
 //! * [`dynamics`]: the plant's equations; [`stepping`]: every plant stepper (fixed-sub-step
 //!   ROS2, error-controlled ROS2, the split step, the stick/slip steppers, GMS, the exact
 //!   propagator, the SIMD lanes of sweeps) and the one choice among them.
@@ -41,6 +42,7 @@ pub mod monte_carlo;
 pub mod parameters;
 pub mod plant;
 pub mod random;
+pub mod ripple;
 mod sample_hold;
 pub mod sensor;
 pub mod simulation;

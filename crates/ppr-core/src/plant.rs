@@ -33,6 +33,17 @@ pub struct Plant {
     pub resistance: f64,
     /// Limit `|u| <= voltage_limit` on the command, V; `f64::INFINITY` for none.
     pub voltage_limit: f64,
+    /// D/A resolution of the command: the held voltage is quantised to the nearest multiple
+    /// of it (before the limit), V; 0 means exact.
+    pub command_resolution: f64,
+    /// `A`: amplitude of the motor's torque ripple (cogging)
+    /// `T_r(theta) = A sin(2 pi theta / p + phi)` added to `K_T i`, N m; 0 means none
+    /// ([`crate::ripple`]).
+    pub ripple_amplitude: f64,
+    /// `p`: the ripple's period in motor angle, rad (the slot period, `2 pi / slots`).
+    pub ripple_period: f64,
+    /// `phi`: the ripple's phase at `theta = 0`, rad.
+    pub ripple_phase: f64,
     /// The friction load `T_f`.
     pub friction: Friction,
     /// The position sensor.
@@ -53,7 +64,15 @@ crate::describe! {
     friction: model(crate::friction::Friction) { doc: "the friction load T_f (none: no friction)" },
     sensor: nested(Sensor) { doc: "the position sensor" },
     voltage_limit: real { unit: "V", range: crate::parameters::Range::positive_or_infinite(), doc: "limit |u| <= voltage_limit on the command (infinite: none)" },
+    command_resolution: real { unit: "V", range: crate::parameters::Range::non_negative(), doc: "D/A resolution: the held command quantised to this step (0: exact)" },
+    ripple_amplitude: real { unit: "N m", range: crate::parameters::Range::finite(), doc: "A: motor torque ripple A sin(2 pi theta / p + phi) added to K_T i (0: none)" },
+    ripple_period: real { unit: "rad", range: crate::parameters::Range::positive(), doc: "p: the ripple's period in motor angle (slot period, 2 pi / slots)" },
+    ripple_phase: real { unit: "rad", range: crate::parameters::Range::finite(), doc: "phi: the ripple's phase at theta = 0" },
 }
+
+/// The default ripple period, `2 pi / 24` rad (a 24-slot motor; the paper names no motor,
+/// and the period matters only with a ripple amplitude).
+pub const DEFAULT_RIPPLE_PERIOD: f64 = std::f64::consts::TAU / 24.0;
 
 impl Plant {
     /// Table 1 of the paper, the LuGre preset [`crate::friction::LuGre::paper`] and the 1 um
@@ -70,6 +89,10 @@ impl Plant {
             inductance: 1.1e-3,
             resistance: 0.53,
             voltage_limit: f64::INFINITY,
+            command_resolution: 0.0,
+            ripple_amplitude: 0.0,
+            ripple_period: DEFAULT_RIPPLE_PERIOD,
+            ripple_phase: 0.0,
             friction: Friction::LuGre(crate::friction::LuGre::paper()),
             sensor: Sensor::paper(),
         }

@@ -1,7 +1,7 @@
 //! The sample-and-hold of the closed loop: the sampled side of one loop ([`SampledSide`]:
 //! sensor, controller, velocity estimate, record and the per-sample divergence check) and
-//! the zero-order hold in front of the plant ([`ZeroOrderHold`]: voltage limit and
-//! computation delay).
+//! the zero-order hold in front of the plant ([`ZeroOrderHold`]: D/A resolution, voltage
+//! limit and computation delay).
 //!
 //! The loop of [`crate::simulation`] and the batched loop ([`crate::batch`]) share
 //! [`SampledSide`], so a trial gives the same bits whichever runs it; [`crate::axis::Axis`]
@@ -32,10 +32,14 @@ pub(crate) struct SampledSide<'a, C: Controller> {
     pub(crate) applied: f64,
 }
 
-/// The zero-order hold in front of the plant: the voltage limit, and the computation delay
-/// that holds `u(k-1)` over `[k T, (k+1) T)` (0 V over the first interval).
+/// The zero-order hold in front of the plant: the D/A converter's resolution (the command
+/// rounded to the nearest multiple of `plant.command_resolution`, half away from zero), the
+/// voltage limit, and the computation delay that holds `u(k-1)` over `[k T, (k+1) T)` (0 V
+/// over the first interval). Every controller's output passes it, the core's, a Python
+/// controller's and `ppr.Axis`'s.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct ZeroOrderHold {
+    resolution: f64,
     limit: f64,
     delay: bool,
     pending: f64,
@@ -45,6 +49,7 @@ impl ZeroOrderHold {
     /// The hold of `plant`'s voltage limit, with `delay` a computation delay.
     pub(crate) fn new(plant: &Plant, delay: bool) -> Self {
         ZeroOrderHold {
+            resolution: plant.command_resolution,
             limit: plant.voltage_limit,
             delay,
             pending: 0.0,
@@ -52,7 +57,8 @@ impl ZeroOrderHold {
     }
 
     /// The voltage (V) to hold over this sample's interval for the controller output `u`
-    /// (V): `u`, or the last sample's with a delay, clipped to the limit.
+    /// (V): `u`, or the last sample's with a delay, quantised to the D/A resolution and
+    /// clipped to the limit.
     #[inline(always)]
     pub(crate) fn apply(&mut self, u: f64) -> f64 {
         let next = if self.delay {
@@ -60,7 +66,18 @@ impl ZeroOrderHold {
         } else {
             u
         };
-        next.clamp(-self.limit, self.limit)
+        quantise_command(next, self.resolution).clamp(-self.limit, self.limit)
+    }
+}
+
+/// `u` (V) rounded to the nearest multiple of `resolution` (V; half away from zero), or `u`
+/// itself (the same bits) when `resolution` is 0: the D/A converter of the command.
+#[inline(always)]
+pub fn quantise_command(u: f64, resolution: f64) -> f64 {
+    if resolution > 0.0 {
+        (u / resolution).round() * resolution
+    } else {
+        u
     }
 }
 
@@ -210,5 +227,40 @@ mod tests {
             .unwrap_err();
         assert!(err.to_string().contains("current (A) is 2e12"), "{err}");
         assert!(err.to_string().contains("voltage_limit"), "{err}");
+    }
+
+    #[test]
+    fn the_hold_quantises_the_command_to_the_d_a_resolution() {
+        // a 2^-10 V step: the multiples are exact binary fractions
+        let step = 1.0 / 1024.0;
+        let plant = Plant {
+            command_resolution: step,
+            ..Plant::paper()
+        };
+        let mut hold = ZeroOrderHold::new(&plant, false);
+        for (u, held) in [
+            (0.3, 307.0 / 1024.0),
+            (-0.7, -717.0 / 1024.0),
+            (2.5 / 1024.0, 3.0 / 1024.0),
+            (-2.5 / 1024.0, -3.0 / 1024.0),
+            (0.4 / 1024.0, 0.0),
+            (5.0, 5.0),
+        ] {
+            assert_eq!(hold.apply(u), held, "{u}");
+        }
+        // quantised, then limited; delayed by one sample with a computation delay
+        let limited = Plant {
+            voltage_limit: 0.2,
+            ..plant
+        };
+        assert_eq!(ZeroOrderHold::new(&limited, false).apply(0.3), 0.2);
+        let mut delayed = ZeroOrderHold::new(&plant, true);
+        assert_eq!(delayed.apply(0.3), 0.0);
+        assert_eq!(delayed.apply(0.0), 307.0 / 1024.0);
+        // 0 resolution: the command's own bits
+        let mut exact = ZeroOrderHold::new(&Plant::paper(), false);
+        for u in [0.1, -0.0, 1e-300, 0.30000000000000004] {
+            assert_eq!(exact.apply(u).to_bits(), u.to_bits());
+        }
     }
 }

@@ -51,9 +51,24 @@ def _digest(value: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+#: The plant's options that change no bit of a run while switched off (0, the default): by
+#: the field that switches each, the fields it brings. A plant with an option off has the
+#: fingerprint it had before the option existed, so the recorded scores stay its scores.
+_OPTIONS_OFF_AT_ZERO = {
+    "ripple_amplitude": ("ripple_amplitude", "ripple_period", "ripple_phase"),
+    "command_resolution": ("command_resolution",),
+}
+
+
 def plant_fingerprint(plant: Plant) -> str:
-    """A short hash of every parameter of ``plant`` and its friction model's type."""
-    return _digest({"friction_model": type(plant.friction).__name__, **dataclasses.asdict(plant)})
+    """A short hash of every parameter of ``plant`` and its friction model's type (an option
+    switched off, :data:`_OPTIONS_OFF_AT_ZERO`, left out)."""
+    values = dataclasses.asdict(plant)
+    for switch, fields in _OPTIONS_OFF_AT_ZERO.items():
+        if values[switch] == 0.0:
+            for name in fields:
+                del values[name]
+    return _digest({"friction_model": type(plant.friction).__name__, **values})
 
 
 #: What each part of :func:`claims_fingerprints` covers, as :func:`stale` names it.

@@ -40,11 +40,16 @@ impl Stepper {
         }
     }
 
-    /// [`Stepper::check`], and the split step's stability bounds for `plant` at the
-    /// sub-step `h` used (s).
+    /// [`Stepper::check`], the plant's options the stepper cannot run (the exact stepper
+    /// refuses a motor torque ripple, [`refused_ripple`]) and the split step's stability
+    /// bounds for `plant` at the sub-step `h` used (s).
     pub fn check_plant(&self, plant: &Plant, h: f64) -> Result<()> {
         self.check(&plant.friction)?;
-        if self.resolve(&plant.friction) == Stepper::Split {
+        let stepper = self.resolve(&plant.friction);
+        if stepper == Stepper::Exact && plant.ripple_amplitude != 0.0 {
+            return Err(refused_ripple(plant));
+        }
+        if stepper == Stepper::Split {
             split::check_stable(plant, h)?;
         }
         Ok(())
@@ -123,6 +128,19 @@ fn refused(stepper: Stepper, why: &str, friction: &Friction) -> Error {
     )
 }
 
+/// The exact stepper's refusal of a motor torque ripple: its propagators are those of a
+/// piecewise-affine plant, and the ripple's `A sin(2 pi theta / p + phi)` is not affine in
+/// the angle. The error names the field and the steppers that run it.
+#[cold]
+fn refused_ripple(plant: &Plant) -> Error {
+    Error::invalid(
+        "plant.ripple_amplitude",
+        plant.ripple_amplitude,
+        "0 for stepper=\"exact\" (its modes are affine and the torque ripple \
+         A sin(2 pi theta / p + phi) is not): use stepper=\"fixed\" or \"auto\" for a ripple",
+    )
+}
+
 /// The error of a dispatch reached with a stepper the capability table refuses on
 /// `friction` (the callers check first; this keeps every dispatch arm explicit).
 #[cold]
@@ -158,6 +176,9 @@ pub fn with_stepper<W: WithStepper>(
     let g = plant.screw_ratio;
     let stepper = config.stepper.resolve(&plant.friction);
     if stepper == Stepper::Exact {
+        if plant.ripple_amplitude != 0.0 {
+            return Err(refused_ripple(plant));
+        }
         let contact = match plant.friction {
             Friction::StictionSpring(m) => Some(m),
             Friction::None => None,
@@ -329,6 +350,41 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_exact_stepper_refuses_a_torque_ripple_naming_the_field_and_the_stepper() {
+        for friction in [
+            Friction::None,
+            Friction::StictionSpring(StictionSpring::paper()),
+        ] {
+            let plant = Plant {
+                friction,
+                ripple_amplitude: 0.01,
+                ..Plant::paper()
+            };
+            let config = SimulationConfig {
+                stepper: Stepper::Exact,
+                ..SimulationConfig::paper(1.0)
+            };
+            let err = Stepper::Exact.check_plant(&plant, 1e-5).unwrap_err();
+            assert_eq!(err.parameter(), "plant.ripple_amplitude");
+            let text = err.to_string();
+            assert!(
+                text.contains("stepper=\"exact\"") && text.contains("0.01"),
+                "{text}"
+            );
+            assert_eq!(with_stepper(&plant, &config, Built).unwrap_err(), err);
+            // the other steppers that run the model take the ripple
+            for stepper in [Stepper::Auto, Stepper::FixedStep] {
+                stepper.check_plant(&plant, 1e-5).unwrap();
+            }
+            let flat = Plant {
+                ripple_amplitude: 0.0,
+                ..plant
+            };
+            Stepper::Exact.check_plant(&flat, 1e-5).unwrap();
         }
     }
 

@@ -33,8 +33,8 @@ impl<M: Modulation> BristleFriction for SlipTorque<'_, M> {
 /// ([`Uniform`]: constant).
 ///
 /// Stuck: `omega = 0`, the angle is frozen, the current follows `L di/dt = K_A u - R i`
-/// exactly; the contact breaks away in the direction of the applied torque `K_T i` when
-/// `|K_T i| > T_s` on that side. Slipping in direction `s`: the friction is `s T_c` and the
+/// exactly; the contact breaks away in the direction of the applied torque `K_T i + T_r(theta)`
+/// (with the motor's torque ripple, [`crate::ripple`]) when it exceeds `T_s` on that side. Slipping in direction `s`: the friction is `s T_c` and the
 /// plant is advanced by ROS2; when the speed reaches zero or changes sign within a sub-step
 /// the axis sticks with `omega = 0`. Sticking needs the applied torque to exceed `T_s >= T_c`
 /// before slip resumes, so the switch has hysteresis and does not chatter. With a
@@ -106,7 +106,9 @@ impl<M: Modulation> CoulombStepper<M> {
                 let steady = self.motor.stall_current(u);
                 self.x[CURRENT] = steady + (self.x[CURRENT] - steady) * self.current_decay;
             }
-            let applied = self.motor.torque_constant() * self.motor.current(&self.x, u);
+            let applied = self
+                .motor
+                .torque(self.motor.current(&self.x, u), self.x[ANGLE]);
             let (_, stat) = self.levels().side(applied);
             if applied.abs() > stat {
                 self.stuck = false;
@@ -141,7 +143,7 @@ impl<M: Modulation> PlantStepper for CoulombStepper<M> {
         let current = self.motor.current(&self.x, u);
         let levels = self.levels();
         let friction_torque = if self.stuck {
-            let applied = self.motor.torque_constant() * current;
+            let applied = self.motor.torque(current, self.x[ANGLE]);
             let (_, stat) = levels.side(applied);
             applied.clamp(-stat, stat)
         } else {

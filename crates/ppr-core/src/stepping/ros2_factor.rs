@@ -2,8 +2,11 @@
 //! the Jacobian's fixed sparsity ([`SparseJacobian`]), and the dense-LU reference.
 //!
 //! With the state `[i, theta, omega, z]` the only couplings are `i <-> omega`,
-//! `omega <-> z` and `theta <- omega`, so `W k = f` reduces to one scalar equation in
-//! `k_omega` (its Schur complement): `k_i` and `k_z` follow from it, `k_theta` last. Per
+//! `omega <-> z`, `theta <- omega` and, with a motor torque ripple, `omega <- theta`, so
+//! `W k = f` reduces to one scalar equation in `k_omega` (its Schur complement; the angle
+//! row `k_theta = f_theta + a k_omega` substituted into the speed row): `k_i` and `k_z`
+//! follow from it, `k_theta` last. Without a ripple (`d(domega/dt)/dtheta = 0` exactly) the
+//! substitution changes no bit. Per
 //! sub-step that is two divides (issued together, both depending only on `W_zz`) instead of
 //! a pivoted 4x4 LU, and `1 / W_ii` depends on `h` only (hoisted out of the sub-step loop).
 
@@ -19,6 +22,8 @@ pub struct Ros2Factor {
     w_omega_i: f64,
     w_omega_z: f64,
     w_z_omega: f64,
+    /// `W_omega,theta = -a (dT_r/dtheta) / J` (0 without a ripple).
+    w_omega_theta: f64,
     inv_w_zz: f64,
     /// `1 / S`, `S = W_oo - W_oi W_io / W_ii - W_oz W_zo / W_zz` the Schur complement.
     inv_schur: f64,
@@ -35,7 +40,9 @@ impl Ros2Factor {
         let w_omega_z = -a * jac.speed_bristle;
         let w_z_omega = -a * jac.bristle_speed;
         let w_zz = 1.0 - a * jac.bristle_bristle;
-        let w_oo = 1.0 - a * jac.speed_speed;
+        let w_omega_theta = -a * jac.speed_angle;
+        // W_oo + a W_o,theta: the angle row substituted (exactly W_oo without a ripple)
+        let w_oo = 1.0 - a * jac.speed_speed - (a * a) * jac.speed_angle;
         // S W_zz, so that 1/S = W_zz / (S W_zz) and 1/W_zz are two independent divides
         let schur_w_zz = (w_oo - w_omega_i * w_i_omega * inv_w_ii) * w_zz - w_omega_z * w_z_omega;
         let inv_schur = w_zz / schur_w_zz;
@@ -50,6 +57,7 @@ impl Ros2Factor {
             w_omega_i,
             w_omega_z,
             w_z_omega,
+            w_omega_theta,
             inv_w_zz,
             inv_schur,
         })
@@ -59,6 +67,12 @@ impl Ros2Factor {
     #[inline(always)]
     pub fn solve(&self, f: &State) -> State {
         let (fi, ft, fo, fz) = (f[CURRENT], f[ANGLE], f[SPEED], f[BRISTLE]);
+        // the angle row substituted; a select, so that no ripple leaves `fo`'s bits alone
+        let fo = if self.w_omega_theta != 0.0 {
+            fo - self.w_omega_theta * ft
+        } else {
+            fo
+        };
         let k_omega =
             (fo - self.w_omega_i * (fi * self.inv_w_ii) - self.w_omega_z * (fz * self.inv_w_zz))
                 * self.inv_schur;
@@ -88,9 +102,11 @@ mod tests {
         let lugre = LuGre::paper().prepared();
         let elastic = ElastoPlastic::paper().prepared();
         let mut worst: f64 = 0.0;
-        for inductance in [1.1e-3, 0.0] {
+        for (inductance, ripple_amplitude) in [(1.1e-3, 0.0), (0.0, 0.0), (1.1e-3, 0.3), (0.0, 0.3)]
+        {
             let motor = Motor::new(&Plant {
                 inductance,
+                ripple_amplitude,
                 ..Plant::paper()
             });
             for &omega in &[0.0, 1e-4, -3e-3, 0.2, -5.0, 40.0] {
@@ -124,6 +140,7 @@ mod tests {
             current_current: 0.0,
             current_speed: 0.0,
             speed_current: 0.0,
+            speed_angle: 0.0,
             speed_speed: 1.0,
             speed_bristle: 0.0,
             bristle_speed: 0.0,

@@ -12,8 +12,9 @@
 //!    `dz/dt = w_m - sigma0(z) |w_m| z / g(w_m)` for the frozen `w_m`, split at a zero crossing
 //!    of `z`, where `sigma0` changes side; the mean friction is the trapezoid of
 //!    `sigma0(z) z` (per piece), plus `sigma1 (z_new - z) / h`, plus `sigma2 w_m`;
-//! 4. mechanics: `omega += h / J (K_T i_mean - D(w_m) w_m - T_f,mean)`; `theta` by the
-//!    trapezoid rule.
+//! 4. mechanics: `omega += h / J (K_T i_mean + T_r(theta_m) - D(w_m) w_m - T_f,mean)`, with
+//!    the motor's torque ripple `T_r` ([`crate::ripple`], if any) at the predicted mid-step
+//!    angle `theta_m = theta + h/2 omega`; `theta` by the trapezoid rule.
 //!
 //! It is second order in `h`, and costs one Stribeck exponential per sub-step (no Jacobian,
 //! no solve).
@@ -199,7 +200,8 @@ impl<C: SplitContact> PlantStepper for SplitStepper<C> {
             } else {
                 m.damping_backward
             };
-            a = (m.torque_constant * current_mean - damping * w_m - friction) * m.inverse_inertia;
+            let drive = m.torque(current_mean, theta + half_h * omega);
+            a = (drive - damping * w_m - friction) * m.inverse_inertia;
             let omega1 = omega + h * a;
             theta += half_h * (omega + omega1);
             omega = omega1;
@@ -243,6 +245,8 @@ pub fn check_stable(plant: &Plant, h: f64) -> Result<()> {
         _ => (0.0, "", 0.0),
     };
     let electrical = plant.torque_constant * plant.back_emf_constant / plant.resistance;
+    // the torque ripple is a spring too, of stiffness up to |A| 2 pi / p
+    let stiffness = stiffness + crate::ripple::Ripple::new(plant).peak_stiffness();
     let phase = h * (stiffness / j).sqrt();
     if phase > MAX_CONTACT_PHASE {
         return Err(Error::invalid(
@@ -250,8 +254,8 @@ pub fn check_stable(plant: &Plant, h: f64) -> Result<()> {
             h,
             format!(
                 "<= {:e} s for stepper=\"split\" with this contact: h sqrt(K_s / J) = {phase:.3} \
-                 must be <= {MAX_CONTACT_PHASE} (K_s = plant.friction.stiffness_{side} = \
-                 {stiffness:e} N m/rad, J = plant.inertia = {j:e} N m s^2; the explicit \
+                 must be <= {MAX_CONTACT_PHASE} (K_s = plant.friction.stiffness_{side} plus the \
+                 torque ripple's 2 pi |A| / p = {stiffness:e} N m/rad, J = plant.inertia = {j:e} N m s^2; the explicit \
                  mechanics is unstable beyond about 1.7). Use stepper=\"fixed\" for a stiff \
                  contact",
                 MAX_CONTACT_PHASE * (j / stiffness).sqrt()

@@ -4,7 +4,9 @@
 //!
 //! Every expression below is the scalar one of `PreparedLuGre::evaluate`, `Motor::rate`,
 //! `Motor::sparse_jacobian`, `Ros2Factor` and `ros2_stages`, in the same order, with branches
-//! turned into selects, so each lane gets the scalar bits (tested against single runs). A
+//! turned into selects, so each lane gets the scalar bits (tested against single runs). The
+//! motor's torque ripple ([`crate::ripple`]) is evaluated only when a lane has one, and
+//! selected per lane (a lane without one keeps the scalar bits of no ripple). A
 //! lane whose step the scalar code would treat specially (a singular `W`, or a step the
 //! refinement test rejects) is redone by the scalar code itself from its saved state.
 
@@ -13,6 +15,7 @@
 
 use super::values::{Lanes, Mask, exp_neg};
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
+use crate::friction::variation::cos_turns;
 use crate::friction::{BristleFriction, PreparedLuGre};
 use crate::stepping::{
     GAMMA, Observation, PlantStepper, REFINE_ATOL, REFINE_RTOL, finite, refined_step, split_step,
@@ -41,6 +44,12 @@ struct Coefficients<const N: usize> {
     low: Lanes<N>,
     high: Lanes<N>,
     z_scale: Lanes<N>,
+    /// The lanes with a torque ripple, and its coefficients ([`crate::ripple::Ripple`]).
+    rippled: Mask<N>,
+    ripple_amplitude: Lanes<N>,
+    ripple_turns_per_rad: Lanes<N>,
+    ripple_phase_turns: Lanes<N>,
+    ripple_peak_stiffness: Lanes<N>,
 }
 
 /// The state `[i, theta, omega, z]` of every lane.
@@ -63,6 +72,8 @@ pub struct LuGreLanes<const N: usize> {
     motors: [Motor; N],
     frictions: [PreparedLuGre; N],
     c: Coefficients<N>,
+    /// Whether any lane has a torque ripple.
+    any_ripple: bool,
     h: f64,
     x: [State; N],
     refinements: [u64; N],
@@ -97,10 +108,16 @@ impl<const N: usize> LuGreLanes<N> {
             low: fr(|f| f.bounds.0),
             high: fr(|f| f.bounds.1),
             z_scale: fr(|f| 1e-2 * f.deflection_scale()),
+            rippled: std::array::from_fn(|l| motors[l].ripple.is_active()),
+            ripple_amplitude: m(|m| m.ripple.amplitude),
+            ripple_turns_per_rad: m(|m| m.ripple.turns_per_rad),
+            ripple_phase_turns: m(|m| m.ripple.phase_turns),
+            ripple_peak_stiffness: m(|m| m.ripple.peak_stiffness),
         };
         Some(LuGreLanes {
             motors,
             frictions,
+            any_ripple: c.rippled.iter().any(|r| *r),
             c,
             h,
             x: [State::zeros(); N],
@@ -157,10 +174,19 @@ impl<const N: usize> LuGreLanes<N> {
     #[inline(always)]
     fn rate(&self, x: &LaneState<N>, u: Lanes<N>, fe: &Eval<N>) -> LaneState<N> {
         let c = &self.c;
-        let [i, _, omega, _] = x.0;
+        let [i, theta, omega, _] = x.0;
         let di = c.gain_over_l * u - c.r_over_l * i - c.kb_over_l * omega;
         let d = self.damping(omega);
-        let domega = (c.torque_constant * i - d * omega - fe.torque) * c.inverse_inertia;
+        // Motor::torque
+        let electric = c.torque_constant * i;
+        let drive = if self.any_ripple {
+            let turns = theta * c.ripple_turns_per_rad + c.ripple_phase_turns - 0.25;
+            let ripple = c.ripple_amplitude * turns.map(cos_turns);
+            Lanes::select(c.rippled, electric + ripple, electric)
+        } else {
+            electric
+        };
+        let domega = (drive - d * omega - fe.torque) * c.inverse_inertia;
         LaneState([di, omega, domega, fe.z_rate])
     }
 
@@ -189,6 +215,13 @@ impl<const N: usize> LuGreLanes<N> {
         let speed_current = c.torque_constant * ij;
         let speed_speed = (-0.0 - d - fe.torque_d_omega) * ij;
         let speed_bristle = -fe.torque_d_z * ij;
+        let speed_angle = if self.any_ripple {
+            let turns = x.0[ANGLE] * c.ripple_turns_per_rad + c.ripple_phase_turns;
+            let stiffness = c.ripple_peak_stiffness * turns.map(cos_turns);
+            Lanes::select(c.rippled, stiffness * ij, Lanes::splat(0.0))
+        } else {
+            Lanes::splat(0.0)
+        };
         // Ros2Factor::new
         let a = GAMMA * h;
         let inv_w_ii = 1.0 / (1.0 - a * current_current);
@@ -197,12 +230,24 @@ impl<const N: usize> LuGreLanes<N> {
         let w_omega_z = -a * speed_bristle;
         let w_z_omega = -a * fe.z_rate_d_omega;
         let w_zz = 1.0 - a * fe.z_rate_d_z;
-        let w_oo = 1.0 - a * speed_speed;
+        let w_omega_theta = -a * speed_angle;
+        let w_oo = if self.any_ripple {
+            1.0 - a * speed_speed - (a * a) * speed_angle
+        } else {
+            1.0 - a * speed_speed
+        };
+        let angle_coupled = w_omega_theta.test(|w| w != 0.0);
+        let any_ripple = self.any_ripple;
         let schur_w_zz = (w_oo - w_omega_i * w_i_omega * inv_w_ii) * w_zz - w_omega_z * w_z_omega;
         let inv_schur = w_zz / schur_w_zz;
         let inv_w_zz = 1.0 / w_zz;
         let solve = |f: &LaneState<N>| {
             let [fi, ft, fo, fz] = f.0;
+            let fo = if any_ripple {
+                Lanes::select(angle_coupled, fo - w_omega_theta * ft, fo)
+            } else {
+                fo
+            };
             let k_omega =
                 (fo - w_omega_i * (fi * inv_w_ii) - w_omega_z * (fz * inv_w_zz)) * inv_schur;
             let k_i = (fi - w_i_omega * k_omega) * inv_w_ii;
@@ -387,6 +432,26 @@ mod tests {
                     "sample {k} lane {l}"
                 );
                 assert_eq!(plain.state(l), scalar[l].state(), "sample {k} lane {l}");
+            }
+        }
+        // lanes with and without a torque ripple, side by side
+        let rippled: [Motor; 4] = std::array::from_fn(|l| {
+            Motor::new(&Plant {
+                ripple_amplitude: [0.0, 0.05, -0.02, 0.0][l],
+                ripple_phase: 0.3 * l as f64,
+                ..Plant::paper()
+            })
+        });
+        let mut lanes = LuGreLanes::new(rippled, frictions, 10e-6).unwrap();
+        let mut scalar: [_; 4] =
+            std::array::from_fn(|l| BristleStepper::new(rippled[l], frictions[l], 10e-6));
+        for k in 0..60 {
+            let u: [f64; 4] =
+                std::array::from_fn(|l| if (k / 5 + l) % 2 == 0 { 0.3 } else { -0.2 });
+            LaneStepper::advance(&mut lanes, &u, 400);
+            LaneStepper::advance(&mut scalar, &u, 400);
+            for l in 0..4 {
+                assert_eq!(lanes.state(l), scalar[l].state(), "rippled {k} lane {l}");
             }
         }
         // an algebraic current has no kernel

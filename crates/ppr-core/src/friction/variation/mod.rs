@@ -42,7 +42,7 @@ pub use dwell::DwellStiction;
 pub use field::{MAX_MODES, RandomField};
 pub use modulated::Modulated;
 pub use modulation::{LocalContact, Modulation, Uniform};
-pub use portable_math::cos_turns;
+pub use portable_math::{TurnsArithmetic, cos_turns, cos_turns_of};
 pub use position::{
     CORRELATION_LENGTH_RANGE, DEFAULT_MODES, FrictionVariation, MAX_POSITION, MIN_FACTOR,
 };

@@ -29,17 +29,57 @@ const SIN_COEFFICIENTS: [f64; 11] = [
 /// clamped), NaN for NaN.
 #[inline(always)]
 pub fn cos_turns(t: f64) -> f64 {
+    cos_turns_of(t)
+}
+
+/// A value the portable cosine runs on: `f64`, or the SIMD lanes of the batch
+/// (`stepping::lanes`), which get the scalar bits lane by lane from the same operations.
+pub trait TurnsArithmetic:
+    Copy
+    + std::ops::Add<f64, Output = Self>
+    + std::ops::Sub<Self, Output = Self>
+    + std::ops::Sub<f64, Output = Self>
+    + std::ops::Mul<Self, Output = Self>
+    + std::ops::Mul<f64, Output = Self>
+    + std::ops::Add<Self, Output = Self>
+{
+    /// `|x|`.
+    fn magnitude(self) -> Self;
+    /// `f64::clamp(-0.5, 0.5)`.
+    fn clamp_half(self) -> Self;
+    /// `a - self`.
+    fn subtracted_from(self, a: f64) -> Self;
+}
+
+impl TurnsArithmetic for f64 {
+    #[inline(always)]
+    fn magnitude(self) -> Self {
+        self.abs()
+    }
+    #[inline(always)]
+    fn clamp_half(self) -> Self {
+        self.clamp(-0.5, 0.5)
+    }
+    #[inline(always)]
+    fn subtracted_from(self, a: f64) -> Self {
+        a - self
+    }
+}
+
+/// [`cos_turns`] on any [`TurnsArithmetic`] value: the one sequence of operations.
+#[inline(always)]
+pub fn cos_turns_of<T: TurnsArithmetic>(t: T) -> T {
     let c = &SIN_COEFFICIENTS;
     let nearest = (t + ROUND_MAGIC) - ROUND_MAGIC;
-    let u = (t - nearest).clamp(-0.5, 0.5);
-    let x = TAU * (0.25 - u.abs());
+    let u = (t - nearest).clamp_half();
+    let x = u.magnitude().subtracted_from(0.25) * TAU;
     let z = x * x;
     let z2 = z * z;
     let z4 = z2 * z2;
     let z8 = z4 * z4;
-    let q0 = (c[0] + c[1] * z) + (c[2] + c[3] * z) * z2;
-    let q1 = (c[4] + c[5] * z) + (c[6] + c[7] * z) * z2;
-    let q2 = (c[8] + c[9] * z) + c[10] * z2;
+    let q0 = (z * c[1] + c[0]) + (z * c[3] + c[2]) * z2;
+    let q1 = (z * c[5] + c[4]) + (z * c[7] + c[6]) * z2;
+    let q2 = (z * c[9] + c[8]) + z2 * c[10];
     x * ((q0 + q1 * z4) + q2 * z8)
 }
 

@@ -13,9 +13,8 @@
 // Lane loops index several per-lane arrays at once: an index reads clearest.
 #![allow(clippy::needless_range_loop)]
 
-use super::values::{Lanes, Mask, exp_neg};
+use super::values::{Lanes, Mask, cos_turns, exp_neg};
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
-use crate::friction::variation::cos_turns;
 use crate::friction::{BristleFriction, PreparedLuGre};
 use crate::stepping::{
     GAMMA, Observation, PlantStepper, REFINE_ATOL, REFINE_RTOL, finite, refined_step, split_step,
@@ -181,7 +180,7 @@ impl<const N: usize> LuGreLanes<N> {
         let electric = c.torque_constant * i;
         let drive = if self.any_ripple {
             let turns = theta * c.ripple_turns_per_rad + c.ripple_phase_turns - 0.25;
-            let ripple = c.ripple_amplitude * turns.map(cos_turns);
+            let ripple = c.ripple_amplitude * cos_turns(turns);
             Lanes::select(c.rippled, electric + ripple, electric)
         } else {
             electric
@@ -217,7 +216,7 @@ impl<const N: usize> LuGreLanes<N> {
         let speed_bristle = -fe.torque_d_z * ij;
         let speed_angle = if self.any_ripple {
             let turns = x.0[ANGLE] * c.ripple_turns_per_rad + c.ripple_phase_turns;
-            let stiffness = c.ripple_peak_stiffness * turns.map(cos_turns);
+            let stiffness = c.ripple_peak_stiffness * cos_turns(turns);
             Lanes::select(c.rippled, stiffness * ij, Lanes::splat(0.0))
         } else {
             Lanes::splat(0.0)

@@ -10,6 +10,7 @@ use crate::friction::stribeck::{
     EXP_COEFFICIENTS, EXP_NEG_CUTOFF, EXP_NEG_SHORT, INV_LN2, LN2_HI, LN2_LO, ROUND_MAGIC,
     exp_taylor,
 };
+use crate::friction::variation::{TurnsArithmetic, cos_turns_of};
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// One f64 per lane.
@@ -152,6 +153,28 @@ pub fn exp_neg<const N: usize>(t: Lanes<N>) -> Lanes<N> {
     Lanes::select(t.test(|t| t < EXP_NEG_SHORT), short, full)
 }
 
+/// [`crate::friction::variation::cos_turns`] (`cos(2 pi t)`) lane by lane, bit for bit: the
+/// one sequence of operations ([`cos_turns_of`]) on every lane at once.
+#[inline(always)]
+pub fn cos_turns<const N: usize>(t: Lanes<N>) -> Lanes<N> {
+    cos_turns_of(t)
+}
+
+impl<const N: usize> TurnsArithmetic for Lanes<N> {
+    #[inline(always)]
+    fn magnitude(self) -> Self {
+        self.abs()
+    }
+    #[inline(always)]
+    fn clamp_half(self) -> Self {
+        Lanes(each(|l| self.0[l].clamp(-0.5, 0.5)))
+    }
+    #[inline(always)]
+    fn subtracted_from(self, a: f64) -> Self {
+        a - self
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -176,6 +199,21 @@ mod tests {
         }
         let zero = exp_neg(Lanes([0.0; 2]));
         assert_eq!(zero.0, [1.0, 1.0]);
+    }
+
+    #[test]
+    fn lane_cosine_equals_the_scalar_cosine_bit_for_bit() {
+        use crate::friction::variation;
+        for i in -30_000..30_000 {
+            let t = i as f64 * 1.2345e-3 + 1e-7 * (i as f64).powi(2);
+            let lanes = Lanes([t, -t, 0.25 * t + 0.125, t * 1e6, f64::NAN]);
+            let c = cos_turns(lanes);
+            for l in 0..4 {
+                let scalar = variation::cos_turns(lanes.0[l]);
+                assert_eq!(c.0[l].to_bits(), scalar.to_bits(), "t = {}", lanes.0[l]);
+            }
+            assert!(c.0[4].is_nan());
+        }
     }
 
     #[test]

@@ -76,10 +76,25 @@ def _parameters(value: Any) -> Any:
     return value
 
 
+#: The plant's options that change no bit of a run while switched off (0, the default): by
+#: the field that switches each, the fields it brings. A plant with an option off has the
+#: fingerprint it had before the option existed, so the recorded scores stay its scores.
+_OPTIONS_OFF_AT_ZERO = {
+    "ripple_amplitude": ("ripple_amplitude", "ripple_period", "ripple_phase"),
+    "command_resolution": ("command_resolution",),
+}
+
+
 def plant_fingerprint(plant: Plant) -> str:
     """A short hash of every parameter of ``plant`` and its friction model's type (the
-    parameters of :data:`ADDED_NEUTRAL` at their neutral values left out)."""
-    return _digest({"friction_model": type(plant.friction).__name__, **_parameters(plant)})
+    parameters of :data:`ADDED_NEUTRAL` at their neutral values and the options switched off,
+    :data:`_OPTIONS_OFF_AT_ZERO`, left out)."""
+    values = _parameters(plant)
+    for switch, fields in _OPTIONS_OFF_AT_ZERO.items():
+        if values[switch] == 0.0:
+            for name in fields:
+                del values[name]
+    return _digest({"friction_model": type(plant.friction).__name__, **values})
 
 
 def neighbourhood_fingerprint(plant: Plant) -> str:

@@ -169,6 +169,10 @@ def test_simulate_pid_gains_and_ppr_options(capsys):
     rows = table(out)
     expected = dataclasses.replace(ppr.PPR.paper(), kp=2.0, ramp_reset="never")
     assert rows["controller"] == repr(expected)
+    for rule in ("unwind", "restart", "flip"):
+        code, out, _ = run(capsys, "simulate", "--ramp-on-sign-change", rule, "--step", "-0.05")
+        assert code == 0
+        assert table(out)["controller"] == repr(dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change=rule))
     assert rows["step [mm]"] == "-0.05"
     for key, value in expected_rows(expected, ppr.LuGre.paper(), step=-0.05).items():
         assert rows[key] == value, key

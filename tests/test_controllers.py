@@ -256,6 +256,51 @@ def test_ramp_reset_rules(rule, after_motion, after_pulse):
     assert s.ramp == pytest.approx(after_pulse, abs=1e-15)
 
 
+def _overrun(rule, n=5, m=8):
+    """Ramp ``n`` samples 2 um short, jump 4 um past the target (one motion sample, the ramp
+    kept by the pulse reset), stay 2 um past for ``m`` samples: their ``u_r`` and ``u``."""
+    s = dataclasses.replace(ppr.PPR.paper(), ramp_slope=2.0**-10, ramp_on_sign_change=rule).stepper(RATE)
+    for _ in range(n):
+        s.step(0.1, 0.098)
+        assert s.region == 2
+    s.step(0.1, 0.102)
+    assert s.region == 0
+    out = []
+    for _ in range(m):
+        u = s.step(0.1, 0.102)
+        assert s.region == 2
+        out.append((s.ramp, u))
+    return out
+
+
+@pytest.mark.parametrize("rule, units", [
+    ("unwind", lambda n, j: n - j),       # Eq. 19: down by S_r a sample, through zero
+    ("restart", lambda n, j: -j),         # Eq. 18, t from 0 again
+    ("flip", lambda n, j: -(n + j)),      # Eq. 18, t running on
+])
+def test_ramp_on_a_sign_change_of_the_error(rule, units):
+    n, e = 5, 0.1 - 0.102
+    for j, (ramp, u) in enumerate(_overrun(rule, n), start=1):
+        assert ramp == units(n, j) * 2.0**-10, (rule, j)
+        assert u == e + ramp, (rule, j)
+
+
+def test_the_default_ramp_rule_is_the_papers():
+    assert ppr.PPR.paper().ramp_on_sign_change == ppr.PPR.__dataclass_fields__["ramp_on_sign_change"].default
+    assert ppr.VariablePPR().ramp_on_sign_change == ppr.PPR.paper().ramp_on_sign_change
+
+
+@pytest.mark.parametrize("rule", ["unwind", "restart", "flip"])
+def test_ramp_on_sign_change_reaches_the_variable_ppr(rule):
+    """VariablePPR runs the same state machine: with the level of Table 2 it is PPR."""
+    fixed = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change=rule)
+    variable = ppr.VariablePPR(pulse_start=0.1, ramp_on_sign_change=rule)
+    a, b = fixed.stepper(RATE), variable.stepper(RATE)
+    for y in [0.098] * 5 + [0.102] * 8:
+        assert a.step(0.1, y) == b.step(0.1, y)
+        assert a.ramp == b.ramp
+
+
 def test_the_sample_rate_sets_the_velocity_estimate():
     """Eq. (6) divides by T: one count per sample is motion at 250 Hz, stuck at 1 Hz."""
     fast, slow = (ppr.PPR.paper().stepper(sample_rate=f) for f in (250.0, 1.0))
@@ -319,7 +364,12 @@ class Table2:
             return c.kp * e + c.pulse_level * sign(e)
         if self.exceeds(abs(e), c.target_tolerance):
             self.region = 2
-            self.ramp += sign(e) * c.ramp_slope
+            if self.ramp * sign(e) < 0 and c.ramp_on_sign_change == "restart":
+                self.ramp = sign(e) * c.ramp_slope
+            elif self.ramp * sign(e) < 0 and c.ramp_on_sign_change == "flip":
+                self.ramp = sign(e) * (abs(self.ramp) + c.ramp_slope)
+            else:
+                self.ramp += sign(e) * c.ramp_slope
             return c.kp * e + self.ramp
         self.region = 3
         return c.kp * e + self.ramp
@@ -356,6 +406,7 @@ def ppr_params(draw) -> ppr.PPR:
         pulse_level=draw(st.sampled_from([U_PL]) | st.floats(0.0, 1.0)),
         ramp_slope=draw(st.sampled_from([S_R]) | st.floats(0.0, 0.01)),
         ramp_reset=draw(st.sampled_from(["pulse", "motion", "never"])),
+        ramp_on_sign_change=draw(st.sampled_from(["unwind", "restart", "flip"])),
     )
 
 

@@ -181,3 +181,14 @@ def test_bad_inputs_are_rejected():
     d = design.controller(coulomb, presliding_ranges=(4e-3, 5e-3))
     assert d.breakaway_voltages == pytest.approx(U_M)
     assert np.isclose(d.controller.pulse_error_limit, 3e-3)
+
+
+@pytest.mark.parametrize("rule", ["unwind", "restart", "flip"])
+def test_the_ramp_rule_is_passed_to_the_controller(rule, tmp_path):
+    d = design.controller(ppr.Plant.paper(), ramp_on_sign_change=rule)
+    assert d.controller.ramp_on_sign_change == rule
+    path = tmp_path / "designed.toml"
+    d.controller.save(path)
+    assert ppr.PPR.load(path) == d.controller
+    check_invalid(lambda: design.controller(ppr.Plant.paper(), ramp_on_sign_change="reverse"),
+                  "controller.ramp_on_sign_change", "one of 'unwind', 'restart', 'flip'")

@@ -236,6 +236,15 @@ def test_unknown_ramp_reset_rule_is_rejected(bad):
                   repr(bad).replace("'", '"'), "one of 'pulse', 'motion', 'never'")
 
 
+@pytest.mark.parametrize("bad", ["reverse", "Restart", "", "pulse"])
+def test_unknown_ramp_on_sign_change_rule_is_rejected(bad):
+    check_invalid(lambda: ppr.PPR(**{**PPR_PAPER, "ramp_on_sign_change": bad}),
+                  "controller.ramp_on_sign_change", repr(bad).replace("'", '"'),
+                  "one of 'unwind', 'restart', 'flip'")
+    check_invalid(lambda: ppr.VariablePPR(ramp_on_sign_change=bad), "controller.ramp_on_sign_change",
+                  repr(bad).replace("'", '"'), "one of 'unwind', 'restart', 'flip'")
+
+
 @pytest.mark.parametrize("bad", ["foo", "Measurement", "derivative"])
 def test_unknown_derivative_choice_is_rejected(bad):
     check_invalid(lambda: ppr.PID(kp=1.0, kd=0.003, derivative=bad), "controller.derivative",
@@ -459,7 +468,9 @@ def test_wrong_types_raise_type_error(call):
 @pytest.mark.parametrize("call,name,names", [
     (lambda: ppr.PID(kp=1.0, derivative=3), "controller.derivative", ("measurement", "error")),
     (lambda: ppr.PPR(**{**PPR_PAPER, "ramp_reset": None}), "controller.ramp_reset", ("pulse", "motion", "never")),
-], ids=["derivative-int", "ramp_reset-None"])
+    (lambda: ppr.PPR(**{**PPR_PAPER, "ramp_on_sign_change": None}), "controller.ramp_on_sign_change",
+     ("unwind", "restart", "flip")),
+], ids=["derivative-int", "ramp_reset-None", "ramp_on_sign_change-None"])
 def test_a_choice_that_is_no_name_is_refused_naming_it_and_the_names(call, name, names):
     with pytest.raises(ppr.InvalidParameter) as info:
         call()
@@ -620,8 +631,10 @@ def hostile_plant(draw: Any) -> Any:
 def hostile_controller(draw: Any) -> Any:
     kind = draw(st.sampled_from(["ppr", "pid", "open_loop"]))
     if kind == "ppr":
-        fields = perturbed(draw, {k: v for k, v in PPR_PAPER.items() if k != "ramp_reset"})
+        rules = ("ramp_reset", "ramp_on_sign_change")
+        fields = perturbed(draw, {k: v for k, v in PPR_PAPER.items() if k not in rules})
         fields["ramp_reset"] = draw(st.sampled_from(["pulse", "motion", "never", "sometimes"]))
+        fields["ramp_on_sign_change"] = draw(st.sampled_from(["unwind", "restart", "flip", "reverse"]))
         cls = ppr.PPR
     elif kind == "pid":
         fields = perturbed(draw, dict(kp=1.0, ki=10.0, kd=0.003))

@@ -135,6 +135,7 @@ class PprParameters(Protocol):
     pulse_level: float  # u_PL: pulse level (Eq. 15); finite and >= 0 V
     ramp_slope: float  # S_r: ramp slope (Eq. 28); finite and >= 0 V/sample
     ramp_reset: Literal['pulse', 'motion', 'never']  # when the ramp command u_r returns to zero
+    ramp_on_sign_change: Literal['unwind', 'restart', 'flip']  # what u_r does when the error changes sign while ramping (Eqs. 18-19)
 
 class OpenLoopParameters(Protocol):
     """The fields of the core's 'open_loop' parameters."""
@@ -149,6 +150,7 @@ class VariablePprParameters(Protocol):
     pulse_level: float  # u_PL: pulse level (Eq. 15); finite and >= 0 V
     ramp_slope: float  # S_r: ramp slope (Eq. 28); finite and >= 0 V/sample
     ramp_reset: Literal['pulse', 'motion', 'never']  # when the ramp command u_r returns to zero
+    ramp_on_sign_change: Literal['unwind', 'restart', 'flip']  # what u_r does when the error changes sign while ramping (Eqs. 18-19)
     pulse_start: float  # u_PL,0: the level of a pulse's first sample, <= pulse_level; finite and >= 0 V
     pulse_growth: float  # S_p: growth of the level per further stuck region-I sample; finite and >= 0 V/sample
 

@@ -118,6 +118,10 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--kd", type=float, metavar="V S/MM", help="derivative gain (pid), V s/mm")
     sim.add_argument("--ramp-reset", choices=["pulse", "motion", "never"],
                      help="when the PPR ramp resets (default: pulse)")
+    sim.add_argument("--ramp-on-sign-change", choices=["unwind", "restart", "flip"],
+                     help="what the PPR ramp does when the error changes sign while ramping: "
+                     "unwind by S_r a sample (Eq. 19), restart from zero, or flip its sign (Eq. 18) "
+                     f"(default: {PPR.paper().ramp_on_sign_change})")
     sim.add_argument("--plot", metavar="FILE.png",
                      help="also draw position [mm] and control [V] against time [s] to FILE.png")
     sim.add_argument("--csv", metavar="FILE",
@@ -213,7 +217,8 @@ def _plant(args: argparse.Namespace) -> tuple[Plant, str]:
 
 def _controller(args: argparse.Namespace) -> Any:
     if args.controller_file is not None:
-        given = [f"--{o.replace('_', '-')}" for o in ("kp", "ki", "kd", "ramp_reset")
+        given = [f"--{o.replace('_', '-')}" for o in ("kp", "ki", "kd", "ramp_reset",
+                                                        "ramp_on_sign_change")
                  if getattr(args, o) is not None]
         if args.controller != "ppr":
             given.insert(0, "--controller")
@@ -239,8 +244,9 @@ def _controller(args: argparse.Namespace) -> Any:
         changes = {}
         if args.kp is not None:
             changes["kp"] = args.kp
-        if args.ramp_reset is not None:
-            changes["ramp_reset"] = args.ramp_reset
+        for rule in ("ramp_reset", "ramp_on_sign_change"):
+            if getattr(args, rule) is not None:
+                changes[rule] = getattr(args, rule)
         return dataclasses.replace(c, **changes)
     if args.controller == "p":
         return PID(kp=1.0 if args.kp is None else args.kp)

@@ -151,7 +151,8 @@ class PPR(_Steppable):
     * region I, ``|e| > E_I`` and stuck: ``u = K_p e + u_PL sign(e)`` (Eq. 15), one sample at a
       time, so successive region-I samples form a wider pulse (Sec. 3.4);
     * region II, ``E_II < |e| <= E_I`` and stuck: ``u_r(k) = sign(e(k)) S_r + u_r(k-1)``,
-      ``u = K_p e + u_r`` (Eqs. 17-19);
+      ``u = K_p e + u_r`` (Eqs. 17-19); when the error has changed sign against ``u_r``, as
+      ``ramp_on_sign_change`` says;
     * region III, ``|e| <= E_II`` and stuck: ``u = K_p e + u_R``, the ramp held (Eq. 31).
 
     Thresholds compare with a relative slack of 1e-9, so a quantised error equal to ``E_I``
@@ -181,6 +182,15 @@ class PPR(_Steppable):
         (to 1 um) in up to 0.69 s, ``"pulse"`` and ``"never"`` within 0.35 s
         (``tests/test_controllers.py`` measures this); ``"pulse"`` is the default because it
         does not carry a ramp from one approach into the next.
+    ramp_on_sign_change : {"unwind", "restart", "flip"}
+        What ``u_r`` does at a region-II sample whose error has the sign opposite to
+        ``u_r(k-1)`` (an overrun while ramping); independent of ``ramp_reset``. Eqs. 17-18
+        write the ramp as ``u_r = sign(e) S_r t``, Eq. 19 as an accumulation; they differ only
+        here. ``"unwind"`` (default): Eq. 19 read literally, ``u_r(k) = sign(e(k)) S_r +
+        u_r(k-1)``, so the ramp shrinks by ``S_r`` a sample and keeps pushing the old way
+        until it crosses zero. ``"restart"``: ``t`` starts again, ``u_r(k) = sign(e(k)) S_r``,
+        then grows by ``S_r`` a sample in the new direction. ``"flip"``: ``t`` runs on,
+        ``u_r(k) = sign(e(k)) (|u_r(k-1)| + S_r)``.
     """
 
     kp: float
@@ -190,6 +200,7 @@ class PPR(_Steppable):
     pulse_level: float
     ramp_slope: float
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse"
+    ramp_on_sign_change: Literal["unwind", "restart", "flip"] = "unwind"
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)

@@ -163,6 +163,7 @@ def controller(
     kp: float = 1.0,
     breakaway_rounding: float | None = None,
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse",
+    ramp_on_sign_change: Literal["unwind", "restart", "flip"] = "unwind",
 ) -> Design:
     """Design a PPR controller by the rules of Secs. 3.2-3.6 (module notes).
 
@@ -192,6 +193,8 @@ def controller(
         Round ``u_m`` to the nearest multiple of this, V (the paper's "about 0.05 V" is
         0.01); None: no rounding.
     ramp_reset : {"pulse", "motion", "never"}
+        Passed to :class:`ppr.PPR`.
+    ramp_on_sign_change : {"unwind", "restart", "flip"}
         Passed to :class:`ppr.PPR`.
 
     Returns
@@ -261,6 +264,7 @@ def controller(
         pulse_level=2.0 * u_m,
         ramp_slope=u_m / (sample_rate * ramp_time),
         ramp_reset=ramp_reset,
+        ramp_on_sign_change=ramp_on_sign_change,
     )
     return Design(
         controller=ppr,

@@ -82,6 +82,8 @@ class VariablePPR(_Steppable):
         ``S_p``, the growth per further stuck region-I sample, V/sample, >= 0.
     ramp_reset : {"pulse", "motion", "never"}
         When ``u_r`` returns to zero, as in :class:`ppr.PPR`.
+    ramp_on_sign_change : {"unwind", "restart", "flip"}
+        What ``u_r`` does when the error changes sign while ramping, as in :class:`ppr.PPR`.
     """
 
     kp: float = 1.0
@@ -93,6 +95,7 @@ class VariablePPR(_Steppable):
     pulse_start: float = 0.04
     pulse_growth: float = 0.02
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse"
+    ramp_on_sign_change: Literal["unwind", "restart", "flip"] = "unwind"
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)

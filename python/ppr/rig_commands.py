@@ -119,6 +119,8 @@ def run_design(args: argparse.Namespace) -> int:
     notes = {f"controller.{name}": rule for name, rule in rules.items() if name != "breakaway_voltage"}
     notes["controller.pulse_level"] += f"; {rules['breakaway_voltage']}"
     notes["controller.ramp_reset"] = "when u_r returns to 0 (the paper leaves it open; ppr's default)"
+    notes["controller.ramp_on_sign_change"] = ("what u_r does when e changes sign while ramping "
+                                               "(Eq. 18 against Eq. 19; ppr's default)")
     save_controller(d.controller, args.out, notes=notes,
                     header=[f"Designed by ppr design from {args.plant} (Secs. 3.2-3.6):", *d.rules()])
     for line in d.rules():

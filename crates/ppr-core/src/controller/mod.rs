@@ -20,7 +20,7 @@ pub use lugre_observer_pid::{LuGreObserverPid, LuGreObserverPidParams};
 pub use open_loop::OpenLoop;
 pub use pid::{DerivativeOn, Pid, PidParams};
 pub use ppr::{FixedLevel, PulseLevel};
-pub use ppr::{Ppr, PprParams, RampReset, Region};
+pub use ppr::{Ppr, PprParams, RampOnSignChange, RampReset, Region};
 pub use variable_ppr::{GrowingLevel, VariablePpr, VariablePprParams};
 
 use crate::error::{Result, positive};

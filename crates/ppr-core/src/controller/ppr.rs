@@ -12,7 +12,8 @@ pub enum Region {
     /// Region I, stuck far from the target (`|e| > E_I`): `u = K_p e + u_PL sign(e)` (Eq. 15).
     Pulse = 1,
     /// Region II, stuck near the target (`E_II < |e| <= E_I`):
-    /// `u_r(k) = sign(e(k)) S_r + u_r(k-1)`, `u = K_p e + u_r` (Eqs. 17-19).
+    /// `u_r(k) = sign(e(k)) S_r + u_r(k-1)`, `u = K_p e + u_r` (Eqs. 17-19); on a change of
+    /// the error's sign, as [`RampOnSignChange`] says.
     Ramp = 2,
     /// Region III, on target (`|e| <= E_II`): `u = K_p e + u_R`, the ramp held (Eq. 31).
     Target = 3,
@@ -37,6 +38,46 @@ crate::choice!(RampReset, "controller.ramp_reset" {
     Never = "never",
 });
 
+/// What the ramp `u_r` does at a region-II sample whose error has the sign opposite to
+/// `u_r(k-1)` (an overrun while ramping). Eqs. 17-18 write the ramp as
+/// `u_r = sign(e) S_r t`, the sign of the error multiplying the whole ramp; Eq. 19 writes it
+/// as the accumulation `u_r(k) = sign(e(k)) S_r + u_r(k-1)`. The two agree until the error
+/// changes sign. Independent of [`RampReset`], which says when `u_r` returns to zero.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RampOnSignChange {
+    /// Eq. 19 read literally: `u_r(k) = sign(e(k)) S_r + u_r(k-1)`, so the ramp unwinds by
+    /// `S_r` a sample and pushes the old way until it crosses zero.
+    Unwind,
+    /// Eq. 18 with `t` starting again: `u_r(k) = sign(e(k)) S_r`, then growing by `S_r` a
+    /// sample in the new direction.
+    Restart,
+    /// Eq. 18 with `t` running on: `u_r(k) = sign(e(k)) (|u_r(k-1)| + S_r)`, the magnitude
+    /// kept and the sign taken from the error.
+    Flip,
+}
+
+crate::choice!(RampOnSignChange, "controller.ramp_on_sign_change" {
+    Unwind = "unwind",
+    Restart = "restart",
+    Flip = "flip",
+});
+
+impl RampOnSignChange {
+    /// `u_r(k)` at a region-II sample with error sign `direction` (+-1), after `ramp` =
+    /// `u_r(k-1)`, for slope `slope` = `S_r`.
+    #[inline(always)]
+    fn next(self, ramp: f64, direction: f64, slope: f64) -> f64 {
+        if ramp * direction >= 0.0 {
+            return ramp + direction * slope;
+        }
+        match self {
+            RampOnSignChange::Unwind => ramp + direction * slope,
+            RampOnSignChange::Restart => direction * slope,
+            RampOnSignChange::Flip => direction * (ramp.abs() + slope),
+        }
+    }
+}
+
 /// PPR parameters (Table 2), positions in mm and voltages in V.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PprParams {
@@ -54,6 +95,8 @@ pub struct PprParams {
     pub ramp_slope: f64,
     /// When `u_r` resets.
     pub ramp_reset: RampReset,
+    /// What `u_r` does when the error changes sign while ramping.
+    pub ramp_on_sign_change: RampOnSignChange,
 }
 
 crate::describe! {
@@ -65,11 +108,13 @@ crate::describe! {
     pulse_level: real { unit: "V", range: crate::parameters::Range::non_negative(), doc: "u_PL: pulse level (Eq. 15)" },
     ramp_slope: real { unit: "V/sample", range: crate::parameters::Range::non_negative(), doc: "S_r: ramp slope (Eq. 28)" },
     ramp_reset: choice(RampReset) { doc: "when the ramp command u_r returns to zero" },
+    ramp_on_sign_change: choice(RampOnSignChange) { doc: "what u_r does when the error changes sign while ramping (Eqs. 18-19)" },
 }
 
 impl PprParams {
     /// Table 2: `V_s = 0.05 mm/s`, `K_p = 1 V/mm`, `E_I = 3 um`, `E_II = 0.5 um`,
-    /// `u_PL = 0.1 V`, `S_r = 1 mV/sample`; the ramp resets at each pulse.
+    /// `u_PL = 0.1 V`, `S_r = 1 mV/sample`; the ramp resets at each pulse and unwinds on a
+    /// change of the error's sign (Eq. 19).
     pub fn paper() -> Self {
         PprParams {
             kp: 1.0,
@@ -79,6 +124,7 @@ impl PprParams {
             pulse_level: 0.1,
             ramp_slope: 1e-3,
             ramp_reset: RampReset::Pulse,
+            ramp_on_sign_change: RampOnSignChange::Unwind,
         }
     }
 
@@ -191,7 +237,9 @@ impl<L: PulseLevel> Controller for Ppr<L> {
         } else if exceeds(abs_error, p.target_tolerance) {
             self.level.rest();
             self.region = Region::Ramp;
-            self.ramp += sign(error) * p.ramp_slope;
+            self.ramp = p
+                .ramp_on_sign_change
+                .next(self.ramp, sign(error), p.ramp_slope);
             proportional + self.ramp
         } else {
             self.level.rest();
@@ -299,6 +347,110 @@ mod tests {
             RampReset::from_name("sometimes").unwrap_err().parameter(),
             "controller.ramp_reset"
         );
+    }
+
+    /// Ramps `n` samples 2 um short, jumps 4 um past the target (one motion sample, the ramp
+    /// kept by the pulse reset), then stays stuck 2 um past for `m` samples; `u_r` and `u` of
+    /// those `m` samples. `S_r = 2^-10 V` so the sums are exact.
+    fn overrun(rule: RampOnSignChange, n: usize, m: usize) -> Vec<(f64, f64)> {
+        let mut c = Ppr::new(
+            PprParams {
+                ramp_slope: SLOPE,
+                ramp_on_sign_change: rule,
+                ..PprParams::paper()
+            },
+            T,
+        );
+        for _ in 0..n {
+            c.step(0.1, 0.098);
+            assert_eq!(c.current_region(), Region::Ramp);
+        }
+        c.step(0.1, 0.102);
+        assert_eq!(c.current_region(), Region::Proportional);
+        (0..m)
+            .map(|_| {
+                let u = c.step(0.1, 0.102);
+                assert_eq!(c.current_region(), Region::Ramp);
+                (c.ramp(), u)
+            })
+            .collect()
+    }
+
+    const SLOPE: f64 = 1.0 / 1024.0;
+
+    #[test]
+    fn ramp_after_a_sign_change_by_rule() {
+        let (n, m) = (5, 8);
+        let e = 0.1 - 0.102;
+        // the j-th sample after the overrun (j = 1..m), in units of S_r
+        type InSlopes = fn(f64, f64) -> f64;
+        let closed_forms: [(RampOnSignChange, InSlopes); 3] = [
+            (RampOnSignChange::Unwind, |n, j| n - j),
+            (RampOnSignChange::Restart, |_, j| -j),
+            (RampOnSignChange::Flip, |n, j| -(n + j)),
+        ];
+        for (rule, units) in closed_forms {
+            for (i, (ramp, u)) in overrun(rule, n, m).into_iter().enumerate() {
+                let expected = units(n as f64, (i + 1) as f64) * SLOPE;
+                assert_eq!(ramp, expected, "{rule:?}, sample {}", i + 1);
+                assert_eq!(u, e + expected, "{rule:?}, sample {}", i + 1);
+            }
+        }
+    }
+
+    #[test]
+    fn the_rules_agree_without_a_sign_change() {
+        let run = |rule| {
+            let mut c = Ppr::new(
+                PprParams {
+                    ramp_on_sign_change: rule,
+                    ..PprParams::paper()
+                },
+                T,
+            );
+            let path = [
+                0.098, 0.098, 0.099, 0.099, 0.0995, 0.1, 0.098, 0.0, 0.0, 0.098,
+            ];
+            path.map(|y| (c.step(0.1, y), c.ramp()))
+        };
+        let unwind = run(RampOnSignChange::Unwind);
+        assert_eq!(run(RampOnSignChange::Restart), unwind);
+        assert_eq!(run(RampOnSignChange::Flip), unwind);
+    }
+
+    #[test]
+    fn unwind_is_the_accumulation_of_eq_19() {
+        let mut c = Ppr::new(PprParams::paper(), T);
+        let mut ramp = 0.0;
+        for y in [
+            0.098, 0.098, 0.098, 0.102, 0.102, 0.102, 0.102, 0.102, 0.1, 0.102,
+        ] {
+            let u = c.step(0.1, y);
+            let e: f64 = 0.1 - y;
+            if c.current_region() == Region::Ramp {
+                ramp += e.signum() * 1e-3;
+            }
+            assert_eq!(c.ramp(), ramp);
+            if c.current_region() != Region::Proportional {
+                assert_eq!(u, e + ramp);
+            }
+        }
+        assert!(ramp < 0.0, "the ramp unwound past zero: {ramp}");
+    }
+
+    #[test]
+    fn ramp_on_sign_change_names() {
+        assert_eq!(
+            RampOnSignChange::from_name("restart").unwrap(),
+            RampOnSignChange::Restart
+        );
+        assert_eq!(
+            RampOnSignChange::from_name("flip").unwrap(),
+            RampOnSignChange::Flip
+        );
+        let err = RampOnSignChange::from_name("reverse").unwrap_err();
+        assert_eq!(err.parameter(), "controller.ramp_on_sign_change");
+        assert!(err.to_string().contains("\"reverse\""), "{err}");
     }
 
     #[test]

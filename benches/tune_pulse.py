@@ -9,7 +9,9 @@ test (+-5, 10, 20, 30, 300, 500 um).
 ``variable``: ``ppr.VariablePPR`` over a grid of ``pulse_start`` x ``pulse_growth`` (the
 other fields Table 2's). Objective: the largest settling time over STEPS (NaN, never
 settled, counts as infinite); ties broken by the largest overshoot. Prints the grid, the
-choice and a per-step table against Table 2's ``ppr.PPR.paper()``.
+choice and a per-step table against Table 2's PPR with the ramp unwinding on a sign change of
+the error (``TABLE2``, Eq. 19: the rule the compensators were searched against, and
+``ppr.VariablePPR``'s default; ``ppr.PPR.paper()`` restarts the ramp).
 
 ``impulsive``: ``ppr.ImpulsiveControl``. For each pulse height of HEIGHT_GRID the
 pulse-displacement model is identified on the plant (``identify_pulse_model``, widths 1-5
@@ -23,6 +25,7 @@ law alone.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import sys
 import time
@@ -30,6 +33,7 @@ import time
 import ppr
 
 PLANT = ppr.Plant.paper()
+TABLE2 = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change="unwind")
 DURATION = 2.0
 PAPER_STEPS = [0.05, -0.05, 0.1, -0.1, 0.2, -0.2]
 UNTESTED_STEPS = [0.005, -0.005, 0.01, -0.01, 0.02, -0.02, 0.03, -0.03, 0.3, -0.3, 0.5, -0.5]
@@ -83,7 +87,7 @@ def tune_variable() -> ppr.VariablePPR:
     chosen = ppr.VariablePPR(pulse_start=u0, pulse_growth=g)
     print(f"chosen: pulse_start = {u0} V, pulse_growth = {g} V/sample "
           f"(largest settling {t:.3f} s, largest overshoot {over * 1e3:.2f} um)")
-    table({"PPR Table 2": step_metrics(ppr.PPR.paper()), "VariablePPR chosen": step_metrics(chosen)})
+    table({"PPR Table 2": step_metrics(TABLE2), "VariablePPR chosen": step_metrics(chosen)})
     return chosen
 
 
@@ -142,7 +146,7 @@ def tune_impulsive() -> ppr.ImpulsiveControl:
     print(f"  largest settling: paper six {paper_t:.3f} s, all 18 {all_t:.3f} s; "
           f"largest overshoot of all 18 {over * 1e3:.2f} um")
     pd = ppr.PID(kp=chosen.kp, kd=chosen.kd)
-    table({"PPR Table 2": step_metrics(ppr.PPR.paper()), "Impulsive chosen": step_metrics(chosen),
+    table({"PPR Table 2": step_metrics(TABLE2), "Impulsive chosen": step_metrics(chosen),
            "its PD alone": step_metrics(pd)})
     return chosen
 

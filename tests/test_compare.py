@@ -275,8 +275,11 @@ def test_quick_writes_every_file(quick):
 # The SHA-256 of ``ppr compare --quick``'s trials.csv, recorded at commit 8f597db and unchanged
 # by issue 21's restructuring (the parameter description, the generic conversion). A change of
 # any simulated result, of the trials drawn or of the CSV's columns changes it: re-record it only
-# with a commit that says which result changed and why.
-QUICK_TRIALS_SHA256 = "b35c7436b742cb36be8239dd44488811a46ae9485fed908d0fce51607d4c6bfc"
+# with a commit that says which result changed and why. Re-recorded in issue 22: Table 2's PPR
+# (``PPR.paper()``) restarts its ramp on a sign change of the error; only the "PPR (Table 2)" rows
+# changed (75 of 1152); with its ``ramp_on_sign_change="unwind"`` the file is 8f597db's,
+# b35c7436b742cb36be8239dd44488811a46ae9485fed908d0fce51607d4c6bfc (measured when re-recorded).
+QUICK_TRIALS_SHA256 = "910fb3e2a2ba40041ec5a18007dc393622c45afc4b8251912bcf92d6a36783f4"
 
 
 def test_quick_trials_keep_their_recorded_digest(quick):

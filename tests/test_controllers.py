@@ -197,16 +197,17 @@ def test_the_ramp_grows_1_mv_per_sample_in_region_2_and_is_held_in_region_3():
         assert u == KP * (0.1 - y) + ramp
 
 
-def test_the_ramp_follows_the_sign_of_the_error():
-    s = ppr.PPR.paper().stepper(sample_rate=RATE)
+@pytest.mark.parametrize("rule, after", [("unwind", -S_R), ("restart", S_R), ("flip", 3 * S_R)])
+def test_the_ramp_follows_the_sign_of_the_error(rule, after):
+    s = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change=rule).stepper(sample_rate=RATE)
     s.step(-0.05, -0.048)
     s.step(-0.05, -0.048)  # e = -2 um, stuck
     assert s.region == 2
     assert s.ramp == -2 * S_R
     s.step(-0.05, -0.052)  # overshot by 2 um: moving
-    s.step(-0.05, -0.052)  # e = +2 um, stuck: the ramp turns back
+    s.step(-0.05, -0.052)  # e = +2 um, stuck: the ramp turns back, restarts or flips
     assert s.region == 2
-    assert s.ramp == pytest.approx(-S_R, rel=1e-12)
+    assert s.ramp == pytest.approx(after, rel=1e-12)
 
 
 def test_successive_region_1_samples_form_a_wider_pulse():
@@ -285,9 +286,13 @@ def test_ramp_on_a_sign_change_of_the_error(rule, units):
         assert u == e + ramp, (rule, j)
 
 
-def test_the_default_ramp_rule_is_the_papers():
-    assert ppr.PPR.paper().ramp_on_sign_change == ppr.PPR.__dataclass_fields__["ramp_on_sign_change"].default
-    assert ppr.VariablePPR().ramp_on_sign_change == ppr.PPR.paper().ramp_on_sign_change
+def test_the_default_ramp_rules():
+    """Table 2's PPR restarts the ramp (Sec. 4's "second ramp"); VariablePPR unwinds it, the
+    rule its level was tuned with (benches/tune_pulse.py)."""
+    assert ppr.PPR.paper().ramp_on_sign_change == "restart"
+    assert ppr.PPR.__dataclass_fields__["ramp_on_sign_change"].default == "restart"
+    assert ppr.design.controller(ppr.Plant.paper()).controller.ramp_on_sign_change == "restart"
+    assert ppr.VariablePPR().ramp_on_sign_change == "unwind"
 
 
 @pytest.mark.parametrize("rule", ["unwind", "restart", "flip"])
@@ -299,6 +304,23 @@ def test_ramp_on_sign_change_reaches_the_variable_ppr(rule):
     for y in [0.098] * 5 + [0.102] * 8:
         assert a.step(0.1, y) == b.step(0.1, y)
         assert a.ramp == b.ramp
+
+
+def test_a_sweep_runs_each_reading_as_simulate_does():
+    """The reading reaches the sweeps engine (the bindings' generic walk of the description):
+    a sweep's row is simulate's run under the same reading, and on +0.05 mm, where the table
+    slips past the target while ramping, the three readings settle at three different times."""
+    plant, step = ppr.Plant.paper(), 0.05
+    settling = {}
+    for rule in ("unwind", "restart", "flip"):
+        controller = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change=rule)
+        sweep = ppr.MonteCarlo(plant, controller, vary={"reference": ppr.Choice([step])}, duration=2.0)
+        row = sweep.run(trials=1, progress=False).data[0]
+        alone = ppr.simulate(plant, controller, reference=step, duration=2.0).step_metrics(sweep.tolerance)
+        assert row["settling_time"] == alone.settling_time, rule
+        assert row["overshoot_abs"] == alone.overshoot_abs, rule
+        settling[rule] = alone.settling_time
+    assert len(set(settling.values())) == 3, settling
 
 
 def test_the_sample_rate_sets_the_velocity_estimate():
@@ -511,5 +533,10 @@ def test_ramp_reset_rule_measured_on_the_six_steps(plant):
              for rule, times in settling.items()}
     for rule, times in settling.items():
         print(f"  {rule:<9}  " + "  ".join(f"{t:6.3f}" for t in times) + f"  {worst[rule]:8.3f}")
-    assert worst["pulse"] <= 0.5, settling["pulse"]
+    unwound = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change="unwind")
+    unwound_worst = max(ppr.simulate(plant, unwound, reference=step, duration=2.0)
+                        .step_metrics(tolerance=1e-3).settling_time for step in STEPS)
+    assert 0.25 < unwound_worst <= 0.35, unwound_worst
+    assert worst["pulse"] <= 0.25, settling["pulse"]
+    assert worst["never"] <= 0.25, settling["never"]
     assert worst["motion"] > 0.5, settling["motion"]

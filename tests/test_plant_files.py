@@ -192,7 +192,7 @@ def test_a_controller_file_of_another_class_is_refused(tmp_path):
     ('kind = "ppr"', 'kind = "fuzzy"', "controller.kind"),
     ("kp = 1.0", "kp = 1.0\ngain = 2.0", "controller.gain"),
     ('ramp_reset = "pulse"', "ramp_reset = 1", "controller.ramp_reset"),
-    ('ramp_on_sign_change = "unwind"', 'ramp_on_sign_change = "reverse"', "controller.ramp_on_sign_change"),
+    ('ramp_on_sign_change = "restart"', 'ramp_on_sign_change = "reverse"', "controller.ramp_on_sign_change"),
 ])
 def test_bad_controller_files_are_refused_naming_the_key(tmp_path, old, new, key):
     path = tmp_path / "ctrl.toml"

@@ -53,19 +53,22 @@ def test_variable_ppr_steps_like_simulate_bit_for_bit():
 
 def test_a_constant_level_is_table_2_bit_for_bit():
     """With pulse_start = pulse_level the generic state machine is Table 2's PPR."""
-    same = ppr.VariablePPR(pulse_start=0.1, pulse_growth=0.0)
+    table2 = ppr.PPR.paper()
+    same = ppr.VariablePPR(pulse_start=0.1, pulse_growth=0.0, ramp_on_sign_change=table2.ramp_on_sign_change)
     for step in PAPER_STEPS + [0.03]:
         a = ppr.simulate(PLANT, same, reference=step, duration=2.0)
-        b = ppr.simulate(PLANT, ppr.PPR.paper(), reference=step, duration=2.0)
+        b = ppr.simulate(PLANT, table2, reference=step, duration=2.0)
         for name in ("position", "control", "region"):
             assert np.array_equal(getattr(a, name), getattr(b, name)), (step, name)
 
 
 def test_the_growing_level_removes_the_overshoot_after_pulses_without_losing_speed():
     """Where Table 2 overshoots more than 2 um, the growing level overshoots less than half;
-    its slowest settling over the 18 steps is no slower than Table 2's."""
+    its slowest settling over the 18 steps is no slower than Table 2's, both unwinding the ramp
+    on a sign change of the error (Eq. 19, the rule of the search and VariablePPR's default).
+    Table 2 restarting the ramp (``PPR.paper()``) is faster than either."""
     steps = PAPER_STEPS + UNTESTED_STEPS
-    fixed = metrics(ppr.PPR.paper(), steps)
+    fixed = metrics(dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change="unwind"), steps)
     grown = metrics(ppr.VariablePPR(), steps)
     bad = [i for i, m in enumerate(fixed) if m.overshoot_abs > 2e-3]
     assert len(bad) >= 3, [steps[i] for i in bad]  # the issue's several-um overshoots exist
@@ -78,6 +81,7 @@ def test_the_growing_level_removes_the_overshoot_after_pulses_without_losing_spe
     assert sum(grown[i].overshoot_abs < fixed[i].overshoot_abs / 2 for i in bad) >= len(bad) - 1
     assert slowest(grown) <= slowest(fixed)
     assert slowest(grown[:6]) <= slowest(fixed[:6])
+    assert slowest(metrics(ppr.PPR.paper(), steps)) < slowest(grown)
     assert all(m.final_error == pytest.approx(0.0, abs=1e-3) for m in grown)
 
 

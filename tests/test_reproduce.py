@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import io
 import json
 import os
@@ -176,9 +177,17 @@ def test_the_fidelity_section_reports_the_table1_search_from_its_record(report):
     # the preset reported is the one the recorded fidelity scores hold
     from ppr.fidelity import recording
 
-    scored = recording.load()["presets"][presets.GMS_KEEPS_TABLE1]
     assert presets.get(presets.GMS_KEEPS_TABLE1).friction == presets.gms_keeps_table1(**chosen["parameters"])
-    assert scored["claims_holding"] == chosen["claims_holding"]
+    # the record's count is the recording's scoring of it with the ramp the search ran, unwinding
+    # on a sign change of the error (PPR.paper() restarts it since issue 22)
+    from ppr.fidelity.robust import robust_claims
+
+    unwound = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change="unwind")
+    again = robust_claims(presets.get(presets.GMS_KEEPS_TABLE1), points=recording.POINTS,
+                          tables=recording.TABLES, spread=recording.SPREAD,
+                          substeps=recording.SUBSTEPS, seed=recording.SEED, ppr=unwound)
+    assert again.holding == chosen["claims_holding"]
+    assert recording.load()["presets"][presets.GMS_KEEPS_TABLE1]["claims_holding"] >= again.holding
 
 
 def _section(md: str, title: str) -> str:

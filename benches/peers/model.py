@@ -16,7 +16,8 @@ Equations (state ``x = [i, theta, omega, z]``):
 * ``y = G_r theta`` mm, quantised to 1 um (round half away from zero), 250 Hz, ZOH.
 * PPR (Table 2): velocity ``(y_m(k) - y_m(k-1)) F_s`` (0 at k = 0); region 0 if
   ``|v| > V_s``, else I if ``|e| > E_I`` (ramp reset), else II if ``|e| > E_II`` (ramp +=
-  ``sign(e) S_r``), else III; thresholds with a relative slack of 1e-9.
+  ``sign(e) S_r``; a ramp against the error's sign restarts at ``sign(e) S_r``, Eq. 18, ppr's
+  ``ramp_on_sign_change="restart"``), else III; thresholds with a relative slack of 1e-9.
 """
 
 from __future__ import annotations
@@ -138,7 +139,7 @@ def ppr_sample(p: np.ndarray, ym: float, speed: float, ramp: float) -> tuple[flo
         u += p[P_UPL] * sign_e
     elif abs(e) > p[P_EII] * (1.0 + SLACK):
         g = 2
-        ramp += sign_e * p[P_SR]
+        ramp = sign_e * p[P_SR] if ramp * sign_e < 0.0 else ramp + sign_e * p[P_SR]
         u += ramp
     else:
         g = 3
@@ -219,4 +220,6 @@ def check_against_ppr(ppr_module: object) -> list[str]:
         problems.append("ppr's preset has a voltage limit or sensor noise; the peers do not")
     if controller.ramp_reset != "pulse":
         problems.append(f"controller.ramp_reset is {controller.ramp_reset!r}, peers: 'pulse'")
+    if controller.ramp_on_sign_change != "restart":
+        problems.append(f"controller.ramp_on_sign_change is {controller.ramp_on_sign_change!r}, peers: 'restart'")
     return problems

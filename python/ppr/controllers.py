@@ -179,18 +179,23 @@ class PPR(_Steppable):
         ``"pulse"`` (default): at every region-I sample, so each approach that follows a pulse
         ramps from zero while count changes during a ramp keep it. ``"never"``: only by
         ``reset()``. On the six steps of Fig. 14 with the paper presets ``"motion"`` settles
-        (to 1 um) in up to 0.69 s, ``"pulse"`` and ``"never"`` within 0.35 s
-        (``tests/test_controllers.py`` measures this); ``"pulse"`` is the default because it
+        (to 1 um) in up to 0.69 s, ``"pulse"`` and ``"never"`` within 0.25 s (0.35 s with
+        ``ramp_on_sign_change="unwind"``; ``tests/test_controllers.py`` measures this); ``"pulse"`` is the default because it
         does not carry a ramp from one approach into the next.
     ramp_on_sign_change : {"unwind", "restart", "flip"}
         What ``u_r`` does at a region-II sample whose error has the sign opposite to
         ``u_r(k-1)`` (an overrun while ramping); independent of ``ramp_reset``. Eqs. 17-18
         write the ramp as ``u_r = sign(e) S_r t``, Eq. 19 as an accumulation; they differ only
-        here. ``"unwind"`` (default): Eq. 19 read literally, ``u_r(k) = sign(e(k)) S_r +
-        u_r(k-1)``, so the ramp shrinks by ``S_r`` a sample and keeps pushing the old way
-        until it crosses zero. ``"restart"``: ``t`` starts again, ``u_r(k) = sign(e(k)) S_r``,
-        then grows by ``S_r`` a sample in the new direction. ``"flip"``: ``t`` runs on,
-        ``u_r(k) = sign(e(k)) (|u_r(k-1)| + S_r)``.
+        here. ``"unwind"``: Eq. 19 read literally, ``u_r(k) = sign(e(k)) S_r + u_r(k-1)``,
+        so the ramp shrinks by ``S_r`` a sample and keeps pushing the old way until it crosses
+        zero. ``"restart"`` (default): ``t`` starts again, ``u_r(k) = sign(e(k)) S_r``, then
+        grows by ``S_r`` a sample in the new direction. ``"flip"``: ``t`` runs on,
+        ``u_r(k) = sign(e(k)) (|u_r(k-1)| + S_r)``. ``"restart"`` is the default because
+        Sec. 4 says the ~1 um overrun "triggered the second ramp", which "drove the system back
+        to the target within 0.2 s": a new ramp, not the first one unwinding or turned round.
+        ``benches/ramp_readings.py`` measures the three on the presets (on ``Plant.paper()``
+        the slowest slip correction is 0.016 s restarting, 0.084 s unwinding; flipping turns
+        the ramp into a limit cycle that never settles).
     """
 
     kp: float
@@ -200,14 +205,15 @@ class PPR(_Steppable):
     pulse_level: float
     ramp_slope: float
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse"
-    ramp_on_sign_change: Literal["unwind", "restart", "flip"] = "unwind"
+    ramp_on_sign_change: Literal["unwind", "restart", "flip"] = "restart"
 
     def __post_init__(self) -> None:
         checked(self, _validate_controller)
 
     @classmethod
     def paper(cls) -> "PPR":
-        """Table 2: V_s 0.05 mm/s, K_p 1 V/mm, E_I 3 um, E_II 0.5 um, u_PL 0.1 V, S_r 1 mV/sample."""
+        """Table 2: V_s 0.05 mm/s, K_p 1 V/mm, E_I 3 um, E_II 0.5 um, u_PL 0.1 V, S_r 1 mV/sample;
+        the ramp resets at each pulse and restarts when the error changes sign (class notes)."""
         return cls(
             kp=1.0,
             stick_velocity=0.05,

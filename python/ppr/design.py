@@ -163,7 +163,7 @@ def controller(
     kp: float = 1.0,
     breakaway_rounding: float | None = None,
     ramp_reset: Literal["pulse", "motion", "never"] = "pulse",
-    ramp_on_sign_change: Literal["unwind", "restart", "flip"] = "unwind",
+    ramp_on_sign_change: Literal["unwind", "restart", "flip"] = "restart",
 ) -> Design:
     """Design a PPR controller by the rules of Secs. 3.2-3.6 (module notes).
 

@@ -45,14 +45,18 @@ class VariablePPR(_Steppable):
     ``n``-th consecutive region-I sample (``n = 0`` the first of a pulse)
     ``u_PL(n) = min(pulse_level, pulse_start + pulse_growth * n)``; any sample outside
     region I ends the pulse. A pulse so starts low, and only an axis that does not break away
-    gets the full Table 2 level. With ``pulse_start == pulse_level`` it is Table 2's PPR.
+    gets the full Table 2 level. With ``pulse_start == pulse_level`` (and the same
+    ``ramp_on_sign_change``) it is Table 2's PPR.
 
     Defaults (``VariablePPR()`` = :meth:`paper_tuned`): Table 2 with ``pulse_start`` 0.04 V
     and ``pulse_growth`` 0.02 V/sample, the grid optimum of ``benches/tune_pulse.py``
     (``pulse_start`` 0.02-0.06 V x ``pulse_growth`` 0.005-0.04 V/sample, 49 points, on
     ``ppr.Plant.paper()``, 250 Hz, 2 s; objective: the largest 1 um settling time over
     the paper's six steps and twelve untested ones, 5, 10, 20, 30, 300 and 500 um in both
-    directions). Against Table 2 there: largest settling time 0.312 s (Table 2: 0.344 s),
+    directions). Against Table 2 with the ramp unwinding on a sign change (Eq. 19, the rule
+    of the search; :meth:`ppr.PPR.paper` restarts it and then settles the slowest of the 18
+    steps in 0.248 s, so the speed gain below is gone against it, the overshoot reduction is
+    not: it still overshoots 7.38 um at +30 um) there: largest settling time 0.312 s (Table 2: 0.344 s),
     largest overshoot 2.76 um (Table 2: 7.38 um, at +30 um); the 2.76 um is at -0.5 mm where
     Table 2 overshoots 2.72 um; every other step overshoots at most 1.31 um (Table 2: 3.99,
     4.30, 6.45, 7.38 um at -10, +300, +500, +30 um). Single steps can be slower than with
@@ -84,6 +88,9 @@ class VariablePPR(_Steppable):
         When ``u_r`` returns to zero, as in :class:`ppr.PPR`.
     ramp_on_sign_change : {"unwind", "restart", "flip"}
         What ``u_r`` does when the error changes sign while ramping, as in :class:`ppr.PPR`.
+        The default is ``"unwind"`` (Eq. 19), the rule the grid above was searched with, not
+        :meth:`ppr.PPR.paper`'s ``"restart"``; under ``"restart"`` the growing level is no
+        faster than Table 2 (``tests/test_pulse_compensators.py`` measures it).
     """
 
     kp: float = 1.0
@@ -238,7 +245,8 @@ class ImpulsiveControl(_Steppable):
     ``kp`` 1-3 x ``kd`` 0.01-0.04 x ``switch_error`` 20-70 um x ``stop_time`` 8-20 ms;
     objective: among candidates overshooting at most 1.5 um on the paper's six steps, the
     smallest largest 1 um settling time over the six). Result: the six settle within 0.312 s
-    (Table 2's PPR: 0.344 s) with at most 1.27 um overshoot; its PD law alone stalls on every
+    (Table 2's PPR: 0.248 s restarting its ramp on a sign change of the error, its default;
+    0.344 s unwinding it, Eq. 19) with at most 1.27 um overshoot; its PD law alone stalls on every
     step (the P-control stall band). The resolution is the ZOH's: one more sample of width
     adds 2-5 um of travel at this height, so errors between the discrete ``d(w)`` are
     overshot: 3.0, 2.8 and 3.2 um on the untested +5, +10 and +20 um steps; and the PD law's

@@ -1,6 +1,6 @@
 //! End-to-end checks of the core through its public API.
 
-use ppr_core::controller::{PidParams, PprParams};
+use ppr_core::controller::{PidParams, PprParams, RampOnSignChange};
 use ppr_core::friction::{Coulomb, ElastoPlastic, Gms, LuGre, StictionSpring};
 use ppr_core::metrics::{StuckBand, step_metrics};
 use ppr_core::{ControllerSpec, Friction, Plant, SimulationConfig, Stepper, analysis, simulate};
@@ -390,13 +390,18 @@ fn table_2_digest(spec: &ControllerSpec) -> u64 {
 #[test]
 fn table_2_ppr_runs_keep_their_recorded_digest() {
     // The digest of the six Table 2 runs with PPR's fixed pulse level (recorded at commit
-    // 93c3601): the pulse-level law (`PulseLevel`) leaves them bit for bit.
-    let spec = ControllerSpec::Ppr(PprParams::paper());
+    // 93c3601, when the ramp unwound on a sign change, Eq. 19): the pulse-level law
+    // (`PulseLevel`) and the ramp rules leave them bit for bit.
+    let unwind = PprParams {
+        ramp_on_sign_change: RampOnSignChange::Unwind,
+        ..PprParams::paper()
+    };
+    let spec = ControllerSpec::Ppr(unwind);
     assert_eq!(table_2_digest(&spec), 0xfcf2_6164_8a2b_7fae);
     // and the variable law with a constant level is the same machine
     let constant = ppr_core::controller::VariablePprParams {
-        base: PprParams::paper(),
-        pulse_start: PprParams::paper().pulse_level,
+        base: unwind,
+        pulse_start: unwind.pulse_level,
         pulse_growth: 0.0,
     };
     assert_eq!(

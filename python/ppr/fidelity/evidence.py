@@ -139,16 +139,17 @@ def pulse_train(plant: Plant, direction: int, position: float = 0.0,
 
 
 def gather(plant: Plant, needs: Sequence[str] = EXPERIMENTS, substep: float = 10e-6,
-           steps: Sequence[float] = STEPS) -> Evidence:
+           steps: Sequence[float] = STEPS, *, ppr: PPR | None = None) -> Evidence:
     """Run the experiments in ``needs`` (names of ``EXPERIMENTS``) on ``plant`` with the
-    integrator sub-step ``substep`` (s); sequential (callers parallelise over plants)."""
+    integrator sub-step ``substep`` (s); sequential (callers parallelise over plants). The
+    PPR steps run ``ppr`` (default Table 2, :meth:`ppr.PPR.paper`)."""
     unknown = set(needs) - set(EXPERIMENTS)
     if unknown:
         raise InvalidParameter(f"invalid parameter needs = {sorted(unknown)}: unknown experiments; known: "
                                f"{', '.join(EXPERIMENTS)}", "needs", repr(sorted(unknown)), ", ".join(EXPERIMENTS))
     out: dict[str, Any] = {"substep": substep}
     if "ppr_steps" in needs:
-        out["ppr"] = _steps(plant, PPR.paper(), PPR_DURATION, substep, steps)
+        out["ppr"] = _steps(plant, PPR.paper() if ppr is None else ppr, PPR_DURATION, substep, steps)
     if "pid_steps" in needs:
         out["pid"] = _steps(plant, PID.paper(), PID_DURATION, substep, steps)
     if "loading" in needs:

@@ -227,7 +227,8 @@ def _search_text() -> str:
         "simulation: " + (", ".join("+".join(p) for p in never) or "none") + ". The preset is "
         f"candidate #{chosen['candidate']}, {chosen['claims_holding']} of {len(CLAIMS)} claims "
         f"by the search's own criterion at search time, before issue 22 re-read C1 and the hold "
-        f"rule (its search-time scoring: {rates}; today's scores are in the tables). It "
+        f"rule and made Table 2's ramp restart on a sign change of the error (it unwound then) "
+        f"(its search-time scoring: {rates}; today's scores are in the tables). It "
         + ("holds" if headline else "does not hold")
         + " the paper's headline (C1 and C2 at >= 90 %), so `ppr.Plant.paper()` "
         + ("could take its friction" if headline else "keeps `LuGre.paper()`") + ".")

@@ -13,7 +13,7 @@ from ..experiments.steps import step_comparison
 from ..files import staged_folder
 from ..plant import Plant
 from ..progress import Sections
-from . import fidelity_section, ident_sections, loop_sections, pulse_sections
+from . import fidelity_section, ident_sections, loop_sections, pulse_sections, ramp_readings_section
 from .section import Section
 from .report_folder import write_report
 
@@ -117,6 +117,8 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
             ("fidelity: friction models calibrated to the claims C1-C7",
              lambda: fidelity_section.fidelity_section(quick, rescore=rescore, points=fidelity_points,
                                                      plant=plant)),
+            ("fidelity: PPR's ramp on a sign change of the error (Eqs. 17-19)",
+             lambda: ramp_readings_section.ramp_readings_section(quick)),
         ]
         sections = []
         bars = Sections(len(plan), progress)

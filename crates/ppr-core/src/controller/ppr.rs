@@ -49,7 +49,8 @@ pub enum RampOnSignChange {
     /// `S_r` a sample and pushes the old way until it crosses zero.
     Unwind,
     /// Eq. 18 with `t` starting again: `u_r(k) = sign(e(k)) S_r`, then growing by `S_r` a
-    /// sample in the new direction.
+    /// sample in the new direction: Sec. 4's overrun "triggered the second ramp". Table 2's
+    /// rule ([`PprParams::paper`]).
     Restart,
     /// Eq. 18 with `t` running on: `u_r(k) = sign(e(k)) (|u_r(k-1)| + S_r)`, the magnitude
     /// kept and the sign taken from the error.
@@ -113,8 +114,8 @@ crate::describe! {
 
 impl PprParams {
     /// Table 2: `V_s = 0.05 mm/s`, `K_p = 1 V/mm`, `E_I = 3 um`, `E_II = 0.5 um`,
-    /// `u_PL = 0.1 V`, `S_r = 1 mV/sample`; the ramp resets at each pulse and unwinds on a
-    /// change of the error's sign (Eq. 19).
+    /// `u_PL = 0.1 V`, `S_r = 1 mV/sample`; the ramp resets at each pulse and restarts on a
+    /// change of the error's sign (Eq. 18; Sec. 4's overrun "triggered the second ramp").
     pub fn paper() -> Self {
         PprParams {
             kp: 1.0,
@@ -124,7 +125,7 @@ impl PprParams {
             pulse_level: 0.1,
             ramp_slope: 1e-3,
             ramp_reset: RampReset::Pulse,
-            ramp_on_sign_change: RampOnSignChange::Unwind,
+            ramp_on_sign_change: RampOnSignChange::Restart,
         }
     }
 
@@ -420,7 +421,11 @@ mod tests {
 
     #[test]
     fn unwind_is_the_accumulation_of_eq_19() {
-        let mut c = Ppr::new(PprParams::paper(), T);
+        let params = PprParams {
+            ramp_on_sign_change: RampOnSignChange::Unwind,
+            ..PprParams::paper()
+        };
+        let mut c = Ppr::new(params, T);
         let mut ramp = 0.0;
         for y in [
             0.098, 0.098, 0.098, 0.102, 0.102, 0.102, 0.102, 0.102, 0.1, 0.102,

@@ -10,7 +10,7 @@
 //! law [`GrowingLevel`]); only `u_PL` of Eq. (15) changes.
 
 use super::Ppr;
-use super::ppr::{PprParams, PulseLevel};
+use super::ppr::{PprParams, PulseLevel, RampOnSignChange};
 use crate::error::{Error, Result};
 
 /// Parameters of PPR with a growing pulse level. Positions in mm, voltages in V.
@@ -39,10 +39,14 @@ impl VariablePprParams {
     /// Table 2 with a level that starts at 0.04 V and grows 0.02 V per stuck sample up to
     /// Table 2's 0.1 V: the grid optimum of `benches/tune_pulse.py` (objective: the largest
     /// 1 um settling time over the paper's six steps and twelve untested ones, 5 um to 0.5 mm
-    /// in both directions, on `Plant::paper()`).
+    /// in both directions, on `Plant::paper()`), with the ramp unwinding on a sign change of
+    /// the error (Eq. 19), the rule the grid was searched with.
     pub fn paper_tuned() -> Self {
         VariablePprParams {
-            base: PprParams::paper(),
+            base: PprParams {
+                ramp_on_sign_change: RampOnSignChange::Unwind,
+                ..PprParams::paper()
+            },
             pulse_start: 0.04,
             pulse_growth: 0.02,
         }

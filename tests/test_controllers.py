@@ -197,16 +197,17 @@ def test_the_ramp_grows_1_mv_per_sample_in_region_2_and_is_held_in_region_3():
         assert u == KP * (0.1 - y) + ramp
 
 
-def test_the_ramp_follows_the_sign_of_the_error():
-    s = ppr.PPR.paper().stepper(sample_rate=RATE)
+@pytest.mark.parametrize("rule, after", [("unwind", -S_R), ("restart", S_R), ("flip", 3 * S_R)])
+def test_the_ramp_follows_the_sign_of_the_error(rule, after):
+    s = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change=rule).stepper(sample_rate=RATE)
     s.step(-0.05, -0.048)
     s.step(-0.05, -0.048)  # e = -2 um, stuck
     assert s.region == 2
     assert s.ramp == -2 * S_R
     s.step(-0.05, -0.052)  # overshot by 2 um: moving
-    s.step(-0.05, -0.052)  # e = +2 um, stuck: the ramp turns back
+    s.step(-0.05, -0.052)  # e = +2 um, stuck: the ramp turns back, restarts or flips
     assert s.region == 2
-    assert s.ramp == pytest.approx(-S_R, rel=1e-12)
+    assert s.ramp == pytest.approx(after, rel=1e-12)
 
 
 def test_successive_region_1_samples_form_a_wider_pulse():
@@ -254,6 +255,72 @@ def test_ramp_reset_rules(rule, after_motion, after_pulse):
     s.step(0.1, 0.0)  # stuck far away: pulse
     assert s.region == 1
     assert s.ramp == pytest.approx(after_pulse, abs=1e-15)
+
+
+def _overrun(rule, n=5, m=8):
+    """Ramp ``n`` samples 2 um short, jump 4 um past the target (one motion sample, the ramp
+    kept by the pulse reset), stay 2 um past for ``m`` samples: their ``u_r`` and ``u``."""
+    s = dataclasses.replace(ppr.PPR.paper(), ramp_slope=2.0**-10, ramp_on_sign_change=rule).stepper(RATE)
+    for _ in range(n):
+        s.step(0.1, 0.098)
+        assert s.region == 2
+    s.step(0.1, 0.102)
+    assert s.region == 0
+    out = []
+    for _ in range(m):
+        u = s.step(0.1, 0.102)
+        assert s.region == 2
+        out.append((s.ramp, u))
+    return out
+
+
+@pytest.mark.parametrize("rule, units", [
+    ("unwind", lambda n, j: n - j),       # Eq. 19: down by S_r a sample, through zero
+    ("restart", lambda n, j: -j),         # Eq. 18, t from 0 again
+    ("flip", lambda n, j: -(n + j)),      # Eq. 18, t running on
+])
+def test_ramp_on_a_sign_change_of_the_error(rule, units):
+    n, e = 5, 0.1 - 0.102
+    for j, (ramp, u) in enumerate(_overrun(rule, n), start=1):
+        assert ramp == units(n, j) * 2.0**-10, (rule, j)
+        assert u == e + ramp, (rule, j)
+
+
+def test_the_default_ramp_rules():
+    """Table 2's PPR restarts the ramp (Sec. 4's "second ramp"); VariablePPR unwinds it, the
+    rule its level was tuned with (benches/tune_pulse.py)."""
+    assert ppr.PPR.paper().ramp_on_sign_change == "restart"
+    assert ppr.PPR.__dataclass_fields__["ramp_on_sign_change"].default == "restart"
+    assert ppr.design.controller(ppr.Plant.paper()).controller.ramp_on_sign_change == "restart"
+    assert ppr.VariablePPR().ramp_on_sign_change == "unwind"
+
+
+@pytest.mark.parametrize("rule", ["unwind", "restart", "flip"])
+def test_ramp_on_sign_change_reaches_the_variable_ppr(rule):
+    """VariablePPR runs the same state machine: with the level of Table 2 it is PPR."""
+    fixed = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change=rule)
+    variable = ppr.VariablePPR(pulse_start=0.1, ramp_on_sign_change=rule)
+    a, b = fixed.stepper(RATE), variable.stepper(RATE)
+    for y in [0.098] * 5 + [0.102] * 8:
+        assert a.step(0.1, y) == b.step(0.1, y)
+        assert a.ramp == b.ramp
+
+
+def test_a_sweep_runs_each_reading_as_simulate_does():
+    """The reading reaches the sweeps engine (the bindings' generic walk of the description):
+    a sweep's row is simulate's run under the same reading, and on +0.05 mm, where the table
+    slips past the target while ramping, the three readings settle at three different times."""
+    plant, step = ppr.Plant.paper(), 0.05
+    settling = {}
+    for rule in ("unwind", "restart", "flip"):
+        controller = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change=rule)
+        sweep = ppr.MonteCarlo(plant, controller, vary={"reference": ppr.Choice([step])}, duration=2.0)
+        row = sweep.run(trials=1, progress=False).data[0]
+        alone = ppr.simulate(plant, controller, reference=step, duration=2.0).step_metrics(sweep.tolerance)
+        assert row["settling_time"] == alone.settling_time, rule
+        assert row["overshoot_abs"] == alone.overshoot_abs, rule
+        settling[rule] = alone.settling_time
+    assert len(set(settling.values())) == 3, settling
 
 
 def test_the_sample_rate_sets_the_velocity_estimate():
@@ -319,7 +386,12 @@ class Table2:
             return c.kp * e + c.pulse_level * sign(e)
         if self.exceeds(abs(e), c.target_tolerance):
             self.region = 2
-            self.ramp += sign(e) * c.ramp_slope
+            if self.ramp * sign(e) < 0 and c.ramp_on_sign_change == "restart":
+                self.ramp = sign(e) * c.ramp_slope
+            elif self.ramp * sign(e) < 0 and c.ramp_on_sign_change == "flip":
+                self.ramp = sign(e) * (abs(self.ramp) + c.ramp_slope)
+            else:
+                self.ramp += sign(e) * c.ramp_slope
             return c.kp * e + self.ramp
         self.region = 3
         return c.kp * e + self.ramp
@@ -356,6 +428,7 @@ def ppr_params(draw) -> ppr.PPR:
         pulse_level=draw(st.sampled_from([U_PL]) | st.floats(0.0, 1.0)),
         ramp_slope=draw(st.sampled_from([S_R]) | st.floats(0.0, 0.01)),
         ramp_reset=draw(st.sampled_from(["pulse", "motion", "never"])),
+        ramp_on_sign_change=draw(st.sampled_from(["unwind", "restart", "flip"])),
     )
 
 
@@ -460,5 +533,10 @@ def test_ramp_reset_rule_measured_on_the_six_steps(plant):
              for rule, times in settling.items()}
     for rule, times in settling.items():
         print(f"  {rule:<9}  " + "  ".join(f"{t:6.3f}" for t in times) + f"  {worst[rule]:8.3f}")
-    assert worst["pulse"] <= 0.5, settling["pulse"]
+    unwound = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change="unwind")
+    unwound_worst = max(ppr.simulate(plant, unwound, reference=step, duration=2.0)
+                        .step_metrics(tolerance=1e-3).settling_time for step in STEPS)
+    assert 0.25 < unwound_worst <= 0.35, unwound_worst
+    assert worst["pulse"] <= 0.25, settling["pulse"]
+    assert worst["never"] <= 0.25, settling["never"]
     assert worst["motion"] > 0.5, settling["motion"]

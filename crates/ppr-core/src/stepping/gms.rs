@@ -32,7 +32,13 @@
 //! model): the slipping elements' targets and rates use the local levels at the predicted
 //! mid-step position `theta + (h/2) omega`, the thresholds those at the step's end (the
 //! error estimate's first-order relaxation those at its start); the dwell time is updated
-//! after every step. The lag law ([`crate::friction::LagLaw`]) gives the rate.
+//! after every step. The field is evaluated once per position: the contact at the state's
+//! angle without the dwell ([`Modulation::at_position`]) is kept until the next commit, so
+//! the end-of-step checks (the adaptive stepper's location of a transition, the
+//! transitions) and the next step's start levels share one evaluation, the dwell applied
+//! on top ([`Modulation::with_dwell`], the bits of [`Modulation::local`]); the fixed
+//! stepper never needs the start levels. The lag law ([`crate::friction::LagLaw`]) gives
+//! the rate.
 //!
 //! The frozen step, the commit and the transitions are also the steps of the adaptive GMS
 //! stepper ([`adaptive`], `stepper = "adaptive"` and the default), which chooses their lengths
@@ -187,8 +193,10 @@ pub struct GmsStepper<M: Modulation = Uniform> {
     /// The nominal contact (the model's levels and `K_s`).
     nominal: LocalContact,
     modulation: M,
-    /// The local levels at the current state (the start of the next step), N m.
-    here: Levels,
+    /// The contact at the current angle without the dwell ([`Modulation::at_position`]),
+    /// once evaluated there (cleared by every commit): the end-of-step checks and the next
+    /// step's start levels share one evaluation of the position field.
+    at_here: Option<LocalContact>,
     /// The lowest Coulomb level any position gives, forward and backward, N m
     /// ([`Gms::lowest_coulomb`]).
     lowest_coulomb: (f64, f64),
@@ -237,7 +245,7 @@ impl<M: Modulation> GmsStepper<M> {
             model,
             nominal,
             modulation,
-            here: modulation.local(&nominal, 0.0).levels,
+            at_here: None,
             lowest_coulomb: model.lowest_coulomb(),
             n,
             alpha: model.alphas(),
@@ -281,13 +289,37 @@ impl<M: Modulation> GmsStepper<M> {
         &self.modulation
     }
 
+    /// The contact at the current angle without the dwell, evaluated at most once per
+    /// position (kept in `at_here`).
+    #[inline(always)]
+    pub(crate) fn contact_here(&mut self) -> LocalContact {
+        match self.at_here {
+            Some(c) => c,
+            None => {
+                let c = self.modulation.at_position(&self.nominal, self.x[ANGLE]);
+                self.at_here = Some(c);
+                c
+            }
+        }
+    }
+
+    /// The local levels at the current state with the current dwell, N m:
+    /// [`Self::levels_at`] of its angle, bit for bit (from `at_here` if it was kept,
+    /// [`Self::contact_here`], else evaluated now).
+    #[inline(always)]
+    fn start_levels(&self) -> Levels {
+        match &self.at_here {
+            Some(c) => self.modulation.with_dwell(c).levels,
+            None => self.levels_at(self.x[ANGLE]),
+        }
+    }
+
     /// After a committed step of `h` s: the dwell time (stuck: `|omega| <= stuck_speed` at
-    /// the step's end) and the local levels of the next step's start.
+    /// the step's end).
     #[inline(always)]
     fn after_step(&mut self, h: f64) {
         let stuck = self.modulation.stuck_at(self.x[SPEED]);
         self.modulation.after_substep(stuck, h);
-        self.here = self.levels_at(self.x[ANGLE]);
     }
 
     /// Element `i`'s stiffness on the side of its deflection `d`.
@@ -365,7 +397,7 @@ impl<M: Modulation> GmsStepper<M> {
             let levels = self.levels_at(self.x[ANGLE] + 0.5 * h * omega);
             let mut mid = Relaxation::new(m.stribeck_pair_with(&levels, v_mid), &m, h);
             let mut start = if ESTIMATE {
-                Relaxation::new(m.stribeck_pair_with(&self.here, omega), &m, h)
+                Relaxation::new(m.stribeck_pair_with(&self.start_levels(), omega), &m, h)
             } else {
                 mid
             };
@@ -414,6 +446,7 @@ impl<M: Modulation> GmsStepper<M> {
         let dtheta = next[BRISTLE];
         next[BRISTLE] = 0.0;
         self.x = next;
+        self.at_here = None;
         for i in 0..self.n {
             if self.slip[i] == 0.0 {
                 self.deflection[i] += dtheta;
@@ -483,7 +516,10 @@ impl<M: Modulation> GmsStepper<M> {
                 continue;
             }
             let level = levels
-                .get_or_insert_with(|| m.stribeck_pair_with(&self.levels_at(self.x[ANGLE]), omega))
+                .get_or_insert_with(|| {
+                    let c = self.contact_here();
+                    m.stribeck_pair_with(&self.modulation.with_dwell(&c).levels, omega)
+                })
                 .side(s);
             let threshold = self.alpha[i] * self.multiplier[i] * level;
             if s * f < threshold {

@@ -133,7 +133,7 @@ impl Modulated {
 
 impl Modulation for Modulated {
     #[inline]
-    fn local(&self, nominal: &LocalContact, angle: f64) -> LocalContact {
+    fn at_position(&self, nominal: &LocalContact, angle: f64) -> LocalContact {
         let mut c = *nominal;
         if let Some(v) = &self.variation {
             let y = self.position(angle);
@@ -147,6 +147,12 @@ impl Modulation for Modulated {
             c.stiffness_forward *= k;
             c.stiffness_backward *= k;
         }
+        c
+    }
+
+    #[inline]
+    fn with_dwell(&self, contact: &LocalContact) -> LocalContact {
+        let mut c = *contact;
         if let Some(d) = &self.dwell {
             c.levels.static_forward *= d.factor;
             c.levels.static_backward *= d.factor;

@@ -39,8 +39,20 @@ impl LocalContact {
 /// varying with position and dwell ([`Modulated`](super::Modulated)). The friction models
 /// are generic over it (monomorphised: the uniform path is the plain model).
 pub trait Modulation: Copy {
-    /// The contact at motor angle `angle` (rad), given the nominal one.
-    fn local(&self, nominal: &LocalContact, angle: f64) -> LocalContact;
+    /// The contact at motor angle `angle` (rad), given the nominal one:
+    /// [`Self::with_dwell`] of [`Self::at_position`], bit for bit.
+    #[inline(always)]
+    fn local(&self, nominal: &LocalContact, angle: f64) -> LocalContact {
+        self.with_dwell(&self.at_position(nominal, angle))
+    }
+
+    /// The contact at motor angle `angle` (rad) with the position's variation only, the
+    /// dwell not applied: a function of the position alone, so a stepper may keep it for as
+    /// long as the position stays (the dwell changes after every step).
+    fn at_position(&self, nominal: &LocalContact, angle: f64) -> LocalContact;
+
+    /// `contact` (from [`Self::at_position`]) with the current dwell applied.
+    fn with_dwell(&self, contact: &LocalContact) -> LocalContact;
 
     /// Whether a bristle contact at speed `omega` (rad/s) counts as stuck.
     fn stuck_at(&self, omega: f64) -> bool;
@@ -73,6 +85,16 @@ impl Modulation for Uniform {
     #[inline(always)]
     fn local(&self, nominal: &LocalContact, _angle: f64) -> LocalContact {
         *nominal
+    }
+
+    #[inline(always)]
+    fn at_position(&self, nominal: &LocalContact, _angle: f64) -> LocalContact {
+        *nominal
+    }
+
+    #[inline(always)]
+    fn with_dwell(&self, contact: &LocalContact) -> LocalContact {
+        *contact
     }
 
     #[inline(always)]

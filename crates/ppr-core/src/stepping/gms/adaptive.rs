@@ -38,7 +38,7 @@
 use super::{FrozenStep, GmsStepper};
 use crate::config::SimulationConfig;
 use crate::dynamics::{ANGLE, Motor, SPEED};
-use crate::friction::{Gms, Modulation, Uniform};
+use crate::friction::{Gms, LocalContact, Modulation, Uniform};
 use crate::stepping::adaptive::{Control, MIN_STEP, adaptive_plant_stepper_methods, landing};
 use crate::stepping::{Cancel, HoldStop};
 use crate::stepping::{Observation, PlantStepper, finite};
@@ -129,14 +129,16 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
 
     /// The fraction of `step`'s length before the earliest element transition its end
     /// would make, by linear interpolation of the event functions; `None` if its end makes
-    /// none. Mirrors the conditions of [`GmsStepper::transitions`].
+    /// none. Mirrors the conditions of [`GmsStepper::transitions`]. Also the contact at the
+    /// step's end without the dwell ([`Modulation::at_position`]), if it was evaluated: the
+    /// state's once the step is committed.
     #[inline(always)]
-    fn crossing(&self, step: &FrozenStep) -> Option<f64> {
+    fn crossing(&self, step: &FrozenStep) -> (Option<f64>, Option<LocalContact>) {
         let c = &self.contact;
         let m = c.model;
         let (omega0, omega1) = (c.x[SPEED], step.next[SPEED]);
         // the local levels at the step's start and end (the start's are the contact's)
-        let end_levels = || c.levels_at(step.next[ANGLE]);
+        let mut at_end = None;
         // where the speed passes 0 (linear), for a motion that ends in direction -s
         let speed_zero = || {
             if omega0 != omega1 {
@@ -171,7 +173,11 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     continue;
                 }
                 let level = end
-                    .get_or_insert_with(|| m.stribeck_pair_with(&end_levels(), omega1))
+                    .get_or_insert_with(|| {
+                        let e = c.modulation.at_position(&c.nominal, step.next[ANGLE]);
+                        at_end = Some(e);
+                        m.stribeck_pair_with(&c.modulation.with_dwell(&e).levels, omega1)
+                    })
                     .side(s);
                 let g1 = s * f - scale * level;
                 if g1 < 0.0 {
@@ -179,7 +185,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 }
                 // the force reaches the threshold, and the motion runs along s
                 let level = start
-                    .get_or_insert_with(|| m.stribeck_pair_with(&c.here, omega0))
+                    .get_or_insert_with(|| m.stribeck_pair_with(&c.start_levels(), omega0))
                     .side(s);
                 let g0 = s * c.force[i] - scale * level;
                 let loaded = if g0 < 0.0 { g0 / (g0 - g1) } else { 0.0 };
@@ -188,7 +194,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             };
             earliest = Some(earliest.map_or(fraction, |e: f64| e.min(fraction)));
         }
-        earliest
+        (earliest, at_end)
     }
 
     /// Advances `span` s under voltage `u`, ending exactly at `span`, with the budget and
@@ -213,6 +219,13 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             } else {
                 landing(h, span - t)
             };
+            if self.contact.slip[..self.contact.n]
+                .iter()
+                .any(|s| *s != 0.0)
+            {
+                // every attempt from here needs the start's levels (its first-order estimate)
+                self.contact.contact_here();
+            }
             let attempt = self.contact.frozen_step_with::<true>(u, step);
             let x = self.contact.x;
             let next = attempt.next;
@@ -222,7 +235,11 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 .error(&x, &next, &attempt.estimate)
                 .max(attempt.force_error * self.inverse_torque);
             let fits = err <= 1.0 || step <= MIN_STEP || !finite(&next);
-            let crossing = if fits { self.crossing(&attempt) } else { None };
+            let (crossing, at_end) = if fits {
+                self.crossing(&attempt)
+            } else {
+                (None, None)
+            };
             // the tail after the transition, in the error norm
             let tail = crossing.map(|f| {
                 let increment = (next - x) * (1.0 - f);
@@ -241,6 +258,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 _ => {
                     let previous = self.contact.force;
                     self.contact.commit(next, attempt.forces);
+                    self.contact.at_here = at_end;
                     steps += 1;
                     h = self.control.after_accepted(err, step, h);
                     if crossing.is_some() {

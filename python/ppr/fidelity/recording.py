@@ -52,23 +52,23 @@ def _digest(value: Any) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-#: Parameters added to a class after scores were recorded, with the value at which every
-#: simulation is what it was before them, bit for bit (tested): a parameter at that value is
-#: left out of a plant's fingerprint, so adding it does not make the recorded scores stale,
-#: and any other value does.
-ADDED_NEUTRAL: dict[str, dict[str, Any]] = {
-    "GMS": {"variation": None, "dwell": None, "lag_law": "lampaert", "relaxation_rate": 300.0},
-    "FrictionVariation": {"periodic_amplitude": 0.0, "period": 4.0, "periodic_phase": 0.0},
+#: Parameters added to a class after scores were recorded, by class name: at the class's
+#: default every simulation is what it was before them, bit for bit (tested), so a parameter
+#: at its default is left out of a plant's fingerprint (adding it does not make the recorded
+#: scores stale) and any other value is not.
+ADDED_NEUTRAL: dict[str, tuple[str, ...]] = {
+    "GMS": ("variation", "dwell", "lag_law", "relaxation_rate"),
+    "FrictionVariation": ("periodic_amplitude", "period", "periodic_phase"),
 }
 
 
 def _parameters(value: Any) -> Any:
     """``dataclasses.asdict`` of ``value``, without the parameters of :data:`ADDED_NEUTRAL`
-    at their neutral values."""
+    at their class defaults."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        neutral = ADDED_NEUTRAL.get(type(value).__name__, {})
+        added = ADDED_NEUTRAL.get(type(value).__name__, ())
         return {f.name: _parameters(getattr(value, f.name)) for f in dataclasses.fields(value)
-                if not (f.name in neutral and getattr(value, f.name) == neutral[f.name])}
+                if not (f.name in added and getattr(value, f.name) == f.default)}
     if isinstance(value, (list, tuple)):
         return type(value)(_parameters(v) for v in value)
     if isinstance(value, dict):

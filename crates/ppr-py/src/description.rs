@@ -18,12 +18,11 @@ use pyo3::types::{PyDict, PyList};
 fn field<'py>(py: Python<'py>, field: &Field) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("name", field.name)?;
-    let range = |out: &Bound<'py, PyDict>, r: ppr_core::parameters::Range, unit: &str| {
+    let range = |out: &Bound<'py, PyDict>, r: ppr_core::parameters::Range| {
         out.set_item("low", r.low)?;
         out.set_item("low_closed", r.low_closed)?;
         out.set_item("high", r.high)?;
-        out.set_item("high_closed", r.high_closed)?;
-        out.set_item("allowed", r.describe(unit))
+        out.set_item("high_closed", r.high_closed)
     };
     let (slot, doc) = match field.entry {
         Entry::Real {
@@ -32,7 +31,8 @@ fn field<'py>(py: Python<'py>, field: &Field) -> PyResult<Bound<'py, PyDict>> {
             doc,
         } => {
             out.set_item("unit", unit)?;
-            range(&out, r, unit)?;
+            range(&out, r)?;
+            out.set_item("allowed", r.describe(unit))?;
             ("real", doc)
         }
         Entry::Seed { doc } => {
@@ -40,7 +40,7 @@ fn field<'py>(py: Python<'py>, field: &Field) -> PyResult<Bound<'py, PyDict>> {
             ("seed", doc)
         }
         Entry::Count { range: r, doc } => {
-            range(&out, r, "1")?;
+            range(&out, r)?;
             out.set_item("allowed", format!("an integer {}", r.describe("1")))?;
             ("count", doc)
         }

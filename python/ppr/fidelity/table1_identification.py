@@ -93,12 +93,9 @@ class Table1Identification:
     ----------
     quantities : tuple of QuantityCheck
         ``J``, ``D``, ``T_s``, ``K_s``, each forward then backward.
-    tolerance : float
-        The relative bound each must meet (:data:`TOLERANCE`).
     """
 
     quantities: tuple[QuantityCheck, ...]
-    tolerance: float = TOLERANCE
 
     @property
     def holds(self) -> bool:
@@ -115,7 +112,7 @@ class Table1Identification:
         """One line: ``"measures as Table 1"`` or what misses and by how much."""
         if self.holds:
             worst = max(self.quantities, key=lambda q: abs(q.error))
-            return (f"measures as Table 1 (J, D, T_s, K_s within {100 * self.tolerance:g} %; "
+            return (f"measures as Table 1 (J, D, T_s, K_s within {100 * TOLERANCE:g} %; "
                     f"largest error {worst.symbol} {worst.direction} {100 * worst.error:+.1f} %)")
         return "misses " + ", ".join(q.describe() for q in self.misses)
 
@@ -123,13 +120,13 @@ class Table1Identification:
         """Markdown: one row per quantity and direction."""
         return markdown_table(
             ["quantity", "direction", "unit", "Table 1", "identified", "error [%]",
-             f"within {100 * self.tolerance:g} %"],
+             f"within {100 * TOLERANCE:g} %"],
             [(q.symbol, q.direction, q.unit, f"{q.printed:.4g}", f"{q.identified:.4g}",
               f"{100 * q.error:+.1f}", "yes" if q.holds else "**no**") for q in self.quantities])
 
     def to_json(self) -> dict[str, Any]:
         """JSON-safe: ``holds``, ``tolerance`` and each quantity with its error and verdict."""
-        return {"holds": self.holds, "tolerance": self.tolerance,
+        return {"holds": self.holds, "tolerance": TOLERANCE,
                 "quantities": [{"symbol": q.symbol, "field": q.field, "direction": q.direction,
                                 "unit": q.unit, "table1": q.printed, "identified": q.identified,
                                 "error": q.error, "holds": q.holds} for q in self.quantities]}

@@ -78,6 +78,13 @@ def test_exact_runs_are_bit_identical_and_record_their_inputs():
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
     assert a.refinements == 0
     assert a.step_metrics().settling_time < 0.5
+    # +0.1 mm, the step this test ran before issue 22, with the ramp unwinding (Eq. 19)
+    unwound = dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change="unwind")
+    c = ppr.simulate(SPRING, unwound, reference=0.1, duration=1.0, stepper="exact")
+    d = ppr.simulate(SPRING, unwound, reference=0.1, duration=1.0, stepper="exact")
+    for name in ppr.SIGNALS:
+        np.testing.assert_array_equal(getattr(c, name), getattr(d, name))
+    assert c.step_metrics().settling_time < 0.5
 
 
 def test_exact_and_fine_fixed_step_read_the_same_sensor_counts():

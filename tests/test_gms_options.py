@@ -80,7 +80,7 @@ def test_breakaway_follows_the_periodic_level_at_the_start_position():
     g = dataclasses.replace(ppr.GMS.paper(), stribeck_velocity=10.0)  # s(v) = T_s when creeping
     nominal, _ = ramp_peak(g)
     # T_s, plus the bristle damping's share at the 4 ms voltage steps
-    assert nominal == pytest.approx(0.44, rel=1e-2)
+    assert nominal == pytest.approx(g.static_forward, rel=1e-2)
     a, phase = 0.08, 0.5
     for start in (0.0, 1.0, 2.5):
         v = ppr.FrictionVariation(periodic_amplitude=a, periodic_phase=phase, start_position=start)

@@ -54,9 +54,15 @@ fn periodic_levels_are_their_closed_form_with_the_screws_period_and_mean_one() {
     // the peak at y = -phase P / (2 pi) (mod P), the trough half a period on
     let peak = -phase * 4.0 / TAU + 4.0;
     let top = s.levels_at((peak - start) / g).static_forward;
-    assert!((top / (0.44 * (1.0 + a)) - 1.0).abs() < 1e-14, "{top}");
+    assert!(
+        (top / (nominal.static_forward * (1.0 + a)) - 1.0).abs() < 1e-14,
+        "{top}"
+    );
     let low = s.levels_at((peak + 2.0 - start) / g).static_forward;
-    assert!((low / (0.44 * (1.0 - a)) - 1.0).abs() < 1e-14, "{low}");
+    assert!(
+        (low / (nominal.static_forward * (1.0 - a)) - 1.0).abs() < 1e-14,
+        "{low}"
+    );
     // period 4 mm and mean 1 over a period (equally spaced samples: exact for a cosine)
     let samples = 1000;
     let mut mean = 0.0;
@@ -390,9 +396,10 @@ fn the_dwell_time_is_the_time_at_rest_and_raises_the_static_levels_exactly() {
     let tau = s.modulation().dwell_time();
     assert!((tau - 0.35).abs() < 1e-9, "{tau}");
     let l = s.levels_at(0.0);
-    assert_eq!(l.static_forward, 0.44 * law.factor(tau));
-    assert_eq!(l.static_backward, 0.67 * law.factor(tau));
-    assert_eq!(l.coulomb_forward, 0.20);
+    let nominal = Levels::paper();
+    assert_eq!(l.static_forward, nominal.static_forward * law.factor(tau));
+    assert_eq!(l.static_backward, nominal.static_backward * law.factor(tau));
+    assert_eq!(l.coulomb_forward, nominal.coulomb_forward);
 }
 
 #[test]

@@ -1,8 +1,14 @@
-"""Issue 15: the search for a Table 1 GMS friction holding the most claims C1-C7, recorded.
+"""Issues 15 and 22: the search for a Table 1 GMS friction holding the most claims C1-C7, recorded.
 
     python benches/search_table1.py [--budget 3600] [--screen 1500] [--workers 2] [--dask]
                                     [--checkpoint FILE] [--out python/ppr/data/search_table1.json]
-                                    [--robust 3] [--points 32]
+                                    [--robust 3] [--points 32] [--space table1|round3] [--identify]
+
+Round 3 (issue 22) was run as::
+
+    python benches/search_table1.py --space round3 --dask --workers 2 --budget 5000 --screen 2000 \
+        --share 0.5 --identify --robust 5 --points 16 --checkpoint search_round3.checkpoint.json \
+        --out python/ppr/data/search_round3.json --history benches/search_round3_history.json.gz
 
 Runs :func:`ppr.fidelity.search.search` over :func:`~ppr.fidelity.search.table1_space`
 (both element laws, both meanings of "K_s kept", 2-8 elements, ...), started from GMS-A and
@@ -32,6 +38,7 @@ import ppr
 from ppr.files import atomic_write
 from ppr.fidelity import claims as _claims
 from ppr.fidelity import gather, robust_claims
+from ppr.fidelity.table1_identification import table1_identification
 
 S = importlib.import_module("ppr.fidelity.search")  # the module; ppr.fidelity.search is the function
 ROOT = Path(__file__).resolve().parents[1]
@@ -72,6 +79,15 @@ def main() -> int:
                     help="a record of an earlier search: its best candidates start this one too")
     ap.add_argument("--starts", type=int, default=8, help="best candidates taken from --starts-from")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--space", choices=("table1", "round3"), default="table1",
+                    help="table1: round 2's space and starts (GMS-A, the equal-force study); round3: "
+                         "ppr.fidelity.search_space.round3_space and round3_starts (lag law, position field)")
+    ap.add_argument("--preset-name", default=None,
+                    help="the name the chosen candidate is recorded under (default: gms_keeps_table1 for "
+                         "--space table1, round3_best for round3: not a registered preset)")
+    ap.add_argument("--identify", action="store_true",
+                    help="run the paper's identification (ppr.fidelity.table1_identification) on every "
+                         "robustly scored candidate and record whether it measures as Table 1")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--dask", action="store_true")
     ap.add_argument("--checkpoint", default=str(ROOT / "search_table1.checkpoint.json"))
@@ -100,12 +116,13 @@ def main() -> int:
             executor = client.get_executor()
         else:
             executor = ProcessPoolExecutor(args.workers)
-        starts = [S.GMS_A, S.EQUAL_FORCE_STUDY]
+        space = S.round3_space() if args.space == "round3" else S.table1_space()
+        starts = S.round3_starts() if args.space == "round3" else [S.GMS_A, S.EQUAL_FORCE_STUDY]
         if args.starts_from is not None:
             earlier = json.loads(args.starts_from.read_text())
             starts += [e["parameters"] for e in earlier["best"][:args.starts]]
         try:
-            result = S.search(budget=args.budget, screen=args.screen, seed=args.seed, keep=args.keep,
+            result = S.search(space, budget=args.budget, screen=args.screen, seed=args.seed, keep=args.keep,
                               children=args.children, tables=args.tables, draws=args.draws,
                               share=args.share, starts=starts, executor=executor,
                               checkpoint=args.checkpoint, progress=progress)
@@ -123,6 +140,7 @@ def main() -> int:
                             else f"ProcessPoolExecutor({args.workers})")
         data["machine"] = {"cpus": os.cpu_count(), "python": platform.python_version(),
                            "ppr": ppr.__version__, "load_average_at_end": list(os.getloadavg())}
+        data["space_name"] = args.space
         data["started_utc"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(time.time() - result.seconds))
         # the best candidates' nominal claims with their details (table 0, 10 us)
         for entry, c in zip(data["best"], result.best(len(data["best"]))):
@@ -152,6 +170,10 @@ def main() -> int:
         rc = robust_claims(plant, points=args.points, threads=args.workers)
         scored.append({"index": entry["index"], "parameters": entry["parameters"], **rc.to_json(),
                        "seconds": time.perf_counter() - t})
+        if args.identify:
+            check = table1_identification(plant)
+            scored[-1]["identification"] = {"holds": check.holds, "summary": check.summary(),
+                                            **check.to_json()}
         print(f"candidate #{entry['index']}: {rc.holding} claims robust; "
               + ", ".join(f"{s.claim.id} {s.pass_rate:.0%}" for s in rc.scores), flush=True)
         data["robust"] = scored
@@ -169,7 +191,8 @@ def main() -> int:
         return (-r["claims_holding"], -sum(rates) / len(rates), rank[r["index"]])
 
     chosen = min(data["robust"], key=merit)
-    data["preset"] = {"name": ppr.presets.GMS_KEEPS_TABLE1, "candidate": chosen["index"],
+    name = args.preset_name or (ppr.presets.GMS_KEEPS_TABLE1 if args.space == "table1" else "round3_best")
+    data["preset"] = {"name": name, "candidate": chosen["index"],
                       "parameters": chosen["parameters"],
                       "friction": repr(S.gms_keeps_table1(**chosen["parameters"])),
                       "rule": "of the robustly scored best candidates, the one holding the most "
@@ -178,7 +201,7 @@ def main() -> int:
                       "claims_holding": chosen["claims_holding"],
                       "pass_rates": {c["id"]: c["pass_rate"] for c in chosen["claims"]}}
     _write(out, data)
-    print(f"preset {ppr.presets.GMS_KEEPS_TABLE1}: candidate #{chosen['index']}, {chosen['claims_holding']} "
+    print(f"preset {name}: candidate #{chosen['index']}, {chosen['claims_holding']} "
           f"claims robust", flush=True)
     return 0
 

@@ -265,3 +265,60 @@ def test_robust_draws_are_the_robust_scorings_and_held_means_the_share():
         assert strict.count <= c.count
     # the neighbours differ from the nominal candidate: not every draw decides alike
     assert any(len({e.margins for e in c.evaluations}) > 1 for c in one.candidates)
+
+
+# ----------------------------------------------------------------- round 3: lag law, position field
+
+def test_round3_starts_lie_in_the_round3_space_and_keep_table1():
+    space = S.round3_space()
+    names = {d.name for d in space}
+    assert names <= set(S.FREE)
+    starts = S.round3_starts()
+    for s in starts:
+        assert set(s) == names
+        for d in space:  # in the space: the unit round-trips to the value
+            back = d.value(d.unit(s[d.name]))
+            assert back == s[d.name] if isinstance(d, S.Choice) else back == pytest.approx(s[d.name], rel=1e-9)
+        assert S.keeps_table1(S.gms_keeps_table1(**s))
+    # D1 mapped onto ppr: the reference's constant 300 1/s lag, and Lampaert's law at C 80-130
+    lags = {(s["lag_law"], s["attraction"] if s["lag_law"] == "lampaert" else s["relaxation_rate"])
+            for s in starts if s["element_law"] == "equal_force"}
+    assert lags == {("constant_rate", 300.0), ("lampaert", 80.0), ("lampaert", 100.0), ("lampaert", 130.0)}
+    # the round-2 preset, read from its record
+    assert ppr.presets.get(ppr.presets.GMS_KEEPS_TABLE1).friction in {S.gms_keeps_table1(**s) for s in starts}
+
+
+def test_round2_parameters_build_the_round2_preset_unchanged():
+    record = ppr.presets.search_record()["preset"]["parameters"]
+    g = S.gms_keeps_table1(**record)
+    assert g == ppr.presets.get(ppr.presets.GMS_KEEPS_TABLE1).friction
+    assert g.variation is None and g.lag_law == "lampaert"
+
+
+def test_texture_and_periodic_part_build_a_position_field_around_table1():
+    g = S.gms_keeps_table1(texture=0.2, correlation_length=0.05, periodic_amplitude=0.1, lag_law="constant_rate",
+                           relaxation_rate=250.0)
+    v = g.variation
+    assert (v.static_amplitude, v.coulomb_amplitude, v.correlation_length, v.periodic_amplitude) == (
+        0.2, 0.2, 0.05, 0.1)
+    assert v.stiffness_amplitude == 0.0 and v.seed == 0
+    assert (g.lag_law, g.relaxation_rate) == ("constant_rate", 250.0)
+    assert S.keeps_table1(g)  # the levels are the field's means: Table 1's
+    assert S.gms_keeps_table1(texture=0.0, periodic_amplitude=0.0).variation is None
+    with pytest.raises(ppr.InvalidParameter, match="static_amplitude"):
+        S.gms_keeps_table1(texture=-0.1, periodic_amplitude=0.1)
+
+
+def test_a_textured_candidate_is_a_stochastic_table_with_a_field_per_table():
+    space = (S.Real("texture", 0.1, 0.3, zero=0.5), S.Integer("elements", 2, 3))
+    start = {"texture": 0.2, "elements": 2}
+    r = S.search(space, workers=1, budget=5, screen=3, keep=1, children=1, tables=2, substep=50e-6,
+                 starts=[start])
+    assert r.candidates[0].parameters == start
+    for c in r.candidates:
+        assert len(c.evaluations) == (2 if c.parameters["texture"] > 0 else 1)
+    g = S.gms_keeps_table1(**start)
+    tables = [S._on_table(g, t) for t in range(2)]
+    assert [(t.seed, t.variation.seed) for t in tables] == [(0, 0), (1, 1)]
+    plain = S.gms_keeps_table1(elements=2)
+    assert S._on_table(plain, 1) == dataclasses.replace(plain, seed=1)

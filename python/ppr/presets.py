@@ -42,7 +42,7 @@ from importlib import resources
 from typing import Any
 
 from .errors import InvalidParameter
-from .friction import GMS, FrictionModel
+from .friction import GMS, FrictionModel, FrictionVariation
 from .friction_registry import PRESETS, Preset
 from .friction_registry import preset as _preset
 from .plant import Plant
@@ -63,7 +63,12 @@ LEVELS = ("coulomb_forward", "coulomb_backward", "static_forward", "static_backw
 STIFFNESS = ("stiffness_forward", "stiffness_backward")
 #: What the paper did not measure: the GMS parameters a Table 1 GMS may set.
 FREE = ("stribeck_velocity", "stribeck_shape", "attraction", "bristle_damping", "elements",
-        "spread", "asperity_spread", "element_law", "stiffness_kept")
+        "spread", "asperity_spread", "element_law", "stiffness_kept", "lag_law", "relaxation_rate",
+        "texture", "correlation_length", "periodic_amplitude")
+#: The free names that build the GMS's position field (:class:`ppr.FrictionVariation`):
+#: ``texture`` is its static and Coulomb amplitudes (the random texture, relative),
+#: ``correlation_length`` its ``l`` (mm), ``periodic_amplitude`` the screw's 4 mm part.
+FIELD = ("texture", "correlation_length", "periodic_amplitude")
 #: What "K_s kept" may mean for a multi-element contact (:func:`gms_keeps_table1`).
 KEPT = ("breakaway", "initial")
 
@@ -119,6 +124,11 @@ def gms_keeps_table1(**free: Any) -> GMS:
       law: ``K_s N / sum_i (i/N)**p``); the initial stiffness is higher;
     * ``"initial"``: the initial stiffness is ``K_s`` (equal-stiffness law: the field is
       ``K_s``; equal-force law: ``K_s / H_N``); the break-away comes later than 3.9 / 5.4 um.
+
+    The names of :data:`FIELD` give the contact a position field (seed 0; the search's tables
+    replace it): ``texture`` (relative: the static and Coulomb amplitudes of the random
+    texture), ``correlation_length`` (mm) and ``periodic_amplitude`` (relative: the screw's
+    4 mm period). Table 1's levels stay the field's means.
     """
     bad = sorted(set(free) - set(FREE))
     if bad:
@@ -128,10 +138,18 @@ def gms_keeps_table1(**free: Any) -> GMS:
     if kept not in KEPT:
         raise InvalidParameter(f"invalid parameter stiffness_kept = {kept!r}: must be one of {list(KEPT)}",
                                "stiffness_kept", repr(kept), ", ".join(KEPT))
+    position_field = {k: free.pop(k) for k in FIELD if k in free}
     t1 = Plant.paper().friction
     if "elements" in free:
         free["elements"] = int(free["elements"])
     g = dataclasses.replace(GMS.paper(), **{k: getattr(t1, k) for k in LEVELS + STIFFNESS}, **free)
+    texture = float(position_field.get("texture", 0.0))
+    periodic = float(position_field.get("periodic_amplitude", 0.0))
+    if texture > 0.0 or periodic > 0.0:
+        changes = {"static_amplitude": texture, "coulomb_amplitude": texture, "periodic_amplitude": periodic}
+        if "correlation_length" in position_field:
+            changes["correlation_length"] = float(position_field["correlation_length"])
+        g = dataclasses.replace(g, variation=FrictionVariation(**changes))
     # the field that makes the chosen stiffness Table 1's K_s
     to_field = (1.0 / _secant_share(g) if kept == "breakaway" else 1.0) / (
         _harmonic(g.elements) if g.element_law == "equal_force" else 1.0)

@@ -26,9 +26,9 @@ exactly Table 1's, and its initial or its break-away stiffness Table 1's ``K_s``
 
 Objective and tables
 --------------------
-A candidate with an asperity spread ``a > 0`` is a stochastic table: it is simulated as
-``tables`` tables, the GMS ``seed`` = 0 .. ``tables - 1``; with ``a = 0`` it is one
-deterministic table. With ``draws`` > 0 it is instead simulated on the first ``draws`` draws
+A candidate with an asperity spread ``a > 0`` or a ``texture`` is a stochastic table: it is
+simulated as ``tables`` tables, the GMS ``seed`` and its position field's ``seed`` = 0 ..
+``tables - 1``; otherwise it is one deterministic table. With ``draws`` > 0 it is instead simulated on the first ``draws`` draws
 of the robust scoring (neighbourhood point ``k`` on its first table), so the search aims at
 pass rates, not at one lucky nominal run. Every table or draw is one evaluation of the budget
 (one :func:`gather` of all four experiments and :func:`evaluate` of the seven claims). A
@@ -89,11 +89,12 @@ from .evidence import EXPERIMENTS, gather
 from .parameter_neighbourhood import SEED as ROBUST_SEED
 from .parameter_neighbourhood import neighbourhood
 from .robust import table_seeds, with_table
-from .search_space import EQUAL_FORCE_STUDY, GMS_A, Choice, Dimension, Integer, Real, table1_space
+from .search_space import (EQUAL_FORCE_STUDY, GMS_A, Choice, Dimension, Integer, Real, round3_space, round3_starts,
+                           table1_space)
 
 __all__ = ["search", "SearchResult", "Candidate", "Evaluation", "Real", "Integer", "Choice",
-           "table1_space", "gms_keeps_table1", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
-           "conflicts", "evaluate_table", "GMS_A", "EQUAL_FORCE_STUDY", "FREE", "LEVELS"]
+           "table1_space", "round3_space", "round3_starts", "gms_keeps_table1", "keeps_table1",
+           "initial_stiffness", "breakaway_stiffness", "conflicts", "evaluate_table", "GMS_A", "EQUAL_FORCE_STUDY", "FREE", "LEVELS"]
 
 _IDS = tuple(c.id for c in CLAIMS)
 
@@ -278,6 +279,13 @@ class SearchResult:
 
 # --------------------------------------------------------------------------- the search
 
+def _on_table(g: GMS, t: int) -> GMS:
+    """``g`` on nominal table ``t``: its asperity seed and its position field's seed ``t``."""
+    if g.variation is None:
+        return dataclasses.replace(g, seed=t)
+    return dataclasses.replace(g, seed=t, variation=dataclasses.replace(g.variation, seed=t))
+
+
 def _check_space(space: Sequence[Dimension]) -> tuple[Dimension, ...]:
     space = tuple(space)
     if not space:
@@ -454,13 +462,13 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
         if draws:
             return draws
         a = p.get("asperity_spread", fixed.get("asperity_spread", 0.0))
-        return tables if a > 0 else 1
+        texture = p.get("texture", fixed.get("texture", 0.0))
+        return tables if a > 0 or texture > 0 else 1
 
     def plants_of(p: Mapping[str, Any], n: int) -> list[Plant | None]:
         plant = dataclasses.replace(base, friction=gms_keeps_table1(**fixed, **p))
         if not draws:
-            return [dataclasses.replace(plant, friction=dataclasses.replace(plant.friction, seed=t))
-                    for t in range(n)]
+            return [dataclasses.replace(plant, friction=_on_table(plant.friction, t)) for t in range(n)]
         hood = neighbourhood(plant, n, spread, ROBUST_SEED)
         return [None if q is None else with_table(q, table_seeds(k, 1, ROBUST_SEED)[0])
                 for k, (_, q) in enumerate(hood)]

@@ -9,9 +9,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import InvalidParameter
-from ..presets import KEPT
+from ..presets import KEPT, search_record
 
-__all__ = ["Real", "Integer", "Choice", "Dimension", "table1_space", "GMS_A", "EQUAL_FORCE_STUDY"]
+__all__ = ["Real", "Integer", "Choice", "Dimension", "table1_space", "GMS_A", "EQUAL_FORCE_STUDY", "round3_space",
+           "round3_starts"]
 
 _KEPT = KEPT
 
@@ -133,3 +134,42 @@ GMS_A = {"element_law": "equal_stiffness", "stiffness_kept": "breakaway", "eleme
 EQUAL_FORCE_STUDY = {"element_law": "equal_force", "stiffness_kept": "breakaway", "elements": 4,
                      "spread": 1.0, "stribeck_velocity": 0.1, "stribeck_shape": 2.0, "attraction": 132.0,
                      "bristle_damping": 0.156, "asperity_spread": 0.0}
+
+
+def round3_space() -> tuple[Dimension, ...]:
+    """The space of the round-3 search (``ppr/data/search_round3.json``): :func:`table1_space`
+    with 1-8 elements (one element: a stiction spring with GMS's slip law, whose presliding
+    is linear), the friction lag law (``lampaert``: rate ``C / |s(v)|``; ``constant_rate``:
+    ``relaxation_rate`` 30-3000 1/s, the reference simulator's rule), and the position field:
+    a random texture of relative amplitude 0.02-0.35 (or none, a quarter of the axis) with a
+    correlation length of 0.02-1 mm, and the screw's 4 mm periodic part 0.01-0.25 (or none, 30 %
+    of the axis)."""
+    one_to_eight = Integer("elements", 1, 8)
+    return (*(one_to_eight if d.name == "elements" else d for d in table1_space()),
+            Choice("lag_law", ("lampaert", "constant_rate")),
+            Real("relaxation_rate", 30.0, 3000.0, log=True),
+            Real("texture", 0.02, 0.35, zero=0.25),
+            Real("correlation_length", 0.02, 1.0, log=True),
+            Real("periodic_amplitude", 0.01, 0.25, zero=0.3))
+
+
+_OFF = {"lag_law": "lampaert", "relaxation_rate": 300.0, "texture": 0.0, "correlation_length": 0.1,
+        "periodic_amplitude": 0.0}
+
+
+def round3_starts() -> list[dict[str, Any]]:
+    """The round-3 search's starting points: the reference simulator's D1 mapped onto ppr
+    (the equal-force study, ``../shared/probes/gms_refsim_vs_ppr.md``) with its constant
+    300 1/s lag and with Lampaert's law at ``C`` 80 / 100 / 130 N m/s, each also with a
+    texture of 0.2 (l = 0.1 mm: what the pulse spread of C7 asks, ``benches/gms_options.py``);
+    the round-2 preset (``gms_keeps_table1``, read from its record), alone and with that
+    texture; and the round-2 preset with a linear
+    presliding curve (``spread`` 0, the identification's best), with that texture."""
+    d1 = EQUAL_FORCE_STUDY | _OFF
+    textured = {"texture": 0.2, "correlation_length": 0.1}
+    starts = [d1 | {"lag_law": "constant_rate"}]
+    starts += [d1 | {"attraction": c} for c in (80.0, 100.0, 130.0)]
+    starts += [s | textured for s in list(starts)]
+    best = dict(search_record()["preset"]["parameters"]) | _OFF
+    starts += [best, best | textured, best | {"spread": 0.0} | textured]
+    return starts

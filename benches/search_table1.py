@@ -79,9 +79,10 @@ def main() -> int:
                     help="a record of an earlier search: its best candidates start this one too")
     ap.add_argument("--starts", type=int, default=8, help="best candidates taken from --starts-from")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--space", choices=("table1", "round3"), default="table1",
+    ap.add_argument("--space", choices=("table1", "round3", "round3_single"), default="table1",
                     help="table1: round 2's space and starts (GMS-A, the equal-force study); round3: "
-                         "ppr.fidelity.search_space.round3_space and round3_starts (lag law, position field)")
+                         "ppr.fidelity.search_space.round3_space and round3_starts (lag law, position field); "
+                         "round3_single: the same on one element (linear presliding)")
     ap.add_argument("--preset-name", default=None,
                     help="the name the chosen candidate is recorded under (default: gms_keeps_table1 for "
                          "--space table1, round3_best for round3: not a registered preset)")
@@ -116,8 +117,9 @@ def main() -> int:
             executor = client.get_executor()
         else:
             executor = ProcessPoolExecutor(args.workers)
-        space = S.round3_space() if args.space == "round3" else S.table1_space()
-        starts = S.round3_starts() if args.space == "round3" else [S.GMS_A, S.EQUAL_FORCE_STUDY]
+        space, starts = {"table1": (S.table1_space(), [S.GMS_A, S.EQUAL_FORCE_STUDY]),
+                         "round3": (S.round3_space(), S.round3_starts()),
+                         "round3_single": (S.round3_single_space(), S.round3_single_starts())}[args.space]
         if args.starts_from is not None:
             earlier = json.loads(args.starts_from.read_text())
             starts += [e["parameters"] for e in earlier["best"][:args.starts]]
@@ -171,9 +173,12 @@ def main() -> int:
         scored.append({"index": entry["index"], "parameters": entry["parameters"], **rc.to_json(),
                        "seconds": time.perf_counter() - t})
         if args.identify:
-            check = table1_identification(plant)
-            scored[-1]["identification"] = {"holds": check.holds, "summary": check.summary(),
-                                            **check.to_json()}
+            try:
+                check = table1_identification(plant)
+                scored[-1]["identification"] = {"holds": check.holds, "summary": check.summary(),
+                                                **check.to_json()}
+            except ppr.InvalidParameter as exc:  # e.g. the breakaway ramp ends below a high local level
+                scored[-1]["identification"] = {"holds": False, "summary": f"the identification failed: {exc}"}
         print(f"candidate #{entry['index']}: {rc.holding} claims robust; "
               + ", ".join(f"{s.claim.id} {s.pass_rate:.0%}" for s in rc.scores), flush=True)
         data["robust"] = scored
@@ -188,18 +193,22 @@ def main() -> int:
 
     def merit(r: dict) -> tuple:
         rates = [c["pass_rate"] for c in r["claims"]]
-        return (-r["claims_holding"], -sum(rates) / len(rates), rank[r["index"]])
+        measures = r.get("identification", {}).get("holds", True)  # scored with --identify: it must
+        return (not measures, -r["claims_holding"], -sum(rates) / len(rates), rank[r["index"]])
 
     chosen = min(data["robust"], key=merit)
-    name = args.preset_name or (ppr.presets.GMS_KEEPS_TABLE1 if args.space == "table1" else "round3_best")
+    name = args.preset_name or (ppr.presets.GMS_KEEPS_TABLE1 if args.space == "table1" else f"{args.space}_best")
     data["preset"] = {"name": name, "candidate": chosen["index"],
                       "parameters": chosen["parameters"],
                       "friction": repr(S.gms_keeps_table1(**chosen["parameters"])),
-                      "rule": "of the robustly scored best candidates, the one holding the most "
-                              "claims at a pass rate >= 90 %, then the highest mean pass rate, then "
-                              "the search's order",
+                      "rule": "of the robustly scored best candidates, "
+                              + ("one that measures as Table 1 if any, then " if args.identify else "")
+                              + f"the one holding the most claims (nominal and a pass rate >= "
+                              f"{100 * chosen['hold_share']:.0f} %), then the highest mean pass rate, "
+                              "then the search's order",
                       "claims_holding": chosen["claims_holding"],
-                      "pass_rates": {c["id"]: c["pass_rate"] for c in chosen["claims"]}}
+                      "pass_rates": {c["id"]: c["pass_rate"] for c in chosen["claims"]},
+                      **({"identification": chosen["identification"]} if "identification" in chosen else {})}
     _write(out, data)
     print(f"preset {name}: candidate #{chosen['index']}, {chosen['claims_holding']} "
           f"claims robust", flush=True)

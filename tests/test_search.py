@@ -322,3 +322,14 @@ def test_a_textured_candidate_is_a_stochastic_table_with_a_field_per_table():
     assert [(t.seed, t.variation.seed) for t in tables] == [(0, 0), (1, 1)]
     plain = S.gms_keeps_table1(elements=2)
     assert S._on_table(plain, 1) == dataclasses.replace(plain, seed=1)
+
+
+def test_round3_single_starts_are_one_element_contacts_that_measure_linear():
+    space = S.round3_single_space()
+    assert {d.name for d in space} == {d.name for d in S.round3_space()} - {"spread"}
+    for s in S.round3_single_starts():
+        assert set(s) == {d.name for d in space}
+        g = S.gms_keeps_table1(**s)
+        assert g.elements == 1 and S.keeps_table1(g)
+        # one element: the initial and the break-away stiffness are both Table 1's K_s
+        assert S.initial_stiffness(g) == pytest.approx(S.breakaway_stiffness(g), rel=1e-15)

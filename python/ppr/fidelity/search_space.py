@@ -12,7 +12,7 @@ from ..errors import InvalidParameter
 from ..presets import KEPT, search_record
 
 __all__ = ["Real", "Integer", "Choice", "Dimension", "table1_space", "GMS_A", "EQUAL_FORCE_STUDY", "round3_space",
-           "round3_starts"]
+           "round3_starts", "round3_single_space", "round3_single_starts"]
 
 _KEPT = KEPT
 
@@ -173,3 +173,23 @@ def round3_starts() -> list[dict[str, Any]]:
     best = dict(search_record()["preset"]["parameters"]) | _OFF
     starts += [best, best | textured, best | {"spread": 0.0} | textured]
     return starts
+
+
+def round3_single_space() -> tuple[Dimension, ...]:
+    """:func:`round3_space` on one element (the law, the stiffness kept and the spread then
+    mean nothing and are fixed): a contact whose presliding is linear, the only GMS whose
+    identification gives back Table 1's ``K_s`` (``ppr.fidelity.table1_identification``)."""
+    fixed = {"element_law": Choice("element_law", ("equal_stiffness",)),
+             "stiffness_kept": Choice("stiffness_kept", ("breakaway",)),
+             "elements": Integer("elements", 1, 1)}
+    return tuple(fixed.get(d.name, d) for d in round3_space() if d.name != "spread")
+
+
+def round3_single_starts() -> list[dict[str, Any]]:
+    """The starts of :func:`round3_starts` on one element (``spread`` dropped)."""
+    out: list[dict[str, Any]] = []
+    for s in round3_starts():
+        one = {k: v for k, v in s.items() if k != "spread"} | {"element_law": "equal_stiffness", "elements": 1}
+        if one not in out:
+            out.append(one)
+    return out

@@ -13,7 +13,7 @@ from ..fidelity.recording import COMPARED_PRESET
 from ..fidelity.robust import HOLD_SHARE, STRETCH_SHARE
 from ..formatting import markdown_table
 from ..plant import Plant
-from . import keeps_table1
+from . import keeps_table1, search_round3
 from .section import Section
 
 #: Neighbourhood points and tables per point of ``--rescore`` (full, quick).
@@ -169,6 +169,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
         "smaller direction):\n\n"
         + _side_by_side(scored, compared) + "\n\n"
         + _search_text() + "\n\n"
+        + (round3 + "\n\n" if (round3 := search_round3.text()) else "")
         + keeps_table1.text(measured) + "\n\n"
         f"Every preset ({CELL_LEGEND}):\n\n" + table + "\n\n"
         "Whose verdict: each column is that preset's robust verdict over its draws. The "

@@ -33,7 +33,7 @@ from .claims import CLAIMS
 from .parameter_neighbourhood import friction_paths
 from .robust import HOLD_SHARE, SEED, STRETCH_SHARE, RobustClaims, evaluations, robust_claims
 
-__all__ = ["POINTS", "TABLES", "SPREAD", "SUBSTEPS", "SEED", "COMPARED_PRESET", "claims_fingerprint",
+__all__ = ["digest", "POINTS", "TABLES", "SPREAD", "SUBSTEPS", "SEED", "COMPARED_PRESET", "claims_fingerprint",
            "claims_fingerprints", "plant_fingerprint", "score", "load", "stale", "most_claims"]
 
 #: The recorded draws: neighbourhood points, tables per point, relative spread, sub-steps (s),
@@ -47,7 +47,9 @@ _PROTOCOL = ("PPR_DURATION", "PID_DURATION", "LOADING_SPEED", "LOADING_KP", "ARM
              "MEASURED_PULSES", "STEPS")
 
 
-def _digest(value: Any) -> str:
+def digest(value: Any) -> str:
+    """A short hash (16 hex digits) of ``value`` as sorted JSON (``repr`` for what JSON cannot
+    hold): the one fingerprint of the recordings."""
     text = json.dumps(value, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -94,7 +96,7 @@ def plant_fingerprint(plant: Plant) -> str:
         if values[switch] == 0.0:
             for name in fields:
                 del values[name]
-    return _digest({"friction_model": type(plant.friction).__name__, **values})
+    return digest({"friction_model": type(plant.friction).__name__, **values})
 
 
 def neighbourhood_fingerprint(plant: Plant) -> str:
@@ -102,7 +104,7 @@ def neighbourhood_fingerprint(plant: Plant) -> str:
     order they are drawn (:func:`ppr.fidelity.parameter_neighbourhood.friction_paths`): a
     parameter added, removed or moved changes every neighbour's draws, though no preset's
     value changed."""
-    return _digest(friction_paths(plant))
+    return digest(friction_paths(plant))
 
 
 #: What each part of :func:`claims_fingerprints` covers, as :func:`stale` names it.
@@ -116,7 +118,7 @@ def _definitions() -> str:
     protocol = {name: getattr(evidence, name, None) for name in _PROTOCOL}
     protocol.update({name: getattr(identification, name) for name, v in protocol.items() if v is None})
     controllers = {"PPR": dataclasses.asdict(PPR.paper()), "PID": dataclasses.asdict(PID.paper())}
-    return _digest({"claims": claims, "protocol": protocol, "controllers": controllers,
+    return digest({"claims": claims, "protocol": protocol, "controllers": controllers,
                     "hold_share": HOLD_SHARE, "stretch_share": STRETCH_SHARE})
 
 
@@ -133,7 +135,7 @@ def claims_fingerprints() -> dict[str, str]:
 
 def claims_fingerprint() -> str:
     """One short hash of :func:`claims_fingerprints` (what ``rescore --only`` compares)."""
-    return _digest(claims_fingerprints())
+    return digest(claims_fingerprints())
 
 
 def _entry(scores: RobustClaims, plant: Plant) -> dict[str, Any]:
@@ -156,7 +158,7 @@ def score(points: int = POINTS, names: Sequence[str] | None = None, tables: int 
             "scored_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
             "points": points, "tables": tables, "spread": SPREAD, "substeps_s": list(SUBSTEPS),
             "seed": SEED, "hold_share": HOLD_SHARE, "stretch_share": STRETCH_SHARE,
-            "claims_fingerprint": _digest(fingerprints), "claims_fingerprints": fingerprints,
+            "claims_fingerprint": digest(fingerprints), "claims_fingerprints": fingerprints,
             "presets": dict(sorted(entries.items()))}
 
 
@@ -175,7 +177,7 @@ def stale(record: dict[str, Any]) -> list[str]:
     (:func:`neighbourhood_fingerprint`), a preset missing or one scored that is no longer a preset."""
     reasons = []
     now = claims_fingerprints()
-    if record.get("claims_fingerprint") != _digest(now):
+    if record.get("claims_fingerprint") != digest(now):
         then = record.get("claims_fingerprints", {})
         changed = [f"{_PARTS[part]} changed since" for part in _PARTS if then.get(part) != now[part]]
         reasons += changed or ["the claims' fingerprint changed since"]

@@ -23,15 +23,17 @@ TABLES = {False: recording.TABLES, True: 2}
 RECORD_COMMAND = "python -m ppr.fidelity.rescore --out python/ppr/data/fidelity_scores.json"
 
 
-def _cell(entry: dict[str, Any] | None, claim_id: str) -> str:
+def claim_cell(entry: dict[str, Any] | None, claim_id: str, number: bool = True) -> str:
+    """One claim's cell of a recorded score ``entry`` (:data:`CELL_LEGEND`): its pass rate,
+    marked, and with ``number`` the nominal number in brackets."""
     c = None if entry is None else next((x for x in entry["claims"] if x["id"] == claim_id), None)
     if c is None:  # a stale recording, made before the claim (or the preset) existed
         return "not scored"
     mark = "**" if c["holds"] else ""
     nominal = " n" if c["nominal_holds"] else ""
     stretch = " ++" if c.get("holds_stretch") else ""
-    number = "n/a" if c["number"] is None else f"{c['number']:.3g}"
-    return f"{mark}{100 * c['pass_rate']:.0f} %{mark}{nominal}{stretch} ({number})"
+    value = "n/a" if c["number"] is None else f"{c['number']:.3g}"
+    return f"{mark}{100 * c['pass_rate']:.0f} %{mark}{nominal}{stretch}" + (f" ({value})" if number else "")
 
 
 def _holding_rows(scored: dict[str, Any], names: Any, pad: tuple[str, ...]) -> list[tuple[str, ...]]:
@@ -54,7 +56,7 @@ CELL_LEGEND = (f"cells: pass rate, `n` where the claim holds at the preset's nom
 def _side_by_side(scored: dict[str, Any], names: tuple[str, str]) -> str:
     """One row per claim: what its pass rate counts, and each preset's pass rate (nominal
     number)."""
-    rows = [(c.id, c.statement, c.unit_of_rate, *(_cell(scored.get(n), c.id) for n in names))
+    rows = [(c.id, c.statement, c.unit_of_rate, *(claim_cell(scored.get(n), c.id) for n in names))
             for c in CLAIMS]
     rows += _holding_rows(scored, names, ("",))
     return markdown_table(["claim", "statement", "pass rate over", *(f"`{n}`" for n in names)], rows)
@@ -130,7 +132,7 @@ def fidelity_section(quick: bool = False, *, rescore: bool = False,
     substeps = record["substeps_s"]
     compared = (presets.PAPER, COMPARED_PRESET)
     best = recording.most_claims(record)
-    rows = [(c.id, c.statement, *(_cell(scored[n], c.id) for n in names)) for c in CLAIMS]
+    rows = [(c.id, c.statement, *(claim_cell(scored[n], c.id) for n in names)) for c in CLAIMS]
     rows += _holding_rows(scored, names, ())
     table = markdown_table(["claim", "statement", *names], rows)
     misses = [c for c in scored[best]["claims"] if not c["holds"]]

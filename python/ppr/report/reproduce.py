@@ -13,7 +13,8 @@ from ..experiments.steps import step_comparison
 from ..files import staged_folder
 from ..plant import Plant
 from ..progress import Sections
-from . import fidelity_section, ident_sections, loop_sections, pulse_sections, ramp_readings_section
+from . import (fidelity_section, ident_sections, loop_sections, option_claims_section, pulse_sections,
+               ramp_readings_section)
 from .section import Section
 from .report_folder import write_report
 
@@ -119,6 +120,8 @@ def reproduce(out: Path | str = "ppr-report", *, quick: bool = False,
                                                      plant=plant)),
             ("fidelity: PPR's ramp on a sign change of the error (Eqs. 17-19)",
              lambda: ramp_readings_section.ramp_readings_section(quick)),
+            ("fidelity: the claims under each physics option (recorded)",
+             option_claims_section.option_claims_section),
         ]
         sections = []
         bars = Sections(len(plan), progress)

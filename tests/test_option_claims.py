@@ -155,3 +155,24 @@ def test_the_section_renders_from_the_recording_without_rescoring(record, monkey
             held = {c["id"] for c in record["scores"][name][b]["claims"] if c["holds"]}
             assert set(change["adds"]) == held - none and set(change["removes"]) == none - held
     assert "computation delay" in s.body
+
+
+@pytest.mark.parametrize("base_name", option_claims.BASES)
+def test_every_option_row_draws_the_bases_parameters_as_none_does(base_name):
+    """Paired draws: the neighbourhood scales the base's friction parameters by the same
+    factors in every row (an option's own parameters are scaled besides), so a row differs
+    from ``none`` by the option alone. The one exception, ``relaxation_rate``, moves after a
+    GMS's ``variation`` and ``dwell`` in the draw order, and the base's Lampaert lag law does
+    not use it."""
+    from ppr.fidelity.parameter_neighbourhood import neighbourhood
+
+    base = presets.get(base_name)
+    none = neighbourhood(base, recording.POINTS)
+    for o in option_claims.OPTIONS:
+        if o.skipped(base):
+            continue
+        plant = o.plant(base)
+        unused = {"plant.friction.relaxation_rate"} if getattr(plant.friction, "lag_law", "") == "lampaert" else set()
+        for (v0, _), (v1, _) in zip(none, neighbourhood(plant, recording.POINTS)):
+            assert {k: v for k, v in v0.items() if k not in unused} \
+                == {k: v1[k] for k in v0 if k not in unused}, o.name

@@ -78,11 +78,14 @@ def main() -> int:
     ap.add_argument("--starts-from", type=Path,
                     help="a record of an earlier search: its best candidates start this one too")
     ap.add_argument("--starts", type=int, default=8, help="best candidates taken from --starts-from")
+    ap.add_argument("--starts-measuring", action="store_true",
+                    help="take --starts-from's robustly scored candidates that measure as Table 1 instead")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--space", choices=("table1", "round3", "round3_single"), default="table1",
+    ap.add_argument("--space", choices=("table1", "round3", "round3_single", "round3_linear"), default="table1",
                     help="table1: round 2's space and starts (GMS-A, the equal-force study); round3: "
                          "ppr.fidelity.search_space.round3_space and round3_starts (lag law, position field); "
-                         "round3_single: the same on one element (linear presliding)")
+                         "round3_single: the same on one element (linear presliding); round3_linear: one "
+                         "deterministic element (no asperities, no position field)")
     ap.add_argument("--preset-name", default=None,
                     help="the name the chosen candidate is recorded under (default: gms_keeps_table1 for "
                          "--space table1, round3_best for round3: not a registered preset)")
@@ -119,10 +122,21 @@ def main() -> int:
             executor = ProcessPoolExecutor(args.workers)
         space, starts = {"table1": (S.table1_space(), [S.GMS_A, S.EQUAL_FORCE_STUDY]),
                          "round3": (S.round3_space(), S.round3_starts()),
-                         "round3_single": (S.round3_single_space(), S.round3_single_starts())}[args.space]
+                         "round3_single": (S.round3_single_space(), S.round3_single_starts()),
+                         "round3_linear": (S.round3_linear_space(), S.round3_linear_starts())}[args.space]
         if args.starts_from is not None:
             earlier = json.loads(args.starts_from.read_text())
-            starts += [e["parameters"] for e in earlier["best"][:args.starts]]
+            names = {d.name for d in space}
+            if args.starts_measuring:  # the earlier record's robustly scored ones that measure as Table 1
+                taken = [e["parameters"] for e in earlier.get("robust", [])
+                         if e.get("identification", {}).get("holds")][:args.starts]
+            else:
+                taken = [e["parameters"] for e in earlier["best"][:args.starts]]
+            # onto this space: the names it lacks must be off in the earlier point
+            for p in taken:
+                if all(not p[k] for k in p if k not in names and k in ("asperity_spread", "texture",
+                                                                         "periodic_amplitude")):
+                    starts.append({k: v for k, v in p.items() if k in names})
         try:
             result = S.search(space, budget=args.budget, screen=args.screen, seed=args.seed, keep=args.keep,
                               children=args.children, tables=args.tables, draws=args.draws,

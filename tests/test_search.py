@@ -333,3 +333,15 @@ def test_round3_single_starts_are_one_element_contacts_that_measure_linear():
         assert g.elements == 1 and S.keeps_table1(g)
         # one element: the initial and the break-away stiffness are both Table 1's K_s
         assert S.initial_stiffness(g) == pytest.approx(S.breakaway_stiffness(g), rel=1e-15)
+
+
+def test_round3_linear_starts_are_deterministic_one_element_contacts():
+    space = S.round3_linear_space()
+    names = {d.name for d in space}
+    assert names == {d.name for d in S.round3_single_space()} - {
+        "asperity_spread", "texture", "correlation_length", "periodic_amplitude"}
+    starts = S.round3_linear_starts()
+    assert starts and all(set(s) == names for s in starts)
+    for s in starts:
+        g = S.gms_keeps_table1(**s)
+        assert g.elements == 1 and g.asperity_spread == 0.0 and g.variation is None

@@ -89,12 +89,13 @@ from .evidence import EXPERIMENTS, gather
 from .parameter_neighbourhood import SEED as ROBUST_SEED
 from .parameter_neighbourhood import neighbourhood
 from .robust import table_seeds, with_table
-from .search_space import (EQUAL_FORCE_STUDY, GMS_A, Choice, Dimension, Integer, Real, round3_single_space,
-                           round3_single_starts, round3_space, round3_starts, table1_space)
+from .search_space import (EQUAL_FORCE_STUDY, GMS_A, Choice, Dimension, Integer, Real, round3_linear_space,
+                           round3_linear_starts, round3_single_space, round3_single_starts, round3_space,
+                           round3_starts, table1_space)
 
 __all__ = ["search", "SearchResult", "Candidate", "Evaluation", "Real", "Integer", "Choice",
            "table1_space", "round3_space", "round3_starts", "round3_single_space",
-           "round3_single_starts", "gms_keeps_table1", "keeps_table1",
+           "round3_single_starts", "round3_linear_space", "round3_linear_starts", "gms_keeps_table1", "keeps_table1",
            "initial_stiffness", "breakaway_stiffness", "conflicts", "evaluate_table", "GMS_A", "EQUAL_FORCE_STUDY", "FREE", "LEVELS"]
 
 _IDS = tuple(c.id for c in CLAIMS)

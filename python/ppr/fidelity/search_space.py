@@ -12,7 +12,8 @@ from ..errors import InvalidParameter
 from ..presets import KEPT, search_record
 
 __all__ = ["Real", "Integer", "Choice", "Dimension", "table1_space", "GMS_A", "EQUAL_FORCE_STUDY", "round3_space",
-           "round3_starts", "round3_single_space", "round3_single_starts"]
+           "round3_starts", "round3_single_space", "round3_single_starts", "round3_linear_space",
+           "round3_linear_starts"]
 
 _KEPT = KEPT
 
@@ -192,4 +193,28 @@ def round3_single_starts() -> list[dict[str, Any]]:
         one = {k: v for k, v in s.items() if k != "spread"} | {"element_law": "equal_stiffness", "elements": 1}
         if one not in out:
             out.append(one)
+    return out
+
+
+#: The free names a linear, deterministic one-element contact leaves free.
+_LINEAR_DROPPED = ("asperity_spread", "texture", "correlation_length", "periodic_amplitude")
+
+
+def round3_linear_space() -> tuple[Dimension, ...]:
+    """:func:`round3_single_space` without the asperity spread and the position field: one
+    deterministic element, whose identification gives back every Table 1 value at the
+    identification's position (a field moves the local level there, an asperity spread the
+    element's level on each table)."""
+    return tuple(d for d in round3_single_space() if d.name not in _LINEAR_DROPPED)
+
+
+def round3_linear_starts() -> list[dict[str, Any]]:
+    """The starts of :func:`round3_single_starts` without an asperity spread or a position
+    field, on :func:`round3_linear_space`."""
+    out: list[dict[str, Any]] = []
+    for s in round3_single_starts():
+        if s["asperity_spread"] == 0.0 and s["texture"] == 0.0 and s["periodic_amplitude"] == 0.0:
+            one = {k: v for k, v in s.items() if k not in _LINEAR_DROPPED}
+            if one not in out:
+                out.append(one)
     return out

@@ -6,9 +6,20 @@
 
 Round 3 (issue 22) was run as::
 
-    python benches/search_table1.py --space round3 --dask --workers 2 --budget 5000 --screen 2000 \
-        --share 0.5 --identify --robust 5 --points 16 --checkpoint search_round3.checkpoint.json \
+    python benches/search_table1.py --space round3 --dask --workers 2 --budget 4000 --screen 2000 \
+        --share 0.5 --identify --robust 4 --points 16 --checkpoint search_round3.checkpoint.json \
         --out python/ppr/data/search_round3.json --history benches/search_round3_history.json.gz
+    python benches/search_table1.py --space round3_single --dask --workers 2 --budget 1500 --screen 600 \
+        --share 0.5 --identify --robust 3 --points 16 --checkpoint search_round3_single.checkpoint.json \
+        --out python/ppr/data/search_round3_single.json --history benches/search_round3_single_history.json.gz
+    python benches/search_table1.py --space round3_single --robust-only --robust 3 --also 353 498 440 \
+        --identify --points 16 --out python/ppr/data/search_round3_single.json \
+        --history benches/search_round3_single_history.json.gz   # its best linear candidates too
+    python benches/search_table1.py --space round3_linear --dask --workers 2 --budget 1600 --screen 640 \
+        --keep 6 --draws 8 --share 0.5 --identify --robust 3 --points 16 \
+        --starts-from python/ppr/data/search_round3_single.json --starts-measuring --starts 3 \
+        --checkpoint search_round3_linear.checkpoint.json --out python/ppr/data/search_round3_linear.json \
+        --history benches/search_round3_linear_history.json.gz
 
 Runs :func:`ppr.fidelity.search.search` over :func:`~ppr.fidelity.search.table1_space`
 (both element laws, both meanings of "K_s kept", 2-8 elements, ...), started from GMS-A and

@@ -74,7 +74,8 @@ def test_lugre_is_the_only_table1_model_that_keeps_the_headline():
 def test_names_paper_first_then_every_calibrated_family_and_searched_preset():
     names = presets.names()
     assert names[0] == "paper" and len(set(names)) == len(names)
-    assert set(names[1:]) == set(presets.records()) | {presets.GMS_KEEPS_TABLE1}
+    assert set(names[1:]) == set(presets.records()) | {presets.GMS_KEEPS_TABLE1, presets.GMS_MEASURES_TABLE1,
+                                                           presets.GMS_CONSTANT_LAG}
     assert {"stiction_spring", "lugre", "elastoplastic", "gms", "gms_keeps_levels"} <= set(names)
 
 
@@ -131,3 +132,34 @@ def test_cli_sweep_example_and_python_run_the_same_paper_plant():
     assert calibrated == presets.calibrated("stiction_spring")
     with pytest.raises(ValueError, match="base.plant"):
         parse_config({"base": {"plant": "table1"}})
+
+
+def test_gms_measures_table1_measures_as_table1_and_keeps_it():
+    """Issue 22's "keeps Table 1" in both senses: the printed values are in the preset, and the
+    paper's identification on it gives back J, D, T_s and K_s within 5 %."""
+    from ppr.fidelity.table1_identification import table1_identification
+
+    plant = presets.get(presets.GMS_MEASURES_TABLE1)
+    g = plant.friction
+    assert presets.keeps_table1(g)
+    assert (g.elements, g.asperity_spread, g.variation) == (1, 0.0, None)
+    check = table1_identification(plant)
+    assert check.holds, check.summary()
+    record = presets.search_record(presets.GMS_MEASURES_TABLE1)
+    assert record["preset"]["identification"]["holds"]
+    assert g == presets.gms_keeps_table1(**record["preset"]["parameters"])
+
+
+def test_gms_constant_lag_keeps_table1_values_and_is_its_search_record():
+    plant = presets.get(presets.GMS_CONSTANT_LAG)
+    g = plant.friction
+    assert presets.keeps_table1(g)
+    assert (g.element_law, g.lag_law) == ("equal_force", "constant_rate")
+    assert g.variation is not None and g.variation.periodic_amplitude > 0.0
+    record = presets.search_record(presets.GMS_CONSTANT_LAG)
+    assert g == presets.gms_keeps_table1(**record["preset"]["parameters"])
+    # the robust score the search recorded is the recording's (same draws, same criterion)
+    from ppr.fidelity import recording
+
+    scored = recording.load()["presets"][presets.GMS_CONSTANT_LAG]
+    assert scored["claims_holding"] == record["preset"]["claims_holding"]

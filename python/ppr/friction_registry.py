@@ -183,6 +183,14 @@ PRESETS: Mapping[str, Preset] = MappingProxyType({p.name: p for p in (
     Preset("gms_keeps_table1", "gms", "searched", GMS.paper, None, "search_table1.json",
            "GMS friction keeping every Table 1 value (levels and K_s); only what the paper did not "
            "measure found by the Table 1 search"),
+    Preset("gms_measures_table1", "gms", "searched", GMS.paper, None, "search_round3_linear.json",
+           "one-element GMS friction keeping every Table 1 value whose identification gives them "
+           "back (linear presliding, no asperities, no position field); the rest found by the "
+           "round-3 search"),
+    Preset("gms_constant_lag", "gms", "searched", GMS.paper, None, "search_round3.json",
+           "equal-force GMS friction keeping every Table 1 value (K_s at break-away) with the "
+           "reference simulator's constant-rate friction lag and the screw's periodic part, found "
+           "by the round-3 search; its identification reads K_s high (its initial stiffness)"),
 )})
 
 #: Retired preset names -> the name they now go by (refused, naming it).

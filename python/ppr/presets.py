@@ -16,7 +16,17 @@ of Table 1:
   ``K_s`` (:func:`gms_keeps_table1`; which stiffness of the multi-element contact is Table 1's
   ``K_s`` is part of its parameters, ``stiffness_kept``) and only what the paper did not
   measure found by ``ppr.fidelity.search`` (``benches/search_table1.py``); its parameters are
-  read from the search's record, ``ppr/data/search_table1.json`` (``"preset"``).
+  read from the search's record, ``ppr/data/search_table1.json`` (``"preset"``);
+* ``gms_measures_table1`` keeps every Table 1 value and measures as Table 1: the paper's
+  identification on it gives back J, D, T_s and K_s within 5 % (a one-element GMS: linear
+  presliding, no asperities, no position field; issue 22), the rest found by the round-3
+  search over such contacts (``benches/search_table1.py --space round3_linear``, record
+  ``ppr/data/search_round3_linear.json``);
+* ``gms_constant_lag`` keeps every Table 1 value (``K_s`` at break-away) with five
+  equal-force elements, the reference simulator's constant-rate friction lag and a small
+  screw-periodic level, found by the round-3 search (``--space round3``, record
+  ``ppr/data/search_round3.json``): the preset holding the most claims, whose identification
+  reads ``K_s`` high (the equal-force contact's initial stiffness).
 
 The CLI (``ppr simulate --preset NAME``, ``ppr reproduce --preset NAME``), TOML sweeps
 (``[base] plant = "NAME"``) and the report use these names. The retired names ``gms_table1``
@@ -47,7 +57,7 @@ from .friction_registry import PRESETS, Preset
 from .friction_registry import preset as _preset
 from .plant import Plant
 
-__all__ = ["PAPER", "GMS_KEEPS_TABLE1", "calibrated", "get", "names", "paper", "record", "search_record",
+__all__ = ["PAPER", "GMS_KEEPS_TABLE1", "GMS_MEASURES_TABLE1", "GMS_CONSTANT_LAG", "calibrated", "get", "names", "paper", "record", "search_record",
            "records", "gms_keeps_table1", "keeps_table1", "initial_stiffness", "breakaway_stiffness",
            "searched"]
 
@@ -55,6 +65,11 @@ __all__ = ["PAPER", "GMS_KEEPS_TABLE1", "calibrated", "get", "names", "paper", "
 PAPER = "paper"
 #: The preset found by the Table 1 search (every Table 1 value kept).
 GMS_KEEPS_TABLE1 = "gms_keeps_table1"
+#: The preset of the round-3 search holding the most claims (Table 1's values in it).
+GMS_CONSTANT_LAG = "gms_constant_lag"
+#: The preset found by the round-3 search that also measures as Table 1 (its identification
+#: gives back J, D, T_s and K_s within 5 %).
+GMS_MEASURES_TABLE1 = "gms_measures_table1"
 
 _FRICTION_PREFIX = "plant.friction."
 

@@ -1,11 +1,12 @@
 """The fidelity section's account of the round-3 searches (issue 22), read from their records.
 
-Two searches of :func:`ppr.fidelity.search` ran with ``benches/search_table1.py``: over
+Three searches of :func:`ppr.fidelity.search` ran with ``benches/search_table1.py``: over
 :func:`ppr.fidelity.search_space.round3_space` (round 2's GMS space with the lag law and the
-position field) and over its one-element part
+position field), over its one-element part
 (:func:`~ppr.fidelity.search_space.round3_single_space`, the contacts whose presliding is
-linear). Their records, ``ppr/data/search_round3.json`` and
-``ppr/data/search_round3_single.json``, hold the budget, the wall time, the executor, the
+linear) and over the deterministic one-element contacts
+(:func:`~ppr.fidelity.search_space.round3_linear_space`, on the robust draws). Their records,
+``ppr/data/search_round3*.json``, hold the budget, the wall time, the executor, the
 conflicts (claims never met together, in how many simulations), the best candidates and the
 robust scores of the best few with their identification against Table 1. This module only
 reads and words them; nothing is simulated here.
@@ -20,13 +21,17 @@ from typing import Any
 from ..fidelity.claims import CLAIMS
 
 #: The records, by the space searched.
-RECORDS = {"round3": "search_round3.json", "round3_single": "search_round3_single.json"}
+RECORDS = {"round3": "search_round3.json", "round3_single": "search_round3_single.json",
+           "round3_linear": "search_round3_linear.json"}
 #: What each space is, in words.
 SPACES = {"round3": "round 2's GMS space (2-8 elements there, 1-8 here) with the lag law "
                     "(Lampaert's C / |s(v)| or a constant rate) and the position field (a random "
                     "texture and the screw's 4 mm periodic part)",
           "round3_single": "the same on one element (linear presliding: the contacts whose "
-                           "identification can give back Table 1's K_s)"}
+                           "identification can give back Table 1's K_s)",
+          "round3_linear": "one deterministic element (no asperity spread, no position field: "
+                           "the identification then gives back Table 1), each candidate scored on "
+                           "its first neighbourhood draws"}
 
 
 def record(space: str) -> dict[str, Any] | None:
@@ -53,8 +58,11 @@ def _one(space: str, r: dict[str, Any]) -> str:
         f"- **{space}** ({SPACES[space]}): {r['evaluations']} simulated tables (budget {r['budget']}) "
         f"of {r['candidates']} candidates in {r['rounds']} rounds, {r['seconds'] / 60:.0f} min on a "
         f"{r['executor']} ({r['evaluations_per_second']:.2g} tables/s; load average at the end "
-        f"{r['machine']['load_average_at_end'][0]:.1f}); a claim held by a candidate on "
-        f"{100 * r['settings']['share']:.0f} % of its tables. Simulations meeting each claim: {met}; "
+        f"{r['machine']['load_average_at_end'][0]:.1f})"
+        + "".join(f"; {x['note']} ({x['evaluations']} evaluations)" for x in r.get("sessions", [])[:-1])
+        + f"; a claim held by a candidate on {100 * r['settings']['share']:.0f} % of its evaluations"
+        + (f" ({r['settings']['draws']} neighbourhood draws each)" if r["settings"].get("draws") else "")
+        + f". Simulations meeting each claim: {met}; "
         f"the most claims met at once {conflicts['most_met_at_once']}; never met together in one "
         "simulation: " + (", ".join("+".join(p) for p in never) or "none") + ". "
         f"The best candidate by the search's criterion (#{best['index']}) holds {best['count']} "
@@ -84,7 +92,8 @@ def text() -> str:
                f"The best that measures as Table 1 is {best[0]} #{best[1]['index']}, "
                f"{best[1]['claims_holding']} of {len(CLAIMS)} claims")
     target = best is not None and best[1]["claims_holding"] >= 6
-    return ("The round-3 searches (issue 22; `benches/search_table1.py --space round3 | round3_single`, "
+    return ("The round-3 searches (issue 22; `benches/search_table1.py --space round3 | round3_single | "
+            "round3_linear`, "
             "records `ppr/data/search_round3*.json`, every evaluation in `benches/search_round3*_history.json.gz`):\n\n"
             + "\n".join(_one(s, r) for s, r in records.items()) + "\n\n"
             + verdict + "; "

@@ -175,7 +175,7 @@ def test_core_validates_the_distribution_tuples():
     """The core itself rejects bad tuples (not only the Python constructors)."""
     s = spec()
     names = ("plant", "core_controller", "reference", "duration", "sample_rate", "substep", "seed",
-             "tolerance", "stuck_band", "grid", "stepper", "step_tolerance")
+             "tolerance", "stuck_band", "grid", "stepper", "step_tolerance", "computation_delay")
     for bad in [("uniform", 2e-3, 1e-3), ("normal", 2e-3, -1.0)]:
         args = types.SimpleNamespace(**{n: getattr(s, n) for n in names}, varied=[("plant.inertia", bad)])
         with pytest.raises(ppr.InvalidParameter):

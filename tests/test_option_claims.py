@@ -74,7 +74,8 @@ def test_each_option_changes_the_plant_as_described_and_none_is_the_base(base_na
             continue
         plant = o.plant(base)
         assert _undo(o.name, plant) == base, o.name  # it changes only what it says
-        assert (plant == base) == (o.name in ("none", "ramp_unwind", "ramp_flip")), o.name
+        assert (plant == base) == (o.name in ("none", "ramp_unwind", "ramp_flip", "computation_delay")), o.name
+        assert o.computation_delay == (o.name == "computation_delay"), o.name
         rule = {"ramp_unwind": "unwind", "ramp_flip": "flip"}.get(o.name)
         assert o.controller() == (ppr.PPR.paper() if rule is None
                                   else dataclasses.replace(ppr.PPR.paper(), ramp_on_sign_change=rule)), o.name
@@ -91,6 +92,11 @@ def test_each_option_changes_the_plant_as_described_and_none_is_the_base(base_na
     assert option_claims.option("d_a_12_bit").plant(base).command_resolution == 20.0 / 2**12
     s = option_claims.option("sensor_noise").plant(base).sensor
     assert (s.resolution, s.noise_std) == (1e-3, 3e-4)
+    # the delay is the runs' option, recorded with its row only (the other rows read as before)
+    assert option_claims._fingerprints(option_claims.option("computation_delay"), base)["computation_delay"] \
+        == "one sample"
+    assert "computation_delay" not in option_claims._fingerprints(option_claims.option("none"), base)
+    assert not any("delay" in n for n in option_claims.NOT_TRIED)
     # ``none`` is the "restart" reading: the catalogue's ramp rows are the other two
     assert ppr.PPR.paper().ramp_on_sign_change == "restart"
 

@@ -327,6 +327,7 @@ class SweepArgs(Protocol):
     grid: list[tuple[str, list[float]]]
     stepper: str  # "auto" | "fixed" | "exact" | "split" | "adaptive"
     step_tolerance: float  # mm
+    computation_delay: bool  # u(k) held over [(k+1) T, (k+2) T)
 
 def sweep_validate(spec: SweepArgs) -> None: ...
 def sweep_run(spec: SweepArgs, start: int, stop: int, threads: int | None) -> dict[str, npt.NDArray[Any]]:

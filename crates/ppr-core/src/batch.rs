@@ -208,13 +208,14 @@ mod tests {
             .collect()
     }
 
-    fn check_lanes_equal_single_runs(plants: &[Plant], controller: &ControllerSpec) {
+    fn check_lanes_equal_single_runs(plants: &[Plant], controller: &ControllerSpec, delay: bool) {
         let references: Vec<[f64; 1]> = (0..LANES)
             .map(|l| [[0.1, -0.05, 0.2, -0.15][l % 4] * (1.0 + 0.1 * (l / 4) as f64)])
             .collect();
         let configs: Vec<SimulationConfig> = (0..LANES)
             .map(|l| SimulationConfig {
                 seed: l as u64,
+                computation_delay: delay,
                 ..fixed_step(0.6)
             })
             .collect();
@@ -242,14 +243,19 @@ mod tests {
                 ..LuGre::paper()
             })
         };
-        check_lanes_equal_single_runs(&plants(lugre), &ppr);
         let pid = ControllerSpec::Pid(PidParams::paper());
-        check_lanes_equal_single_runs(&plants(lugre), &pid);
-        check_lanes_equal_single_runs(
-            &plants(|_| Friction::ElastoPlastic(ElastoPlastic::paper())),
-            &ppr,
-        );
-        check_lanes_equal_single_runs(&plants(|_| Friction::None), &pid);
+        // the computation delay is the sampled side's (its zero-order hold), which every lane
+        // shares with the single run
+        for delay in [false, true] {
+            check_lanes_equal_single_runs(&plants(lugre), &ppr, delay);
+            check_lanes_equal_single_runs(&plants(lugre), &pid, delay);
+            check_lanes_equal_single_runs(
+                &plants(|_| Friction::ElastoPlastic(ElastoPlastic::paper())),
+                &ppr,
+                delay,
+            );
+            check_lanes_equal_single_runs(&plants(|_| Friction::None), &pid, delay);
+        }
     }
 
     #[test]

@@ -108,7 +108,7 @@ fn item<'py, T: for<'a> FromPyObject<'a, 'py>>(
 /// The sweep of a `ppr.monte_carlo.SweepSpec`, read by attribute name: `plant`,
 /// `core_controller` (a Python controller's stand-in), `reference`, `duration`,
 /// `sample_rate`, `substep`, `seed`, `tolerance`, `stuck_band`, `varied`, `grid`, `stepper`,
-/// `step_tolerance`.
+/// `step_tolerance`, `computation_delay`.
 fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
     let stepper: String = item(args, "stepper")?;
     let stepper = no_panic(|| ppr_core::Stepper::from_name(&stepper).map_err(CoreError))?;
@@ -130,7 +130,7 @@ fn spec(args: &Bound<'_, PyAny>) -> PyResult<SweepSpec> {
             sample_rate: item(args, "sample_rate")?,
             substep: item(args, "substep")?,
             seed: 0,
-            computation_delay: false,
+            computation_delay: item(args, "computation_delay")?,
             stepper,
             step_tolerance: item(args, "step_tolerance")?,
         },

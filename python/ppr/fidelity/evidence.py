@@ -93,9 +93,10 @@ class Evidence:
 
 
 def _steps(plant: Plant, controller: Any, duration: float, substep: float,
-           steps: Sequence[float]) -> tuple[StepRow, ...]:
+           steps: Sequence[float], computation_delay: bool) -> tuple[StepRow, ...]:
     spec = MonteCarlo(plant, controller, vary={"reference": Grid(list(steps))},
-                      duration=duration, substep=substep, tolerance=COUNT)
+                      duration=duration, substep=substep, tolerance=COUNT,
+                      computation_delay=computation_delay)
     data = spec.run(threads=1, progress=False).data
     return tuple(StepRow(float(r["reference"]), float(r["settling_time"]), float(r["overshoot"]),
                          float(r["overshoot_abs"]), float(r["longest_stuck"])) for r in data)
@@ -139,19 +140,25 @@ def pulse_train(plant: Plant, direction: int, position: float = 0.0,
 
 
 def gather(plant: Plant, needs: Sequence[str] = EXPERIMENTS, substep: float = 10e-6,
-           steps: Sequence[float] = STEPS, *, ppr: PPR | None = None) -> Evidence:
+           steps: Sequence[float] = STEPS, *, ppr: PPR | None = None,
+           computation_delay: bool = False) -> Evidence:
     """Run the experiments in ``needs`` (names of ``EXPERIMENTS``) on ``plant`` with the
     integrator sub-step ``substep`` (s); sequential (callers parallelise over plants). The
-    PPR steps run ``ppr`` (default Table 2, :meth:`ppr.PPR.paper`)."""
+    PPR steps run ``ppr`` (default Table 2, :meth:`ppr.PPR.paper`). With
+    ``computation_delay`` the closed-loop steps (PPR and PID) apply each ``u(k)`` one sample
+    late (:class:`ppr.MonteCarlo`'s ``computation_delay``); the open-loop experiments
+    (loading, pulse trains) play a fixed voltage sequence, which a delay would only shift by
+    one sample, so they run as they are."""
     unknown = set(needs) - set(EXPERIMENTS)
     if unknown:
         raise InvalidParameter(f"invalid parameter needs = {sorted(unknown)}: unknown experiments; known: "
                                f"{', '.join(EXPERIMENTS)}", "needs", repr(sorted(unknown)), ", ".join(EXPERIMENTS))
     out: dict[str, Any] = {"substep": substep}
     if "ppr_steps" in needs:
-        out["ppr"] = _steps(plant, PPR.paper() if ppr is None else ppr, PPR_DURATION, substep, steps)
+        out["ppr"] = _steps(plant, PPR.paper() if ppr is None else ppr, PPR_DURATION, substep, steps,
+                            computation_delay)
     if "pid_steps" in needs:
-        out["pid"] = _steps(plant, PID.paper(), PID_DURATION, substep, steps)
+        out["pid"] = _steps(plant, PID.paper(), PID_DURATION, substep, steps, computation_delay)
     if "loading" in needs:
         out["loading"] = tuple(_loading(plant, d, substep) for d in (1, -1))
     if "pulses" in needs:

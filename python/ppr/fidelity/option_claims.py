@@ -42,8 +42,14 @@ The settings, and why:
   (Eq. 19 read literally) and "flip" (:func:`ppr.fidelity.ramp_readings.reading`);
   :meth:`ppr.PPR.paper` restarts (so ``none`` is the "restart" row).
 
-Not tried, with the reason (:data:`NOT_TRIED`): one sample of computation delay and the sensor's
-and amplifier's bandwidths.
+* ``computation_delay``: one sample of computation delay, each ``u(k)`` held over
+  ``[(k+1) T, (k+2) T)`` (0 V over the first interval), in the PPR and PID steps
+  (:class:`ppr.MonteCarlo`'s ``computation_delay``, as ``simulate(computation_delay=True)``);
+  a run's option, not the plant's: a real loop computes ``u(k)`` after sampling ``y(k)``, and
+  a controller whose computation takes most of a 4 ms sample applies it at the next. The
+  open-loop experiments (loading, pulse trains) play fixed voltages and run as they are.
+
+Not tried, with the reason (:data:`NOT_TRIED`): the sensor's and amplifier's bandwidths.
 
 ``python -m ppr.fidelity.option_claims --rescore`` re-records ``ppr/data/option_scores.json``
 (2 threads, a few minutes); :func:`stale` says why a recording no longer describes the code,
@@ -84,8 +90,6 @@ BASES = (presets.PAPER, presets.GMS_KEEPS_TABLE1)
 THREADS = 2
 #: Options of issue 22's list that are not in the catalogue, and why.
 NOT_TRIED = {
-    "one sample of computation delay": "a run's option (`simulate(computation_delay=True)`), not the plant's; "
-                                       "the claims' steps run through `ppr.MonteCarlo`, which has no such option",
     "sensor and amplifier bandwidth": "no such option in the core (the amplifier's current lag is Table 1's "
                                       "L/R = 2.1 ms, always on)",
 }
@@ -98,13 +102,15 @@ class Option:
 
     ``change`` turns a base plant into the plant with the option on; ``friction`` names the
     friction models it applies to (None: any), ``ramp_rule`` the PPR reading its steps run
-    (None: :meth:`ppr.PPR.paper`)."""
+    (None: :meth:`ppr.PPR.paper`); with ``computation_delay`` the closed-loop steps apply each
+    ``u(k)`` one sample late."""
 
     name: str
     description: str
     change: Callable[[Plant], Plant]
     friction: tuple[type, ...] | None = None
     ramp_rule: str | None = None
+    computation_delay: bool = False
 
     def skipped(self, base: Plant) -> str | None:
         """Why the option does not apply to ``base`` (None when it does)."""
@@ -159,6 +165,8 @@ OPTIONS: tuple[Option, ...] = (
            lambda p: p, ramp_rule="unwind"),
     Option("ramp_flip", "PPR ramp_on_sign_change flip (the magnitude kept, the sign the error's)",
            lambda p: p, ramp_rule="flip"),
+    Option("computation_delay", "computation delay, one sample: u(k) held over [(k+1) T, (k+2) T) "
+           "in the PPR and PID steps", lambda p: p, computation_delay=True),
 )
 
 
@@ -174,8 +182,11 @@ def _fingerprints(o: Option, base: Plant) -> dict[str, str]:
     """What a row's scores rest on besides the claims: the option's plant, its neighbourhood
     and the PPR its steps run."""
     p = o.plant(base)
-    return {"fingerprint": plant_fingerprint(p), "neighbourhood": neighbourhood_fingerprint(p),
-            "controller": digest(dataclasses.asdict(o.controller()))}
+    out = {"fingerprint": plant_fingerprint(p), "neighbourhood": neighbourhood_fingerprint(p),
+           "controller": digest(dataclasses.asdict(o.controller()))}
+    if o.computation_delay:  # only where set, so the rows without it read as they did
+        out["computation_delay"] = "one sample"
+    return out
 
 
 def _catalogue() -> list[list[str]]:
@@ -200,7 +211,8 @@ def score(points: int = POINTS, tables: int = TABLES, threads: int = THREADS,
                 continue
             plant = o.plant(base)
             s = robust_claims(plant, points=points, tables=tables, spread=SPREAD, substeps=SUBSTEPS,
-                              seed=SEED, threads=threads, ppr=o.controller())
+                              seed=SEED, threads=threads, ppr=o.controller(),
+                              computation_delay=o.computation_delay)
             rows[o.name][b] = {**s.to_json(), "mean_pass_rate": s.mean_pass_rate, **_fingerprints(o, base)}
     fingerprints = claims_fingerprints()
     return {"ppr_version": __version__,

@@ -191,10 +191,11 @@ def evaluations(plant: Plant, points: int, tables: int, substeps: Sequence[float
 def robust_claims(plant: Plant, *, points: int = 16, tables: int = 8, spread: float = 0.05,
                   substeps: Sequence[float] = (10e-6,), seed: int = SEED,
                   threads: int | None = None, claims: Sequence[ClaimSpec] = CLAIMS,
-                  ppr: PPR | None = None) -> RobustClaims:
+                  ppr: PPR | None = None, computation_delay: bool = False) -> RobustClaims:
     """Score ``claims`` on ``plant`` over ``points`` neighbours x ``substeps`` (s) x
     ``tables`` tables (the module's description); the PPR steps run ``ppr`` (default Table 2,
-    :meth:`ppr.PPR.paper`).
+    :meth:`ppr.PPR.paper`), and the closed-loop steps with ``computation_delay`` apply each
+    ``u(k)`` one sample late (:func:`ppr.fidelity.evidence.gather`).
 
     The runs of one draw are sequential; draws run ``threads`` at a time (default: all
     cores; the result does not depend on it). Each draw simulated is a sub-step of the
@@ -220,12 +221,13 @@ def robust_claims(plant: Plant, *, points: int = 16, tables: int = 8, spread: fl
         if p is None:
             return None
         try:
-            return gather(p, needs, h, ppr=ppr)
+            return gather(p, needs, h, ppr=ppr, computation_delay=computation_delay)
         except SimulationDiverged:  # a draw whose runs diverge fails every claim
             return None
 
     with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
-        nominal_future = pool.submit(lambda: evaluate(gather(plant, needs, substeps[0], ppr=ppr), claims))
+        nominal_future = pool.submit(lambda: evaluate(gather(plant, needs, substeps[0], ppr=ppr,
+                                                             computation_delay=computation_delay), claims))
         done = list(track(pool.map(run, jobs), len(jobs)))
         nominal = nominal_future.result()
     # group the draws of each (point, sub-step): its tables, in order (identical when not random)

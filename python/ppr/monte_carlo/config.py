@@ -26,6 +26,7 @@
     stepper = "auto"            # optional: auto (the default: adaptive for lugre, elastoplastic,
                                 # gms, none; fixed for the others) | fixed | exact (stiction_spring
                                 # or none friction only) | split | adaptive; see ppr.MonteCarlo
+    computation_delay = false   # optional: true applies each u(k) one sample late
 
     [vary]
     "plant.inertia" = { normal = [2.02e-3, 4.04e-5] }
@@ -66,7 +67,7 @@ CONTROLLER["lugre_observer_pid"] = LuGreObserverPID.paper_tuned
 CONTROLLER["dither_pid"] = DitherPID.paper_tuned
 _BASE_KEYS = {"plant", "friction", "controller", "gains", "reference", "duration", "seed",
               "tolerance", "sample_rate", "substep", "trials", "stuck_band", "stepper",
-              "step_tolerance"}
+              "step_tolerance", "computation_delay"}
 _PAIR = {"uniform": Uniform, "signed_uniform": SignedUniform, "normal": Normal,
          "lognormal": LogNormal}
 
@@ -200,6 +201,11 @@ def parse_config(doc: dict[str, Any], base_dir: str | None = None) -> SweepConfi
         kwargs["stuck_band"] = (_number("base.stuck_band[0]", band[0]), _number("base.stuck_band[1]", band[1]))
     if "stepper" in base:  # its value is the core's to check (named base.stepper below)
         kwargs["stepper"] = base["stepper"]
+    if "computation_delay" in base:
+        if not isinstance(base["computation_delay"], bool):
+            raise ConfigError("base.computation_delay",
+                              f"must be true or false, got {base['computation_delay']!r}")
+        kwargs["computation_delay"] = base["computation_delay"]
     if "seed" in base:
         if isinstance(base["seed"], bool) or not isinstance(base["seed"], int) or base["seed"] < 0:
             raise ConfigError("base.seed", f"must be an integer >= 0, got {base['seed']!r}")

@@ -85,8 +85,10 @@ def _controller_text(controller: Any) -> str:
 
 def spec_record(spec: "SweepSpec", trials: int, chunk_size: int) -> dict[str, Any]:
     """The spec as the dataset records it: each field's value as JSON (plant and controller by
-    ``repr``, ``vary`` by path, floats exact), the trials, the chunk size and ppr's version."""
-    return {
+    ``repr``, ``vary`` by path, floats exact), the trials, the chunk size and ppr's version;
+    ``computation_delay`` only when set, so a dataset written before that option existed
+    (all of whose trials ran without it) resumes under the default."""
+    record = {
         "plant": repr(spec.plant),
         "controller": _controller_text(spec.controller),
         "vary": {path: repr(dist) for path, dist in spec.vary.items()},
@@ -96,6 +98,9 @@ def spec_record(spec: "SweepSpec", trials: int, chunk_size: int) -> dict[str, An
         "step_tolerance": spec.step_tolerance, "trials": int(trials), "chunk_size": int(chunk_size),
         "ppr_version": _version(),
     }
+    if spec.computation_delay:
+        record["computation_delay"] = True
+    return record
 
 
 def _canonical(value: Any) -> str:

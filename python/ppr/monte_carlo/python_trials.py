@@ -58,7 +58,8 @@ def _row(spec: "SweepSpec", trial: int) -> tuple[int, list[float], dict[str, flo
         result = simulate(plant, copy.deepcopy(controller), reference=reference,
                           duration=spec.duration, sample_rate=spec.sample_rate,
                           substep=spec.substep, seed=spec.trial_seed(trial), stepper=spec.stepper,
-                          step_tolerance=spec.step_tolerance)
+                          step_tolerance=spec.step_tolerance,
+                          computation_delay=spec.computation_delay)
     except (InvalidParameter, SimulationDiverged) as exc:
         if _from_controller(exc):
             raise

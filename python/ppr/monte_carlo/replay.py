@@ -39,7 +39,8 @@ def replay_trial(spec: "SweepSpec | None", i: int, row: Any) -> SimulationResult
         controller = copy.deepcopy(controller)
     result = simulate(plant, controller, reference=reference, duration=spec.duration,
                       sample_rate=spec.sample_rate, substep=spec.substep, seed=seed,
-                      stepper=spec.stepper, step_tolerance=spec.step_tolerance)
+                      stepper=spec.stepper, step_tolerance=spec.step_tolerance,
+                      computation_delay=spec.computation_delay)
     if row is not None:
         got = metrics_row(result, spec)
         same = all(_same(got[k], row[k]) for k in (*METRICS, *DIAGNOSTICS) if k in row)

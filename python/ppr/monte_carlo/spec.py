@@ -7,6 +7,8 @@ import numbers
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
+import numpy as np
+
 from .._core import (
     sweep_paths as _sweep_paths,
     sweep_trial_seed as _sweep_trial_seed,
@@ -63,6 +65,7 @@ class SweepSpec:
     stuck_band: tuple[float, float] = (1.5e-3, 4e-3)
     stepper: str = "auto"
     step_tolerance: float = DEFAULT_STEP_TOLERANCE
+    computation_delay: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.vary, Mapping):
@@ -109,12 +112,17 @@ class SweepSpec:
             allowed = ", ".join(f'"{s}"' for s in STEPPERS[:-1]) + f' or "{STEPPERS[-1]}"'
             raise InvalidParameter(f"invalid parameter stepper = {self.stepper!r}: must be {allowed}",
                                    "stepper", repr(self.stepper), allowed)
+        if not isinstance(self.computation_delay, (bool, np.bool_)):
+            raise InvalidParameter(
+                f"invalid parameter computation_delay = {self.computation_delay!r}: must be True or False",
+                "computation_delay", repr(self.computation_delay), "True or False")
+        object.__setattr__(self, "computation_delay", bool(self.computation_delay))
         _sweep_validate(self)
 
     def __hash__(self) -> int:
         return hash((self.plant, self.controller, tuple(self.vary.items()), self.reference,
                      self.duration, self.sample_rate, self.substep, self.seed, self.tolerance,
-                     self.stuck_band, self.stepper, self.step_tolerance))
+                     self.stuck_band, self.stepper, self.step_tolerance, self.computation_delay))
 
     # -- what the core takes -------------------------------------------------------------
 

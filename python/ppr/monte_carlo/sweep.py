@@ -75,6 +75,12 @@ class MonteCarlo(SweepSpec):
     step_tolerance : float
         The local error ``stepper="adaptive"`` allows per step, mm (as in
         :func:`ppr.simulate`; not the settling ``tolerance``).
+    computation_delay : bool
+        Apply every trial's ``u(k)`` one sample late, over ``[(k+1) T, (k+2) T)`` (0 V over
+        the first interval), as :func:`ppr.simulate` does with ``computation_delay=True``;
+        a trial's row is that run's, on every stepper, lane, thread count, chunking and
+        executor (default False, no delay). Anything but a bool is refused naming
+        ``computation_delay``.
 
     Raises
     ------

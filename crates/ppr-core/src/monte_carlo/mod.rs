@@ -16,6 +16,8 @@
 //! threads, gives the same rows ([`run_range`]). Only the metrics are kept, never the
 //! trajectories.
 
+#[cfg(test)]
+mod computation_delay_tests;
 mod distribution;
 pub mod paths;
 mod run;

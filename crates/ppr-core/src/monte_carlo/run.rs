@@ -171,18 +171,7 @@ impl SweepTable {
             column.push(v);
         }
         let m = row.metrics;
-        let reals = m.map_or([f64::NAN; 8], |m| {
-            [
-                m.settling_time,
-                m.overshoot,
-                m.overshoot_abs,
-                m.final_error,
-                m.rise_time,
-                m.peak,
-                m.peak_time,
-                m.longest_stuck,
-            ]
-        });
+        let reals = m.map_or([f64::NAN; 8], |m| real_metrics(&m));
         for (column, v) in self.reals_mut().into_iter().zip(reals) {
             column.push(v);
         }
@@ -204,6 +193,20 @@ impl SweepTable {
             column.push(v);
         }
     }
+}
+
+/// The real-valued metrics of a run in the order of [`SweepTable::real_columns`].
+pub(super) fn real_metrics(m: &StepMetrics) -> [f64; 8] {
+    [
+        m.settling_time,
+        m.overshoot,
+        m.overshoot_abs,
+        m.final_error,
+        m.rise_time,
+        m.peak,
+        m.peak_time,
+        m.longest_stuck,
+    ]
 }
 
 /// A trial ready to run: its drawn values and the plant, controller and step they make.

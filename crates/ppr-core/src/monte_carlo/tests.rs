@@ -5,7 +5,7 @@ use crate::controller::PprParams;
 use std::sync::atomic::AtomicBool;
 
 /// A short sweep: 0.2 s PPR steps with inertia and pulse level drawn, a 2 x 2 grid.
-fn spec() -> SweepSpec {
+pub(super) fn spec() -> SweepSpec {
     SweepSpec {
         plant: Plant::paper(),
         controller: ControllerSpec::Ppr(PprParams::paper()),
@@ -44,7 +44,7 @@ fn spec() -> SweepSpec {
     }
 }
 
-fn run(spec: &SweepSpec, start: u64, stop: u64, threads: Option<usize>) -> SweepTable {
+pub(super) fn run(spec: &SweepSpec, start: u64, stop: u64, threads: Option<usize>) -> SweepTable {
     run_range(spec, start, stop, threads, &AtomicBool::new(false)).unwrap()
 }
 
@@ -256,7 +256,7 @@ fn sensor_noise_is_seeded_per_trial() {
 
 /// [`spec`] on the exact stepper with a degenerate stiction spring (`T_c = T_s`): its PPR
 /// steps chatter between stick and slip and hit the cap of mode switches in some samples.
-fn exact_spec() -> SweepSpec {
+pub(super) fn exact_spec() -> SweepSpec {
     use crate::friction::{Friction, StictionSpring};
     let mut contact = StictionSpring::paper();
     contact.levels.coulomb_forward = contact.levels.static_forward;
@@ -268,7 +268,7 @@ fn exact_spec() -> SweepSpec {
 }
 
 /// Trial `trial` of `s` run alone by [`crate::simulation::simulate`].
-fn alone(s: &SweepSpec, trial: u64) -> crate::Trajectory {
+pub(super) fn alone(s: &SweepSpec, trial: u64) -> crate::Trajectory {
     let mut target = s.base();
     for (path, value) in trial_values(s, trial).unwrap() {
         paths::set(&mut target, &path, value).unwrap();

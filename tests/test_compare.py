@@ -279,7 +279,11 @@ def test_quick_writes_every_file(quick):
 # (``PPR.paper()``) restarts its ramp on a sign change of the error; only the "PPR (Table 2)" rows
 # changed (75 of 1152); with its ``ramp_on_sign_change="unwind"`` the file is 8f597db's,
 # b35c7436b742cb36be8239dd44488811a46ae9485fed908d0fce51607d4c6bfc (measured when re-recorded).
-QUICK_TRIALS_SHA256 = "910fb3e2a2ba40041ec5a18007dc393622c45afc4b8251912bcf92d6a36783f4"
+# Re-recorded in issue 23: the adaptive GMS stepper takes its all-stuck steps with RODAS3; only
+# the 288 "gms" rows changed (peak in all, final error in 281, overshoot in 193, peak time in 10,
+# longest stuck in 4; no settling time), the other 864 are main's
+# (910fb3e2a2ba40041ec5a18007dc393622c45afc4b8251912bcf92d6a36783f4 before).
+QUICK_TRIALS_SHA256 = "d2163cace3d31f3c74a342e64c1bbef6fb70f3c2e985640941c8035cf1bdb29f"
 
 
 def test_quick_trials_keep_their_recorded_digest(quick):

@@ -42,7 +42,9 @@
 //!
 //! The frozen step, the commit and the transitions are also the steps of the adaptive GMS
 //! stepper ([`adaptive`], `stepper = "adaptive"` and the default), which chooses their lengths
-//! and places the transitions inside them; this fixed sub-step is `stepper = "fixed"`.
+//! and places the transitions inside them, and takes a step with every element stuck (a
+//! linear contact, its Jacobian exact) with RODAS3 instead of ROS2; this fixed sub-step is
+//! `stepper = "fixed"`, ROS2 throughout.
 
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
@@ -54,6 +56,7 @@ use crate::friction::{
     BristleEval, BristleFriction, ElementLaw, Gms, Levels, LocalContact, MAX_ELEMENTS, Modulation,
     Uniform, asperity_multiplier,
 };
+use crate::stepping::rodas3::rodas3_step;
 use crate::stepping::{Observation, PlantStepper, ros2_step};
 
 /// One sub-step's frozen contact: the stuck elements as springs in `z = theta -
@@ -349,15 +352,28 @@ impl<M: Modulation> GmsStepper<M> {
     /// (`z` = the angle increment) and the element forces there.
     #[inline(always)]
     fn frozen_step(&self, u: f64, h: f64) -> (State, [f64; MAX_ELEMENTS]) {
-        let step = self.frozen_step_with::<false>(u, h);
+        let step = self.frozen_step_with::<false, false>(u, h);
         (step.next, step.forces)
+    }
+
+    /// Whether every element is stuck: the contact is then a piecewise-linear spring and
+    /// damper, and its frozen step has the exact Jacobian.
+    #[inline(always)]
+    pub(crate) fn all_stuck(&self) -> bool {
+        self.slip[..self.n].iter().all(|s| *s == 0.0)
     }
 
     /// [`Self::frozen_step`] with, if `ESTIMATE`, its error estimate
     /// ([`FrozenStep::estimate`], [`FrozenStep::force_error`]); the state and forces are the
-    /// same bits either way.
+    /// same bits either way. With `STUCK_RODAS3` a step with every element stuck is RODAS3's
+    /// ([`rodas3_step`], third order: the stuck contact's Jacobian is exact), its estimate the
+    /// difference to RODAS3's embedded second-order solution; otherwise every step is ROS2's.
     #[inline(always)]
-    fn frozen_step_with<const ESTIMATE: bool>(&self, u: f64, h: f64) -> FrozenStep {
+    fn frozen_step_with<const ESTIMATE: bool, const STUCK_RODAS3: bool>(
+        &self,
+        u: f64,
+        h: f64,
+    ) -> FrozenStep {
         let (n, m) = (self.n, self.model);
         let mut frozen = Frozen {
             deflection: [0.0; MAX_ELEMENTS],
@@ -417,7 +433,11 @@ impl<M: Modulation> GmsStepper<M> {
             }
             frozen.offset = mean;
         }
-        let (next, mut estimate) = ros2_step(&self.motor, &frozen, &self.x, u, h);
+        let (next, mut estimate) = if STUCK_RODAS3 && !slipping {
+            rodas3_step(&self.motor, &frozen, &self.x, u, h)
+        } else {
+            ros2_step(&self.motor, &frozen, &self.x, u, h)
+        };
         let dtheta = next[BRISTLE];
         for i in 0..n {
             if self.slip[i] == 0.0 {

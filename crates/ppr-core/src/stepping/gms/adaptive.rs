@@ -2,13 +2,35 @@
 //! frozen-mode step of [`GmsStepper`] with error-controlled lengths and located element
 //! transitions.
 //!
-//! * **Error**: each attempt is one frozen step (`GmsStepper::frozen_step_with`). Its
-//!   estimate is ROS2's embedded one of `[i, theta, omega, z]` plus the motor's response to
-//!   the slipping elements' first-order mean force (their relaxation `F_i -> alpha_i s(v)` at
-//!   the start speed instead of the predicted mid-step speed, the difference between the
-//!   second- and a first-order solution, as ROS2's estimate is); the slipping forces' own
-//!   difference at the end counts as a torque error (`Scales::inverse_torque`: the speed
-//!   error it makes over `SPEED_TIME`). Norm, scales, controller, landing on the sample
+//! * **Method**: each attempt is one frozen step (`GmsStepper::frozen_step_with`). With
+//!   every element stuck the contact is a piecewise-linear spring and damper whose Jacobian
+//!   is exact, and the step is RODAS3's ([`crate::stepping::rodas3`], third order, its
+//!   estimate the difference to the embedded second-order solution), controlled as the
+//!   bristle models' RODAS3 steps are (the step tolerance, `p = 3`): the presliding motion
+//!   of a contact that never breaks away (`GMS.paper()` under PPR) is smooth, and a
+//!   third-order step follows it in far fewer steps than ROS2 (W1: 28 052 against 148 388).
+//!   A position field or dwell changes only the levels (thresholds and slip targets), not
+//!   the stuck springs, so the all-stuck Jacobian is exact under them too. With an element
+//!   slipping its force lies outside the ODE state and the step is ROS2's (second order), at
+//!   [`ROS2_TOLERANCE_FACTOR`](crate::stepping::adaptive::ROS2_TOLERANCE_FACTOR) times the
+//!   tolerance, as the bristle models' ROS2 steps. A RODAS3 attempt whose end would make a
+//!   transition is redone at once as ROS2's (not counted as a rejection: at most one redo
+//!   per attempt), so transitions are located on ROS2's steps: the linear interpolation of
+//!   an event over a long third-order step misplaces a breakaway whose threshold falls with
+//!   the speed. The tail of a transition out of the all-stuck contact (below) is held to the
+//!   RODAS3 steps' scales, not ROS2's five times wider ones. One proposal is carried across
+//!   both methods. Measured on the six paper steps (`replay_tests.rs`; BENCHMARKS.md, issue
+//!   23): within 0.07 nm of the replay at 1e-11 mm on `GMS.paper()`, 0.18 nm on
+//!   `gms_keeps_table1`, the same sensor readings. A tighter factor on the slipping steps
+//!   (1.5) took that to 0.03 / 0.05 nm at 1.6-1.7 times the steps, and cost more than it
+//!   saved on the presets.
+//! * **Error** of a ROS2 step: its embedded estimate of `[i, theta, omega, z]` plus the
+//!   motor's response to the slipping elements' first-order mean force (their relaxation
+//!   `F_i -> alpha_i s(v)` at the start speed instead of the predicted mid-step speed, the
+//!   difference between the second- and a first-order solution, as ROS2's estimate is); the
+//!   slipping forces' own difference at the end counts as a torque error
+//!   (`Scales::inverse_torque`: the speed error it makes over `SPEED_TIME`). A RODAS3 step's
+//!   error is its embedded estimate alone. Norm, scales, controller, landing on the sample
 //!   instants, carried proposal and step range are those of [`crate::stepping::adaptive`]
 //!   (its module documentation). The relaxation itself is exact for the frozen level at any
 //!   step (`r = C h / |s(v)| <= 0.1` at the longest step of 1 ms on the paper's levels).
@@ -49,7 +71,12 @@ use crate::stepping::{Observation, PlantStepper, finite};
 #[derive(Debug, Clone)]
 pub struct AdaptiveGmsStepper<M: Modulation = Uniform> {
     contact: GmsStepper<M>,
+    /// The control of the run: proposal, counts, and the scales and order (ROS2) of the steps
+    /// with an element slipping.
     control: Control,
+    /// The scales and order (RODAS3) of the steps with every element stuck; only its
+    /// scales and proposal rule are used.
+    stuck: Control,
     /// `1 / s_T`, 1/(N m) (`Scales::inverse_torque` of `crate::stepping::adaptive`).
     inverse_torque: f64,
 }
@@ -72,6 +99,7 @@ impl AdaptiveGmsStepper {
             model,
             Uniform,
             Control::new(tolerance, screw_ratio, longest, substep, false),
+            Control::new(tolerance, screw_ratio, longest, substep, true),
         )
     }
 
@@ -97,14 +125,22 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             model,
             modulation,
             Control::for_run(config, screw_ratio, false),
+            Control::for_run(config, screw_ratio, true),
         )
     }
 
-    fn with_control(motor: Motor, model: Gms, modulation: M, control: Control) -> Self {
+    fn with_control(
+        motor: Motor,
+        model: Gms,
+        modulation: M,
+        control: Control,
+        stuck: Control,
+    ) -> Self {
         AdaptiveGmsStepper {
             contact: GmsStepper::with_modulation(motor, model, modulation, control.longest),
             inverse_torque: control.scales.inverse_torque(motor.inverse_inertia),
             control,
+            stuck,
         }
     }
 
@@ -219,36 +255,51 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             } else {
                 landing(h, span - t)
             };
-            if self.contact.slip[..self.contact.n]
-                .iter()
-                .any(|s| *s != 0.0)
-            {
+            let all_stuck = self.contact.all_stuck();
+            if !all_stuck {
                 // every attempt from here needs the start's levels (its first-order estimate)
                 self.contact.contact_here();
             }
-            let attempt = self.contact.frozen_step_with::<true>(u, step);
             let x = self.contact.x;
-            let next = attempt.next;
-            let err = self
-                .control
-                .scales
-                .error(&x, &next, &attempt.estimate)
-                .max(attempt.force_error * self.inverse_torque);
-            let fits = err <= 1.0 || step <= MIN_STEP || !finite(&next);
-            let (crossing, at_end) = if fits {
-                self.crossing(&attempt)
-            } else {
-                (None, None)
+            // RODAS3 with every element stuck; an attempt whose end would make a transition,
+            // and every attempt with an element slipping, is ROS2's
+            let mut third = all_stuck;
+            let (attempt, control, err, fits, crossing, at_end) = loop {
+                let (attempt, control) = if third {
+                    let a = self.contact.frozen_step_with::<true, true>(u, step);
+                    (a, &self.stuck)
+                } else {
+                    let a = self.contact.frozen_step_with::<true, false>(u, step);
+                    (a, &self.control)
+                };
+                let err = control
+                    .scales
+                    .error(&x, &attempt.next, &attempt.estimate)
+                    .max(attempt.force_error * self.inverse_torque);
+                let fits = err <= 1.0 || step <= MIN_STEP || !finite(&attempt.next);
+                let (crossing, at_end) = if fits {
+                    self.crossing(&attempt)
+                } else {
+                    (None, None)
+                };
+                if third && crossing.is_some() {
+                    third = false;
+                    continue;
+                }
+                break (attempt, control, err, fits, crossing, at_end);
             };
-            // the tail after the transition, in the error norm
+            let next = attempt.next;
+            // the tail after the transition, in the error norm (of the RODAS3 steps for a
+            // transition out of the all-stuck contact)
+            let tail_scales = if all_stuck { &self.stuck } else { control }.scales;
             let tail = crossing.map(|f| {
                 let increment = (next - x) * (1.0 - f);
-                (f, self.control.scales.error(&x, &next, &increment))
+                (f, tail_scales.error(&x, &next, &increment))
             });
             match tail {
                 _ if !fits => {
                     rejected += 1;
-                    h = self.control.after_rejected(err, step);
+                    h = control.after_rejected(err, step);
                 }
                 Some((f, e)) if e > 1.0 && step > MIN_STEP && finite(&next) => {
                     rejected += 1;
@@ -260,7 +311,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     self.contact.commit(next, attempt.forces);
                     self.contact.at_here = at_end;
                     steps += 1;
-                    h = self.control.after_accepted(err, step, h);
+                    h = control.after_accepted(err, step, h);
                     if crossing.is_some() {
                         self.contact.transitions(&previous, step);
                         h = resume.take().map_or(h, |r| r.max(h));
@@ -289,5 +340,7 @@ impl<M: Modulation> PlantStepper for AdaptiveGmsStepper<M> {
     }
 }
 
+#[cfg(test)]
+mod replay_tests;
 #[cfg(test)]
 mod tests;

@@ -12,7 +12,7 @@ use crate::stepping::adaptive::tests::config;
 use crate::trajectory::Trajectory;
 use std::sync::atomic::AtomicBool;
 
-const PERIOD: f64 = 4e-3;
+pub(super) const PERIOD: f64 = 4e-3;
 
 /// The equal-force GMS of the tests: four elements, asperities redrawn at every stick.
 fn equal_force() -> Gms {
@@ -24,7 +24,7 @@ fn equal_force() -> Gms {
     }
 }
 
-fn gms_plant(model: Gms) -> Plant {
+pub(super) fn gms_plant(model: Gms) -> Plant {
     Plant {
         friction: Friction::Gms(model),
         ..Plant::paper()
@@ -44,7 +44,7 @@ fn fixed(model: Gms, step: f64, h: f64) -> Trajectory {
 }
 
 /// The same step on the adaptive stepper at `tolerance` (mm).
-fn adaptive(model: Gms, step: f64, tolerance: f64) -> Trajectory {
+pub(super) fn adaptive(model: Gms, step: f64, tolerance: f64) -> Trajectory {
     let c = config(Stepper::Adaptive, 10e-6, tolerance);
     let ppr = ControllerSpec::Ppr(PprParams::paper());
     simulate(&gms_plant(model), &ppr, &[step], &c).unwrap()
@@ -119,14 +119,14 @@ fn pulses<S: PlantStepper>(stepper: &mut S, per_sample: usize, seconds: f64) -> 
         .collect()
 }
 
-fn worst(a: &[f64], b: &[f64]) -> f64 {
+pub(super) fn worst(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
 }
 
-fn adaptive_stepper(model: Gms, tolerance: f64) -> AdaptiveGmsStepper {
+pub(super) fn adaptive_stepper(model: Gms, tolerance: f64) -> AdaptiveGmsStepper {
     let plant = Plant::paper();
     let substep = PERIOD / 400.0;
     AdaptiveGmsStepper::new(

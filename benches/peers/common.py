@@ -17,17 +17,18 @@ ROOT = Path(__file__).resolve().parents[2]
 WORKLOADS = ROOT / "target" / "release" / "workloads"
 
 
-def timed(fn: Callable[[], Any], repeats: int, warmup: int = 1) -> tuple[list[float], Any]:
-    """Wall times (s) of ``repeats`` calls of ``fn`` after ``warmup`` untimed ones, and the
-    last result."""
+def timed(fn: Callable[[], Any], repeats: int, warmup: int = 1,
+          clock: Callable[[], float] = time.perf_counter) -> tuple[list[float], Any]:
+    """Times (s, wall time unless ``clock`` is another, e.g. ``time.process_time``) of
+    ``repeats`` calls of ``fn`` after ``warmup`` untimed ones, and the last result."""
     result = None
     for _ in range(warmup):
         result = fn()
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         result = fn()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return times, result
 
 

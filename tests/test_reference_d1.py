@@ -56,4 +56,5 @@ def test_section_renders_the_computed_table(rows):
     assert s.key == "reference_d1"
     for r in s.data["rows"]:
         assert f"{r['worst_overshoot_um']:.2f}" in s.body
-    assert "two_mass.md" in s.body and "2.08 times K_s" in s.body
+    harmonic = sum(1 / i for i in range(1, reference_d1.d1().friction.elements + 1))
+    assert "two_mass.md" in s.body and f"{harmonic:.2f} times K_s" in s.body

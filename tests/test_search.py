@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import ppr
+from ppr.fidelity.robust import stochastic, with_table
 from ppr.fidelity.evidence import LOADING_KP, LOADING_SPEED
 from ppr.experiments.identification import PRESLIDING_RATE
 
@@ -318,10 +319,13 @@ def test_a_textured_candidate_is_a_stochastic_table_with_a_field_per_table():
     for c in r.candidates:
         assert len(c.evaluations) == (2 if c.parameters["texture"] > 0 else 1)
     g = S.gms_keeps_table1(**start)
-    tables = [S._on_table(g, t) for t in range(2)]
+    plant = dataclasses.replace(ppr.Plant.paper(), friction=g)
+    assert stochastic(plant)
+    # the search's nominal table t: both seeds t
+    tables = [with_table(plant, (t, t)).friction for t in range(2)]
     assert [(t.seed, t.variation.seed) for t in tables] == [(0, 0), (1, 1)]
-    plain = S.gms_keeps_table1(elements=2)
-    assert S._on_table(plain, 1) == dataclasses.replace(plain, seed=1)
+    assert not stochastic(dataclasses.replace(ppr.Plant.paper(), friction=S.gms_keeps_table1(
+        elements=2, periodic_amplitude=0.1)))  # the periodic part alone is one deterministic table
 
 
 def test_round3_single_starts_are_one_element_contacts_that_measure_linear():

@@ -88,7 +88,7 @@ from .claims import CLAIMS, evaluate
 from .evidence import EXPERIMENTS, gather
 from .parameter_neighbourhood import SEED as ROBUST_SEED
 from .parameter_neighbourhood import neighbourhood
-from .robust import table_seeds, with_table
+from .robust import stochastic, table_seeds, with_table
 from .search_space import (EQUAL_FORCE_STUDY, GMS_A, Choice, Dimension, Integer, Real, round3_linear_space,
                            round3_linear_starts, round3_single_space, round3_single_starts, round3_space,
                            round3_starts, table1_space)
@@ -281,13 +281,6 @@ class SearchResult:
 
 # --------------------------------------------------------------------------- the search
 
-def _on_table(g: GMS, t: int) -> GMS:
-    """``g`` on nominal table ``t``: its asperity seed and its position field's seed ``t``."""
-    if g.variation is None:
-        return dataclasses.replace(g, seed=t)
-    return dataclasses.replace(g, seed=t, variation=dataclasses.replace(g.variation, seed=t))
-
-
 def _check_space(space: Sequence[Dimension]) -> tuple[Dimension, ...]:
     space = tuple(space)
     if not space:
@@ -460,17 +453,18 @@ def search(space: Sequence[Dimension] | None = None, *, budget: int, seed: int =
     def params_of(u: np.ndarray) -> dict[str, Any]:
         return {d.name: d.value(float(x)) for d, x in zip(space, u)}
 
+    def plant_of(p: Mapping[str, Any]) -> Plant:
+        return dataclasses.replace(base, friction=gms_keeps_table1(**fixed, **p))
+
     def tables_of(p: Mapping[str, Any]) -> int:
         if draws:
             return draws
-        a = p.get("asperity_spread", fixed.get("asperity_spread", 0.0))
-        texture = p.get("texture", fixed.get("texture", 0.0))
-        return tables if a > 0 or texture > 0 else 1
+        return tables if stochastic(plant_of(p)) else 1
 
     def plants_of(p: Mapping[str, Any], n: int) -> list[Plant | None]:
-        plant = dataclasses.replace(base, friction=gms_keeps_table1(**fixed, **p))
-        if not draws:
-            return [dataclasses.replace(plant, friction=_on_table(plant.friction, t)) for t in range(n)]
+        plant = plant_of(p)
+        if not draws:  # nominal table t: the asperity and the field seeds t
+            return [with_table(plant, (t, t)) for t in range(n)]
         hood = neighbourhood(plant, n, spread, ROBUST_SEED)
         return [None if q is None else with_table(q, table_seeds(k, 1, ROBUST_SEED)[0])
                 for k, (_, q) in enumerate(hood)]

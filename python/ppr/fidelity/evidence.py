@@ -146,9 +146,9 @@ def gather(plant: Plant, needs: Sequence[str] = EXPERIMENTS, substep: float = 10
     integrator sub-step ``substep`` (s); sequential (callers parallelise over plants). The
     PPR steps run ``ppr`` (default Table 2, :meth:`ppr.PPR.paper`). With
     ``computation_delay`` the closed-loop steps (PPR and PID) apply each ``u(k)`` one sample
-    late (:class:`ppr.MonteCarlo`'s ``computation_delay``); the open-loop experiments
-    (loading, pulse trains) play a fixed voltage sequence, which a delay would only shift by
-    one sample, so they run as they are."""
+    late (:class:`ppr.MonteCarlo`'s ``computation_delay``). The Fig. 12 loading (a position
+    ramp under P control, :func:`ppr.identify.protocol.presliding_run`) and the open-loop pulse
+    trains run without it."""
     unknown = set(needs) - set(EXPERIMENTS)
     if unknown:
         raise InvalidParameter(f"invalid parameter needs = {sorted(unknown)}: unknown experiments; known: "

@@ -47,7 +47,7 @@ The settings, and why:
   (:class:`ppr.MonteCarlo`'s ``computation_delay``, as ``simulate(computation_delay=True)``);
   a run's option, not the plant's: a real loop computes ``u(k)`` after sampling ``y(k)``, and
   a controller whose computation takes most of a 4 ms sample applies it at the next. The
-  open-loop experiments (loading, pulse trains) play fixed voltages and run as they are.
+  Fig. 12 loading (P control) and the open-loop pulse trains run without it.
 
 Not tried, with the reason (:data:`NOT_TRIED`): the sensor's and amplifier's bandwidths.
 

@@ -57,6 +57,15 @@ def test_a_noisy_seeded_sensor_delay_and_limit_follow_simulate():
         ppr.Axis(plant, seed=3).step(1.0) != ppr.Axis(plant, seed=4).step(1.0)
 
 
+@pytest.mark.parametrize("friction", ["lugre", "gms"])
+def test_the_amplifier_and_sensor_lags_follow_simulate(friction):
+    plant = ppr.Plant.paper() if friction == "lugre" else dataclasses.replace(
+        ppr.Plant.paper(), friction=ppr.GMS.paper())
+    plant = dataclasses.replace(plant, amplifier_time_constant=1.6e-4,
+                                sensor=dataclasses.replace(plant.sensor, time_constant=2.5e-4))
+    assert_same_as_simulate(plant, ppr.PID(kp=1.0, ki=10.0, kd=0.003), 0.1)
+
+
 def test_the_exact_stepper_follows_simulate():
     plant = dataclasses.replace(ppr.Plant.paper(), friction=ppr.StictionSpring.paper())
     assert_same_as_simulate(plant, ppr.PPR.paper(), 0.1, stepper="exact")

@@ -26,11 +26,13 @@ class PlantParameters(Protocol):
     ripple_amplitude: float  # A: motor torque ripple A sin(2 pi theta / p + phi) added to K_T i (0: none); finite (N m)
     ripple_period: float  # p: the ripple's period in motor angle (slot period, 2 pi / slots); finite and > 0 rad
     ripple_phase: float  # phi: the ripple's phase at theta = 0; finite (rad)
+    amplifier_time_constant: float  # tau_a: the amplifier's first-order lag, bandwidth 1/(2 pi tau_a) (0: ideal; the adaptive steppers); finite and >= 0 s
 
 class SensorParameters(Protocol):
     """The fields of the core's 'sensor' parameters."""
     resolution: float  # quantisation step (0: exact); finite and >= 0 mm
     noise_std: float  # standard deviation of Gaussian noise before quantisation; finite and >= 0 mm
+    time_constant: float  # tau_s: the sensor's first-order lag, bandwidth 1/(2 pi tau_s) (0: none; the adaptive steppers); finite and >= 0 s
 
 class FrictionVariationParameters(Protocol):
     """The fields of the core's 'friction_variation' parameters."""

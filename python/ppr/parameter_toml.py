@@ -68,7 +68,7 @@ _SYMBOLS = {
     "screw_ratio": "G_r", "amplifier_gain": "K_A", "back_emf_constant": "K_B",
     "torque_constant": "K_T", "inductance": "L", "resistance": "R", "voltage_limit": "|u| limit",
     "command_resolution": "D/A step", "ripple_amplitude": "A ripple", "ripple_period": "p ripple",
-    "ripple_phase": "phi ripple",
+    "ripple_phase": "phi ripple", "amplifier_time_constant": "tau_a", "time_constant": "tau_s",
     "stiffness_forward": "K_s forward", "stiffness_backward": "K_s backward",
     "coulomb_forward": "T_c forward", "coulomb_backward": "T_c backward",
     "static_forward": "T_s forward", "static_backward": "T_s backward",

@@ -30,10 +30,18 @@ class Sensor:
     noise_std : float
         Standard deviation of Gaussian noise added before quantisation, mm; seeded by the
         ``seed`` of :func:`ppr.simulate`.
+    time_constant : float
+        ``tau_s``, s, >= 0: the sensor's first-order lag (bandwidth ``1 / (2 pi tau_s)`` Hz),
+        ``tau_s dy_s/dt = G_r theta - y_s``; the noise and the quantisation act on ``y_s``, the
+        recorded ``position`` stays the table's. 0 (default) is none, bit-identical to a sensor
+        without it. It runs on ``stepper="adaptive"`` (the default ``"auto"``) with LuGre,
+        elasto-plastic, GMS or no friction; the other steppers and models refuse it naming this
+        field.
     """
 
     resolution: float = 1e-3
     noise_std: float = 0.0
+    time_constant: float = 0.0
 
     def __post_init__(self) -> None:
         checked(self, _validate_sensor)
@@ -95,6 +103,13 @@ class Plant:
         ``2 pi / slots`` (default ``2 pi / 24``, a 24-slot motor).
     ripple_phase : float
         ``phi``, rad, finite: the ripple's phase at ``theta = 0``.
+    amplifier_time_constant : float
+        ``tau_a``, s, >= 0: the voltage amplifier's first-order lag (bandwidth
+        ``1 / (2 pi tau_a)`` Hz): ``tau_a du_a/dt = u - u_a``, and the motor sees ``K_A u_a`` in
+        place of ``K_A u`` (``u_a`` = 0 V at the start). 0 (default) is an ideal amplifier,
+        bit-identical to a plant without it. It runs on ``stepper="adaptive"`` (the default
+        ``"auto"``) with LuGre, elasto-plastic, GMS or no friction; the other steppers and models
+        refuse it naming this field.
     """
 
     inertia: float
@@ -113,6 +128,7 @@ class Plant:
     ripple_amplitude: float = 0.0
     ripple_period: float = math.tau / 24.0
     ripple_phase: float = 0.0
+    amplifier_time_constant: float = 0.0
 
     def __post_init__(self) -> None:
         checked(self, _validate_plant)

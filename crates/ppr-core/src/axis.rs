@@ -47,6 +47,7 @@ trait SampleStepper: Send + Sync {
     fn refinements(&self) -> u64;
     fn capped_samples(&self) -> u64;
     fn steps(&self) -> u64;
+    fn sensed_position(&self) -> Option<f64>;
 }
 
 impl<S: PlantStepper + Send + Sync> SampleStepper for S {
@@ -70,6 +71,9 @@ impl<S: PlantStepper + Send + Sync> SampleStepper for S {
     }
     fn steps(&self) -> u64 {
         PlantStepper::steps(self)
+    }
+    fn sensed_position(&self) -> Option<f64> {
+        PlantStepper::sensed_position(self)
     }
 }
 
@@ -134,7 +138,11 @@ impl Axis {
         let stepper = with_stepper(plant, &config, Boxed)?;
         let mut sensor = SensorReader::new(plant.sensor, config.seed);
         let state = stepper.observe(0.0);
-        let measured = sensor.read(plant.screw_ratio * state.angle);
+        let measured = sensor.read(
+            stepper
+                .sensed_position()
+                .unwrap_or(plant.screw_ratio * state.angle),
+        );
         Ok(Axis {
             plant: plant.clone(),
             config,
@@ -200,7 +208,9 @@ impl Axis {
         self.applied = applied;
         self.state = self.stepper.observe(applied);
         let position = self.position();
-        self.measured = self.sensor.read(position);
+        self.measured = self
+            .sensor
+            .read(self.stepper.sensed_position().unwrap_or(position));
         let s = &self.state;
         let values = [
             ("the position (mm)", position, true),

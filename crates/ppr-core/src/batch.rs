@@ -159,7 +159,7 @@ fn run<S: LaneStepper<LANES>>(
             return Err(Error::Cancelled);
         }
         for l in 0..LANES {
-            u[l] = sides[l].sample(k, steppers.observe(l, sides[l].applied))?;
+            u[l] = sides[l].sample(k, steppers.observe(l, sides[l].applied), None)?;
         }
         let mut done = 0;
         while k < intervals && done < substeps {

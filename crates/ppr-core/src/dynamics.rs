@@ -91,6 +91,21 @@ impl Motor {
         self.gain_over_r * u
     }
 
+    /// `d(dx/dt)/du`, the column of the held voltage `u` in the plant ODE: `K_A / L` in the
+    /// current's row, or `K_T K_A / (R J)` in the speed's with an algebraic current.
+    pub fn input_column(&self) -> State {
+        if self.inductive {
+            State::new(self.gain_over_l, 0.0, 0.0, 0.0)
+        } else {
+            State::new(
+                0.0,
+                0.0,
+                self.torque_constant * self.gain_over_r * self.inverse_inertia,
+                0.0,
+            )
+        }
+    }
+
     /// `R / L`, 1/s (0 when the current is algebraic).
     #[inline(always)]
     pub fn electrical_rate(&self) -> f64 {

@@ -44,6 +44,10 @@ pub struct Plant {
     pub ripple_period: f64,
     /// `phi`: the ripple's phase at `theta = 0`, rad.
     pub ripple_phase: f64,
+    /// `tau_a`: the voltage amplifier's first-order lag, s (bandwidth `1 / (2 pi tau_a)` Hz):
+    /// `tau_a du_a/dt = u - u_a` and the motor sees `K_A u_a`; 0 means an ideal amplifier
+    /// ([`crate::stepping::chain`]).
+    pub amplifier_time_constant: f64,
     /// The friction load `T_f`.
     pub friction: Friction,
     /// The position sensor.
@@ -68,6 +72,7 @@ crate::describe! {
     ripple_amplitude: real { unit: "N m", range: crate::parameters::Range::finite(), doc: "A: motor torque ripple A sin(2 pi theta / p + phi) added to K_T i (0: none)" },
     ripple_period: real { unit: "rad", range: crate::parameters::Range::positive(), doc: "p: the ripple's period in motor angle (slot period, 2 pi / slots)" },
     ripple_phase: real { unit: "rad", range: crate::parameters::Range::finite(), doc: "phi: the ripple's phase at theta = 0" },
+    amplifier_time_constant: real { unit: "s", range: crate::parameters::Range::non_negative(), doc: "tau_a: the amplifier's first-order lag, bandwidth 1/(2 pi tau_a) (0: ideal; the adaptive steppers)" },
 }
 
 /// The default ripple period, `2 pi / 24` rad (a 24-slot motor; the paper names no motor,
@@ -93,6 +98,7 @@ impl Plant {
             ripple_amplitude: 0.0,
             ripple_period: DEFAULT_RIPPLE_PERIOD,
             ripple_phase: 0.0,
+            amplifier_time_constant: 0.0,
             friction: Friction::LuGre(crate::friction::LuGre::paper()),
             sensor: Sensor::paper(),
         }

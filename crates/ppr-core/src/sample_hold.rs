@@ -102,18 +102,24 @@ impl<'a, C: Controller> SampledSide<'a, C> {
         }
     }
 
-    /// Sample `k` of the plant state `state`: records it and returns the voltage to hold
+    /// Sample `k` of the plant state `state`, the sensor seeing `sensed` (mm; `None`: the
+    /// table's position): records it and returns the voltage to hold
     /// over `[k T, (k+1) T)` (also kept in `applied`), or [`Error::Diverged`] if a recorded
     /// value is not finite or a state or the held voltage passes [`ABSURD`].
     #[inline]
-    pub(crate) fn sample(&mut self, k: usize, state: Observation) -> Result<f64> {
+    pub(crate) fn sample(
+        &mut self,
+        k: usize,
+        state: Observation,
+        sensed: Option<f64>,
+    ) -> Result<f64> {
         let r = if self.reference.len() == 1 {
             self.reference[0]
         } else {
             self.reference[k]
         };
         let position = self.screw_ratio * state.angle;
-        let measured = self.sensor.read(position);
+        let measured = self.sensor.read(sensed.unwrap_or(position));
         let u = self.controller.step(r, measured);
         let out = &mut self.out;
         out.time.push(k as f64 * self.period);
@@ -205,7 +211,7 @@ mod tests {
             friction_torque: 0.0,
             bristle: 0.0,
         };
-        assert!(side.sample(0, fine).is_ok());
+        assert!(side.sample(0, fine, None).is_ok());
         let err = side
             .sample(
                 1,
@@ -213,6 +219,7 @@ mod tests {
                     speed: f64::NAN,
                     ..fine
                 },
+                None,
             )
             .unwrap_err();
         assert!(err.to_string().contains("speed (rad/s) is NaN"), "{err}");
@@ -223,6 +230,7 @@ mod tests {
                     current: 2.0 * ABSURD,
                     ..fine
                 },
+                None,
             )
             .unwrap_err();
         assert!(err.to_string().contains("current (A) is 2e12"), "{err}");

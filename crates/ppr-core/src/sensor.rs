@@ -12,12 +12,17 @@ pub struct Sensor {
     pub resolution: f64,
     /// Standard deviation of additive Gaussian noise before quantisation, mm; 0 means none.
     pub noise_std: f64,
+    /// `tau_s`: the sensor's first-order lag, s (bandwidth `1 / (2 pi tau_s)` Hz):
+    /// `tau_s dy_s/dt = G_r theta - y_s`, noise and quantisation act on `y_s`; 0 means none
+    /// ([`crate::stepping::chain`]).
+    pub time_constant: f64,
 }
 
 crate::describe! {
     Sensor: "sensor", template = Sensor::paper();
     resolution: real { unit: "mm", range: crate::parameters::Range::non_negative(), doc: "quantisation step (0: exact)" },
     noise_std: real { unit: "mm", range: crate::parameters::Range::non_negative(), doc: "standard deviation of Gaussian noise before quantisation" },
+    time_constant: real { unit: "s", range: crate::parameters::Range::non_negative(), doc: "tau_s: the sensor's first-order lag, bandwidth 1/(2 pi tau_s) (0: none; the adaptive steppers)" },
 }
 
 impl Sensor {
@@ -26,6 +31,7 @@ impl Sensor {
         Sensor {
             resolution: 1e-3,
             noise_std: 0.0,
+            time_constant: 0.0,
         }
     }
 
@@ -34,6 +40,7 @@ impl Sensor {
         Sensor {
             resolution: 0.0,
             noise_std: 0.0,
+            time_constant: 0.0,
         }
     }
 
@@ -98,6 +105,7 @@ mod tests {
         let sensor = Sensor {
             resolution: 0.0,
             noise_std: 1.0,
+            time_constant: 0.0,
         };
         let mut a = SensorReader::new(sensor, 7);
         let mut b = SensorReader::new(sensor, 7);

@@ -175,7 +175,7 @@ pub fn run_loop<S: PlantStepper, C: Controller>(
         if cancel.cancelled() {
             return Err(Error::Cancelled);
         }
-        let u = side.sample(k, stepper.observe(side.applied))?;
+        let u = side.sample(k, stepper.observe(side.applied), stepper.sensed_position())?;
         if k < intervals
             && let Err(stop) = stepper.hold(u, substeps, budget, cancel)
         {

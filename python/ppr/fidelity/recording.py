@@ -61,6 +61,7 @@ def digest(value: Any) -> str:
 ADDED_NEUTRAL: dict[str, tuple[str, ...]] = {
     "GMS": ("variation", "dwell", "lag_law", "relaxation_rate"),
     "FrictionVariation": ("periodic_amplitude", "period", "periodic_phase"),
+    "Sensor": ("time_constant",),
 }
 
 
@@ -84,6 +85,7 @@ def _parameters(value: Any) -> Any:
 _OPTIONS_OFF_AT_ZERO = {
     "ripple_amplitude": ("ripple_amplitude", "ripple_period", "ripple_phase"),
     "command_resolution": ("command_resolution",),
+    "amplifier_time_constant": ("amplifier_time_constant",),
 }
 
 

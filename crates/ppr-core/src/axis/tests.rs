@@ -62,6 +62,7 @@ fn noise_delay_limit_and_other_steppers_follow_simulate() {
     noisy.sensor = Sensor {
         resolution: 1e-3,
         noise_std: 2e-3,
+        time_constant: 0.0,
     };
     noisy.voltage_limit = 3.0;
     let config = SimulationConfig {

@@ -50,10 +50,12 @@
 use crate::config::SimulationConfig;
 use crate::dynamics::{Motor, SPEED, State};
 use crate::friction::BristleFriction;
+use crate::stepping::chain::Chain;
 use crate::stepping::rodas3::rodas3_step;
 use crate::stepping::{
     Cancel, HoldStop, Observation, PlantStepper, bristle_observation, finite, ros2_step,
 };
+use nalgebra::SVector;
 
 mod control;
 pub(crate) use control::{Control, adaptive_plant_stepper_methods, landing};
@@ -93,6 +95,10 @@ pub struct AdaptiveStepper<F: BristleFriction> {
     /// ROS2 (a W-method: second order with the sparse Jacobian of a contact that varies with
     /// position).
     control: Control,
+    /// The amplifier's and the sensor's lags ([`crate::stepping::chain`]); off by default.
+    chain: Chain,
+    /// The chain's states `[u_a, y_s]` (V, mm), stepped while the chain is on.
+    chain_state: [f64; 2],
 }
 
 impl<F: BristleFriction> AdaptiveStepper<F> {
@@ -114,6 +120,8 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             friction,
             x: State::zeros(),
             control: Control::new(tolerance, screw_ratio, longest, substep, third_order),
+            chain: Chain::off(screw_ratio),
+            chain_state: [0.0; 2],
         }
     }
 
@@ -126,7 +134,22 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             friction,
             x: State::zeros(),
             control: Control::for_run(config, screw_ratio, third_order),
+            chain: Chain::off(screw_ratio),
+            chain_state: [0.0; 2],
         }
+    }
+
+    /// This stepper with the measurement and actuation chain `chain` (its lags on the
+    /// chained state, [`crate::stepping::chain`]), at rest.
+    pub fn with_chain(mut self, chain: Chain) -> Self {
+        self.chain_state = chain.at_rest(self.x[crate::dynamics::ANGLE]);
+        self.chain = chain;
+        self
+    }
+
+    /// The chain's states `[u_a, y_s]` (V, mm; meaningful while its lag is on).
+    pub fn chain_state(&self) -> [f64; 2] {
+        self.chain_state
     }
 
     /// The state vector `[i, theta, omega, z]`.
@@ -156,7 +179,8 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
 
     /// Advances `span` s under voltage `u`, ending exactly at `span`; after every
     /// [`SUBSTEP_CHUNK`](crate::config::SUBSTEP_CHUNK) attempts it checks the attempts so far against `budget` and asks
-    /// `cancel`. On a stop, `done` counts the whole sub-steps of `self.substep` advanced.
+    /// `cancel`. On a stop, `done` counts the whole sub-steps of `self.substep` advanced. With
+    /// the chain on, the chained state is stepped ([`Chain::rodas3_step`], [`Chain::ros2_step`]).
     #[inline]
     fn integrate(
         &mut self,
@@ -165,24 +189,71 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
         budget: u64,
         cancel: Option<&dyn Cancel>,
     ) -> std::result::Result<(), HoldStop> {
-        let mut x = self.x;
+        if !self.chain.is_active() {
+            let mut x = self.x;
+            let stop = self.integrate_state(&mut x, span, budget, cancel, |s, m, f, x, h| {
+                let (next, estimate) = if s.control.third_order {
+                    rodas3_step(m, f, x, u, h)
+                } else {
+                    ros2_step(m, f, x, u, h)
+                };
+                (next, estimate, s.control.scales.error(x, &next, &estimate))
+            });
+            self.x = x;
+            return stop;
+        }
+        let mut z = Chain::join(&self.x, &self.chain_state);
+        let stop = self.integrate_state(&mut z, span, budget, cancel, |s, m, f, z, h| {
+            let (next, estimate) = if s.control.third_order {
+                s.chain.rodas3_step(m, f, z, u, h)
+            } else {
+                s.chain.ros2_step(m, f, z, u, h)
+            };
+            let (x, _) = Chain::split(z);
+            let (x_next, _) = Chain::split(&next);
+            let (x_estimate, chain_estimate) = Chain::split(&estimate);
+            let scales = &s.control.scales;
+            let err = scales.error(&x, &x_next, &x_estimate).max(s.chain.error(
+                &chain_estimate,
+                scales.inverse_current(),
+                scales.inverse_angle(),
+            ));
+            (next, estimate, err)
+        });
+        (self.x, self.chain_state) = Chain::split(&z);
+        stop
+    }
+
+    /// The step loop of [`Self::integrate`] on a state of `N` entries (the plant's four, or
+    /// the chained six), `attempt` giving a step's solution, estimate and error.
+    #[inline(always)]
+    fn integrate_state<const N: usize>(
+        &mut self,
+        state: &mut SVector<f64, N>,
+        span: f64,
+        budget: u64,
+        cancel: Option<&dyn Cancel>,
+        attempt: impl Fn(
+            &Self,
+            &Motor,
+            &F,
+            &SVector<f64, N>,
+            f64,
+        ) -> (SVector<f64, N>, SVector<f64, N>, f64),
+    ) -> std::result::Result<(), HoldStop> {
+        let mut x = *state;
         let mut h = self.control.proposal;
         let mut t = 0.0;
         let (mut steps, mut rejected) = (0u64, 0u64);
         let stop = loop {
             let (step, last) = landing(h, span - t);
-            let (next, estimate) = if self.control.third_order {
-                rodas3_step(&self.motor, &self.friction, &x, u, step)
-            } else {
-                ros2_step(&self.motor, &self.friction, &x, u, step)
-            };
-            let err = self.control.scales.error(&x, &next, &estimate);
-            if err <= 1.0 || step <= MIN_STEP || !finite(&next) {
+            let (next, _, err) = attempt(self, &self.motor, &self.friction, &x, step);
+            if err <= 1.0 || step <= MIN_STEP || !finite_entries(&next) {
                 x = next;
                 self.friction.after_substep(x[SPEED], step);
                 steps += 1;
                 h = self.control.after_accepted(err, step, h);
-                if last || !finite(&x) {
+                if last || !finite_entries(&x) {
                     break None;
                 }
                 t += step;
@@ -194,17 +265,33 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
                 break Some(stop);
             }
         };
-        self.x = x;
+        *state = x;
         self.control.record(h, steps, rejected);
         stop.map_or(Ok(()), Err)
     }
+}
+
+/// Whether the plant's four entries of `x` are finite (those of [`finite`]; the chain's
+/// follow from them).
+#[inline(always)]
+fn finite_entries<const N: usize>(x: &SVector<f64, N>) -> bool {
+    finite(&State::new(x[0], x[1], x[2], x[3]))
 }
 
 impl<F: BristleFriction> PlantStepper for AdaptiveStepper<F> {
     adaptive_plant_stepper_methods!();
 
     fn observe(&self, u: f64) -> Observation {
+        let u = if self.chain.amplifier_lags() {
+            self.chain_state[0]
+        } else {
+            u
+        };
         bristle_observation(&self.motor, &self.friction, &self.x, u)
+    }
+
+    fn sensed_position(&self) -> Option<f64> {
+        self.chain.sensor_lags().then_some(self.chain_state[1])
     }
 }
 

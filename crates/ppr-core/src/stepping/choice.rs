@@ -5,6 +5,7 @@
 //! dispatch say what becomes of it.
 
 use super::adaptive::AdaptiveStepper;
+use super::chain::Chain;
 use super::exact::ExactStepper;
 use super::gms::GmsStepper;
 use super::gms::adaptive::AdaptiveGmsStepper;
@@ -48,6 +49,29 @@ impl Stepper {
         let stepper = self.resolve(&plant.friction);
         if stepper == Stepper::Exact && plant.ripple_amplitude != 0.0 {
             return Err(refused_ripple(plant));
+        }
+        let chained = stepper == Stepper::Adaptive
+            && matches!(
+                plant.friction,
+                Friction::LuGre(_) | Friction::ElastoPlastic(_) | Friction::Gms(_) | Friction::None
+            );
+        if !chained {
+            if plant.amplifier_time_constant != 0.0 {
+                return Err(refused_lag(
+                    "plant.amplifier_time_constant",
+                    plant.amplifier_time_constant,
+                    stepper,
+                    &plant.friction,
+                ));
+            }
+            if plant.sensor.time_constant != 0.0 {
+                return Err(refused_lag(
+                    "plant.sensor.time_constant",
+                    plant.sensor.time_constant,
+                    stepper,
+                    &plant.friction,
+                ));
+            }
         }
         if stepper == Stepper::Split {
             split::check_stable(plant, h)?;
@@ -141,6 +165,36 @@ fn refused_ripple(plant: &Plant) -> Error {
     )
 }
 
+/// The refusal of a chain lag (`name` = `value` s) on a stepper other than the adaptive
+/// stepper of the bristle models, the one that steps the chained state
+/// ([`crate::stepping::chain`]).
+#[cold]
+fn refused_lag(name: &str, value: f64, stepper: Stepper, friction: &Friction) -> Error {
+    Error::invalid(
+        name,
+        value,
+        format!(
+            "0 for stepper={:?} on {}: a lag of the amplifier or the sensor runs only on \
+             stepper=\"adaptive\" (or \"auto\") with LuGre, elasto-plastic, GMS or no \
+             friction",
+            stepper.name(),
+            friction_kind(friction),
+        ),
+    )
+}
+
+/// The friction model's kind, for an error.
+fn friction_kind(friction: &Friction) -> &'static str {
+    match friction {
+        Friction::None => "no friction",
+        Friction::LuGre(_) => "LuGre friction",
+        Friction::ElastoPlastic(_) => "elasto-plastic friction",
+        Friction::Coulomb(_) => "Coulomb friction",
+        Friction::StictionSpring(_) => "stiction-spring friction",
+        Friction::Gms(_) => "GMS friction",
+    }
+}
+
 /// The error of a dispatch reached with a stepper the capability table refuses on
 /// `friction` (the callers check first; this keeps every dispatch arm explicit).
 #[cold]
@@ -195,30 +249,37 @@ pub fn with_stepper<W: WithStepper>(
         )?));
     }
     if stepper == Stepper::Adaptive {
+        let chain = Chain::new(plant, &motor);
         return Ok(match plant.friction {
             Friction::LuGre(m) => match m.modulation(g) {
-                None => then.with(AdaptiveStepper::for_run(motor, m.prepared(), config, g)),
-                Some(md) => then.with(AdaptiveStepper::for_run(
-                    motor,
-                    m.prepared_with(md),
-                    config,
-                    g,
-                )),
+                None => then.with(
+                    AdaptiveStepper::for_run(motor, m.prepared(), config, g).with_chain(chain),
+                ),
+                Some(md) => then.with(
+                    AdaptiveStepper::for_run(motor, m.prepared_with(md), config, g)
+                        .with_chain(chain),
+                ),
             },
             Friction::ElastoPlastic(m) => match m.modulation(g) {
-                None => then.with(AdaptiveStepper::for_run(motor, m.prepared(), config, g)),
-                Some(md) => then.with(AdaptiveStepper::for_run(
-                    motor,
-                    m.prepared_with(md),
-                    config,
-                    g,
-                )),
+                None => then.with(
+                    AdaptiveStepper::for_run(motor, m.prepared(), config, g).with_chain(chain),
+                ),
+                Some(md) => then.with(
+                    AdaptiveStepper::for_run(motor, m.prepared_with(md), config, g)
+                        .with_chain(chain),
+                ),
             },
             Friction::Gms(m) => match m.modulation(g) {
-                None => then.with(AdaptiveGmsStepper::for_run(motor, m, config, g)),
-                Some(md) => then.with(AdaptiveGmsStepper::for_run_with(motor, m, md, config, g)),
+                None => {
+                    then.with(AdaptiveGmsStepper::for_run(motor, m, config, g).with_chain(chain))
+                }
+                Some(md) => then.with(
+                    AdaptiveGmsStepper::for_run_with(motor, m, md, config, g).with_chain(chain),
+                ),
             },
-            Friction::None => then.with(AdaptiveStepper::for_run(motor, NoFriction, config, g)),
+            Friction::None => {
+                then.with(AdaptiveStepper::for_run(motor, NoFriction, config, g).with_chain(chain))
+            }
             Friction::Coulomb(_) | Friction::StictionSpring(_) => {
                 return Err(unchecked(stepper, &plant.friction));
             }

@@ -56,6 +56,7 @@ use crate::friction::{
     BristleEval, BristleFriction, ElementLaw, Gms, Levels, LocalContact, MAX_ELEMENTS, Modulation,
     Uniform, asperity_multiplier,
 };
+use crate::stepping::chain::Chain;
 use crate::stepping::rodas3::rodas3_step;
 use crate::stepping::{Observation, PlantStepper, ros2_step};
 
@@ -170,6 +171,10 @@ struct FrozenStep {
     next: State,
     /// The element forces at the end, N m.
     forces: [f64; MAX_ELEMENTS],
+    /// The chain's states `[u_a, y_s]` at the end, and their error estimate (the step's
+    /// state unchanged and 0 with the chain off).
+    chain: [f64; 2],
+    chain_estimate: [f64; 2],
     /// The difference to a first-order solution, `[i, theta, omega, z]`: ROS2's embedded
     /// estimate plus the motor's response to the slipping elements' first-order mean force
     /// (their relaxation at the start speed instead of the mid-step one).
@@ -220,6 +225,10 @@ pub struct GmsStepper<M: Modulation = Uniform> {
     slip: [f64; MAX_ELEMENTS],
     multiplier: [f64; MAX_ELEMENTS],
     sticks: [u64; MAX_ELEMENTS],
+    /// The amplifier's and the sensor's lags ([`crate::stepping::chain`]; the adaptive
+    /// stepper's only, off on the fixed step) and their states `[u_a, y_s]` (V, mm).
+    chain: Chain,
+    chain_state: [f64; 2],
 }
 
 impl GmsStepper {
@@ -262,12 +271,19 @@ impl<M: Modulation> GmsStepper<M> {
             slip: [0.0; MAX_ELEMENTS],
             multiplier: std::array::from_fn(|i| asperity_multiplier(model.seed, i, 0, a)),
             sticks: [0; MAX_ELEMENTS],
+            chain: Chain::off(1.0),
+            chain_state: [0.0; 2],
         }
     }
 
     /// The state `[i, theta, omega, 0]`.
     pub fn state(&self) -> &State {
         &self.x
+    }
+
+    /// The chain's states `[u_a, y_s]` (V, mm; meaningful while its lag is on).
+    pub fn chain_state(&self) -> [f64; 2] {
+        self.chain_state
     }
 
     /// The element forces `F_i`, N m (the first `N`).
@@ -408,7 +424,8 @@ impl<M: Modulation> GmsStepper<M> {
         if slipping {
             let omega = self.x[SPEED];
             let fe = frozen.evaluate(self.x[ANGLE], omega, 0.0);
-            let v_mid = omega + 0.5 * h * self.motor.rate(&self.x, u, &fe)[SPEED];
+            let motor_u = self.chain.voltage(&self.chain_state, u);
+            let v_mid = omega + 0.5 * h * self.motor.rate(&self.x, motor_u, &fe)[SPEED];
             let mut mean = 0.0;
             let levels = self.levels_at(self.x[ANGLE] + 0.5 * h * omega);
             let mut mid = Relaxation::new(m.stribeck_pair_with(&levels, v_mid), &m, h);
@@ -433,10 +450,23 @@ impl<M: Modulation> GmsStepper<M> {
             }
             frozen.offset = mean;
         }
-        let (next, mut estimate) = if STUCK_RODAS3 && !slipping {
-            rodas3_step(&self.motor, &frozen, &self.x, u, h)
+        let (next, mut estimate, chain, chain_estimate) = if self.chain.is_active() {
+            let z = Chain::join(&self.x, &self.chain_state);
+            let (z_next, z_estimate) = if STUCK_RODAS3 && !slipping {
+                self.chain.rodas3_step(&self.motor, &frozen, &z, u, h)
+            } else {
+                self.chain.ros2_step(&self.motor, &frozen, &z, u, h)
+            };
+            let ((next, chain), (estimate, chain_estimate)) =
+                (Chain::split(&z_next), Chain::split(&z_estimate));
+            (next, estimate, chain, chain_estimate)
         } else {
-            ros2_step(&self.motor, &frozen, &self.x, u, h)
+            let (next, estimate) = if STUCK_RODAS3 && !slipping {
+                rodas3_step(&self.motor, &frozen, &self.x, u, h)
+            } else {
+                ros2_step(&self.motor, &frozen, &self.x, u, h)
+            };
+            (next, estimate, self.chain_state, [0.0; 2])
         };
         let dtheta = next[BRISTLE];
         for i in 0..n {
@@ -455,6 +485,8 @@ impl<M: Modulation> GmsStepper<M> {
         FrozenStep {
             next,
             forces: end,
+            chain,
+            chain_estimate,
             estimate,
             force_error: end_delta.abs(),
         }
@@ -585,7 +617,9 @@ impl<M: Modulation> PlantStepper for GmsStepper<M> {
         Observation {
             angle: self.x[ANGLE],
             speed: self.x[SPEED],
-            current: self.motor.current(&self.x, u),
+            current: self
+                .motor
+                .current(&self.x, self.chain.voltage(&self.chain_state, u)),
             friction_torque: self.friction_torque(),
             // the equivalent presliding deflection sum F_i / K_s
             bristle: sum / k,

@@ -29,6 +29,7 @@ use crate::friction::BristleFriction;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 pub mod adaptive;
+pub mod chain;
 mod choice;
 pub mod coulomb;
 pub mod exact;
@@ -110,6 +111,11 @@ pub trait PlantStepper {
     /// steppers that do not count them).
     fn steps(&self) -> u64 {
         0
+    }
+    /// The position the sensor sees, mm, where it is not the table's `G_r theta`: the output
+    /// of a sensor with a lag ([`chain`]); `None` for the steppers without one.
+    fn sensed_position(&self) -> Option<f64> {
+        None
     }
     /// Holds voltage `u` (V) over one sample interval of `substeps` sub-steps: by default in
     /// chunks of at most [`PlantStepper::CHUNK`]; after each it checks

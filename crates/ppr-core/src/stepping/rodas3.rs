@@ -20,6 +20,7 @@ use super::ros2::linearise;
 use super::{Ros2Factor, solve_dense};
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::BristleFriction;
+use nalgebra::SVector;
 
 /// `gamma`.
 pub const GAMMA: f64 = 0.5;
@@ -68,6 +69,24 @@ fn stages<F: BristleFriction>(
         let fe = friction.evaluate(y[ANGLE], y[SPEED], y[BRISTLE]);
         motor.rate(y, u, &fe) * a
     };
+    rodas3_stages(x, a, f0, rate, solve, |y| {
+        y[BRISTLE] = y[BRISTLE].clamp(low, high)
+    })
+}
+
+/// The four stages of RODAS3 on a state of `N` entries from `f0 = f(x)`, with `rate` giving
+/// `a f(Y)` at a stage state (which it may project), `solve` applying `W^-1` and `project`
+/// applied to the result: the bristle steps above and, on the plant with its measurement and
+/// actuation chain, [`crate::stepping::chain`].
+#[inline(always)]
+pub(crate) fn rodas3_stages<const N: usize>(
+    x: &SVector<f64, N>,
+    a: f64,
+    f0: &SVector<f64, N>,
+    rate: impl Fn(&mut SVector<f64, N>) -> SVector<f64, N>,
+    solve: impl Fn(&SVector<f64, N>) -> SVector<f64, N>,
+    project: impl Fn(&mut SVector<f64, N>),
+) -> (SVector<f64, N>, SVector<f64, N>) {
     let f1 = f0 * a;
     let k1 = solve(&f1);
     let k2 = solve(&(f1 + k1 * (GAMMA * C21)));
@@ -76,7 +95,7 @@ fn stages<F: BristleFriction>(
     let f4 = rate(&mut (x + k1 * 2.0 + k3));
     let k4 = solve(&(f4 + k1 * (GAMMA * C41) + k2 * (GAMMA * C42) + k3 * (GAMMA * C43)));
     let mut next = x + k1 * 2.0 + k3 + k4;
-    next[BRISTLE] = next[BRISTLE].clamp(low, high);
+    project(&mut next);
     (next, k4)
 }
 

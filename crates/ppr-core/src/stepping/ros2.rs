@@ -12,6 +12,7 @@
 use super::{Ros2Factor, finite, solve_dense};
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED, State};
 use crate::friction::BristleFriction;
+use nalgebra::SVector;
 
 /// `gamma` of ROS2.
 pub(crate) const GAMMA: f64 = 1.0 + std::f64::consts::FRAC_1_SQRT_2;
@@ -75,17 +76,36 @@ fn ros2_stages<F: BristleFriction>(
     f0: &State,
     solve: impl Fn(&State) -> State,
 ) -> (State, State) {
+    let (low, high) = friction.deflection_bounds();
+    let project = |y: &mut State| y[BRISTLE] = y[BRISTLE].clamp(low, high);
+    let rate = |y: &State| {
+        let fe = friction.evaluate(y[ANGLE], y[SPEED], y[BRISTLE]);
+        motor.rate(y, u, &fe)
+    };
+    ros2_stages_of(x, h, f0, rate, solve, project)
+}
+
+/// The two stages of ROS2 on a state of `N` entries from `f0 = f(x)`: `rate` gives `f(Y)`,
+/// `solve` applies `W^-1`, `project` maps the first stage's state and the result onto the
+/// invariant set; the bristle steps above and [`crate::stepping::chain`].
+#[inline(always)]
+pub(crate) fn ros2_stages_of<const N: usize>(
+    x: &SVector<f64, N>,
+    h: f64,
+    f0: &SVector<f64, N>,
+    rate: impl Fn(&SVector<f64, N>) -> SVector<f64, N>,
+    solve: impl Fn(&SVector<f64, N>) -> SVector<f64, N>,
+    project: impl Fn(&mut SVector<f64, N>),
+) -> (SVector<f64, N>, SVector<f64, N>) {
     // W = I - gamma h J is singular only if J has the eigenvalue 1/(gamma h) > 0, an
     // instability faster than the sub-step; the explicit fallback keeps the step defined.
     let k1 = solve(f0);
-    let (low, high) = friction.deflection_bounds();
     let mut x1 = x + k1 * h;
-    x1[BRISTLE] = x1[BRISTLE].clamp(low, high);
-    let fe1 = friction.evaluate(x1[ANGLE], x1[SPEED], x1[BRISTLE]);
-    let rhs = motor.rate(&x1, u, &fe1) - k1 * 2.0;
+    project(&mut x1);
+    let rhs = rate(&x1) - k1 * 2.0;
     let k2 = solve(&rhs);
     let mut next = x + (k1 * 1.5 + k2 * 0.5) * h;
-    next[BRISTLE] = next[BRISTLE].clamp(low, high);
+    project(&mut next);
     (next, (k1 + k2) * (0.5 * h))
 }
 

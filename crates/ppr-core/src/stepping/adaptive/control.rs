@@ -50,6 +50,16 @@ impl Scales {
             .max(e[BRISTLE].abs() * w[BRISTLE])
     }
 
+    /// `1 / s_i` of the current's absolute part, 1/A.
+    pub(crate) fn inverse_current(&self) -> f64 {
+        self.inverse_absolute[CURRENT]
+    }
+
+    /// `1 / s_theta`, 1/rad.
+    pub(crate) fn inverse_angle(&self) -> f64 {
+        self.inverse_absolute[ANGLE]
+    }
+
     /// `1 / s_T` of a friction torque error, 1/(N m), for inertia `1 / inverse_inertia`
     /// (`J`): a torque error `dT` counts as the speed error `dT SPEED_TIME / J` it makes
     /// over [`SPEED_TIME`] (absolute part of the speed scale).

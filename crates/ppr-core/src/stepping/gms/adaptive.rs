@@ -62,6 +62,7 @@ use crate::config::SimulationConfig;
 use crate::dynamics::{ANGLE, Motor, SPEED};
 use crate::friction::{Gms, LocalContact, Modulation, Uniform};
 use crate::stepping::adaptive::{Control, MIN_STEP, adaptive_plant_stepper_methods, landing};
+use crate::stepping::chain::Chain;
 use crate::stepping::{Cancel, HoldStop};
 use crate::stepping::{Observation, PlantStepper, finite};
 
@@ -142,6 +143,14 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             control,
             stuck,
         }
+    }
+
+    /// This stepper with the measurement and actuation chain `chain` (its lags on the
+    /// chained state, [`crate::stepping::chain`]), at rest.
+    pub fn with_chain(mut self, chain: Chain) -> Self {
+        self.contact.chain_state = chain.at_rest(self.contact.x[ANGLE]);
+        self.contact.chain = chain;
+        self
     }
 
     /// The contact: state, element forces and modes ([`GmsStepper::state`],
@@ -272,10 +281,15 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     let a = self.contact.frozen_step_with::<true, false>(u, step);
                     (a, &self.control)
                 };
-                let err = control
-                    .scales
+                let scales = &control.scales;
+                let err = scales
                     .error(&x, &attempt.next, &attempt.estimate)
-                    .max(attempt.force_error * self.inverse_torque);
+                    .max(attempt.force_error * self.inverse_torque)
+                    .max(self.contact.chain.error(
+                        &attempt.chain_estimate,
+                        scales.inverse_current(),
+                        scales.inverse_angle(),
+                    ));
                 let fits = err <= 1.0 || step <= MIN_STEP || !finite(&attempt.next);
                 let (crossing, at_end) = if fits {
                     self.crossing(&attempt)
@@ -309,6 +323,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 _ => {
                     let previous = self.contact.force;
                     self.contact.commit(next, attempt.forces);
+                    self.contact.chain_state = attempt.chain;
                     self.contact.at_here = at_end;
                     steps += 1;
                     h = control.after_accepted(err, step, h);
@@ -337,6 +352,10 @@ impl<M: Modulation> PlantStepper for AdaptiveGmsStepper<M> {
 
     fn observe(&self, u: f64) -> Observation {
         self.contact.observe(u)
+    }
+
+    fn sensed_position(&self) -> Option<f64> {
+        self.contact.chain.sensed(&self.contact.chain_state)
     }
 }
 

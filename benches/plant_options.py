@@ -1,7 +1,8 @@
 """The cost of each plant option of issue 22 against the same plant without it, in one run.
 
-``python benches/plant_options.py [--repeats N] [--w1-runs N] [--trials N]`` times, for each
-option on (the motor's torque ripple, the D/A resolution of the command) and off:
+``python benches/plant_options.py [--repeats N] [--w1-runs N] [--trials N] [--only NAME ...]``
+times, for each option on (the motor's torque ripple, the D/A resolution of the command, the
+amplifier's and the sensor's 1 kHz lags) and off:
 
 * W1-like: ``ppr.simulate`` of ``Plant.paper()`` under ``PPR.paper()``, a +0.1 mm step over 2 s,
   ``--w1-runs`` times, on the default stepper ("auto", the adaptive one for LuGre) and on
@@ -9,6 +10,9 @@ option on (the motor's torque ripple, the D/A resolution of the command) and off
 * a sweep: a ``--trials``-trial ``ppr.MonteCarlo`` on one thread (W2's draws: the forward
   static level, the forward stiffness and the step), default stepper and "fixed" (the
   SIMD-lane batch).
+
+The lags run on the adaptive steppers only (the fixed step refuses them), so they are timed on
+"auto" alone.
 
 Off and on are timed alternately, ``--repeats`` pairs each; printed are the median of the
 pairs' ratios (on / off) and their range, and the steps or sub-steps of the runs (an option
@@ -20,15 +24,23 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import statistics
 import time
 
 import ppr
 
-#: The options measured, each as the plant fields that switch it on.
+#: The time constant of a 1 kHz first-order lag, s.
+LAG_1_KHZ = 1.0 / (2.0 * math.pi * 1000.0)
+
+#: The options measured: the plant with it on, and the steppers that run it.
 OPTIONS = {
-    "ripple 0.02 N m, 24 slots": {"ripple_amplitude": 0.02},
-    "D/A 4.9 mV (12 bits over +-10 V)": {"command_resolution": 20.0 / 4096},
+    "ripple 0.02 N m, 24 slots": (lambda p: dataclasses.replace(p, ripple_amplitude=0.02), ("auto", "fixed")),
+    "D/A 4.9 mV (12 bits over +-10 V)": (lambda p: dataclasses.replace(p, command_resolution=20.0 / 4096),
+                                         ("auto", "fixed")),
+    "amplifier lag 1 kHz": (lambda p: dataclasses.replace(p, amplifier_time_constant=LAG_1_KHZ), ("auto",)),
+    "sensor lag 1 kHz": (lambda p: dataclasses.replace(
+        p, sensor=dataclasses.replace(p.sensor, time_constant=LAG_1_KHZ)), ("auto",)),
 }
 
 
@@ -62,13 +74,16 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--w1-runs", type=int, default=200)
     parser.add_argument("--trials", type=int, default=400)
+    parser.add_argument("--only", nargs="+", choices=list(OPTIONS), metavar="NAME", default=list(OPTIONS),
+                        help="the options to time (default: all)")
     args = parser.parse_args()
     base = ppr.Plant.paper()
     print(f"{'option':34s} {'workload':22s} {'off s':>8s} {'on s':>8s} {'ratio':>6s} {'range':>12s}  "
           "steps or settled, off / on")
-    for name, fields in OPTIONS.items():
-        on = dataclasses.replace(base, **fields)
-        for stepper in ("auto", "fixed"):
+    for name in args.only:
+        switch_on, steppers = OPTIONS[name]
+        on = switch_on(base)
+        for stepper in steppers:
             for label, work, size in (("W1 x%d" % args.w1_runs, w1, args.w1_runs),
                                       ("sweep %d, 1 thread" % args.trials, sweep, args.trials)):
                 work(base, stepper, max(1, size // 20))  # warm

@@ -63,6 +63,10 @@ def _undo(name: str, plant: ppr.Plant) -> ppr.Plant:
         return dataclasses.replace(plant, command_resolution=0.0)
     if name == "sensor_noise":
         return dataclasses.replace(plant, sensor=dataclasses.replace(plant.sensor, noise_std=0.0))
+    if name == "amplifier_1_khz":
+        return dataclasses.replace(plant, amplifier_time_constant=0.0)
+    if name == "sensor_1_khz":
+        return dataclasses.replace(plant, sensor=dataclasses.replace(plant.sensor, time_constant=0.0))
     return plant
 
 
@@ -97,6 +101,11 @@ def test_each_option_changes_the_plant_as_described_and_none_is_the_base(base_na
         == "one sample"
     assert "computation_delay" not in option_claims._fingerprints(option_claims.option("none"), base)
     assert not any("delay" in n for n in option_claims.NOT_TRIED)
+    # the bandwidths: 1 kHz first-order lags, tau = 1 / (2 pi f)
+    tau = 1.0 / (2.0 * math.pi * 1000.0)
+    assert option_claims.option("amplifier_1_khz").plant(base).amplifier_time_constant == tau
+    assert option_claims.option("sensor_1_khz").plant(base).sensor.time_constant == tau
+    assert option_claims.NOT_TRIED == {}
     # ``none`` is the "restart" reading: the catalogue's ramp rows are the other two
     assert ppr.PPR.paper().ramp_on_sign_change == "restart"
 
@@ -135,6 +144,18 @@ def test_a_reduced_rescoring_has_the_recordings_shape(monkeypatch):
     row = small["scores"]["none"]["paper"]
     assert [c["id"] for c in row["claims"]] == [c.id for c in CLAIMS] and row["points"] == 2
     assert small["seconds"] > 0 and small["threads"] == 2
+
+
+def test_a_partial_rescoring_merges_its_rows_and_notes_them(record):
+    rows = {"scores": {"sensor_1_khz": {"paper": {"claims_holding": 0}}}, "scored_utc": "2026-12-24T00:00:00+00:00",
+            "seconds": 3.0, "threads": 2}
+    out = option_claims.merged(record, rows)
+    assert out["scores"]["sensor_1_khz"] == {"paper": {"claims_holding": 0}}
+    assert out["scores"]["none"] == record["scores"]["none"]
+    assert out["partial_rescorings"][-1] == {"options": ["sensor_1_khz"], "scored_utc": rows["scored_utc"],
+                                             "seconds": 3.0, "threads": 2}
+    # the merged row no longer describes the code: stale says so
+    assert any("sensor_1_khz" in r for r in option_claims.stale(out))
 
 
 def test_the_section_renders_from_the_recording_without_rescoring(record, monkeypatch):

@@ -49,7 +49,16 @@ The settings, and why:
   a controller whose computation takes most of a 4 ms sample applies it at the next. The
   Fig. 12 loading (P control) and the open-loop pulse trains run without it.
 
-Not tried, with the reason (:data:`NOT_TRIED`): the sensor's and amplifier's bandwidths.
+* ``amplifier_1_khz``: the voltage amplifier's bandwidth, ``amplifier_time_constant`` =
+  1 / (2 pi 1 kHz) = 159 us (:mod:`ppr_core`'s chain lag on the adaptive steppers): the paper
+  names neither the amplifier nor its bandwidth; 1 kHz is four times the 250 Hz sample rate,
+  a linear or PWM servo amplifier's order of magnitude, and its lag adds to the armature's
+  own ``L / R`` = 2.1 ms.
+* ``sensor_1_khz``: the inductive sensor's bandwidth, ``Sensor.time_constant`` =
+  1 / (2 pi 1 kHz) = 159 us: the sensor reads the table through that first-order lag (the
+  paper names the IDS's resolution, not its bandwidth; 1 kHz as above).
+
+Nothing of issue 22's list is left untried (:data:`NOT_TRIED` is empty).
 
 ``python -m ppr.fidelity.option_claims --rescore`` re-records ``ppr/data/option_scores.json``
 (2 threads, a few minutes); :func:`stale` says why a recording no longer describes the code,
@@ -89,10 +98,7 @@ BASES = (presets.PAPER, presets.GMS_KEEPS_TABLE1)
 #: Threads of a rescoring (the machine's 2 cores; the scores do not depend on it).
 THREADS = 2
 #: Options of issue 22's list that are not in the catalogue, and why.
-NOT_TRIED = {
-    "sensor and amplifier bandwidth": "no such option in the core (the amplifier's current lag is Table 1's "
-                                      "L/R = 2.1 ms, always on)",
-}
+NOT_TRIED: dict[str, str] = {}
 _RECORD = "option_scores.json"
 
 
@@ -143,6 +149,8 @@ def _variation(plant: Plant, **fields: Any) -> Plant:
 TEXTURE = 0.2
 #: The 12-bit D/A over +-10 V, V.
 D_A_12_BIT = 20.0 / 4096
+#: The time constant of a 1 kHz first-order lag, s.
+LAG_1_KHZ = 1.0 / (2.0 * math.pi * 1000.0)
 
 OPTIONS: tuple[Option, ...] = (
     Option("none", "the base preset itself", lambda p: p),
@@ -167,6 +175,10 @@ OPTIONS: tuple[Option, ...] = (
            lambda p: p, ramp_rule="flip"),
     Option("computation_delay", "computation delay, one sample: u(k) held over [(k+1) T, (k+2) T) "
            "in the PPR and PID steps", lambda p: p, computation_delay=True),
+    Option("amplifier_1_khz", f"amplifier bandwidth 1 kHz: amplifier_time_constant {1e6 * LAG_1_KHZ:.1f} us",
+           lambda p: dataclasses.replace(p, amplifier_time_constant=LAG_1_KHZ)),
+    Option("sensor_1_khz", f"sensor bandwidth 1 kHz: sensor time_constant {1e6 * LAG_1_KHZ:.1f} us",
+           lambda p: dataclasses.replace(p, sensor=dataclasses.replace(p.sensor, time_constant=LAG_1_KHZ))),
 )
 
 
@@ -271,6 +283,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--points", type=int, default=POINTS, help=f"neighbours (default {POINTS})")
     parser.add_argument("--tables", type=int, default=TABLES, help=f"tables per neighbour (default {TABLES})")
     parser.add_argument("--threads", type=int, default=THREADS, help=f"threads (default {THREADS})")
+    parser.add_argument("--only", nargs="+", metavar="OPTION", default=None,
+                        help="with --rescore: score only these options and merge their rows into the "
+                             "recording, whose other rows must still describe this code")
     args = parser.parse_args(argv)
     if not args.rescore:
         reasons = stale(load())
@@ -279,6 +294,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     for flag in ("points", "tables", "threads"):
         if getattr(args, flag) < 1:
             parser.error(f"--{flag} {getattr(args, flag)}: must be >= 1")
+    if args.only is not None:
+        return _rescore_only(args)
     with Sections(1).section(f"scoring {len(OPTIONS)} options on {len(BASES)} bases"):
         record = score(args.points, args.tables, args.threads)
     atomic_write(args.out, (json.dumps(record, indent=2, sort_keys=True) + "\n").encode())
@@ -286,6 +303,37 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{name}: " + "; ".join(f"{b} " + (r["skipped"] if "skipped" in r else f"{r['claims_holding']} hold")
                                       for b, r in by_base.items()), file=sys.stderr)
     print(f"wrote {args.out} in {record['seconds']:.0f} s")
+    return 0
+
+
+def merged(record: dict[str, Any], rows: dict[str, Any]) -> dict[str, Any]:
+    """``record`` with the options of ``rows`` (a :func:`score` of some options) put in, the
+    catalogue brought to today's, and the rescoring noted in ``partial_rescorings``."""
+    out = dict(record)
+    out["scores"] = {**record["scores"], **rows["scores"]}
+    out["options"], out["not_tried"] = _catalogue(), NOT_TRIED
+    out["partial_rescorings"] = [*record.get("partial_rescorings", []),
+                                 {"options": sorted(rows["scores"]), "scored_utc": rows["scored_utc"],
+                                  "seconds": rows["seconds"], "threads": rows["threads"]}]
+    return out
+
+
+def _rescore_only(args: argparse.Namespace) -> int:
+    chosen = [option(n) for n in args.only]
+    record = json.loads(args.out.read_text()) if args.out.exists() else load()
+    if (args.points, args.tables) != (record.get("points"), record.get("tables")):
+        raise SystemExit(f"--only merges into a recording of {record.get('points')} x {record.get('tables')} "
+                         f"draws, not {args.points} x {args.tables}")
+    with Sections(1).section(f"scoring {len(chosen)} options on {len(BASES)} bases"):
+        rows = score(args.points, args.tables, args.threads, options=chosen)
+    out = merged(record, rows)
+    names = {o.name for o in chosen}
+    left = stale(out)
+    if left:
+        raise SystemExit("the recording's other rows do not describe this code; rescore them all:\n"
+                         + "\n".join(left))
+    atomic_write(args.out, (json.dumps(out, indent=2, sort_keys=True) + "\n").encode())
+    print(f"merged {', '.join(sorted(names))} into {args.out} in {rows['seconds']:.0f} s")
     return 0
 
 

@@ -73,6 +73,10 @@ def option_claims_section() -> Section:
     provenance = (f"Recorded (`ppr/data/option_scores.json`) by ppr {record['ppr_version']} on "
                   f"{record['scored_utc']}, {record['seconds']:.0f} s on {record['threads']} threads; "
                   f"`{RECORD_COMMAND}` re-records it.")
+    for part in record.get("partial_rescorings", []):
+        provenance += (f" Rows {', '.join(f'`{n}`' for n in part['options'])} were scored on "
+                       f"{part['scored_utc']} ({part['seconds']:.0f} s on {part['threads']} threads, "
+                       "`--rescore --only`), the other rows' fingerprints checked against the code.")
     if stale:
         provenance += (" **The recording is stale**: " + "; ".join(stale) + f". It describes the code as it "
                        f"was when scored, not ppr {__version__}.")
@@ -88,7 +92,7 @@ def option_claims_section() -> Section:
         f"{provenance} The settings, and why, are in `ppr.fidelity.option_claims`'s documentation:\n\n"
         f"{catalogue}\n\nSkipped (not applicable): " + ("; ".join(skipped) or "none") + ".\n\n"
         f"{CELL_LEGEND}:\n\n" + table(record) + "\n\n" + _changes_text(found) + "\n\n"
-        "Not tried:\n\n" + not_tried + "\n"
+        + ("Not tried:\n\n" + not_tried + "\n" if not_tried else "Every option of issue 22's list was tried.\n")
     )
     return Section("option_claims", "Fidelity: the claims under each physics option", body,
                    data={"recorded": record, "stale": stale, "changes": found})

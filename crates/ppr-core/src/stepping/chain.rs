@@ -20,8 +20,15 @@
 //! reads it, so `W = I - a J` is block triangular and is solved by substitution: `k_a` first,
 //! then the plant's four by [`Ros2Factor`] (or its dense fallback) with `a k_a` times the input
 //! column added to their right-hand side, then `k_y` from `k_theta`. The error norm adds the
-//! chain's two estimates: `u_a`'s through the stall current it would make (`K_A / R` times it,
-//! on the current's scale) and `y_s`'s on the position scale (the step tolerance, mm).
+//! chain's two estimates: the sensor's on the position scale (the step tolerance, mm: its
+//! output is what the controller reads), and the amplifier's through the stall current it
+//! makes, `K_A / R` times it, on the current's scale. The stall current overstates what a
+//! short step's `u_a` error does to the current (by about `L / (R h)`), and costs steps: on
+//! the six paper steps at 1 kHz, LuGre takes 4 926-6 506 steps against the plant's 3 388.
+//! Weighting it by `min(1, h R / L)`, or by ten times that, or leaving it out, took LuGre to
+//! 3 730-4 930 steps within the bar, but `GMS.paper()`'s +0.1 mm step then replays 4.0 nm
+//! off (at amplifier lags of 150-170 us; a slip reversal at 0.208 s), against 0.051 nm
+//! with the stall current (`chain/replay_tests.rs`).
 //! A lag of 0 is the ideal element: its state is not stepped (its increments are 0) and the
 //! plant sees `u` (the sensor `G_r theta`) itself; with both lags 0 the chain is off and the
 //! stepper runs its four-state step, bit for bit.
@@ -54,7 +61,7 @@ pub struct Chain {
     screw_ratio: f64,
     /// `d(dx/dt)/du_a`, the motor's input column.
     input: State,
-    /// `K_A / R`, A/V: a `u_a` error's stall current, for the error norm.
+    /// `K_A / R`, A/V: the stall current per volt of `u_a`, for the error norm.
     stall_current_per_volt: f64,
 }
 
@@ -199,9 +206,10 @@ impl Chain {
         (Self::join(&fx, &[fa, fy]), jac)
     }
 
-    /// The chain's part of the error norm: `u_a`'s estimate through its stall current on the
-    /// current's scale (`inverse_current`, 1/A) and `y_s`'s on the position scale
-    /// (`inverse_angle / G_r`, 1/mm).
+    /// The chain's part of the error norm: `u_a`'s estimate through the stall current it
+    /// makes on the current's scale (`inverse_current`, 1/A) and `y_s`'s on the position
+    /// scale (`inverse_angle / G_r`, 1/mm; `inverse_angle` the angle's `1 / s_theta`); see the
+    /// module documentation.
     #[inline(always)]
     pub(crate) fn error(&self, e: &[f64; 2], inverse_current: f64, inverse_angle: f64) -> f64 {
         (e[0].abs() * self.stall_current_per_volt * inverse_current)
@@ -284,5 +292,7 @@ impl Chain {
     }
 }
 
+#[cfg(test)]
+mod replay_tests;
 #[cfg(test)]
 mod tests;

@@ -20,7 +20,8 @@ import ppr
 from ppr.comparison.cells import wilson_interval
 from ppr import comparison
 from ppr.cli import main
-from ppr.comparison import CONTROLLERS, FRICTION, STEP_SIZES, VARIED_FIELDS, command, compare, write
+from ppr.comparison import (CONTROLLERS, DEFAULT_FRICTION, FRICTION, STEP_SIZES, VARIED_FIELDS, command, compare,
+                            write)
 from ppr.comparison.comparison_folder import FILES
 from ppr.files import MANIFEST, WriteError
 from ppr.friction_registry import model as friction_model
@@ -283,20 +284,33 @@ def test_quick_writes_every_file(quick):
 # the 288 "gms" rows changed (peak in all, final error in 281, overshoot in 193, peak time in 10,
 # longest stuck in 4; no settling time), the other 864 are main's
 # (910fb3e2a2ba40041ec5a18007dc393622c45afc4b8251912bcf92d6a36783f4 before).
-QUICK_TRIALS_SHA256 = "d2163cace3d31f3c74a342e64c1bbef6fb70f3c2e985640941c8035cf1bdb29f"
+# Re-recorded in issue 22 (the searched preset as a friction entry): ``--quick`` runs the
+# preset gms_constant_lag beside the four models (still 2 trials per signed step with the 40
+# cells); its 288 rows were added, the 1152 rows of the models are the file of before bit for bit
+# (QUICK_MODEL_ROWS_SHA256, checked below).
+QUICK_TRIALS_SHA256 = "01f4dfeb8da2f2f2734e6e467c6bdb642dd760c0bc17fd457af0b1e7045b774f"
+#: The digest of the models' rows of that file (written by the csv module as the file is): the
+#: whole file's digest before issue 22's preset entry, d2163cac... of issue 23.
+QUICK_MODEL_ROWS_SHA256 = "d2163cace3d31f3c74a342e64c1bbef6fb70f3c2e985640941c8035cf1bdb29f"
 
 
 def test_quick_trials_keep_their_recorded_digest(quick):
     out, _ = quick
-    assert hashlib.sha256((out / "trials.csv").read_bytes()).hexdigest() == QUICK_TRIALS_SHA256
+    text = (out / "trials.csv").read_text()
+    assert hashlib.sha256(text.encode()).hexdigest() == QUICK_TRIALS_SHA256
+    rows = list(csv.reader(io.StringIO(text)))
+    models = io.StringIO()
+    csv.writer(models, lineterminator="\n").writerows([rows[0], *(r for r in rows[1:] if r[1] in FRICTION)])
+    assert len(rows) - 1 == 1440 and models.getvalue().count("\n") == 1 + 1152
+    assert hashlib.sha256(models.getvalue().encode()).hexdigest() == QUICK_MODEL_ROWS_SHA256
 
 
 def test_quick_prints_the_trial_counts_and_every_row_has_all_metrics(quick):
     out, stdout = quick
-    cells = len(CONTROLLERS) * len(FRICTION)
+    cells = len(CONTROLLERS) * len(DEFAULT_FRICTION)
     per_step = comparison.quick_trials_per_step(cells)
     per_cell = per_step * 2 * len(STEP_SIZES)
-    counts = (f"{len(CONTROLLERS)} controllers x {len(FRICTION)} friction models x {per_cell} trials "
+    counts = (f"{len(CONTROLLERS)} controllers x {len(DEFAULT_FRICTION)} friction models x {per_cell} trials "
               f"({len(STEP_SIZES)} step sizes x 2 directions x {per_step}) = {per_cell * cells} trials")
     assert counts in stdout and counts in (out / "compare.md").read_text()
     for text in (stdout, (out / "compare.md").read_text()):
@@ -359,7 +373,7 @@ def test_the_cli_with_a_smaller_size_and_its_seed(tmp_path, capsys):
     assert main(["compare", "--trials-per-step", "1", "--seed", "3", "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["settings"]["seed"] == 3 and summary["settings"]["trials_per_step"] == 1
-    assert summary["trials"] == len(CONTROLLERS) * len(FRICTION) * 2 * len(STEP_SIZES)
+    assert summary["trials"] == len(CONTROLLERS) * len(DEFAULT_FRICTION) * 2 * len(STEP_SIZES)
 
 
 def test_the_cli_writes_nothing_when_interrupted(tmp_path, capsys, monkeypatch):
@@ -401,7 +415,7 @@ def test_the_help_and_the_docstring_give_the_codes_numbers(capsys):
     "5 with the 12 cells" had gone stale)."""
     from ppr.comparison.entries import FULL_TRIALS_PER_STEP, QUICK_TRIAL_BUDGET
 
-    cells = len(CONTROLLERS) * len(FRICTION)
+    cells = len(CONTROLLERS) * len(DEFAULT_FRICTION)
     per_step = comparison.quick_trials_per_step(cells)
     quick = per_step * 2 * len(STEP_SIZES) * cells
     with pytest.raises(SystemExit):
@@ -410,11 +424,11 @@ def test_the_help_and_the_docstring_give_the_codes_numbers(capsys):
     assert f"the quick run: {quick} trials ({per_step} per signed step with the {cells} built-in cells" in text
     assert f"a budget of {QUICK_TRIAL_BUDGET} trials" in text
     full = FULL_TRIALS_PER_STEP * 2 * len(STEP_SIZES)
-    assert f"The full run is {full} trials per controller and model ({full * cells} in all" in text
+    assert f"The full run is {full} trials per controller and friction entry ({full * cells} in all" in text
     assert not re.search(r"\d+ min \d+ s|\d+ s under a load", text), text
     doc = " ".join(comparison.run.compare.__doc__.split())
     assert (f"({FULL_TRIALS_PER_STEP}, the full run;" in doc
-            and f"which the {cells} cells of the {len(CONTROLLERS)} built-in controllers and "
-                f"{len(FRICTION)} models get" in doc), doc
-    assert per_step == 2  # what "at least 2 per signed step, which the 32 cells ... get" says
+            and f"which the {cells} cells of the {len(CONTROLLERS)} built-in controllers and the "
+                f"{len(DEFAULT_FRICTION)} default friction entries get" in doc), doc
+    assert per_step == 2  # what "at least 2 per signed step, which the 40 cells ... get" says
 

@@ -37,7 +37,7 @@ from .errors import InvalidParameter
 from .friction import _TABLE1_LEVELS, GMS, Coulomb, ElastoPlastic, FrictionModel, LuGre, StictionSpring
 
 __all__ = ["Model", "Preset", "MODELS", "PRESETS", "RETIRED", "model", "model_of", "preset",
-           "compared", "calibration_families", "calibration_family"]
+           "compared", "compared_presets", "calibration_families", "calibration_family"]
 
 #: A calibration box: dotted path -> (low, high), in the unit of the field.
 Box = Mapping[str, "tuple[float, float]"]
@@ -70,7 +70,8 @@ class Model:
 
 @dataclass(frozen=True)
 class Preset:
-    """A named plant (``--preset``, TOML ``[base] plant``, ``ppr calibrate FAMILY``).
+    """A named plant (``--preset``, TOML ``[base] plant``, ``ppr calibrate FAMILY``, ``ppr
+    compare --friction``: :func:`compared_presets`).
 
     Attributes
     ----------
@@ -247,6 +248,16 @@ def preset(name: str, parameter: str = "preset") -> Preset:
 def compared() -> tuple[str, ...]:
     """The friction models ``ppr compare`` runs (those with a ``compare_stepper``), in order."""
     return tuple(n for n, m in MODELS.items() if m.compare_stepper is not None)
+
+
+def compared_presets() -> tuple[str, ...]:
+    """The presets ``ppr compare`` can run as friction entries beside the models of
+    :func:`compared`, in order: those of a compared model whose name is not a model's (the
+    calibrated ``lugre``, ..., ``gms`` would read as the models' ``paper()`` presets) and not
+    Table 1's (``paper``: the ``lugre`` model's preset itself)."""
+    models = compared()
+    return tuple(n for n, p in PRESETS.items()
+                 if p.model in models and n not in MODELS and p.source != "table1")
 
 
 def calibration_families() -> tuple[str, ...]:

@@ -6,15 +6,15 @@ import dataclasses
 import json
 import os
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Collection
 
 from .._core import __version__
 from ..documents import json_safe, to_html
 from ..files import atomic_write, staged_folder
 from ..formatting import markdown_table
-from ..friction_registry import model
 from ..monte_carlo.paths import unit
-from .entries import VARIED_FIELDS
+from .entries import PRESET_FRICTION, VARIED_FIELDS
+from .run import TABLE_SEED, entry_plant
 from .figures import settling_figure, success_map
 from .result import Comparison
 
@@ -43,22 +43,42 @@ def _ran(c: Comparison, friction: str) -> "MonteCarlo":
     return next(spec for (_, f), spec in c.specs.items() if f == friction)
 
 
-def model_parameters(friction: str, variation: float, friction_model: Any = None) -> list[tuple[str, str]]:
-    """``(field [unit], value)`` of a friction model's preset (or of ``friction_model``) as
-    the comparison uses it; the varied fields carry their range."""
-    friction_model = model(friction).preset() if friction_model is None else friction_model
+def model_parameters(friction: str, variation: float, friction_model: Any = None,
+                     tables: Collection[str] = ()) -> list[tuple[str, str]]:
+    """``(field [unit], value)`` of a friction entry's preset (or of ``friction_model``) as
+    the comparison uses it, a nested part's fields by their dotted names (``variation.seed``);
+    the varied fields carry their range, the table seeds ``tables`` (dotted names below
+    ``plant.friction``) say they are drawn per trial."""
+    friction_model = entry_plant(friction)[0].friction if friction_model is None else friction_model
     out = []
-    for f in dataclasses.fields(friction_model) if friction_model is not None else ():
-        v = getattr(friction_model, f.name)
-        if v is None:
-            continue
-        u = unit(f"plant.friction.{f.name}")
-        label = f"{f.name} [{u}]" if u and u != "-" else f.name
-        text = _value(v)
-        if f.name in VARIED_FIELDS:
-            text += f" +-{variation:.0%}"
-        out.append((label, text))
+
+    def add(obj: Any, prefix: str) -> None:
+        for f in dataclasses.fields(obj):
+            v = getattr(obj, f.name)
+            name = prefix + f.name
+            if v is None:
+                continue
+            if dataclasses.is_dataclass(v):
+                add(v, name + ".")
+                continue
+            u = unit(f"plant.friction.{name}")
+            label = f"{name} [{u}]" if u and u != "-" else name
+            text = _value(v)
+            if name in VARIED_FIELDS:
+                text += f" +-{variation:.0%}"
+            if name in tables:
+                text = "drawn per trial (its own table)"
+            out.append((label, text))
+
+    if friction_model is not None:
+        add(friction_model, "")
     return out
+
+
+def _tables(spec: "MonteCarlo") -> tuple[str, ...]:
+    """The table seeds a cell's sweep draws per trial (dotted names below ``plant.friction``)."""
+    prefix = "plant.friction."
+    return tuple(p[len(prefix):] for p, d in spec.vary.items() if p.startswith(prefix) and d == TABLE_SEED)
 
 
 def markdown(c: Comparison) -> str:
@@ -66,10 +86,21 @@ def markdown(c: Comparison) -> str:
     s = c.settings
     sizes = ", ".join(f"{x * 1e3:.3g}" for x in s.steps)
     models = [(m, type(_ran(c, m).plant.friction).__name__, _ran(c, m).stepper,
-               "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation, _ran(c, m).plant.friction)))
+               "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation, _ran(c, m).plant.friction,
+                                                                 _tables(_ran(c, m)))))
               for m in c.friction]
+    presets = [m for m in c.friction if m in PRESET_FRICTION]
+    entries = ([] if len(presets) == len(c.friction) else ["each friction model's `paper()` preset (Table 1's levels)"])
+    if presets:
+        entries.append(f"the preset{'s' * (len(presets) > 1)} {', '.join(presets)} as friction "
+                       f"entr{'ies' if len(presets) > 1 else 'y'}: the plant of `ppr.presets.get(name)` (Table 1's "
+                       "motor, amplifier, screw and sensor with the preset's friction)")
+    stochastic = [m for m in c.friction if _tables(_ran(c, m))]
+    drawn = ("" if not stochastic else f" The friction of {', '.join(stochastic)} is random along the table "
+             "(GMS asperities, a position field): each trial draws its own table, its seeds from the trial's "
+             "own stream, the same in every controller's cell.")
     table = ("Table 1's motor, amplifier, ball screw and 1 um sensor (`ppr.Plant.paper()`), sampled at "
-             "250 Hz, with each friction model's `paper()` preset (Table 1's levels)." if s.plant is None else
+             f"250 Hz, with {'; and '.join(entries)}." if s.plant is None else
              "The given plant (`ppr.compare(plant=...)`, `ppr compare --plant FILE`), sampled at 250 Hz, "
              f"with its own friction model: `{s.plant!r}`.")
     return "\n".join([
@@ -80,7 +111,7 @@ def markdown(c: Comparison) -> str:
         f"trial the static and Coulomb levels and the stiffness, forward and backward, are drawn "
         f"uniformly within +-{s.variation:.0%} of the preset's (the given plant's) value, independently. Trial i draws the same "
         "step and the same relative friction values in every cell, so all controllers meet the same "
-        "tables.", "",
+        f"tables.{drawn}", "",
         f"A trial *settles* when the true position stays within +-{s.tolerance * 1e3:g} um of the "
         f"target from a time of at most {s.settled_within:g} s to the end of its {s.duration:g} s run. "
         "The settled share counts every trial (a run that failed counts as not settled); its 95 % "
@@ -121,7 +152,8 @@ def write(c: Comparison, out: str | os.PathLike) -> Path:
                    "friction_models": {m: {"class": type(_ran(c, m).plant.friction).__name__,
                                            "stepper": _ran(c, m).stepper,
                                            "parameters": dict(model_parameters(m, c.settings.variation,
-                                                                               _ran(c, m).plant.friction))}
+                                                                               _ran(c, m).plant.friction,
+                                                                               _tables(_ran(c, m))))}
                                        for m in c.friction}}
         atomic_write(staging / "summary.json", json.dumps(json_safe(summary), indent=2).encode())
     return target

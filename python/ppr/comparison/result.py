@@ -11,6 +11,7 @@ import numpy as np
 from ..errors import InvalidParameter
 from ..formatting import fmt, markdown_table
 from ..monte_carlo import SweepResult
+from ..monte_carlo.columns import varied_columns
 from ..monte_carlo.result import csv_text
 from ..plant import Plant
 from .cells import Cell, summarize_cell
@@ -67,6 +68,19 @@ class Settings:
         return self.trials_per_step * 2 * len(self.steps)
 
 
+def _columns(dtypes: list[np.dtype]) -> list[tuple[str, Any]]:
+    """The columns of every cell's rows, ``(name, dtype)``: the first cell's in order, a
+    column of a later cell inserted after the column it follows there."""
+    out: list[tuple[str, Any]] = []
+    for dtype in dtypes:
+        names = dtype.names
+        for k, n in enumerate(names):
+            if all(n != m for m, _ in out):
+                at = 0 if k == 0 else next(j for j, (m, _) in enumerate(out) if m == names[k - 1]) + 1
+                out.insert(at, (n, dtype[n]))
+    return out
+
+
 def _share(c: Cell) -> str:
     return f"{fmt(c.share, 1, 100, '-')} ({fmt(c.share_low, 1, 100, '-')}-{fmt(c.share_high, 1, 100, '-')})"
 
@@ -95,7 +109,9 @@ class Comparison:
         Every trial: ``controller`` and ``friction`` (names), then the columns of
         :attr:`ppr.SweepResult.data` (``trial``, ``status``, ``reference`` in mm, the varied
         ``plant.friction.*`` values, the metrics: ``settling_time`` s, NaN when it never
-        settles; ``overshoot_abs`` mm, ``final_error`` mm, ``longest_stuck`` s, ...).
+        settles; ``overshoot_abs`` mm, ``final_error`` mm, ``longest_stuck`` s, ...). A
+        column only some cells have (the table seeds of a stochastic entry,
+        ``plant.friction.seed``) is NaN in the others' rows.
     seconds : float
         Run time of the trials, s.
 
@@ -116,16 +132,15 @@ class Comparison:
                     seconds: float) -> "Comparison":
         """Gather the sweeps of the cells (keyed by (controller, friction), in order)."""
         keys = list(sweeps)
-        first = next(iter(sweeps.values())).data
+        columns = _columns([r.data.dtype for r in sweeps.values()])
         width = max(len(n) for key in keys for n in key)
-        dtype = [("controller", f"U{width}"), ("friction", f"U{width}"),
-                 *((n, first.dtype[n]) for n in first.dtype.names)]
+        dtype = [("controller", f"U{width}"), ("friction", f"U{width}"), *columns]
         parts = []
         for (controller, model), result in sweeps.items():
             part = np.empty(len(result.data), dtype=dtype)
             part["controller"], part["friction"] = controller, model
-            for n in first.dtype.names:
-                part[n] = result.data[n]
+            for n, _ in columns:
+                part[n] = result.data[n] if n in result.data.dtype.names else np.nan
             parts.append(part)
         cells = tuple(summarize_cell(c, m, sweeps[(c, m)].data, settings.settled_within) for c, m in keys)
         return cls(settings=settings, cells=cells,
@@ -151,8 +166,11 @@ class Comparison:
     def replay(self, controller: str, friction: str, trial: int) -> "SimulationResult":
         """Trial ``trial`` of a cell again, with every trajectory (:meth:`ppr.SweepResult.replay`)."""
         rows = self.rows(controller, friction)
-        columns = [n for n in rows.dtype.names if n not in ("controller", "friction")]
-        return SweepResult(rows[columns], self.specs[(controller, friction)]).replay(trial)
+        spec = self.specs[(controller, friction)]
+        varied = varied_columns(rows.dtype.names)
+        columns = [n for n in rows.dtype.names
+                   if n not in ("controller", "friction") and (n not in varied or n in spec.columns)]
+        return SweepResult(rows[columns], spec).replay(trial)
 
     def __repr__(self) -> str:
         """A few lines: what ran and how long, not the trials (``print(comparison.table())``

@@ -8,21 +8,34 @@ from typing import Any, Mapping, Sequence
 
 from ..controllers import AnyController, is_builtin, python_controller
 from ..errors import InvalidParameter
-from ..friction_registry import model, model_of
+from ..fidelity.robust import stochastic, table_fields
+from ..friction_registry import Model, model, model_of
+from ..friction_registry import preset as registry_preset
 from ..monte_carlo import Grid, MonteCarlo, Uniform
 from ..monte_carlo import workers
 from ..monte_carlo.config import CONTROLLER
 from ..monte_carlo.run import _count
 from ..monte_carlo.spec import _number
 from ..plant import Plant
+from ..presets import get as preset_plant
 from ..progress import make_progress
-from .entries import CONTROLLERS, FRICTION, FULL_TRIALS_PER_STEP, STEP_SIZES, VARIED_FIELDS
+from .entries import (CONTROLLERS, DEFAULT_FRICTION, FRICTION, FULL_TRIALS_PER_STEP, PRESET_FRICTION,
+                      STEP_SIZES, VARIED_FIELDS)
 from .result import Comparison, Settings
 
-__all__ = ["compare", "sweep_of", "short_names", "friction_name", "PROGRESS_LINES_EVERY"]
+__all__ = ["compare", "sweep_of", "entry_plant", "short_names", "friction_name", "PROGRESS_LINES_EVERY",
+           "TABLE_SEED"]
 
 #: Seconds between the progress lines of :func:`compare` when stderr is not a terminal.
 PROGRESS_LINES_EVERY = 5.0
+
+#: What a stochastic entry's table seeds (:func:`ppr.fidelity.robust.table_fields`) are drawn
+#: from in each trial, on the trial's own stream like every varied value: uniform on [0, 2**53).
+#: The core's uniform draw is ``low + (high - low) k 2**-53`` with ``k`` a uniform 53-bit
+#: integer (``ppr-core``'s ``random::unit``), so on [0, 2**53) it is the integer ``k`` itself,
+#: a value the seed fields take (integers below 2**53); two of a full run's 1008 trials share
+#: a table with a chance below 1e-10.
+TABLE_SEED = Uniform(0.0, 2.0**53)
 
 
 def _names(name: str, given: Sequence[str] | None, allowed: Sequence[str], empty_ok: bool) -> tuple[str, ...]:
@@ -114,16 +127,38 @@ def friction_name(plant: Plant) -> str:
     return model_of(plant.friction).name
 
 
-def sweep_of(settings: Settings, controller: AnyController, friction: str) -> MonteCarlo:
-    """The :class:`ppr.MonteCarlo` of one cell: ``controller`` on the friction model named
-    ``friction`` (Table 1's plant with its preset; the plant of ``settings`` where it has one),
-    every step in both directions (a grid, walked first) and each field of
-    :data:`~ppr.comparison.entries.VARIED_FIELDS` the model has drawn within +-``variation``."""
+def entry_plant(friction: str) -> tuple[Plant, Model]:
+    """The plant and the friction model of the friction entry ``friction``: a model of
+    :data:`~ppr.comparison.entries.FRICTION` (Table 1's plant with its ``paper()`` preset) or
+    a preset of :data:`~ppr.comparison.entries.PRESET_FRICTION` (its plant,
+    :func:`ppr.presets.get`, and its registry model)."""
+    if friction in PRESET_FRICTION:
+        return preset_plant(friction), model(registry_preset(friction).model)
     entry = model(friction)
+    return dataclasses.replace(Plant.paper(), friction=entry.preset()), entry
+
+
+def sweep_of(settings: Settings, controller: AnyController, friction: str) -> MonteCarlo:
+    """The :class:`ppr.MonteCarlo` of one cell: ``controller`` on the friction entry named
+    ``friction`` (:func:`entry_plant`; the plant of ``settings`` where it has one), every
+    step in both directions (a grid, walked first) and each field of
+    :data:`~ppr.comparison.entries.VARIED_FIELDS` the friction has drawn within
+    +-``variation``.
+
+    An entry of the registry whose friction is stochastic (:func:`ppr.fidelity.robust.stochastic`:
+    GMS asperities, a random position field) has its tables drawn per trial: its table seeds
+    (:func:`ppr.fidelity.robust.table_fields`: ``plant.friction.seed``,
+    ``plant.friction.variation.seed``) are varied, drawn from :data:`TABLE_SEED` after the
+    friction fields, so trial ``i`` has its own table, the same in every controller's cell and
+    deterministic from ``(seed, i)`` whatever the threads and chunks, as every draw of the
+    sweeps engine. A deterministic one (the four models, gms_keeps_table1,
+    gms_measures_table1, gms_constant_lag) has the one table its parameters make, and its
+    trials differ by the friction draws. The plant of ``settings`` (``compare(plant=...)``,
+    your table) keeps its own seeds."""
     if settings.plant is not None:
-        plant = settings.plant
+        plant, entry = settings.plant, model(friction)
     else:
-        plant = dataclasses.replace(Plant.paper(), friction=entry.preset())
+        plant, entry = entry_plant(friction)
     friction_model = plant.friction
     signed = [s for size in settings.steps for s in (size, -size)]
     vary: dict[str, Any] = {"reference": Grid(signed)}
@@ -133,6 +168,8 @@ def sweep_of(settings: Settings, controller: AnyController, friction: str) -> Mo
             continue
         base = getattr(friction_model, name)
         vary[f"plant.friction.{name}"] = Uniform(base * (1 - v), base * (1 + v))
+    if settings.plant is None and stochastic(plant):
+        vary.update({f"plant.friction.{name}": TABLE_SEED for name in table_fields(plant)})
     return MonteCarlo(plant=plant, controller=controller, vary=vary, duration=settings.duration,
                       seed=settings.seed, tolerance=settings.tolerance,
                       stepper=entry.compare_stepper or "auto")
@@ -146,15 +183,29 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
             progress: Any = None, plant: Plant | None = None) -> Comparison:
     """Compare controllers on every friction model: which controller for which table.
 
-    Each cell (a controller on a friction model) is a Monte Carlo through the sweeps engine
+    Each cell (a controller on a friction entry) is a Monte Carlo through the sweeps engine
     (:class:`ppr.MonteCarlo`): Table 1's motor, amplifier, screw and 1 um sensor
-    (:meth:`ppr.Plant.paper`) with the model's ``paper()`` preset, steps from rest of every
-    size in ``steps``, both directions (a grid: trial ``i`` takes signed step
-    ``i mod (2 len(steps))``), ``trials_per_step`` trials each, and every friction level and
-    stiffness (:data:`~ppr.comparison.entries.VARIED_FIELDS`) drawn uniformly within
-    +-``variation`` of the preset's value. All cells share ``seed``: trial ``i`` gets the same
-    step and friction values (relative to the preset) in every cell, so the controllers are
-    compared on the same draws.
+    (:meth:`ppr.Plant.paper`) with the model's ``paper()`` preset, or the plant of a named
+    preset (:func:`ppr.presets.get`), steps from rest of every size in ``steps``, both
+    directions (a grid: trial ``i`` takes signed step ``i mod (2 len(steps))``),
+    ``trials_per_step`` trials each, and every friction level and stiffness
+    (:data:`~ppr.comparison.entries.VARIED_FIELDS`) drawn uniformly within +-``variation`` of
+    the preset's value. All cells share ``seed``: trial ``i`` gets the same step and friction
+    values (relative to the preset) in every cell, so the controllers are compared on the
+    same draws. A preset whose friction is random along the table (GMS asperities, a position
+    field: :func:`ppr.fidelity.robust.stochastic`) has its tables drawn per trial: trial
+    ``i`` draws its own table seeds from its own stream, the same in every controller's cell
+    (:func:`sweep_of`).
+
+    The default friction entries (:data:`~ppr.comparison.entries.DEFAULT_FRICTION`) are the
+    four models and ``gms_constant_lag``, the preset that behaves most like the paper's table
+    (4 of the claims C1-C7; the user guide's fidelity page), in the full run and in ``ppr
+    compare --quick`` alike: the quick run is the full one's table at fewer trials, and with it
+    the models' rows stay those of before bit for bit (still 2 trials per signed step: the 40
+    cells take the minimum as the 32 did), at a quarter more trials. ``gms_constant_lag`` is
+    deterministic (no asperities, no random field: its one ``variation`` part is the screw's
+    periodic level, the same on every table), so its trials' tables are the friction draws,
+    as for the models.
 
     Parameters
     ----------
@@ -172,8 +223,12 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         ``lugre_observer_pid``, ``dither_pid``; :func:`short_names`); the cells take the
         former. Default all, ``()`` none.
     friction : sequence of str, optional
-        Which friction models (names of :data:`~ppr.comparison.entries.FRICTION`, the
-        registry's compared models: lugre, elastoplastic, stiction_spring, gms); default all.
+        Which friction entries: names of :data:`~ppr.comparison.entries.FRICTION` (the
+        registry's compared models: lugre, elastoplastic, stiction_spring, gms, each its
+        ``paper()`` preset) and of :data:`~ppr.comparison.entries.PRESET_FRICTION` (presets of
+        the registry: gms_keeps_levels, gms_keeps_table1, gms_measures_table1,
+        gms_constant_lag); default :data:`~ppr.comparison.entries.DEFAULT_FRICTION`, the
+        models and gms_constant_lag.
     steps : sequence of float
         Step magnitudes, mm, each > 0 and run in both directions; default
         :data:`~ppr.comparison.entries.STEP_SIZES`, 5 um to 0.5 mm, four per decade.
@@ -182,7 +237,8 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
         :data:`~ppr.comparison.entries.FULL_TRIALS_PER_STEP` (56, the full run; ``ppr compare
         --quick`` takes :func:`~ppr.comparison.entries.quick_trials_per_step` of its cells:
         :data:`~ppr.comparison.entries.QUICK_TRIAL_BUDGET` trials shared out, at least 2 per
-        signed step, which the 32 cells of the 8 built-in controllers and 4 models get).
+        signed step, which the 40 cells of the 8 built-in controllers and the 5 default friction
+        entries get).
     variation : float
         Relative half-width of the friction draws, in [0, 1); default 0.10 (+-10 %).
     duration : float
@@ -235,7 +291,8 @@ def compare(controllers: Mapping[str, AnyController] | None = None, *,
                                    "friction", repr(friction), "None when plant is given")
         models: tuple[str, ...] = (friction_name(plant),)
     else:
-        models = _names("friction", friction, FRICTION, empty_ok=False)
+        models = (DEFAULT_FRICTION if friction is None
+                  else _names("friction", friction, FRICTION + PRESET_FRICTION, empty_ok=False))
     duration = _number("duration", duration, "a finite number > 0 (s)", lambda v: v > 0)
     settings = Settings(
         steps=_steps(steps), trials_per_step=_count("trials_per_step", trials_per_step, 1),

@@ -15,8 +15,8 @@ from ppr import presets
 from ppr.cli import main
 from ppr.comparison import (DEFAULT_FRICTION, FRICTION, PRESET_FRICTION, VARIED_FIELDS, compare, entries,
                             write)
-from ppr.comparison.run import TABLE_SEED, sweep_of
-from ppr.fidelity.robust import stochastic, table_fields
+from ppr.comparison.run import TABLE_SEED, sweep_of, table_fields
+from ppr.fidelity.robust import stochastic
 from ppr.friction_registry import MODELS, PRESETS
 
 #: Two controllers on a deterministic model, the default preset and the stochastic one.
@@ -107,6 +107,18 @@ def test_the_draws_do_not_depend_on_threads_or_chunks(mixed):
     chunked = spec.run(8, threads=2, chunk_size=3, progress=False).data
     rows = mixed.rows("PPR (Table 2)", STOCHASTIC)
     assert all(same_bits(chunked[n], rows[n]) for n in chunked.dtype.names)
+
+
+def test_the_table_fields_are_those_the_fidelity_tables_replace():
+    lugre = ppr.Plant.paper()
+    field = ppr.FrictionVariation(static_amplitude=0.05)
+    assert table_fields(lugre) == ()
+    assert table_fields(dataclasses.replace(lugre, friction=dataclasses.replace(lugre.friction, variation=field))) \
+        == ("variation.seed",)
+    assert table_fields(presets.get(STOCHASTIC)) == ("seed",)
+    g = presets.get(presets.GMS_CONSTANT_LAG)
+    assert table_fields(g) == ("seed", "variation.seed")  # it has both, but draws neither:
+    assert not stochastic(g)  # its one field part is the periodic level, no random texture
 
 
 def test_a_users_stochastic_plant_keeps_its_own_table():

@@ -8,7 +8,7 @@ from typing import Any, Mapping, Sequence
 
 from ..controllers import AnyController, is_builtin, python_controller
 from ..errors import InvalidParameter
-from ..fidelity.robust import stochastic, table_fields
+from ..fidelity.robust import stochastic, with_table
 from ..friction_registry import Model, model, model_of
 from ..friction_registry import preset as registry_preset
 from ..monte_carlo import Grid, MonteCarlo, Uniform
@@ -23,13 +23,13 @@ from .entries import (CONTROLLERS, DEFAULT_FRICTION, FRICTION, FULL_TRIALS_PER_S
                       STEP_SIZES, VARIED_FIELDS)
 from .result import Comparison, Settings
 
-__all__ = ["compare", "sweep_of", "entry_plant", "short_names", "friction_name", "PROGRESS_LINES_EVERY",
-           "TABLE_SEED"]
+__all__ = ["compare", "sweep_of", "entry_plant", "table_fields", "short_names", "friction_name",
+           "PROGRESS_LINES_EVERY", "TABLE_SEED"]
 
 #: Seconds between the progress lines of :func:`compare` when stderr is not a terminal.
 PROGRESS_LINES_EVERY = 5.0
 
-#: What a stochastic entry's table seeds (:func:`ppr.fidelity.robust.table_fields`) are drawn
+#: What a stochastic entry's table seeds (:func:`table_fields`) are drawn
 #: from in each trial, on the trial's own stream like every varied value: uniform on [0, 2**53).
 #: The core's uniform draw is ``low + (high - low) k 2**-53`` with ``k`` a uniform 53-bit
 #: integer (``ppr-core``'s ``random::unit``), so on [0, 2**53) it is the integer ``k`` itself,
@@ -127,6 +127,20 @@ def friction_name(plant: Plant) -> str:
     return model_of(plant.friction).name
 
 
+def table_fields(plant: Plant) -> tuple[str, ...]:
+    """The seed fields of ``plant``'s friction that make one of its tables, as dotted names
+    below ``plant.friction``: those :func:`ppr.fidelity.robust.with_table` replaces (the
+    fidelity scoring's tables), ``"seed"`` (the GMS asperity stream) and ``"variation.seed"``
+    (the friction field over position); found by replacing them, so the two cannot drift."""
+    marked = with_table(plant, (1, 1)).friction
+    base = with_table(plant, (0, 0)).friction
+    fields = ("seed",) if getattr(marked, "seed", 0) != getattr(base, "seed", 0) else ()
+    variation = getattr(marked, "variation", None)
+    if variation is not None and variation.seed != base.variation.seed:
+        fields += ("variation.seed",)
+    return fields
+
+
 def entry_plant(friction: str) -> tuple[Plant, Model]:
     """The plant and the friction model of the friction entry ``friction``: a model of
     :data:`~ppr.comparison.entries.FRICTION` (Table 1's plant with its ``paper()`` preset) or
@@ -147,7 +161,7 @@ def sweep_of(settings: Settings, controller: AnyController, friction: str) -> Mo
 
     An entry of the registry whose friction is stochastic (:func:`ppr.fidelity.robust.stochastic`:
     GMS asperities, a random position field) has its tables drawn per trial: its table seeds
-    (:func:`ppr.fidelity.robust.table_fields`: ``plant.friction.seed``,
+    (:func:`table_fields`: ``plant.friction.seed``,
     ``plant.friction.variation.seed``) are varied, drawn from :data:`TABLE_SEED` after the
     friction fields, so trial ``i`` has its own table, the same in every controller's cell and
     deterministic from ``(seed, i)`` whatever the threads and chunks, as every draw of the

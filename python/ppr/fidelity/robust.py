@@ -49,7 +49,7 @@ from .evidence import Evidence, gather
 from .parameter_neighbourhood import SEED, neighbourhood
 
 __all__ = ["robust_claims", "RobustClaims", "ClaimScore", "neighbourhood", "HOLD_SHARE", "STRETCH_SHARE",
-           "stochastic", "table_seeds", "table_fields", "with_table", "evaluations"]
+           "stochastic", "table_seeds", "with_table", "evaluations"]
 
 #: A claim holds when it holds at the nominal point and on at least this share of the
 #: neighbourhood (its draws, or its points for a population claim).
@@ -79,26 +79,15 @@ def table_seeds(point: int, tables: int, seed: int = SEED) -> list[tuple[int, in
     return [(stream.trial_seed(2 * j), stream.trial_seed(2 * j + 1)) for j in range(tables)]
 
 
-def table_fields(plant: Plant) -> tuple[str, ...]:
-    """The seed fields of ``plant``'s friction that make a table, as dotted paths below
-    ``plant.friction``: ``"seed"`` (the GMS asperity stream) when it has asperities' fields,
-    ``"variation.seed"`` (the friction field over position) when it has a ``variation``;
-    :func:`with_table` sets them, ``ppr compare`` draws them per trial."""
-    f = plant.friction
-    return ((("seed",) if hasattr(f, "asperity_spread") else ())
-            + (("variation.seed",) if getattr(f, "variation", None) is not None else ()))
-
-
 def with_table(plant: Plant, seeds: tuple[int, int]) -> Plant:
     """``plant`` on the table of ``seeds`` (:func:`table_seeds`): its GMS asperity ``seed``
-    and its ``variation.seed`` (its :func:`table_fields`) replaced; other plants unchanged."""
+    and its ``variation.seed`` (when it has them) replaced; other plants unchanged."""
     f = plant.friction
     asperity, field_seed = seeds
-    fields = table_fields(plant)
     changes: dict[str, Any] = {}
-    if "seed" in fields:
+    if hasattr(f, "asperity_spread"):
         changes["seed"] = asperity
-    if "variation.seed" in fields:
+    if getattr(f, "variation", None) is not None:
         changes["variation"] = dataclasses.replace(f.variation, seed=field_seed)
     return dataclasses.replace(plant, friction=dataclasses.replace(f, **changes)) if changes else plant
 

@@ -4,7 +4,8 @@
 times, for each option on (the motor's torque ripple, the D/A resolution of the command, the
 amplifier's and the sensor's 1 kHz lags) and off:
 
-* W1-like: ``ppr.simulate`` of ``Plant.paper()`` under ``PPR.paper()``, a +0.1 mm step over 2 s,
+* W1-like: ``ppr.simulate`` of ``Plant.paper()`` (or ``--preset NAME``'s plant) under
+  ``PPR.paper()``, a +0.1 mm step over 2 s,
   ``--w1-runs`` times, on the default stepper ("auto", the adaptive one for LuGre) and on
   "fixed";
 * a sweep: a ``--trials``-trial ``ppr.MonteCarlo`` on one thread (W2's draws: the forward
@@ -53,10 +54,13 @@ def w1(plant: ppr.Plant, stepper: str, runs: int) -> int:
 
 
 def sweep(plant: ppr.Plant, stepper: str, trials: int) -> int:
+    # W2's draws on Table 1's values (T_s 0.44, K_s 72 forward): the same ranges relative to
+    # another preset's own
+    static, stiffness = plant.friction.static_forward / 0.44, plant.friction.stiffness_forward / 72.0
     mc = ppr.MonteCarlo(
         plant=plant, controller=ppr.PPR.paper(),
-        vary={"plant.friction.static_forward": ppr.Uniform(0.35, 0.55),
-              "plant.friction.stiffness_forward": ppr.Uniform(65.0, 80.0),
+        vary={"plant.friction.static_forward": ppr.Uniform(0.35 * static, 0.55 * static),
+              "plant.friction.stiffness_forward": ppr.Uniform(65.0 * stiffness, 80.0 * stiffness),
               "reference": ppr.SignedUniform(0.05, 0.2)},
         duration=2.0, seed=2005, stepper=stepper)
     data = mc.run(trials=trials, threads=1, progress=False).data
@@ -76,8 +80,10 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=400)
     parser.add_argument("--only", nargs="+", choices=list(OPTIONS), metavar="NAME", default=list(OPTIONS),
                         help="the options to time (default: all)")
+    parser.add_argument("--preset", default="paper",
+                        help="the base plant, a name of ppr.presets (default: paper, Table 1 + LuGre)")
     args = parser.parse_args()
-    base = ppr.Plant.paper()
+    base = ppr.presets.get(args.preset)
     print(f"{'option':34s} {'workload':22s} {'off s':>8s} {'on s':>8s} {'ratio':>6s} {'range':>12s}  "
           "steps or settled, off / on")
     for name in args.only:

@@ -70,9 +70,30 @@ impl RandomField {
     }
 
     /// `f(y)`, dimensionless, at table position `y` (mm). Four interleaved partial sums (a
-    /// fixed order, so still deterministic) let the compiler use SIMD lanes.
+    /// fixed order, so still deterministic): on a CPU with AVX the whole chunks of four modes
+    /// run in 256-bit registers (`field_avx.rs`, the same operations lane by lane, the same
+    /// bits), else the compiler's SIMD lanes of the scalar loop ([`Self::value_scalar`]).
     #[inline]
     pub fn value(&self, y: f64) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx") {
+            let n = self.modes;
+            let whole = n - n % 4;
+            // SAFETY: the CPU has AVX (checked just above); equal lengths, a multiple of 4
+            let mut acc = unsafe {
+                super::field_avx::partial_sums(&self.wavenumber[..whole], &self.phase[..whole], y)
+            };
+            for j in whole..n {
+                acc[0] += cos_turns(self.wavenumber[j] * y + self.phase[j]);
+            }
+            return self.scale * ((acc[0] + acc[1]) + (acc[2] + acc[3]));
+        }
+        self.value_scalar(y)
+    }
+
+    /// [`Self::value`] by the scalar loop alone (the reference of the AVX path).
+    #[inline]
+    pub fn value_scalar(&self, y: f64) -> f64 {
         let n = self.modes;
         let (k, p) = (&self.wavenumber[..n], &self.phase[..n]);
         let mut acc = [0.0; 4];

@@ -33,6 +33,8 @@
 
 mod dwell;
 mod field;
+#[cfg(target_arch = "x86_64")]
+mod field_avx;
 mod modulated;
 mod modulation;
 mod portable_math;

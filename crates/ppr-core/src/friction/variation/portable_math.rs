@@ -4,11 +4,11 @@
 use std::f64::consts::TAU;
 
 /// `1.5 * 2^52`: `(t + M) - M` rounds `t` to the nearest integer for `|t| < 2^51`.
-const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
+pub(super) const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
 /// Taylor coefficients `(-1)^k / (2k + 1)!`, `k = 0..=10`, of `sin x / x` in `x^2`: on
 /// `|x| <= pi / 2` the first omitted term is below 1.3e-18.
-const SIN_COEFFICIENTS: [f64; 11] = [
+pub(super) const SIN_COEFFICIENTS: [f64; 11] = [
     1.0,
     -0.16666666666666666,
     0.008333333333333333,

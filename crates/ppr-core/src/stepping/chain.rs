@@ -21,14 +21,16 @@
 //! then the plant's four by [`Ros2Factor`] (or its dense fallback) with `a k_a` times the input
 //! column added to their right-hand side, then `k_y` from `k_theta`. The error norm adds the
 //! chain's two estimates: the sensor's on the position scale (the step tolerance, mm: its
-//! output is what the controller reads), and the amplifier's through the stall current it
-//! makes, `K_A / R` times it, on the current's scale. The stall current overstates what a
-//! short step's `u_a` error does to the current (by about `L / (R h)`), and costs steps: on
-//! the six paper steps at 1 kHz, LuGre takes 4 926-6 506 steps against the plant's 3 388.
-//! Weighting it by `min(1, h R / L)`, or by ten times that, or leaving it out, took LuGre to
-//! 3 730-4 930 steps within the bar, but `GMS.paper()`'s +0.1 mm step then replays 4.0 nm
-//! off (at amplifier lags of 150-170 us; a slip reversal at 0.208 s), against 0.051 nm
-//! with the stall current (`chain/replay_tests.rs`).
+//! output is what the controller reads), and the amplifier's through the current it makes,
+//! on the current's scale. The bristle steppers count a `u_a` error as the current it makes
+//! over the step, `K_A / R min(1, h R / L)` times it ([`Chain::step_current`]); the stall
+//! current `K_A / R` would overstate a short step's by `L / (R h)`, 20x at 0.1 ms, and cost
+//! steps (LuGre's six paper steps at 1 kHz: 4 926-6 506 steps against the plant's 3 388; with
+//! the step's current 3 739-4 596, within the accuracy bar). The GMS stepper counts the stall
+//! current ([`Chain::stall_current`]): with the step's current, or ten times it, or no term at
+//! all, `GMS.paper()`'s +0.1 mm step replays 4.0 nm off (at amplifier lags of 150-170 us; a
+//! slip reversal at 0.208 s), against 0.051 nm with the stall current
+//! (`chain/replay_tests.rs`).
 //! A lag of 0 is the ideal element: its state is not stepped (its increments are 0) and the
 //! plant sees `u` (the sensor `G_r theta`) itself; with both lags 0 the chain is off and the
 //! stepper runs its four-state step, bit for bit.
@@ -63,6 +65,8 @@ pub struct Chain {
     input: State,
     /// `K_A / R`, A/V: the stall current per volt of `u_a`, for the error norm.
     stall_current_per_volt: f64,
+    /// `R / L`, 1/s (infinite with an algebraic current).
+    electrical_rate: f64,
 }
 
 impl Chain {
@@ -75,6 +79,11 @@ impl Chain {
             screw_ratio: plant.screw_ratio,
             input: motor.input_column(),
             stall_current_per_volt: motor.stall_current(1.0),
+            electrical_rate: if motor.inductive() {
+                motor.electrical_rate()
+            } else {
+                f64::INFINITY
+            },
         }
     }
 
@@ -86,6 +95,7 @@ impl Chain {
             screw_ratio,
             input: State::zeros(),
             stall_current_per_volt: 0.0,
+            electrical_rate: 0.0,
         }
     }
 
@@ -206,14 +216,34 @@ impl Chain {
         (Self::join(&fx, &[fa, fy]), jac)
     }
 
-    /// The chain's part of the error norm: `u_a`'s estimate through the stall current it
-    /// makes on the current's scale (`inverse_current`, 1/A) and `y_s`'s on the position
-    /// scale (`inverse_angle / G_r`, 1/mm; `inverse_angle` the angle's `1 / s_theta`); see the
+    /// The chain's part of the error norm: `u_a`'s estimate through the current it makes,
+    /// `current_per_volt` (A/V, [`Self::stall_current`] or [`Self::step_current`]), on the
+    /// current's scale (`inverse_current`, 1/A), and `y_s`'s on the position scale
+    /// (`inverse_angle / G_r`, 1/mm; `inverse_angle` the angle's `1 / s_theta`); see the
     /// module documentation.
     #[inline(always)]
-    pub(crate) fn error(&self, e: &[f64; 2], inverse_current: f64, inverse_angle: f64) -> f64 {
-        (e[0].abs() * self.stall_current_per_volt * inverse_current)
+    pub(crate) fn error(
+        &self,
+        e: &[f64; 2],
+        current_per_volt: f64,
+        inverse_current: f64,
+        inverse_angle: f64,
+    ) -> f64 {
+        (e[0].abs() * current_per_volt * inverse_current)
             .max(e[1].abs() * inverse_angle / self.screw_ratio)
+    }
+
+    /// `K_A / R`, A/V: the stall current a volt of `u_a` makes (the GMS stepper's weight).
+    #[inline(always)]
+    pub(crate) fn stall_current(&self) -> f64 {
+        self.stall_current_per_volt
+    }
+
+    /// `K_A / R min(1, h R / L)`, A/V: the current a volt of `u_a` makes over a step of `h` s
+    /// (the stall current with an algebraic current; the bristle steppers' weight).
+    #[inline(always)]
+    pub(crate) fn step_current(&self, h: f64) -> f64 {
+        self.stall_current_per_volt * (h * self.electrical_rate).min(1.0)
     }
 
     /// One RODAS3 step of length `h` from `z` under `u` (V): the third-order solution and its

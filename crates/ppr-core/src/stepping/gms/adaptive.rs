@@ -287,6 +287,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     .max(attempt.force_error * self.inverse_torque)
                     .max(self.contact.chain.error(
                         &attempt.chain_estimate,
+                        self.contact.chain.stall_current(),
                         scales.inverse_current(),
                         scales.inverse_angle(),
                     ));

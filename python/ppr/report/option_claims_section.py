@@ -74,7 +74,9 @@ def option_claims_section() -> Section:
                   f"{record['scored_utc']}, {record['seconds']:.0f} s on {record['threads']} threads; "
                   f"`{RECORD_COMMAND}` re-records it.")
     for part in record.get("partial_rescorings", []):
-        provenance += (f" Rows {', '.join(f'`{n}`' for n in part['options'])} were scored on "
+        rows = ", ".join(f"`{n}`" for n in part["options"])
+        provenance += (f" {'Rows' if len(part['options']) > 1 else 'Row'} {rows} "
+                       f"{'were' if len(part['options']) > 1 else 'was'} scored on "
                        f"{part['scored_utc']} ({part['seconds']:.0f} s on {part['threads']} threads, "
                        "`--rescore --only`), the other rows' fingerprints checked against the code.")
     if stale:

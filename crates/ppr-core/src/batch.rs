@@ -27,6 +27,9 @@ use crate::stepping::{BristleStepper, Cancel};
 use crate::trajectory::Trajectory;
 use std::sync::atomic::AtomicBool;
 
+mod adaptive;
+pub use adaptive::simulate_adaptive_batch;
+
 /// Trials per batch: 8, two AVX registers per value, measured fastest on W2 against 2, 4 and
 /// 16 lanes.
 pub const LANES: usize = 8;

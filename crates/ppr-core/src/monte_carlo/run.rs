@@ -1,7 +1,7 @@
 //! Running trials: one trial, a range of trials on a thread pool, and the table of metrics.
 
 use super::{SweepSpec, Target, check_target, paths, trial_sensor_seed};
-use crate::batch::{LANES, Lane, simulate_batch};
+use crate::batch::{LANES, Lane, simulate_adaptive_batch, simulate_batch};
 use crate::config::SimulationConfig;
 use crate::error::{Error, Result};
 use crate::metrics::StepMetrics;
@@ -295,14 +295,74 @@ fn run_single(spec: &SweepSpec, trial: Prepared, cancel: &AtomicBool) -> Result<
     finish_trial(spec, trial, run)
 }
 
-/// Runs trials `lo..hi` of a validated `spec`: together as one batch
-/// ([`crate::batch::simulate_batch`]) when there are [`LANES`] of them and they can share
-/// one, else one by one. The rows are the same bits either way.
+/// Trials per task of a sweep: 4 batches of [`LANES`], so that the adaptive batch
+/// ([`simulate_adaptive_batch`]) refills a lane whose trial ended from the same task
+/// (its lanes idle only at the task's end).
+const GROUP: usize = 4 * LANES;
+
+/// Runs trials `lo..hi` of a validated `spec`: on the lanes of the adaptive batch
+/// ([`simulate_adaptive_batch`]) when every trial that can run is one it steps; else in
+/// batches of [`LANES`] consecutive trials from `lo` ([`run_batch`]). The rows are the same
+/// bits either way.
 fn run_trials(spec: &SweepSpec, lo: u64, hi: u64, cancel: &AtomicBool) -> Result<Vec<Row>> {
     if cancel.load(Ordering::Relaxed) {
         return Err(Error::Cancelled);
     }
     let drawn: Vec<Drawn> = (lo..hi).map(|i| prepare_trial(spec, i)).collect();
+    let trials: Vec<&Prepared> = drawn
+        .iter()
+        .filter_map(|d| match d {
+            Drawn::Ready(p) => Some(&**p),
+            Drawn::Done(_) => None,
+        })
+        .collect();
+    let references: Vec<[f64; 1]> = trials.iter().map(|t| [t.target.reference]).collect();
+    let lanes: Vec<Lane<'_>> = trials
+        .iter()
+        .zip(&references)
+        .map(|(t, reference)| Lane {
+            plant: &t.target.plant,
+            controller: &t.target.controller,
+            reference,
+            config: &t.config,
+        })
+        .collect();
+    let runs = match simulate_adaptive_batch(&lanes, cancel) {
+        None => None,
+        Some(Err(e)) => return Err(e),
+        Some(Ok(runs)) => Some(runs),
+    };
+    drop(lanes);
+    let Some(runs) = runs else {
+        let mut rows = Vec::with_capacity(drawn.len());
+        let mut drawn = drawn.into_iter().peekable();
+        while drawn.peek().is_some() {
+            rows.extend(run_batch(
+                spec,
+                drawn.by_ref().take(LANES).collect(),
+                cancel,
+            )?);
+        }
+        return Ok(rows);
+    };
+    let mut runs = runs.into_iter();
+    drawn
+        .into_iter()
+        .map(|d| match d {
+            Drawn::Ready(trial) => match runs.next().expect("one run per ready trial") {
+                Some(run) => finish_trial(spec, *trial, Ok(run)),
+                // it stopped early on the lanes: alone, it gets its own status
+                None => run_single(spec, *trial, cancel),
+            },
+            Drawn::Done(row) => Ok(row),
+        })
+        .collect()
+}
+
+/// Runs the drawn trials `drawn` (at most [`LANES`] consecutive ones): together as one
+/// batch ([`crate::batch::simulate_batch`]) when there are [`LANES`] of them and they can
+/// share one, else one by one.
+fn run_batch(spec: &SweepSpec, drawn: Vec<Drawn>, cancel: &AtomicBool) -> Result<Vec<Row>> {
     let ready = |d: Drawn| match d {
         Drawn::Ready(p) => Some(*p),
         Drawn::Done(_) => None,
@@ -363,14 +423,15 @@ pub fn run_range(
             format!(">= start = {start}"),
         ));
     }
-    // batches of LANES consecutive trials from `start` (the last may be shorter): a trial's
-    // rows do not depend on the batch it falls in, so neither on `start` nor on the threads
+    // groups of GROUP consecutive trials from `start` (the last may be shorter): a trial's
+    // rows do not depend on the group or batch it falls in, so neither on `start` nor on the
+    // threads
     let rows = || -> Result<Vec<Row>> {
         let batches: Vec<Vec<Row>> = (start..stop)
-            .step_by(LANES)
+            .step_by(GROUP)
             .collect::<Vec<u64>>()
             .into_par_iter()
-            .map(|lo| run_trials(spec, lo, (lo + LANES as u64).min(stop), cancel))
+            .map(|lo| run_trials(spec, lo, (lo + GROUP as u64).min(stop), cancel))
             .collect::<Result<_>>()?;
         Ok(batches.into_iter().flatten().collect())
     };

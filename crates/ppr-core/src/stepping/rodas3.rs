@@ -25,12 +25,12 @@ use crate::friction::BristleFriction;
 pub const GAMMA: f64 = 0.5;
 /// `C_21`; `C_31`, `C_32`; `C_41`, `C_42`, `C_43` (`A_31 = A_41 = 2`, `A_43 = 1`, the other
 /// `A_ij` are 0).
-const C21: f64 = 4.0;
-const C31: f64 = 1.0;
-const C32: f64 = -1.0;
-const C41: f64 = 1.0;
-const C42: f64 = -1.0;
-const C43: f64 = -8.0 / 3.0;
+pub(crate) const C21: f64 = 4.0;
+pub(crate) const C31: f64 = 1.0;
+pub(crate) const C32: f64 = -1.0;
+pub(crate) const C41: f64 = 1.0;
+pub(crate) const C42: f64 = -1.0;
+pub(crate) const C43: f64 = -8.0 / 3.0;
 
 /// One RODAS3 step of length `h` from `x` under voltage `u` (V): the third-order solution
 /// and the error estimate (its difference to the embedded second-order solution). `W` is

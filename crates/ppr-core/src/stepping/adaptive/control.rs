@@ -15,9 +15,9 @@ use crate::stepping::{Cancel, HoldStop};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Scales {
     /// `1 / s_j` of the absolute parts, `[i, theta, omega, z]`.
-    inverse_absolute: [f64; 4],
+    pub(crate) inverse_absolute: [f64; 4],
     /// The relative part of the speed and current scales.
-    relative: f64,
+    pub(crate) relative: f64,
 }
 
 impl Scales {

@@ -5,7 +5,8 @@
                               [--skip-ros2-w2]
 
 Legs: (a) ppr's default path (``ppr.simulate(plant, controller, reference=..., duration=...)``
-/ ``ppr.MonteCarlo(...).run(trials=...)``, ``stepper="auto"``: error-controlled ROS2 on LuGre;
+/ ``ppr.MonteCarlo(...).run(trials=...)``, ``stepper="auto"``: error-controlled RODAS3 on LuGre,
+8 trials at once on SIMD lanes in W2;
 with ``--threads`` also ``run(threads=N)``), the same with ``stepper="fixed"`` (the 10 us
 ROS2 step, the SIMD lanes in W2) and ``stepper="split"``, and
 W1 from Rust (``target/release/workloads``, built on demand); (b) ``scipy.integrate.
@@ -337,7 +338,7 @@ def w2(args: argparse.Namespace, report: dict[str, Any]) -> None:
         fixed_speed = best(legs[split_name]["times_s"]) / best(legs[PPR_FIXED_W2]["times_s"])
         report["w2_ppr_fixed_throughput_vs_split_step"] = fixed_speed
         print(f"  ppr with stepper=\"fixed\" (the SIMD lanes) runs {fixed_speed:.2f}x the "
-              f"trials/s of the {split_name}; the default (adaptive trials, one per task) "
+              f"trials/s of the {split_name}; the default (the adaptive lanes, issue 23) "
               f"{best(legs[PPR_FIXED_W2]['times_s']) / base:.2f}x the fixed-step lanes")
     agreements: dict[str, Any] = {}
     for name in ("ppr-fixed", "split", "ros2", "scipy"):

@@ -12,6 +12,9 @@
 //! A batch runs when all its trials use the same uniform bristle model (LuGre,
 //! elasto-plastic or no friction, without position variation or dwell) and the same timing;
 //! with the fixed-step integrator; otherwise [`simulate_batch`] returns `None` and the caller runs the trials one by one.
+//! The adaptive stepper's trials on uniform LuGre have their own batched loop
+//! ([`simulate_adaptive_batch`], `batch/adaptive.rs`): the lanes share each attempt, not
+//! the step lengths or the sample instants.
 
 use crate::config::{SUBSTEP_CHUNK, SimulationConfig, Stepper};
 use crate::controller::{AnyController, ControllerSpec};

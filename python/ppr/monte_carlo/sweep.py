@@ -67,11 +67,14 @@ class MonteCarlo(SweepSpec):
         the model); ``"split"``, the split step of :func:`ppr.simulate`, LuGre or none, its
         stability bounds checked for every trial's parameters. Each trial runs alone but
         with ``"fixed"`` (the batched lanes serve the fixed-step
-        bristle models), and its row does not depend on threads, chunks or executor. Its
+        bristle models) and with ``"adaptive"`` on uniform LuGre (8 trials share each
+        attempt on SIMD lanes, each with its own steps), and its row does not depend on
+        threads, chunks or executor. Its
         rows' ``capped_samples`` count the samples that hit the exact stepper's cap of
         mode switches (:data:`ppr.monte_carlo.DIAGNOSTICS`). ``"adaptive"``, the
-        error-controlled RODAS3 of :func:`ppr.simulate`, LuGre, elasto-plastic or none, each
-        trial alone (no lanes).
+        error-controlled RODAS3 of :func:`ppr.simulate`, LuGre, elasto-plastic or none
+        (uniform LuGre with an inductive motor on the adaptive lanes, the others each trial
+        alone).
     step_tolerance : float
         The local error ``stepper="adaptive"`` allows per step, mm (as in
         :func:`ppr.simulate`; not the settling ``tolerance``).

@@ -428,3 +428,30 @@ fn gms_field_dwell_and_lag_law_sweeps_are_bit_identical_across_threads() {
         assert_eq!(one.peak[k].to_bits(), m.peak.to_bits());
     }
 }
+
+#[test]
+fn adaptive_lane_sweeps_are_bit_identical_across_threads_and_chunks_and_equal_single_runs() {
+    // the default stepper on uniform LuGre: the adaptive lanes, in groups of 32 trials
+    let s = spec();
+    assert_eq!(
+        s.config.stepper.resolve(&s.plant.friction),
+        crate::config::Stepper::Adaptive
+    );
+    let n = 70;
+    let one = run(&s, 0, n, Some(1));
+    assert_identical(&one, &run(&s, 0, n, Some(2)));
+    let mut parts = run(&s, 0, 13, Some(2));
+    parts.append(run(&s, 13, 47, Some(1)));
+    parts.append(run(&s, 47, n, None));
+    assert_identical(&one, &parts);
+    assert!(one.status.iter().all(|s| *s == STATUS_OK));
+    for trial in [0u64, 31, 32, 45, 69] {
+        let alone = alone(&s, trial);
+        let k = trial as usize;
+        let m = alone.step_metrics(s.tolerance, s.stuck_band).unwrap();
+        assert_eq!(one.final_error[k].to_bits(), m.final_error.to_bits());
+        assert_eq!(one.peak[k].to_bits(), m.peak.to_bits());
+        assert_eq!(one.settling_time[k].to_bits(), m.settling_time.to_bits());
+        assert_eq!(one.pulse_count[k] as usize, m.pulse_count);
+    }
+}

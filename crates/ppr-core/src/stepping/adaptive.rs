@@ -40,7 +40,9 @@
 //! taken in two equal steps), and the proposal carried into the next sample is then not
 //! shorter than the one before the shortening. The carried proposal is part of the state: the
 //! step sequence depends only on the inputs, so runs are bit-identical in `simulate`, `Axis`
-//! and sweeps at any thread count.
+//! and sweeps at any thread count. Sweeps on uniform LuGre take the attempts of 8 trials at
+//! once on SIMD lanes ([`crate::stepping::lanes::AdaptiveLuGreLanes`], `batch/adaptive.rs`),
+//! each lane with its own steps and control: the same bits.
 //!
 //! Never-hang: every attempt (accepted or rejected) counts against the run's work budget
 //! (the refinement budget of the fixed step at the same `substep`:

@@ -5,14 +5,15 @@
 //! trait. One file per stepper:
 //!
 //! * [`fixed`]: fixed-sub-step ROS2 with refinement for the bristle models (`"fixed"`);
-//! * [`adaptive`]: ROS2 with error-controlled step lengths (`"adaptive"`);
+//! * [`adaptive`]: RODAS3 (ROS2 on a contact varying with position) with error-controlled
+//!   step lengths (`"adaptive"`);
 //! * [`split`]: the split step, explicit mechanics and exact relaxations (`"split"`);
 //! * [`coulomb`]: stick/slip switching of the static + Coulomb model;
 //! * [`stiction_spring`]: the stiction spring's stick/slip stepper;
 //! * [`gms`]: the Generalized Maxwell-Slip elements;
 //! * [`exact`]: the exact propagator of the piecewise-affine plants (`"exact"`);
-//! * [`lanes`]: trials stepped together in SIMD lanes (the batched loop of sweeps,
-//!   [`crate::batch`]);
+//! * [`lanes`]: trials stepped together in SIMD lanes (the batched loops of sweeps,
+//!   [`crate::batch`]: the fixed step's and the adaptive stepper's);
 //! * [`ros2`] and its block-elimination solve: the Rosenbrock step they share; [`rodas3`]: the
 //!   third-order step of the adaptive stepper, on the same solve.
 //!

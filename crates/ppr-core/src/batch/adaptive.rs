@@ -37,6 +37,9 @@ use crate::stepping::{Cancel, HoldStop, bristle_observation};
 use crate::trajectory::Trajectory;
 use std::sync::atomic::AtomicBool;
 
+/// Lanes of the batch.
+const WIDTH: usize = LANES;
+
 /// The step an empty lane computes (its results are ignored), s.
 const IDLE_STEP: f64 = 1e-6;
 
@@ -159,17 +162,17 @@ fn finish(side: SampledSide<'_, AnyController>, control: &Control) -> Trajectory
 fn run(trials: &[Lane<'_>], cancel: &AtomicBool) -> Result<Vec<Option<Trajectory>>> {
     let mut results: Vec<Option<Trajectory>> = (0..trials.len()).map(|_| None).collect();
     let idle = Plant::paper();
-    let mut motors = [Motor::new(&idle); LANES];
-    let mut frictions = [LuGre::paper().prepared(); LANES];
-    let mut scales = [Scales::new(DEFAULT_STEP_TOLERANCE, idle.screw_ratio); LANES];
-    let mut slots: [Option<Box<Running<'_>>>; LANES] = std::array::from_fn(|_| None);
-    let (mut x, mut u, mut step) = ([State::zeros(); LANES], [0.0; LANES], [IDLE_STEP; LANES]);
-    let mut lands = [false; LANES];
+    let mut motors = [Motor::new(&idle); WIDTH];
+    let mut frictions = [LuGre::paper().prepared(); WIDTH];
+    let mut scales = [Scales::new(DEFAULT_STEP_TOLERANCE, idle.screw_ratio); WIDTH];
+    let mut slots: [Option<Box<Running<'_>>>; WIDTH] = std::array::from_fn(|_| None);
+    let (mut x, mut u, mut step) = ([State::zeros(); WIDTH], [0.0; WIDTH], [IDLE_STEP; WIDTH]);
+    let mut lands = [false; WIDTH];
     let mut next_trial = 0;
     let mut kernel = None;
     loop {
         // every empty lane takes the next trial that runs
-        for l in 0..LANES {
+        for l in 0..WIDTH {
             while slots[l].is_none() && next_trial < trials.len() {
                 let i = next_trial;
                 next_trial += 1;
@@ -189,21 +192,21 @@ fn run(trials: &[Lane<'_>], cancel: &AtomicBool) -> Result<Vec<Option<Trajectory
         if slots.iter().all(Option::is_none) {
             return Ok(results);
         }
-        let lanes: &AdaptiveLuGreLanes<LANES> = match &kernel {
+        let lanes: &AdaptiveLuGreLanes<WIDTH> = match &kernel {
             Some(k) => k,
             None => kernel.insert(
                 AdaptiveLuGreLanes::new(motors, frictions, &scales)
                     .expect("supported() admits inductive motors only"),
             ),
         };
-        for l in 0..LANES {
+        for l in 0..WIDTH {
             (step[l], lands[l]) = match &slots[l] {
                 Some(r) => landing(r.h, r.span - r.t),
                 None => (IDLE_STEP, false),
             };
         }
         let attempt = attempt_dispatched(lanes, &x, &u, &step);
-        for l in 0..LANES {
+        for l in 0..WIDTH {
             let Some(r) = slots[l].as_mut() else {
                 continue;
             };
@@ -214,7 +217,9 @@ fn run(trials: &[Lane<'_>], cancel: &AtomicBool) -> Result<Vec<Option<Trajectory
             if err <= 1.0 || step[l] <= MIN_STEP || !finite {
                 x[l] = attempt.next[l];
                 r.steps += 1;
-                r.h = r.control.after_accepted(err, step[l], r.h);
+                r.h = r
+                    .control
+                    .after_accepted_rooted(err, || attempt.root[l], step[l], r.h);
                 if lands[l] || !finite {
                     landed = true;
                 } else {
@@ -222,7 +227,9 @@ fn run(trials: &[Lane<'_>], cancel: &AtomicBool) -> Result<Vec<Option<Trajectory
                 }
             } else {
                 r.rejected += 1;
-                r.h = r.control.after_rejected(err, step[l]);
+                r.h = r
+                    .control
+                    .after_rejected_rooted(err, || attempt.root[l], step[l]);
             }
             let leaves = if landed {
                 r.control.record(r.h, r.steps, r.rejected);

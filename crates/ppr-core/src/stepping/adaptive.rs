@@ -58,7 +58,9 @@ use crate::stepping::{
 };
 
 mod control;
-pub(crate) use control::{Control, Scales, adaptive_plant_stepper_methods, landing};
+pub(crate) use control::{
+    Control, Scales, adaptive_plant_stepper_methods, landing, portable_cbrt_lanes,
+};
 
 /// The factor on the step tolerance of the ROS2 steps (a contact that varies with position,
 /// and GMS): ROS2's estimate is the difference to its first-order companion, which

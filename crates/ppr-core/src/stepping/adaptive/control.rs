@@ -109,8 +109,9 @@ impl Control {
     /// clamp certainly decides (beyond 1 % of the error at either edge), so the bits are those
     /// of the clamped root, at no root's cost on the steps the growth limit sets (an axis at
     /// rest: nearly all of them).
+    /// `root` gives `err^(1/p)` when it is needed.
     #[inline(always)]
-    fn factor(&self, err: f64, largest: f64) -> f64 {
+    fn factor(&self, err: f64, largest: f64, root: impl FnOnce() -> f64) -> f64 {
         let edge = |f: f64| {
             let e = SAFETY / f;
             if self.third_order { e * e * e } else { e * e }
@@ -120,7 +121,7 @@ impl Control {
         } else if err < 0.99 * edge(largest) {
             largest
         } else {
-            (SAFETY / self.root(err)).clamp(SHRINK, largest)
+            (SAFETY / root()).clamp(SHRINK, largest)
         }
     }
 
@@ -153,9 +154,22 @@ impl Control {
     /// proposal is not shortened).
     #[inline(always)]
     pub(crate) fn after_accepted(&self, err: f64, step: f64, h: f64) -> f64 {
+        self.after_accepted_rooted(err, || self.root(err), step, h)
+    }
+
+    /// [`Control::after_accepted`] with `root` giving `err^(1/p)` (the adaptive lanes
+    /// compute it for every lane at once: the same bits).
+    #[inline(always)]
+    pub(crate) fn after_accepted_rooted(
+        &self,
+        err: f64,
+        root: impl FnOnce() -> f64,
+        step: f64,
+        h: f64,
+    ) -> f64 {
         // err^(-1/p) with err = 0 the largest growth; NaN (a non-finite step) too
         let factor = if err > 0.0 {
-            self.factor(err, GROWTH)
+            self.factor(err, GROWTH, root)
         } else {
             GROWTH
         };
@@ -166,7 +180,18 @@ impl Control {
     /// The proposal after a step of `step` s rejected with error `err`.
     #[inline(always)]
     pub(crate) fn after_rejected(&self, err: f64, step: f64) -> f64 {
-        (step * self.factor(err, 1.0)).max(MIN_STEP)
+        self.after_rejected_rooted(err, || self.root(err), step)
+    }
+
+    /// [`Control::after_rejected`] with `root` giving `err^(1/p)`.
+    #[inline(always)]
+    pub(crate) fn after_rejected_rooted(
+        &self,
+        err: f64,
+        root: impl FnOnce() -> f64,
+        step: f64,
+    ) -> f64 {
+        (step * self.factor(err, 1.0, root)).max(MIN_STEP)
     }
 
     /// Records a sample's (or a stopped part's) work: `steps` accepted, `rejected`, and the
@@ -263,6 +288,25 @@ pub(crate) fn portable_cbrt(x: f64) -> f64 {
     if !(x > 0.0 && x < f64::INFINITY) {
         return x;
     }
+    positive_cbrt(x)
+}
+
+/// [`portable_cbrt`] of every lane of `x`, each the bits of the scalar function: the same
+/// operations, on all lanes at once (no branch per lane, so that they overlap).
+#[inline(always)]
+pub(crate) fn portable_cbrt_lanes<const N: usize>(x: [f64; N]) -> [f64; N] {
+    std::array::from_fn(|l| {
+        let v = x[l];
+        let special = !(v > 0.0 && v < f64::INFINITY);
+        // a special lane's own root is computed on 1 and discarded
+        let root = positive_cbrt(if special { 1.0 } else { v });
+        if special { v } else { root }
+    })
+}
+
+/// The root of [`portable_cbrt`] for `0 < x < inf`.
+#[inline(always)]
+fn positive_cbrt(x: f64) -> f64 {
     // subnormals scaled into the normal range: 2^54, whose cube root is 2^18
     let (x, scale) = if x < f64::MIN_POSITIVE {
         (x * 18_014_398_509_481_984.0, 1.0 / 262_144.0)
@@ -307,5 +351,29 @@ mod tests {
         assert_eq!(portable_cbrt(0.0), 0.0);
         assert_eq!(portable_cbrt(f64::INFINITY), f64::INFINITY);
         assert!(portable_cbrt(f64::NAN).is_nan());
+        // the lanes: the scalar bits, special values included
+        let mut x = 1e-320_f64;
+        while x < 1e300 {
+            let v = [
+                x,
+                0.0,
+                x * 2.9,
+                f64::INFINITY,
+                x * 7.99,
+                f64::NAN,
+                -x,
+                x * 1.37,
+            ];
+            let lanes = super::portable_cbrt_lanes(v);
+            for l in 0..8 {
+                assert_eq!(
+                    lanes[l].to_bits(),
+                    portable_cbrt(v[l]).to_bits(),
+                    "{}",
+                    v[l]
+                );
+            }
+            x *= 3.7;
+        }
     }
 }

@@ -19,7 +19,7 @@ use super::lugre_plant::{LaneState, LuGrePlant};
 use super::values::{Lanes, Mask};
 use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
 use crate::friction::PreparedLuGre;
-use crate::stepping::adaptive::Scales;
+use crate::stepping::adaptive::{Scales, portable_cbrt_lanes};
 use crate::stepping::rodas3::{C21, C31, C32, C41, C42, C43, GAMMA, rodas3_step};
 
 /// One attempt of every lane: the third-order solution, its error `max_j |e_j| / s_j`, and
@@ -32,6 +32,8 @@ pub struct Attempt<const N: usize> {
     pub error: [f64; N],
     /// Whether every entry of the solution is finite.
     pub finite: Mask<N>,
+    /// `error^(1/3)` (`portable_cbrt`), for the next proposal.
+    pub root: [f64; N],
 }
 
 /// `N` inductive plants with uniform LuGre friction and their error scales, for RODAS3
@@ -87,6 +89,7 @@ impl<const N: usize> AdaptiveLuGreLanes<N> {
                 let s = |j| next.at(j, l).abs();
                 (s(0) + s(1) + s(2) + s(3)) < f64::INFINITY
             }),
+            root: [0.0; N],
         };
         for l in 0..N {
             if !factored[l] {
@@ -98,6 +101,7 @@ impl<const N: usize> AdaptiveLuGreLanes<N> {
                 out.finite[l] = crate::stepping::finite(&next);
             }
         }
+        out.root = portable_cbrt_lanes(out.error);
         out
     }
 
@@ -124,16 +128,12 @@ impl<const N: usize> AdaptiveLuGreLanes<N> {
         let f0 = plant.rate(x, u, &fe);
         let a = GAMMA * h;
         let w = plant.factor(x, &fe, a);
-        let rate = |y: &mut LaneState<N>| {
-            plant.clamp_bristle(y);
-            plant.rate_at(y, u).scale(a)
-        };
         let f1 = f0.scale(a);
         let k1 = w.solve(&f1);
         let k2 = w.solve(&f1.add(&k1.times(GAMMA * C21)));
-        let f3 = rate(&mut x.add(&k1.times(2.0)));
+        let f3 = self.stage_rate(x.add(&k1.times(2.0)), u, a);
         let k3 = w.solve(&f3.add(&k1.times(GAMMA * C31)).add(&k2.times(GAMMA * C32)));
-        let f4 = rate(&mut x.add(&k1.times(2.0)).add(&k3));
+        let f4 = self.stage_rate(x.add(&k1.times(2.0)).add(&k3), u, a);
         let k4 = w.solve(
             &f4.add(&k1.times(GAMMA * C41))
                 .add(&k2.times(GAMMA * C42))
@@ -144,19 +144,37 @@ impl<const N: usize> AdaptiveLuGreLanes<N> {
         (next, k4, w.factored())
     }
 
+    /// `a f(y)` with `z` projected onto its interval first: the `rate` of `rodas3::stages`
+    /// (a method, not a closure, so that it is inlined into the AVX build).
+    #[inline(always)]
+    fn stage_rate(&self, mut y: LaneState<N>, u: Lanes<N>, a: Lanes<N>) -> LaneState<N> {
+        self.plant.clamp_bristle(&mut y);
+        self.plant.rate_at(&y, u).scale(a)
+    }
+
     /// `Scales::error` on lanes: `max_j |e_j| / s_j` of the estimate `e` of the step from `x`
     /// to `next`.
     #[inline(always)]
     fn error(&self, x: &LaneState<N>, next: &LaneState<N>, e: &LaneState<N>) -> Lanes<N> {
         let w = &self.inverse_absolute;
-        let scaled = |j: usize| {
-            let s = 1.0 + self.relative * w[j] * x.0[j].abs().max(next.0[j].abs());
-            e.0[j].abs() * w[j] / s
-        };
-        scaled(CURRENT)
+        self.scaled(CURRENT, x, next, e)
             .max(e.0[ANGLE].abs() * w[ANGLE])
-            .max(scaled(SPEED))
+            .max(self.scaled(SPEED, x, next, e))
             .max(e.0[BRISTLE].abs() * w[BRISTLE])
+    }
+
+    /// `|e_j| / s_j` of an entry with a relative part.
+    #[inline(always)]
+    fn scaled(
+        &self,
+        j: usize,
+        x: &LaneState<N>,
+        next: &LaneState<N>,
+        e: &LaneState<N>,
+    ) -> Lanes<N> {
+        let w = &self.inverse_absolute;
+        let s = 1.0 + self.relative * w[j] * x.0[j].abs().max(next.0[j].abs());
+        e.0[j].abs() * w[j] / s
     }
 }
 
@@ -236,6 +254,8 @@ mod tests {
                             }
                             assert_eq!(attempt.error[l].to_bits(), err.to_bits());
                             assert_eq!(attempt.finite[l], crate::stepping::finite(&next));
+                            let root = crate::stepping::adaptive::portable_cbrt_lanes([err])[0];
+                            assert_eq!(attempt.root[l].to_bits(), root.to_bits());
                             checked += 1;
                         }
                     }

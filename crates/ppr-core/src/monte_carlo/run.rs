@@ -295,10 +295,15 @@ fn run_single(spec: &SweepSpec, trial: Prepared, cancel: &AtomicBool) -> Result<
     finish_trial(spec, trial, run)
 }
 
-/// Trials per task of a sweep: 4 batches of [`LANES`], so that the adaptive batch
-/// ([`simulate_adaptive_batch`]) refills a lane whose trial ended from the same task
-/// (its lanes idle only at the task's end).
-const GROUP: usize = 4 * LANES;
+/// Trials per task of a sweep of `trials` on `threads` threads: up to 4 batches of
+/// [`LANES`], so that the adaptive batch ([`simulate_adaptive_batch`]) refills a lane whose
+/// trial ended from the same task (its lanes idle only at the task's end), and at least 4
+/// tasks per thread where there are trials enough. A multiple of [`LANES`]: the fixed step's
+/// batches are the same either way (and no row depends on them).
+fn group(trials: u64, threads: usize) -> u64 {
+    let batches = trials / (LANES as u64 * 4 * threads.max(1) as u64);
+    LANES as u64 * batches.clamp(1, 4)
+}
 
 /// Runs trials `lo..hi` of a validated `spec`: on the lanes of the adaptive batch
 /// ([`simulate_adaptive_batch`]) when every trial that can run is one it steps; else in
@@ -423,15 +428,16 @@ pub fn run_range(
             format!(">= start = {start}"),
         ));
     }
-    // groups of GROUP consecutive trials from `start` (the last may be shorter): a trial's
+    // groups of `group` consecutive trials from `start` (the last may be shorter): a trial's
     // rows do not depend on the group or batch it falls in, so neither on `start` nor on the
     // threads
     let rows = || -> Result<Vec<Row>> {
+        let group = group(stop - start, rayon::current_num_threads());
         let batches: Vec<Vec<Row>> = (start..stop)
-            .step_by(GROUP)
+            .step_by(group as usize)
             .collect::<Vec<u64>>()
             .into_par_iter()
-            .map(|lo| run_trials(spec, lo, (lo + GROUP as u64).min(stop), cancel))
+            .map(|lo| run_trials(spec, lo, (lo + group).min(stop), cancel))
             .collect::<Result<_>>()?;
         Ok(batches.into_iter().flatten().collect())
     };

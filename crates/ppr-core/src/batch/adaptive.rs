@@ -30,6 +30,7 @@ use crate::error::{Error, Result};
 use crate::friction::{Friction, LuGre, PreparedLuGre};
 use crate::plant::Plant;
 use crate::sample_hold::SampledSide;
+use crate::sensor::Sensor;
 use crate::simulation::check_run;
 use crate::stepping::adaptive::{Control, MIN_STEP, Scales, landing};
 use crate::stepping::lanes::{AdaptiveLuGreLanes, attempt_dispatched};
@@ -83,16 +84,46 @@ enum Leaves {
 }
 
 /// Whether `lane` runs on the adaptive stepper with uniform LuGre friction and an inductive
-/// motor, the plant the lane kernel steps.
+/// motor, the plant the lane kernel steps. Every field of the plant and its sensor is named:
+/// a field added to them does not compile here until it says whether the lanes step it.
 fn supported(lane: &Lane<'_>) -> bool {
-    let plant = lane.plant;
-    let uniform = match &plant.friction {
-        Friction::LuGre(m) => m.variation.is_none() && m.dwell.is_none(),
+    let Plant {
+        // the motor's coefficients, its torque ripple: the kernel's (`lugre_plant.rs`)
+        inertia: _,
+        damping_forward: _,
+        damping_backward: _,
+        screw_ratio: _,
+        amplifier_gain: _,
+        back_emf_constant: _,
+        torque_constant: _,
+        inductance,
+        resistance: _,
+        ripple_amplitude: _,
+        ripple_period: _,
+        ripple_phase: _,
+        // the zero-order hold and the sensor: the sampled side's, shared with the single run
+        voltage_limit: _,
+        command_resolution: _,
+        sensor: Sensor {
+            resolution: _,
+            noise_std: _,
+        },
+        friction,
+    } = lane.plant;
+    let uniform = match friction {
+        Friction::LuGre(LuGre {
+            stiffness_forward: _,
+            stiffness_backward: _,
+            levels: _,
+            stribeck_velocity: _,
+            bristle_damping: _,
+            viscous: _,
+            variation,
+            dwell,
+        }) => variation.is_none() && dwell.is_none(),
         _ => false,
     };
-    uniform
-        && plant.inductance > 0.0
-        && lane.config.stepper.resolve(&plant.friction) == Stepper::Adaptive
+    uniform && *inductance > 0.0 && lane.config.stepper.resolve(friction) == Stepper::Adaptive
 }
 
 /// Runs the trials of `trials` on [`LANES`] lanes, or returns `None` unless every trial is

@@ -50,7 +50,8 @@ class Settings:
         Seed of every cell's sweep.
     plant : Plant or None
         The plant given to :func:`ppr.compare` (its own friction model the one model);
-        None: Table 1's plant with each model's preset.
+        None: Table 1's plant with each friction entry's friction (a model's ``paper()`` preset,
+        or a named preset of the registry with its own plant).
     """
 
     steps: tuple[float, ...]
@@ -234,7 +235,8 @@ class Comparison:
                              "trials_per_cell": s.trials_per_cell, "variation": s.variation,
                              "duration_s": s.duration, "settled_within_s": s.settled_within,
                              "tolerance_mm": s.tolerance, "seed": s.seed,
-                             "plant": "Table 1 with each model's preset" if s.plant is None else repr(s.plant)},
+                             "plant": ("Table 1 with each friction entry's friction (a model's paper() preset or a "
+                                       "named preset's plant)") if s.plant is None else repr(s.plant)},
                 "controllers": list(self.controllers), "friction": list(self.friction),
                 "trials": len(self.trials), "seconds": self.seconds,
                 "cells": [c.to_json() for c in self.cells]}

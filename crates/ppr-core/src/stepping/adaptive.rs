@@ -124,7 +124,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             friction,
             x: State::zeros(),
             control: Control::new(tolerance, screw_ratio, longest, substep, third_order),
-            chain: Chain::off(screw_ratio),
+            chain: Chain::off(),
             chain_state: [0.0; 2],
         }
     }
@@ -138,7 +138,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             friction,
             x: State::zeros(),
             control: Control::for_run(config, screw_ratio, third_order),
-            chain: Chain::off(screw_ratio),
+            chain: Chain::off(),
             chain_state: [0.0; 2],
         }
     }
@@ -195,23 +195,23 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
     ) -> std::result::Result<(), HoldStop> {
         if !self.chain.is_active() {
             let mut x = self.x;
-            let stop = self.integrate_state(&mut x, span, budget, cancel, |s, m, f, x, h| {
+            let stop = self.integrate_state(&mut x, span, budget, cancel, |s, x, h| {
                 let (next, estimate) = if s.control.third_order {
-                    rodas3_step(m, f, x, u, h)
+                    rodas3_step(&s.motor, &s.friction, x, u, h)
                 } else {
-                    ros2_step(m, f, x, u, h)
+                    ros2_step(&s.motor, &s.friction, x, u, h)
                 };
-                (next, estimate, s.control.scales.error(x, &next, &estimate))
+                (next, s.control.scales.error(x, &next, &estimate))
             });
             self.x = x;
             return stop;
         }
         let mut z = Chain::join(&self.x, &self.chain_state);
-        let stop = self.integrate_state(&mut z, span, budget, cancel, |s, m, f, z, h| {
+        let stop = self.integrate_state(&mut z, span, budget, cancel, |s, z, h| {
             let (next, estimate) = if s.control.third_order {
-                s.chain.rodas3_step(m, f, z, u, h)
+                s.chain.rodas3_step(&s.motor, &s.friction, z, u, h)
             } else {
-                s.chain.ros2_step(m, f, z, u, h)
+                s.chain.ros2_step(&s.motor, &s.friction, z, u, h)
             };
             let (x, _) = Chain::split(z);
             let (x_next, _) = Chain::split(&next);
@@ -223,14 +223,14 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
                 scales.inverse_current(),
                 scales.inverse_angle(),
             ));
-            (next, estimate, err)
+            (next, err)
         });
         (self.x, self.chain_state) = Chain::split(&z);
         stop
     }
 
     /// The step loop of [`Self::integrate`] on a state of `N` entries (the plant's four, or
-    /// the chained six), `attempt` giving a step's solution, estimate and error.
+    /// the chained six), `attempt` giving a step's solution and its error.
     #[inline(always)]
     fn integrate_state<const N: usize>(
         &mut self,
@@ -238,13 +238,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
         span: f64,
         budget: u64,
         cancel: Option<&dyn Cancel>,
-        attempt: impl Fn(
-            &Self,
-            &Motor,
-            &F,
-            &SVector<f64, N>,
-            f64,
-        ) -> (SVector<f64, N>, SVector<f64, N>, f64),
+        attempt: impl Fn(&Self, &SVector<f64, N>, f64) -> (SVector<f64, N>, f64),
     ) -> std::result::Result<(), HoldStop> {
         let mut x = *state;
         let mut h = self.control.proposal;
@@ -252,7 +246,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
         let (mut steps, mut rejected) = (0u64, 0u64);
         let stop = loop {
             let (step, last) = landing(h, span - t);
-            let (next, _, err) = attempt(self, &self.motor, &self.friction, &x, step);
+            let (next, err) = attempt(self, &x, step);
             if err <= 1.0 || step <= MIN_STEP || !finite_entries(&next) {
                 x = next;
                 self.friction.after_substep(x[SPEED], step);

@@ -87,12 +87,12 @@ impl Chain {
         }
     }
 
-    /// The chain of a plant without lags on a screw of ratio `screw_ratio` (mm/rad): off.
-    pub fn off(screw_ratio: f64) -> Self {
+    /// The chain of a plant without lags: off.
+    pub fn off() -> Self {
         Chain {
             amplifier_rate: 0.0,
             sensor_rate: 0.0,
-            screw_ratio,
+            screw_ratio: 0.0,
             input: State::zeros(),
             stall_current_per_volt: 0.0,
             electrical_rate: 0.0,

@@ -16,6 +16,7 @@ use crate::config::{SimulationConfig, Stepper};
 use crate::dynamics::Motor;
 use crate::error::{Error, Result};
 use crate::friction::{Friction, NoFriction};
+use crate::parameters::ModelSlot;
 use crate::plant::Plant;
 
 impl Stepper {
@@ -50,11 +51,8 @@ impl Stepper {
         if stepper == Stepper::Exact && plant.ripple_amplitude != 0.0 {
             return Err(refused_ripple(plant));
         }
-        let chained = stepper == Stepper::Adaptive
-            && matches!(
-                plant.friction,
-                Friction::LuGre(_) | Friction::ElastoPlastic(_) | Friction::Gms(_) | Friction::None
-            );
+        // the adaptive steppers step the chain's lags, on every model they run
+        let chained = stepper == Stepper::Adaptive;
         if !chained {
             if plant.amplifier_time_constant != 0.0 {
                 return Err(refused_lag(
@@ -174,25 +172,13 @@ fn refused_lag(name: &str, value: f64, stepper: Stepper, friction: &Friction) ->
         name,
         value,
         format!(
-            "0 for stepper={:?} on {}: a lag of the amplifier or the sensor runs only on \
+            "0 for stepper={:?} on friction {:?}: a lag of the amplifier or the sensor runs only on \
              stepper=\"adaptive\" (or \"auto\") with LuGre, elasto-plastic, GMS or no \
              friction",
             stepper.name(),
-            friction_kind(friction),
+            friction.model_kind(),
         ),
     )
-}
-
-/// The friction model's kind, for an error.
-fn friction_kind(friction: &Friction) -> &'static str {
-    match friction {
-        Friction::None => "no friction",
-        Friction::LuGre(_) => "LuGre friction",
-        Friction::ElastoPlastic(_) => "elasto-plastic friction",
-        Friction::Coulomb(_) => "Coulomb friction",
-        Friction::StictionSpring(_) => "stiction-spring friction",
-        Friction::Gms(_) => "GMS friction",
-    }
 }
 
 /// The error of a dispatch reached with a stepper the capability table refuses on

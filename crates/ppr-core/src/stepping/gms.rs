@@ -169,7 +169,7 @@ impl<M: Modulation> GmsStepper<M> {
             slip: [0.0; MAX_ELEMENTS],
             multiplier: std::array::from_fn(|i| asperity_multiplier(model.seed, i, 0, a)),
             sticks: [0; MAX_ELEMENTS],
-            chain: Chain::off(1.0),
+            chain: Chain::off(),
             chain_state: [0.0; 2],
         }
     }

@@ -77,16 +77,11 @@ impl RandomField {
     pub fn value(&self, y: f64) -> f64 {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx") {
-            let n = self.modes;
-            let whole = n - n % 4;
-            // SAFETY: the CPU has AVX (checked just above); equal lengths, a multiple of 4
-            let mut acc = unsafe {
-                super::field_avx::partial_sums(&self.wavenumber[..whole], &self.phase[..whole], y)
-            };
-            for j in whole..n {
-                acc[0] += cos_turns(self.wavenumber[j] * y + self.phase[j]);
-            }
-            return self.scale * ((acc[0] + acc[1]) + (acc[2] + acc[3]));
+            return self.sum(y, |k, p| {
+                // SAFETY: the CPU has AVX (checked just above); `sum` passes equal lengths,
+                // a multiple of 4
+                unsafe { super::field_avx::partial_sums(k, p, y) }
+            });
         }
         self.value_scalar(y)
     }
@@ -94,18 +89,26 @@ impl RandomField {
     /// [`Self::value`] by the scalar loop alone (the reference of the AVX path).
     #[inline]
     pub fn value_scalar(&self, y: f64) -> f64 {
-        let n = self.modes;
-        let (k, p) = (&self.wavenumber[..n], &self.phase[..n]);
-        let mut acc = [0.0; 4];
-        let mut chunks_k = k.chunks_exact(4);
-        let mut chunks_p = p.chunks_exact(4);
-        for (ck, cp) in (&mut chunks_k).zip(&mut chunks_p) {
-            for lane in 0..4 {
-                acc[lane] += cos_turns(ck[lane] * y + cp[lane]);
+        self.sum(y, |k, p| {
+            let mut acc = [0.0; 4];
+            for (ck, cp) in k.chunks_exact(4).zip(p.chunks_exact(4)) {
+                for lane in 0..4 {
+                    acc[lane] += cos_turns(ck[lane] * y + cp[lane]);
+                }
             }
-        }
-        for (kj, pj) in chunks_k.remainder().iter().zip(chunks_p.remainder()) {
-            acc[0] += cos_turns(kj * y + pj);
+            acc
+        })
+    }
+
+    /// `f(y)` from `whole`, the four partial sums of the whole chunks of four modes (given
+    /// their wavenumbers and phases), the remaining modes added to the first.
+    #[inline(always)]
+    fn sum(&self, y: f64, whole: impl Fn(&[f64], &[f64]) -> [f64; 4]) -> f64 {
+        let n = self.modes;
+        let chunked = n - n % 4;
+        let mut acc = whole(&self.wavenumber[..chunked], &self.phase[..chunked]);
+        for j in chunked..n {
+            acc[0] += cos_turns(self.wavenumber[j] * y + self.phase[j]);
         }
         self.scale * ((acc[0] + acc[1]) + (acc[2] + acc[3]))
     }

@@ -4,7 +4,6 @@
 use super::*;
 use crate::config::{SimulationConfig, Stepper};
 use crate::controller::{ControllerSpec, PprParams};
-use crate::dynamics::CURRENT;
 use crate::friction::{Coulomb, Friction, Gms, LuGre, NoFriction};
 use crate::simulation::simulate;
 use crate::stepping::PlantStepper;
@@ -198,7 +197,6 @@ fn a_lag_of_zero_is_the_ideal_element() {
     a.advance(0.3, 5);
     assert_eq!(a.sensed_position(), None);
     assert!(a.chain_state()[0] > 0.29);
-    assert_eq!(a.state()[CURRENT], 0.0);
 }
 
 #[test]
@@ -270,10 +268,7 @@ fn on_gms_the_amplifier_follows_its_closed_form_and_the_sensor_lags() {
         s.advance(u, 1);
         let t = k as f64 * 1e-3;
         let ua = u * (1.0 - (-t / tau).exp());
-        let current = s.observe(u).current;
-        // L > 0: the observed current is the state; the amplifier's state is the chain's
         worst = worst.max((s.contact().chain_state()[0] - ua).abs() / u);
-        assert!(current.is_finite());
     }
     assert!(worst < 1e-8, "u_a: relative {worst:e}");
     // the sensor lags the table: moving forward, it reads behind

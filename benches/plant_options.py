@@ -24,24 +24,24 @@ The target of issue 22 is a ratio <= 1.5. A benchmark, not a test: run it on a q
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import math
 import statistics
 import time
 
 import ppr
+from ppr.fidelity import option_claims
 
-#: The time constant of a 1 kHz first-order lag, s.
-LAG_1_KHZ = 1.0 / (2.0 * math.pi * 1000.0)
+def _option(name: str):
+    """The plant change of ``ppr.fidelity.option_claims``'s option ``name`` (its settings)."""
+    return option_claims.option(name).change
 
-#: The options measured: the plant with it on, and the steppers that run it.
+
+#: The options measured: the plant with it on (the settings of the per-option claims table,
+#: ``ppr.fidelity.option_claims``), and the steppers that run it.
 OPTIONS = {
-    "ripple 0.02 N m, 24 slots": (lambda p: dataclasses.replace(p, ripple_amplitude=0.02), ("auto", "fixed")),
-    "D/A 4.9 mV (12 bits over +-10 V)": (lambda p: dataclasses.replace(p, command_resolution=20.0 / 4096),
-                                         ("auto", "fixed")),
-    "amplifier lag 1 kHz": (lambda p: dataclasses.replace(p, amplifier_time_constant=LAG_1_KHZ), ("auto",)),
-    "sensor lag 1 kHz": (lambda p: dataclasses.replace(
-        p, sensor=dataclasses.replace(p.sensor, time_constant=LAG_1_KHZ)), ("auto",)),
+    "ripple 0.02 N m, 24 slots": (_option("ripple"), ("auto", "fixed")),
+    "D/A 4.9 mV (12 bits over +-10 V)": (_option("d_a_12_bit"), ("auto", "fixed")),
+    "amplifier lag 1 kHz": (_option("amplifier_1_khz"), ("auto",)),
+    "sensor lag 1 kHz": (_option("sensor_1_khz"), ("auto",)),
 }
 
 
@@ -54,9 +54,11 @@ def w1(plant: ppr.Plant, stepper: str, runs: int) -> int:
 
 
 def sweep(plant: ppr.Plant, stepper: str, trials: int) -> int:
-    # W2's draws on Table 1's values (T_s 0.44, K_s 72 forward): the same ranges relative to
-    # another preset's own
-    static, stiffness = plant.friction.static_forward / 0.44, plant.friction.stiffness_forward / 72.0
+    # W2's draws on Table 1's values (T_s, K_s forward): the same ranges relative to another
+    # preset's own
+    table1 = ppr.Plant.paper().friction
+    static = plant.friction.static_forward / table1.static_forward
+    stiffness = plant.friction.stiffness_forward / table1.stiffness_forward
     mc = ppr.MonteCarlo(
         plant=plant, controller=ppr.PPR.paper(),
         vary={"plant.friction.static_forward": ppr.Uniform(0.35 * static, 0.55 * static),

@@ -10,7 +10,6 @@ equal hashes mean bit-identical rows. Prints one JSON line.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import hashlib
 import json
 import statistics
@@ -37,8 +36,7 @@ def main() -> None:
                                for path, v, _ in model.W2_VARIED}
     vary["reference"] = ppr.SignedUniform(0.05, 0.2)
     sweep = ppr.MonteCarlo(plant=ppr.Plant.table1(), controller=ppr.PPR.paper(), vary=vary,
-                           duration=model.DURATION, seed=model.W2_SEED)
-    sweep = dataclasses.replace(sweep, stepper=args.stepper)
+                           duration=model.DURATION, seed=model.W2_SEED, stepper=args.stepper)
     sweep.run(trials=40, progress=False)
     wall: list[float] = []
     cpu: list[float] = []

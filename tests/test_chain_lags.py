@@ -140,5 +140,5 @@ def test_a_plant_file_keeps_the_lags(tmp_path):
     path = tmp_path / "plant.toml"
     p.save(path)
     assert ppr.Plant.load(path) == p
-    text = path.read_text()
-    assert "amplifier_time_constant" in text and "time_constant" in text
+    loaded = ppr.Plant.load(path)
+    assert (loaded.amplifier_time_constant, loaded.sensor.time_constant) == (1.6e-4, 2.5e-4)

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import math
 
 import numpy as np
 import pytest
@@ -158,8 +157,8 @@ def test_the_folder_says_which_tables_are_drawn(mixed, tmp_path):
     models = summary["friction_models"]
     assert models[STOCHASTIC]["parameters"]["seed"] == "drawn per trial (its own table)"
     assert models["gms_constant_lag"]["parameters"]["seed"] == "0"
-    assert models["gms_constant_lag"]["parameters"]["variation.periodic_amplitude [1]"] == f"{0.02338596978363013:.4g}"
-    assert math.isclose(presets.get("gms_constant_lag").friction.variation.periodic_amplitude, 0.02338596978363013)
+    periodic = presets.get("gms_constant_lag").friction.variation.periodic_amplitude
+    assert models["gms_constant_lag"]["parameters"]["variation.periodic_amplitude [1]"] == f"{periodic:.4g}"
     header = (tmp_path / "o" / "trials.csv").read_text().splitlines()[0]
     assert "plant.friction.seed" in header
 

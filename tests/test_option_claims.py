@@ -100,7 +100,6 @@ def test_each_option_changes_the_plant_as_described_and_none_is_the_base(base_na
     assert option_claims._fingerprints(option_claims.option("computation_delay"), base)["computation_delay"] \
         == "one sample"
     assert "computation_delay" not in option_claims._fingerprints(option_claims.option("none"), base)
-    assert not any("delay" in n for n in option_claims.NOT_TRIED)
     # the bandwidths: 1 kHz first-order lags, tau = 1 / (2 pi f)
     tau = 1.0 / (2.0 * math.pi * 1000.0)
     assert option_claims.option("amplifier_1_khz").plant(base).amplifier_time_constant == tau

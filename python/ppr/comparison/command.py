@@ -8,8 +8,8 @@ import sys
 from typing import Any
 
 from ..files import WriteError, check_writable
-from .entries import (CONTROLLERS, DEFAULT_FRICTION, FRICTION, FULL_TRIALS_PER_STEP, PRESET_FRICTION,
-                      QUICK_TRIAL_BUDGET, STEP_SIZES, quick_trials_per_step)
+from .entries import (CONTROLLERS, DEFAULT_FRICTION, DEFAULT_PRESET_FRICTION, FRICTION, FULL_TRIALS_PER_STEP,
+                      PRESET_FRICTION, QUICK_TRIAL_BUDGET, STEP_SIZES, quick_trials_per_step)
 from .run import compare
 from .comparison_folder import write
 
@@ -23,7 +23,7 @@ QUICK_TOTAL = QUICK * 2 * len(STEP_SIZES) * CELLS
 DESCRIPTION = (
     "Run every built-in controller (" + ", ".join(CONTROLLERS) + ") on Table 1's "
     "plant with each friction model (" + ", ".join(FRICTION) + "; their paper() "
-    "presets) and the preset " + ", ".join(n for n in DEFAULT_FRICTION if n not in FRICTION)
+    "presets) and the preset " + ", ".join(DEFAULT_PRESET_FRICTION)
     + " (the one holding the most of the paper's claims C1-C7; --friction chooses the entries out of "
     "the models and the presets " + ", ".join(PRESET_FRICTION) + ", a random preset's tables drawn per "
     f"trial), steps of 5 um to 0.5 mm ({len(STEP_SIZES)} sizes, both directions) "

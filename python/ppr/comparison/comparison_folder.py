@@ -14,7 +14,7 @@ from ..files import atomic_write, staged_folder
 from ..formatting import markdown_table
 from ..monte_carlo.paths import unit
 from .entries import PRESET_FRICTION, VARIED_FIELDS
-from .run import TABLE_SEED, entry_plant
+from .run import TABLE_SEED
 from .figures import settling_figure, success_map
 from .result import Comparison
 
@@ -43,13 +43,12 @@ def _ran(c: Comparison, friction: str) -> "MonteCarlo":
     return next(spec for (_, f), spec in c.specs.items() if f == friction)
 
 
-def model_parameters(friction: str, variation: float, friction_model: Any = None,
+def model_parameters(friction_model: Any, variation: float,
                      tables: Collection[str] = ()) -> list[tuple[str, str]]:
-    """``(field [unit], value)`` of a friction entry's preset (or of ``friction_model``) as
-    the comparison uses it, a nested part's fields by their dotted names (``variation.seed``);
-    the varied fields carry their range, the table seeds ``tables`` (dotted names below
-    ``plant.friction``) say they are drawn per trial."""
-    friction_model = entry_plant(friction)[0].friction if friction_model is None else friction_model
+    """``(field [unit], value)`` of a friction entry's friction model as the comparison ran
+    it, a nested part's fields by their dotted names (``variation.seed``); the varied fields
+    carry their range, the table seeds ``tables`` (dotted names below ``plant.friction``) say
+    they are drawn per trial."""
     out = []
 
     def add(obj: Any, prefix: str) -> None:
@@ -85,9 +84,10 @@ def markdown(c: Comparison) -> str:
     """The comparison as a markdown page (tables, settings, figures)."""
     s = c.settings
     sizes = ", ".join(f"{x * 1e3:.3g}" for x in s.steps)
-    models = [(m, type(_ran(c, m).plant.friction).__name__, _ran(c, m).stepper,
-               "; ".join(f"{k} {v}" for k, v in model_parameters(m, s.variation, _ran(c, m).plant.friction,
-                                                                 _tables(_ran(c, m)))))
+    ran = {m: _ran(c, m) for m in c.friction}
+    models = [(m, type(ran[m].plant.friction).__name__, ran[m].stepper,
+               "; ".join(f"{k} {v}" for k, v in model_parameters(ran[m].plant.friction, s.variation,
+                                                                 _tables(ran[m]))))
               for m in c.friction]
     presets = [m for m in c.friction if m in PRESET_FRICTION]
     entries = ([] if len(presets) == len(c.friction) else ["each friction model's `paper()` preset (Table 1's levels)"])
@@ -95,7 +95,7 @@ def markdown(c: Comparison) -> str:
         entries.append(f"the preset{'s' * (len(presets) > 1)} {', '.join(presets)} as friction "
                        f"entr{'ies' if len(presets) > 1 else 'y'}: the plant of `ppr.presets.get(name)` (Table 1's "
                        "motor, amplifier, screw and sensor with the preset's friction)")
-    stochastic = [m for m in c.friction if _tables(_ran(c, m))]
+    stochastic = [m for m in c.friction if _tables(ran[m])]
     drawn = ("" if not stochastic else f" The friction of {', '.join(stochastic)} is random along the table "
              "(GMS asperities, a position field): each trial draws its own table, its seeds from the trial's "
              "own stream, the same in every controller's cell.")
@@ -148,12 +148,13 @@ def write(c: Comparison, out: str | os.PathLike) -> Path:
         atomic_write(staging / "compare.md", md.encode())
         atomic_write(staging / "compare.html", to_html(md, staging, "ppr compare").encode())
         atomic_write(staging / "trials.csv", c.csv().encode())
+        ran = {m: _ran(c, m) for m in c.friction}
         summary = {"ppr_version": __version__, **c.to_json(),
-                   "friction_models": {m: {"class": type(_ran(c, m).plant.friction).__name__,
-                                           "stepper": _ran(c, m).stepper,
-                                           "parameters": dict(model_parameters(m, c.settings.variation,
-                                                                               _ran(c, m).plant.friction,
-                                                                               _tables(_ran(c, m))))}
+                   "friction_models": {m: {"class": type(ran[m].plant.friction).__name__,
+                                           "stepper": ran[m].stepper,
+                                           "parameters": dict(model_parameters(ran[m].plant.friction,
+                                                                               c.settings.variation,
+                                                                               _tables(ran[m])))}
                                        for m in c.friction}}
         atomic_write(staging / "summary.json", json.dumps(json_safe(summary), indent=2).encode())
     return target

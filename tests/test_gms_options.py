@@ -17,9 +17,11 @@ from ppr.fidelity import recording
 from ppr.parameter_description import DESCRIPTION, units
 
 #: Digests of runs made with main at 4b4f4c6 (before these options): the defaults must
-#: reproduce them bit for bit. ``searched_ppr`` (the adaptive GMS stepper) re-recorded in issue
-#: 23, whose all-stuck steps are RODAS3's: main at e463167 still gives 5b41799c18d66e4c.
-MAIN_DIGESTS = {"searched_ppr": "4bf843002b686490", "paper_pid_fixed": "7b68f8d649bc17f4"}
+#: reproduce them bit for bit. ``searched_ppr`` (the adaptive GMS stepper) re-recorded twice in
+#: issue 23: when its all-stuck steps became RODAS3's (main at e463167 gives 5b41799c18d66e4c),
+#: and when its slipping steps did too, with breakaways inside a step located (main at 0892922
+#: gives 4bf843002b686490).
+MAIN_DIGESTS = {"searched_ppr": "ac6989254ee6a341", "paper_pid_fixed": "7b68f8d649bc17f4"}
 
 
 def digest(run: ppr.SimulationResult) -> str:

@@ -226,6 +226,14 @@ impl Gms {
             .rate(self.attraction, self.relaxation_rate, level)
     }
 
+    /// [`Self::slip_rate`] and its derivative in the speed (1/rad) at the level `level` whose
+    /// derivative in the speed is `level_slope` (N m s/rad).
+    #[inline(always)]
+    pub fn slip_rate_and_slope(&self, level: f64, level_slope: f64) -> (f64, f64) {
+        self.lag_law
+            .rate_and_slope(self.attraction, self.relaxation_rate, level, level_slope)
+    }
+
     /// `|s(v)|`: `T_c + (T_s - T_c) exp(-|v/v_s|^delta)` with the levels of side `side`
     /// (forward for `side >= 0`), N m. `delta = 2` and `1` are exact fast paths; otherwise
     /// `|x|^delta` by [`portable_pow`]. Every exponential is the portable [`exp_neg`].
@@ -235,18 +243,39 @@ impl Gms {
         c + (s - c) * self.stribeck_decay(v)
     }
 
+    /// `exp(-|v / v_s|^delta)` (the bits of [`Self::stribeck_pair_with`]'s) and its
+    /// derivative in `v`, s/rad: `-delta t e / v`, `t = |v / v_s|^delta` (0 at `v = 0`,
+    /// where it is 0 for `delta > 1` and the curve has a kink otherwise).
+    #[inline(always)]
+    pub(crate) fn stribeck_decay_and_slope(&self, v: f64) -> (f64, f64) {
+        let t = self.stribeck_exponent(v);
+        let e = exp_neg(t);
+        let slope = if v != 0.0 {
+            -self.stribeck_shape * t * e / v
+        } else {
+            0.0
+        };
+        (e, slope)
+    }
+
     /// `exp(-|v / v_s|^delta)`, the part of `|s(v)|` both sides share.
     #[inline(always)]
     fn stribeck_decay(&self, v: f64) -> f64 {
+        exp_neg(self.stribeck_exponent(v))
+    }
+
+    /// `|v / v_s|^delta`; `delta = 2` and `1` are exact fast paths, otherwise
+    /// [`portable_pow`].
+    #[inline(always)]
+    fn stribeck_exponent(&self, v: f64) -> f64 {
         let x = (v / self.stribeck_velocity).abs();
-        let t = if self.stribeck_shape == 2.0 {
+        if self.stribeck_shape == 2.0 {
             x * x
         } else if self.stribeck_shape == 1.0 {
             x
         } else {
             portable_pow(x, self.stribeck_shape)
-        };
-        exp_neg(t)
+        }
     }
 
     /// `|s(v)|` of both sides at speed `v` with the levels `l` (the model's own, or the local

@@ -34,6 +34,25 @@ impl LagLaw {
             LagLaw::ConstantRate => relaxation_rate,
         }
     }
+
+    /// [`Self::rate`] and its derivative in the speed, 1/s and 1/rad, at the level `level`
+    /// whose own derivative in the speed is `level_slope` (N m s/rad).
+    #[inline(always)]
+    pub fn rate_and_slope(
+        self,
+        attraction: f64,
+        relaxation_rate: f64,
+        level: f64,
+        level_slope: f64,
+    ) -> (f64, f64) {
+        match self {
+            LagLaw::Lampaert => {
+                let rate = attraction / level;
+                (rate, -rate * level_slope / level)
+            }
+            LagLaw::ConstantRate => (relaxation_rate, 0.0),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -43,8 +43,9 @@
 //! The frozen step, the commit and the transitions are also the steps of the adaptive GMS
 //! stepper ([`adaptive`], `stepper = "adaptive"` and the default), which chooses their lengths
 //! and places the transitions inside them, and takes a step with every element stuck (a
-//! linear contact, its Jacobian exact) with RODAS3 instead of ROS2; this fixed sub-step is
-//! `stepper = "fixed"`, ROS2 throughout.
+//! linear contact, its Jacobian exact) with RODAS3 instead of ROS2, and one with elements
+//! slipping on a uniform contact with RODAS3 on the state with their forces in it
+//! (`gms/slipping.rs`); this fixed sub-step is `stepper = "fixed"`, ROS2 throughout.
 
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
@@ -60,6 +61,7 @@ use crate::stepping::rodas3::rodas3_step;
 use crate::stepping::{Observation, PlantStepper, ros2_step};
 
 mod frozen;
+mod slipping;
 use frozen::{Frozen, Relaxation};
 
 /// One frozen-mode step ([`GmsStepper::frozen_step_with`]).
@@ -239,6 +241,16 @@ impl<M: Modulation> GmsStepper<M> {
         self.modulation.after_substep(stuck, h);
     }
 
+    /// The lowest Coulomb level any position gives on side `s` (forward for `s >= 0`), N m.
+    #[inline(always)]
+    fn lowest_coulomb_side(&self, s: f64) -> f64 {
+        if s >= 0.0 {
+            self.lowest_coulomb.0
+        } else {
+            self.lowest_coulomb.1
+        }
+    }
+
     /// Element `i`'s stiffness on the side of its deflection `d`.
     #[inline(always)]
     fn stiffness(&self, i: usize, d: f64) -> f64 {
@@ -279,11 +291,13 @@ impl<M: Modulation> GmsStepper<M> {
 
     /// [`Self::frozen_step`] with, if `ESTIMATE`, its error estimate
     /// ([`FrozenStep::estimate`], [`FrozenStep::force_error`]); the state and forces are the
-    /// same bits either way. With `STUCK_RODAS3` a step with every element stuck is RODAS3's
+    /// same bits either way. With `THIRD_ORDER` a step with every element stuck is RODAS3's
     /// ([`rodas3_step`], third order: the stuck contact's Jacobian is exact), its estimate the
-    /// difference to RODAS3's embedded second-order solution; otherwise every step is ROS2's.
+    /// difference to RODAS3's embedded second-order solution, and so is one with elements
+    /// slipping where [`Self::slipping_third_order`] ([`Self::slipping_step`]); otherwise
+    /// every step is ROS2's.
     #[inline(always)]
-    fn frozen_step_with<const ESTIMATE: bool, const STUCK_RODAS3: bool>(
+    fn frozen_step_with<const ESTIMATE: bool, const THIRD_ORDER: bool>(
         &self,
         u: f64,
         h: f64,
@@ -316,6 +330,11 @@ impl<M: Modulation> GmsStepper<M> {
             share = frozen.stuck as f64 / n as f64;
         }
         frozen.damping = m.bristle_damping * share + m.viscous;
+        if THIRD_ORDER && slipping && self.slipping_third_order() {
+            let sum = frozen.offset;
+            frozen.offset = 0.0;
+            return self.slipping_step(&frozen, sum, u, h);
+        }
         let mut end = self.force;
         // the first-order (start-speed) relaxation's differences: of the mean, of the end
         let (mut mean_delta, mut end_delta) = (0.0, 0.0);
@@ -350,7 +369,7 @@ impl<M: Modulation> GmsStepper<M> {
         }
         let (next, mut estimate, chain, chain_estimate) = if self.chain.is_active() {
             let z = Chain::join(&self.x, &self.chain_state);
-            let (z_next, z_estimate) = if STUCK_RODAS3 && !slipping {
+            let (z_next, z_estimate) = if THIRD_ORDER && !slipping {
                 self.chain.rodas3_step(&self.motor, &frozen, &z, u, h)
             } else {
                 self.chain.ros2_step(&self.motor, &frozen, &z, u, h)
@@ -359,7 +378,7 @@ impl<M: Modulation> GmsStepper<M> {
                 (Chain::split(&z_next), Chain::split(&z_estimate));
             (next, estimate, chain, chain_estimate)
         } else {
-            let (next, estimate) = if STUCK_RODAS3 && !slipping {
+            let (next, estimate) = if THIRD_ORDER && !slipping {
                 rodas3_step(&self.motor, &frozen, &self.x, u, h)
             } else {
                 ros2_step(&self.motor, &frozen, &self.x, u, h)

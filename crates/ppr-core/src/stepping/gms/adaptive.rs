@@ -2,51 +2,61 @@
 //! frozen-mode step of [`GmsStepper`] with error-controlled lengths and located element
 //! transitions.
 //!
-//! * **Method**: each attempt is one frozen step (`GmsStepper::frozen_step_with`). With
-//!   every element stuck the contact is a piecewise-linear spring and damper whose Jacobian
-//!   is exact, and the step is RODAS3's ([`crate::stepping::rodas3`], third order, its
-//!   estimate the difference to the embedded second-order solution), controlled as the
-//!   bristle models' RODAS3 steps are (the step tolerance, `p = 3`): the presliding motion
-//!   of a contact that never breaks away (`GMS.paper()` under PPR) is smooth, and a
-//!   third-order step follows it in far fewer steps than ROS2 (W1: 28 052 against 148 388).
-//!   A position field or dwell changes only the levels (thresholds and slip targets), not
-//!   the stuck springs, so the all-stuck Jacobian is exact under them too. With an element
-//!   slipping its force lies outside the ODE state and the step is ROS2's (second order), at
-//!   [`ROS2_TOLERANCE_FACTOR`](crate::stepping::adaptive::ROS2_TOLERANCE_FACTOR) times the
-//!   tolerance, as the bristle models' ROS2 steps. A RODAS3 attempt whose end would make a
-//!   transition is redone at once as ROS2's (not counted as a rejection: at most one redo
-//!   per attempt), so transitions are located on ROS2's steps: the linear interpolation of
-//!   an event over a long third-order step misplaces a breakaway whose threshold falls with
-//!   the speed. The tail of a transition out of the all-stuck contact (below) is held to the
-//!   RODAS3 steps' scales, not ROS2's five times wider ones. One proposal is carried across
-//!   both methods. Measured on the six paper steps (`replay_tests.rs`; BENCHMARKS.md, issue
-//!   23): within 0.07 nm of the replay at 1e-11 mm on `GMS.paper()`, 0.18 nm on
-//!   `gms_keeps_table1`, the same sensor readings. A tighter factor on the slipping steps
-//!   (1.5) took that to 0.03 / 0.05 nm at 1.6-1.7 times the steps, and cost more than it
-//!   saved on the presets.
+//! * **Method**: each attempt is one frozen step (`GmsStepper::frozen_step_with`), RODAS3's
+//!   ([`crate::stepping::rodas3`], third order, its estimate the difference to the embedded
+//!   second-order solution) wherever its Jacobian is exact, controlled as the bristle models'
+//!   RODAS3 steps are (the step tolerance, `p = 3`):
+//!   * with every element stuck the contact is a piecewise-linear spring and damper (a
+//!     position field or dwell changes only the levels, not the springs): the presliding
+//!     motion of a contact that never breaks away (`GMS.paper()` under PPR) is smooth, and a
+//!     third-order step follows it in far fewer steps than ROS2 (W1: 28 052 against 148 388);
+//!   * with elements slipping, the slipping forces are in the ODE state (`super::slipping`:
+//!     their sum and the decay of their initial forces), on a contact uniform along the
+//!     travel and without the measurement and actuation chain (W1 of `gms_keeps_table1`:
+//!     1 582 slipping steps against ROS2's 14 313).
+//!
+//!   Elsewhere (a slipping element under a position field or the chain's lags) the step is
+//!   ROS2's (second order, the slipping forces relaxed exactly for the frozen level outside
+//!   the state) at [`ROS2_TOLERANCE_FACTOR`](crate::stepping::adaptive::ROS2_TOLERANCE_FACTOR)
+//!   times the tolerance, as the bristle models' ROS2 steps. A RODAS3 attempt whose end would
+//!   make a transition is redone at once as ROS2's (not counted as a rejection: at most one
+//!   redo per attempt), so transitions are located on ROS2's steps: the linear interpolation
+//!   of an event over a long third-order step misplaces a breakaway whose threshold falls
+//!   with the speed. The tail of a transition (below) is held to the RODAS3 steps' scales
+//!   wherever the step could be RODAS3's, not ROS2's five times wider ones. One proposal is
+//!   carried across both methods. Measured on the six paper steps (`replay_tests.rs`;
+//!   BENCHMARKS.md, issue 23): within 0.020 nm of the replay at 1e-11 mm on `GMS.paper()`,
+//!   0.053 nm on `gms_keeps_table1`, the same sensor readings.
 //! * **Error** of a ROS2 step: its embedded estimate of `[i, theta, omega, z]` plus the
 //!   motor's response to the slipping elements' first-order mean force (their relaxation
 //!   `F_i -> alpha_i s(v)` at the start speed instead of the predicted mid-step speed, the
 //!   difference between the second- and a first-order solution, as ROS2's estimate is); the
 //!   slipping forces' own difference at the end counts as a torque error
 //!   (`Scales::inverse_torque`: the speed error it makes over `SPEED_TIME`). A RODAS3 step's
-//!   error is its embedded estimate alone. Norm, scales, controller, landing on the sample
-//!   instants, carried proposal and step range are those of [`crate::stepping::adaptive`]
-//!   (its module documentation). The relaxation itself is exact for the frozen level at any
-//!   step (`r = C h / |s(v)| <= 0.1` at the longest step of 1 ms on the paper's levels).
+//!   error is its embedded estimate, with the slipping forces' estimate counted as the
+//!   deflection it leaves in the contact's springs once the element sticks (`dF / K_s` on the
+//!   angle's scale, the smaller side's `K_s`; the larger weight of the two on Table 1's
+//!   table by 28x: with the torque weight alone, open-loop pulses did not converge with the
+//!   tolerance). Norm, scales, controller, landing on the sample instants, carried proposal
+//!   and step range are those of [`crate::stepping::adaptive`] (its module documentation).
 //! * **Transitions**: an attempt whose end would switch an element's mode (a slipping
 //!   element's direction lost: `s omega <= 0`; a stuck one loaded along the motion to its
 //!   threshold `alpha_i m_i |s(omega)|`) locates the switch by linear interpolation of its
 //!   event function over the attempt (the speed; `s F_i - alpha_i m_i |s(omega)|` and the
-//!   speed): the fraction `f` of the step before it. The part of the step after the switch,
-//!   taken in the old mode, is the tail, whose state increment is about `(1 - f)` times the
-//!   step's: if that is within the scales (`max_j (1 - f) |x'_j - x_j| / s_j <= 1`) the step
-//!   is accepted and the switch taken at its end (`GmsStepper::transitions`: a breakaway's
-//!   force clamped to its threshold at the interpolated crossing and relaxed over the tail).
-//!   Otherwise the attempt is rejected and retried ending half the allowed tail past the
-//!   predicted crossing (a secant step on the event; a retry that ends before the crossing is
-//!   accepted as an ordinary step). The transitions are so placed to the step tolerance.
-//!   After one, the proposal in use before the location resumes.
+//!   speed): the fraction `f` of the step before it. A stuck element whose event function
+//!   is below 0 at both ends (or whose motion reversed by the end) is also checked at one
+//!   interior instant (`AdaptiveGmsStepper::inside`: the speed's zero or the midpoint, the
+//!   angle by cubic Hermite interpolation), so that a breakaway the ends do not show is
+//!   located the same way (on `GMS.paper()`'s +0.1 mm step one such breakaway, missed, left
+//!   0.28 nm). The part of the step after the switch, taken in the old mode, is the tail,
+//!   whose state increment is about `(1 - f)` times the step's: if that is within the scales
+//!   (`max_j (1 - f) |x'_j - x_j| / s_j <= 1`) the step is accepted and the switch taken at
+//!   its end (`GmsStepper::transitions`: a breakaway's force clamped to its threshold at the
+//!   interpolated crossing and relaxed over the tail). Otherwise the attempt is rejected and
+//!   retried ending half the allowed tail past the predicted crossing (a secant step on the
+//!   event; a retry that ends before the crossing is accepted as an ordinary step). The
+//!   transitions are so placed to the step tolerance. After one, the proposal in use before
+//!   the location resumes.
 //!
 //! Never-hang and determinism as [`crate::stepping::adaptive`]: every attempt (accepted,
 //! rejected on its error or to locate a transition) counts against the run's work budget,
@@ -59,7 +69,7 @@
 
 use super::{FrozenStep, GmsStepper};
 use crate::config::SimulationConfig;
-use crate::dynamics::{ANGLE, Motor, SPEED};
+use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED};
 use crate::friction::{Gms, LocalContact, Modulation, Uniform};
 use crate::stepping::adaptive::{Control, MIN_STEP, adaptive_plant_stepper_methods, landing};
 use crate::stepping::chain::Chain;
@@ -75,11 +85,17 @@ pub struct AdaptiveGmsStepper<M: Modulation = Uniform> {
     /// The control of the run: proposal, counts, and the scales and order (ROS2) of the steps
     /// with an element slipping.
     control: Control,
-    /// The scales and order (RODAS3) of the steps with every element stuck; only its
-    /// scales and proposal rule are used.
-    stuck: Control,
-    /// `1 / s_T`, 1/(N m) (`Scales::inverse_torque` of `crate::stepping::adaptive`).
+    /// The scales and order (RODAS3) of the third-order steps; only its scales and proposal
+    /// rule are used.
+    third_order: Control,
+    /// `1 / s_T`, 1/(N m) (`Scales::inverse_torque` of `crate::stepping::adaptive`): the
+    /// weight of a ROS2 step's slipping-force error.
     inverse_torque: f64,
+    /// The weight of a RODAS3 step's slipping-force error, 1/(N m): the larger of
+    /// `inverse_torque` (of the RODAS3 scales) and `1 / (s_theta K_s)`, the deflection of the
+    /// contact's springs (the smaller side's `K_s`) that the error leaves once the element
+    /// sticks, on the angle's scale.
+    inverse_anchor: f64,
 }
 
 impl AdaptiveGmsStepper {
@@ -135,13 +151,18 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         model: Gms,
         modulation: M,
         control: Control,
-        stuck: Control,
+        third_order: Control,
     ) -> Self {
+        let stiffness = model.stiffness_forward.min(model.stiffness_backward);
         AdaptiveGmsStepper {
             contact: GmsStepper::with_modulation(motor, model, modulation, control.longest),
             inverse_torque: control.scales.inverse_torque(motor.inverse_inertia),
+            inverse_anchor: third_order
+                .scales
+                .inverse_torque(motor.inverse_inertia)
+                .max(third_order.scales.inverse_angle() / stiffness),
             control,
-            stuck,
+            third_order,
         }
     }
 
@@ -178,7 +199,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
     /// step's end without the dwell ([`Modulation::at_position`]), if it was evaluated: the
     /// state's once the step is committed.
     #[inline(always)]
-    fn crossing(&self, step: &FrozenStep) -> (Option<f64>, Option<LocalContact>) {
+    fn crossing(&self, step: &FrozenStep, h: f64) -> (Option<f64>, Option<LocalContact>) {
         let c = &self.contact;
         let m = c.model;
         let (omega0, omega1) = (c.x[SPEED], step.next[SPEED]);
@@ -204,17 +225,21 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 let f = step.forces[i];
                 let s = if f >= 0.0 { 1.0 } else { -1.0 };
                 if s * omega1 <= 0.0 {
+                    // loaded against the motion at the end: inside only if it reversed
+                    if omega0 * omega1 < 0.0
+                        && let Some(fraction) = self.inside(i, step, h, omega0, omega1)
+                    {
+                        earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
+                    }
                     continue;
                 }
                 let scale = c.alpha[i] * c.multiplier[i];
-                // below the threshold at the lowest Coulomb level, below it at every speed
-                // and position
-                let lowest = if s >= 0.0 {
-                    c.lowest_coulomb.0
-                } else {
-                    c.lowest_coulomb.1
-                };
-                if s * f < scale * lowest {
+                // below the threshold at the lowest Coulomb level at the end, below it at
+                // every speed and position there (inside the step it may not be)
+                if s * f < scale * c.lowest_coulomb_side(s) {
+                    if let Some(fraction) = self.inside(i, step, h, omega0, omega1) {
+                        earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
+                    }
                     continue;
                 }
                 let level = end
@@ -226,6 +251,9 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     .side(s);
                 let g1 = s * f - scale * level;
                 if g1 < 0.0 {
+                    if let Some(fraction) = self.inside(i, step, h, omega0, omega1) {
+                        earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
+                    }
                     continue;
                 }
                 // the force reaches the threshold, and the motion runs along s
@@ -237,9 +265,50 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 let moving = if s * omega0 > 0.0 { 0.0 } else { speed_zero() };
                 loaded.max(moving)
             };
-            earliest = Some(earliest.map_or(fraction, |e: f64| e.min(fraction)));
+            earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
         }
         (earliest, at_end)
+    }
+
+    /// A breakaway of stuck element `i` inside the step that its end does not show (the
+    /// event function below 0 at both ends, or the motion reversed by the end): the event
+    /// function at one interior instant, the speed's zero if the speed changes sign (there
+    /// the element's force peaks and the threshold is `alpha_i m_i T_s`, its highest), else
+    /// the midpoint. The angle increment there is the cubic Hermite interpolant's (the
+    /// step's end values and speeds), the speed the linear one, the levels the step's
+    /// start's. If the element is loaded there to its threshold along the motion, the
+    /// breakaway is placed by linear interpolation of the event function between the start
+    /// and that instant: the fraction of the step before it.
+    #[inline(always)]
+    fn inside(&self, i: usize, step: &FrozenStep, h: f64, omega0: f64, omega1: f64) -> Option<f64> {
+        let c = &self.contact;
+        let s = if omega0 > 0.0 { 1.0 } else { -1.0 };
+        if omega0 == 0.0 {
+            return None;
+        }
+        let (tau, omega) = if s * omega1 <= 0.0 {
+            (omega0 / (omega0 - omega1), 0.0)
+        } else {
+            (0.5, 0.5 * (omega0 + omega1))
+        };
+        let (t2, t3) = (tau * tau, tau * tau * tau);
+        let z = (t3 - 2.0 * t2 + tau) * h * omega0
+            + (3.0 * t2 - 2.0 * t3) * step.next[BRISTLE]
+            + (t3 - t2) * h * omega1;
+        let d = c.deflection[i] + z;
+        let force = c.stiffness(i, d) * d;
+        let scale = c.alpha[i] * c.multiplier[i];
+        if s * force < scale * c.lowest_coulomb_side(s) {
+            return None;
+        }
+        let levels = c.start_levels();
+        let threshold = |omega: f64| scale * c.model.stribeck_pair_with(&levels, omega).side(s);
+        let g = s * force - threshold(omega);
+        if g < 0.0 {
+            return None;
+        }
+        let g0 = s * c.force[i] - threshold(omega0);
+        Some(if g0 < 0.0 { tau * g0 / (g0 - g) } else { 0.0 })
     }
 
     /// Advances `span` s under voltage `u`, ending exactly at `span`, with the budget and
@@ -270,21 +339,22 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 self.contact.contact_here();
             }
             let x = self.contact.x;
-            // RODAS3 with every element stuck; an attempt whose end would make a transition,
-            // and every attempt with an element slipping, is ROS2's
-            let mut third = all_stuck;
+            // RODAS3 where its Jacobian is exact (every element stuck; elements slipping on a
+            // uniform contact without the chain); an attempt whose end would make a
+            // transition, and every other attempt, is ROS2's
+            let mut third = all_stuck || self.contact.slipping_third_order();
             let (attempt, control, err, fits, crossing, at_end) = loop {
-                let (attempt, control) = if third {
+                let (attempt, control, force_weight) = if third {
                     let a = self.contact.frozen_step_with::<true, true>(u, step);
-                    (a, &self.stuck)
+                    (a, &self.third_order, self.inverse_anchor)
                 } else {
                     let a = self.contact.frozen_step_with::<true, false>(u, step);
-                    (a, &self.control)
+                    (a, &self.control, self.inverse_torque)
                 };
                 let scales = &control.scales;
                 let err = scales
                     .error(&x, &attempt.next, &attempt.estimate)
-                    .max(attempt.force_error * self.inverse_torque)
+                    .max(attempt.force_error * force_weight)
                     .max(self.contact.chain.error(
                         &attempt.chain_estimate,
                         self.contact.chain.stall_current(),
@@ -293,7 +363,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     ));
                 let fits = err <= 1.0 || step <= MIN_STEP || !finite(&attempt.next);
                 let (crossing, at_end) = if fits {
-                    self.crossing(&attempt)
+                    self.crossing(&attempt, step)
                 } else {
                     (None, None)
                 };
@@ -304,9 +374,14 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 break (attempt, control, err, fits, crossing, at_end);
             };
             let next = attempt.next;
-            // the tail after the transition, in the error norm (of the RODAS3 steps for a
-            // transition out of the all-stuck contact)
-            let tail_scales = if all_stuck { &self.stuck } else { control }.scales;
+            // the tail after the transition, in the error norm (of the RODAS3 steps wherever
+            // the step could be RODAS3's)
+            let tail_scales = if all_stuck || self.contact.slipping_third_order() {
+                &self.third_order
+            } else {
+                control
+            }
+            .scales;
             let tail = crossing.map(|f| {
                 let increment = (next - x) * (1.0 - f);
                 (f, tail_scales.error(&x, &next, &increment))

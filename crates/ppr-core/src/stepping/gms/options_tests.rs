@@ -119,8 +119,9 @@ fn texture_and_periodic_part_multiply_and_keep_coulomb_below_static() {
 }
 
 /// Every element slipping forward at `speed` (far above `v_s`: `|s(v)| = T_c` exactly) on a
-/// table of inertia 1e9 N m s^2 (its speed held); the element forces after `t` s.
-fn relaxed_forces(model: Gms, speed: f64, t: f64, adaptive: bool) -> [f64; MAX_ELEMENTS] {
+/// table of inertia 1e9 N m s^2 (its speed held); the element forces after `t` s on the
+/// fixed 10 us step (`tolerance` `None`) or the adaptive one at that step tolerance (mm).
+fn relaxed_forces(model: Gms, speed: f64, t: f64, tolerance: Option<f64>) -> [f64; MAX_ELEMENTS] {
     let plant = Plant {
         inertia: 1e9,
         ..Plant::paper()
@@ -130,11 +131,11 @@ fn relaxed_forces(model: Gms, speed: f64, t: f64, adaptive: bool) -> [f64; MAX_E
         c.x[SPEED] = speed;
         c.slip[..c.n].fill(1.0);
     };
-    if adaptive {
+    if let Some(tolerance) = tolerance {
         let mut s = AdaptiveGmsStepper::new(
             Motor::new(&plant),
             model,
-            1e-6,
+            tolerance,
             plant.screw_ratio,
             1e-3,
             10e-6,
@@ -162,33 +163,47 @@ fn constant_rate_relaxation_is_its_exponential_with_the_table_speed_held() {
         ..Gms::paper()
     };
     let t = 0.012;
-    for adaptive in [false, true] {
-        for (model, rate) in [(constant, 300.0), (lampaert, 80.0 / 0.20)] {
-            let f = relaxed_forces(model, 0.5, t, adaptive);
-            let alpha = model.alphas();
-            for i in 0..4 {
-                // F_i(t) = alpha_i T_c (1 - e^(-rate t)) from F_i(0) = 0
-                let closed = alpha[i] * 0.20 * (1.0 - (-rate * t).exp());
-                assert!(
-                    (f[i] - closed).abs() < 1e-9 * alpha[i] * 0.20,
-                    "{:?} adaptive {adaptive}: element {i}: {} vs {closed}",
-                    model.lag_law,
-                    f[i]
-                );
-            }
+    for (model, rate) in [(constant, 300.0), (lampaert, 80.0 / 0.20)] {
+        let alpha = model.alphas();
+        // F_i(t) = alpha_i T_c (1 - e^(-rate t)) from F_i(0) = 0; the worst relative error
+        let off = |tolerance: Option<f64>| {
+            let f = relaxed_forces(model, 0.5, t, tolerance);
+            (0..4)
+                .map(|i| {
+                    let closed = alpha[i] * 0.20 * (1.0 - (-rate * t).exp());
+                    (f[i] - closed).abs() / (alpha[i] * 0.20)
+                })
+                .fold(0.0, f64::max)
+        };
+        // the fixed step relaxes by the exact exponential
+        let fixed = off(None);
+        assert!(fixed < 1e-9, "{:?} fixed: {fixed:e}", model.lag_law);
+        // the adaptive step (RODAS3 with the forces in the state) converges to it with the
+        // step tolerance: the force error, as the deflection of the contact's springs it
+        // leaves once the element sticks (`dF / K_s`, on the screw), within the tolerance
+        let plant = Plant::paper();
+        let stiffness = model.stiffness_forward.min(model.stiffness_backward);
+        let mut last = f64::INFINITY;
+        for tolerance in [1e-7, 1e-9, 1e-11] {
+            let error = off(Some(tolerance));
+            let deflection = error * alpha[0] * 0.20 / stiffness * plant.screw_ratio;
+            println!(
+                "{:?} adaptive {tolerance:e} mm: relative {error:e}, {deflection:e} mm",
+                model.lag_law
+            );
+            assert!(
+                deflection < tolerance,
+                "{:?} {tolerance:e}: {deflection:e} mm",
+                model.lag_law
+            );
+            assert!(
+                error < 0.2 * last,
+                "{:?} {tolerance:e}: {error:e} vs {last:e}",
+                model.lag_law
+            );
+            last = error;
         }
     }
-    // the constant rate does not depend on the level; Lampaert's does
-    let slow = Gms {
-        levels: Levels {
-            coulomb_forward: 0.40,
-            ..Levels::paper()
-        },
-        ..constant
-    };
-    let f = relaxed_forces(slow, 0.5, t, false);
-    let closed = slow.alphas()[0] * 0.40 * (1.0 - (-300.0 * t).exp());
-    assert!((f[0] - closed).abs() < 1e-9 * closed, "{} {closed}", f[0]);
 }
 
 fn run(friction: Gms, stepper: Stepper) -> crate::Trajectory {

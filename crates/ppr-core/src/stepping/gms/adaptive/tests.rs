@@ -282,3 +282,69 @@ fn sample_instants_are_hit_and_runs_repeat_bit_for_bit() {
     assert!((x - y).abs() * Plant::paper().screw_ratio < 1e-6, "{x} {y}");
     assert!(sampled.proposal() > 1e-5, "{}", sampled.proposal());
 }
+
+/// A stuck element loaded to just below its threshold at a step's start whose force rises
+/// above it inside the step and falls back by the end: `crossing` finds the breakaway the
+/// ends do not show, at the fraction the linear interpolation of the event function between
+/// the start and the interior instant gives (here a quarter of the step): at the speed's
+/// zero when the motion reverses (where the threshold is `alpha m T_s`), at the midpoint
+/// otherwise.
+#[test]
+fn a_breakaway_inside_the_step_that_its_ends_do_not_show_is_found() {
+    let h = 1e-3;
+    // (omega0, omega1): a reversal slow enough that the force's rise beats the threshold's
+    // drop with speed, and a slip far above v_s (the level T_c all along)
+    for (omega0, omega1) in [(1e-6, -1e-6), (1.0, 0.5)] {
+        let mut s = adaptive_stepper(Gms::paper(), DEFAULT_STEP_TOLERANCE);
+        let c = s.contact_mut();
+        let m = c.model;
+        let scale = c.alpha[0] * c.multiplier[0];
+        let levels = c.start_levels();
+        let threshold = |omega: f64| scale * m.stribeck_pair_with(&levels, omega).side(1.0);
+        // the Hermite interpolant's interior deflection with no increment over the step
+        // (the speed's zero of a symmetric reversal and the midpoint are both at 0.5)
+        let tau = 0.5;
+        let z = (tau * tau * tau - 2.0 * tau * tau + tau) * h * omega0
+            + (tau * tau * tau - tau * tau) * h * omega1;
+        let rise = c.k_forward[0] * z;
+        let inner = if omega1 < 0.0 {
+            threshold(0.0)
+        } else {
+            threshold(0.5 * (omega0 + omega1))
+        };
+        let drop = inner - threshold(omega0);
+        assert!(rise > drop && drop >= 0.0, "{rise:e} {drop:e}");
+        let f0 = threshold(omega0) - 0.5 * (rise - drop);
+        c.deflection[0] = f0 / c.k_forward[0];
+        c.force[0] = f0;
+        c.x[SPEED] = omega0;
+        let mut next = c.x;
+        next[SPEED] = omega1;
+        next[BRISTLE] = 0.0;
+        let step = FrozenStep {
+            next,
+            forces: c.force,
+            chain: [0.0; 2],
+            chain_estimate: [0.0; 2],
+            estimate: crate::dynamics::State::zeros(),
+            force_error: 0.0,
+        };
+        let (fraction, _) = s.crossing(&step, h);
+        let fraction = fraction.unwrap_or_else(|| {
+            panic!("{omega0} {omega1}: no breakaway; rise {rise:e} drop {drop:e} f0 {f0:e}")
+        });
+        assert!(
+            (fraction - 0.25).abs() < 1e-6,
+            "{omega0} {omega1}: {fraction}"
+        );
+        // the same step with the interior load short of the threshold: none
+        let c = s.contact_mut();
+        c.deflection[0] = (inner - 1.1 * rise) / c.k_forward[0];
+        c.force[0] = c.k_forward[0] * c.deflection[0];
+        let step = FrozenStep {
+            forces: c.force,
+            ..step
+        };
+        assert_eq!(s.crossing(&step, h).0, None, "{omega0} {omega1}");
+    }
+}

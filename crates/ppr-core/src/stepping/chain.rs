@@ -1,7 +1,8 @@
 //! The measurement and actuation chain's bandwidths: the voltage amplifier's and the
 //! position sensor's first-order lags, as two more states of the plant ODE, on the adaptive
 //! steppers ([`super::adaptive`] for the bristle models, [`super::gms::adaptive`] for GMS,
-//! whose frozen-mode steps take the chained state).
+//! whose frozen-mode steps take the chained state, the slipping forces' too on its RODAS3
+//! steps).
 //!
 //! * **Amplifier** (`plant.amplifier_time_constant`, `tau_a` s): the held command `u` reaches
 //!   the motor through `tau_a du_a/dt = u - u_a`, and the motor sees `K_A u_a` where it saw
@@ -26,11 +27,13 @@
 //! over the step, `K_A / R min(1, h R / L)` times it ([`Chain::step_current`]); the stall
 //! current `K_A / R` would overstate a short step's by `L / (R h)`, 20x at 0.1 ms, and cost
 //! steps (LuGre's six paper steps at 1 kHz: 4 926-6 506 steps against the plant's 3 388; with
-//! the step's current 3 739-4 596, within the accuracy bar). The GMS stepper counts the stall
-//! current ([`Chain::stall_current`]): with the step's current, or ten times it, or no term at
-//! all, `GMS.paper()`'s +0.1 mm step replays 4.0 nm off (at amplifier lags of 150-170 us; a
-//! slip reversal at 0.208 s), against 0.051 nm with the stall current
-//! (`chain/replay_tests.rs`).
+//! the step's current 3 739-4 596, within the accuracy bar). The GMS stepper counts the step's
+//! current too where its slipping steps are RODAS3's (a uniform contact: the six steps of
+//! `GMS.paper()` replay within 0.020 nm with either lag or both, `chain/replay_tests.rs`), and
+//! the stall current ([`Chain::stall_current`]) where they are ROS2's (a position field):
+//! there, with the step's current, or ten times it, or no term at all, `GMS.paper()`'s
+//! +0.1 mm step replayed 4.0 nm off (at amplifier lags of 150-170 us; a slip reversal at
+//! 0.208 s), against 0.051 nm with the stall current, when every slipping step was ROS2's.
 //! A lag of 0 is the ideal element: its state is not stepped (its increments are 0) and the
 //! plant sees `u` (the sensor `G_r theta`) itself; with both lags 0 the chain is off and the
 //! stepper runs its four-state step, bit for bit.
@@ -161,13 +164,20 @@ impl Chain {
     /// `dz/dt` of the chain's two states at `z` under `u` (V).
     #[inline(always)]
     fn chain_rate(&self, z: &ChainedState, u: f64) -> (f64, f64) {
+        self.rates(z[ANGLE], &[z[AMPLIFIER], z[SENSOR]], u)
+    }
+
+    /// `(du_a/dt, dy_s/dt)` with the table at angle `theta` (rad) and the chain's states
+    /// `chain` (`[u_a, y_s]`) under `u` (V); 0 for an ideal element.
+    #[inline(always)]
+    pub(crate) fn rates(&self, theta: f64, chain: &[f64; 2], u: f64) -> (f64, f64) {
         let amplifier = if self.amplifier_lags() {
-            self.amplifier_rate * (u - z[AMPLIFIER])
+            self.amplifier_rate * (u - chain[0])
         } else {
             0.0
         };
         let sensor = if self.sensor_lags() {
-            self.sensor_rate * (self.screw_ratio * z[ANGLE] - z[SENSOR])
+            self.sensor_rate * (self.screw_ratio * theta - chain[1])
         } else {
             0.0
         };
@@ -194,11 +204,28 @@ impl Chain {
     #[inline(always)]
     fn solve(&self, a: f64, r: &ChainedState, plant: impl Fn(&State) -> State) -> ChainedState {
         let (rx, [ra, ry]) = Self::split(r);
-        let ka = ra / (1.0 + a * self.amplifier_rate);
-        let kx = plant(&(rx + self.input * (a * ka)));
-        let ky = (ry + a * self.sensor_rate * self.screw_ratio * kx[ANGLE])
+        let (kx, (), k) = self.solve_around(a, &[ra, ry], &rx, |f| (plant(f), ()));
+        Self::join(&kx, &k)
+    }
+
+    /// The substitution of [`Self::solve`] around a solve of the plant's rows and any rows
+    /// beside them that `u_a` does not feed and `y_s` does not read (the slipping GMS
+    /// forces): `k_a` from its row (`r_chain = [r_a, r_y]`), `inner` solving the plant's rows
+    /// with `a k_a` times the input column added to `rx` (and returning the others'
+    /// increments, `T`), then `k_y` from `k_theta`. Returns `(k_x, T, [k_a, k_y])`.
+    #[inline(always)]
+    pub(crate) fn solve_around<T>(
+        &self,
+        a: f64,
+        r_chain: &[f64; 2],
+        rx: &State,
+        inner: impl FnOnce(&State) -> (State, T),
+    ) -> (State, T, [f64; 2]) {
+        let ka = r_chain[0] / (1.0 + a * self.amplifier_rate);
+        let (kx, others) = inner(&(rx + self.input * (a * ka)));
+        let ky = (r_chain[1] + a * self.sensor_rate * self.screw_ratio * kx[ANGLE])
             / (1.0 + a * self.sensor_rate);
-        Self::join(&kx, &[ka, ky])
+        (kx, others, [ka, ky])
     }
 
     /// `f(z)` and the plant's Jacobian at `z` under `u`.
@@ -233,7 +260,8 @@ impl Chain {
             .max(e[1].abs() * inverse_angle / self.screw_ratio)
     }
 
-    /// `K_A / R`, A/V: the stall current a volt of `u_a` makes (the GMS stepper's weight).
+    /// `K_A / R`, A/V: the stall current a volt of `u_a` makes (the GMS stepper's weight on its
+    /// ROS2 slipping steps).
     #[inline(always)]
     pub(crate) fn stall_current(&self) -> f64 {
         self.stall_current_per_volt

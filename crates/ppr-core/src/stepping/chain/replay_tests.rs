@@ -50,6 +50,10 @@ fn the_six_steps_replay_within_the_bar_with_the_lags() {
     for (friction, name) in [(lugre, "LuGre"), (Friction::Gms(Gms::paper()), "GMS")] {
         for (amplifier, sensor) in [(true, false), (false, true), (true, true)] {
             let (worst, same) = replayed(&lagged(friction, amplifier, sensor));
+            println!(
+                "{name} amplifier {amplifier} sensor {sensor}: worst {:.4} nm",
+                worst * 1e6
+            );
             assert!(
                 worst < 0.2e-6,
                 "{name} amplifier {amplifier} sensor {sensor}: {:.4} nm",

@@ -342,7 +342,17 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             // RODAS3 where its Jacobian is exact (every element stuck; elements slipping on a
             // uniform contact without the chain); an attempt whose end would make a
             // transition, and every other attempt, is ROS2's
-            let mut third = all_stuck || self.contact.slipping_third_order();
+            let uniform = self.contact.slipping_third_order();
+            let mut third = all_stuck || uniform;
+            // the amplifier's error counted as the current it makes over the step, as the
+            // bristle steppers' (`Chain::step_current`), where the slipping steps are RODAS3's;
+            // at the stall current where they are ROS2's (a position field: with the lighter
+            // weight `GMS.paper()`'s +0.1 mm step replayed 4.0 nm off on ROS2's steps)
+            let current_per_volt = if uniform {
+                self.contact.chain.step_current(step)
+            } else {
+                self.contact.chain.stall_current()
+            };
             let (attempt, control, err, fits, crossing, at_end) = loop {
                 let (attempt, control, force_weight) = if third {
                     let a = self.contact.frozen_step_with::<true, true>(u, step);
@@ -357,7 +367,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     .max(attempt.force_error * force_weight)
                     .max(self.contact.chain.error(
                         &attempt.chain_estimate,
-                        self.contact.chain.stall_current(),
+                        current_per_volt,
                         scales.inverse_current(),
                         scales.inverse_angle(),
                     ));
@@ -376,7 +386,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             let next = attempt.next;
             // the tail after the transition, in the error norm (of the RODAS3 steps wherever
             // the step could be RODAS3's)
-            let tail_scales = if all_stuck || self.contact.slipping_third_order() {
+            let tail_scales = if all_stuck || uniform {
                 &self.third_order
             } else {
                 control

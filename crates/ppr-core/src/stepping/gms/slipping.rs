@@ -8,17 +8,21 @@
 //! `F_i(t) = P(t) F_i(0) + alpha_i G(t)`, with `P' = -r P` (`P(0) = 1`) and
 //! `G' = r (s sigma - G)` (`G(0) = 0`), and the motor sees only their sum
 //! `S = P S_0 + A G` (`S_0 = sum F_i(0)`, `A = sum alpha_i` over the slipping elements). The
-//! step advances `[i, theta, omega, z, S, P]` by RODAS3 ([`rodas3_stages`]) with the exact
-//! Jacobian (the contact uniform along the travel: `sigma` depends on `omega` alone) and
-//! recovers each element's force from `S` and `P`; RODAS3 is linear in the forces' rows, so
-//! these are the forces RODAS3 gives on the state with every element's force in it. Its
-//! estimate is RODAS3's embedded one: of `[i, theta, omega, z]`, and of the forces (the
-//! largest of `|e_S|` and each element's `|e_P F_i(0) + alpha_i e_G|`, N m).
+//! step advances `[i, theta, omega, z, S, P]` (and the chain's `[u_a, y_s]` after them when
+//! the amplifier or the sensor lags, [`crate::stepping::chain`]) by RODAS3
+//! ([`rodas3_stages`]) with the exact Jacobian (the contact uniform along the travel:
+//! `sigma` depends on `omega` alone) and recovers each element's force from `S` and `P`;
+//! RODAS3 is linear in the forces' rows, so these are the forces RODAS3 gives on the state
+//! with every element's force in it (a test checks it against that step, 1e-9). Its
+//! estimate is RODAS3's embedded one: of `[i, theta, omega, z]`, of the chain, and of the
+//! forces (the largest of `|e_S|` and each element's `|e_P F_i(0) + alpha_i e_G|`, N m).
 //!
 //! `W = I - gamma h J` is solved by eliminating the two force rows, whose diagonal is
 //! `1 + gamma h r` and which couple only to the speed (`dS'/domega`, `dP'/domega`): the
 //! speed's row of the plant's Jacobian takes `-gamma h J^-1 dS'/domega / (1 + gamma h r)`
-//! and [`Ros2Factor`] solves the plant's four rows as in every other RODAS3 step.
+//! and [`Ros2Factor`] solves the plant's four rows as in every other RODAS3 step; the chain's
+//! rows are substituted around that ([`Chain::solve_around`]: the amplifier feeds only the
+//! plant's rows, the sensor reads only the angle).
 
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
@@ -27,37 +31,120 @@ use super::frozen::Frozen;
 use super::{FrozenStep, GmsStepper};
 use crate::dynamics::{ANGLE, BRISTLE, SPEED, State};
 use crate::friction::{BristleFriction, Modulation};
+use crate::stepping::chain::Chain;
 use crate::stepping::rodas3::{GAMMA, rodas3_stages};
 use crate::stepping::{Ros2Factor, solve_dense};
 use nalgebra::SVector;
 
-/// `[i, theta, omega, z, S, P]`.
-type Slipping = SVector<f64, 6>;
-/// The slipping elements' summed force `S`, N m.
+/// The slipping elements' summed force `S`, N m, in the stepped state.
 const SUM: usize = 4;
 /// The decay `P` of a slipping element's initial force.
 const DECAY: usize = 5;
+/// The chain's `u_a` (V) and `y_s` (mm), in the state of a plant with the chain on.
+const CHAIN: [usize; 2] = [6, 7];
 
-/// The plant's part of a [`Slipping`] state.
+/// The plant's part of a stepped state.
 #[inline(always)]
-fn plant(y: &Slipping) -> State {
+fn plant<const N: usize>(y: &SVector<f64, N>) -> State {
     State::new(y[0], y[1], y[2], y[3])
+}
+
+/// The chain's part of a stepped state of 8 entries (`[0, 0]` for 6).
+#[inline(always)]
+fn chain_of<const N: usize>(y: &SVector<f64, N>) -> [f64; 2] {
+    if N > CHAIN[1] {
+        [y[CHAIN[0]], y[CHAIN[1]]]
+    } else {
+        [0.0; 2]
+    }
+}
+
+/// A stepped state from its parts.
+#[inline(always)]
+fn join<const N: usize>(x: &State, sum: f64, decay: f64, chain: &[f64; 2]) -> SVector<f64, N> {
+    let mut y = SVector::<f64, N>::zeros();
+    y.fixed_rows_mut::<4>(0).copy_from(x);
+    y[SUM] = sum;
+    y[DECAY] = decay;
+    if N > CHAIN[1] {
+        y[CHAIN[0]] = chain[0];
+        y[CHAIN[1]] = chain[1];
+    }
+    y
+}
+
+/// `W^-1 r` by eliminating the force rows (see the module documentation): their diagonal
+/// `1 + a r` (`inverse_diagonal` its inverse) and their derivatives in the speed, the speed
+/// row's coupling `a J^-1 / (1 + a r)`; the chain's rows around it (8 entries).
+#[derive(Clone, Copy)]
+struct Elimination<'a> {
+    a: f64,
+    coupling: f64,
+    inverse_diagonal: f64,
+    sum_slope: f64,
+    decay_slope: f64,
+    chain: &'a Chain,
+}
+
+impl Elimination<'_> {
+    #[inline(always)]
+    fn solve<const N: usize>(
+        &self,
+        r: &SVector<f64, N>,
+        plant_solve: impl Fn(&State) -> State,
+    ) -> SVector<f64, N> {
+        let inner = |rx: &State| {
+            let mut rx = *rx;
+            rx[SPEED] -= self.coupling * r[SUM];
+            let kx = plant_solve(&rx);
+            let k_sum = (r[SUM] + self.a * self.sum_slope * kx[SPEED]) * self.inverse_diagonal;
+            let k_decay =
+                (r[DECAY] + self.a * self.decay_slope * kx[SPEED]) * self.inverse_diagonal;
+            (kx, (k_sum, k_decay))
+        };
+        let (kx, (k_sum, k_decay), k_chain) = if N > CHAIN[1] {
+            self.chain
+                .solve_around(self.a, &chain_of(r), &plant(r), inner)
+        } else {
+            let (kx, others) = inner(&plant(r));
+            (kx, others, [0.0; 2])
+        };
+        join(&kx, k_sum, k_decay, &k_chain)
+    }
 }
 
 impl<M: Modulation> GmsStepper<M> {
     /// Whether a step with elements slipping is RODAS3's ([`Self::slipping_step`]): the
     /// contact uniform along the travel (a position field would put `dsigma/dtheta` in the
-    /// Jacobian) and the measurement and actuation chain off.
+    /// Jacobian).
     #[inline(always)]
     pub(super) fn slipping_third_order(&self) -> bool {
-        !self.chain.is_active() && !self.modulation.varies_with_position()
+        !self.modulation.varies_with_position()
     }
 
     /// The RODAS3 step of length `h` under `u` (V) from the current state, `frozen` the stuck
-    /// elements (its `offset` 0) and `sum` the slipping elements' summed force `S_0` (N m).
+    /// elements (its `offset` 0) and `sum` the slipping elements' summed force `S_0` (N m);
+    /// with the measurement and actuation chain's two states when it is on.
     #[inline(always)]
     pub(super) fn slipping_step(&self, frozen: &Frozen, sum: f64, u: f64, h: f64) -> FrozenStep {
-        let (n, m, motor) = (self.n, &self.model, &self.motor);
+        if self.chain.is_active() {
+            self.slipping_step_of::<8>(frozen, sum, u, h)
+        } else {
+            self.slipping_step_of::<6>(frozen, sum, u, h)
+        }
+    }
+
+    /// [`Self::slipping_step`] on `[i, theta, omega, z, S, P]` (`N = 6`) or with `[u_a, y_s]`
+    /// after them (`N = 8`).
+    #[inline(always)]
+    fn slipping_step_of<const N: usize>(
+        &self,
+        frozen: &Frozen,
+        sum: f64,
+        u: f64,
+        h: f64,
+    ) -> FrozenStep {
+        let (n, m, motor, chain) = (self.n, &self.model, &self.motor, &self.chain);
         let x = self.x;
         let mut side = 0.0;
         let mut alphas = 0.0;
@@ -69,7 +156,7 @@ impl<M: Modulation> GmsStepper<M> {
         }
         let (coulomb, stat) = self.start_levels().side(side);
         let drop = stat - coulomb;
-        // sigma, r and the force rates at speed omega
+        // sigma, its derivative, r and its derivative at speed omega
         let relax = |omega: f64| {
             let (e, slope) = m.stribeck_decay_and_slope(omega);
             let level = coulomb + drop * e;
@@ -77,62 +164,58 @@ impl<M: Modulation> GmsStepper<M> {
             let (rate, rate_slope) = m.slip_rate_and_slope(level, level_slope);
             (level, level_slope, rate, rate_slope)
         };
-        let a = GAMMA * h;
-        let ij = motor.inverse_inertia;
-        let rate = |y: &mut Slipping| {
+        // f(y): the motor under the stuck springs and S, S' and P', the chain's rates
+        let f = |y: &SVector<f64, N>| {
             let p = plant(y);
+            let c = chain_of(y);
             let mut fe = frozen.evaluate(p[ANGLE], p[SPEED], p[BRISTLE]);
             fe.torque += y[SUM];
-            let fx = motor.rate(&p, u, &fe);
+            let voltage = if N > CHAIN[1] {
+                chain.voltage(&c, u)
+            } else {
+                u
+            };
+            let fx = motor.rate(&p, voltage, &fe);
             let (level, _, r, _) = relax(p[SPEED]);
-            Slipping::new(
-                fx[0],
-                fx[1],
-                fx[2],
-                fx[3],
+            let rates = if N > CHAIN[1] {
+                let (fa, fy) = chain.rates(p[ANGLE], &c, u);
+                [fa, fy]
+            } else {
+                [0.0; 2]
+            };
+            join::<N>(
+                &fx,
                 r * (side * alphas * level - y[SUM]),
                 -r * y[DECAY],
-            ) * a
+                &rates,
+            )
         };
+        let a = GAMMA * h;
+        let y0 = join::<N>(&x, sum, 1.0, &self.chain_state);
+        let f0 = f(&y0);
         let mut fe = frozen.evaluate(x[ANGLE], x[SPEED], x[BRISTLE]);
         fe.torque += sum;
-        let fx = motor.rate(&x, u, &fe);
         let mut jac = motor.sparse_jacobian(&x, &fe);
         let (level, level_slope, r, rate_slope) = relax(x[SPEED]);
-        // dS'/domega and dP'/domega at the start (P = 1)
-        let sum_slope =
-            rate_slope * (side * alphas * level - sum) + r * side * alphas * level_slope;
-        let decay_slope = -rate_slope;
         let inverse_diagonal = 1.0 / (1.0 + a * r);
-        let coupling = a * ij * inverse_diagonal;
-        jac.speed_speed -= coupling * sum_slope;
-        let f0 = Slipping::new(
-            fx[0],
-            fx[1],
-            fx[2],
-            fx[3],
-            r * (side * alphas * level - sum),
-            -r,
-        );
-        let mut y0 = Slipping::zeros();
-        y0.fixed_rows_mut::<4>(0).copy_from(&x);
-        y0[SUM] = sum;
-        y0[DECAY] = 1.0;
-        let solve_with = |r6: &Slipping, plant_solve: &dyn Fn(&State) -> State| {
-            let mut rx = plant(r6);
-            rx[SPEED] -= coupling * r6[SUM];
-            let kx = plant_solve(&rx);
-            let k_sum = (r6[SUM] + a * sum_slope * kx[SPEED]) * inverse_diagonal;
-            let k_decay = (r6[DECAY] + a * decay_slope * kx[SPEED]) * inverse_diagonal;
-            Slipping::new(kx[0], kx[1], kx[2], kx[3], k_sum, k_decay)
+        let elimination = Elimination {
+            a,
+            coupling: a * motor.inverse_inertia * inverse_diagonal,
+            inverse_diagonal,
+            // dS'/domega and dP'/domega at the start (P = 1)
+            sum_slope: rate_slope * (side * alphas * level - sum) + r * side * alphas * level_slope,
+            decay_slope: -rate_slope,
+            chain,
         };
+        jac.speed_speed -= elimination.coupling * elimination.sum_slope;
+        let rate = |y: &mut SVector<f64, N>| f(y) * a;
         let (next, estimate) = match Ros2Factor::new(&jac, a) {
             Some(w) => rodas3_stages(
                 &y0,
                 a,
                 &f0,
                 rate,
-                |r6| solve_with(r6, &|f| w.solve(f)),
+                |r| elimination.solve(r, |x| w.solve(x)),
                 |_| {},
             ),
             None => rodas3_stages(
@@ -140,7 +223,7 @@ impl<M: Modulation> GmsStepper<M> {
                 a,
                 &f0,
                 rate,
-                |r6| solve_with(r6, &|f| solve_dense(&jac, a, f)),
+                |r| elimination.solve(r, |x| solve_dense(&jac, a, x)),
                 |_| {},
             ),
         };
@@ -160,11 +243,16 @@ impl<M: Modulation> GmsStepper<M> {
                 forces[i] = self.stiffness(i, d) * d;
             }
         }
+        let chained = N > CHAIN[1];
         FrozenStep {
             next: plant(&next),
             forces,
-            chain: self.chain_state,
-            chain_estimate: [0.0; 2],
+            chain: if chained {
+                chain_of(&next)
+            } else {
+                self.chain_state
+            },
+            chain_estimate: chain_of(&estimate),
             estimate: plant(&estimate),
             force_error,
         }
@@ -177,6 +265,7 @@ mod tests {
     use crate::dynamics::Motor;
     use crate::friction::Gms;
     use crate::plant::Plant;
+    use crate::stepping::chain::Chain;
 
     /// A contact with elements 0 and 1 slipping forward at `speed`, 2 and 3 stuck.
     fn slipping(model: Gms, speed: f64) -> GmsStepper {
@@ -258,66 +347,90 @@ mod tests {
     }
 
     /// The recovered element forces are RODAS3's on the state with every slipping force in
-    /// it: the same step by [`rodas3_stages`] on `[i, theta, omega, z, F_0, F_1]` with a
-    /// central-difference Jacobian and a dense LU (elements 0 and 1 slipping).
+    /// it: the same step by [`rodas3_stages`] on `[i, theta, omega, z, F_0, F_1, u_a, y_s]`
+    /// with a central-difference Jacobian and a dense LU (elements 0 and 1 slipping), without
+    /// the chain (its two rows idle) and with the amplifier's and the sensor's lags (0.2 ms).
     #[test]
     fn the_element_forces_are_rodas3_on_the_state_with_each_force() {
-        type Full = SVector<f64, 6>;
-        let s = slipping(Gms::paper(), 0.05);
-        let (m, motor, h, u) = (&s.model, &s.motor, 2e-4, 1.5);
-        let stuck = |y: &Full| {
-            let mut t = 0.0;
-            for i in 2..4 {
-                let d = s.deflection[i] + y[BRISTLE];
-                t += s.stiffness(i, d) * d;
+        type Full = SVector<f64, 8>;
+        for lags in [false, true] {
+            let mut s = slipping(Gms::paper(), 0.05);
+            let tau = 2e-4;
+            if lags {
+                let mut plant = Plant {
+                    amplifier_time_constant: tau,
+                    ..Plant::paper()
+                };
+                plant.sensor.time_constant = tau;
+                s.chain = Chain::new(&plant, &s.motor);
+                s.chain_state = [0.7, s.chain.at_rest(s.x[ANGLE])[1] - 1e-5];
             }
-            t + (m.bristle_damping * 0.5 + m.viscous) * y[SPEED]
-        };
-        let f = |y: &Full| {
-            let p = plant(y);
-            let fe = crate::friction::BristleEval {
-                z_rate: p[SPEED],
-                torque: stuck(y) + y[4] + y[5],
-                ..Default::default()
+            let (m, motor, h, u) = (&s.model, &s.motor, 2e-4, 1.5);
+            let screw = Plant::paper().screw_ratio;
+            let stuck = |y: &Full| {
+                let mut t = 0.0;
+                for i in 2..4 {
+                    let d = s.deflection[i] + y[BRISTLE];
+                    t += s.stiffness(i, d) * d;
+                }
+                t + (m.bristle_damping * 0.5 + m.viscous) * y[SPEED]
             };
-            let fx = motor.rate(&p, u, &fe);
-            let level = m.stribeck(1.0, p[SPEED]);
-            let r = m.slip_rate(level);
-            Full::new(
-                fx[0],
-                fx[1],
-                fx[2],
-                fx[3],
-                r * (s.alpha[0] * level - y[4]),
-                r * (s.alpha[1] * level - y[5]),
-            )
-        };
-        let y0 = Full::new(s.x[0], s.x[1], s.x[2], 0.0, s.force[0], s.force[1]);
-        let mut jac = nalgebra::SMatrix::<f64, 6, 6>::zeros();
-        for j in 0..6 {
-            let e = 1e-7 * y0[j].abs().max(1e-3);
-            let (mut up, mut down) = (y0, y0);
-            up[j] += e;
-            down[j] -= e;
-            jac.set_column(j, &((f(&up) - f(&down)) / (2.0 * e)));
+            let f = |y: &Full| {
+                let p = plant(y);
+                let fe = crate::friction::BristleEval {
+                    z_rate: p[SPEED],
+                    torque: stuck(y) + y[4] + y[5],
+                    ..Default::default()
+                };
+                let fx = motor.rate(&p, if lags { y[6] } else { u }, &fe);
+                let level = m.stribeck(1.0, p[SPEED]);
+                let r = m.slip_rate(level);
+                let mut out = Full::zeros();
+                out.fixed_rows_mut::<4>(0).copy_from(&fx);
+                out[4] = r * (s.alpha[0] * level - y[4]);
+                out[5] = r * (s.alpha[1] * level - y[5]);
+                if lags {
+                    out[6] = (u - y[6]) / tau;
+                    out[7] = (screw * p[ANGLE] - y[7]) / tau;
+                }
+                out
+            };
+            let mut y0 = Full::zeros();
+            y0.fixed_rows_mut::<3>(0).copy_from(&s.x.fixed_rows::<3>(0));
+            y0[4] = s.force[0];
+            y0[5] = s.force[1];
+            y0[6] = s.chain_state[0];
+            y0[7] = s.chain_state[1];
+            let mut jac = nalgebra::SMatrix::<f64, 8, 8>::zeros();
+            for j in 0..8 {
+                let e = 1e-7 * y0[j].abs().max(1e-3);
+                let (mut up, mut down) = (y0, y0);
+                up[j] += e;
+                down[j] -= e;
+                jac.set_column(j, &((f(&up) - f(&down)) / (2.0 * e)));
+            }
+            let a = GAMMA * h;
+            let lu = (nalgebra::SMatrix::<f64, 8, 8>::identity() - jac * a).lu();
+            let (full, _) = rodas3_stages(
+                &y0,
+                a,
+                &f(&y0),
+                |y| f(y) * a,
+                |r| lu.solve(r).unwrap(),
+                |_| {},
+            );
+            let step = s.frozen_step_with::<true, true>(u, h);
+            let mut got = vec![step.next[SPEED], step.forces[0], step.forces[1]];
+            let mut want = vec![full[SPEED], full[4], full[5]];
+            if lags {
+                got.extend(step.chain);
+                want.extend([full[6], full[7]]);
+            }
+            for (k, (g, w)) in got.iter().zip(&want).enumerate() {
+                let off = (g - w).abs();
+                println!("lags {lags}, entry {k}: {g} vs {w} ({off:e})");
+                assert!(off < 1e-9 * w.abs(), "lags {lags}, entry {k}: {off:e}");
+            }
         }
-        let a = GAMMA * h;
-        let lu = (nalgebra::SMatrix::<f64, 6, 6>::identity() - jac * a).lu();
-        let (full, _) = rodas3_stages(
-            &y0,
-            a,
-            &f(&y0),
-            |y| f(y) * a,
-            |r| lu.solve(r).unwrap(),
-            |_| {},
-        );
-        let step = s.frozen_step_with::<true, true>(u, h);
-        for (i, j) in [(0, 4), (1, 5)] {
-            let off = (step.forces[i] - full[j]).abs();
-            println!("element {i}: {} vs {} ({off:e})", step.forces[i], full[j]);
-            assert!(off < 1e-9 * full[j].abs(), "element {i}: {off:e}");
-        }
-        let speed = (step.next[SPEED] - full[SPEED]).abs();
-        assert!(speed < 1e-9 * full[SPEED].abs(), "speed {speed:e}");
     }
 }

@@ -287,13 +287,18 @@ def test_quick_writes_every_file(quick):
 # Re-recorded in issue 22 (the searched preset as a friction entry): ``--quick`` runs the
 # preset gms_constant_lag beside the four models (still 2 trials per signed step with the 40
 # cells); its 288 rows were added, the 1152 rows of the models are the file of before bit for bit
-# (QUICK_MODEL_ROWS_SHA256, checked below). Re-recorded in issue 23 again: the adaptive GMS
-# stepper takes its slipping steps with RODAS3 (the forces in the state) and finds breakaways
-# inside a step; only 279 "gms" rows (final error in all by up to 0.23 um, peak by up to 13 nm,
-# overshoot in 193, longest stuck in 6, peak time in 2) and the final error of 2
-# "gms_constant_lag" rows changed, no settling time or status; the file was 01f4dfeb8da2f2f2734e6e467c6bdb642dd760c0bc17fd457af0b1e7045b774f
-# and its models' rows d2163cace3d31f3c74a342e64c1bbef6fb70f3c2e985640941c8035cf1bdb29f.
-QUICK_TRIALS_SHA256 = "3d611bb9b6bd212eaa62a0ccade9dfb642b401b09e7c95224c585814bef7b636"
+# (QUICK_MODEL_ROWS_SHA256, checked below). Re-recorded in issue 23 again, twice. The adaptive
+# GMS stepper took its slipping steps on a uniform contact with RODAS3 (the forces in the state)
+# and found breakaways inside a step: only 279 "gms" rows (final error in all by up to 0.23 um,
+# peak by up to 13 nm, overshoot in 193, longest stuck in 6, peak time in 2) and the final
+# error of 2 "gms_constant_lag" rows changed, no settling time or status (the file was
+# 01f4dfeb8da2f2f2734e6e467c6bdb642dd760c0bc17fd457af0b1e7045b774f, its models' rows
+# d2163cace3d31f3c74a342e64c1bbef6fb70f3c2e985640941c8035cf1bdb29f; then
+# 3d611bb9b6bd212eaa62a0ccade9dfb642b401b09e7c95224c585814bef7b636). Then it took them under a
+# position field too: only "gms_constant_lag" rows changed (its periodic part; final error in
+# 278, overshoot in 239, longest stuck in 24, settling time in 15 by up to 0.096 s, the regions
+# and ramp count of 1), the models' rows are the same.
+QUICK_TRIALS_SHA256 = "c4910f914dce85d603b03d9afe130d932a2bdaaecdf200502702b83c42f7bc6a"
 #: The digest of the models' rows of that file (written by the csv module as the file is).
 QUICK_MODEL_ROWS_SHA256 = "1180ac9f28fb8be1d95eff3dee5491489be495519570c0e45fc1e8e1cfe834ba"
 

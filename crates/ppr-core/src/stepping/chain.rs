@@ -28,12 +28,11 @@
 //! current `K_A / R` would overstate a short step's by `L / (R h)`, 20x at 0.1 ms, and cost
 //! steps (LuGre's six paper steps at 1 kHz: 4 926-6 506 steps against the plant's 3 388; with
 //! the step's current 3 739-4 596, within the accuracy bar). The GMS stepper counts the step's
-//! current too where its slipping steps are RODAS3's (a uniform contact: the six steps of
-//! `GMS.paper()` replay within 0.020 nm with either lag or both, `chain/replay_tests.rs`), and
-//! the stall current ([`Chain::stall_current`]) where they are ROS2's (a position field):
-//! there, with the step's current, or ten times it, or no term at all, `GMS.paper()`'s
-//! +0.1 mm step replayed 4.0 nm off (at amplifier lags of 150-170 us; a slip reversal at
-//! 0.208 s), against 0.051 nm with the stall current, when every slipping step was ROS2's.
+//! current too (the six steps of `GMS.paper()` replay within 0.020 nm with either lag or
+//! both, `chain/replay_tests.rs`). While its slipping steps were ROS2's (the slipping forces
+//! outside the state) it needed the stall current `K_A / R`: with the step's current, or ten
+//! times it, or no term at all, `GMS.paper()`'s +0.1 mm step replayed 4.0 nm off (at
+//! amplifier lags of 150-170 us; a slip reversal at 0.208 s), against 0.051 nm.
 //! A lag of 0 is the ideal element: its state is not stepped (its increments are 0) and the
 //! plant sees `u` (the sensor `G_r theta`) itself; with both lags 0 the chain is off and the
 //! stepper runs its four-state step, bit for bit.
@@ -244,7 +243,7 @@ impl Chain {
     }
 
     /// The chain's part of the error norm: `u_a`'s estimate through the current it makes,
-    /// `current_per_volt` (A/V, [`Self::stall_current`] or [`Self::step_current`]), on the
+    /// `current_per_volt` (A/V, [`Self::step_current`]), on the
     /// current's scale (`inverse_current`, 1/A), and `y_s`'s on the position scale
     /// (`inverse_angle / G_r`, 1/mm; `inverse_angle` the angle's `1 / s_theta`); see the
     /// module documentation.
@@ -258,13 +257,6 @@ impl Chain {
     ) -> f64 {
         (e[0].abs() * current_per_volt * inverse_current)
             .max(e[1].abs() * inverse_angle / self.screw_ratio)
-    }
-
-    /// `K_A / R`, A/V: the stall current a volt of `u_a` makes (the GMS stepper's weight on its
-    /// ROS2 slipping steps).
-    #[inline(always)]
-    pub(crate) fn stall_current(&self) -> f64 {
-        self.stall_current_per_volt
     }
 
     /// `K_A / R min(1, h R / L)`, A/V: the current a volt of `u_a` makes over a step of `h` s

@@ -44,8 +44,7 @@
 //! stepper ([`adaptive`], `stepper = "adaptive"` and the default), which chooses their lengths
 //! and places the transitions inside them, and takes a step with every element stuck (a
 //! linear contact, its Jacobian exact) with RODAS3 instead of ROS2, and one with elements
-//! slipping on a uniform contact with RODAS3 on the state with their forces in it
-//! (`gms/slipping.rs`); this fixed sub-step is `stepper = "fixed"`, ROS2 throughout.
+//! slipping with RODAS3 on the state with their forces in it (`gms/slipping.rs`); this fixed sub-step is `stepper = "fixed"`, ROS2 throughout.
 
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
@@ -294,8 +293,8 @@ impl<M: Modulation> GmsStepper<M> {
     /// same bits either way. With `THIRD_ORDER` a step with every element stuck is RODAS3's
     /// ([`rodas3_step`], third order: the stuck contact's Jacobian is exact), its estimate the
     /// difference to RODAS3's embedded second-order solution, and so is one with elements
-    /// slipping where [`Self::slipping_third_order`] ([`Self::slipping_step`]); otherwise
-    /// every step is ROS2's.
+    /// slipping ([`Self::slipping_step`]: their forces in the state); otherwise every step is
+    /// ROS2's.
     #[inline(always)]
     fn frozen_step_with<const ESTIMATE: bool, const THIRD_ORDER: bool>(
         &self,
@@ -330,7 +329,7 @@ impl<M: Modulation> GmsStepper<M> {
             share = frozen.stuck as f64 / n as f64;
         }
         frozen.damping = m.bristle_damping * share + m.viscous;
-        if THIRD_ORDER && slipping && self.slipping_third_order() {
+        if THIRD_ORDER && slipping {
             let sum = frozen.offset;
             frozen.offset = 0.0;
             return self.slipping_step(&frozen, sum, u, h);

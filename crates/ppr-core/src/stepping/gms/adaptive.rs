@@ -4,30 +4,29 @@
 //!
 //! * **Method**: each attempt is one frozen step (`GmsStepper::frozen_step_with`), RODAS3's
 //!   ([`crate::stepping::rodas3`], third order, its estimate the difference to the embedded
-//!   second-order solution) wherever its Jacobian is exact, controlled as the bristle models'
+//!   second-order solution) with its exact Jacobian, controlled as the bristle models'
 //!   RODAS3 steps are (the step tolerance, `p = 3`):
 //!   * with every element stuck the contact is a piecewise-linear spring and damper (a
 //!     position field or dwell changes only the levels, not the springs): the presliding
 //!     motion of a contact that never breaks away (`GMS.paper()` under PPR) is smooth, and a
 //!     third-order step follows it in far fewer steps than ROS2 (W1: 28 052 against 148 388);
 //!   * with elements slipping, the slipping forces are in the ODE state (`super::slipping`:
-//!     their sum and the decay of their initial forces), on a contact uniform along the
-//!     travel and without the measurement and actuation chain (W1 of `gms_keeps_table1`:
-//!     1 582 slipping steps against ROS2's 14 313).
+//!     their sum and the decay of their initial forces; the chain's lags and a position
+//!     field included) (W1 of `gms_keeps_table1`: 1 582 slipping steps against ROS2's
+//!     14 313).
 //!
-//!   Elsewhere (a slipping element under a position field or the chain's lags) the step is
-//!   ROS2's (second order, the slipping forces relaxed exactly for the frozen level outside
-//!   the state) at [`ROS2_TOLERANCE_FACTOR`](crate::stepping::adaptive::ROS2_TOLERANCE_FACTOR)
-//!   times the tolerance, as the bristle models' ROS2 steps. A RODAS3 attempt whose end would
-//!   make a transition is redone at once as ROS2's (not counted as a rejection: at most one
+//!   A RODAS3 attempt whose end would make a transition is redone at once as ROS2's (second
+//!   order, the slipping forces relaxed exactly for the frozen level outside the state, at
+//!   [`ROS2_TOLERANCE_FACTOR`](crate::stepping::adaptive::ROS2_TOLERANCE_FACTOR) times the
+//!   tolerance, as the bristle models' ROS2 steps; not counted as a rejection: at most one
 //!   redo per attempt), so transitions are located on ROS2's steps: the linear interpolation
 //!   of an event over a long third-order step misplaces a breakaway whose threshold falls
-//!   with the speed. The tail of a transition (below) is held to the RODAS3 steps' scales
-//!   wherever the step could be RODAS3's, not ROS2's five times wider ones. One proposal is
-//!   carried across both methods. Measured on the six paper steps (`replay_tests.rs`;
-//!   BENCHMARKS.md, issue 23): within 0.020 nm of the replay at 1e-11 mm on `GMS.paper()`,
-//!   0.053 nm on `gms_keeps_table1`, the same sensor readings.
-//! * **Error** of a ROS2 step: its embedded estimate of `[i, theta, omega, z]` plus the
+//!   with the speed. The tail of a transition (below) is held to the RODAS3 steps' scales,
+//!   not ROS2's five times wider ones. One proposal is carried across both methods. Measured
+//!   on the six paper steps (`replay_tests.rs`; BENCHMARKS.md, issue 23): within 0.020 nm of
+//!   the replay at 1e-11 mm on `GMS.paper()`, 0.053 nm on `gms_keeps_table1`, the same
+//!   sensor readings.
+//! * **Error** of a ROS2 step (a located transition): its embedded estimate of `[i, theta, omega, z]` plus the
 //!   motor's response to the slipping elements' first-order mean force (their relaxation
 //!   `F_i -> alpha_i s(v)` at the start speed instead of the predicted mid-step speed, the
 //!   difference between the second- and a first-order solution, as ROS2's estimate is); the
@@ -339,20 +338,9 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 self.contact.contact_here();
             }
             let x = self.contact.x;
-            // RODAS3 where its Jacobian is exact (every element stuck; elements slipping on a
-            // uniform contact without the chain); an attempt whose end would make a
-            // transition, and every other attempt, is ROS2's
-            let uniform = self.contact.slipping_third_order();
-            let mut third = all_stuck || uniform;
-            // the amplifier's error counted as the current it makes over the step, as the
-            // bristle steppers' (`Chain::step_current`), where the slipping steps are RODAS3's;
-            // at the stall current where they are ROS2's (a position field: with the lighter
-            // weight `GMS.paper()`'s +0.1 mm step replayed 4.0 nm off on ROS2's steps)
-            let current_per_volt = if uniform {
-                self.contact.chain.step_current(step)
-            } else {
-                self.contact.chain.stall_current()
-            };
+            // RODAS3 (every element stuck, or the slipping forces in the state); an attempt
+            // whose end would make a transition is redone as ROS2's
+            let mut third = true;
             let (attempt, control, err, fits, crossing, at_end) = loop {
                 let (attempt, control, force_weight) = if third {
                     let a = self.contact.frozen_step_with::<true, true>(u, step);
@@ -367,7 +355,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     .max(attempt.force_error * force_weight)
                     .max(self.contact.chain.error(
                         &attempt.chain_estimate,
-                        current_per_volt,
+                        self.contact.chain.step_current(step),
                         scales.inverse_current(),
                         scales.inverse_angle(),
                     ));
@@ -384,14 +372,8 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 break (attempt, control, err, fits, crossing, at_end);
             };
             let next = attempt.next;
-            // the tail after the transition, in the error norm (of the RODAS3 steps wherever
-            // the step could be RODAS3's)
-            let tail_scales = if all_stuck || uniform {
-                &self.third_order
-            } else {
-                control
-            }
-            .scales;
+            // the tail after the transition, in the error norm of the RODAS3 steps
+            let tail_scales = self.third_order.scales;
             let tail = crossing.map(|f| {
                 let increment = (next - x) * (1.0 - f);
                 (f, tail_scales.error(&x, &next, &increment))

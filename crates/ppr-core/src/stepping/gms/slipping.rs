@@ -10,8 +10,11 @@
 //! `S = P S_0 + A G` (`S_0 = sum F_i(0)`, `A = sum alpha_i` over the slipping elements). The
 //! step advances `[i, theta, omega, z, S, P]` (and the chain's `[u_a, y_s]` after them when
 //! the amplifier or the sensor lags, [`crate::stepping::chain`]) by RODAS3
-//! ([`rodas3_stages`]) with the exact Jacobian (the contact uniform along the travel:
-//! `sigma` depends on `omega` alone) and recovers each element's force from `S` and `P`;
+//! ([`rodas3_stages`]) with the exact Jacobian and recovers each element's force from `S`
+//! and `P`. Under a position field the levels of `sigma` vary along the travel: each stage
+//! takes them at its own angle (a field evaluation per stage), and the Jacobian's angle
+//! column `dS'/dtheta`, `dP'/dtheta` is a forward difference of the levels (1e-7 relative;
+//! without it the step is first order in the forces); on a uniform contact that column is 0;
 //! RODAS3 is linear in the forces' rows, so these are the forces RODAS3 gives on the state
 //! with every element's force in it (a test checks it against that step, 1e-9). Its
 //! estimate is RODAS3's embedded one: of `[i, theta, omega, z]`, of the chain, and of the
@@ -83,6 +86,8 @@ struct Elimination<'a> {
     inverse_diagonal: f64,
     sum_slope: f64,
     decay_slope: f64,
+    sum_angle: f64,
+    decay_angle: f64,
     chain: &'a Chain,
 }
 
@@ -97,9 +102,15 @@ impl Elimination<'_> {
             let mut rx = *rx;
             rx[SPEED] -= self.coupling * r[SUM];
             let kx = plant_solve(&rx);
-            let k_sum = (r[SUM] + self.a * self.sum_slope * kx[SPEED]) * self.inverse_diagonal;
-            let k_decay =
-                (r[DECAY] + self.a * self.decay_slope * kx[SPEED]) * self.inverse_diagonal;
+            // (a sum_slope) k_omega first: on a uniform contact the angle's term is +0
+            let k_sum = (r[SUM]
+                + self.a * self.sum_slope * kx[SPEED]
+                + self.a * self.sum_angle * kx[ANGLE])
+                * self.inverse_diagonal;
+            let k_decay = (r[DECAY]
+                + self.a * self.decay_slope * kx[SPEED]
+                + self.a * self.decay_angle * kx[ANGLE])
+                * self.inverse_diagonal;
             (kx, (k_sum, k_decay))
         };
         let (kx, (k_sum, k_decay), k_chain) = if N > CHAIN[1] {
@@ -114,14 +125,6 @@ impl Elimination<'_> {
 }
 
 impl<M: Modulation> GmsStepper<M> {
-    /// Whether a step with elements slipping is RODAS3's ([`Self::slipping_step`]): the
-    /// contact uniform along the travel (a position field would put `dsigma/dtheta` in the
-    /// Jacobian).
-    #[inline(always)]
-    pub(super) fn slipping_third_order(&self) -> bool {
-        !self.modulation.varies_with_position()
-    }
-
     /// The RODAS3 step of length `h` under `u` (V) from the current state, `frozen` the stuck
     /// elements (its `offset` 0) and `sum` the slipping elements' summed force `S_0` (N m);
     /// with the measurement and actuation chain's two states when it is on.
@@ -155,17 +158,29 @@ impl<M: Modulation> GmsStepper<M> {
             }
         }
         let (coulomb, stat) = self.start_levels().side(side);
-        let drop = stat - coulomb;
-        // sigma, its derivative, r and its derivative at speed omega
-        let relax = |omega: f64| {
+        let varies = self.modulation.varies_with_position();
+        // sigma, its derivative in the speed, r and its derivative at speed omega on the
+        // levels `(T_c, T_s - T_c)`
+        let relax = |(coulomb, drop): (f64, f64), omega: f64| {
             let (e, slope) = m.stribeck_decay_and_slope(omega);
             let level = coulomb + drop * e;
             let level_slope = drop * slope;
             let (rate, rate_slope) = m.slip_rate_and_slope(level, level_slope);
             (level, level_slope, rate, rate_slope)
         };
-        // f(y): the motor under the stuck springs and S, S' and P', the chain's rates
-        let f = |y: &SVector<f64, N>| {
+        let start = (coulomb, stat - coulomb);
+        // the levels at angle theta (the start's on a uniform contact)
+        let levels = |theta: f64| {
+            if varies {
+                let (c, s) = self.levels_at(theta).side(side);
+                (c, s - c)
+            } else {
+                start
+            }
+        };
+        // f(y) on the levels `at`: the motor under the stuck springs and S, S' and P', the
+        // chain's rates
+        let f_on = |y: &SVector<f64, N>, at: (f64, f64)| {
             let p = plant(y);
             let c = chain_of(y);
             let mut fe = frozen.evaluate(p[ANGLE], p[SPEED], p[BRISTLE]);
@@ -176,7 +191,7 @@ impl<M: Modulation> GmsStepper<M> {
                 u
             };
             let fx = motor.rate(&p, voltage, &fe);
-            let (level, _, r, _) = relax(p[SPEED]);
+            let (level, _, r, _) = relax(at, p[SPEED]);
             let rates = if N > CHAIN[1] {
                 let (fa, fy) = chain.rates(p[ANGLE], &c, u);
                 [fa, fy]
@@ -192,11 +207,24 @@ impl<M: Modulation> GmsStepper<M> {
         };
         let a = GAMMA * h;
         let y0 = join::<N>(&x, sum, 1.0, &self.chain_state);
-        let f0 = f(&y0);
+        let f0 = f_on(&y0, start);
         let mut fe = frozen.evaluate(x[ANGLE], x[SPEED], x[BRISTLE]);
         fe.torque += sum;
         let mut jac = motor.sparse_jacobian(&x, &fe);
-        let (level, level_slope, r, rate_slope) = relax(x[SPEED]);
+        let (level, level_slope, r, rate_slope) = relax(start, x[SPEED]);
+        // dS'/dtheta and dP'/dtheta through a position field's levels, by a forward
+        // difference (1e-7 relative; 0 on a uniform contact)
+        let (sum_angle, decay_angle) = if varies {
+            let d = 1e-7 * x[ANGLE].abs().max(1e-3);
+            let (ahead, _, r_ahead, _) = relax(levels(x[ANGLE] + d), x[SPEED]);
+            let (level_angle, rate_angle) = ((ahead - level) / d, (r_ahead - r) / d);
+            (
+                rate_angle * (side * alphas * level - sum) + r * side * alphas * level_angle,
+                -rate_angle,
+            )
+        } else {
+            (0.0, 0.0)
+        };
         let inverse_diagonal = 1.0 / (1.0 + a * r);
         let elimination = Elimination {
             a,
@@ -205,10 +233,13 @@ impl<M: Modulation> GmsStepper<M> {
             // dS'/domega and dP'/domega at the start (P = 1)
             sum_slope: rate_slope * (side * alphas * level - sum) + r * side * alphas * level_slope,
             decay_slope: -rate_slope,
+            sum_angle,
+            decay_angle,
             chain,
         };
         jac.speed_speed -= elimination.coupling * elimination.sum_slope;
-        let rate = |y: &mut SVector<f64, N>| f(y) * a;
+        jac.speed_angle -= elimination.coupling * sum_angle;
+        let rate = |y: &mut SVector<f64, N>| f_on(y, levels(y[ANGLE])) * a;
         let (next, estimate) = match Ros2Factor::new(&jac, a) {
             Some(w) => rodas3_stages(
                 &y0,
@@ -267,10 +298,8 @@ mod tests {
     use crate::plant::Plant;
     use crate::stepping::chain::Chain;
 
-    /// A contact with elements 0 and 1 slipping forward at `speed`, 2 and 3 stuck.
-    fn slipping(model: Gms, speed: f64) -> GmsStepper {
-        let plant = Plant::paper();
-        let mut s = GmsStepper::new(Motor::new(&plant), model, 1e-6);
+    /// `s` with elements 0 and 1 slipping forward at `speed`, 2 and 3 stuck.
+    fn set_slipping<M: Modulation>(mut s: GmsStepper<M>, speed: f64) -> GmsStepper<M> {
         s.x[SPEED] = speed;
         s.x[0] = 0.3;
         s.slip[0] = 1.0;
@@ -284,12 +313,20 @@ mod tests {
         s
     }
 
+    /// A uniform contact slipping as [`set_slipping`].
+    fn slipping(model: Gms, speed: f64) -> GmsStepper {
+        set_slipping(
+            GmsStepper::new(Motor::new(&Plant::paper()), model, 1e-6),
+            speed,
+        )
+    }
+
     /// `n` chained steps of `h / n` of `step`, no transitions.
-    fn chained(
-        s: &GmsStepper,
+    fn chained<M: Modulation>(
+        s: &GmsStepper<M>,
         h: f64,
         n: usize,
-        step: impl Fn(&GmsStepper, f64) -> FrozenStep,
+        step: impl Fn(&GmsStepper<M>, f64) -> FrozenStep,
     ) -> (State, [f64; crate::friction::MAX_ELEMENTS]) {
         let mut c = s.clone();
         let mut angle = 0.0;
@@ -303,14 +340,51 @@ mod tests {
         (x, c.force)
     }
 
-    /// The adaptive stepper's frozen step (RODAS3 here: elements slipping, uniform contact).
-    fn third(c: &GmsStepper, h: f64) -> FrozenStep {
+    /// The adaptive stepper's frozen step (RODAS3 here: elements slipping).
+    fn third<M: Modulation>(c: &GmsStepper<M>, h: f64) -> FrozenStep {
         c.frozen_step_with::<true, true>(0.0, h)
     }
 
     /// Against ROS2's frozen step chained at 1/4096 of the step (its error far below): the
-    /// speed's and the slipping forces' errors fall as `h^4` (ratio 16 per halving, at least 12), and
-    /// the embedded estimate bounds them.
+    /// speed's and the slipping forces' errors fall as `h^4` (ratio 16 per halving, at least
+    /// 12), and the embedded estimate bounds them.
+    fn third_order_and_bounded<M: Modulation>(s: &GmsStepper<M>, name: &str) {
+        let (mut last_speed, mut last_force) = (f64::NAN, f64::NAN);
+        for h in [4e-4, 2e-4, 1e-4, 0.5e-4] {
+            let (x, f) = chained(s, h, 1, third);
+            let (xr, fr) = chained(s, h, 4096, |c, h| {
+                c.frozen_step_with::<false, false>(0.0, h)
+            });
+            let speed = (x[SPEED] - xr[SPEED]).abs();
+            let force = (0..2).map(|i| (f[i] - fr[i]).abs()).fold(0.0, f64::max);
+            let step = third(s, h);
+            println!(
+                "{name} h {h:e}: speed {speed:.3e} (estimate {:.3e}), force {force:.3e} \
+                 (estimate {:.3e})",
+                step.estimate[SPEED], step.force_error
+            );
+            assert!(speed < step.estimate[SPEED].abs(), "{name} {h:e}");
+            assert!(force < step.force_error, "{name} {h:e}");
+            if h < 4e-4 {
+                assert!(
+                    last_speed / speed > 12.0,
+                    "{name} {h:e}: {}",
+                    last_speed / speed
+                );
+                assert!(
+                    last_force / force > 12.0,
+                    "{name} {h:e}: {}",
+                    last_force / force
+                );
+            }
+            (last_speed, last_force) = (speed, force);
+        }
+    }
+
+    /// On Lampaert's and the constant-rate lag law, uniform; and on a position field (a
+    /// texture and the screw's periodic part, slipping at 5 rad/s, where `s(v) = T_c` and the
+    /// levels change along the travel only): its Jacobian's angle column, a forward
+    /// difference, keeps the third order (without it the forces' ratio is 4: first order).
     #[test]
     fn the_slipping_step_is_third_order_and_its_estimate_bounds_its_error() {
         let constant = Gms {
@@ -319,31 +393,23 @@ mod tests {
             ..Gms::paper()
         };
         for model in [Gms::paper(), constant] {
-            let s = slipping(model, 0.05);
-            assert!(s.slipping_third_order());
-            let (mut last_speed, mut last_force) = (f64::NAN, f64::NAN);
-            for h in [4e-4, 2e-4, 1e-4, 0.5e-4] {
-                let (x, f) = chained(&s, h, 1, third);
-                let (xr, fr) = chained(&s, h, 4096, |c, h| {
-                    c.frozen_step_with::<false, false>(0.0, h)
-                });
-                let speed = (x[SPEED] - xr[SPEED]).abs();
-                let force = (0..2).map(|i| (f[i] - fr[i]).abs()).fold(0.0, f64::max);
-                let step = third(&s, h);
-                println!(
-                    "{:?} h {h:e}: speed {speed:.3e} (estimate {:.3e}), force {force:.3e} \
-                     (estimate {:.3e})",
-                    model.lag_law, step.estimate[SPEED], step.force_error
-                );
-                assert!(speed < step.estimate[SPEED].abs(), "{h:e}");
-                assert!(force < step.force_error, "{h:e}");
-                if h < 4e-4 {
-                    assert!(last_speed / speed > 12.0, "{h:e}: {}", last_speed / speed);
-                    assert!(last_force / force > 12.0, "{h:e}: {}", last_force / force);
-                }
-                (last_speed, last_force) = (speed, force);
-            }
+            third_order_and_bounded(&slipping(model, 0.05), &format!("{:?}", model.lag_law));
         }
+        let plant = Plant::paper();
+        let model = Gms {
+            variation: Some(crate::friction::FrictionVariation {
+                static_amplitude: 0.2,
+                coulomb_amplitude: 0.2,
+                periodic_amplitude: 0.05,
+                seed: 4,
+                ..crate::friction::FrictionVariation::none()
+            }),
+            ..Gms::paper()
+        };
+        let field = model.modulation(plant.screw_ratio).unwrap();
+        assert!(field.varies_with_position());
+        let s = GmsStepper::with_modulation(Motor::new(&plant), model, field, 1e-6);
+        third_order_and_bounded(&set_slipping(s, 5.0), "field");
     }
 
     /// The recovered element forces are RODAS3's on the state with every slipping force in

@@ -26,8 +26,8 @@
 //!   on the six paper steps (`replay_tests.rs`; BENCHMARKS.md, issue 23): within 0.020 nm of
 //!   the replay at 1e-11 mm on `GMS.paper()`, 0.053 nm on `gms_keeps_table1`, the same
 //!   sensor readings.
-//! * **Error** of a ROS2 step (a located transition): its embedded estimate of `[i, theta, omega, z]` plus the
-//!   motor's response to the slipping elements' first-order mean force (their relaxation
+//! * **Error** of a ROS2 step (a located transition): its embedded estimate of
+//!   `[i, theta, omega, z]` plus the motor's response to the slipping elements' first-order mean force (their relaxation
 //!   `F_i -> alpha_i s(v)` at the start speed instead of the predicted mid-step speed, the
 //!   difference between the second- and a first-order solution, as ROS2's estimate is); the
 //!   slipping forces' own difference at the end counts as a torque error

@@ -11,21 +11,24 @@
 //! step advances `[i, theta, omega, z, S, P]` (and the chain's `[u_a, y_s]` after them when
 //! the amplifier or the sensor lags, [`crate::stepping::chain`]) by RODAS3
 //! ([`rodas3_stages`]) with the exact Jacobian and recovers each element's force from `S`
-//! and `P`. Under a position field the levels of `sigma` vary along the travel: each stage
-//! takes them at its own angle (a field evaluation per stage), and the Jacobian's angle
-//! column `dS'/dtheta`, `dP'/dtheta` is a forward difference of the levels (1e-7 relative;
-//! without it the step is first order in the forces); on a uniform contact that column is 0;
-//! RODAS3 is linear in the forces' rows, so these are the forces RODAS3 gives on the state
-//! with every element's force in it (a test checks it against that step, 1e-9). Its
+//! and `P`. RODAS3 is linear in the forces' rows, so these are the forces RODAS3 gives on the
+//! state with every element's force in it (a test checks it against that step, 1e-9). Its
 //! estimate is RODAS3's embedded one: of `[i, theta, omega, z]`, of the chain, and of the
 //! forces (the largest of `|e_S|` and each element's `|e_P F_i(0) + alpha_i e_G|`, N m).
 //!
+//! Under a position field the levels of `sigma` vary along the travel: each stage takes them
+//! at its own angle (a field evaluation per stage), and the Jacobian's angle column
+//! `dS'/dtheta`, `dP'/dtheta` is a forward difference of the levels (1e-7 relative; without
+//! it the forces' local error is second order, a test); on a uniform contact that column
+//! is 0.
+//!
 //! `W = I - gamma h J` is solved by eliminating the two force rows, whose diagonal is
-//! `1 + gamma h r` and which couple only to the speed (`dS'/domega`, `dP'/domega`): the
-//! speed's row of the plant's Jacobian takes `-gamma h J^-1 dS'/domega / (1 + gamma h r)`
-//! and [`Ros2Factor`] solves the plant's four rows as in every other RODAS3 step; the chain's
-//! rows are substituted around that ([`Chain::solve_around`]: the amplifier feeds only the
-//! plant's rows, the sensor reads only the angle).
+//! `1 + gamma h r` and which couple only to the speed and the angle (`dS'/domega`,
+//! `dP'/domega`, `dS'/dtheta`, `dP'/dtheta`): the speed's row of the plant's Jacobian takes
+//! `-gamma h J^-1 dS'/d(omega, theta) / (1 + gamma h r)` and [`Ros2Factor`] solves the
+//! plant's four rows as in every other RODAS3 step; the chain's rows are substituted around
+//! that ([`Chain::solve_around`]: the amplifier feeds only the plant's rows, the sensor reads
+//! only the angle).
 
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
@@ -77,8 +80,9 @@ fn join<const N: usize>(x: &State, sum: f64, decay: f64, chain: &[f64; 2]) -> SV
 }
 
 /// `W^-1 r` by eliminating the force rows (see the module documentation): their diagonal
-/// `1 + a r` (`inverse_diagonal` its inverse) and their derivatives in the speed, the speed
-/// row's coupling `a J^-1 / (1 + a r)`; the chain's rows around it (8 entries).
+/// `1 + a r` (`inverse_diagonal` its inverse) and their derivatives in the speed and the
+/// angle, the speed row's coupling `a J^-1 / (1 + a r)`; the chain's rows around it (8
+/// entries).
 #[derive(Clone, Copy)]
 struct Elimination<'a> {
     a: f64,

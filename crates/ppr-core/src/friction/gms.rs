@@ -260,7 +260,7 @@ impl Gms {
 
     /// `exp(-|v / v_s|^delta)`, the part of `|s(v)|` both sides share.
     #[inline(always)]
-    fn stribeck_decay(&self, v: f64) -> f64 {
+    pub(crate) fn stribeck_decay(&self, v: f64) -> f64 {
         exp_neg(self.stribeck_exponent(v))
     }
 

@@ -219,7 +219,7 @@ impl<F: BristleFriction> AdaptiveStepper<F> {
             let scales = &s.control.scales;
             let err = scales.error(&x, &x_next, &x_estimate).max(s.chain.error(
                 &chain_estimate,
-                s.chain.step_current(h),
+                h,
                 scales.inverse_current(),
                 scales.inverse_angle(),
             ));

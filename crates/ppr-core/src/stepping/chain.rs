@@ -242,27 +242,26 @@ impl Chain {
         (Self::join(&fx, &[fa, fy]), jac)
     }
 
-    /// The chain's part of the error norm: `u_a`'s estimate through the current it makes,
-    /// `current_per_volt` (A/V, [`Self::step_current`]), on the
-    /// current's scale (`inverse_current`, 1/A), and `y_s`'s on the position scale
-    /// (`inverse_angle / G_r`, 1/mm; `inverse_angle` the angle's `1 / s_theta`); see the
-    /// module documentation.
+    /// The chain's part of the error norm of a step of `h` s: `u_a`'s estimate through the
+    /// current it makes over the step ([`Self::step_current`]) on the current's scale
+    /// (`inverse_current`, 1/A), and `y_s`'s on the position scale (`inverse_angle / G_r`,
+    /// 1/mm; `inverse_angle` the angle's `1 / s_theta`); see the module documentation.
     #[inline(always)]
     pub(crate) fn error(
         &self,
         e: &[f64; 2],
-        current_per_volt: f64,
+        h: f64,
         inverse_current: f64,
         inverse_angle: f64,
     ) -> f64 {
-        (e[0].abs() * current_per_volt * inverse_current)
+        (e[0].abs() * self.step_current(h) * inverse_current)
             .max(e[1].abs() * inverse_angle / self.screw_ratio)
     }
 
     /// `K_A / R min(1, h R / L)`, A/V: the current a volt of `u_a` makes over a step of `h` s
-    /// (the stall current with an algebraic current; the bristle steppers' weight).
+    /// (the stall current with an algebraic current).
     #[inline(always)]
-    pub(crate) fn step_current(&self, h: f64) -> f64 {
+    fn step_current(&self, h: f64) -> f64 {
         self.stall_current_per_volt * (h * self.electrical_rate).min(1.0)
     }
 

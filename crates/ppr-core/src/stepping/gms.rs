@@ -44,7 +44,8 @@
 //! stepper ([`adaptive`], `stepper = "adaptive"` and the default), which chooses their lengths
 //! and places the transitions inside them, and takes a step with every element stuck (a
 //! linear contact, its Jacobian exact) with RODAS3 instead of ROS2, and one with elements
-//! slipping with RODAS3 on the state with their forces in it (`gms/slipping.rs`); this fixed sub-step is `stepper = "fixed"`, ROS2 throughout.
+//! slipping with RODAS3 on the state with their forces in it (`gms/slipping.rs`); this fixed
+//! sub-step is `stepper = "fixed"`, ROS2 throughout.
 
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
@@ -368,7 +369,7 @@ impl<M: Modulation> GmsStepper<M> {
         }
         let (next, mut estimate, chain, chain_estimate) = if self.chain.is_active() {
             let z = Chain::join(&self.x, &self.chain_state);
-            let (z_next, z_estimate) = if THIRD_ORDER && !slipping {
+            let (z_next, z_estimate) = if THIRD_ORDER {
                 self.chain.rodas3_step(&self.motor, &frozen, &z, u, h)
             } else {
                 self.chain.ros2_step(&self.motor, &frozen, &z, u, h)
@@ -377,7 +378,7 @@ impl<M: Modulation> GmsStepper<M> {
                 (Chain::split(&z_next), Chain::split(&z_estimate));
             (next, estimate, chain, chain_estimate)
         } else {
-            let (next, estimate) = if THIRD_ORDER && !slipping {
+            let (next, estimate) = if THIRD_ORDER {
                 rodas3_step(&self.motor, &frozen, &self.x, u, h)
             } else {
                 ros2_step(&self.motor, &frozen, &self.x, u, h)

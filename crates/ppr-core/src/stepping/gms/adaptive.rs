@@ -215,31 +215,31 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         let mut earliest: Option<f64> = None;
         let (mut start, mut end) = (None, None);
         for i in 0..c.n {
-            let fraction = if c.slip[i] != 0.0 {
-                if c.slip[i] * omega1 > 0.0 {
-                    continue;
+            // a breakaway of a stuck element inside the step, where its end shows none
+            let interior = || self.inside(i, step, h, omega0, omega1);
+            let event = 'event: {
+                if c.slip[i] != 0.0 {
+                    break 'event if c.slip[i] * omega1 > 0.0 {
+                        None
+                    } else {
+                        Some(speed_zero())
+                    };
                 }
-                speed_zero()
-            } else {
                 let f = step.forces[i];
                 let s = if f >= 0.0 { 1.0 } else { -1.0 };
                 if s * omega1 <= 0.0 {
                     // loaded against the motion at the end: inside only if it reversed
-                    if omega0 * omega1 < 0.0
-                        && let Some(fraction) = self.inside(i, step, h, omega0, omega1)
-                    {
-                        earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
-                    }
-                    continue;
+                    break 'event if omega0 * omega1 < 0.0 {
+                        interior()
+                    } else {
+                        None
+                    };
                 }
                 let scale = c.alpha[i] * c.multiplier[i];
                 // below the threshold at the lowest Coulomb level at the end, below it at
                 // every speed and position there (inside the step it may not be)
                 if s * f < scale * c.lowest_coulomb_side(s) {
-                    if let Some(fraction) = self.inside(i, step, h, omega0, omega1) {
-                        earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
-                    }
-                    continue;
+                    break 'event interior();
                 }
                 let level = end
                     .get_or_insert_with(|| {
@@ -250,10 +250,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     .side(s);
                 let g1 = s * f - scale * level;
                 if g1 < 0.0 {
-                    if let Some(fraction) = self.inside(i, step, h, omega0, omega1) {
-                        earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
-                    }
-                    continue;
+                    break 'event interior();
                 }
                 // the force reaches the threshold, and the motion runs along s
                 let level = start
@@ -262,9 +259,11 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 let g0 = s * c.force[i] - scale * level;
                 let loaded = if g0 < 0.0 { g0 / (g0 - g1) } else { 0.0 };
                 let moving = if s * omega0 > 0.0 { 0.0 } else { speed_zero() };
-                loaded.max(moving)
+                Some(loaded.max(moving))
             };
-            earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
+            if let Some(fraction) = event {
+                earliest = Some(earliest.map_or(fraction, |e| e.min(fraction)));
+            }
         }
         (earliest, at_end)
     }
@@ -332,9 +331,9 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             } else {
                 landing(h, span - t)
             };
-            let all_stuck = self.contact.all_stuck();
-            if !all_stuck {
-                // every attempt from here needs the start's levels (its first-order estimate)
+            if !self.contact.all_stuck() {
+                // every attempt from here needs the start's levels (the slipping forces'
+                // targets and, on ROS2's redo, its first-order estimate)
                 self.contact.contact_here();
             }
             let x = self.contact.x;
@@ -355,7 +354,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     .max(attempt.force_error * force_weight)
                     .max(self.contact.chain.error(
                         &attempt.chain_estimate,
-                        self.contact.chain.step_current(step),
+                        step,
                         scales.inverse_current(),
                         scales.inverse_angle(),
                     ));
@@ -373,10 +372,9 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
             };
             let next = attempt.next;
             // the tail after the transition, in the error norm of the RODAS3 steps
-            let tail_scales = self.third_order.scales;
             let tail = crossing.map(|f| {
                 let increment = (next - x) * (1.0 - f);
-                (f, tail_scales.error(&x, &next, &increment))
+                (f, self.third_order.scales.error(&x, &next, &increment))
             });
             match tail {
                 _ if !fits => {

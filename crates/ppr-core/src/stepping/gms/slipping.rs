@@ -36,7 +36,7 @@
 use super::frozen::Frozen;
 use super::{FrozenStep, GmsStepper};
 use crate::dynamics::{ANGLE, BRISTLE, SPEED, State};
-use crate::friction::{BristleFriction, Modulation};
+use crate::friction::{BristleEval, BristleFriction, Modulation};
 use crate::stepping::chain::Chain;
 use crate::stepping::rodas3::{GAMMA, rodas3_stages};
 use crate::stepping::{Ros2Factor, solve_dense};
@@ -163,14 +163,11 @@ impl<M: Modulation> GmsStepper<M> {
         }
         let (coulomb, stat) = self.start_levels().side(side);
         let varies = self.modulation.varies_with_position();
-        // sigma, its derivative in the speed, r and its derivative at speed omega on the
-        // levels `(T_c, T_s - T_c)`
+        // sigma and r at speed omega on the levels `(T_c, T_s - T_c)` (at the start, the bits
+        // of the derivatives' `stribeck_decay_and_slope` and `slip_rate_and_slope` below)
         let relax = |(coulomb, drop): (f64, f64), omega: f64| {
-            let (e, slope) = m.stribeck_decay_and_slope(omega);
-            let level = coulomb + drop * e;
-            let level_slope = drop * slope;
-            let (rate, rate_slope) = m.slip_rate_and_slope(level, level_slope);
-            (level, level_slope, rate, rate_slope)
+            let level = coulomb + drop * m.stribeck_decay(omega);
+            (level, m.slip_rate(level))
         };
         let start = (coulomb, stat - coulomb);
         // the levels at angle theta (the start's on a uniform contact)
@@ -182,20 +179,17 @@ impl<M: Modulation> GmsStepper<M> {
                 start
             }
         };
-        // f(y) on the levels `at`: the motor under the stuck springs and S, S' and P', the
-        // chain's rates
-        let f_on = |y: &SVector<f64, N>, at: (f64, f64)| {
+        // f(y) with the friction `fe` of y's plant state and sigma and r at y: the motor
+        // under the stuck springs and S, S' and P', the chain's rates
+        let f_with = |y: &SVector<f64, N>, fe: &BristleEval, (level, r): (f64, f64)| {
             let p = plant(y);
             let c = chain_of(y);
-            let mut fe = frozen.evaluate(p[ANGLE], p[SPEED], p[BRISTLE]);
-            fe.torque += y[SUM];
             let voltage = if N > CHAIN[1] {
                 chain.voltage(&c, u)
             } else {
                 u
             };
-            let fx = motor.rate(&p, voltage, &fe);
-            let (level, _, r, _) = relax(at, p[SPEED]);
+            let fx = motor.rate(&p, voltage, fe);
             let rates = if N > CHAIN[1] {
                 let (fa, fy) = chain.rates(p[ANGLE], &c, u);
                 [fa, fy]
@@ -209,18 +203,26 @@ impl<M: Modulation> GmsStepper<M> {
                 &rates,
             )
         };
+        // the stuck springs' friction with S added
+        let friction = |p: &State, sum: f64| {
+            let mut fe = frozen.evaluate(p[ANGLE], p[SPEED], p[BRISTLE]);
+            fe.torque += sum;
+            fe
+        };
         let a = GAMMA * h;
         let y0 = join::<N>(&x, sum, 1.0, &self.chain_state);
-        let f0 = f_on(&y0, start);
-        let mut fe = frozen.evaluate(x[ANGLE], x[SPEED], x[BRISTLE]);
-        fe.torque += sum;
+        let fe = friction(&x, sum);
+        // sigma, r and their derivatives in the speed at the start
+        let (e, slope) = m.stribeck_decay_and_slope(x[SPEED]);
+        let (level, level_slope) = (start.0 + start.1 * e, start.1 * slope);
+        let (r, rate_slope) = m.slip_rate_and_slope(level, level_slope);
+        let f0 = f_with(&y0, &fe, (level, r));
         let mut jac = motor.sparse_jacobian(&x, &fe);
-        let (level, level_slope, r, rate_slope) = relax(start, x[SPEED]);
         // dS'/dtheta and dP'/dtheta through a position field's levels, by a forward
         // difference (1e-7 relative; 0 on a uniform contact)
         let (sum_angle, decay_angle) = if varies {
             let d = 1e-7 * x[ANGLE].abs().max(1e-3);
-            let (ahead, _, r_ahead, _) = relax(levels(x[ANGLE] + d), x[SPEED]);
+            let (ahead, r_ahead) = relax(levels(x[ANGLE] + d), x[SPEED]);
             let (level_angle, rate_angle) = ((ahead - level) / d, (r_ahead - r) / d);
             (
                 rate_angle * (side * alphas * level - sum) + r * side * alphas * level_angle,
@@ -243,7 +245,10 @@ impl<M: Modulation> GmsStepper<M> {
         };
         jac.speed_speed -= elimination.coupling * elimination.sum_slope;
         jac.speed_angle -= elimination.coupling * sum_angle;
-        let rate = |y: &mut SVector<f64, N>| f_on(y, levels(y[ANGLE])) * a;
+        let rate = |y: &mut SVector<f64, N>| {
+            let p = plant(y);
+            f_with(y, &friction(&p, y[SUM]), relax(levels(p[ANGLE]), p[SPEED])) * a
+        };
         let (next, estimate) = match Ros2Factor::new(&jac, a) {
             Some(w) => rodas3_stages(
                 &y0,

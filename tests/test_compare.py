@@ -297,10 +297,16 @@ def test_quick_writes_every_file(quick):
 # 3d611bb9b6bd212eaa62a0ccade9dfb642b401b09e7c95224c585814bef7b636). Then it took them under a
 # position field too: only "gms_constant_lag" rows changed (its periodic part; final error in
 # 278, overshoot in 239, longest stuck in 24, settling time in 15 by up to 0.096 s, the regions
-# and ramp count of 1), the models' rows are the same.
-QUICK_TRIALS_SHA256 = "c4910f914dce85d603b03d9afe130d932a2bdaaecdf200502702b83c42f7bc6a"
+# and ramp count of 1), the models' rows are the same. Then (c4910f91..., models' rows
+# 1180ac9f...) it advanced the all-stuck contact exactly below the elements' guards
+# (stepping/gms/stuck_exact.rs): only the 288 "gms" rows changed (final error and peak in all,
+# the final error by up to 39 nm and the peak by up to 0.69 nm, overshoot in 193, peak time in
+# 12, on plateaus of the position; no status, settling time or count), the "gms_constant_lag"
+# rows are the same (its equal-force law, element stiffnesses unequal, keeps it off the exact
+# advance).
+QUICK_TRIALS_SHA256 = "44e474dcbe947eaa6f26ff62aec56098f57ee169140f2daf4c6219932bb79526"
 #: The digest of the models' rows of that file (written by the csv module as the file is).
-QUICK_MODEL_ROWS_SHA256 = "1180ac9f28fb8be1d95eff3dee5491489be495519570c0e45fc1e8e1cfe834ba"
+QUICK_MODEL_ROWS_SHA256 = "8b454ac73ffe02cbd0c6f9d429148885712237df715e8288881669fe4e539c40"
 
 
 def test_quick_trials_keep_their_recorded_digest(quick):

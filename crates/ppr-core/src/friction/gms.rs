@@ -218,6 +218,25 @@ impl Gms {
         }
     }
 
+    /// The lowest levels of each side any position and dwell can give, N m: the nominal ones
+    /// without a variation (bit for bit), else lower bounds: the static level's by
+    /// [`FrictionVariation::lowest_level_factors`] (dwell only raises it), the Coulomb level's
+    /// [`Gms::lowest_coulomb`].
+    pub fn lowest_levels(&self) -> Levels {
+        let (coulomb_forward, coulomb_backward) = self.lowest_coulomb();
+        let l = &self.levels;
+        let s = self
+            .variation
+            .as_ref()
+            .map_or(1.0, |v| v.lowest_level_factors().0);
+        Levels {
+            coulomb_forward,
+            coulomb_backward,
+            static_forward: l.static_forward * s,
+            static_backward: l.static_backward * s,
+        }
+    }
+
     /// The relaxation rate of a slipping element at Stribeck level `level` (N m), 1/s
     /// ([`LagLaw::rate`]).
     #[inline(always)]

@@ -43,7 +43,8 @@
 //! The frozen step, the commit and the transitions are also the steps of the adaptive GMS
 //! stepper ([`adaptive`], `stepper = "adaptive"` and the default), which chooses their lengths
 //! and places the transitions inside them, and takes a step with every element stuck (a
-//! linear contact, its Jacobian exact) with RODAS3 instead of ROS2, and one with elements
+//! linear contact, its Jacobian exact) with RODAS3 instead of ROS2 or, below the guards of
+//! `gms/stuck_exact.rs`, advances it exactly, and one with elements
 //! slipping with RODAS3 on the state with their forces in it (`gms/slipping.rs`); this fixed
 //! sub-step is `stepper = "fixed"`, ROS2 throughout.
 
@@ -62,6 +63,7 @@ use crate::stepping::{Observation, PlantStepper, ros2_step};
 
 mod frozen;
 mod slipping;
+mod stuck_exact;
 use frozen::{Frozen, Relaxation};
 
 /// One frozen-mode step ([`GmsStepper::frozen_step_with`]).

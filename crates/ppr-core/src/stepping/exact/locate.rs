@@ -4,7 +4,7 @@
 //! order and each is taken when the predicate still holds at its end: one 3x3 mat-vec pair
 //! per level, and the result is the last point (to `T / 2^FINEST`) where it holds.
 
-use super::modes::{Event, ModeTable, W};
+use super::modes::{Event, W};
 use super::propagator::{FINEST, Propagator};
 use nalgebra::Vector3;
 
@@ -15,6 +15,19 @@ pub type Point = (u64, Vector3<f64>);
 #[inline(always)]
 pub fn ticks(k: usize) -> u64 {
     1u64 << (FINEST - k)
+}
+
+/// The next interval of a grid walk at tick `t` of `total` (levels no coarser than the one of
+/// `coarse_ticks`, each interval starting on a multiple of its own length, the last ones
+/// finer to land on `total`): its ticks and its level.
+#[inline(always)]
+pub fn next_interval(t: u64, total: u64, coarse_ticks: u64) -> (u64, usize) {
+    let remaining = total - t;
+    let mut chunk = coarse_ticks.min(1u64 << (63 - remaining.leading_zeros()));
+    if t != 0 {
+        chunk = chunk.min(1u64 << t.trailing_zeros());
+    }
+    (chunk, FINEST - chunk.trailing_zeros() as usize)
 }
 
 /// The descent from `x0` over levels `first..=FINEST`, never beyond `limit` ticks: the last
@@ -74,19 +87,18 @@ pub fn classify(event: &Event, x0: &Vector3<f64>, x1: &Vector3<f64>, rw0: f64, r
     }
 }
 
-/// Where `event` fires in the interval of level `k` starting at `x0` (mode `m`, forcing `w`):
-/// the last point before `e` reaches 0, or `None` for a tangency that stays clear of the
-/// floor.
-#[allow(clippy::too_many_arguments)]
+/// Where `event` fires in the interval of level `k` starting at `x0` (propagator `prop`,
+/// forcing `w`): the last point before `e` reaches 0, or `None` for a tangency that stays
+/// clear of the floor. `rate(x)` is `d x[event.index] / dt` at `x` in the interval's mode
+/// (used for a tangency).
 pub fn locate(
-    table: &ModeTable,
     prop: &Propagator,
-    m: usize,
     event: &Event,
     sign: Sign,
     x0: &Vector3<f64>,
     w: &Vector3<f64>,
     k: usize,
+    rate: impl Fn(&Vector3<f64>) -> f64,
 ) -> Option<Point> {
     let limit = match sign {
         Sign::Clear => return None,
@@ -94,7 +106,7 @@ pub fn locate(
         Sign::Tangent => {
             // the extremum of e: the last point where it still approaches 0
             let (t_star, x_star) = descend(prop, x0, w, k + 1, ticks(k), |x| {
-                event.sign * table.rate(m, x, w, event.index) <= 0.0
+                event.sign * rate(x) <= 0.0
             });
             if event.value(&x_star) > -event.floor {
                 return None;

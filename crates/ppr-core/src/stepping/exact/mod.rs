@@ -29,7 +29,7 @@ use crate::error::{Error, Result};
 use crate::friction::StictionSpring;
 use crate::plant::Plant;
 use crate::stepping::{Observation, PlantStepper};
-use locate::{Sign, classify, locate, ticks};
+use locate::{Sign, classify, locate, next_interval, ticks};
 use modes::MODES;
 use modes::{Kind, ModeTable, P, SLIP_BACKWARD, SLIP_FORWARD, W, stuck, stuck_sides};
 use nalgebra::Vector3;
@@ -221,12 +221,7 @@ impl ExactStepper {
         let mut x = self.x;
         let mut rw0 = self.table.rate(m, &x, &w, W);
         while t < total {
-            let remaining = total - t;
-            let mut chunk = coarse_ticks.min(1u64 << (63 - remaining.leading_zeros()));
-            if t != 0 {
-                chunk = chunk.min(1u64 << t.trailing_zeros());
-            }
-            let k = FINEST - chunk.trailing_zeros() as usize;
+            let (chunk, k) = next_interval(t, total, coarse_ticks);
             let prop = &self.props[m];
             let x1 = if k == self.coarse {
                 prop.phi[k] * x + g
@@ -241,8 +236,9 @@ impl ExactStepper {
                     if sign == Sign::Clear {
                         continue;
                     }
-                    if let Some((dt, xe)) = locate(&self.table, prop, m, e, sign, &x, &w, k)
-                        && first.is_none_or(|(best, _, _)| dt < best)
+                    if let Some((dt, xe)) = locate(prop, e, sign, &x, &w, k, |x| {
+                        self.table.rate(m, x, &w, e.index)
+                    }) && first.is_none_or(|(best, _, _)| dt < best)
                     {
                         first = Some((dt, xe, e.kind));
                     }

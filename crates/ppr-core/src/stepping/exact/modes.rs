@@ -268,14 +268,20 @@ impl ModeTable {
     /// 1 to 3, in mode `m` under `w` at `x`: the side a coordinate sitting exactly on a
     /// boundary moves to (0: it stays, the state is at rest there).
     pub fn departure(&self, m: usize, x: &Vector3<f64>, w: &Vector3<f64>, index: usize) -> f64 {
-        let a = &self.a[m];
-        let mut v = a * x + w;
-        for _ in 0..3 {
-            if v[index] != 0.0 {
-                return v[index].signum();
-            }
-            v = a * v;
-        }
-        0.0
+        departure(&self.a[m], x, w, index)
     }
+}
+
+/// The sign (+1, -1, or 0) of the first non-zero time derivative of `x[index]`, orders 1 to
+/// 3, of `x' = a x + w` at `x`: the side a coordinate sitting exactly on a boundary moves to
+/// (0: it stays, the state is at rest there).
+pub fn departure(a: &Matrix3<f64>, x: &Vector3<f64>, w: &Vector3<f64>, index: usize) -> f64 {
+    let mut v = a * x + w;
+    for _ in 0..3 {
+        if v[index] != 0.0 {
+            return v[index].signum();
+        }
+        v = a * v;
+    }
+    0.0
 }

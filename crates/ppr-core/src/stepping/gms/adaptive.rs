@@ -10,6 +10,12 @@
 //!     position field or dwell changes only the levels, not the springs): the presliding
 //!     motion of a contact that never breaks away (`GMS.paper()` under PPR) is smooth, and a
 //!     third-order step follows it in far fewer steps than ROS2 (W1: 28 052 against 148 388);
+//!     on a uniform contact without a ripple or the chain's lags, while every element's force
+//!     is below its guard, the motion is instead advanced exactly to the sample's end or to
+//!     the first guard (`super::stuck_exact`: no error to control, the sides of the springs
+//!     and of `D` switched where they change; W1 of `GMS.paper()` 14 766 steps -> 2 683, of
+//!     which 580 exact advances), and RODAS3's steps resume from a guard until one is
+//!     accepted;
 //!   * with elements slipping, the slipping forces are in the ODE state (`super::slipping`:
 //!     their sum and the decay of their initial forces; the chain's lags and a position
 //!     field included) (W1 of `gms_keeps_table1`: 1 582 slipping steps against ROS2's
@@ -66,6 +72,7 @@
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
 
+use super::stuck_exact::{StuckExact, stuck_forces};
 use super::{FrozenStep, GmsStepper};
 use crate::config::SimulationConfig;
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED};
@@ -95,6 +102,9 @@ pub struct AdaptiveGmsStepper<M: Modulation = Uniform> {
     /// contact's springs (the smaller side's `K_s`) that the error leaves once the element
     /// sticks, on the angle's scale.
     inverse_anchor: f64,
+    /// The exact advance while every element is stuck and below its guard
+    /// (`super::stuck_exact`); `None` where it does not apply (and with the chain's lags).
+    exact: Option<StuckExact>,
 }
 
 impl AdaptiveGmsStepper {
@@ -153,8 +163,10 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         third_order: Control,
     ) -> Self {
         let stiffness = model.stiffness_forward.min(model.stiffness_backward);
+        let contact = GmsStepper::with_modulation(motor, model, modulation, control.longest);
         AdaptiveGmsStepper {
-            contact: GmsStepper::with_modulation(motor, model, modulation, control.longest),
+            exact: StuckExact::new(&contact, control.longest),
+            contact,
             inverse_torque: control.scales.inverse_torque(motor.inverse_inertia),
             inverse_anchor: third_order
                 .scales
@@ -170,7 +182,24 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
     pub fn with_chain(mut self, chain: Chain) -> Self {
         self.contact.chain_state = chain.at_rest(self.contact.x[ANGLE]);
         self.contact.chain = chain;
+        if chain.is_active() {
+            self.exact = None;
+        }
         self
+    }
+
+    /// This stepper without the exact all-stuck advance: RODAS3 steps throughout.
+    #[cfg(test)]
+    pub(crate) fn without_exact(mut self) -> Self {
+        self.exact = None;
+        self
+    }
+
+    /// The exact all-stuck advances so far (`super::stuck_exact`): `(advances, stops,
+    /// switches)`, the advances made, those that stopped at a guard (or at the switch cap)
+    /// and the side switches inside them; `None` where they do not apply.
+    pub fn exact_counts(&self) -> Option<(u64, u64, u64)> {
+        self.exact.as_ref().map(StuckExact::counts)
     }
 
     /// The contact: state, element forces and modes ([`GmsStepper::state`],
@@ -324,7 +353,30 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         let mut resume = None;
         let mut t = 0.0;
         let (mut steps, mut rejected) = (0u64, 0u64);
+        // an exact advance stopped at a guard: RODAS3 steps until one is accepted
+        let mut guarded = false;
         let stop = loop {
+            if !guarded
+                && resume.is_none()
+                && self.contact.all_stuck()
+                && let Some(exact) = self.exact.as_mut()
+                && let Some(advance) = exact.advance(&self.contact, u, span - t)
+            {
+                let seconds = exact.seconds(advance.ticks);
+                let forces = stuck_forces(&self.contact, advance.next[BRISTLE]);
+                self.contact.commit(advance.next, forces);
+                self.contact.after_step(seconds);
+                steps += 1;
+                if !advance.stopped {
+                    break None;
+                }
+                guarded = true;
+                t += seconds;
+                if let Some(stop) = self.control.checkpoint(steps + rejected, t, budget, cancel) {
+                    break Some(stop);
+                }
+                continue;
+            }
             let (step, last) = if resume.is_some() {
                 let remaining = span - t;
                 (h.min(remaining), h >= remaining)
@@ -392,6 +444,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     self.contact.chain_state = attempt.chain;
                     self.contact.at_here = at_end;
                     steps += 1;
+                    guarded = false;
                     h = control.after_accepted(err, step, h);
                     if crossing.is_some() {
                         self.contact.transitions(&previous, step);

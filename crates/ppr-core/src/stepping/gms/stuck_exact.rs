@@ -1,0 +1,450 @@
+//! The exact advance of the GMS contact with every element stuck, for the adaptive GMS
+//! stepper (issue 23's route "the all-stuck contact treated exactly").
+//!
+//! With every element stuck and the voltage held, the plant is affine in `x = [i, p, omega]`
+//! (`p` the angle since the advance began, rad; `i` a dummy with a zero row when `L = 0`):
+//! `J omega' = K_T i - (D + sigma1 + sigma2) omega - sum_i k_i (d_i + p)`, each element's
+//! stiffness `k_i` on the side of its deflection `d_i + p`, the motor damping `D` on the side
+//! of `omega`. With the elements' stiffness equal per side (the equal-stiffness law) a mode is
+//! the number `n_f` of elements deflected forward and the side of `D`: `2 (N + 1)` modes,
+//! each advanced exactly by the dyadic propagators of [`crate::stepping::exact::propagator`]
+//! (built on first use, over the span of the adaptive stepper's longest step), on the
+//! detection grid `rho(A) tau <= 0.2` and to `span / 2^45` by the binary descent of
+//! [`crate::stepping::exact::locate`], as the stiction spring's exact stepper.
+//!
+//! Events (linear in `x`):
+//! * `omega = 0`: `D` changes side (the side switches below a round-off floor of torque,
+//!   [`TORQUE_FLOOR`], are left to round-off, as in the exact stepper);
+//! * `p = -d_j` for the forward-deflected element of least deflection and the backward one of
+//!   greatest: that element's stiffness changes side;
+//! * the guards `p = p_hi`, `p = p_lo`: the first element whose spring force reaches
+//!   `alpha_i m_i G` on its side. With every load below its share of the lowest Coulomb level
+//!   any position gives ([`Gms::lowest_levels`](crate::friction::Gms::lowest_levels)), `G` is that level: a breakaway needs the
+//!   force at its threshold `alpha_i m_i |s(omega)| >= alpha_i m_i T_c`, so below every guard
+//!   none can happen, whatever the speed. A contact held after a motion has elements stuck
+//!   above their Coulomb share; then `G` is the lowest levels' Stribeck curve at a guard speed
+//!   `omega_g`, and `|omega| = omega_g` are two more guards (`StuckExact::guard_levels`).
+//!   The advance ends at a guard (or after [`MAX_SWITCHES`] switches); the adaptive
+//!   stepper's RODAS3 steps take over until every element is below its guards again, and
+//!   place any breakaway as before.
+//!
+//! A position field or dwell changes only the levels, not the springs, so the advance applies
+//! on them too, with the lowest levels as the guards'; the dwell time is updated once per
+//! advance (from its end's speed, as after a RODAS3 step of that length).
+//!
+//! A side switch sets its coordinate exactly (`omega = 0`, `p = -d_j`) and takes the side
+//! the coordinate departs to in the new mode (its first non-zero derivative), as the exact
+//! stepper does.
+
+// the element state is parallel fixed-size arrays, indexed together
+#![allow(clippy::needless_range_loop)]
+
+use super::GmsStepper;
+use crate::dynamics::{ANGLE, CURRENT, SPEED, State};
+use crate::friction::gms::{portable_ln, portable_pow};
+use crate::friction::{Levels, MAX_ELEMENTS, Modulation};
+use crate::stepping::exact::locate::{Sign, classify, locate, next_interval, ticks};
+use crate::stepping::exact::modes::{Event, I, Kind, P, TORQUE_FLOOR, W, departure};
+use crate::stepping::exact::propagator::{FINEST, Propagator, coarse_level, spectral_radius_bound};
+use nalgebra::{Matrix3, Vector3};
+
+/// Most side switches in one advance; one that needs more ends there (the RODAS3 steps go on).
+pub const MAX_SWITCHES: u32 = 64;
+
+/// Ticks of the propagators' span in one advance at most (the rest is the next advance's).
+const MOST_TICKS: u64 = 1 << 60;
+
+/// The exact all-stuck advance of one GMS stepper (see the module documentation).
+#[derive(Debug, Clone)]
+pub(crate) struct StuckExact {
+    /// The propagators' span, s: level 0.
+    span: f64,
+    /// The detection grid's level.
+    coarse: usize,
+    n: usize,
+    /// One element's stiffness per side, N m/rad.
+    k_forward: f64,
+    k_backward: f64,
+    inverse_inertia: f64,
+    /// `A` without the springs and the dampings.
+    base: Matrix3<f64>,
+    /// `dx/dt` per volt.
+    b: Vector3<f64>,
+    /// `D + sigma1 + sigma2` on the forward and the backward side, N m s/rad.
+    damping: [f64; 2],
+    /// The round-off bands of the side switches (`omega`, rad/s; `p`, rad; infinite: no
+    /// switch, the sides are equal).
+    damping_floor: f64,
+    spring_floor: f64,
+    /// The propagators of mode `2 n_f + side` (side 0 forward), built on first use.
+    props: Vec<Option<Propagator>>,
+    /// The lowest levels any position and dwell give ([`Gms::lowest_levels`](crate::friction::Gms::lowest_levels)), N m.
+    lowest: Levels,
+    /// Side switches made so far.
+    switches: u64,
+    /// Advances made so far, and those that stopped at a guard or at the switch cap.
+    advances: u64,
+    stops: u64,
+}
+
+/// What one advance did.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Advance {
+    /// Ticks of `span / 2^45` advanced.
+    pub ticks: u64,
+    /// The plant state `[i, theta, omega, z]` at the end, `z` the angle increment.
+    pub next: State,
+    /// Whether it ended before the asked time: at a guard, or at the switch cap.
+    pub stopped: bool,
+}
+
+impl StuckExact {
+    /// The exact advance of `contact`'s all-stuck plant over propagators of `span` s, or
+    /// `None` where it does not apply: a torque ripple, element stiffnesses that differ within
+    /// a side, or a plant whose fastest mode needs a detection grid finer than `span / 2^16`.
+    /// A position field and dwell change only the levels, so they apply (the guards take the
+    /// lowest levels any position and dwell give).
+    pub(crate) fn new<M: Modulation>(contact: &GmsStepper<M>, span: f64) -> Option<Self> {
+        let (motor, model, n) = (&contact.motor, &contact.model, contact.n);
+        let equal = |k: &[f64; MAX_ELEMENTS]| k[..n].iter().all(|v| *v == k[0]);
+        let applies = !motor.ripple().is_active()
+            && equal(&contact.k_forward)
+            && equal(&contact.k_backward)
+            && span > 0.0
+            && span.is_finite();
+        if !applies {
+            return None;
+        }
+        let ij = motor.inverse_inertia;
+        let mut base = Matrix3::zeros();
+        let mut b = Vector3::zeros();
+        base[(P, W)] = 1.0;
+        if motor.inductive {
+            base[(I, I)] = -motor.r_over_l;
+            base[(I, W)] = -motor.kb_over_l;
+            base[(W, I)] = motor.torque_constant * ij;
+            b[I] = motor.gain_over_l;
+        } else {
+            base[(W, W)] = -motor.torque_constant * motor.kb_over_r * ij;
+            b[W] = motor.torque_constant * motor.gain_over_r * ij;
+        }
+        let contact_damping = model.bristle_damping + model.viscous;
+        let torque = motor.torque_constant * motor.gain_over_r * TORQUE_FLOOR;
+        let (kf, kb) = (contact.k_forward[0], contact.k_backward[0]);
+        let mut exact = StuckExact {
+            span,
+            coarse: 0,
+            n,
+            k_forward: kf,
+            k_backward: kb,
+            inverse_inertia: ij,
+            base,
+            b,
+            damping: [
+                motor.damping_forward + contact_damping,
+                motor.damping_backward + contact_damping,
+            ],
+            damping_floor: torque / (motor.damping_forward - motor.damping_backward).abs(),
+            spring_floor: torque / (kf - kb).abs(),
+            props: vec![None; 2 * (n + 1)],
+            lowest: model.lowest_levels(),
+            switches: 0,
+            advances: 0,
+            stops: 0,
+        };
+        let rho = (0..2 * (n + 1))
+            .map(|m| spectral_radius_bound(&exact.matrix(m)))
+            .fold(0.0, f64::max);
+        exact.coarse = coarse_level(rho, span)?;
+        Some(exact)
+    }
+
+    /// `(advances, stops, switches)` so far: the advances made, those that stopped at a
+    /// guard or at the switch cap, and the side switches inside them.
+    pub(crate) fn counts(&self) -> (u64, u64, u64) {
+        (self.advances, self.stops, self.switches)
+    }
+
+    /// Seconds of `ticks` ticks.
+    pub(crate) fn seconds(&self, ticks: u64) -> f64 {
+        ticks as f64 * (self.span / (1u64 << FINEST) as f64)
+    }
+
+    /// `A` of mode `m = 2 n_f + side`.
+    fn matrix(&self, m: usize) -> Matrix3<f64> {
+        let (forward, side) = (m / 2, m % 2);
+        let mut a = self.base;
+        let stiffness =
+            forward as f64 * self.k_forward + (self.n - forward) as f64 * self.k_backward;
+        a[(W, P)] = -stiffness * self.inverse_inertia;
+        a[(W, W)] -= self.damping[side] * self.inverse_inertia;
+        a
+    }
+
+    /// Builds mode `m`'s propagators if they are not yet.
+    fn build(&mut self, m: usize) {
+        if self.props[m].is_none() {
+            self.props[m] = Some(Propagator::new(&self.matrix(m), self.span, self.coarse));
+        }
+    }
+
+    /// The guards of an advance from `contact`'s state: a speed `omega_g` (rad/s, infinite:
+    /// none) and the levels `G` per side (N m, per unit of `alpha_i m_i`) with `|s(omega)| >=
+    /// G` on that side for every `|omega| <= omega_g`, at every position and dwell. With every
+    /// element's load below its share of the lowest Coulomb level, `G` is that level and there
+    /// is no speed guard. Otherwise the guard speed is where the Stribeck decay `e(omega_g)` is
+    /// halfway from the decay the most loaded element (per unit share) needs to 1, and `G` the
+    /// lowest levels' Stribeck curve there (`Gms::stribeck_pair_with`, the thresholds' own
+    /// evaluation; a local curve `T_c(y) + (T_s(y) - T_c(y)) e` is above it, both levels
+    /// being above their lowest): a contact held after a motion, its elements stuck at loads
+    /// between their shares of `T_c` and `T_s`, advances exactly too. `None` if a load is at
+    /// the lowest static level.
+    fn guard_levels<M: Modulation>(&self, contact: &GmsStepper<M>) -> Option<(f64, f64, f64)> {
+        let model = &contact.model;
+        let l = &self.lowest;
+        let (mut load_forward, mut load_backward) = (0.0f64, 0.0f64);
+        for i in 0..self.n {
+            let load = contact.force[i] / (contact.alpha[i] * contact.multiplier[i]);
+            load_forward = load_forward.max(load);
+            load_backward = load_backward.max(-load);
+        }
+        let (low_forward, low_backward) = (l.coulomb_forward, l.coulomb_backward);
+        if load_forward < low_forward && load_backward < low_backward {
+            return Some((f64::INFINITY, low_forward, low_backward));
+        }
+        let need = |load: f64, coulomb: f64, stat: f64| {
+            if stat > coulomb {
+                (load - coulomb) / (stat - coulomb)
+            } else {
+                f64::INFINITY
+            }
+        };
+        let decay = need(load_forward, l.coulomb_forward, l.static_forward)
+            .max(need(load_backward, l.coulomb_backward, l.static_backward))
+            .max(0.0);
+        if decay >= 1.0 {
+            return None;
+        }
+        let target = 0.5 * (1.0 + decay);
+        let speed = model.stribeck_velocity
+            * portable_pow(-portable_ln(target), 1.0 / model.stribeck_shape);
+        let levels = model.stribeck_pair_with(l, speed);
+        let (g_forward, g_backward) = (levels.side(1.0), levels.side(-1.0));
+        (speed > 0.0 && g_forward > load_forward && g_backward > load_backward)
+            .then_some((speed, g_forward, g_backward))
+    }
+
+    /// Advances `contact` (every element stuck) under voltage `u` for `seconds` s, or less:
+    /// up to the first guard. `None` if an element is at or past its guard at the start (the
+    /// RODAS3 steps' region).
+    pub(crate) fn advance<M: Modulation>(
+        &mut self,
+        contact: &GmsStepper<M>,
+        u: f64,
+        seconds: f64,
+    ) -> Option<Advance> {
+        let n = self.n;
+        // the deflections, largest first
+        let mut d = [0.0; MAX_ELEMENTS];
+        d[..n].copy_from_slice(&contact.deflection[..n]);
+        d[..n].sort_unstable_by(|a, b| b.total_cmp(a));
+        let (speed_guard, guard_forward, guard_backward) = self.guard_levels(contact)?;
+        // the force guards: the element forces reach alpha_i m_i G at p_hi, p_lo
+        let (mut p_hi, mut p_lo) = (f64::INFINITY, f64::NEG_INFINITY);
+        for i in 0..n {
+            let scale = contact.alpha[i] * contact.multiplier[i];
+            let di = contact.deflection[i];
+            p_hi = p_hi.min(scale * guard_forward / self.k_forward - di);
+            p_lo = p_lo.max(-scale * guard_backward / self.k_backward - di);
+        }
+        let omega = contact.x[SPEED];
+        if !(p_lo < 0.0 && p_hi > 0.0 && omega.abs() < speed_guard) {
+            return None;
+        }
+        // sum of the deflections of the n_f largest, for every n_f
+        let mut prefix = [0.0; MAX_ELEMENTS + 1];
+        for j in 0..n {
+            prefix[j + 1] = prefix[j] + d[j];
+        }
+        let (kf, kb, bu, ij) = (
+            self.k_forward,
+            self.k_backward,
+            self.b * u,
+            self.inverse_inertia,
+        );
+        let forcing = |forward: usize| {
+            let spring = kf * prefix[forward] + kb * (prefix[n] - prefix[forward]);
+            let mut w = bu;
+            w[W] -= spring * ij;
+            w
+        };
+        let wanted = ((seconds / self.span) * (1u64 << FINEST) as f64)
+            .round()
+            .max(0.0);
+        let total = wanted.min(MOST_TICKS as f64) as u64;
+        let start = &contact.x;
+        let mut x = Vector3::new(start[CURRENT], 0.0, start[SPEED]);
+        // the sides at the start: on a boundary, the side departed to
+        let mut forward = d[..n].iter().filter(|v| **v > 0.0).count();
+        let zeros = d[..n].iter().filter(|v| **v == 0.0).count();
+        let mut side = usize::from(x[W] <= 0.0);
+        if zeros > 0 || x[W] == 0.0 {
+            let m = 2 * (forward + zeros) + side;
+            let (a, w) = (self.matrix(m), forcing(forward + zeros));
+            if departure(&a, &x, &w, P) >= 0.0 {
+                forward += zeros;
+            }
+            if x[W] == 0.0 {
+                side = usize::from(departure(&a, &x, &w, W) <= 0.0);
+            }
+        }
+        let coarse_ticks = ticks(self.coarse);
+        let mut switches = 0u32;
+        let mut t = 0u64;
+        let mut stopped = false;
+        'modes: loop {
+            let m = 2 * forward + side;
+            let a = self.matrix(m);
+            let w = forcing(forward);
+            let rate_w = |x: &Vector3<f64>| a.row(W).transpose().dot(x) + w[W];
+            let mut events = [Event {
+                index: P,
+                level: p_hi,
+                sign: -1.0,
+                floor: 0.0,
+                kind: Kind::Breakaway { forward: true },
+            }; 7];
+            events[1] = Event {
+                level: p_lo,
+                sign: 1.0,
+                kind: Kind::Breakaway { forward: false },
+                ..events[0]
+            };
+            let mut len = 2;
+            if speed_guard.is_finite() {
+                let guard = |level: f64, sign: f64| Event {
+                    index: W,
+                    level,
+                    sign,
+                    floor: 0.0,
+                    kind: Kind::Breakaway {
+                        forward: sign < 0.0,
+                    },
+                };
+                events[len] = guard(speed_guard, -1.0);
+                events[len + 1] = guard(-speed_guard, 1.0);
+                len += 2;
+            }
+            if self.damping_floor.is_finite() {
+                events[len] = Event {
+                    index: W,
+                    level: 0.0,
+                    sign: if side == 0 { 1.0 } else { -1.0 },
+                    floor: self.damping_floor,
+                    kind: Kind::DampingSide,
+                };
+                len += 1;
+            }
+            if self.spring_floor.is_finite() {
+                let spring = |level: f64, sign: f64| Event {
+                    index: P,
+                    level,
+                    sign,
+                    floor: self.spring_floor,
+                    kind: Kind::SpringSide,
+                };
+                if forward > 0 {
+                    events[len] = spring(-d[forward - 1], 1.0);
+                    len += 1;
+                }
+                if forward < n {
+                    events[len] = spring(-d[forward], -1.0);
+                    len += 1;
+                }
+            }
+            let events = &events[..len];
+            let coarse = self.coarse;
+            self.build(m);
+            let prop = self.props[m].as_ref().expect("built");
+            let g = prop.psi[coarse] * w;
+            let mut rw0 = rate_w(&x);
+            while t < total {
+                let (chunk, k) = next_interval(t, total, coarse_ticks);
+                let x1 = if k == coarse {
+                    prop.phi[k] * x + g
+                } else {
+                    prop.step(k, &x, &w)
+                };
+                let rw1 = rate_w(&x1);
+                let mut first: Option<(u64, Vector3<f64>, &Event)> = None;
+                for e in events {
+                    let sign = classify(e, &x, &x1, rw0, rw1);
+                    if sign == Sign::Clear {
+                        continue;
+                    }
+                    let rate = |x: &Vector3<f64>| if e.index == P { x[W] } else { rate_w(x) };
+                    if let Some((dt, xe)) = locate(prop, e, sign, &x, &w, k, rate)
+                        && first.is_none_or(|(best, _, _)| dt < best)
+                    {
+                        first = Some((dt, xe, e));
+                    }
+                }
+                let Some((dt, xe, e)) = first else {
+                    x = x1;
+                    rw0 = rw1;
+                    t += chunk;
+                    continue;
+                };
+                t += dt;
+                x = xe;
+                if matches!(e.kind, Kind::Breakaway { .. }) || switches >= MAX_SWITCHES {
+                    stopped = true;
+                    break 'modes;
+                }
+                switches += 1;
+                x[e.index] = e.level;
+                if e.kind == Kind::DampingSide {
+                    side = usize::from(departure(&a, &x, &w, W) <= 0.0);
+                } else {
+                    // the elements at this deflection change side together
+                    let at = -e.level;
+                    let above = d[..n].iter().filter(|v| **v > at).count();
+                    let on = d[..n].iter().filter(|v| **v == at).count();
+                    forward = above
+                        + if departure(&a, &x, &w, P) >= 0.0 {
+                            on
+                        } else {
+                            0
+                        };
+                }
+                continue 'modes;
+            }
+            break;
+        }
+        self.switches += u64::from(switches);
+        let stopped = stopped || (t as f64) < wanted;
+        self.advances += 1;
+        self.stops += u64::from(stopped);
+        let p = x[P];
+        Some(Advance {
+            ticks: t,
+            next: State::new(x[I], start[ANGLE] + p, x[W], p),
+            stopped,
+        })
+    }
+}
+
+/// The element forces after an advance that moved the angle by `p` (rad) with every element
+/// stuck: `k_i (d_i + p)` on the side of `d_i + p`, as the frozen step's.
+pub(crate) fn stuck_forces<M: Modulation>(contact: &GmsStepper<M>, p: f64) -> [f64; MAX_ELEMENTS] {
+    let mut forces = contact.force;
+    for i in 0..contact.n {
+        let d = contact.deflection[i] + p;
+        forces[i] = contact.stiffness(i, d) * d;
+    }
+    forces
+}
+
+#[cfg(test)]
+#[path = "stuck_exact/tests.rs"]
+mod tests;

@@ -1,0 +1,287 @@
+//! The exact all-stuck advance against an independent RK4 of the same ODE, its guards, where it
+//! does not apply, and the closed loop with and without it.
+
+use super::*;
+use crate::dynamics::{BRISTLE, Motor};
+use crate::friction::{ElementLaw, Friction, Gms};
+use crate::plant::Plant;
+use crate::stepping::PlantStepper;
+use crate::stepping::chain::Chain;
+use crate::stepping::gms::adaptive::AdaptiveGmsStepper;
+
+/// The span of the propagators, s (the adaptive stepper's default longest step).
+const SPAN: f64 = 1e-3;
+
+fn plant() -> Plant {
+    Plant {
+        friction: Friction::Gms(Gms::paper()),
+        ..Plant::paper()
+    }
+}
+
+/// A `GMS.paper()` contact, every element stuck at deflection `fraction[i]` of its guard
+/// deflection `alpha_i T_c / k_i` on the side of the fraction's sign, moving at `omega`.
+fn loaded(fraction: [f64; 4], omega: f64) -> GmsStepper {
+    let p = plant();
+    let model = Gms::paper();
+    let mut c = GmsStepper::new(Motor::new(&p), model, 1e-6);
+    for i in 0..4 {
+        let f = fraction[i];
+        let (k, level) = if f >= 0.0 {
+            (c.k_forward[i], model.levels.coulomb_forward)
+        } else {
+            (c.k_backward[i], model.levels.coulomb_backward)
+        };
+        c.deflection[i] = f * c.alpha[i] * level / k;
+        c.force[i] = c.stiffness(i, c.deflection[i]) * c.deflection[i];
+    }
+    c.x[SPEED] = omega;
+    c
+}
+
+/// `[i, theta, omega]` after `seconds` under `u` from `c`'s state by RK4 at `h` on the plant's
+/// own parameters (not the stepper's coefficients): every spring on its deflection's side and
+/// the motor damping on the speed's, evaluated at each stage. Also the least angle increment
+/// on the way.
+fn rk4(c: &GmsStepper, u: f64, seconds: f64, h: f64) -> ([f64; 3], f64) {
+    let p = plant();
+    let m = Gms::paper();
+    let n = 4;
+    let rate = |x: [f64; 3]| {
+        let [i, theta, omega] = x;
+        let mut spring = 0.0;
+        for e in 0..n {
+            let d = c.deflection[e] + theta;
+            let k = if d >= 0.0 {
+                m.stiffness_forward
+            } else {
+                m.stiffness_backward
+            } / n as f64;
+            spring += k * d;
+        }
+        let d = if omega > 0.0 {
+            p.damping_forward
+        } else {
+            p.damping_backward
+        };
+        [
+            (p.amplifier_gain * u - p.resistance * i - p.back_emf_constant * omega) / p.inductance,
+            omega,
+            (p.torque_constant * i - (d + m.bristle_damping + m.viscous) * omega - spring)
+                / p.inertia,
+        ]
+    };
+    let add = |x: [f64; 3], k: [f64; 3], s: f64| std::array::from_fn(|j| x[j] + s * k[j]);
+    let mut x = [c.x[CURRENT], 0.0, c.x[SPEED]];
+    let steps = (seconds / h).round() as usize;
+    let mut least = 0.0f64;
+    for _ in 0..steps {
+        let k1 = rate(x);
+        let k2 = rate(add(x, k1, 0.5 * h));
+        let k3 = rate(add(x, k2, 0.5 * h));
+        let k4 = rate(add(x, k3, h));
+        x = std::array::from_fn(|j| x[j] + h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]));
+        least = least.min(x[1]);
+    }
+    (x, least)
+}
+
+#[test]
+fn an_all_stuck_motion_with_side_switches_is_the_dense_solution() {
+    // moving backward, pushed forward: the speed reverses, and the elements of small
+    // deflection pass their zeros both ways
+    let c = loaded([0.5, -0.3, 0.04, -0.02], -0.25);
+    let mut exact = StuckExact::new(&c, SPAN).expect("applies to GMS.paper()");
+    let (u, seconds) = (0.04, 4e-3);
+    let a = exact
+        .advance(&c, u, seconds)
+        .expect("every element below its guard");
+    assert!(!a.stopped, "no guard reached");
+    assert_eq!(exact.seconds(a.ticks), seconds);
+    let (_, _, switches) = exact.counts();
+    assert!(switches >= 3, "{switches} side switches");
+    let (reference, least) = rk4(&c, u, seconds, 2e-8);
+    let (coarse, _) = rk4(&c, u, seconds, 4e-8);
+    // the motion the test is for: the speed reverses (D's side switches), and the element of
+    // deflection 0.04 g passes its zero and comes back (its stiffness's side, twice)
+    assert!(reference[2] > 0.0 && -least > c.deflection[2] && reference[1] > -c.deflection[2]);
+    // the reference's own error (its kinks make RK4 first order across them) bounds the
+    // comparison: 20x the difference between its two step sizes, and above round-off
+    for (j, (got, want)) in [(CURRENT, 0usize), (BRISTLE, 1), (SPEED, 2)]
+        .into_iter()
+        .enumerate()
+    {
+        let x = a.next[got];
+        let own: f64 = (reference[want] - coarse[want]).abs();
+        let scale: f64 = reference[want].abs().max(1e-30);
+        let bound = (20.0 * own).max(1e-12 * scale);
+        assert!(
+            (x - reference[want]).abs() <= bound,
+            "state {j}: {x} vs {} (RK4's own {own:e})",
+            reference[want]
+        );
+    }
+    assert_eq!(a.next[ANGLE], c.x[ANGLE] + a.next[BRISTLE]);
+}
+
+#[test]
+fn the_advance_stops_at_the_first_guard_and_no_threshold_is_passed() {
+    // loaded toward its Coulomb share (no speed guard) and pushed further
+    let c = loaded([0.9, 0.6, 0.3, 0.1], 0.0);
+    let mut exact = StuckExact::new(&c, SPAN).unwrap();
+    let a = exact.advance(&c, 0.3, 4e-3).expect("below the guards");
+    assert!(a.stopped, "a guard reached");
+    let p = a.next[BRISTLE];
+    let forces = stuck_forces(&c, p);
+    let m = Gms::paper();
+    // the first element reaches alpha_1 T_c, to the descent's resolution
+    let ratio: Vec<f64> = (0..4)
+        .map(|i| forces[i] / (c.alpha[i] * m.levels.coulomb_forward))
+        .collect();
+    let top = ratio.iter().cloned().fold(f64::MIN, f64::max);
+    assert!(top < 1.0 && top > 1.0 - 1e-9, "{ratio:?}");
+    assert_eq!(exact.counts().1, 1);
+    // at the guard nothing more: the next advance is refused there
+    let mut after = c.clone();
+    after.commit(a.next, forces);
+    assert!(
+        exact
+            .advance(&after, 0.3, 4e-3)
+            .is_none_or(|b| b.ticks == 0 && b.stopped)
+    );
+}
+
+#[test]
+fn a_contact_held_above_its_coulomb_share_has_a_speed_guard_below_its_thresholds() {
+    // an element stuck at 1.3 times its Coulomb share (below its static one: 0.44/0.20 = 2.2)
+    let c = loaded([1.3, 0.4, 0.2, 0.1], 0.0);
+    let exact = StuckExact::new(&c, SPAN).unwrap();
+    let (speed, g_forward, g_backward) = exact.guard_levels(&c).expect("a guard exists");
+    let m = Gms::paper();
+    assert!(speed.is_finite() && speed > 0.0 && speed < m.stribeck_velocity);
+    // at the guard speed the threshold is above the load, so below it no breakaway can be
+    let load = c.force[0] / c.alpha[0];
+    let at = m.stribeck_pair_with(&m.levels, speed);
+    assert_eq!((at.side(1.0), at.side(-1.0)), (g_forward, g_backward));
+    assert!(g_forward > load && load > m.levels.coulomb_forward);
+    // halfway in decay between the load's and 1
+    let decay =
+        (load - m.levels.coulomb_forward) / (m.levels.static_forward - m.levels.coulomb_forward);
+    let e = m.stribeck_decay(speed);
+    assert!((e - 0.5 * (1.0 + decay)).abs() < 1e-12, "{e} {decay}");
+    // held still under the voltage that balances it, the contact advances a whole sample
+    let mut exact = exact;
+    let a = exact.advance(&c, 0.0, 4e-3).expect("below the guards");
+    assert!(!a.stopped || a.ticks > 0);
+    // at the static share there is none
+    let c = loaded([2.2, 0.4, 0.2, 0.1], 0.0);
+    assert!(exact.guard_levels(&c).is_none());
+}
+
+#[test]
+fn it_does_not_apply_to_a_ripple_an_equal_force_law_or_the_chain() {
+    let base = plant();
+    let model = Gms::paper();
+    let with = |p: &Plant, model: Gms| {
+        StuckExact::new(&GmsStepper::new(Motor::new(p), model, 1e-6), SPAN).is_some()
+    };
+    assert!(with(&base, model));
+    let ripple = Plant {
+        ripple_amplitude: 1e-3,
+        ..base
+    };
+    assert!(!with(&ripple, model));
+    let equal_force = Gms {
+        element_law: ElementLaw::EqualForce,
+        ..model
+    };
+    assert!(!with(&base, equal_force));
+    let lagging = Plant {
+        amplifier_time_constant: 1e-4,
+        ..base
+    };
+    let motor = Motor::new(&lagging);
+    let stepper = AdaptiveGmsStepper::new(motor, model, 1e-6, lagging.screw_ratio, SPAN, 1e-5)
+        .with_chain(Chain::new(&lagging, &motor));
+    assert!(stepper.exact_counts().is_none());
+}
+
+#[test]
+fn open_loop_pulses_agree_with_the_steps_it_replaces() {
+    // the same voltages on the adaptive stepper with and without the exact advance, at a
+    // tight tolerance: the sampled positions agree to 0.01 nm, a twentieth of the replay bar
+    // (measured: 9.7e-10 mm)
+    let p = plant();
+    let motor = Motor::new(&p);
+    let run = |exact: bool| {
+        let mut s = AdaptiveGmsStepper::new(motor, Gms::paper(), 1e-9, p.screw_ratio, SPAN, 1e-5);
+        if !exact {
+            s = s.without_exact();
+        }
+        let mut out = Vec::new();
+        for k in 0..250 {
+            // presliding (0.21 N m), a push past T_s (0.62 N m) that breaks elements away, a
+            // hold, a pull and a hold
+            let u = match k {
+                0..40 => 0.02,
+                40..60 => 0.06,
+                150..170 => -0.08,
+                _ => 0.0,
+            };
+            s.advance(u, 400);
+            out.push(s.contact().state()[ANGLE] * p.screw_ratio);
+        }
+        (out, s.exact_counts())
+    };
+    let (with, counts) = run(true);
+    let (without, none) = run(false);
+    assert!(none.is_none());
+    let (advances, stops, _) = counts.expect("applies");
+    assert!(advances > 100 && stops > 0, "{counts:?}");
+    let worst = with
+        .iter()
+        .zip(&without)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-8, "{worst:e} mm");
+}
+
+#[test]
+fn under_a_texture_the_guards_are_below_every_local_threshold() {
+    // a +-20 % texture: the guard levels are below the local levels' Stribeck curve at the
+    // guard speed at every position (20 m of travel sampled every 1 mrad). The bound of
+    // 32 modes is loose (the factors' floor), so a texture stops the advance early
+    let model = Gms {
+        variation: Some(crate::friction::FrictionVariation {
+            static_amplitude: 0.2,
+            coulomb_amplitude: 0.2,
+            ..crate::friction::FrictionVariation::none()
+        }),
+        ..Gms::paper()
+    };
+    let p = Plant {
+        friction: Friction::Gms(model),
+        ..Plant::paper()
+    };
+    let modulation = model.modulation(p.screw_ratio).expect("a field");
+    let mut c = GmsStepper::with_modulation(Motor::new(&p), model, modulation, 1e-6);
+    let exact = StuckExact::new(&c, SPAN).expect("a field changes only the levels");
+    for (i, f) in [0.9, 0.5, 0.3, 0.1].into_iter().enumerate() {
+        let level = model.lowest_levels().static_forward;
+        c.deflection[i] = f * c.alpha[i] * level / c.k_forward[i];
+        c.force[i] = c.k_forward[i] * c.deflection[i];
+    }
+    let (speed, g_forward, g_backward) = exact.guard_levels(&c).expect("below static");
+    assert!(speed.is_finite());
+    let mut lowest = (f64::INFINITY, f64::INFINITY);
+    for k in 0..20_000 {
+        let angle = k as f64 * 1e-3;
+        let local = c.levels_at(angle);
+        let at = model.stribeck_pair_with(&local, speed);
+        lowest = (lowest.0.min(at.side(1.0)), lowest.1.min(at.side(-1.0)));
+    }
+    assert!(
+        lowest.0 >= g_forward && lowest.1 >= g_backward,
+        "{lowest:?} {g_forward} {g_backward}"
+    );
+}

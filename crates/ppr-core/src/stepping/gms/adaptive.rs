@@ -10,12 +10,12 @@
 //!     position field or dwell changes only the levels, not the springs): the presliding
 //!     motion of a contact that never breaks away (`GMS.paper()` under PPR) is smooth, and a
 //!     third-order step follows it in far fewer steps than ROS2 (W1: 28 052 against 148 388);
-//!     on a uniform contact without a ripple or the chain's lags, while every element's force
-//!     is below its guard, the motion is instead advanced exactly to the sample's end or to
-//!     the first guard (`super::stuck_exact`: no error to control, the sides of the springs
-//!     and of `D` switched where they change; W1 of `GMS.paper()` 14 766 steps -> 2 683, of
-//!     which 580 exact advances), and RODAS3's steps resume from a guard until one is
-//!     accepted;
+//!     without a ripple or the chain's lags, while every element's force is below its guard,
+//!     the motion is instead advanced exactly to the sample's end or to the first guard
+//!     (`super::stuck_exact`: no error to control, the sides of the springs and of `D`
+//!     switched where they change; not where its detection grid would cost more than
+//!     RODAS3's longest steps; W1 of `GMS.paper()` 14 766 steps -> 2 683, of which 580 exact
+//!     advances), and RODAS3's steps resume from a guard until one is accepted;
 //!   * with elements slipping, the slipping forces are in the ODE state (`super::slipping`:
 //!     their sum and the decay of their initial forces; the chain's lags and a position
 //!     field included) (W1 of `gms_keeps_table1`: 1 582 slipping steps against ROS2's

@@ -6,8 +6,10 @@
 //! `J omega' = K_T i - (D + sigma1 + sigma2) omega - sum_i k_i (d_i + p)`, each element's
 //! stiffness `k_i` on the side of its deflection `d_i + p`, the motor damping `D` on the side
 //! of `omega`. With the elements' stiffness equal per side (the equal-stiffness law) a mode is
-//! the number `n_f` of elements deflected forward and the side of `D`: `2 (N + 1)` modes,
-//! each advanced exactly by the dyadic propagators of [`crate::stepping::exact::propagator`]
+//! the number `n_f` of elements deflected forward and the side of `D`: `2 (N + 1)` modes;
+//! otherwise (the equal-force law, up to [`MOST_UNEQUAL_ELEMENTS`] elements) the set of
+//! elements deflected forward and the side of `D`: `2^(N + 1)` modes. Each is advanced
+//! exactly by the dyadic propagators of [`crate::stepping::exact::propagator`]
 //! (built on first use, over the span of the adaptive stepper's longest step), on the
 //! detection grid `rho(A) tau <= 0.2` and to `span / 2^45` by the binary descent of
 //! [`crate::stepping::exact::locate`], as the stiction spring's exact stepper.
@@ -51,6 +53,18 @@ use nalgebra::{Matrix3, Vector3};
 /// Most side switches in one advance; one that needs more ends there (the RODAS3 steps go on).
 pub const MAX_SWITCHES: u32 = 64;
 
+/// Most elements of a contact whose element stiffnesses differ (the equal-force law): its
+/// `2^(N + 1)` modes are bounded at construction.
+pub const MOST_UNEQUAL_ELEMENTS: usize = 8;
+
+/// Most detection intervals per span (the adaptive stepper's longest step) for the advance to
+/// apply: a held contact that RODAS3 crosses in steps of the longest length costs about 130 ns
+/// a step, the advance about 20 ns a detection interval (`GMS.paper()`, 4 intervals a span:
+/// 339 ns a held 4 ms sample against RODAS3's 516 ns; the `gms` preset, its damping pole at
+/// 1 090 1/s, 8 intervals: 615 ns against 516 ns), so a plant needing more intervals keeps
+/// RODAS3's steps.
+pub const MOST_INTERVALS_PER_SPAN: usize = 6;
+
 /// Ticks of the propagators' span in one advance at most (the rest is the next advance's).
 const MOST_TICKS: u64 = 1 << 60;
 
@@ -62,9 +76,13 @@ pub(crate) struct StuckExact {
     /// The detection grid's level.
     coarse: usize,
     n: usize,
-    /// One element's stiffness per side, N m/rad.
-    k_forward: f64,
-    k_backward: f64,
+    /// Whether every element has the same stiffness on each side (the equal-stiffness law):
+    /// a mode is then `2 n_f + side`, else `2 mask + side`, `mask` the set of forward-deflected
+    /// elements.
+    equal: bool,
+    /// Each element's stiffness per side, N m/rad.
+    k_forward: [f64; MAX_ELEMENTS],
+    k_backward: [f64; MAX_ELEMENTS],
     inverse_inertia: f64,
     /// `A` without the springs and the dampings.
     base: Matrix3<f64>,
@@ -72,12 +90,12 @@ pub(crate) struct StuckExact {
     b: Vector3<f64>,
     /// `D + sigma1 + sigma2` on the forward and the backward side, N m s/rad.
     damping: [f64; 2],
-    /// The round-off bands of the side switches (`omega`, rad/s; `p`, rad; infinite: no
-    /// switch, the sides are equal).
+    /// The round-off bands of the side switches (`omega`, rad/s; each element's `p`, rad;
+    /// infinite: no switch, the sides are equal).
     damping_floor: f64,
-    spring_floor: f64,
-    /// The propagators of mode `2 n_f + side` (side 0 forward), built on first use.
-    props: Vec<Option<Propagator>>,
+    spring_floor: [f64; MAX_ELEMENTS],
+    /// The propagators of each mode (side 0 forward), built on first use.
+    props: Vec<Option<Box<Propagator>>>,
     /// The lowest levels any position and dwell give ([`Gms::lowest_levels`](crate::friction::Gms::lowest_levels)), N m.
     lowest: Levels,
     /// Side switches made so far.
@@ -100,16 +118,17 @@ pub(crate) struct Advance {
 
 impl StuckExact {
     /// The exact advance of `contact`'s all-stuck plant over propagators of `span` s, or
-    /// `None` where it does not apply: a torque ripple, element stiffnesses that differ within
-    /// a side, or a plant whose fastest mode needs a detection grid finer than `span / 2^16`.
+    /// `None` where it does not apply: a torque ripple, more than [`MOST_UNEQUAL_ELEMENTS`]
+    /// elements of unequal stiffness, or a plant whose fastest mode needs a detection grid
+    /// finer than `span / MOST_INTERVALS_PER_SPAN` (where RODAS3's longest steps are cheaper).
     /// A position field and dwell change only the levels, so they apply (the guards take the
     /// lowest levels any position and dwell give).
     pub(crate) fn new<M: Modulation>(contact: &GmsStepper<M>, span: f64) -> Option<Self> {
         let (motor, model, n) = (&contact.motor, &contact.model, contact.n);
-        let equal = |k: &[f64; MAX_ELEMENTS]| k[..n].iter().all(|v| *v == k[0]);
+        let same = |k: &[f64; MAX_ELEMENTS]| k[..n].iter().all(|v| *v == k[0]);
+        let equal = same(&contact.k_forward) && same(&contact.k_backward);
         let applies = !motor.ripple().is_active()
-            && equal(&contact.k_forward)
-            && equal(&contact.k_backward)
+            && (equal || n <= MOST_UNEQUAL_ELEMENTS)
             && span > 0.0
             && span.is_finite();
         if !applies {
@@ -130,13 +149,14 @@ impl StuckExact {
         }
         let contact_damping = model.bristle_damping + model.viscous;
         let torque = motor.torque_constant * motor.gain_over_r * TORQUE_FLOOR;
-        let (kf, kb) = (contact.k_forward[0], contact.k_backward[0]);
+        let modes = if equal { 2 * (n + 1) } else { 2 << n };
         let mut exact = StuckExact {
             span,
             coarse: 0,
             n,
-            k_forward: kf,
-            k_backward: kb,
+            equal,
+            k_forward: contact.k_forward,
+            k_backward: contact.k_backward,
             inverse_inertia: ij,
             base,
             b,
@@ -145,18 +165,20 @@ impl StuckExact {
                 motor.damping_backward + contact_damping,
             ],
             damping_floor: torque / (motor.damping_forward - motor.damping_backward).abs(),
-            spring_floor: torque / (kf - kb).abs(),
-            props: vec![None; 2 * (n + 1)],
+            spring_floor: std::array::from_fn(|i| {
+                torque / (contact.k_forward[i] - contact.k_backward[i]).abs()
+            }),
+            props: vec![None; modes],
             lowest: model.lowest_levels(),
             switches: 0,
             advances: 0,
             stops: 0,
         };
-        let rho = (0..2 * (n + 1))
+        let rho = (0..modes)
             .map(|m| spectral_radius_bound(&exact.matrix(m)))
             .fold(0.0, f64::max);
         exact.coarse = coarse_level(rho, span)?;
-        Some(exact)
+        (1usize << exact.coarse <= MOST_INTERVALS_PER_SPAN).then_some(exact)
     }
 
     /// `(advances, stops, switches)` so far: the advances made, those that stopped at a
@@ -170,12 +192,23 @@ impl StuckExact {
         ticks as f64 * (self.span / (1u64 << FINEST) as f64)
     }
 
-    /// `A` of mode `m = 2 n_f + side`.
+    /// `A` of mode `m` (`2 n_f + side`, or `2 mask + side`).
     fn matrix(&self, m: usize) -> Matrix3<f64> {
         let (forward, side) = (m / 2, m % 2);
         let mut a = self.base;
-        let stiffness =
-            forward as f64 * self.k_forward + (self.n - forward) as f64 * self.k_backward;
+        let stiffness = if self.equal {
+            forward as f64 * self.k_forward[0] + (self.n - forward) as f64 * self.k_backward[0]
+        } else {
+            (0..self.n)
+                .map(|i| {
+                    if forward & (1 << i) != 0 {
+                        self.k_forward[i]
+                    } else {
+                        self.k_backward[i]
+                    }
+                })
+                .sum()
+        };
         a[(W, P)] = -stiffness * self.inverse_inertia;
         a[(W, W)] -= self.damping[side] * self.inverse_inertia;
         a
@@ -184,7 +217,11 @@ impl StuckExact {
     /// Builds mode `m`'s propagators if they are not yet.
     fn build(&mut self, m: usize) {
         if self.props[m].is_none() {
-            self.props[m] = Some(Propagator::new(&self.matrix(m), self.span, self.coarse));
+            self.props[m] = Some(Box::new(Propagator::new(
+                &self.matrix(m),
+                self.span,
+                self.coarse,
+            )));
         }
     }
 
@@ -244,40 +281,61 @@ impl StuckExact {
         seconds: f64,
     ) -> Option<Advance> {
         let n = self.n;
-        // the deflections, largest first
-        let mut d = [0.0; MAX_ELEMENTS];
-        d[..n].copy_from_slice(&contact.deflection[..n]);
-        d[..n].sort_unstable_by(|a, b| b.total_cmp(a));
+        // the deflections, largest first, and their elements
+        let mut order = [0usize; MAX_ELEMENTS];
+        for (j, o) in order.iter_mut().enumerate() {
+            *o = j;
+        }
+        let deflection = &contact.deflection;
+        order[..n].sort_unstable_by(|a, b| deflection[*b].total_cmp(&deflection[*a]));
+        let d: [f64; MAX_ELEMENTS] = std::array::from_fn(|j| deflection[order[j]]);
         let (speed_guard, guard_forward, guard_backward) = self.guard_levels(contact)?;
         // the force guards: the element forces reach alpha_i m_i G at p_hi, p_lo
         let (mut p_hi, mut p_lo) = (f64::INFINITY, f64::NEG_INFINITY);
         for i in 0..n {
             let scale = contact.alpha[i] * contact.multiplier[i];
             let di = contact.deflection[i];
-            p_hi = p_hi.min(scale * guard_forward / self.k_forward - di);
-            p_lo = p_lo.max(-scale * guard_backward / self.k_backward - di);
+            p_hi = p_hi.min(scale * guard_forward / self.k_forward[i] - di);
+            p_lo = p_lo.max(-scale * guard_backward / self.k_backward[i] - di);
         }
         let omega = contact.x[SPEED];
         if !(p_lo < 0.0 && p_hi > 0.0 && omega.abs() < speed_guard) {
             return None;
         }
-        // sum of the deflections of the n_f largest, for every n_f
-        let mut prefix = [0.0; MAX_ELEMENTS + 1];
+        // for every n_f: the sum of the n_f largest deflections (equal stiffness), or the sums
+        // of k d forward and backward over them, and the set of their elements
+        let (mut prefix, mut forward_sum, mut backward_sum) = (
+            [0.0; MAX_ELEMENTS + 1],
+            [0.0; MAX_ELEMENTS + 1],
+            [0.0; MAX_ELEMENTS + 1],
+        );
+        let mut mask = [0usize; MAX_ELEMENTS + 1];
         for j in 0..n {
+            let i = order[j];
             prefix[j + 1] = prefix[j] + d[j];
+            forward_sum[j + 1] = forward_sum[j] + self.k_forward[i] * d[j];
+            backward_sum[j + 1] = backward_sum[j] + self.k_backward[i] * d[j];
+            mask[j + 1] = mask[j] | (1 << i);
         }
-        let (kf, kb, bu, ij) = (
-            self.k_forward,
-            self.k_backward,
+        let (kf, kb, bu, ij, equal) = (
+            self.k_forward[0],
+            self.k_backward[0],
             self.b * u,
             self.inverse_inertia,
+            self.equal,
         );
         let forcing = |forward: usize| {
-            let spring = kf * prefix[forward] + kb * (prefix[n] - prefix[forward]);
+            let spring = if equal {
+                kf * prefix[forward] + kb * (prefix[n] - prefix[forward])
+            } else {
+                forward_sum[forward] + (backward_sum[n] - backward_sum[forward])
+            };
             let mut w = bu;
             w[W] -= spring * ij;
             w
         };
+        let mode =
+            |forward: usize, side: usize| 2 * if equal { forward } else { mask[forward] } + side;
         let wanted = ((seconds / self.span) * (1u64 << FINEST) as f64)
             .round()
             .max(0.0);
@@ -289,7 +347,7 @@ impl StuckExact {
         let zeros = d[..n].iter().filter(|v| **v == 0.0).count();
         let mut side = usize::from(x[W] <= 0.0);
         if zeros > 0 || x[W] == 0.0 {
-            let m = 2 * (forward + zeros) + side;
+            let m = mode(forward + zeros, side);
             let (a, w) = (self.matrix(m), forcing(forward + zeros));
             if departure(&a, &x, &w, P) >= 0.0 {
                 forward += zeros;
@@ -303,7 +361,7 @@ impl StuckExact {
         let mut t = 0u64;
         let mut stopped = false;
         'modes: loop {
-            let m = 2 * forward + side;
+            let m = mode(forward, side);
             let a = self.matrix(m);
             let w = forcing(forward);
             let rate_w = |x: &Vector3<f64>| a.row(W).transpose().dot(x) + w[W];
@@ -345,20 +403,16 @@ impl StuckExact {
                 };
                 len += 1;
             }
-            if self.spring_floor.is_finite() {
-                let spring = |level: f64, sign: f64| Event {
-                    index: P,
-                    level,
-                    sign,
-                    floor: self.spring_floor,
-                    kind: Kind::SpringSide,
-                };
-                if forward > 0 {
-                    events[len] = spring(-d[forward - 1], 1.0);
-                    len += 1;
-                }
-                if forward < n {
-                    events[len] = spring(-d[forward], -1.0);
+            // the forward-deflected element of least deflection, the backward one of greatest
+            for (j, sign) in [(forward.wrapping_sub(1), 1.0), (forward, -1.0)] {
+                if j < n && self.spring_floor[order[j]].is_finite() {
+                    events[len] = Event {
+                        index: P,
+                        level: -d[j],
+                        sign,
+                        floor: self.spring_floor[order[j]],
+                        kind: Kind::SpringSide,
+                    };
                     len += 1;
                 }
             }

@@ -13,19 +13,36 @@ use crate::stepping::gms::adaptive::AdaptiveGmsStepper;
 const SPAN: f64 = 1e-3;
 
 fn plant() -> Plant {
+    plant_with(Gms::paper())
+}
+
+fn plant_with(model: Gms) -> Plant {
     Plant {
-        friction: Friction::Gms(Gms::paper()),
+        friction: Friction::Gms(model),
         ..Plant::paper()
+    }
+}
+
+/// The equal-force GMS of five elements.
+fn equal_force() -> Gms {
+    Gms {
+        element_law: ElementLaw::EqualForce,
+        elements: 5,
+        ..Gms::paper()
     }
 }
 
 /// A `GMS.paper()` contact, every element stuck at deflection `fraction[i]` of its guard
 /// deflection `alpha_i T_c / k_i` on the side of the fraction's sign, moving at `omega`.
 fn loaded(fraction: [f64; 4], omega: f64) -> GmsStepper {
-    let p = plant();
-    let model = Gms::paper();
+    loaded_on(Gms::paper(), &fraction, omega)
+}
+
+/// [`loaded`] on `model` (an element per fraction).
+fn loaded_on(model: Gms, fraction: &[f64], omega: f64) -> GmsStepper {
+    let p = plant_with(model);
     let mut c = GmsStepper::new(Motor::new(&p), model, 1e-6);
-    for i in 0..4 {
+    for i in 0..fraction.len() {
         let f = fraction[i];
         let (k, level) = if f >= 0.0 {
             (c.k_forward[i], model.levels.coulomb_forward)
@@ -43,21 +60,16 @@ fn loaded(fraction: [f64; 4], omega: f64) -> GmsStepper {
 /// own parameters (not the stepper's coefficients): every spring on its deflection's side and
 /// the motor damping on the speed's, evaluated at each stage. Also the least angle increment
 /// on the way.
-fn rk4(c: &GmsStepper, u: f64, seconds: f64, h: f64) -> ([f64; 3], f64) {
-    let p = plant();
-    let m = Gms::paper();
-    let n = 4;
+fn rk4(c: &GmsStepper, m: Gms, u: f64, seconds: f64, h: f64) -> ([f64; 3], f64) {
+    let p = plant_with(m);
+    let n = m.elements;
+    let (kf, kb) = (m.element_stiffness(1.0), m.element_stiffness(-1.0));
     let rate = |x: [f64; 3]| {
         let [i, theta, omega] = x;
         let mut spring = 0.0;
         for e in 0..n {
             let d = c.deflection[e] + theta;
-            let k = if d >= 0.0 {
-                m.stiffness_forward
-            } else {
-                m.stiffness_backward
-            } / n as f64;
-            spring += k * d;
+            spring += if d >= 0.0 { kf[e] } else { kb[e] } * d;
         }
         let d = if omega > 0.0 {
             p.damping_forward
@@ -90,8 +102,18 @@ fn rk4(c: &GmsStepper, u: f64, seconds: f64, h: f64) -> ([f64; 3], f64) {
 fn an_all_stuck_motion_with_side_switches_is_the_dense_solution() {
     // moving backward, pushed forward: the speed reverses, and the elements of small
     // deflection pass their zeros both ways
-    let c = loaded([0.5, -0.3, 0.04, -0.02], -0.25);
-    let mut exact = StuckExact::new(&c, SPAN).expect("applies to GMS.paper()");
+    dense_solution(Gms::paper(), &[0.5, -0.3, 0.04, -0.02]);
+}
+
+#[test]
+fn on_the_equal_force_law_too() {
+    // five elements of five stiffnesses: the modes are the sets of forward-deflected ones
+    dense_solution(equal_force(), &[0.5, -0.3, 0.04, -0.02, 0.2]);
+}
+
+fn dense_solution(model: Gms, fraction: &[f64]) {
+    let c = loaded_on(model, fraction, -0.25);
+    let mut exact = StuckExact::new(&c, SPAN).expect("applies");
     let (u, seconds) = (0.04, 4e-3);
     let a = exact
         .advance(&c, u, seconds)
@@ -100,8 +122,8 @@ fn an_all_stuck_motion_with_side_switches_is_the_dense_solution() {
     assert_eq!(exact.seconds(a.ticks), seconds);
     let (_, _, switches) = exact.counts();
     assert!(switches >= 3, "{switches} side switches");
-    let (reference, least) = rk4(&c, u, seconds, 2e-8);
-    let (coarse, _) = rk4(&c, u, seconds, 4e-8);
+    let (reference, least) = rk4(&c, model, u, seconds, 2e-8);
+    let (coarse, _) = rk4(&c, model, u, seconds, 4e-8);
     // the motion the test is for: the speed reverses (D's side switches), and the element of
     // deflection 0.04 g passes its zero and comes back (its stiffness's side, twice)
     assert!(reference[2] > 0.0 && -least > c.deflection[2] && reference[1] > -c.deflection[2]);
@@ -179,7 +201,7 @@ fn a_contact_held_above_its_coulomb_share_has_a_speed_guard_below_its_thresholds
 }
 
 #[test]
-fn it_does_not_apply_to_a_ripple_an_equal_force_law_or_the_chain() {
+fn it_does_not_apply_to_a_ripple_many_unequal_elements_a_fine_grid_or_the_chain() {
     let base = plant();
     let model = Gms::paper();
     let with = |p: &Plant, model: Gms| {
@@ -191,11 +213,20 @@ fn it_does_not_apply_to_a_ripple_an_equal_force_law_or_the_chain() {
         ..base
     };
     assert!(!with(&ripple, model));
-    let equal_force = Gms {
-        element_law: ElementLaw::EqualForce,
+    assert!(with(&base, equal_force()));
+    let many = Gms {
+        elements: MOST_UNEQUAL_ELEMENTS + 1,
+        ..equal_force()
+    };
+    assert!(!with(&base, many));
+    // the calibrated `gms` preset's damping pole (1 090 1/s) needs 8 intervals a span
+    let damped = Gms {
+        stiffness_forward: 226.6,
+        stiffness_backward: 240.5,
+        bristle_damping: 2.187,
         ..model
     };
-    assert!(!with(&base, equal_force));
+    assert!(!with(&base, damped));
     let lagging = Plant {
         amplifier_time_constant: 1e-4,
         ..base

@@ -9,7 +9,9 @@ Issue 12: "GMS must cost at most 2x LuGre per trial". All plants keep Table 1's 
 ``ppr.Plant.paper()`` (LuGre, ``LuGre.paper()``) and the same plant with ``GMS.paper()``
 (four elements, Table 1's levels, presliding range matched), the ``gms_keeps_table1`` preset
 (every Table 1 value, the free parameters from the Table 1 search), the ``gms_keeps_levels``
-preset (Table 1's levels, its free parameters calibrated) and the calibrated ``gms`` preset. Legs:
+preset (Table 1's levels, its free parameters calibrated), the calibrated ``gms`` preset and
+``gms_constant_lag`` (the preset that behaves most like the paper's: equal-force law, the
+screw's periodic part, the constant-rate lag). Legs:
 LuGre on the default path and on the fixed 10 us step; each GMS plant on the adaptive
 stepper (``stepper="adaptive"``, the default tolerance) and on the fixed 10 us step:
 
@@ -69,7 +71,7 @@ SEED = 2005
 
 #: The GMS plants (``--gms``): ``paper`` is ``Plant.paper()`` with ``GMS.paper()``, the others
 #: presets.
-GMS_PLANTS = ("paper", "gms_keeps_table1", "gms_keeps_levels", "gms")
+GMS_PLANTS = ("paper", "gms_keeps_table1", "gms_keeps_levels", "gms", "gms_constant_lag")
 
 
 def plants(gms: tuple[str, ...] = GMS_PLANTS) -> dict[str, tuple[ppr.Plant, str]]:

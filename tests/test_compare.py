@@ -300,14 +300,14 @@ def test_quick_writes_every_file(quick):
 # and ramp count of 1), the models' rows are the same. Then (c4910f91..., models' rows
 # 1180ac9f...) it advanced the all-stuck contact exactly below the elements' guards
 # (stepping/gms/stuck_exact.rs): only the 288 "gms" rows changed (final error and peak in all,
-# the final error by up to 39 nm and the peak by up to 0.69 nm, overshoot in 193, peak time in
-# 12, on plateaus of the position; no status, settling time or count) and the 288
+# the final error by up to 39 nm and the peak by up to 0.64 nm, overshoot in 193, peak time in
+# 11, on plateaus of the position; no status, settling time or count) and the 288
 # "gms_constant_lag" rows (equal-force law, the modes the sets of forward-deflected elements:
-# peak in all by up to 0.29 nm, final error in 287 by up to 0.12 um, overshoot in 239; no status,
+# peak in all by up to 0.28 nm, final error in 287 by up to 0.12 um, overshoot in 239; no status,
 # settling time or count).
-QUICK_TRIALS_SHA256 = "4b1f73f69db8727ad4d7a52bdfa298c5afad94c53593a893c63279d34fb07b74"
+QUICK_TRIALS_SHA256 = "b9be42fccef52d90e3e048a30ebecad9f699a731f7cc16f3ecbb61f87e15641c"
 #: The digest of the models' rows of that file (written by the csv module as the file is).
-QUICK_MODEL_ROWS_SHA256 = "8b454ac73ffe02cbd0c6f9d429148885712237df715e8288881669fe4e539c40"
+QUICK_MODEL_ROWS_SHA256 = "63eaa2fa91cfdb909ebda678f5f887cb05c06000503b7ff5b8e69d7f5b91638c"
 
 
 def test_quick_trials_keep_their_recorded_digest(quick):

@@ -21,8 +21,9 @@ from ppr.parameter_description import DESCRIPTION, units
 #: issue 23: when its all-stuck steps became RODAS3's (main at e463167 gives 5b41799c18d66e4c),
 #: and when its slipping steps did too, with breakaways inside a step located (main at 0892922
 #: gives 4bf843002b686490), and when it advanced the all-stuck contact exactly below the
-#: elements' guards (main at 03d2e76 gives ac6989254ee6a341).
-MAIN_DIGESTS = {"searched_ppr": "04ef0e224f0138e0", "paper_pid_fixed": "7b68f8d649bc17f4"}
+#: elements' guards (main at 03d2e76 gives ac6989254ee6a341; 9795c77, its guard speeds not yet
+#: on rungs, 04ef0e224f0138e0).
+MAIN_DIGESTS = {"searched_ppr": "38f914e5bf554dcd", "paper_pid_fixed": "7b68f8d649bc17f4"}
 
 
 def digest(run: ppr.SimulationResult) -> str:

@@ -65,6 +65,10 @@ pub const MOST_UNEQUAL_ELEMENTS: usize = 8;
 /// RODAS3's steps.
 pub const MOST_INTERVALS_PER_SPAN: usize = 6;
 
+/// The finest rung of the guard speeds, `1 - 2^-52` (a load closer to its static share than
+/// that keeps RODAS3's steps).
+const GUARD_RUNGS: usize = 52;
+
 /// Ticks of the propagators' span in one advance at most (the rest is the next advance's).
 const MOST_TICKS: u64 = 1 << 60;
 
@@ -96,7 +100,11 @@ pub(crate) struct StuckExact {
     spring_floor: [f64; MAX_ELEMENTS],
     /// The propagators of each mode (side 0 forward), built on first use.
     props: Vec<Option<Box<Propagator>>>,
-    /// The lowest levels any position and dwell give ([`Gms::lowest_levels`](crate::friction::Gms::lowest_levels)), N m.
+    /// The guards of each rung `j` of the Stribeck decay `1 - 2^-j`: speed, rad/s, and levels,
+    /// N m ([`StuckExact::guard_levels`]), computed on first use.
+    rungs: [Option<(f64, f64, f64)>; GUARD_RUNGS + 1],
+    /// The lowest levels any position and dwell give, N m
+    /// ([`Gms::lowest_levels`](crate::friction::Gms::lowest_levels)).
     lowest: Levels,
     /// Side switches made so far.
     switches: u64,
@@ -170,6 +178,7 @@ impl StuckExact {
             }),
             props: vec![None; modes],
             lowest: model.lowest_levels(),
+            rungs: [None; GUARD_RUNGS + 1],
             switches: 0,
             advances: 0,
             stops: 0,
@@ -230,13 +239,14 @@ impl StuckExact {
     /// G` on that side for every `|omega| <= omega_g`, at every position and dwell. With every
     /// element's load below its share of the lowest Coulomb level, `G` is that level and there
     /// is no speed guard. Otherwise the guard speed is where the Stribeck decay `e(omega_g)` is
-    /// halfway from the decay the most loaded element (per unit share) needs to 1, and `G` the
-    /// lowest levels' Stribeck curve there (`Gms::stribeck_pair_with`, the thresholds' own
-    /// evaluation; a local curve `T_c(y) + (T_s(y) - T_c(y)) e` is above it, both levels
-    /// being above their lowest): a contact held after a motion, its elements stuck at loads
-    /// between their shares of `T_c` and `T_s`, advances exactly too. `None` if a load is at
-    /// the lowest static level.
-    fn guard_levels<M: Modulation>(&self, contact: &GmsStepper<M>) -> Option<(f64, f64, f64)> {
+    /// the first rung `1 - 2^-j` at or above halfway from the decay the most loaded element
+    /// (per unit share) needs to 1 (each rung's speed and levels computed once, on first use),
+    /// and `G` the lowest levels' Stribeck curve there (`Gms::stribeck_pair_with`, the
+    /// thresholds' own evaluation; a local curve `T_c(y) + (T_s(y) - T_c(y)) e` is above it,
+    /// both levels being above their lowest): a contact held after a motion, its elements
+    /// stuck at loads between their shares of `T_c` and `T_s`, advances exactly too. `None` if
+    /// a load is at the lowest static level.
+    fn guard_levels<M: Modulation>(&mut self, contact: &GmsStepper<M>) -> Option<(f64, f64, f64)> {
         let model = &contact.model;
         let l = &self.lowest;
         let (mut load_forward, mut load_backward) = (0.0f64, 0.0f64);
@@ -262,11 +272,22 @@ impl StuckExact {
         if decay >= 1.0 {
             return None;
         }
-        let target = 0.5 * (1.0 + decay);
-        let speed = model.stribeck_velocity
-            * portable_pow(-portable_ln(target), 1.0 / model.stribeck_shape);
-        let levels = model.stribeck_pair_with(l, speed);
-        let (g_forward, g_backward) = (levels.side(1.0), levels.side(-1.0));
+        // the first rung 1 - 2^-j at or above halfway from the decay needed to 1
+        let half = 0.5 * (1.0 + decay);
+        let (mut rung, mut gap) = (1, 0.5);
+        while 1.0 - gap < half {
+            if rung == GUARD_RUNGS {
+                return None;
+            }
+            rung += 1;
+            gap *= 0.5;
+        }
+        let (speed, g_forward, g_backward) = *self.rungs[rung].get_or_insert_with(|| {
+            let speed = model.stribeck_velocity
+                * portable_pow(-portable_ln(1.0 - gap), 1.0 / model.stribeck_shape);
+            let levels = model.stribeck_pair_with(l, speed);
+            (speed, levels.side(1.0), levels.side(-1.0))
+        });
         (speed > 0.0 && g_forward > load_forward && g_backward > load_backward)
             .then_some((speed, g_forward, g_backward))
     }
@@ -357,6 +378,8 @@ impl StuckExact {
             }
         }
         let coarse_ticks = ticks(self.coarse);
+        let tick = self.span / (1u64 << FINEST) as f64;
+        let chunk_seconds = |chunk: u64| chunk as f64 * tick;
         let mut switches = 0u32;
         let mut t = 0u64;
         let mut stopped = false;
@@ -433,7 +456,11 @@ impl StuckExact {
                 let mut first: Option<(u64, Vector3<f64>, &Event)> = None;
                 for e in events {
                     let sign = classify(e, &x, &x1, rw0, rw1);
-                    if sign == Sign::Clear {
+                    if sign == Sign::Clear
+                        || (sign == Sign::Tangent
+                            && e.index == P
+                            && clear_of(e, &x, &x1, rw0, rw1, chunk_seconds(chunk)))
+                    {
                         continue;
                     }
                     let rate = |x: &Vector3<f64>| if e.index == P { x[W] } else { rate_w(x) };
@@ -486,6 +513,26 @@ impl StuckExact {
             stopped,
         })
     }
+}
+
+/// Whether an angle event `e` that [`classify`] finds tangent on an interval of `seconds` s
+/// with ends `x0`, `x1` (speed rates `rw0`, `rw1`) stays clear of 0 on it without its descent:
+/// with the speed monotone on the interval (its rate of one sign at both ends: an interval of
+/// the detection grid has at most one extremum of any linear function of the state) the angle
+/// moves at most `M s` in `s` seconds, `M = max(|omega_0|, |omega_1|)`, so `e >= (e_0 + e_1 -
+/// seconds M) / 2` throughout. The descent would find no crossing there either: skipping it
+/// changes no bit.
+#[inline(always)]
+fn clear_of(
+    e: &Event,
+    x0: &Vector3<f64>,
+    x1: &Vector3<f64>,
+    rw0: f64,
+    rw1: f64,
+    seconds: f64,
+) -> bool {
+    let speed = x0[W].abs().max(x1[W].abs());
+    rw0 * rw1 > 0.0 && e.value(x0) + e.value(x1) > seconds * speed
 }
 
 /// The element forces after an advance that moved the angle by `p` (rad) with every element

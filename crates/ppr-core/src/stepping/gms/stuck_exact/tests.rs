@@ -177,7 +177,7 @@ fn the_advance_stops_at_the_first_guard_and_no_threshold_is_passed() {
 fn a_contact_held_above_its_coulomb_share_has_a_speed_guard_below_its_thresholds() {
     // an element stuck at 1.3 times its Coulomb share (below its static one: 0.44/0.20 = 2.2)
     let c = loaded([1.3, 0.4, 0.2, 0.1], 0.0);
-    let exact = StuckExact::new(&c, SPAN).unwrap();
+    let mut exact = StuckExact::new(&c, SPAN).unwrap();
     let (speed, g_forward, g_backward) = exact.guard_levels(&c).expect("a guard exists");
     let m = Gms::paper();
     assert!(speed.is_finite() && speed > 0.0 && speed < m.stribeck_velocity);
@@ -186,13 +186,17 @@ fn a_contact_held_above_its_coulomb_share_has_a_speed_guard_below_its_thresholds
     let at = m.stribeck_pair_with(&m.levels, speed);
     assert_eq!((at.side(1.0), at.side(-1.0)), (g_forward, g_backward));
     assert!(g_forward > load && load > m.levels.coulomb_forward);
-    // halfway in decay between the load's and 1
+    // the first rung 1 - 2^-j at or above halfway in decay between the load's and 1
     let decay =
         (load - m.levels.coulomb_forward) / (m.levels.static_forward - m.levels.coulomb_forward);
-    let e = m.stribeck_decay(speed);
-    assert!((e - 0.5 * (1.0 + decay)).abs() < 1e-12, "{e} {decay}");
+    let (e, half) = (m.stribeck_decay(speed), 0.5 * (1.0 + decay));
+    assert!(e > half - 1e-12 && e < 0.5 * (1.0 + half), "{e} {decay}");
+    let rung = -(1.0 - e).log2();
+    assert!(
+        (rung - rung.round()).abs() < 1e-6,
+        "{e}: a rung 1 - 2^-{rung}"
+    );
     // held still under the voltage that balances it, the contact advances a whole sample
-    let mut exact = exact;
     let a = exact.advance(&c, 0.0, 4e-3).expect("below the guards");
     assert!(!a.stopped || a.ticks > 0);
     // at the static share there is none
@@ -296,7 +300,7 @@ fn under_a_texture_the_guards_are_below_every_local_threshold() {
     };
     let modulation = model.modulation(p.screw_ratio).expect("a field");
     let mut c = GmsStepper::with_modulation(Motor::new(&p), model, modulation, 1e-6);
-    let exact = StuckExact::new(&c, SPAN).expect("a field changes only the levels");
+    let mut exact = StuckExact::new(&c, SPAN).expect("a field changes only the levels");
     for (i, f) in [0.9, 0.5, 0.3, 0.1].into_iter().enumerate() {
         let level = model.lowest_levels().static_forward;
         c.deflection[i] = f * c.alpha[i] * level / c.k_forward[i];

@@ -14,7 +14,7 @@
 //!     the motion is instead advanced exactly to the sample's end or to the first guard
 //!     (`super::stuck_exact`: no error to control, the sides of the springs and of `D`
 //!     switched where they change; not where its detection grid would cost more than
-//!     RODAS3's longest steps; W1 of `GMS.paper()` 14 766 steps -> 2 683, of which 580 exact
+//!     RODAS3's longest steps; W1 of `GMS.paper()` 14 766 steps -> 2 684, of which 580 exact
 //!     advances), and RODAS3's steps resume from a guard until one is accepted;
 //!   * with elements slipping, the slipping forces are in the ODE state (`super::slipping`:
 //!     their sum and the decay of their initial forces; the chain's lags and a position

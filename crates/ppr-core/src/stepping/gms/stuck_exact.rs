@@ -302,14 +302,6 @@ impl StuckExact {
         seconds: f64,
     ) -> Option<Advance> {
         let n = self.n;
-        // the deflections, largest first, and their elements
-        let mut order = [0usize; MAX_ELEMENTS];
-        for (j, o) in order.iter_mut().enumerate() {
-            *o = j;
-        }
-        let deflection = &contact.deflection;
-        order[..n].sort_unstable_by(|a, b| deflection[*b].total_cmp(&deflection[*a]));
-        let d: [f64; MAX_ELEMENTS] = std::array::from_fn(|j| deflection[order[j]]);
         let (speed_guard, guard_forward, guard_backward) = self.guard_levels(contact)?;
         // the force guards: the element forces reach alpha_i m_i G at p_hi, p_lo
         let (mut p_hi, mut p_lo) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -323,6 +315,14 @@ impl StuckExact {
         if !(p_lo < 0.0 && p_hi > 0.0 && omega.abs() < speed_guard) {
             return None;
         }
+        // the deflections, largest first, and their elements
+        let mut order = [0usize; MAX_ELEMENTS];
+        for (j, o) in order.iter_mut().enumerate() {
+            *o = j;
+        }
+        let deflection = &contact.deflection;
+        order[..n].sort_unstable_by(|a, b| deflection[*b].total_cmp(&deflection[*a]));
+        let d: [f64; MAX_ELEMENTS] = std::array::from_fn(|j| deflection[order[j]]);
         // for every n_f: the sum of the n_f largest deflections (equal stiffness), or the sums
         // of k d forward and backward over them, and the set of their elements
         let (mut prefix, mut forward_sum, mut backward_sum) = (

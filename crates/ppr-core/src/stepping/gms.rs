@@ -107,9 +107,8 @@ pub struct GmsStepper<M: Modulation = Uniform> {
     /// once evaluated there (cleared by every commit): the end-of-step checks and the next
     /// step's start levels share one evaluation of the position field.
     at_here: Option<LocalContact>,
-    /// The lowest Coulomb level any position gives, forward and backward, N m
-    /// ([`Gms::lowest_coulomb`]).
-    lowest_coulomb: (f64, f64),
+    /// The lowest levels any position and dwell give, N m ([`Gms::lowest_levels`]).
+    lowest: Levels,
     n: usize,
     alpha: [f64; MAX_ELEMENTS],
     /// `k_i` per side ([`Gms::element_stiffness`]).
@@ -160,7 +159,7 @@ impl<M: Modulation> GmsStepper<M> {
             nominal,
             modulation,
             at_here: None,
-            lowest_coulomb: model.lowest_coulomb(),
+            lowest: model.lowest_levels(),
             n,
             alpha: model.alphas(),
             k_forward: model.element_stiffness(1.0),
@@ -246,11 +245,31 @@ impl<M: Modulation> GmsStepper<M> {
     /// The lowest Coulomb level any position gives on side `s` (forward for `s >= 0`), N m.
     #[inline(always)]
     fn lowest_coulomb_side(&self, s: f64) -> f64 {
-        if s >= 0.0 {
-            self.lowest_coulomb.0
-        } else {
-            self.lowest_coulomb.1
+        self.lowest.side(s).0
+    }
+
+    /// Stuck element `i`'s spring force once the angle has moved `increment` rad from the
+    /// state's: `k_i d` on the side of its deflection `d` there, N m.
+    #[inline(always)]
+    fn spring_force(&self, i: usize, increment: f64) -> f64 {
+        let d = self.deflection[i] + increment;
+        self.stiffness(i, d) * d
+    }
+
+    /// `forces` with every stuck element's force its [`Self::spring_force`] after the angle
+    /// moved `increment` rad.
+    #[inline(always)]
+    fn with_stuck_forces(
+        &self,
+        mut forces: [f64; MAX_ELEMENTS],
+        increment: f64,
+    ) -> [f64; MAX_ELEMENTS] {
+        for i in 0..self.n {
+            if self.slip[i] == 0.0 {
+                forces[i] = self.spring_force(i, increment);
+            }
         }
+        forces
     }
 
     /// Element `i`'s stiffness on the side of its deflection `d`.
@@ -387,13 +406,7 @@ impl<M: Modulation> GmsStepper<M> {
             };
             (next, estimate, self.chain_state, [0.0; 2])
         };
-        let dtheta = next[BRISTLE];
-        for i in 0..n {
-            if self.slip[i] == 0.0 {
-                let d = self.deflection[i] + dtheta;
-                end[i] = self.stiffness(i, d) * d;
-            }
-        }
+        let end = self.with_stuck_forces(end, next[BRISTLE]);
         if ESTIMATE && slipping {
             // the first-order solution's motor sees the start-speed mean force
             let speed = -h * mean_delta * self.motor.inverse_inertia;

@@ -72,7 +72,7 @@
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
 
-use super::stuck_exact::{StuckExact, stuck_forces};
+use super::stuck_exact::StuckExact;
 use super::{FrozenStep, GmsStepper};
 use crate::config::SimulationConfig;
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED};
@@ -322,8 +322,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         let z = (t3 - 2.0 * t2 + tau) * h * omega0
             + (3.0 * t2 - 2.0 * t3) * step.next[BRISTLE]
             + (t3 - t2) * h * omega1;
-        let d = c.deflection[i] + z;
-        let force = c.stiffness(i, d) * d;
+        let force = c.spring_force(i, z);
         let scale = c.alpha[i] * c.multiplier[i];
         if s * force < scale * c.lowest_coulomb_side(s) {
             return None;
@@ -363,7 +362,9 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                 && let Some(advance) = exact.advance(&self.contact, u, span - t)
             {
                 let seconds = exact.seconds(advance.ticks);
-                let forces = stuck_forces(&self.contact, advance.next[BRISTLE]);
+                let forces = self
+                    .contact
+                    .with_stuck_forces(self.contact.force, advance.next[BRISTLE]);
                 self.contact.commit(advance.next, forces);
                 self.contact.after_step(seconds);
                 steps += 1;

@@ -279,8 +279,7 @@ impl<M: Modulation> GmsStepper<M> {
                 force_error = force_error
                     .max((decay_error * self.force[i] + self.alpha[i] * shared_error).abs());
             } else {
-                let d = self.deflection[i] + dtheta;
-                forces[i] = self.stiffness(i, d) * d;
+                forces[i] = self.spring_force(i, dtheta);
             }
         }
         let chained = N > CHAIN[1];

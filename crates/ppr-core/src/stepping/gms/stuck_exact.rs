@@ -42,9 +42,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::GmsStepper;
-use crate::dynamics::{ANGLE, CURRENT, SPEED, State};
+use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
+use crate::friction::BristleEval;
 use crate::friction::gms::{portable_ln, portable_pow};
-use crate::friction::{Levels, MAX_ELEMENTS, Modulation};
+use crate::friction::{MAX_ELEMENTS, Modulation};
 use crate::stepping::exact::locate::{Sign, classify, locate, next_interval, ticks};
 use crate::stepping::exact::modes::{Event, I, Kind, P, TORQUE_FLOOR, W, departure};
 use crate::stepping::exact::propagator::{FINEST, Propagator, coarse_level, spectral_radius_bound};
@@ -87,13 +88,13 @@ pub(crate) struct StuckExact {
     /// Each element's stiffness per side, N m/rad.
     k_forward: [f64; MAX_ELEMENTS],
     k_backward: [f64; MAX_ELEMENTS],
-    inverse_inertia: f64,
-    /// `A` without the springs and the dampings.
-    base: Matrix3<f64>,
-    /// `dx/dt` per volt.
+    /// The motor: a mode's `A` is its Jacobian ([`Motor::sparse_jacobian`]) with the stuck
+    /// contact's stiffness and damping.
+    motor: Motor,
+    /// `sigma1 + sigma2`, the stuck contact's damping, N m s/rad.
+    contact_damping: f64,
+    /// `dx/dt` per volt ([`Motor::input_column`]).
     b: Vector3<f64>,
-    /// `D + sigma1 + sigma2` on the forward and the backward side, N m s/rad.
-    damping: [f64; 2],
     /// The round-off bands of the side switches (`omega`, rad/s; each element's `p`, rad;
     /// infinite: no switch, the sides are equal).
     damping_floor: f64,
@@ -103,9 +104,6 @@ pub(crate) struct StuckExact {
     /// The guards of each rung `j` of the Stribeck decay `1 - 2^-j`: speed, rad/s, and levels,
     /// N m ([`StuckExact::guard_levels`]), computed on first use.
     rungs: [Option<(f64, f64, f64)>; GUARD_RUNGS + 1],
-    /// The lowest levels any position and dwell give, N m
-    /// ([`Gms::lowest_levels`](crate::friction::Gms::lowest_levels)).
-    lowest: Levels,
     /// Side switches made so far.
     switches: u64,
     /// Advances made so far, and those that stopped at a guard or at the switch cap.
@@ -142,20 +140,7 @@ impl StuckExact {
         if !applies {
             return None;
         }
-        let ij = motor.inverse_inertia;
-        let mut base = Matrix3::zeros();
-        let mut b = Vector3::zeros();
-        base[(P, W)] = 1.0;
-        if motor.inductive {
-            base[(I, I)] = -motor.r_over_l;
-            base[(I, W)] = -motor.kb_over_l;
-            base[(W, I)] = motor.torque_constant * ij;
-            b[I] = motor.gain_over_l;
-        } else {
-            base[(W, W)] = -motor.torque_constant * motor.kb_over_r * ij;
-            b[W] = motor.torque_constant * motor.gain_over_r * ij;
-        }
-        let contact_damping = model.bristle_damping + model.viscous;
+        let input = motor.input_column();
         let torque = motor.torque_constant * motor.gain_over_r * TORQUE_FLOOR;
         let modes = if equal { 2 * (n + 1) } else { 2 << n };
         let mut exact = StuckExact {
@@ -165,19 +150,14 @@ impl StuckExact {
             equal,
             k_forward: contact.k_forward,
             k_backward: contact.k_backward,
-            inverse_inertia: ij,
-            base,
-            b,
-            damping: [
-                motor.damping_forward + contact_damping,
-                motor.damping_backward + contact_damping,
-            ],
+            motor: *motor,
+            contact_damping: model.bristle_damping + model.viscous,
+            b: Vector3::new(input[CURRENT], input[BRISTLE], input[SPEED]),
             damping_floor: torque / (motor.damping_forward - motor.damping_backward).abs(),
             spring_floor: std::array::from_fn(|i| {
                 torque / (contact.k_forward[i] - contact.k_backward[i]).abs()
             }),
             props: vec![None; modes],
-            lowest: model.lowest_levels(),
             rungs: [None; GUARD_RUNGS + 1],
             switches: 0,
             advances: 0,
@@ -201,10 +181,11 @@ impl StuckExact {
         ticks as f64 * (self.span / (1u64 << FINEST) as f64)
     }
 
-    /// `A` of mode `m` (`2 n_f + side`, or `2 mask + side`).
+    /// `A` of mode `m` (`2 n_f + side`, or `2 mask + side`): the rows and columns `[i, z,
+    /// omega]` of the plant's Jacobian, its contact the stuck springs (their stiffness in the
+    /// mode) and damping, at a speed on the mode's side (the ripple is off).
     fn matrix(&self, m: usize) -> Matrix3<f64> {
         let (forward, side) = (m / 2, m % 2);
-        let mut a = self.base;
         let stiffness = if self.equal {
             forward as f64 * self.k_forward[0] + (self.n - forward) as f64 * self.k_backward[0]
         } else {
@@ -218,9 +199,20 @@ impl StuckExact {
                 })
                 .sum()
         };
-        a[(W, P)] = -stiffness * self.inverse_inertia;
-        a[(W, W)] -= self.damping[side] * self.inverse_inertia;
-        a
+        let contact = BristleEval {
+            z_rate: 0.0,
+            z_rate_d_omega: 1.0,
+            z_rate_d_z: 0.0,
+            torque: 0.0,
+            torque_d_omega: self.contact_damping,
+            torque_d_z: stiffness,
+        };
+        let speed = if side == 0 { 1.0 } else { -1.0 };
+        let jac = self
+            .motor
+            .jacobian(&State::new(0.0, 0.0, speed, 0.0), &contact);
+        let rows = [CURRENT, BRISTLE, SPEED];
+        Matrix3::from_fn(|r, c| jac[(rows[r], rows[c])])
     }
 
     /// Builds mode `m`'s propagators if they are not yet.
@@ -248,7 +240,7 @@ impl StuckExact {
     /// a load is at the lowest static level.
     fn guard_levels<M: Modulation>(&mut self, contact: &GmsStepper<M>) -> Option<(f64, f64, f64)> {
         let model = &contact.model;
-        let l = &self.lowest;
+        let l = &contact.lowest;
         let (mut load_forward, mut load_backward) = (0.0f64, 0.0f64);
         for i in 0..self.n {
             let load = contact.force[i] / (contact.alpha[i] * contact.multiplier[i]);
@@ -342,7 +334,7 @@ impl StuckExact {
             self.k_forward[0],
             self.k_backward[0],
             self.b * u,
-            self.inverse_inertia,
+            self.motor.inverse_inertia,
             self.equal,
         );
         let forcing = |forward: usize| {
@@ -533,17 +525,6 @@ fn clear_of(
 ) -> bool {
     let speed = x0[W].abs().max(x1[W].abs());
     rw0 * rw1 > 0.0 && e.value(x0) + e.value(x1) > seconds * speed
-}
-
-/// The element forces after an advance that moved the angle by `p` (rad) with every element
-/// stuck: `k_i (d_i + p)` on the side of `d_i + p`, as the frozen step's.
-pub(crate) fn stuck_forces<M: Modulation>(contact: &GmsStepper<M>, p: f64) -> [f64; MAX_ELEMENTS] {
-    let mut forces = contact.force;
-    for i in 0..contact.n {
-        let d = contact.deflection[i] + p;
-        forces[i] = contact.stiffness(i, d) * d;
-    }
-    forces
 }
 
 #[cfg(test)]

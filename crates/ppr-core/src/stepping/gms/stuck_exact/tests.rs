@@ -154,7 +154,7 @@ fn the_advance_stops_at_the_first_guard_and_no_threshold_is_passed() {
     let a = exact.advance(&c, 0.3, 4e-3).expect("below the guards");
     assert!(a.stopped, "a guard reached");
     let p = a.next[BRISTLE];
-    let forces = stuck_forces(&c, p);
+    let forces = c.with_stuck_forces(c.force, p);
     let m = Gms::paper();
     // the first element reaches alpha_1 T_c, to the descent's resolution
     let ratio: Vec<f64> = (0..4)

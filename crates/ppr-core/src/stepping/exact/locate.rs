@@ -3,8 +3,10 @@
 //! From the interval's start, steps `tau_k` of the finer levels are tried in decreasing
 //! order and each is taken when the predicate still holds at its end: one 3x3 mat-vec pair
 //! per level, and the result is the last point (to `T / 2^FINEST`) where it holds.
+//! [`walk`] advances one mode along the detection grid to its first event, for both exact
+//! steppers (the stiction spring's and the all-stuck GMS contact's).
 
-use super::modes::{Event, W};
+use super::modes::{Event, P, W};
 use super::propagator::{FINEST, Propagator};
 use nalgebra::Vector3;
 
@@ -115,4 +117,87 @@ pub fn locate(
         }
     };
     Some(descend(prop, x0, w, k + 1, limit, |x| event.value(x) > 0.0))
+}
+
+/// Whether an angle event `e` that [`classify`] finds tangent on an interval of `seconds` s
+/// with ends `x0`, `x1` (speed rates `rw0`, `rw1`) stays clear of 0 on it without its descent:
+/// with the speed monotone on the interval (its rate of one sign at both ends: an interval of
+/// the detection grid has at most one extremum of any linear function of the state) the angle
+/// moves at most `M s` in `s` seconds, `M = max(|omega_0|, |omega_1|)`, so `e >= (e_0 + e_1 -
+/// seconds M) / 2` throughout. The descent would find no crossing there either: skipping it
+/// changes no bit.
+#[inline(always)]
+fn clear_of(
+    e: &Event,
+    x0: &Vector3<f64>,
+    x1: &Vector3<f64>,
+    rw0: f64,
+    rw1: f64,
+    seconds: f64,
+) -> bool {
+    let speed = x0[W].abs().max(x1[W].abs());
+    rw0 * rw1 > 0.0 && e.value(x0) + e.value(x1) > seconds * speed
+}
+
+/// Walks one mode (propagators `prop`, forcing `w`, the speed's rate `rate_w(x)`) along the
+/// detection grid of level `coarse` from tick `t` and state `x` toward tick `total` (ticks of
+/// `tick` s), testing `events` on every interval ([`classify`], a tangent angle event cleared
+/// without its descent where it cannot reach its level, [`clear_of`]) and locating those
+/// that may fire ([`locate`]): the earliest event, with `t` and `x` at the last point before
+/// it, or `None` with `t = total` and `x` there.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn walk<'e>(
+    prop: &Propagator,
+    w: &Vector3<f64>,
+    coarse: usize,
+    tick: f64,
+    events: &'e [Event],
+    total: u64,
+    t: &mut u64,
+    x: &mut Vector3<f64>,
+    rate_w: impl Fn(&Vector3<f64>) -> f64,
+) -> Option<&'e Event> {
+    let coarse_ticks = ticks(coarse);
+    let g = prop.psi[coarse] * w;
+    let mut rw0 = rate_w(x);
+    while *t < total {
+        let (chunk, k) = next_interval(*t, total, coarse_ticks);
+        let x1 = if k == coarse {
+            prop.phi[k] * *x + g
+        } else {
+            prop.step(k, x, w)
+        };
+        let rw1 = rate_w(&x1);
+        let mut first: Option<(u64, Vector3<f64>, &Event)> = None;
+        for e in events {
+            let sign = classify(e, x, &x1, rw0, rw1);
+            if sign == Sign::Clear
+                || (sign == Sign::Tangent
+                    && e.index == P
+                    && clear_of(e, x, &x1, rw0, rw1, chunk as f64 * tick))
+            {
+                continue;
+            }
+            let rate = |y: &Vector3<f64>| if e.index == P { y[W] } else { rate_w(y) };
+            if let Some((dt, xe)) = locate(prop, e, sign, x, w, k, rate)
+                && first.is_none_or(|(best, _, _)| dt < best)
+            {
+                first = Some((dt, xe, e));
+            }
+        }
+        match first {
+            None => {
+                *x = x1;
+                rw0 = rw1;
+                *t += chunk;
+            }
+            Some((dt, xe, e)) => {
+                *t += dt;
+                *x = xe;
+                return Some(e);
+            }
+        }
+    }
+    None
 }

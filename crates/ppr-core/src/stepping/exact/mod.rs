@@ -29,7 +29,7 @@ use crate::error::{Error, Result};
 use crate::friction::StictionSpring;
 use crate::plant::Plant;
 use crate::stepping::{Observation, PlantStepper};
-use locate::{Sign, classify, locate, next_interval, ticks};
+use locate::walk;
 use modes::MODES;
 use modes::{Kind, ModeTable, P, SLIP_BACKWARD, SLIP_FORWARD, W, stuck, stuck_sides};
 use nalgebra::Vector3;
@@ -56,6 +56,8 @@ pub struct ExactStepper {
     mode: usize,
     switches: u64,
     capped: u64,
+    /// Seconds of a tick, `T / 2^FINEST`.
+    tick: f64,
 }
 
 impl ExactStepper {
@@ -103,6 +105,7 @@ impl ExactStepper {
             mode: stuck(true, false),
             switches: 0,
             capped: 0,
+            tick: span / (1u64 << FINEST) as f64,
         })
     }
 
@@ -211,47 +214,34 @@ impl ExactStepper {
 
     /// Advances `total` ticks under `u`, allowing `budget` switches.
     fn run(&mut self, u: f64, total: u64, budget: u32) {
-        let coarse_ticks = ticks(self.coarse);
         let mut switches = 0u32;
         let mut detect = true;
         let mut t = 0u64;
-        let mut m = self.mode;
-        let mut w = self.table.forcing(m, u);
-        let mut g = self.props[m].psi[self.coarse] * w;
         let mut x = self.x;
-        let mut rw0 = self.table.rate(m, &x, &w, W);
-        while t < total {
-            let (chunk, k) = next_interval(t, total, coarse_ticks);
-            let prop = &self.props[m];
-            let x1 = if k == self.coarse {
-                prop.phi[k] * x + g
+        loop {
+            let m = self.mode;
+            let w = self.table.forcing(m, u);
+            let events = if detect {
+                self.table.events[m].as_slice()
             } else {
-                prop.step(k, &x, &w)
+                &[]
             };
-            let rw1 = self.table.rate(m, &x1, &w, W);
-            let mut first: Option<(u64, Vector3<f64>, Kind)> = None;
-            if detect {
-                for e in self.table.events[m].as_slice() {
-                    let sign = classify(e, &x, &x1, rw0, rw1);
-                    if sign == Sign::Clear {
-                        continue;
-                    }
-                    if let Some((dt, xe)) = locate(prop, e, sign, &x, &w, k, |x| {
-                        self.table.rate(m, x, &w, e.index)
-                    }) && first.is_none_or(|(best, _, _)| dt < best)
-                    {
-                        first = Some((dt, xe, e.kind));
-                    }
-                }
-            }
-            let Some((dt, xe, kind)) = first else {
-                x = x1;
-                rw0 = rw1;
-                t += chunk;
-                continue;
+            let rate_w = |x: &Vector3<f64>| self.table.rate(m, x, &w, W);
+            let Some(kind) = walk(
+                &self.props[m],
+                &w,
+                self.coarse,
+                self.tick,
+                events,
+                total,
+                &mut t,
+                &mut x,
+                rate_w,
+            )
+            .map(|e| e.kind) else {
+                break;
             };
-            t += dt;
-            self.x = xe;
+            self.x = x;
             let mut next = Some(kind);
             while let Some(kind) = next {
                 self.switch(kind, u);
@@ -266,11 +256,7 @@ impl ExactStepper {
                 detect = false;
                 self.capped += 1;
             }
-            m = self.mode;
             x = self.x;
-            w = self.table.forcing(m, u);
-            g = self.props[m].psi[self.coarse] * w;
-            rw0 = self.table.rate(m, &x, &w, W);
         }
         self.x = x;
         self.switches += u64::from(switches);

@@ -29,8 +29,8 @@
 //!   of an event over a long third-order step misplaces a breakaway whose threshold falls
 //!   with the speed. The tail of a transition (below) is held to the RODAS3 steps' scales,
 //!   not ROS2's five times wider ones. One proposal is carried across both methods. Measured
-//!   on the six paper steps (`replay_tests.rs`; BENCHMARKS.md, issue 23): within 0.020 nm of
-//!   the replay at 1e-11 mm on `GMS.paper()`, 0.053 nm on `gms_keeps_table1`, the same
+//!   on the six paper steps (`replay_tests.rs`; BENCHMARKS.md, issue 23): within 0.011 nm of
+//!   the replay at 1e-11 mm on `GMS.paper()`, 0.051 nm on `gms_keeps_table1`, the same
 //!   sensor readings.
 //! * **Error** of a ROS2 step (a located transition): its embedded estimate of
 //!   `[i, theta, omega, z]` plus the motor's response to the slipping elements' first-order mean force (their relaxation

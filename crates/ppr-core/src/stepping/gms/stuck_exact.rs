@@ -46,7 +46,7 @@ use crate::dynamics::{ANGLE, BRISTLE, CURRENT, Motor, SPEED, State};
 use crate::friction::BristleEval;
 use crate::friction::gms::{portable_ln, portable_pow};
 use crate::friction::{MAX_ELEMENTS, Modulation};
-use crate::stepping::exact::locate::{Sign, classify, locate, next_interval, ticks};
+use crate::stepping::exact::locate::walk;
 use crate::stepping::exact::modes::{Event, I, Kind, P, TORQUE_FLOOR, W, departure};
 use crate::stepping::exact::propagator::{FINEST, Propagator, coarse_level, spectral_radius_bound};
 use nalgebra::{Matrix3, Vector3};
@@ -369,13 +369,11 @@ impl StuckExact {
                 side = usize::from(departure(&a, &x, &w, W) <= 0.0);
             }
         }
-        let coarse_ticks = ticks(self.coarse);
         let tick = self.span / (1u64 << FINEST) as f64;
-        let chunk_seconds = |chunk: u64| chunk as f64 * tick;
         let mut switches = 0u32;
         let mut t = 0u64;
         let mut stopped = false;
-        'modes: loop {
+        loop {
             let m = mode(forward, side);
             let a = self.matrix(m);
             let w = forcing(forward);
@@ -432,67 +430,41 @@ impl StuckExact {
                 }
             }
             let events = &events[..len];
-            let coarse = self.coarse;
             self.build(m);
             let prop = self.props[m].as_ref().expect("built");
-            let g = prop.psi[coarse] * w;
-            let mut rw0 = rate_w(&x);
-            while t < total {
-                let (chunk, k) = next_interval(t, total, coarse_ticks);
-                let x1 = if k == coarse {
-                    prop.phi[k] * x + g
-                } else {
-                    prop.step(k, &x, &w)
-                };
-                let rw1 = rate_w(&x1);
-                let mut first: Option<(u64, Vector3<f64>, &Event)> = None;
-                for e in events {
-                    let sign = classify(e, &x, &x1, rw0, rw1);
-                    if sign == Sign::Clear
-                        || (sign == Sign::Tangent
-                            && e.index == P
-                            && clear_of(e, &x, &x1, rw0, rw1, chunk_seconds(chunk)))
-                    {
-                        continue;
-                    }
-                    let rate = |x: &Vector3<f64>| if e.index == P { x[W] } else { rate_w(x) };
-                    if let Some((dt, xe)) = locate(prop, e, sign, &x, &w, k, rate)
-                        && first.is_none_or(|(best, _, _)| dt < best)
-                    {
-                        first = Some((dt, xe, e));
-                    }
-                }
-                let Some((dt, xe, e)) = first else {
-                    x = x1;
-                    rw0 = rw1;
-                    t += chunk;
-                    continue;
-                };
-                t += dt;
-                x = xe;
-                if matches!(e.kind, Kind::Breakaway { .. }) || switches >= MAX_SWITCHES {
-                    stopped = true;
-                    break 'modes;
-                }
-                switches += 1;
-                x[e.index] = e.level;
-                if e.kind == Kind::DampingSide {
-                    side = usize::from(departure(&a, &x, &w, W) <= 0.0);
-                } else {
-                    // the elements at this deflection change side together
-                    let at = -e.level;
-                    let above = d[..n].iter().filter(|v| **v > at).count();
-                    let on = d[..n].iter().filter(|v| **v == at).count();
-                    forward = above
-                        + if departure(&a, &x, &w, P) >= 0.0 {
-                            on
-                        } else {
-                            0
-                        };
-                }
-                continue 'modes;
+            let Some(e) = walk(
+                prop,
+                &w,
+                self.coarse,
+                tick,
+                events,
+                total,
+                &mut t,
+                &mut x,
+                rate_w,
+            ) else {
+                break;
+            };
+            if matches!(e.kind, Kind::Breakaway { .. }) || switches >= MAX_SWITCHES {
+                stopped = true;
+                break;
             }
-            break;
+            switches += 1;
+            x[e.index] = e.level;
+            if e.kind == Kind::DampingSide {
+                side = usize::from(departure(&a, &x, &w, W) <= 0.0);
+            } else {
+                // the elements at this deflection change side together
+                let at = -e.level;
+                let above = d[..n].iter().filter(|v| **v > at).count();
+                let on = d[..n].iter().filter(|v| **v == at).count();
+                forward = above
+                    + if departure(&a, &x, &w, P) >= 0.0 {
+                        on
+                    } else {
+                        0
+                    };
+            }
         }
         self.switches += u64::from(switches);
         let stopped = stopped || (t as f64) < wanted;
@@ -505,26 +477,6 @@ impl StuckExact {
             stopped,
         })
     }
-}
-
-/// Whether an angle event `e` that [`classify`] finds tangent on an interval of `seconds` s
-/// with ends `x0`, `x1` (speed rates `rw0`, `rw1`) stays clear of 0 on it without its descent:
-/// with the speed monotone on the interval (its rate of one sign at both ends: an interval of
-/// the detection grid has at most one extremum of any linear function of the state) the angle
-/// moves at most `M s` in `s` seconds, `M = max(|omega_0|, |omega_1|)`, so `e >= (e_0 + e_1 -
-/// seconds M) / 2` throughout. The descent would find no crossing there either: skipping it
-/// changes no bit.
-#[inline(always)]
-fn clear_of(
-    e: &Event,
-    x0: &Vector3<f64>,
-    x1: &Vector3<f64>,
-    rw0: f64,
-    rw1: f64,
-    seconds: f64,
-) -> bool {
-    let speed = x0[W].abs().max(x1[W].abs());
-    rw0 * rw1 > 0.0 && e.value(x0) + e.value(x1) > seconds * speed
 }
 
 #[cfg(test)]

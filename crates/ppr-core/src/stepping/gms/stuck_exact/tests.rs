@@ -196,9 +196,19 @@ fn a_contact_held_above_its_coulomb_share_has_a_speed_guard_below_its_thresholds
         (rung - rung.round()).abs() < 1e-6,
         "{e}: a rung 1 - 2^-{rung}"
     );
-    // held still under the voltage that balances it, the contact advances a whole sample
-    let a = exact.advance(&c, 0.0, 4e-3).expect("below the guards");
-    assert!(!a.stopped || a.ticks > 0);
+    // held still under the voltage that balances it (its steady current), the contact
+    // advances a whole sample in one advance and stays where it is
+    let mut held = c.clone();
+    let p = plant();
+    let spring: f64 = held.force[..4].iter().sum();
+    let u = spring * p.resistance / (p.torque_constant * p.amplifier_gain);
+    held.x[CURRENT] = p.amplifier_gain * u / p.resistance;
+    let a = exact.advance(&held, u, 4e-3).expect("below the guards");
+    assert!(!a.stopped && exact.seconds(a.ticks) == 4e-3, "{a:?}");
+    assert!(
+        a.next[BRISTLE].abs() < 1e-12 && a.next[SPEED].abs() < 1e-9,
+        "{a:?}"
+    );
     // at the static share there is none
     let c = loaded([2.2, 0.4, 0.2, 0.1], 0.0);
     assert!(exact.guard_levels(&c).is_none());
@@ -223,7 +233,8 @@ fn it_does_not_apply_to_a_ripple_many_unequal_elements_a_fine_grid_or_the_chain(
         ..equal_force()
     };
     assert!(!with(&base, many));
-    // the calibrated `gms` preset's damping pole (1 090 1/s) needs 8 intervals a span
+    // a plant like the calibrated `gms` preset (its K_s and sigma1 rounded): its damping pole
+    // (about 1 090 1/s) needs 8 intervals a span
     let damped = Gms {
         stiffness_forward: 226.6,
         stiffness_backward: 240.5,

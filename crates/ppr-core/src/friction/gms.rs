@@ -350,6 +350,20 @@ pub fn asperity_multiplier(seed: u64, element: usize, count: u64, a: f64) -> f64
     1.0 + a * (2.0 * u - 1.0)
 }
 
+/// `1 / (2 k + 1)` for `k = 0..=12`, [`portable_ln`]'s series coefficients, each the
+/// correctly rounded IEEE quotient (constant evaluation rounds as the division at run time
+/// does, so the logarithm's bits are those of dividing in the loop; the table only spares
+/// the 12 divisions a call, which the compiler did not fold).
+const ATANH_SERIES: [f64; 13] = {
+    let mut c = [0.0; 13];
+    let mut k = 0;
+    while k < 13 {
+        c[k] = 1.0 / (2 * k + 1) as f64;
+        k += 1;
+    }
+    c
+};
+
 /// `ln x` for finite `x > 0`, portable: `x = 2^e m`, `m` in `[sqrt(1/2), sqrt(2))`,
 /// `ln m = 2 atanh(z)`, `z = (m - 1)/(m + 1)`, `|z| < 0.172`, by its series to `z^25`
 /// (first omitted term below 1e-19 relative), `e ln 2` in Cody-Waite halves. A few ulp.
@@ -374,7 +388,7 @@ pub fn portable_ln(x: f64) -> f64 {
     let z2 = z * z;
     let mut p = 0.0;
     for k in (1..=12).rev() {
-        p = (p + 1.0 / (2 * k + 1) as f64) * z2;
+        p = (p + ATANH_SERIES[k]) * z2;
     }
     let e = e as f64;
     e * LN2_HI + (e * LN2_LO + 2.0 * z * (1.0 + p))
@@ -440,6 +454,14 @@ mod tests {
         }
         assert_eq!(portable_pow(0.3, 0.0), 1.0);
         assert_eq!(portable_pow(0.0, 2.0), 0.0);
+    }
+
+    #[test]
+    fn the_series_table_holds_the_run_time_quotients_bit_for_bit() {
+        for (k, c) in ATANH_SERIES.iter().enumerate() {
+            let odd = std::hint::black_box((2 * k + 1) as f64);
+            assert_eq!(c.to_bits(), (1.0 / odd).to_bits(), "k = {k}");
+        }
     }
 
     #[test]

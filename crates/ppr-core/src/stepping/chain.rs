@@ -119,6 +119,16 @@ impl Chain {
         self.sensor_rate > 0.0
     }
 
+    /// `(1 / tau_a, 1 / tau_s)`, 1/s (0 for an ideal element).
+    pub(crate) fn lag_rates(&self) -> (f64, f64) {
+        (self.amplifier_rate, self.sensor_rate)
+    }
+
+    /// `G_r`, mm/rad.
+    pub(crate) fn screw_ratio(&self) -> f64 {
+        self.screw_ratio
+    }
+
     /// The chained state of plant state `x` and chain states `[u_a, y_s]`.
     #[inline(always)]
     pub fn join(x: &State, chain: &[f64; 2]) -> ChainedState {

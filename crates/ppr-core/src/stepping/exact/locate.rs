@@ -1,17 +1,17 @@
 //! Locating an event inside one grid interval by binary descent on the exact solution.
 //!
 //! From the interval's start, steps `tau_k` of the finer levels are tried in decreasing
-//! order and each is taken when the predicate still holds at its end: one 3x3 mat-vec pair
-//! per level, and the result is the last point (to `T / 2^FINEST`) where it holds.
+//! order and each is taken when the predicate still holds at its end: one mat-vec pair per
+//! level, and the result is the last point (to `T / 2^FINEST`) where it holds.
 //! [`walk`] advances one mode along the detection grid to its first event, for both exact
 //! steppers (the stiction spring's and the all-stuck GMS contact's).
 
 use super::modes::{Event, P, W};
 use super::propagator::{FINEST, Propagator};
-use nalgebra::Vector3;
+use nalgebra::SVector;
 
 /// A state inside an interval: ticks (units of `T / 2^FINEST`) from its start, and `x`.
-pub type Point = (u64, Vector3<f64>);
+pub type Point<const D: usize = 3> = (u64, SVector<f64, D>);
 
 /// Ticks of level `k`.
 #[inline(always)]
@@ -35,14 +35,14 @@ pub fn next_interval(t: u64, total: u64, coarse_ticks: u64) -> (u64, usize) {
 /// The descent from `x0` over levels `first..=FINEST`, never beyond `limit` ticks: the last
 /// point where `holds` is true (the start itself when no step keeps it).
 #[inline]
-fn descend(
-    prop: &Propagator,
-    x0: &Vector3<f64>,
-    w: &Vector3<f64>,
+fn descend<const D: usize>(
+    prop: &Propagator<D>,
+    x0: &SVector<f64, D>,
+    w: &SVector<f64, D>,
     first: usize,
     limit: u64,
-    holds: impl Fn(&Vector3<f64>) -> bool,
-) -> Point {
+    holds: impl Fn(&SVector<f64, D>) -> bool,
+) -> Point<D> {
     let mut x = *x0;
     let mut t = 0;
     for k in first..=FINEST {
@@ -73,7 +73,13 @@ pub enum Sign {
 /// The detection test of `event` on an interval with ends `x0`, `x1` and the rates of the
 /// speed `rw0`, `rw1` (rad/s^2) there.
 #[inline(always)]
-pub fn classify(event: &Event, x0: &Vector3<f64>, x1: &Vector3<f64>, rw0: f64, rw1: f64) -> Sign {
+pub fn classify<const D: usize>(
+    event: &Event,
+    x0: &SVector<f64, D>,
+    x1: &SVector<f64, D>,
+    rw0: f64,
+    rw1: f64,
+) -> Sign {
     if event.value(x1) <= -event.floor {
         return Sign::Crossed;
     }
@@ -93,15 +99,15 @@ pub fn classify(event: &Event, x0: &Vector3<f64>, x1: &Vector3<f64>, rw0: f64, r
 /// forcing `w`): the last point before `e` reaches 0, or `None` for a tangency that stays
 /// clear of the floor. `rate(x)` is `d x[event.index] / dt` at `x` in the interval's mode
 /// (used for a tangency).
-pub fn locate(
-    prop: &Propagator,
+pub fn locate<const D: usize>(
+    prop: &Propagator<D>,
     event: &Event,
     sign: Sign,
-    x0: &Vector3<f64>,
-    w: &Vector3<f64>,
+    x0: &SVector<f64, D>,
+    w: &SVector<f64, D>,
     k: usize,
-    rate: impl Fn(&Vector3<f64>) -> f64,
-) -> Option<Point> {
+    rate: impl Fn(&SVector<f64, D>) -> f64,
+) -> Option<Point<D>> {
     let limit = match sign {
         Sign::Clear => return None,
         Sign::Crossed => ticks(k),
@@ -127,10 +133,10 @@ pub fn locate(
 /// seconds M) / 2` throughout. The descent would find no crossing there either: skipping it
 /// changes no bit.
 #[inline(always)]
-fn clear_of(
+fn clear_of<const D: usize>(
     e: &Event,
-    x0: &Vector3<f64>,
-    x1: &Vector3<f64>,
+    x0: &SVector<f64, D>,
+    x1: &SVector<f64, D>,
     rw0: f64,
     rw1: f64,
     seconds: f64,
@@ -147,16 +153,16 @@ fn clear_of(
 /// it, or `None` with `t = total` and `x` there.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn walk<'e>(
-    prop: &Propagator,
-    w: &Vector3<f64>,
+pub fn walk<'e, const D: usize>(
+    prop: &Propagator<D>,
+    w: &SVector<f64, D>,
     coarse: usize,
     tick: f64,
     events: &'e [Event],
     total: u64,
     t: &mut u64,
-    x: &mut Vector3<f64>,
-    rate_w: impl Fn(&Vector3<f64>) -> f64,
+    x: &mut SVector<f64, D>,
+    rate_w: impl Fn(&SVector<f64, D>) -> f64,
 ) -> Option<&'e Event> {
     let coarse_ticks = ticks(coarse);
     let g = prop.psi[coarse] * w;
@@ -169,7 +175,7 @@ pub fn walk<'e>(
             prop.step(k, x, w)
         };
         let rw1 = rate_w(&x1);
-        let mut first: Option<(u64, Vector3<f64>, &Event)> = None;
+        let mut first: Option<(u64, SVector<f64, D>, &Event)> = None;
         for e in events {
             let sign = classify(e, x, &x1, rw0, rw1);
             if sign == Sign::Clear
@@ -179,7 +185,7 @@ pub fn walk<'e>(
             {
                 continue;
             }
-            let rate = |y: &Vector3<f64>| if e.index == P { y[W] } else { rate_w(y) };
+            let rate = |y: &SVector<f64, D>| if e.index == P { y[W] } else { rate_w(y) };
             if let Some((dt, xe)) = locate(prop, e, sign, x, w, k, rate)
                 && first.is_none_or(|(best, _, _)| dt < best)
             {

@@ -7,7 +7,7 @@
 
 use crate::friction::StictionSpring;
 use crate::plant::Plant;
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 /// Index of the current in the exact stepper's state.
 pub const I: usize = 0;
@@ -70,7 +70,7 @@ pub struct Event {
 impl Event {
     /// `e(x)`.
     #[inline(always)]
-    pub fn value(&self, x: &Vector3<f64>) -> f64 {
+    pub fn value<const D: usize>(&self, x: &SVector<f64, D>) -> f64 {
         self.sign * (x[self.index] - self.level)
     }
 }
@@ -275,7 +275,12 @@ impl ModeTable {
 /// The sign (+1, -1, or 0) of the first non-zero time derivative of `x[index]`, orders 1 to
 /// 3, of `x' = a x + w` at `x`: the side a coordinate sitting exactly on a boundary moves to
 /// (0: it stays, the state is at rest there).
-pub fn departure(a: &Matrix3<f64>, x: &Vector3<f64>, w: &Vector3<f64>, index: usize) -> f64 {
+pub fn departure<const D: usize>(
+    a: &SMatrix<f64, D, D>,
+    x: &SVector<f64, D>,
+    w: &SVector<f64, D>,
+    index: usize,
+) -> f64 {
     let mut v = a * x + w;
     for _ in 0..3 {
         if v[index] != 0.0 {

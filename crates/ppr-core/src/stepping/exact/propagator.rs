@@ -2,7 +2,7 @@
 //! `tau_k = T / 2^k`: `x(tau_k) = Phi_k x(0) + Psi_k w` with `Phi_k = exp(A tau_k)` and
 //! `Psi_k = int_0^tau_k exp(A s) ds`, the blocks of `exp([[A, I], [0, 0]] tau_k)`.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{SMatrix, SVector};
 
 /// Finest level: `T / 2^FINEST` (about 1e-16 s at 250 Hz) resolves an event time to round-off.
 pub const FINEST: usize = 45;
@@ -21,21 +21,22 @@ pub const COARSE_PHASE: f64 = 0.2;
 /// levels are squared up from the first level below it.
 const TAYLOR_NORM: f64 = 0.125;
 
-/// `Phi_k`, `Psi_k` of one mode for the levels `k = coarse..=FINEST` (entries below `coarse`
-/// are unused and zero).
+/// `Phi_k`, `Psi_k` of one mode of `D` states for the levels `k = coarse..=FINEST` (entries
+/// below `coarse` are unused and zero). `D = 3` (`[i, p, omega]`) for both exact steppers;
+/// the all-stuck GMS advance with a lagging sensor adds the sensor's output (`D = 4`).
 #[derive(Debug, Clone)]
-pub struct Propagator {
+pub struct Propagator<const D: usize = 3> {
     /// `exp(A tau_k)`.
-    pub phi: [Matrix3<f64>; LEVELS],
+    pub phi: [SMatrix<f64, D, D>; LEVELS],
     /// `int_0^tau_k exp(A s) ds`, s.
-    pub psi: [Matrix3<f64>; LEVELS],
+    pub psi: [SMatrix<f64, D, D>; LEVELS],
 }
 
-impl Propagator {
+impl<const D: usize> Propagator<D> {
     /// The propagators of `a` (1/s) on the levels `coarse..=FINEST` of the span `span` (s).
-    pub fn new(a: &Matrix3<f64>, span: f64, coarse: usize) -> Self {
-        let mut phi = [Matrix3::zeros(); LEVELS];
-        let mut psi = [Matrix3::zeros(); LEVELS];
+    pub fn new(a: &SMatrix<f64, D, D>, span: f64, coarse: usize) -> Self {
+        let mut phi = [SMatrix::zeros(); LEVELS];
+        let mut psi = [SMatrix::zeros(); LEVELS];
         let norm = one_norm(a);
         let mut k = FINEST;
         loop {
@@ -63,7 +64,7 @@ impl Propagator {
 
     /// `x(tau_k)` from `x` under `w`.
     #[inline(always)]
-    pub fn step(&self, k: usize, x: &Vector3<f64>, w: &Vector3<f64>) -> Vector3<f64> {
+    pub fn step(&self, k: usize, x: &SVector<f64, D>, w: &SVector<f64, D>) -> SVector<f64, D> {
         self.phi[k] * x + self.psi[k] * w
     }
 }
@@ -71,7 +72,11 @@ impl Propagator {
 /// `(exp(A tau), int_0^tau exp(A s) ds)` by the Taylor series of `F = sum (A tau)^n / (n+1)!`
 /// (Horner), `Psi = tau F`, `Phi = I + A tau F`, for `nu = ||A tau||_1 <= TAYLOR_NORM`:
 /// terms are added until the next is below 1e-18 of the first.
-fn taylor(a: &Matrix3<f64>, tau: f64, nu: f64) -> (Matrix3<f64>, Matrix3<f64>) {
+fn taylor<const D: usize>(
+    a: &SMatrix<f64, D, D>,
+    tau: f64,
+    nu: f64,
+) -> (SMatrix<f64, D, D>, SMatrix<f64, D, D>) {
     let mut terms = 1usize;
     let mut bound = nu / 2.0;
     while bound > 1e-18 && terms < 30 {
@@ -79,23 +84,23 @@ fn taylor(a: &Matrix3<f64>, tau: f64, nu: f64) -> (Matrix3<f64>, Matrix3<f64>) {
         bound *= nu / (terms + 1) as f64;
     }
     let at = a * tau;
-    let mut f = Matrix3::identity();
+    let mut f = SMatrix::<f64, D, D>::identity();
     for j in (1..=terms).rev() {
-        f = Matrix3::identity() + at * f / (j + 1) as f64;
+        f = SMatrix::<f64, D, D>::identity() + at * f / (j + 1) as f64;
     }
-    (Matrix3::identity() + at * f, f * tau)
+    (SMatrix::<f64, D, D>::identity() + at * f, f * tau)
 }
 
 /// The induced 1-norm (largest column sum), 1/s.
-fn one_norm(a: &Matrix3<f64>) -> f64 {
-    (0..3)
+fn one_norm<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
+    (0..D)
         .map(|j| a.column(j).iter().map(|v| v.abs()).sum::<f64>())
         .fold(0.0, f64::max)
 }
 
 /// An upper bound of the spectral radius of `a`, 1/s: `||A^32||_1^(1/32)` (Gelfand's formula,
 /// tight to the 32nd root of the non-normality), computed by five normalised squarings.
-pub fn spectral_radius_bound(a: &Matrix3<f64>) -> f64 {
+pub fn spectral_radius_bound<const D: usize>(a: &SMatrix<f64, D, D>) -> f64 {
     let mut m = *a;
     let mut log_scale = 0.0;
     for _ in 0..5 {
@@ -127,6 +132,7 @@ pub fn coarse_level(rho: f64, span: f64) -> Option<usize> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use nalgebra::Matrix3;
 
     fn sample() -> Matrix3<f64> {
         // the inductive stuck mode of the paper's plant, roughly

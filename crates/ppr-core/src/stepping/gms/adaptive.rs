@@ -10,12 +10,14 @@
 //!     position field or dwell changes only the levels, not the springs): the presliding
 //!     motion of a contact that never breaks away (`GMS.paper()` under PPR) is smooth, and a
 //!     third-order step follows it in far fewer steps than ROS2 (W1: 28 052 against 148 388);
-//!     without a ripple or the chain's lags, while every element's force is below its guard,
-//!     the motion is instead advanced exactly to the sample's end or to the first guard
+//!     without a ripple, while every element's force is below its guard, the motion is
+//!     instead advanced exactly to the sample's end or to the first guard
 //!     (`super::stuck_exact`: no error to control, the sides of the springs and of `D`
 //!     switched where they change; not where its detection grid would cost more than
 //!     RODAS3's longest steps; W1 of `GMS.paper()` 14 766 steps -> 2 684, of which 580 exact
-//!     advances), and RODAS3's steps resume from a guard until one is accepted;
+//!     advances), a lagging sensor's output with it, a lagging amplifier once its output has
+//!     settled on the command (`stuck_exact/chained.rs`), and RODAS3's steps resume from a
+//!     guard until one is accepted;
 //!   * with elements slipping, the slipping forces are in the ODE state (`super::slipping`:
 //!     their sum and the decay of their initial forces; the chain's lags and a position
 //!     field included) (W1 of `gms_keeps_table1`: 1 582 slipping steps against ROS2's
@@ -72,7 +74,7 @@
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
 
-use super::stuck_exact::StuckExact;
+use super::stuck_exact::{Exact, StuckExact};
 use super::{FrozenStep, GmsStepper};
 use crate::config::SimulationConfig;
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED};
@@ -103,8 +105,9 @@ pub struct AdaptiveGmsStepper<M: Modulation = Uniform> {
     /// sticks, on the angle's scale.
     inverse_anchor: f64,
     /// The exact advance while every element is stuck and below its guard
-    /// (`super::stuck_exact`); `None` where it does not apply (and with the chain's lags).
-    exact: Option<StuckExact>,
+    /// (`super::stuck_exact`), with the chain's lags where they lag (the amplifier's once it
+    /// has settled); `None` where it does not apply.
+    exact: Option<Exact>,
 }
 
 impl AdaptiveGmsStepper {
@@ -165,7 +168,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         let stiffness = model.stiffness_forward.min(model.stiffness_backward);
         let contact = GmsStepper::with_modulation(motor, model, modulation, control.longest);
         AdaptiveGmsStepper {
-            exact: StuckExact::new(&contact, control.longest),
+            exact: StuckExact::new(&contact, control.longest).map(Exact::plain),
             contact,
             inverse_torque: control.scales.inverse_torque(motor.inverse_inertia),
             inverse_anchor: third_order
@@ -183,7 +186,10 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         self.contact.chain_state = chain.at_rest(self.contact.x[ANGLE]);
         self.contact.chain = chain;
         if chain.is_active() {
-            self.exact = None;
+            self.exact = self
+                .exact
+                .take()
+                .map(|e| e.with_chain(&chain, &self.contact.motor));
         }
         self
     }
@@ -199,7 +205,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
     /// switches)`, the advances made, those that stopped at a guard (or at the switch cap)
     /// and the side switches inside them; `None` where they do not apply.
     pub fn exact_counts(&self) -> Option<(u64, u64, u64)> {
-        self.exact.as_ref().map(StuckExact::counts)
+        self.exact.as_ref().map(Exact::counts)
     }
 
     /// The contact: state, element forces and modes ([`GmsStepper::state`],
@@ -366,6 +372,12 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     .contact
                     .with_stuck_forces(self.contact.force, advance.next[BRISTLE]);
                 self.contact.commit(advance.next, forces);
+                if let Some(sensed) = advance.sensed {
+                    self.contact.chain_state[1] = sensed;
+                }
+                if let Some(amplified) = advance.amplified {
+                    self.contact.chain_state[0] = amplified;
+                }
                 self.contact.after_step(seconds);
                 steps += 1;
                 if !advance.stopped {

@@ -49,7 +49,7 @@ use crate::friction::{MAX_ELEMENTS, Modulation};
 use crate::stepping::exact::locate::walk;
 use crate::stepping::exact::modes::{Event, I, Kind, P, TORQUE_FLOOR, W, departure};
 use crate::stepping::exact::propagator::{FINEST, Propagator, coarse_level, spectral_radius_bound};
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::{Matrix3, SMatrix, SVector};
 
 /// Most side switches in one advance; one that needs more ends there (the RODAS3 steps go on).
 pub const MAX_SWITCHES: u32 = 64;
@@ -73,9 +73,11 @@ const GUARD_RUNGS: usize = 52;
 /// Ticks of the propagators' span in one advance at most (the rest is the next advance's).
 const MOST_TICKS: u64 = 1 << 60;
 
-/// The exact all-stuck advance of one GMS stepper (see the module documentation).
+/// The exact all-stuck advance of one GMS stepper (see the module documentation), on
+/// `[i, p, omega]` (`D = 3`) or with a lagging sensor's output `y_s` after them (`D = 4`:
+/// [`StuckExact::with_sensor`]).
 #[derive(Debug, Clone)]
-pub(crate) struct StuckExact {
+pub(crate) struct StuckExact<const D: usize = 3> {
     /// The propagators' span, s: level 0.
     span: f64,
     /// The detection grid's level.
@@ -93,14 +95,18 @@ pub(crate) struct StuckExact {
     motor: Motor,
     /// `sigma1 + sigma2`, the stuck contact's damping, N m s/rad.
     contact_damping: f64,
-    /// `dx/dt` per volt ([`Motor::input_column`]).
-    b: Vector3<f64>,
+    /// `dx/dt` per volt ([`Motor::input_column`]; 0 for `y_s`).
+    b: SVector<f64, D>,
+    /// The sensor's lag `1 / tau_s` (1/s) and the screw ratio `G_r` (mm/rad): `tau_s dy_s/dt
+    /// = G_r theta - y_s` ([`crate::stepping::chain`]); zeros for `D = 3`.
+    sensor_rate: f64,
+    screw_ratio: f64,
     /// The round-off bands of the side switches (`omega`, rad/s; each element's `p`, rad;
     /// infinite: no switch, the sides are equal).
     damping_floor: f64,
     spring_floor: [f64; MAX_ELEMENTS],
     /// The propagators of each mode (side 0 forward), built on first use.
-    props: Vec<Option<Box<Propagator>>>,
+    props: Vec<Option<Box<Propagator<D>>>>,
     /// The guards of each rung `j` of the Stribeck decay `1 - 2^-j`: speed, rad/s, and levels,
     /// N m ([`StuckExact::guard_levels`]), computed on first use.
     rungs: [Option<(f64, f64, f64)>; GUARD_RUNGS + 1],
@@ -118,11 +124,16 @@ pub(crate) struct Advance {
     pub ticks: u64,
     /// The plant state `[i, theta, omega, z]` at the end, `z` the angle increment.
     pub next: State,
+    /// The lagging sensor's output `y_s` at the end, mm (`D = 4`; `None` for `D = 3`).
+    pub sensed: Option<f64>,
+    /// A lagging amplifier's output `u_a` at the end, V (`None` for an ideal amplifier;
+    /// [`Exact`]).
+    pub amplified: Option<f64>,
     /// Whether it ended before the asked time: at a guard, or at the switch cap.
     pub stopped: bool,
 }
 
-impl StuckExact {
+impl StuckExact<3> {
     /// The exact advance of `contact`'s all-stuck plant over propagators of `span` s, or
     /// `None` where it does not apply: a torque ripple, more than [`MOST_UNEQUAL_ELEMENTS`]
     /// elements of unequal stiffness, or a plant whose fastest mode needs a detection grid
@@ -152,7 +163,9 @@ impl StuckExact {
             k_backward: contact.k_backward,
             motor: *motor,
             contact_damping: model.bristle_damping + model.viscous,
-            b: Vector3::new(input[CURRENT], input[BRISTLE], input[SPEED]),
+            b: SVector::<f64, 3>::new(input[CURRENT], input[BRISTLE], input[SPEED]),
+            sensor_rate: 0.0,
+            screw_ratio: 0.0,
             damping_floor: torque / (motor.damping_forward - motor.damping_backward).abs(),
             spring_floor: std::array::from_fn(|i| {
                 torque / (contact.k_forward[i] - contact.k_backward[i]).abs()
@@ -164,12 +177,14 @@ impl StuckExact {
             stops: 0,
         };
         let rho = (0..modes)
-            .map(|m| spectral_radius_bound(&exact.matrix(m)))
+            .map(|m| spectral_radius_bound(&exact.plant_matrix(m)))
             .fold(0.0, f64::max);
         exact.coarse = coarse_level(rho, span)?;
         (1usize << exact.coarse <= MOST_INTERVALS_PER_SPAN).then_some(exact)
     }
+}
 
+impl<const D: usize> StuckExact<D> {
     /// `(advances, stops, switches)` so far: the advances made, those that stopped at a
     /// guard or at the switch cap, and the side switches inside them.
     pub(crate) fn counts(&self) -> (u64, u64, u64) {
@@ -181,10 +196,22 @@ impl StuckExact {
         ticks as f64 * (self.span / (1u64 << FINEST) as f64)
     }
 
-    /// `A` of mode `m` (`2 n_f + side`, or `2 mask + side`): the rows and columns `[i, z,
-    /// omega]` of the plant's Jacobian, its contact the stuck springs (their stiffness in the
-    /// mode) and damping, at a speed on the mode's side (the ripple is off).
-    fn matrix(&self, m: usize) -> Matrix3<f64> {
+    /// `A` of mode `m` on the advance's `D` states: [`Self::plant_matrix`], and for `D = 4`
+    /// the sensor's row `(0, sensor_rate G_r, 0, -sensor_rate)` (its column zero above it).
+    fn matrix(&self, m: usize) -> SMatrix<f64, D, D> {
+        let plant = self.plant_matrix(m);
+        SMatrix::from_fn(|r, c| match (r, c) {
+            (r, c) if r < 3 && c < 3 => plant[(r, c)],
+            (3, P) => self.sensor_rate * self.screw_ratio,
+            (3, 3) => -self.sensor_rate,
+            _ => 0.0,
+        })
+    }
+
+    /// `A` of mode `m` (`2 n_f + side`, or `2 mask + side`) on `[i, p, omega]`: the rows and
+    /// columns `[i, z, omega]` of the plant's Jacobian, its contact the stuck springs (their
+    /// stiffness in the mode) and damping, at a speed on the mode's side (the ripple is off).
+    fn plant_matrix(&self, m: usize) -> Matrix3<f64> {
         let (forward, side) = (m / 2, m % 2);
         let stiffness = if self.equal {
             forward as f64 * self.k_forward[0] + (self.n - forward) as f64 * self.k_backward[0]
@@ -337,6 +364,9 @@ impl StuckExact {
             self.motor.inverse_inertia,
             self.equal,
         );
+        let start = &contact.x;
+        // the sensor's forcing sensor_rate G_r theta_0 (p counts from theta_0)
+        let sensed_forcing = self.sensor_rate * self.screw_ratio * start[ANGLE];
         let forcing = |forward: usize| {
             let spring = if equal {
                 kf * prefix[forward] + kb * (prefix[n] - prefix[forward])
@@ -345,6 +375,9 @@ impl StuckExact {
             };
             let mut w = bu;
             w[W] -= spring * ij;
+            if D > 3 {
+                w[3] = sensed_forcing;
+            }
             w
         };
         let mode =
@@ -353,8 +386,11 @@ impl StuckExact {
             .round()
             .max(0.0);
         let total = wanted.min(MOST_TICKS as f64) as u64;
-        let start = &contact.x;
-        let mut x = Vector3::new(start[CURRENT], 0.0, start[SPEED]);
+        let mut x = SVector::<f64, D>::zeros();
+        (x[I], x[W]) = (start[CURRENT], start[SPEED]);
+        if D > 3 {
+            x[3] = contact.chain_state[1];
+        }
         // the sides at the start: on a boundary, the side departed to
         let mut forward = d[..n].iter().filter(|v| **v > 0.0).count();
         let zeros = d[..n].iter().filter(|v| **v == 0.0).count();
@@ -377,7 +413,7 @@ impl StuckExact {
             let m = mode(forward, side);
             let a = self.matrix(m);
             let w = forcing(forward);
-            let rate_w = |x: &Vector3<f64>| a.row(W).transpose().dot(x) + w[W];
+            let rate_w = |x: &SVector<f64, D>| a.row(W).transpose().dot(x) + w[W];
             let mut events = [Event {
                 index: P,
                 level: p_hi,
@@ -474,10 +510,16 @@ impl StuckExact {
         Some(Advance {
             ticks: t,
             next: State::new(x[I], start[ANGLE] + p, x[W], p),
+            sensed: (D > 3).then(|| x[3]),
+            amplified: None,
             stopped,
         })
     }
 }
+
+#[path = "stuck_exact/chained.rs"]
+mod chained;
+pub(crate) use chained::Exact;
 
 #[cfg(test)]
 #[path = "stuck_exact/tests.rs"]

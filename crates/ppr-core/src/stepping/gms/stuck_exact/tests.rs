@@ -7,6 +7,7 @@ use crate::friction::{ElementLaw, Friction, Gms};
 use crate::plant::Plant;
 use crate::stepping::PlantStepper;
 use crate::stepping::chain::Chain;
+use crate::stepping::exact::modes::TORQUE_FLOOR;
 use crate::stepping::gms::adaptive::AdaptiveGmsStepper;
 
 /// The span of the propagators, s (the adaptive stepper's default longest step).
@@ -59,13 +60,22 @@ fn loaded_on(model: Gms, fraction: &[f64], omega: f64) -> GmsStepper {
 /// `[i, theta, omega]` after `seconds` under `u` from `c`'s state by RK4 at `h` on the plant's
 /// own parameters (not the stepper's coefficients): every spring on its deflection's side and
 /// the motor damping on the speed's, evaluated at each stage. Also the least angle increment
-/// on the way.
-fn rk4(c: &GmsStepper, m: Gms, u: f64, seconds: f64, h: f64) -> ([f64; 3], f64) {
+/// on the way. With `sensor = (1 / tau_s, y_s(0))` a fourth state, the sensor's output
+/// `tau_s y_s' = G_r theta - y_s` (mm); else it stays 0.
+fn rk4(
+    c: &GmsStepper,
+    m: Gms,
+    u: f64,
+    seconds: f64,
+    h: f64,
+    sensor: Option<(f64, f64)>,
+) -> ([f64; 4], f64) {
     let p = plant_with(m);
     let n = m.elements;
     let (kf, kb) = (m.element_stiffness(1.0), m.element_stiffness(-1.0));
-    let rate = |x: [f64; 3]| {
-        let [i, theta, omega] = x;
+    let (sensor_rate, sensed) = sensor.unwrap_or((0.0, 0.0));
+    let rate = |x: [f64; 4]| {
+        let [i, theta, omega, y] = x;
         let mut spring = 0.0;
         for e in 0..n {
             let d = c.deflection[e] + theta;
@@ -81,10 +91,11 @@ fn rk4(c: &GmsStepper, m: Gms, u: f64, seconds: f64, h: f64) -> ([f64; 3], f64) 
             omega,
             (p.torque_constant * i - (d + m.bristle_damping + m.viscous) * omega - spring)
                 / p.inertia,
+            sensor_rate * (p.screw_ratio * (c.x[ANGLE] + theta) - y),
         ]
     };
-    let add = |x: [f64; 3], k: [f64; 3], s: f64| std::array::from_fn(|j| x[j] + s * k[j]);
-    let mut x = [c.x[CURRENT], 0.0, c.x[SPEED]];
+    let add = |x: [f64; 4], k: [f64; 4], s: f64| std::array::from_fn(|j| x[j] + s * k[j]);
+    let mut x = [c.x[CURRENT], 0.0, c.x[SPEED], sensed];
     let steps = (seconds / h).round() as usize;
     let mut least = 0.0f64;
     for _ in 0..steps {
@@ -122,8 +133,8 @@ fn dense_solution(model: Gms, fraction: &[f64]) {
     assert_eq!(exact.seconds(a.ticks), seconds);
     let (_, _, switches) = exact.counts();
     assert!(switches >= 3, "{switches} side switches");
-    let (reference, least) = rk4(&c, model, u, seconds, 2e-8);
-    let (coarse, _) = rk4(&c, model, u, seconds, 4e-8);
+    let (reference, least) = rk4(&c, model, u, seconds, 2e-8, None);
+    let (coarse, _) = rk4(&c, model, u, seconds, 4e-8, None);
     // the motion the test is for: the speed reverses (D's side switches), and the element of
     // deflection 0.04 g passes its zero and comes back (its stiffness's side, twice)
     assert!(reference[2] > 0.0 && -least > c.deflection[2] && reference[1] > -c.deflection[2]);
@@ -144,6 +155,52 @@ fn dense_solution(model: Gms, fraction: &[f64]) {
         );
     }
     assert_eq!(a.next[ANGLE], c.x[ANGLE] + a.next[BRISTLE]);
+}
+
+#[test]
+fn a_lagging_sensor_is_advanced_with_the_motion() {
+    // the motion of the dense test with a 1 kHz sensor, its output off the table's by 3 um
+    // at the start: the plant's states as the three-state advance's (the events do not see
+    // the sensor), the output as the dense solution's
+    let (model, fraction) = (Gms::paper(), [0.5, -0.3, 0.04, -0.02]);
+    let mut c = loaded_on(model, &fraction, -0.25);
+    c.x[ANGLE] = 0.01;
+    let screw_ratio = plant().screw_ratio;
+    let sensed = screw_ratio * c.x[ANGLE] + 3e-3;
+    c.chain_state = [0.0, sensed];
+    let sensor_rate = 2.0 * std::f64::consts::PI * 1000.0;
+    let (u, seconds) = (0.04, 4e-3);
+    let mut plain = StuckExact::new(&c, SPAN).expect("applies");
+    let mut lagged = plain.clone().with_sensor(sensor_rate, screw_ratio);
+    let a = plain.advance(&c, u, seconds).expect("below the guards");
+    let b = lagged.advance(&c, u, seconds).expect("below the guards");
+    assert!(a.sensed.is_none() && !b.stopped && b.ticks == a.ticks);
+    assert_eq!(lagged.counts(), plain.counts(), "the same switches");
+    for j in [CURRENT, ANGLE, SPEED, BRISTLE] {
+        let scale = a.next[j].abs().max(1e-300);
+        assert!(
+            (b.next[j] - a.next[j]).abs() <= 1e-12 * scale,
+            "state {j}: {} vs {}",
+            b.next[j],
+            a.next[j]
+        );
+    }
+    let sensor = Some((sensor_rate, sensed));
+    let (reference, _) = rk4(&c, model, u, seconds, 2e-8, sensor);
+    let (coarse, _) = rk4(&c, model, u, seconds, 4e-8, sensor);
+    let y = b.sensed.expect("the sensor's output");
+    let bound = (20.0 * (reference[3] - coarse[3]).abs()).max(1e-12 * reference[3].abs());
+    assert!(
+        (y - reference[3]).abs() <= bound,
+        "y_s {y} vs {} (RK4's own {:e})",
+        reference[3],
+        (reference[3] - coarse[3]).abs()
+    );
+    // 25 time constants: the 3 um it started off are gone, the output trails the table by
+    // about its steady lag G_r omega tau_s (25 nm; the speed changes, so within 10 %)
+    let trail = screw_ratio * b.next[ANGLE] - y;
+    let steady = screw_ratio * b.next[SPEED] / sensor_rate;
+    assert!((trail - steady).abs() < 0.1 * steady, "{trail} vs {steady}");
 }
 
 #[test]
@@ -215,7 +272,7 @@ fn a_contact_held_above_its_coulomb_share_has_a_speed_guard_below_its_thresholds
 }
 
 #[test]
-fn it_does_not_apply_to_a_ripple_many_unequal_elements_a_fine_grid_or_the_chain() {
+fn it_does_not_apply_to_a_ripple_many_unequal_elements_or_a_fine_grid() {
     let base = plant();
     let model = Gms::paper();
     let with = |p: &Plant, model: Gms| {
@@ -242,54 +299,100 @@ fn it_does_not_apply_to_a_ripple_many_unequal_elements_a_fine_grid_or_the_chain(
         ..model
     };
     assert!(!with(&base, damped));
-    let lagging = Plant {
-        amplifier_time_constant: 1e-4,
-        ..base
-    };
-    let motor = Motor::new(&lagging);
-    let stepper = AdaptiveGmsStepper::new(motor, model, 1e-6, lagging.screw_ratio, SPAN, 1e-5)
-        .with_chain(Chain::new(&lagging, &motor));
-    assert!(stepper.exact_counts().is_none());
+    // the chain's lags keep it: the sensor as a fourth state, the amplifier once settled
+    for (amplifier, sensor) in [(1e-4, 0.0), (0.0, 1e-4), (1e-4, 1e-4)] {
+        let mut lagging = Plant {
+            amplifier_time_constant: amplifier,
+            ..base
+        };
+        lagging.sensor.time_constant = sensor;
+        let motor = Motor::new(&lagging);
+        let stepper = AdaptiveGmsStepper::new(motor, model, 1e-6, lagging.screw_ratio, SPAN, 1e-5)
+            .with_chain(Chain::new(&lagging, &motor));
+        assert!(stepper.exact_counts().is_some(), "{amplifier} {sensor}");
+    }
+}
+
+#[test]
+fn a_lagging_amplifier_is_advanced_once_settled_on_the_command() {
+    // the settling floor: TORQUE_FLOOR max(1, L / (R tau_a)) V
+    let mut p = plant();
+    p.amplifier_time_constant = 1.0 / (2.0 * std::f64::consts::PI * 1000.0);
+    let motor = Motor::new(&p);
+    let rate = 1.0 / p.amplifier_time_constant;
+    let floor = TORQUE_FLOOR * (rate * p.inductance / p.resistance).max(1.0);
+    let mut c = loaded_on(Gms::paper(), &[0.5, -0.3, 0.04, -0.02], -0.25);
+    let (u, seconds) = (0.04, 4e-3);
+    let plain = StuckExact::new(&c, SPAN).expect("applies");
+    let mut lagged = Exact::plain(plain.clone()).with_chain(&Chain::new(&p, &motor), &motor);
+    c.chain_state[0] = u + 1.01 * floor;
+    assert!(lagged.advance(&c, u, seconds).is_none(), "not settled");
+    c.chain_state[0] = u - 0.99 * floor;
+    let a = lagged.advance(&c, u, seconds).expect("settled");
+    // the plant's states are the ideal amplifier's bit for bit, u_a moves exactly
+    let b = plain.clone().advance(&c, u, seconds).expect("applies");
+    assert_eq!((a.next, a.ticks, a.stopped), (b.next, b.ticks, b.stopped));
+    let settled = u - 0.99 * floor * (-rate * seconds).exp();
+    assert!((a.amplified.expect("u_a") - settled).abs() <= 1e-15 * u);
+    assert!(b.amplified.is_none() && a.sensed.is_none());
+    c.chain_state[0] = u;
+    let a = lagged.advance(&c, u, seconds).expect("settled");
+    assert_eq!(a.amplified, Some(u), "settled exactly, it stays");
 }
 
 #[test]
 fn open_loop_pulses_agree_with_the_steps_it_replaces() {
     // the same voltages on the adaptive stepper with and without the exact advance, at a
     // tight tolerance: the sampled positions agree to 0.01 nm, a twentieth of the replay bar
-    // (measured: 9.7e-10 mm)
-    let p = plant();
-    let motor = Motor::new(&p);
-    let run = |exact: bool| {
-        let mut s = AdaptiveGmsStepper::new(motor, Gms::paper(), 1e-9, p.screw_ratio, SPAN, 1e-5);
-        if !exact {
-            s = s.without_exact();
-        }
-        let mut out = Vec::new();
-        for k in 0..250 {
-            // presliding (0.21 N m), a push past T_s (0.62 N m) that breaks elements away, a
-            // hold, a pull and a hold
-            let u = match k {
-                0..40 => 0.02,
-                40..60 => 0.06,
-                150..170 => -0.08,
-                _ => 0.0,
-            };
-            s.advance(u, 400);
-            out.push(s.contact().state()[ANGLE] * p.screw_ratio);
-        }
-        (out, s.exact_counts())
-    };
-    let (with, counts) = run(true);
-    let (without, none) = run(false);
-    assert!(none.is_none());
-    let (advances, stops, _) = counts.expect("applies");
-    assert!(advances > 100 && stops > 0, "{counts:?}");
-    let worst = with
-        .iter()
-        .zip(&without)
-        .map(|(a, b)| (a - b).abs())
-        .fold(0.0, f64::max);
-    assert!(worst < 1e-8, "{worst:e} mm");
+    // (measured: 9.7e-10 mm), with the chain's 1 kHz lags too (the sensor's output as well)
+    let lag = 1.0 / (2.0 * std::f64::consts::PI * 1000.0);
+    for (amplifier, sensor) in [(0.0, 0.0), (lag, 0.0), (0.0, lag), (lag, lag)] {
+        let mut p = plant();
+        p.amplifier_time_constant = amplifier;
+        p.sensor.time_constant = sensor;
+        let (with, counts) = pulses(&p, true);
+        let (without, none) = pulses(&p, false);
+        assert!(none.is_none());
+        let (advances, stops, _) = counts.expect("applies");
+        assert!(
+            advances > 100 && stops > 0,
+            "{amplifier} {sensor}: {counts:?}"
+        );
+        let worst = with
+            .iter()
+            .zip(&without)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!("amplifier {amplifier:e} sensor {sensor:e}: {worst:e} mm, {counts:?}");
+        assert!(worst < 1e-8, "{amplifier} {sensor}: {worst:e} mm");
+    }
+}
+
+/// The table's sampled positions (mm) of open-loop pulses on `p` with or without the exact
+/// advance (with the sensor's outputs after them when it lags), and the advance's counts.
+fn pulses(p: &Plant, exact: bool) -> (Vec<f64>, Option<(u64, u64, u64)>) {
+    let motor = Motor::new(p);
+    let mut s = AdaptiveGmsStepper::new(motor, Gms::paper(), 1e-9, p.screw_ratio, SPAN, 1e-5)
+        .with_chain(Chain::new(p, &motor));
+    if !exact {
+        s = s.without_exact();
+    }
+    let (mut out, mut sensed) = (Vec::new(), Vec::new());
+    for k in 0..250 {
+        // presliding (0.21 N m), a push past T_s (0.62 N m) that breaks elements away, a
+        // hold, a pull and a hold
+        let u = match k {
+            0..40 => 0.02,
+            40..60 => 0.06,
+            150..170 => -0.08,
+            _ => 0.0,
+        };
+        s.advance(u, 400);
+        out.push(s.contact().state()[ANGLE] * p.screw_ratio);
+        sensed.extend(s.sensed_position());
+    }
+    out.extend(sensed);
+    (out, s.exact_counts())
 }
 
 #[test]

@@ -74,7 +74,7 @@
 // the element state is parallel fixed-size arrays, indexed together
 #![allow(clippy::needless_range_loop)]
 
-use super::stuck_exact::{Exact, StuckExact};
+use super::stuck_exact::Exact;
 use super::{FrozenStep, GmsStepper};
 use crate::config::SimulationConfig;
 use crate::dynamics::{ANGLE, BRISTLE, Motor, SPEED};
@@ -168,7 +168,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         let stiffness = model.stiffness_forward.min(model.stiffness_backward);
         let contact = GmsStepper::with_modulation(motor, model, modulation, control.longest);
         AdaptiveGmsStepper {
-            exact: StuckExact::new(&contact, control.longest).map(Exact::plain),
+            exact: Exact::new(&contact, control.longest),
             contact,
             inverse_torque: control.scales.inverse_torque(motor.inverse_inertia),
             inverse_anchor: third_order
@@ -186,10 +186,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
         self.contact.chain_state = chain.at_rest(self.contact.x[ANGLE]);
         self.contact.chain = chain;
         if chain.is_active() {
-            self.exact = self
-                .exact
-                .take()
-                .map(|e| e.with_chain(&chain, &self.contact.motor));
+            self.exact = Exact::new(&self.contact, self.control.longest);
         }
         self
     }
@@ -372,12 +369,7 @@ impl<M: Modulation> AdaptiveGmsStepper<M> {
                     .contact
                     .with_stuck_forces(self.contact.force, advance.next[BRISTLE]);
                 self.contact.commit(advance.next, forces);
-                if let Some(sensed) = advance.sensed {
-                    self.contact.chain_state[1] = sensed;
-                }
-                if let Some(amplified) = advance.amplified {
-                    self.contact.chain_state[0] = amplified;
-                }
+                self.contact.chain_state = advance.chain;
                 self.contact.after_step(seconds);
                 steps += 1;
                 if !advance.stopped {

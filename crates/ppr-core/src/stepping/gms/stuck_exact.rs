@@ -74,8 +74,8 @@ const GUARD_RUNGS: usize = 52;
 const MOST_TICKS: u64 = 1 << 60;
 
 /// The exact all-stuck advance of one GMS stepper (see the module documentation), on
-/// `[i, p, omega]` (`D = 3`) or with a lagging sensor's output `y_s` after them (`D = 4`:
-/// [`StuckExact::with_sensor`]).
+/// `[i, p, omega]` (`D = 3`) or with a lagging sensor's output `y_s` after them (`D = 4`,
+/// `stuck_exact/chained.rs`).
 #[derive(Debug, Clone)]
 pub(crate) struct StuckExact<const D: usize = 3> {
     /// The propagators' span, s: level 0.
@@ -124,22 +124,22 @@ pub(crate) struct Advance {
     pub ticks: u64,
     /// The plant state `[i, theta, omega, z]` at the end, `z` the angle increment.
     pub next: State,
-    /// The lagging sensor's output `y_s` at the end, mm (`D = 4`; `None` for `D = 3`).
-    pub sensed: Option<f64>,
-    /// A lagging amplifier's output `u_a` at the end, V (`None` for an ideal amplifier;
-    /// [`Exact`]).
-    pub amplified: Option<f64>,
+    /// The chain's states `[u_a, y_s]` at the end (V, mm): `y_s` advanced for `D = 4`, `u_a`
+    /// by [`Exact`] where the amplifier lags, else the contact's as they were.
+    pub chain: [f64; 2],
     /// Whether it ended before the asked time: at a guard, or at the switch cap.
     pub stopped: bool,
 }
 
-impl StuckExact<3> {
+impl<const D: usize> StuckExact<D> {
     /// The exact advance of `contact`'s all-stuck plant over propagators of `span` s, or
     /// `None` where it does not apply: a torque ripple, more than [`MOST_UNEQUAL_ELEMENTS`]
     /// elements of unequal stiffness, or a plant whose fastest mode needs a detection grid
     /// finer than `span / MOST_INTERVALS_PER_SPAN` (where RODAS3's longest steps are cheaper).
     /// A position field and dwell change only the levels, so they apply (the guards take the
-    /// lowest levels any position and dwell give).
+    /// lowest levels any position and dwell give). For `D = 4` the fourth state is the
+    /// output of `contact`'s lagging sensor (`stuck_exact/chained.rs`); the grid is the
+    /// plant's either way.
     pub(crate) fn new<M: Modulation>(contact: &GmsStepper<M>, span: f64) -> Option<Self> {
         let (motor, model, n) = (&contact.motor, &contact.model, contact.n);
         let same = |k: &[f64; MAX_ELEMENTS]| k[..n].iter().all(|v| *v == k[0]);
@@ -152,6 +152,8 @@ impl StuckExact<3> {
             return None;
         }
         let input = motor.input_column();
+        let (_, sensor_rate) = contact.chain.lag_rates();
+        let sensed = D > 3;
         let torque = motor.torque_constant * motor.gain_over_r * TORQUE_FLOOR;
         let modes = if equal { 2 * (n + 1) } else { 2 << n };
         let mut exact = StuckExact {
@@ -163,9 +165,13 @@ impl StuckExact<3> {
             k_backward: contact.k_backward,
             motor: *motor,
             contact_damping: model.bristle_damping + model.viscous,
-            b: SVector::<f64, 3>::new(input[CURRENT], input[BRISTLE], input[SPEED]),
-            sensor_rate: 0.0,
-            screw_ratio: 0.0,
+            b: SVector::from_fn(|r, _| [input[CURRENT], input[BRISTLE], input[SPEED], 0.0][r]),
+            sensor_rate: if sensed { sensor_rate } else { 0.0 },
+            screw_ratio: if sensed {
+                contact.chain.screw_ratio()
+            } else {
+                0.0
+            },
             damping_floor: torque / (motor.damping_forward - motor.damping_backward).abs(),
             spring_floor: std::array::from_fn(|i| {
                 torque / (contact.k_forward[i] - contact.k_backward[i]).abs()
@@ -182,9 +188,7 @@ impl StuckExact<3> {
         exact.coarse = coarse_level(rho, span)?;
         (1usize << exact.coarse <= MOST_INTERVALS_PER_SPAN).then_some(exact)
     }
-}
 
-impl<const D: usize> StuckExact<D> {
     /// `(advances, stops, switches)` so far: the advances made, those that stopped at a
     /// guard or at the switch cap, and the side switches inside them.
     pub(crate) fn counts(&self) -> (u64, u64, u64) {
@@ -386,10 +390,11 @@ impl<const D: usize> StuckExact<D> {
             .round()
             .max(0.0);
         let total = wanted.min(MOST_TICKS as f64) as u64;
+        let mut chain = contact.chain_state;
         let mut x = SVector::<f64, D>::zeros();
         (x[I], x[W]) = (start[CURRENT], start[SPEED]);
         if D > 3 {
-            x[3] = contact.chain_state[1];
+            x[3] = chain[1];
         }
         // the sides at the start: on a boundary, the side departed to
         let mut forward = d[..n].iter().filter(|v| **v > 0.0).count();
@@ -507,11 +512,13 @@ impl<const D: usize> StuckExact<D> {
         self.advances += 1;
         self.stops += u64::from(stopped);
         let p = x[P];
+        if D > 3 {
+            chain[1] = x[3];
+        }
         Some(Advance {
             ticks: t,
             next: State::new(x[I], start[ANGLE] + p, x[W], p),
-            sensed: (D > 3).then(|| x[3]),
-            amplified: None,
+            chain,
             stopped,
         })
     }

@@ -3,7 +3,7 @@
 //!
 //! * **The sensor's lag** feeds nothing back: its output `y_s` is a fourth state of the
 //!   advance, `y_s' = (G_r theta - y_s) / tau_s`, advanced exactly with the plant's three
-//!   ([`StuckExact::with_sensor`]). The events are functions of `p` and `omega` alone, whose
+//!   (`StuckExact<4>`). The events are functions of `p` and `omega` alone, whose
 //!   motion is the three-state one, so the detection grid stays the plant's: the sensor's pole
 //!   enters only the propagators, which scale and square it exactly.
 //! * **The amplifier's lag** feeds the motor through `u_a`, whose fast pole (`1 / tau_a`,
@@ -19,40 +19,9 @@
 //!   N m on the paper's plant).
 
 use super::{Advance, GmsStepper, StuckExact};
-use crate::dynamics::Motor;
 use crate::friction::Modulation;
 use crate::friction::stribeck::exp_neg;
-use crate::stepping::chain::Chain;
-use crate::stepping::exact::modes::{I, P, TORQUE_FLOOR, W};
-use nalgebra::SVector;
-
-impl StuckExact<3> {
-    /// This advance with a lagging sensor, `1 / tau_s = sensor_rate` (1/s, positive) and
-    /// `G_r = screw_ratio` (mm/rad): its output `y_s` a fourth state (the module
-    /// documentation).
-    pub(crate) fn with_sensor(self, sensor_rate: f64, screw_ratio: f64) -> StuckExact<4> {
-        StuckExact {
-            span: self.span,
-            coarse: self.coarse,
-            n: self.n,
-            equal: self.equal,
-            k_forward: self.k_forward,
-            k_backward: self.k_backward,
-            motor: self.motor,
-            contact_damping: self.contact_damping,
-            b: SVector::<f64, 4>::new(self.b[I], self.b[P], self.b[W], 0.0),
-            sensor_rate,
-            screw_ratio,
-            damping_floor: self.damping_floor,
-            spring_floor: self.spring_floor,
-            props: vec![None; self.props.len()],
-            rungs: self.rungs,
-            switches: self.switches,
-            advances: self.advances,
-            stops: self.stops,
-        }
-    }
-}
+use crate::stepping::exact::modes::TORQUE_FLOOR;
 
 /// The plant's three states, or with the sensor's output.
 #[derive(Debug, Clone)]
@@ -77,23 +46,18 @@ pub(crate) struct Exact {
 }
 
 impl Exact {
-    /// The advance of a plant without lags.
-    pub(crate) fn plain(exact: StuckExact<3>) -> Self {
-        Exact {
-            states: States::Plain(exact),
-            amplifier: None,
-        }
-    }
-
-    /// This advance with `chain`'s lags on `motor`'s plant.
-    pub(crate) fn with_chain(self, chain: &Chain, motor: &Motor) -> Self {
-        let (amplifier_rate, sensor_rate) = chain.lag_rates();
-        let states = match self.states {
-            States::Plain(e) if sensor_rate > 0.0 => {
-                States::Sensed(e.with_sensor(sensor_rate, chain.screw_ratio()))
-            }
-            other => other,
+    /// The advance of `contact` over propagators of `span` s ([`StuckExact::new`]), with its
+    /// chain's lags: the sensor's output a fourth state where the sensor lags, the amplifier's
+    /// settling floor where it does (the module documentation); `None` where it does not
+    /// apply.
+    pub(crate) fn new<M: Modulation>(contact: &GmsStepper<M>, span: f64) -> Option<Self> {
+        let (amplifier_rate, sensor_rate) = contact.chain.lag_rates();
+        let states = if sensor_rate > 0.0 {
+            States::Sensed(StuckExact::new(contact, span)?)
+        } else {
+            States::Plain(StuckExact::new(contact, span)?)
         };
+        let motor = &contact.motor;
         let amplifier = (amplifier_rate > 0.0).then(|| {
             // L / (R tau_a): the amplifier's pole over the electrical one
             let poles = if motor.inductive() {
@@ -106,11 +70,11 @@ impl Exact {
                 floor: TORQUE_FLOOR * poles.max(1.0),
             }
         });
-        Exact { states, amplifier }
+        Some(Exact { states, amplifier })
     }
 
     /// [`StuckExact::advance`] of the held states, `None` too while a lagging amplifier has
-    /// not settled on `u`; with the sensor's and the amplifier's outputs at the end.
+    /// not settled on `u`; its output moved exactly to the end.
     #[inline(always)]
     pub(crate) fn advance<M: Modulation>(
         &mut self,
@@ -132,7 +96,7 @@ impl Exact {
         }?;
         if let Some(a) = self.amplifier {
             let t = self.seconds(advance.ticks);
-            advance.amplified = Some(u + (amplified - u) * exp_neg(a.rate * t));
+            advance.chain[0] = u + (amplified - u) * exp_neg(a.rate * t);
         }
         Some(advance)
     }

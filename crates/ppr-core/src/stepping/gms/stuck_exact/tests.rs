@@ -124,7 +124,7 @@ fn on_the_equal_force_law_too() {
 
 fn dense_solution(model: Gms, fraction: &[f64]) {
     let c = loaded_on(model, fraction, -0.25);
-    let mut exact = StuckExact::new(&c, SPAN).expect("applies");
+    let mut exact = StuckExact::<3>::new(&c, SPAN).expect("applies");
     let (u, seconds) = (0.04, 4e-3);
     let a = exact
         .advance(&c, u, seconds)
@@ -165,16 +165,18 @@ fn a_lagging_sensor_is_advanced_with_the_motion() {
     let (model, fraction) = (Gms::paper(), [0.5, -0.3, 0.04, -0.02]);
     let mut c = loaded_on(model, &fraction, -0.25);
     c.x[ANGLE] = 0.01;
-    let screw_ratio = plant().screw_ratio;
+    let mut sensing = plant();
+    sensing.sensor.time_constant = 1.0 / (2.0 * std::f64::consts::PI * 1000.0);
+    c.chain = Chain::new(&sensing, &c.motor);
+    let (screw_ratio, sensor_rate) = (sensing.screw_ratio, 1.0 / sensing.sensor.time_constant);
     let sensed = screw_ratio * c.x[ANGLE] + 3e-3;
     c.chain_state = [0.0, sensed];
-    let sensor_rate = 2.0 * std::f64::consts::PI * 1000.0;
     let (u, seconds) = (0.04, 4e-3);
-    let mut plain = StuckExact::new(&c, SPAN).expect("applies");
-    let mut lagged = plain.clone().with_sensor(sensor_rate, screw_ratio);
+    let mut plain = StuckExact::<3>::new(&c, SPAN).expect("applies");
+    let mut lagged = StuckExact::<4>::new(&c, SPAN).expect("applies");
     let a = plain.advance(&c, u, seconds).expect("below the guards");
     let b = lagged.advance(&c, u, seconds).expect("below the guards");
-    assert!(a.sensed.is_none() && !b.stopped && b.ticks == a.ticks);
+    assert!(a.chain == c.chain_state && !b.stopped && b.ticks == a.ticks);
     assert_eq!(lagged.counts(), plain.counts(), "the same switches");
     for j in [CURRENT, ANGLE, SPEED, BRISTLE] {
         let scale = a.next[j].abs().max(1e-300);
@@ -188,7 +190,7 @@ fn a_lagging_sensor_is_advanced_with_the_motion() {
     let sensor = Some((sensor_rate, sensed));
     let (reference, _) = rk4(&c, model, u, seconds, 2e-8, sensor);
     let (coarse, _) = rk4(&c, model, u, seconds, 4e-8, sensor);
-    let y = b.sensed.expect("the sensor's output");
+    let y = b.chain[1];
     let bound = (20.0 * (reference[3] - coarse[3]).abs()).max(1e-12 * reference[3].abs());
     assert!(
         (y - reference[3]).abs() <= bound,
@@ -207,7 +209,7 @@ fn a_lagging_sensor_is_advanced_with_the_motion() {
 fn the_advance_stops_at_the_first_guard_and_no_threshold_is_passed() {
     // loaded toward its Coulomb share (no speed guard) and pushed further
     let c = loaded([0.9, 0.6, 0.3, 0.1], 0.0);
-    let mut exact = StuckExact::new(&c, SPAN).unwrap();
+    let mut exact = StuckExact::<3>::new(&c, SPAN).unwrap();
     let a = exact.advance(&c, 0.3, 4e-3).expect("below the guards");
     assert!(a.stopped, "a guard reached");
     let p = a.next[BRISTLE];
@@ -234,7 +236,7 @@ fn the_advance_stops_at_the_first_guard_and_no_threshold_is_passed() {
 fn a_contact_held_above_its_coulomb_share_has_a_speed_guard_below_its_thresholds() {
     // an element stuck at 1.3 times its Coulomb share (below its static one: 0.44/0.20 = 2.2)
     let c = loaded([1.3, 0.4, 0.2, 0.1], 0.0);
-    let mut exact = StuckExact::new(&c, SPAN).unwrap();
+    let mut exact = StuckExact::<3>::new(&c, SPAN).unwrap();
     let (speed, g_forward, g_backward) = exact.guard_levels(&c).expect("a guard exists");
     let m = Gms::paper();
     assert!(speed.is_finite() && speed > 0.0 && speed < m.stribeck_velocity);
@@ -276,7 +278,7 @@ fn it_does_not_apply_to_a_ripple_many_unequal_elements_or_a_fine_grid() {
     let base = plant();
     let model = Gms::paper();
     let with = |p: &Plant, model: Gms| {
-        StuckExact::new(&GmsStepper::new(Motor::new(p), model, 1e-6), SPAN).is_some()
+        StuckExact::<3>::new(&GmsStepper::new(Motor::new(p), model, 1e-6), SPAN).is_some()
     };
     assert!(with(&base, model));
     let ripple = Plant {
@@ -323,8 +325,9 @@ fn a_lagging_amplifier_is_advanced_once_settled_on_the_command() {
     let floor = TORQUE_FLOOR * (rate * p.inductance / p.resistance).max(1.0);
     let mut c = loaded_on(Gms::paper(), &[0.5, -0.3, 0.04, -0.02], -0.25);
     let (u, seconds) = (0.04, 4e-3);
-    let plain = StuckExact::new(&c, SPAN).expect("applies");
-    let mut lagged = Exact::plain(plain.clone()).with_chain(&Chain::new(&p, &motor), &motor);
+    c.chain = Chain::new(&p, &motor);
+    let plain = StuckExact::<3>::new(&c, SPAN).expect("applies");
+    let mut lagged = Exact::new(&c, SPAN).expect("applies");
     c.chain_state[0] = u + 1.01 * floor;
     assert!(lagged.advance(&c, u, seconds).is_none(), "not settled");
     c.chain_state[0] = u - 0.99 * floor;
@@ -333,11 +336,11 @@ fn a_lagging_amplifier_is_advanced_once_settled_on_the_command() {
     let b = plain.clone().advance(&c, u, seconds).expect("applies");
     assert_eq!((a.next, a.ticks, a.stopped), (b.next, b.ticks, b.stopped));
     let settled = u - 0.99 * floor * (-rate * seconds).exp();
-    assert!((a.amplified.expect("u_a") - settled).abs() <= 1e-15 * u);
-    assert!(b.amplified.is_none() && a.sensed.is_none());
+    assert!((a.chain[0] - settled).abs() <= 1e-15 * u);
+    assert!(b.chain == c.chain_state && a.chain[1] == c.chain_state[1]);
     c.chain_state[0] = u;
     let a = lagged.advance(&c, u, seconds).expect("settled");
-    assert_eq!(a.amplified, Some(u), "settled exactly, it stays");
+    assert_eq!(a.chain[0], u, "settled exactly, it stays");
 }
 
 #[test]
@@ -414,7 +417,7 @@ fn under_a_texture_the_guards_are_below_every_local_threshold() {
     };
     let modulation = model.modulation(p.screw_ratio).expect("a field");
     let mut c = GmsStepper::with_modulation(Motor::new(&p), model, modulation, 1e-6);
-    let mut exact = StuckExact::new(&c, SPAN).expect("a field changes only the levels");
+    let mut exact = StuckExact::<3>::new(&c, SPAN).expect("a field changes only the levels");
     for (i, f) in [0.9, 0.5, 0.3, 0.1].into_iter().enumerate() {
         let level = model.lowest_levels().static_forward;
         c.deflection[i] = f * c.alpha[i] * level / c.k_forward[i];
